@@ -1,0 +1,38 @@
+# Two commands do everything on a fresh machine: `make run` and `make test`.
+SHELL := /bin/bash
+VENV ?= .venv
+PY := $(VENV)/bin/python
+PIP := $(PY) -m pip
+PKGS := auv_plant_sim auv_reference auv_rnf_controller auv_bringup
+STAMP := $(VENV)/.setup-stamp
+# The ROS wheels find their libraries and packages through the venv prefix.
+export AMENT_PREFIX_PATH := $(abspath $(VENV))
+export PATH := $(abspath $(VENV))/bin:$(PATH)
+export PYTHONDONTWRITEBYTECODE := 1
+RUN_ARGS ?=
+
+.PHONY: setup test lint run bench clean
+
+setup: $(STAMP)
+
+$(STAMP): requirements.txt $(foreach p,$(PKGS),src/$(p)/setup.py) tools/ament_prefix.py
+	test -x $(PY) || python3 -m venv $(VENV)
+	$(PIP) install -q --disable-pip-version-check -r requirements.txt
+	$(PIP) install -q --disable-pip-version-check $(foreach p,$(PKGS),-e src/$(p))
+	$(PY) tools/ament_prefix.py --prefix $(VENV) $(foreach p,$(PKGS),src/$(p))
+	touch $(STAMP)
+
+lint: setup
+	$(VENV)/bin/ruff check src tests benchmarks tools
+
+test: setup lint
+	$(PY) -m pytest -q tests
+
+run: setup
+	$(VENV)/bin/auv run-paper $(RUN_ARGS)
+
+bench: setup
+	for b in benchmarks/*.py; do $(PY) $$b || exit 1; done
+
+clean:
+	rm -rf $(VENV) runs .pytest_cache .ruff_cache

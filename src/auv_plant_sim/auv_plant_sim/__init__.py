@@ -1,0 +1,1 @@
+"""auv_plant_sim."""

@@ -1,0 +1,1 @@
+"""auv_rnf_controller."""

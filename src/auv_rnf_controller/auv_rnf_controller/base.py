@@ -1,0 +1,101 @@
+"""The one controller interface that the offline loop and the controller node both drive.
+
+A controller is stepped once per control period with an :class:`Observation` and returns
+a :class:`ControlOutput`: the fin command for its channel in radians, before the fin
+servo (which saturates and rate-limits it again, as real fins do).
+
+Channels and what they measure and command (SI units, radians):
+
+========  =====================  ===================  ==========================
+channel   output y               command u            plant sign (see ``models``)
+========  =====================  ===================  ==========================
+rudder    measured rudder δr     rudder command       +1 (servo tracks command)
+yaw       yaw ψ                  rudder command       sign of b_r (rudder → ṙ)
+pitch     pitch θ                stern-plane command  sign of b_q (stern → q̇)
+depth     depth z (down +)       stern-plane command  −sign of b_q (ż = −u₀ θ)
+========  =====================  ===================  ==========================
+
+Every controller works on "positive-gain" error coordinates: it computes a correction
+``v`` that should raise ``y`` and commands ``u = plant_sign · v``. That sign is derived
+from the model once (:func:`auv_plant_sim.models.channel_sign`) and written down here
+only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+CHANNELS = ("rudder", "yaw", "pitch", "depth")
+
+
+@dataclass(frozen=True)
+class Measurements:
+    """What a vehicle (simulated or real) reports; angles in rad, depth in m (down +)."""
+
+    roll: float = 0.0
+    pitch: float = 0.0
+    yaw: float = 0.0
+    depth: float = 0.0
+    rudder: float = 0.0
+    stern: float = 0.0
+
+    def output(self, channel: str) -> float:
+        """The measured output of a control channel."""
+        return {"rudder": self.rudder, "yaw": self.yaw, "pitch": self.pitch, "depth": self.depth}[channel]
+
+    def is_finite(self) -> bool:
+        return all(
+            math.isfinite(v) for v in (self.roll, self.pitch, self.yaw, self.depth, self.rudder, self.stern)
+        )
+
+
+@dataclass(frozen=True)
+class Observation:
+    """Everything a controller may use at one control step.
+
+    ``ref_preview[i]`` is the reference at ``t + (i + 1)·dt`` (the reference node
+    publishes it; a preview of zero length means none is offered). ``true_state`` is the
+    simulator's noise-free state, for the LQI oracle only: ``{"steer": [v, r, ψ],
+    "dive": [q, θ, z], "fins": [δr, δs]}``.
+    """
+
+    k: int
+    t: float
+    ref: float
+    meas: Measurements
+    ref_preview: tuple[float, ...] = ()
+    true_state: dict[str, np.ndarray] | None = None
+
+
+@dataclass
+class ControlOutput:
+    """The fin command [rad] and a status record for ``controller/status`` and metrics."""
+
+    u: float
+    status: dict[str, float] = field(default_factory=dict)
+
+
+class Controller(Protocol):
+    """What the offline loop and the controller node need of a controller."""
+
+    channel: str
+    dt: float
+
+    def reset(self) -> None: ...
+
+    def step(self, obs: Observation) -> ControlOutput: ...
+
+
+def wrap_angle(a: float) -> float:
+    """Wrap an angle to [−π, π)."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def channel_error(channel: str, ref: float, y: float) -> float:
+    """Tracking error ``ref − y``; wrapped for yaw so a heading error never exceeds π."""
+    e = ref - y
+    return wrap_angle(e) if channel == "yaw" else e
