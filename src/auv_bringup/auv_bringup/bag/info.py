@@ -1,0 +1,75 @@
+"""``bag info``: what ``ros2 bag info`` prints, for a bag directory or a single .mcap file."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from datetime import datetime
+from pathlib import Path
+
+from . import metadata as meta_mod
+from . import reader
+
+
+@dataclass
+class BagInfo:
+    """A bag's summary: its files and sizes plus its metadata."""
+
+    path: Path
+    files: list[tuple[str, int]]
+    metadata: meta_mod.BagMetadata
+
+    @property
+    def size(self) -> int:
+        return sum(size for _name, size in self.files)
+
+
+def bag_info(path: str | os.PathLike) -> BagInfo:
+    """Files, sizes and metadata of a bag (metadata.yaml if present, else the files)."""
+    path = Path(path)
+    meta = reader.bag_metadata(path)
+    files = [(f.name, f.stat().st_size if f.exists() else 0) for f in reader.bag_files(path)]
+    return BagInfo(path, files, meta)
+
+
+def human_size(size: int) -> str:
+    """Bytes as ros2 bag info shows them (B, KiB, MiB, GiB)."""
+    value = float(size)
+    for unit in ("B", "KiB", "MiB", "GiB"):
+        if value < 1024 or unit == "GiB":
+            return f"{value:.0f} {unit}" if unit == "B" else f"{value:.1f} {unit}"
+        value /= 1024
+    return f"{value:.1f} GiB"
+
+
+def format_time(ns: int) -> str:
+    """``May 21 2024 16:59:13.606318898 (1716303553.606318898)``, local time like ros2 bag."""
+    sec, nsec = divmod(ns, 1_000_000_000)
+    stamp = datetime.fromtimestamp(sec).strftime("%b %d %Y %H:%M:%S")
+    return f"{stamp}.{nsec:09d} ({sec}.{nsec:09d})"
+
+
+def format_info(info: BagInfo) -> str:
+    """The text of ``bag info``."""
+    meta = info.metadata
+    pad = " " * 19
+    files = [name for name, _size in info.files] or ["(none)"]
+    sec, nsec = divmod(meta.duration, 1_000_000_000)
+    lines = [f"Files:             {files[0]}"] + [pad + name for name in files[1:]]
+    lines += [
+        f"Bag size:          {human_size(info.size)}",
+        f"Storage id:        {meta.storage_identifier}",
+        f"ROS Distro:        {meta.ros_distro}",
+        f"Duration:          {sec}.{nsec:09d}s",
+        f"Start:             {format_time(meta.starting_time)}",
+        f"End:               {format_time(meta.end_time)}",
+        f"Messages:          {meta.message_count}",
+    ]
+    topics = [
+        f"Topic: {t.name} | Type: {t.type} | Count: {t.message_count} | "
+        f"Serialization Format: {t.serialization_format}"
+        for t in meta.topics
+    ] or [""]
+    lines.append(f"Topic information: {topics[0]}")
+    lines += [pad + text for text in topics[1:]]
+    return "\n".join(lines)

@@ -1,0 +1,135 @@
+"""The ``auv`` command: offline runs, the paper suite, tuning, and (where installed) the graph and bags."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+import time
+from pathlib import Path
+
+from auv_bringup.scenario import ScenarioError
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    from auv_bringup import closed_loop
+
+    out = Path(args.out)
+    if args.suite:
+        return _suite(args, out)
+    if not args.scenario:
+        print("auv simulate: give a SCENARIO.yaml or --suite paper", file=sys.stderr)
+        return 2
+    from auv_bringup.scenario import load_scenario
+
+    scn = load_scenario(args.scenario)
+    if args.seed is not None:
+        scn = dataclasses.replace(scn, seed=args.seed)
+    t0 = time.perf_counter()
+    res = closed_loop.run(scn)
+    res.save(out)
+    m = res.metrics
+    print(f"{scn.name}: rmse={m['rmse']:.5g} stable={m['stable']} fin_rate_rms={m['fin_rate_rms']:.4g} rad/s "
+          f"saturation={m['saturation_fraction']:.3f} ({time.perf_counter() - t0:.2f} s) -> {out}")
+    return 0
+
+
+def _suite(args: argparse.Namespace, out: Path) -> int:
+    from auv_bringup import suite
+
+    if args.suite != "paper":
+        print(f"auv simulate: unknown suite '{args.suite}'; allowed: paper", file=sys.stderr)
+        return 2
+    kinds = args.controllers.split(",") if args.controllers else list(suite.BASELINE_KINDS) + _rnf_kinds()
+    perturb = suite.parse_perturb(args.perturb)
+    seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else suite.EVAL_SEEDS
+    scns = suite.build_suite(kinds, seeds, perturb, duration=args.duration)
+    t0 = time.perf_counter()
+    rows = suite.run_many(scns, jobs=args.jobs, progress=not args.quiet)
+    wall = time.perf_counter() - t0
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "suite.json").write_text(json.dumps(rows, indent=1, default=float))
+    table = suite.format_table(rows)
+    (out / "suite_table.txt").write_text(table + "\n")
+    title = f"paper suite, perturb={perturb or 'none'}, seeds={list(seeds)}, {len(rows)} runs, {wall:.1f} s"
+    print(title)
+    print(table)
+    return 0
+
+
+def _rnf_kinds() -> list[str]:
+    try:
+        from auv_rnf_controller import rnf_factory  # noqa: F401
+    except ImportError:
+        return []
+    return ["rnf"]
+
+
+def _tune(args: argparse.Namespace) -> int:
+    from auv_bringup import tuning
+
+    doc = tuning.tune_all(max_evals=args.max_evals, jobs=args.jobs,
+                          channels=tuple(args.channels.split(",")), variants=tuple(args.variants.split(",")))
+    path = Path(args.out) if args.out else tuning.TUNED_GAINS_FILE
+    tuning.write_gains(doc, path)
+    print(f"tuned gains written to {path}")
+    return 0
+
+
+def _run_paper(args: argparse.Namespace) -> int:
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    out = Path(args.runs) / stamp
+    ns = argparse.Namespace(suite="paper", controllers=None, perturb=None, seeds=None, duration=600.0,
+                            jobs=None, quiet=False)
+    rc = _suite(ns, out)
+    latest = Path(args.runs) / "latest"
+    if latest.is_symlink() or latest.exists():
+        latest.unlink()
+    latest.symlink_to(stamp)
+    print(f"results in {out} (runs/latest)")
+    return rc
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="auv", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("simulate", help="run one scenario offline, or the paper suite")
+    s.add_argument("scenario", nargs="?", help="scenario YAML file")
+    s.add_argument("--out", required=True, help="output directory")
+    s.add_argument("--suite", help="run a suite instead: paper")
+    s.add_argument("--controllers", help="comma list of controller kinds (suite)")
+    s.add_argument("--perturb", help="scale coefficients, e.g. N_r=0.7,M_q=0.7 (suite)")
+    s.add_argument("--seeds", help="comma list of seeds (suite; default the evaluation seeds)")
+    s.add_argument("--seed", type=int, help="override the scenario's seed")
+    s.add_argument("--duration", type=float, default=600.0, help="run length [s] (suite)")
+    s.add_argument("--jobs", type=int, help="parallel processes (default: all cores)")
+    s.add_argument("--quiet", action="store_true", help="no progress bar")
+    s.set_defaults(func=_simulate)
+    t = sub.add_parser("tune", help="tune the baseline PIDs on the tuning seeds")
+    t.add_argument("--max-evals", type=int, default=60)
+    t.add_argument("--jobs", type=int)
+    t.add_argument("--channels", default="rudder,yaw,pitch,depth")
+    t.add_argument("--variants", default="plain,ff")
+    t.add_argument("--out", help="gains file (default: the package's tuned_gains.yaml)")
+    t.set_defaults(func=_tune)
+    r = sub.add_parser("run-paper", help="the main job: the paper suite into runs/<timestamp>")
+    r.add_argument("--runs", default="runs")
+    r.set_defaults(func=_run_paper)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except ScenarioError as exc:
+        print(f"auv: scenario error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("auv: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

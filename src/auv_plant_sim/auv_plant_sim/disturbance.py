@@ -1,0 +1,109 @@
+"""Seeded disturbances: first-order Gauss–Markov processes (Fossen 2011, ch. 8).
+
+A Gauss–Markov process ẋ = −x/τ + w with stationary standard deviation σ is sampled
+exactly: x_{k+1} = a x_k + σ √(1 − a²) n_k, a = e^{−h/τ}. Samples are made in blocks
+(scipy.signal.lfilter carrying its state), so a process gives the same numbers however
+long the run and however it is stepped.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+from scipy.signal import lfilter
+
+BLOCK = 4096
+
+
+class GaussMarkov:
+    """First-order Gauss–Markov process with mean ``mean``, stationary std ``sigma``."""
+
+    def __init__(self, sigma: float, tau: float, h: float, rng: np.random.Generator, mean: float = 0.0):
+        if sigma < 0 or tau <= 0 or h <= 0:
+            raise ValueError(f"GaussMarkov needs sigma >= 0, tau > 0, h > 0 (got {sigma}, {tau}, {h})")
+        self.sigma, self.tau, self.h, self.mean = sigma, tau, h, mean
+        self.a = math.exp(-h / tau)
+        self._rng = rng
+        self._x = sigma * rng.standard_normal()
+        self._block = np.empty(0)
+        self._i = 0
+
+    def _refill(self) -> None:
+        drive = self.sigma * math.sqrt(1.0 - self.a**2) * self._rng.standard_normal(BLOCK)
+        block, zf = lfilter([1.0], [1.0, -self.a], drive, zi=[self.a * self._x])
+        self._x = block[-1]
+        self._block, self._i = block, 0
+
+    def next(self) -> float:
+        """The next sample (one step h later)."""
+        if self._i >= self._block.size:
+            if self.sigma == 0.0:
+                return self.mean
+            self._refill()
+        v = self._block[self._i]
+        self._i += 1
+        return self.mean + float(v)
+
+
+@dataclass(frozen=True)
+class DisturbanceConfig:
+    """Disturbance levels (SI, angles in rad). Zero sigma switches a process off."""
+
+    current_speed: float = 0.0          # mean horizontal current [m/s]
+    current_speed_sigma: float = 0.0    # [m/s]
+    current_speed_tau: float = 60.0     # [s]
+    current_direction: float = 0.0      # mean direction the current flows to, from north [rad]
+    current_direction_sigma: float = 0.0  # [rad]
+    current_direction_tau: float = 120.0  # [s]
+    vertical_current_sigma: float = 0.0  # w_c, positive down [m/s]
+    vertical_current_tau: float = 30.0   # [s]
+    yaw_moment_sigma: float = 0.0       # N_ext [N·m]
+    yaw_moment_tau: float = 5.0         # [s]
+    pitch_moment_sigma: float = 0.0     # M_ext [N·m]
+    pitch_moment_tau: float = 5.0       # [s]
+    noise_yaw: float = 0.0              # sensor noise std [rad]
+    noise_pitch: float = 0.0            # [rad]
+    noise_depth: float = 0.0            # [m]
+    noise_fins: float = 0.0             # [rad]
+
+    @classmethod
+    def from_dict(cls, d: dict | None) -> DisturbanceConfig:
+        d = dict(d or {})
+        names = [f.name for f in fields(cls)]
+        bad = sorted(set(d) - set(names))
+        if bad:
+            raise ValueError(f"disturbance: unknown key(s) {bad}; allowed: {', '.join(names)}")
+        out = {}
+        for k, v in d.items():
+            v = float(v)
+            if not math.isfinite(v):
+                raise ValueError(f"disturbance.{k}: must be finite, got {v}")
+            if (k.endswith("sigma") or k.startswith("noise") or k == "current_speed") and v < 0:
+                raise ValueError(f"disturbance.{k}: must be >= 0, got {v}")
+            if k.endswith("tau") and v <= 0:
+                raise ValueError(f"disturbance.{k}: must be > 0 s, got {v}")
+            out[k] = v
+        return cls(**out)
+
+
+class Disturbances:
+    """All processes of one run, each on its own child generator of the run's seed."""
+
+    def __init__(self, cfg: DisturbanceConfig, h: float, seed: int) -> None:
+        self.cfg = cfg
+        rngs = [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(6)]
+        self.speed = GaussMarkov(cfg.current_speed_sigma, cfg.current_speed_tau, h, rngs[0], cfg.current_speed)
+        self.direction = GaussMarkov(cfg.current_direction_sigma, cfg.current_direction_tau, h, rngs[1],
+                                     cfg.current_direction)
+        self.vertical = GaussMarkov(cfg.vertical_current_sigma, cfg.vertical_current_tau, h, rngs[2])
+        self.yaw_moment = GaussMarkov(cfg.yaw_moment_sigma, cfg.yaw_moment_tau, h, rngs[3])
+        self.pitch_moment = GaussMarkov(cfg.pitch_moment_sigma, cfg.pitch_moment_tau, h, rngs[4])
+        self.noise_rng = rngs[5]
+
+    def sensor_noise(self) -> np.ndarray:
+        """Noise for [yaw, pitch, depth, rudder, stern], one draw per measurement."""
+        c = self.cfg
+        scale = np.array([c.noise_yaw, c.noise_pitch, c.noise_depth, c.noise_fins, c.noise_fins])
+        return scale * self.noise_rng.standard_normal(5)

@@ -1,0 +1,151 @@
+"""The simulated vehicle: steering and dive-plane models, fin servos, disturbances, sensors.
+
+One class holds the parameter set and one :meth:`Vehicle.step`, in the spirit of Fossen's
+PythonVehicleSimulator. The offline closed loop and the ``plant_sim`` node both drive it,
+so they produce the same numbers for the same scenario and seed.
+
+Each step of length h: the fin servos move towards the command (lag, rate limit,
+saturation), then both linear models advance by the exact zero-order-hold solution with
+the new fin angles and the disturbances held over the step, then position over ground
+is integrated from the heading, the relative sway and the current.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from auv_plant_sim.disturbance import DisturbanceConfig, Disturbances
+from auv_plant_sim.models import LinearModel, discretize, dive_model, steering_model
+from auv_plant_sim.params import VehicleParams
+from auv_plant_sim.servo import FinServos
+
+# A linear model is meaningless far from its operating point; past these a subsystem
+# (steering or dive plane) is declared diverged and its state frozen
+# (|v| m/s, |r| rad/s, |q| rad/s, |θ| rad). The other subsystem runs on.
+DIVERGENCE_LIMITS = {"v": 20.0, "r": 3.0, "q": 3.0, "theta": math.pi / 2}
+
+
+def _block_model(steer: LinearModel, dive: LinearModel) -> tuple[np.ndarray, np.ndarray]:
+    """The 6-state system x = [v, r, ψ, q, θ, z] with inputs [δr, δs, Y, N, M, w_c]."""
+    A = np.zeros((6, 6))
+    A[:3, :3], A[3:, 3:] = steer.A, dive.A
+    B = np.zeros((6, 6))
+    B[:3, 0], B[3:, 1] = steer.B, dive.B
+    B[:3, 2:4], B[3:, 4:6] = steer.E, dive.E
+    return A, B
+
+
+class Vehicle:
+    """Linearised AUV with fins, disturbances and noisy sensors. SI units, radians."""
+
+    def __init__(self, params: VehicleParams, disturbance: DisturbanceConfig | None = None,
+                 seed: int = 0, dt: float = 0.01, initial: dict | None = None) -> None:
+        if not (dt > 0 and math.isfinite(dt)):
+            raise ValueError(f"plant dt must be > 0 s, got {dt}")
+        self.params, self.dt, self.seed = params, dt, seed
+        self.cfg = disturbance or DisturbanceConfig()
+        self.steer, self.dive = steering_model(params), dive_model(params)
+        self.Ad, self.Bd = discretize(*_block_model(self.steer, self.dive), dt)
+        self.servos = FinServos(params.fins, 2)
+        self._initial = dict(initial or {})
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the initial state and the start of every random stream."""
+        self.x = np.zeros(6)
+        for i, name in enumerate(("v", "r", "psi", "q", "theta", "z")):
+            self.x[i] = float(self._initial.get(name, 0.0))
+        self.servos.reset()
+        self.dist = Disturbances(self.cfg, self.dt, self.seed)
+        self.t = 0.0
+        self.k = 0
+        self.north = self.east = 0.0
+        self.steer_diverged = False
+        self.dive_diverged = False
+        self.rejected_commands = 0
+        self._last_cmd = (0.0, 0.0)
+        self._v_current = self._cross_current(0.0, 0.0)
+        self._w = np.zeros(4)
+        self._u = np.zeros(6)
+
+    def _cross_current(self, speed: float, direction: float) -> float:
+        return speed * math.sin(direction - self.x[2])
+
+    def step(self, command: tuple[float, float] | np.ndarray) -> None:
+        """Advance one dt with fin commands (rudder, stern) [rad]; non-finite ones are rejected."""
+        cmd = tuple(float(c) for c in command)
+        if len(cmd) != 2 or not (math.isfinite(cmd[0]) and math.isfinite(cmd[1])):
+            self.rejected_commands += 1
+            cmd = self._last_cmd
+        self._last_cmd = cmd
+        fins = self.servos.step(cmd, self.dt)
+        self._advance(fins)
+        self.k += 1
+        self.t = self.k * self.dt
+
+    def _advance(self, fins: np.ndarray) -> None:
+        d, p = self.dist, self.params
+        speed, direction = d.speed.next(), d.direction.next()
+        v_c = self._cross_current(speed, direction)
+        v_c_dot = (v_c - self._v_current) / self.dt
+        self._v_current = v_c
+        # A changing cross current accelerates the water, not the hull: −M_RB ν̇_c.
+        self._w[0] = -p["m"] * v_c_dot
+        self._w[1] = -p["m"] * p["x_G"] * v_c_dot + d.yaw_moment.next()
+        self._w[2] = d.pitch_moment.next()
+        self._w[3] = d.vertical.next()
+        self._u[:2] = fins
+        self._u[2:] = self._w
+        u = self._u
+        psi, v = self.x[2], self.x[0]
+        x_new = self.Ad @ self.x + self.Bd @ u
+        self._check_divergence(x_new)
+        if self.steer_diverged:
+            x_new[:3] = self.x[:3]
+        if self.dive_diverged:
+            x_new[3:] = self.x[3:]
+        self.x = x_new
+        u0 = p["u0"]
+        self.north += self.dt * (u0 * math.cos(psi) - v * math.sin(psi) + speed * math.cos(direction))
+        self.east += self.dt * (u0 * math.sin(psi) + v * math.cos(psi) + speed * math.sin(direction))
+
+    def _check_divergence(self, x: np.ndarray) -> None:
+        v, r, psi, q, theta, z = x.tolist()
+        lim = DIVERGENCE_LIMITS
+        # `not (a <= b)` is also true for NaN.
+        if not (abs(v) <= lim["v"] and abs(r) <= lim["r"] and math.isfinite(psi)):
+            self.steer_diverged = True
+        if not (abs(q) <= lim["q"] and abs(theta) <= lim["theta"] and math.isfinite(z)):
+            self.dive_diverged = True
+
+    def diverged(self, channel: str) -> bool:
+        """Whether the subsystem a channel controls has left the model's range (rudder: never)."""
+        if channel == "yaw":
+            return self.steer_diverged
+        if channel in ("pitch", "depth"):
+            return self.dive_diverged
+        return False
+
+    @property
+    def fins(self) -> np.ndarray:
+        return self.servos.angle
+
+    def measure(self) -> dict[str, float]:
+        """Noisy sensor readings (one noise draw per call): yaw, pitch, depth, rudder, stern."""
+        n = self.dist.sensor_noise()
+        return {
+            "roll": 0.0,
+            "yaw": float(self.x[2] + n[0]),
+            "pitch": float(self.x[4] + n[1]),
+            "depth": float(self.x[5] + n[2]),
+            "rudder": float(self.fins[0] + n[3]),
+            "stern": float(self.fins[1] + n[4]),
+            "north": self.north,
+            "east": self.east,
+        }
+
+    def true_state(self) -> dict[str, np.ndarray]:
+        """Noise-free state for the LQI oracle: steer [v, r, ψ], dive [q, θ, z], fins [δr, δs]."""
+        return {"steer": self.x[:3].copy(), "dive": self.x[3:].copy(), "fins": self.fins.copy()}

@@ -1,0 +1,47 @@
+"""Depth through a cascade: an outer depth PID sets the pitch reference of an inner controller.
+
+ż = −u₀ θ, so going deeper needs the nose down: the outer loop's plant sign is −1 and its
+output, the pitch reference, is clamped to ±``theta_max``. With ``feedforward`` the pitch
+that holds the reference depth rate, θ_ff = −ż_r/u₀, is added at every preview time, so
+an inner controller that looks ahead (the RNF's y_r(k+d)) gets a meaningful preview.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from auv_rnf_controller.base import ControlOutput, Controller, Observation
+from auv_rnf_controller.pid import Pid
+
+
+class DepthCascade:
+    """Controller protocol on the depth channel; the inner controller runs on pitch."""
+
+    def __init__(self, outer: Pid, inner: Controller, u0: float, feedforward: bool) -> None:
+        if outer.channel != "depth" or inner.channel != "pitch":
+            raise ValueError("depth cascade needs an outer depth PID and an inner pitch controller")
+        self.channel, self.dt = "depth", inner.dt
+        self.outer, self.inner, self.u0, self.feedforward = outer, inner, u0, feedforward
+
+    def reset(self) -> None:
+        self.outer.reset()
+        self.inner.reset()
+
+    def _theta_ff(self, refs: tuple[float, ...], i: int) -> float:
+        if not self.feedforward or len(refs) < 2:
+            return 0.0
+        j = min(i, len(refs) - 2)
+        return -(refs[j + 1] - refs[j]) / (self.dt * self.u0)
+
+    def step(self, obs: Observation) -> ControlOutput:
+        correction = self.outer.step(obs)
+        refs = (obs.ref,) + tuple(obs.ref_preview)
+        theta_ref = correction.u + self._theta_ff(refs, 0)
+        preview = tuple(correction.u + self._theta_ff(refs, i + 1) for i in range(len(obs.ref_preview)))
+        inner_obs = replace(obs, ref=theta_ref, ref_preview=preview, meas=obs.meas)
+        out = self.inner.step(inner_obs)
+        status = dict(out.status)
+        status["theta_ref"] = theta_ref
+        status["outer_saturated"] = correction.status.get("saturated", 0.0)
+        return ControlOutput(out.u, status)
+

@@ -1,0 +1,152 @@
+"""LQI oracle: discrete LQR with integral action on the true (also a perturbed) model.
+
+It reads the simulator's noise-free state (``Observation.true_state``), so it shows how
+far from the best achievable each controller is; no real vehicle offers it. The design
+model includes the fin servo lag as a state (its rate limit and saturation are not
+linear and are left out). Reference tracking: the state is driven towards the
+reference trajectory's steady state x_r(r, ṙ, r̈) with the feedforward fin u_r that holds
+it, and the integrator removes what the feedforward misses. Anti-windup: the integrator
+is frozen while the command is saturated and the error would drive it further.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import solve_discrete_are
+
+from auv_plant_sim.models import discretize, dive_model, steering_model
+from auv_plant_sim.params import VehicleParams
+from auv_rnf_controller.base import ControlOutput, Observation, channel_error
+
+
+@dataclass(frozen=True)
+class LqiWeights:
+    """Cost weights: output error [1/unit²], integral, fin command [1/rad²]."""
+
+    q_output: float = 1000.0
+    q_rate: float = 1.0
+    q_integral: float = 100.0
+    r_input: float = 1.0
+
+
+# Chosen on tuning seed 101 (200 s sine runs, the suite's disturbance): the largest
+# output weights that keep the fins out of saturation; yaw one step softer, since at
+# 1000 the oracle saturated on random references and the unstable yaw ran away on
+# tuning seeds too (docs/tuning.md).
+DEFAULT_WEIGHTS = {
+    "rudder": LqiWeights(q_output=1000.0, q_rate=0.0, q_integral=100.0, r_input=1.0),
+    "yaw": LqiWeights(q_output=300.0, q_rate=1.0, q_integral=30.0, r_input=1.0),
+    "pitch": LqiWeights(q_output=1000.0, q_rate=1.0, q_integral=100.0, r_input=1.0),
+    "depth": LqiWeights(q_output=10.0, q_rate=1.0, q_integral=1.0, r_input=1.0),
+}
+
+
+def _channel_model(p: VehicleParams, channel: str) -> tuple[np.ndarray, np.ndarray, int, list[int]]:
+    """Continuous (A, B) over [plant states…, δ], the output index, and plant-state indices used."""
+    tau = p.fins.time_constant
+    if channel == "rudder":
+        return np.array([[-1.0 / tau]]), np.array([1.0 / tau]), 0, []
+    if channel == "yaw":
+        m, idx, out = steering_model(p), [0, 1, 2], 2
+    elif channel == "pitch":
+        m, idx, out = dive_model(p), [0, 1], 1
+    else:
+        m, idx, out = dive_model(p), [0, 1, 2], 2
+    n = len(idx)
+    A = np.zeros((n + 1, n + 1))
+    A[:n, :n] = m.A[np.ix_(idx, idx)]
+    A[:n, n] = m.B[idx]
+    A[n, n] = -1.0 / tau
+    B = np.zeros(n + 1)
+    B[n] = 1.0 / tau
+    return A, B, out, idx
+
+
+def lqi_gain(A: np.ndarray, B: np.ndarray, out: int, dt: float, w: LqiWeights,
+             rate_index: int | None) -> np.ndarray:
+    """Discrete LQI gain over [x, ∫e] for the ZOH model at dt."""
+    Ad, Bd = discretize(A, B, dt)
+    n = A.shape[0]
+    Aa = np.eye(n + 1)
+    Aa[:n, :n] = Ad
+    Aa[n, out] = -dt  # ∫(r − y): the state error is x − x_r, so the integrator sees −y
+    Ba = np.concatenate((Bd, [0.0])).reshape(-1, 1)
+    Q = np.zeros((n + 1, n + 1))
+    Q[out, out] = w.q_output
+    if rate_index is not None:
+        Q[rate_index, rate_index] = w.q_rate
+    Q[n, n] = w.q_integral
+    R = np.array([[w.r_input]])
+    P = solve_discrete_are(Aa, Ba, Q, R)
+    return np.linalg.solve(R + Ba.T @ P @ Ba, Ba.T @ P @ Aa).ravel()
+
+
+class Lqi:
+    """Controller protocol; needs ``obs.true_state``."""
+
+    def __init__(self, channel: str, params: VehicleParams, dt: float, u_max: float,
+                 weights: LqiWeights | None = None) -> None:
+        self.channel, self.dt, self.u_max, self.p = channel, dt, u_max, params
+        self.A, self.B, self.out, self.idx = _channel_model(params, channel)
+        rate = {"yaw": 1, "pitch": 0, "depth": 1}.get(channel)
+        self.K = lqi_gain(self.A, self.B, self.out, dt, weights or DEFAULT_WEIGHTS[channel], rate)
+        if channel == "yaw":
+            # Steady turn at unit yaw rate: 0 = A[:2] x + B δ solved for (v, δ); scales with ψ̇_r.
+            M = np.column_stack((self.A[:2, 0], self.A[:2, 3]))
+            self._turn = np.linalg.solve(M, -self.A[:2, 1])
+        self.reset()
+
+    def reset(self) -> None:
+        self.integral = 0.0
+
+    def _state(self, obs: Observation) -> np.ndarray:
+        ts = obs.true_state
+        if ts is None:
+            raise ValueError("the LQI oracle needs the simulator's true state (true_state)")
+        fins = ts["fins"]
+        if self.channel == "rudder":
+            return np.array([fins[0]])
+        plant = ts["steer"] if self.channel == "yaw" else ts["dive"]
+        delta = fins[0] if self.channel == "yaw" else fins[1]
+        return np.concatenate((plant[self.idx], [delta]))
+
+    def _derivatives(self, obs: Observation) -> tuple[float, float]:
+        seq = np.array((obs.ref,) + tuple(obs.ref_preview[:2]))
+        d1 = (seq[1] - seq[0]) / self.dt if seq.size > 1 else 0.0
+        d2 = (seq[2] - 2 * seq[1] + seq[0]) / self.dt**2 if seq.size > 2 else 0.0
+        return d1, d2
+
+    def _reference_state(self, obs: Observation) -> np.ndarray:
+        """Steady trajectory state x_r (incl. the feedforward fin angle) for r, ṙ, r̈."""
+        r, (r1, r2) = obs.ref, self._derivatives(obs)
+        n = self.A.shape[0]
+        xr = np.zeros(n)
+        xr[self.out] = r
+        if self.channel == "yaw":
+            xr[1] = r1
+            xr[0], xr[3] = self._turn * r1
+        elif self.channel == "pitch":
+            xr[0] = r1
+            xr[2] = -(self.A[0, 0] * r1 + self.A[0, 1] * r) / self.A[0, 2]
+        elif self.channel == "depth":
+            u0 = self.p["u0"]
+            theta_r, q_r = -r1 / u0, -r2 / u0
+            xr[0], xr[1] = q_r, theta_r
+            xr[3] = -(self.A[0, 0] * q_r + self.A[0, 1] * theta_r) / self.A[0, 3]
+        return xr
+
+    def step(self, obs: Observation) -> ControlOutput:
+        x = self._state(obs)
+        xr = self._reference_state(obs)
+        e = channel_error(self.channel, obs.ref, x[self.out])
+        dx = x - xr
+        dx[self.out] = -e
+        u_ff = xr[-1]
+        u = u_ff - self.K[:-1] @ dx - self.K[-1] * self.integral
+        u_sat = min(max(u, -self.u_max), self.u_max)
+        pushing = (u > self.u_max and -self.K[-1] * e > 0) or (u < -self.u_max and -self.K[-1] * e < 0)
+        if not pushing:
+            self.integral += self.dt * e
+        return ControlOutput(float(u_sat), {"saturated": float(u_sat != u), "error": e})

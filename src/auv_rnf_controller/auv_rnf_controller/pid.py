@@ -1,0 +1,115 @@
+"""PID with clamp, back-calculation anti-windup, filtered derivative on the measurement.
+
+In the spirit of ros2_control's control_toolbox PID, every limit spelled out:
+
+* ``v = Kp·e + I + D`` with e = r − y (wrapped for yaw) and D the derivative of −y,
+  low-pass filtered with time constant ``Kd/(Kp·N)`` (N = ``derivative_filter``);
+* the output is clamped to ±``u_max``;
+* back-calculation anti-windup: ``I ← I + dt·(Ki·e + (v_sat − v)/Tt)`` with tracking time
+  Tt (default √(Ti·Td), or Ti/2 without derivative), so the integrator stops winding
+  while the fins are saturated;
+* optional reference feedforward for a fair comparison with the RNF (which sees
+  y_r(k+d)): the error uses the reference ``preview_steps`` samples ahead, and
+  ``kff_rate`` times the reference rate is added;
+* the command is ``plant_sign · v_sat`` (see :mod:`auv_rnf_controller.base`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+from auv_rnf_controller.base import ControlOutput, Observation, channel_error, wrap_angle
+
+
+@dataclass(frozen=True)
+class PidGains:
+    kp: float
+    ki: float = 0.0
+    kd: float = 0.0
+    derivative_filter: float = 10.0  # N: derivative filter bandwidth = N·Kp/Kd
+    tracking_time: float | None = None  # Tt [s]; None for the default
+    preview_steps: int = 0
+    kff_rate: float = 0.0
+
+    @classmethod
+    def from_dict(cls, d: dict, where: str = "pid") -> PidGains:
+        names = [f.name for f in fields(cls)]
+        bad = sorted(set(d) - set(names))
+        if bad:
+            raise ValueError(f"{where}: unknown key(s) {bad}; allowed: {', '.join(names)}")
+        if "kp" not in d:
+            raise ValueError(f"{where}: 'kp' is required")
+        out = dict(d)
+        for k, v in out.items():
+            if v is None:
+                continue
+            if not math.isfinite(float(v)):
+                raise ValueError(f"{where}.{k}: must be finite, got {v}")
+            if k in ("kp", "ki", "kd", "kff_rate") and float(v) < 0:
+                raise ValueError(f"{where}.{k}: must be >= 0, got {v}")
+            if k in ("derivative_filter", "tracking_time") and float(v) <= 0:
+                raise ValueError(f"{where}.{k}: must be > 0, got {v}")
+        if int(out.get("preview_steps", 0)) < 0:
+            raise ValueError(f"{where}.preview_steps: must be >= 0, got {out['preview_steps']}")
+        out["preview_steps"] = int(out.get("preview_steps", 0))
+        return cls(**out)
+
+
+class Pid:
+    """Discrete PID for one channel; implements the Controller protocol."""
+
+    def __init__(self, channel: str, gains: PidGains, dt: float, u_max: float, plant_sign: float) -> None:
+        if not dt > 0:
+            raise ValueError(f"pid: dt must be > 0 s, got {dt}")
+        self.channel, self.gains, self.dt, self.u_max, self.sign = channel, gains, dt, u_max, plant_sign
+        g = gains
+        ti = g.kp / g.ki if g.ki > 0 else math.inf
+        td = g.kd / g.kp if g.kp > 0 else 0.0
+        if g.tracking_time is not None:
+            self.tt = g.tracking_time
+        elif math.isfinite(ti):
+            self.tt = math.sqrt(ti * td) if td > 0 else ti / 2.0
+        else:
+            self.tt = math.inf
+        self.tf = td / g.derivative_filter if td > 0 else 0.0
+        self.reset()
+
+    def reset(self) -> None:
+        self.i_term = 0.0
+        self.d_term = 0.0
+        self.y_prev: float | None = None
+
+    def _reference(self, obs: Observation) -> tuple[float, float]:
+        """Reference used in the error (possibly previewed) and its rate."""
+        n = self.gains.preview_steps
+        seq = (obs.ref,) + tuple(obs.ref_preview)
+        r = seq[min(n, len(seq) - 1)]
+        rate = (seq[1] - seq[0]) / self.dt if len(seq) > 1 else 0.0
+        return r, rate
+
+    def _derivative(self, y: float) -> float:
+        if self.y_prev is None or self.gains.kd == 0.0:
+            self.y_prev = y
+            return 0.0
+        dy = y - self.y_prev
+        if self.channel == "yaw":
+            dy = wrap_angle(dy)
+        self.y_prev = y
+        raw = -self.gains.kd * dy / self.dt
+        a = self.dt / (self.tf + self.dt)
+        self.d_term += a * (raw - self.d_term)
+        return self.d_term
+
+    def step(self, obs: Observation) -> ControlOutput:
+        g = self.gains
+        y = obs.meas.output(self.channel)
+        r, rate = self._reference(obs)
+        e = channel_error(self.channel, r, y)
+        d = self._derivative(y)
+        v = g.kp * e + self.i_term + d + g.kff_rate * rate
+        v_sat = min(max(v, -self.u_max), self.u_max)
+        if g.ki > 0:
+            back = (v_sat - v) / self.tt if math.isfinite(self.tt) else 0.0
+            self.i_term += self.dt * (g.ki * e + back)
+        return ControlOutput(self.sign * v_sat, {"saturated": float(v_sat != v), "error": e})

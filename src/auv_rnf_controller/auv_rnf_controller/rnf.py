@@ -1,0 +1,448 @@
+"""Robust neural feedback (RNF) controller: u = u_r + u_NN (paper eq. 5).
+
+* u_r = (K_P e + K_D ė)·e^{−R t} (eq. 6), t counted from the last reset, ė filtered
+  (first order, ``d_filter_tau``) and by default taken on the measurement (ė = −ẏ), so
+  a reference step gives no derivative kick. The PD part must stabilise the loop alone:
+  the yaw plant is open-loop unstable and the network may be switched off at any step.
+* u_NN comes from a NARMA-L2 model of the loop it sits in: the plant seen through the
+  PD, with u_r as an exogenous input of φ and u_NN as the controlled input, so its g is
+  identifiable from closed-loop data with a dither (:func:`pretrain`). The network runs
+  every ``nn_period`` controller steps and aims at the reference model
+  e(k+d) = ρ·e(k), using the previewed y_r(k+d).
+* Online identification: a sliding window of the last ``window`` NN samples, with
+  ``online_iters`` iRprop+ iterations per controller step and a small step cap.
+* Guard: if the running RMS of the d-step prediction error passes ``pred_err_max``, or
+  the normalised g leaves [g_min, g_max], or anything is non-finite, u_NN is
+  rate-limited back to zero and u = u_r (``fallback``); it re-engages with hysteresis.
+
+All of it works in positive-gain coordinates (v raises y) and commands
+u = plant_sign·v (see :mod:`auv_rnf_controller.base`). Yaw is unwrapped internally.
+Status values are in command units (``u_r``, ``u_nn``) and in y units (``nn_pred_err``
+= y(k) − ŷ(k), the latest d-step prediction error, NaN until the first one).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+
+import numpy as np
+
+from auv_rnf_controller.base import CHANNELS, ControlOutput, Observation, channel_error, wrap_angle
+from auv_rnf_controller.narma_l2 import Dataset, NarmaConfig, NarmaL2, reference_target
+from auv_rnf_controller.rprop import Rprop
+
+MODES = ("rnf", "pd", "excite")
+DERIVATIVES = ("measurement", "error")
+_INF = math.inf
+
+# name: (kind, low, high, low inclusive) for numbers, or ("choice", allowed) for strings.
+_SPEC: dict[str, tuple] = {
+    "channel": ("choice", CHANNELS),
+    "dt": ("float", 0.0, _INF, False),
+    "kp": ("float", 0.0, _INF, True),
+    "kd": ("float", 0.0, _INF, True),
+    "r_decay": ("float", 0.0, _INF, True),
+    "derivative": ("choice", DERIVATIVES),
+    "d_filter_tau": ("float", 0.0, _INF, True),
+    "u_max": ("float", 0.0, _INF, False),
+    "mode": ("choice", MODES),
+    "nn_period": ("int", 1, 1000, True),
+    "d": ("int", 1, 50, True),
+    "n_y": ("int", 1, 20, True),
+    "n_u": ("int", 1, 20, True),
+    "n_r": ("int", 1, 20, True),
+    "n_hidden": ("int", 1, 200, True),
+    "increments": ("bool",),
+    "y_level": ("optbool",),
+    "g_min": ("float", 0.0, _INF, False),
+    "g_max": ("float", 0.0, _INF, False),
+    "rho": ("float", 0.0, 1.0, True),
+    "lam_du": ("float", 0.0, _INF, True),
+    "u_nn_max": ("float", 0.0, _INF, True),
+    "du_nn_max": ("float", 0.0, _INF, False),
+    "window": ("int", 20, 100000, True),
+    "online": ("bool",),
+    "online_iters": ("int", 0, 100, True),
+    "online_min_rows": ("int", 1, 100000, True),
+    "online_delta0": ("float", 0.0, _INF, False),
+    "online_delta_max": ("float", 0.0, _INF, False),
+    "alpha": ("optfloat", -20.0, 20.0, True),
+    "pred_err_max": ("float", 0.0, _INF, False),
+    "pred_err_tau": ("float", 0.0, _INF, False),
+    "pretrain_iters": ("int", 1, 10**7, True),
+    "dither_amplitude": ("float", 0.0, _INF, True),
+    "dither_hold": ("int", 1, 10000, True),
+    "seed": ("int", 0, 2**63 - 1, True),
+}
+
+
+@dataclass(frozen=True)
+class RnfConfig:
+    """Every RNF setting. Angles in rad, times in s; g bounds in the network's normalised units."""
+
+    channel: str = "yaw"
+    dt: float = 0.05                 # controller sample time
+    kp: float = 10.0                 # eq. 6
+    kd: float = 7.0
+    r_decay: float = 1e-4            # R of e^{−Rt}
+    derivative: str = "measurement"  # ė = −ẏ ("measurement") or the error's own derivative
+    d_filter_tau: float = 0.1        # derivative low-pass time constant (0 = none)
+    u_max: float = math.radians(25.0)  # total command clamp (the fin limit)
+    mode: str = "rnf"                # "rnf", "pd" (u_NN = 0) or "excite" (u_NN = dither, for pre-training)
+    nn_period: int = 2               # NN sample time = nn_period·dt
+    d: int = 3                       # prediction horizon in NN steps
+    n_y: int = 3                     # φ: y(k..k−n_y+1)
+    n_u: int = 3                     # φ: u_NN(k−1..k−n_u+1)
+    n_r: int = 2                     # φ: u_r(k..k−n_r+1)
+    n_hidden: int = 10
+    increments: bool = True          # target y(k+d) − y(k), differenced inputs
+    y_level: bool | None = None      # y(k) itself in φ; None: False for yaw, True otherwise
+    g_min: float = 0.05
+    g_max: float = 50.0              # guard: fall back if normalised g exceeds this
+    rho: float = 0.8                 # reference model e(k+d) = ρ·e(k)
+    lam_du: float = 0.1              # penalty on changes of u_NN (normalised units)
+    u_nn_max: float = math.radians(8.0)
+    du_nn_max: float = math.radians(3.0)  # per NN step
+    window: int = 300                # online window, NN samples
+    online: bool = True
+    online_iters: int = 1            # iRprop+ iterations per controller step
+    online_min_rows: int = 50
+    online_delta0: float = 0.001
+    online_delta_max: float = 0.005
+    alpha: float | None = None       # weight decay 10^−α Σw² (None: off)
+    pred_err_max: float = 0.05       # guard on the running RMS d-step prediction error [y units]
+    pred_err_tau: float = 3.0        # its averaging time
+    pretrain_iters: int = 1500
+    dither_amplitude: float = math.radians(2.5)
+    dither_hold: int = 3             # NN steps per dither level
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        for name, spec in _SPEC.items():
+            _check(name, getattr(self, name), spec)
+        if self.online_delta0 > self.online_delta_max:
+            raise ValueError(f"rnf.online_delta0: must be <= online_delta_max ({self.online_delta_max}), "
+                             f"got {self.online_delta0}")
+        if self.g_max <= self.g_min:
+            raise ValueError(f"rnf.g_max: must be > g_min ({self.g_min}), got {self.g_max}")
+
+    @classmethod
+    def from_dict(cls, d: dict | None) -> RnfConfig:
+        """Build from a mapping (e.g. a scenario's ``controller`` block); unknown keys are errors."""
+        d = dict(d or {})
+        names = [f.name for f in fields(cls)]
+        bad = sorted(set(d) - set(names))
+        if bad:
+            raise ValueError(f"rnf: unknown key(s) {bad}; allowed: {', '.join(names)}")
+        for k, v in d.items():
+            _check(k, v, _SPEC[k])
+        out = {k: (float(v) if _SPEC[k][0] in ("float", "optfloat") and v is not None else v)
+               for k, v in d.items()}
+        return cls(**out)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @property
+    def nn_dt(self) -> float:
+        return self.nn_period * self.dt
+
+    def network_config(self) -> NarmaConfig:
+        """The NARMA-L2 structure these settings imply (g > 0: v raises y by construction)."""
+        level = self.y_level if self.y_level is not None else self.channel != "yaw"
+        return NarmaConfig(n_y=self.n_y, n_u=self.n_u, n_exo=1, n_x=self.n_r, n_hidden=self.n_hidden,
+                           d=self.d, increments=self.increments, y_level=level, g_sign=1.0, g_min=self.g_min)
+
+
+def _check(name: str, value: object, spec: tuple) -> None:
+    kind = spec[0]
+    if kind == "choice":
+        if value not in spec[1]:
+            raise ValueError(f"rnf.{name}: must be one of {', '.join(spec[1])}, got {value!r}")
+        return
+    if kind in ("bool", "optbool"):
+        if not (isinstance(value, bool) or (kind == "optbool" and value is None)):
+            allowed = "true, false or null" if kind == "optbool" else "true or false"
+            raise ValueError(f"rnf.{name}: must be {allowed}, got {value!r}")
+        return
+    if kind == "optfloat" and value is None:
+        return
+    low, high, low_incl = spec[1], spec[2], spec[3]
+    is_int = isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+    is_num = is_int or isinstance(value, (float, np.floating))
+    if kind == "int" and not is_int:
+        raise ValueError(f"rnf.{name}: must be an integer in [{low}, {high}], got {value!r}")
+    if not is_num or not math.isfinite(float(value)):
+        raise ValueError(f"rnf.{name}: must be a finite number, got {value!r}")
+    v = float(value)
+    if not ((v >= low if low_incl else v > low) and v <= high):
+        lb = "[" if low_incl else "("
+        raise ValueError(f"rnf.{name}: must be in {lb}{low}, {high}], got {value!r}")
+
+
+class _Rows:
+    """The online training window: the last ``n`` complete normalised rows, stored contiguously."""
+
+    def __init__(self, n: int, p: int) -> None:
+        self.n = n
+        self.phi, self.u, self.t = np.empty((2 * n, p)), np.empty(2 * n), np.empty(2 * n)
+        self.end = 0
+
+    def append(self, phi_n: np.ndarray, u_n: float, t_n: float) -> None:
+        if self.end == 2 * self.n:
+            keep = self.n - 1
+            for a in (self.phi, self.u, self.t):
+                a[:keep] = a[self.end - keep:self.end]
+            self.end = keep
+        self.phi[self.end], self.u[self.end], self.t[self.end] = phi_n, u_n, t_n
+        self.end += 1
+
+    def __len__(self) -> int:
+        return min(self.end, self.n)
+
+    def view(self) -> Dataset:
+        a = self.end - len(self)
+        return Dataset(self.phi[a:self.end], self.u[a:self.end], self.t[a:self.end])
+
+
+class RnfController:
+    """PD + NARMA-L2 for one channel; implements :class:`auv_rnf_controller.base.Controller`."""
+
+    def __init__(self, config: RnfConfig | None = None, plant_sign: float = 1.0,
+                 network: NarmaL2 | str | Path | None = None) -> None:
+        self.config = config or RnfConfig()
+        if plant_sign not in (1.0, -1.0):
+            raise ValueError(f"rnf: plant_sign must be +1 or -1, got {plant_sign!r}")
+        self.channel, self.dt, self.sign = self.config.channel, self.config.dt, float(plant_sign)
+        self.network: NarmaL2 | None = None
+        if network is not None:
+            self.set_network(NarmaL2.load(network) if isinstance(network, (str, Path)) else network)
+        else:
+            self.reset()
+
+    # ----- network ----------------------------------------------------------------
+    def set_network(self, net: NarmaL2) -> None:
+        """Use ``net`` and reset; its weights now are what every :meth:`reset` returns to."""
+        want = self.config.network_config()
+        if net.config != want:
+            raise ValueError(f"rnf: network structure {net.config} does not match the settings {want}")
+        self.network = net
+        self._w0 = net.get_params()
+        self.reset()
+
+    def save_network(self, path: str | Path) -> None:
+        if self.network is None:
+            raise ValueError("rnf: no network to save")
+        self.network.save(path)
+
+    # ----- state ------------------------------------------------------------------
+    def reset(self) -> None:
+        c = self.config
+        self.k = 0
+        self.t0: float | None = None
+        self.y_prev_meas = self.y_unwrapped = 0.0
+        self.e_prev = 0.0
+        self.rate = 0.0
+        self.v_nn = 0.0
+        self.fallback = False
+        self.fallback_count = 0
+        self.pred_ms, self.pred_n, self.pred_err = 0.0, 0, math.nan
+        self.g_last = self.g_norm_last = math.nan
+        self.nn_saturated = False
+        lags = max(c.n_y, c.n_u, c.n_r) + 1
+        self.y_hist: deque[float] = deque(maxlen=lags)
+        self.r_hist: deque[float] = deque(maxlen=lags)
+        self.n_hist: deque[float] = deque(maxlen=lags)
+        self.pending: deque[tuple] = deque()
+        self.dither_rng = np.random.default_rng(c.seed)
+        self.dither = 0.0
+        self.nn_steps = 0
+        if self.network is not None:
+            self.network.set_params(self._w0)
+            self.rows = _Rows(c.window, self.network.config.n_features)
+            self.opt = Rprop(self.network.n_params, "irprop+", delta0=c.online_delta0,
+                             delta_max=c.online_delta_max)
+
+    # ----- PD part ----------------------------------------------------------------
+    def _pd(self, obs: Observation, y: float, e: float) -> float:
+        c = self.config
+        first = self.t0 is None
+        if first:
+            self.t0, self.y_prev_meas, self.y_unwrapped, self.e_prev = obs.t, y, y, e
+        dy = wrap_angle(y - self.y_prev_meas) if self.channel == "yaw" else y - self.y_prev_meas
+        self.y_unwrapped += dy
+        self.y_prev_meas = y
+        de = wrap_angle(e - self.e_prev) if self.channel == "yaw" else e - self.e_prev
+        self.e_prev = e
+        raw = (de if c.derivative == "error" else -dy) / self.dt
+        if not first:
+            self.rate += (self.dt / (c.d_filter_tau + self.dt)) * (raw - self.rate)
+        return (c.kp * e + c.kd * self.rate) * math.exp(-c.r_decay * (obs.t - self.t0))
+
+    # ----- NN part ----------------------------------------------------------------
+    def _aim(self, obs: Observation, y: float, e: float) -> float:
+        """Target of the model for y*(k+d) = y_r(k+d) − ρ e(k), using the reference preview."""
+        c = self.config
+        i = c.d * c.nn_period - 1
+        prev = obs.ref_preview
+        ref_ahead = prev[min(i, len(prev) - 1)] if prev else obs.ref
+        ahead = channel_error(self.channel, ref_ahead, y)
+        return reference_target(self.y_unwrapped, e, ahead, c.rho, c.increments)
+
+    def _update_pred_error(self) -> None:
+        """Close the oldest pending row once y(k+d) is known: prediction error and training row."""
+        c, net = self.config, self.network
+        if len(self.pending) < c.d:
+            return
+        phi_n, u_eff, y_then, y_hat = self.pending.popleft()
+        target = self.y_unwrapped - (y_then if c.increments else 0.0)
+        self.rows.append(phi_n, u_eff / net.u_scale, (target - net.t_mean) / net.t_scale)
+        if y_hat is None:
+            return
+        self.pred_err = target - y_hat
+        a = math.exp(-c.nn_dt / c.pred_err_tau)
+        self.pred_ms = a * self.pred_ms + (1.0 - a) * self.pred_err**2
+        self.pred_n += 1
+
+    def _guard(self, g_norm: float, ok: bool) -> bool:
+        """True if the network may act; counts entries into fallback (with hysteresis on re-entry)."""
+        c = self.config
+        rms = math.sqrt(self.pred_ms)
+        limit = c.pred_err_max * (0.7 if self.fallback else 1.0)
+        bad = not ok or not (c.g_min <= g_norm <= c.g_max) or (self.pred_n > 0 and rms > limit)
+        if bad and not self.fallback:
+            self.fallback_count += 1
+        self.fallback = bad
+        return not bad
+
+    def _nn_command(self, obs: Observation, y: float, e: float, phi: np.ndarray | None) -> tuple:
+        """u_NN in positive coordinates for this NN step, and the prediction (f, g) it implies."""
+        c = self.config
+        if c.mode == "excite":
+            if self.nn_steps % c.dither_hold == 0:
+                self.dither = float(self.dither_rng.uniform(-1.0, 1.0)) * c.dither_amplitude
+            fg = self.network.fg(phi) if phi is not None else None
+            return self.dither, (None if fg is None else (float(fg[0][0]), float(fg[1][0])))
+        if phi is None:
+            return 0.0, None
+        res = self.network.control(phi, self._aim(obs, y, e), self.v_nn, c.lam_du,
+                                   -c.u_nn_max, c.u_nn_max, c.du_nn_max)
+        self.g_last, self.g_norm_last = res.g, res.g_norm
+        ok = math.isfinite(res.u) and math.isfinite(res.f) and math.isfinite(res.g)
+        if c.mode == "rnf" and self._guard(res.g_norm, ok):
+            self.nn_saturated = res.saturated
+            return res.u, (res.f, res.g)
+        self.nn_saturated = False
+        back = min(max(0.0, self.v_nn - c.du_nn_max), self.v_nn + c.du_nn_max)
+        return (back if c.mode == "rnf" else 0.0), ((res.f, res.g) if ok else None)
+
+    def _nn_step(self, obs: Observation, y: float, e: float, v_r: float) -> tuple:
+        """One NN sample: history, pending rows, and the new u_NN; returns (u_NN, φ_n, prediction)."""
+        c = self.config
+        self.y_hist.append(self.y_unwrapped)
+        self.r_hist.append(v_r)
+        net = self.network
+        if net is not None:
+            self._update_pred_error()
+        phi = None
+        full = len(self.y_hist) >= c.n_y and len(self.r_hist) >= c.n_r and len(self.n_hist) >= c.n_u - 1
+        if net is not None and full:
+            phi = net.phi_now(np.array(self.y_hist), np.array(self.n_hist), np.array(self.r_hist))
+        if net is None and c.mode != "excite":
+            return 0.0, None, None
+        if net is None:
+            return self._nn_command(obs, y, e, None)[0], None, None
+        v_nn, fg = self._nn_command(obs, y, e, phi)
+        phi_n = None if phi is None else (phi - net.phi_mean) / net.phi_scale
+        return v_nn, phi_n, fg
+
+    def _after_clamp(self, v_nn_eff: float, phi_n: np.ndarray | None, fg: tuple | None) -> None:
+        """Record the u_NN the plant actually got (after the total clamp) for φ and training."""
+        self.n_hist.append(v_nn_eff)
+        if self.network is None:
+            return
+        y_then = self.y_unwrapped
+        y_hat = None if fg is None else fg[0] + fg[1] * v_nn_eff
+        if phi_n is not None:
+            self.pending.append((phi_n, v_nn_eff, y_then, y_hat))
+
+    def _train(self) -> None:
+        c = self.config
+        if self.network is None or not c.online or len(self.rows) < c.online_min_rows:
+            return
+        data = self.rows.view()
+        net = self.network
+        w = net.w
+        for _ in range(c.online_iters):
+            E, grad = net.loss_grad(w, data, c.alpha)
+            w = self.opt.step(w, grad, E / len(data))
+        if np.all(np.isfinite(w)):
+            net.w = w
+
+    # ----- the step ---------------------------------------------------------------
+    def step(self, obs: Observation) -> ControlOutput:
+        c = self.config
+        y = obs.meas.output(self.channel)
+        e = channel_error(self.channel, obs.ref, y)
+        v_r = self._pd(obs, y, e)
+        nn_now = self.k % c.nn_period == 0
+        if nn_now:
+            v_nn, phi_n, fg = self._nn_step(obs, y, e, v_r)
+            self.v_nn = v_nn
+        v = v_r + self.v_nn
+        v_sat = min(max(v, -c.u_max), c.u_max)
+        if nn_now:
+            self._after_clamp(v_sat - v_r, phi_n, fg)
+            self.nn_steps += 1
+        self._train()
+        self.k += 1
+        return ControlOutput(self.sign * v_sat, self._status(e, v_r, v_sat - v_r, v_sat != v))
+
+    def _status(self, e: float, v_r: float, v_nn_eff: float, clamped: bool) -> dict[str, float]:
+        return {
+            "e": e,
+            "u_r": self.sign * v_r,
+            "u_nn": self.sign * v_nn_eff,
+            "nn_pred_err": self.pred_err,
+            "nn_pred_rms": math.sqrt(self.pred_ms) if self.pred_n else math.nan,
+            "g": self.g_last,
+            "g_norm": self.g_norm_last,
+            "nn_active": float(self.network is not None and self.config.mode == "rnf" and not self.fallback),
+            "fallback": float(self.fallback),
+            "fallback_count": float(self.fallback_count),
+            "saturated": float(clamped or self.nn_saturated),
+        }
+
+
+def pretrain(config: RnfConfig, y: np.ndarray, u_r: np.ndarray, u: np.ndarray, plant_sign: float,
+             n_iter: int | None = None, seed: int | None = None) -> NarmaL2:
+    """Fit the network to a closed-loop excitation record (PD plus dither) before a run.
+
+    ``y``, ``u_r`` and ``u`` are the controller-rate sequences of the measured output,
+    the status ``u_r`` and the command u (all in command units, as an ``excite`` run
+    reports them); they are sampled at the NN instants (every ``nn_period`` steps from
+    the first), the output unwrapped for yaw, and mapped to positive coordinates.
+    """
+    y, u_r, u = (np.asarray(a, dtype=np.float64) for a in (y, u_r, u))
+    if not (y.shape == u_r.shape == u.shape and y.ndim == 1):
+        raise ValueError(f"pretrain: y, u_r, u must be 1-D of equal length, "
+                         f"got {y.shape}, {u_r.shape}, {u.shape}")
+    if not np.all(np.isfinite(y) & np.isfinite(u_r) & np.isfinite(u)):
+        raise ValueError("pretrain: the record has non-finite samples")
+    s = slice(0, None, config.nn_period)
+    ys = np.unwrap(y[s]) if config.channel == "yaw" else y[s]
+    v_r, v_nn = plant_sign * u_r[s], plant_sign * (u[s] - u_r[s])
+    seed = config.seed if seed is None else seed
+    net = NarmaL2(config.network_config(), seed=seed)
+    data = net.build(ys, v_nn, v_r)
+    net.fit(data, config.pretrain_iters if n_iter is None else n_iter, seed=seed)
+    return net
+
+
+def prediction_rmse(net: NarmaL2, data: Dataset) -> float:
+    """Root-mean-square error of the model's prediction on raw-unit rows."""
+    r = net.predict(data) - data.target
+    return float(np.sqrt(np.mean(r**2)))

@@ -1,0 +1,53 @@
+"""The offline loop: determinism, baselines that behave as the physics says they must."""
+
+import math
+
+import numpy as np
+import pytest
+
+from auv_bringup.closed_loop import run
+from auv_bringup.suite import DISTURBANCE, EVAL_SEEDS, TUNING_SEEDS, scenario_for
+from auv_bringup.scenario import scenario_from_dict
+
+
+def test_same_scenario_and_seed_same_numbers():
+    a = run(scenario_for("yaw", "random", {"kind": "lqi"}, 1, duration=60))
+    b = run(scenario_for("yaw", "random", {"kind": "lqi"}, 1, duration=60))
+    c = run(scenario_for("yaw", "random", {"kind": "lqi"}, 2, duration=60))
+    np.testing.assert_array_equal(a.series["y"], b.series["y"])
+    assert a.metrics == b.metrics
+    assert not np.array_equal(a.series["y"], c.series["y"])
+
+
+def test_uncontrolled_yaw_run_diverges():
+    m = run(scenario_for("yaw", "sine", {"kind": "none"}, 1, duration=120)).metrics
+    assert m["diverged"] and not m["stable"] and math.isinf(m["rmse"])
+
+
+def test_table3_depth_as_a_single_si_loop_limit_cycles():
+    res = run(scenario_for("depth", "sine", {"kind": "pid-table3"}, 1, duration=300))
+    fin = res.series["fin"][600:]
+    lim = math.radians(25)
+    assert res.metrics["saturation_fraction"] > 0.3
+    # bang-bang between the limits: many sign changes of a saturated fin
+    crossings = np.sum(np.diff(np.sign(fin)) != 0)
+    assert crossings > 20 and np.max(fin) > 0.99 * lim and np.min(fin) < -0.99 * lim
+
+
+@pytest.mark.parametrize("channel", ["rudder", "yaw", "pitch", "depth"])
+def test_lqi_oracle_stable_on_every_seed_at_suite_levels(channel):
+    for seed in EVAL_SEEDS + TUNING_SEEDS:
+        for ref in ("sine", "random"):
+            m = run(scenario_for(channel, ref, {"kind": "lqi"}, seed)).metrics
+            assert m["stable"], (channel, ref, seed, m["rmse"])
+
+
+def test_lqi_knows_the_perturbed_plant():
+    doc = scenario_for("yaw", "sine", {"kind": "lqi"}, 1, {"N_r": 0.7, "N_delta": 0.7}, duration=200).to_dict()
+    m = run(scenario_from_dict(doc)).metrics
+    assert m["stable"] and m["rmse"] < math.radians(1.0)
+
+
+def test_disturbance_levels_are_the_documented_ones():
+    assert DISTURBANCE["yaw_moment_sigma"] == 10.0 and DISTURBANCE["pitch_moment_sigma"] == 10.0
+    assert set(EVAL_SEEDS).isdisjoint(TUNING_SEEDS)

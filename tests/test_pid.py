@@ -1,0 +1,62 @@
+"""PID: clamp, anti-windup, derivative on the measurement, yaw wrap, feedforward."""
+
+import math
+
+import pytest
+
+from auv_rnf_controller.base import Measurements, Observation
+from auv_rnf_controller.pid import Pid, PidGains
+
+
+def obs(k, ref, y, channel="pitch", preview=()):
+    m = Measurements(**{"pitch": y} if channel == "pitch" else {"yaw": y})
+    return Observation(k=k, t=k * 0.05, ref=ref, meas=m, ref_preview=preview)
+
+
+def test_output_clamped_and_sign_applied():
+    pid = Pid("pitch", PidGains(kp=100.0), 0.05, u_max=0.4, plant_sign=-1.0)
+    out = pid.step(obs(0, 1.0, 0.0))
+    assert out.u == pytest.approx(-0.4)
+    assert out.status["saturated"] == 1.0
+
+
+def test_back_calculation_stops_windup():
+    with_aw = Pid("pitch", PidGains(kp=1.0, ki=1.0), 0.05, u_max=0.1, plant_sign=1.0)
+    without = Pid("pitch", PidGains(kp=1.0, ki=1.0, tracking_time=1e9), 0.05, u_max=0.1, plant_sign=1.0)
+    for k in range(400):
+        with_aw.step(obs(k, 1.0, 0.0))
+        without.step(obs(k, 1.0, 0.0))
+    assert without.i_term > 15.0
+    assert with_aw.i_term < 1.0
+
+
+def test_derivative_acts_on_measurement_not_reference():
+    pid = Pid("pitch", PidGains(kp=1.0, kd=1.0), 0.05, u_max=10.0, plant_sign=1.0)
+    pid.step(obs(0, 0.0, 0.0))
+    out = pid.step(obs(1, 1.0, 0.0))  # reference step, no kick
+    assert out.u == pytest.approx(1.0)
+    pid.reset()
+    pid.step(obs(0, 0.0, 0.0))
+    out = pid.step(obs(1, 0.0, 0.01))  # measurement moves: the derivative opposes it
+    assert out.u < -0.01
+
+
+def test_yaw_error_and_derivative_wrap():
+    pid = Pid("yaw", PidGains(kp=1.0, kd=1.0), 0.05, u_max=10.0, plant_sign=1.0)
+    pid.step(obs(0, math.pi - 0.01, math.pi - 0.01, "yaw"))
+    out = pid.step(obs(1, math.pi - 0.01, -math.pi + 0.01, "yaw"))
+    # heading crossed ±π by 0.02 rad: error −0.02 (not ~2π), derivative small
+    assert abs(out.u) < 2.0
+
+
+def test_preview_and_rate_feedforward():
+    pid = Pid("pitch", PidGains(kp=1.0, preview_steps=2, kff_rate=0.5), 0.05, u_max=10.0, plant_sign=1.0)
+    out = pid.step(obs(0, 0.0, 0.0, preview=(0.1, 0.2, 0.3)))
+    assert out.u == pytest.approx(0.2 + 0.5 * 0.1 / 0.05)
+
+
+def test_bad_gains_name_the_key():
+    with pytest.raises(ValueError, match="kd"):
+        PidGains.from_dict({"kp": 1.0, "kd": -1.0})
+    with pytest.raises(ValueError, match="kpp"):
+        PidGains.from_dict({"kpp": 1.0})
