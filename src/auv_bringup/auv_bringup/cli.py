@@ -116,6 +116,8 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run-paper", help="the main job: the paper suite into runs/<timestamp>")
     r.add_argument("--runs", default="runs")
     r.set_defaults(func=_run_paper)
+    from auv_bringup.launch_cli import add_launch_commands
+    add_launch_commands(sub)
     return p
 
 

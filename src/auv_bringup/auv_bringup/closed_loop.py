@@ -47,17 +47,30 @@ class RunResult:
 
 def build(scn: Scenario) -> tuple[Vehicle, object, Controller]:
     """The vehicle, reference signal and controller of a scenario (validates all three)."""
+    signal = make_reference(scn)
+    return make_vehicle(scn), signal, make_scenario_controller(scn)
+
+
+def make_reference(scn: Scenario):
+    """The scenario's reference signal; the reference node builds it here too."""
     try:
-        signal = make_signal(scn.reference, scn.duration, scn.seed)
+        return make_signal(scn.reference, scn.duration, scn.seed)
     except ValueError as exc:
         raise ScenarioError(f"reference: {exc}") from None
-    vehicle = Vehicle(scn.vehicle_params(), scn.disturbance, scn.seed, scn.plant_dt, scn.initial)
+
+
+def make_vehicle(scn: Scenario) -> Vehicle:
+    """The scenario's simulated vehicle; the plant node builds it here too."""
+    return Vehicle(scn.vehicle_params(), scn.disturbance, scn.seed, scn.plant_dt, scn.initial)
+
+
+def make_scenario_controller(scn: Scenario) -> Controller:
+    """The scenario's controller; the controller node builds it here too."""
     try:
-        ctrl = make_controller(scn.controller, scn.channel, scn.vehicle_params(), scn.control_dt,
+        return make_controller(scn.controller, scn.channel, scn.vehicle_params(), scn.control_dt,
                                design_params=scn.design_params())
     except (ValueError, KeyError) as exc:
         raise ScenarioError(f"controller: {exc}") from None
-    return vehicle, signal, ctrl
 
 
 def reference_window(signal, k: int, n: int, dt: float) -> np.ndarray:
@@ -68,6 +81,16 @@ def reference_window(signal, k: int, n: int, dt: float) -> np.ndarray:
 def measurements(m: dict[str, float]) -> Measurements:
     """Vehicle readings to the controller's Measurements."""
     return Measurements(m["roll"], m["pitch"], m["yaw"], m["depth"], m["rudder"], m["stern"])
+
+
+def observation(k: int, dt: float, window, meas: Measurements, true_state: dict | None) -> Observation:
+    """Step k's Observation from the reference window r(t_k) … r(t_k+P) (P = len(window) − 1).
+
+    The offline loop and the controller node both build it here, so both hand the
+    controller the same floats.
+    """
+    return Observation(k=k, t=k * dt, ref=float(window[0]), meas=meas,
+                       ref_preview=tuple(float(r) for r in window[1:]), true_state=true_state)
 
 
 def fin_command(channel: str, u: float) -> tuple[float, float]:
@@ -89,9 +112,7 @@ def run(scn: Scenario, controller: Controller | None = None) -> RunResult:
     for k in range(n):
         m = vehicle.measure()
         meas = measurements(m)
-        obs = Observation(k=k, t=k * dt, ref=float(refs[k]), meas=meas,
-                          ref_preview=tuple(refs[k + 1:k + 1 + scn.preview_steps].tolist()),
-                          true_state=vehicle.true_state())
+        obs = observation(k, dt, refs[k:k + 1 + scn.preview_steps], meas, vehicle.true_state())
         out = ctrl.step(obs)
         _record(rec, k, obs, meas, out.u, vehicle.fins[fin_index], scn.channel)
         rec["nn_pred_err"][k] = out.status.get("nn_pred_err", np.nan)
@@ -104,7 +125,7 @@ def run(scn: Scenario, controller: Controller | None = None) -> RunResult:
             last = k + 1
             break
     series = {key: v[:last] for key, v in rec.items()}
-    metrics = _metrics(scn, series, vehicle, status_counts)
+    metrics = run_metrics(scn, series, vehicle, status_counts)
     return RunResult(scn, series, metrics, status_counts)
 
 
@@ -114,7 +135,8 @@ def _record(rec: dict, k: int, obs: Observation, meas: Measurements, u: float, f
     rec["rudder"][k], rec["stern"][k] = meas.rudder, meas.stern
 
 
-def _metrics(scn: Scenario, s: dict, vehicle: Vehicle, counts: dict) -> dict:
+def run_metrics(scn: Scenario, s: dict, vehicle: Vehicle, counts: dict) -> dict:
+    """metrics.json of a run from its series; the plant node calls it on the series it logged."""
     nn = s["nn_pred_err"] if np.any(np.isfinite(s["nn_pred_err"])) else None
     met = compute_metrics(scn.channel, s["t"], s["ref"], s["y"], s["u"], s["fin"],
                           vehicle.params.fins.max_angle, scn.settle_time, vehicle.diverged(scn.channel), nn)

@@ -20,7 +20,6 @@ from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
-from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock
 
 from .bag import metadata as meta_mod
@@ -58,10 +57,11 @@ class Player:
         return self.node.create_publisher(message_class(topic.type), name, qos_from_dict(offer))
 
     def wait_for_subscribers(self, timeout: float, stop: list[bool]) -> bool:
-        """Wait until every publisher has a subscriber; False on timeout."""
+        """Wait until every publisher (and /clock) has a subscriber; False on timeout."""
         deadline = time.monotonic() + timeout
+        publishers = [*self.publishers.values(), *([self.clock] if self.clock else [])]
         while not stop[0] and time.monotonic() < deadline:
-            if all(p.get_subscription_count() > 0 for p in self.publishers.values()):
+            if all(p.get_subscription_count() > 0 for p in publishers):
                 return True
             time.sleep(_POLL)
         return False
@@ -154,8 +154,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point: ``player BAG [--rate R] [--start-offset S] [--loop] [--topics ...]
     [--remap from:=to ...] [--clock [HZ]] [--ros-args ...]``."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    args = build_parser().parse_args(remove_ros_args(["player", *argv])[1:])
-    return play(args, argv)
+    own, ros_args = options.split_ros_args(argv)
+    return play(build_parser().parse_args(own), ros_args)
 
 
 if __name__ == "__main__":

@@ -7,6 +7,10 @@ current publishers of its topic, and the publishers' offered profiles go into th
 back through the executor for every message caps a Python node at a few thousand
 messages per second, draining reaches tens of thousands.
 
+Log time is when the recorder takes a message (system clock, or /clock with
+``use_sim_time``), as in rosbag2, so files are in log-time order; the publish time is
+the DDS source timestamp.
+
 Ctrl-C and SIGTERM finish the files and metadata.yaml. A write error (a full disk) stops
 recording with a clear message and leaves the bag valid up to its last complete chunk.
 """
@@ -37,7 +41,6 @@ from rclpy.qos import (
     ReliabilityPolicy,
 )
 from rclpy.signals import SignalHandlerOptions
-from rclpy.utilities import remove_ros_args
 
 from .bag import options
 from .bag import qos as bag_qos
@@ -98,14 +101,14 @@ class Recorder:
     """Discovers the selected topics, subscribes raw, and writes what arrives."""
 
     def __init__(self, node: Node, writer: BagWriter, selection: TopicSelection, *,
-                 qos_depth: int = 1000, polling_interval: float = 0.1,
+                 qos_depth: int = 10000, polling_interval: float = 0.1,
                  chunk_interval: float = 1.0, use_sim_time: bool = False) -> None:
         self.node = node
         self.writer = writer
         self.selection = selection
         self.qos_depth = qos_depth
         self.error: OSError | None = None
-        self._subscriptions: dict[str, Any] = {}
+        self._subscriptions: dict[str, tuple[Any, int]] = {}
         self._skipped: set[str] = set()
         self._clock = node.get_clock()
         self._use_sim_time = use_sim_time
@@ -114,10 +117,6 @@ class Recorder:
         if chunk_interval > 0:
             node.create_timer(chunk_interval, self.flush, clock=steady)
         self.discover()
-
-    @property
-    def topics(self) -> list[str]:
-        return sorted(self._subscriptions)
 
     def discover(self) -> None:
         """Subscribe to selected topics that have publishers and no subscription yet."""
@@ -189,10 +188,7 @@ class Recorder:
     def _write(self, channel_id: int, data: bytes, info: dict) -> None:
         if self.error is not None:
             return
-        if self._use_sim_time:
-            log_time = self._clock.now().nanoseconds
-        else:
-            log_time = info.get("received_timestamp") or time.time_ns()
+        log_time = self._clock.now().nanoseconds if self._use_sim_time else time.time_ns()
         try:
             self.writer.write(channel_id, log_time, data, info.get("source_timestamp") or log_time,
                               (info.get("publication_sequence_number") or 0) & 0xFFFFFFFF)
@@ -279,34 +275,35 @@ def _finish(node: Node, writer: BagWriter, recorder: Recorder | None) -> int:
     """Close the bag: normally, or after a write error at its last complete chunk."""
     logger = node.get_logger()
     error = recorder.error if recorder else None
-    try:
-        meta = writer.close() if error is None else writer.close_after_error()
-    except OSError as err:
+    if error is None:
         try:
-            meta = writer.close_after_error()
-        except OSError as again:
-            logger.error(f"could not write {writer.dir}/metadata.yaml ({again.strerror}); "
-                         "the .mcap files are valid, `bag reindex` rebuilds it")
-            return 1
-        error = error or err
-        logger.error(f"write error while closing ({err.strerror}); bag cut at its last "
-                     "complete chunk")
-    summary = f"{meta.message_count} messages in {len(meta.files)} file(s) in {writer.dir}"
-    if error is not None:
-        logger.error(f"recording stopped early: {summary}; the bag is readable")
+            meta = writer.close()
+        except OSError as err:
+            error = err
+            logger.error(f"write error while closing ({err.strerror or err})")
+    if error is None:
+        logger.info(f"recorded {meta.message_count} messages in {len(meta.files)} file(s) "
+                    f"in {writer.dir}")
+        return 0
+    try:
+        meta = writer.close_after_error()
+    except OSError as err:
+        logger.error(f"could not finish {writer.dir} ({err.strerror or err}); "
+                     f"`auv bag reindex {writer.dir}` repairs it")
         return 1
-    logger.info(f"recorded {summary}")
-    return 0
+    logger.error(f"recording stopped early: {meta.message_count} messages in "
+                 f"{len(meta.files)} file(s) in {writer.dir}; the bag is readable")
+    return 1
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point: ``recorder -o DIR [--topics ...] [--regex R] [--all] ... [--ros-args ...]``.
 
-    ROS arguments are left to rclpy.init; the rest is parsed here.
+    ``--ros-args`` sections go to rclpy.init; the rest is parsed here.
     """
     argv = list(sys.argv[1:] if argv is None else argv)
-    args = build_parser().parse_args(remove_ros_args(["recorder", *argv])[1:])
-    return record(args, argv)
+    own, ros_args = options.split_ros_args(argv)
+    return record(build_parser().parse_args(own), ros_args)
 
 
 if __name__ == "__main__":

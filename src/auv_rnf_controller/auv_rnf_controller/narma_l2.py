@@ -14,8 +14,8 @@ itself, for outputs such as heading whose level does not change the dynamics.
 Everything is normalised with stored means and scales: φ by mean and scale, the target
 by mean and scale, u by scale only (so the g·u structure survives). In those units
 g = sign·(g_min + softplus(net_g)): g has a fixed sign by construction and |g| ≥ g_min,
-so the control law u = (y* − f)/g never divides by zero. The physical gain is
-g_phys = g·t_scale/u_scale.
+so the control law u = (y* − f)/g never divides by zero. u is scaled so that a linear
+fit's input gain is 1 in these units; the physical gain is g_phys = g·t_scale/u_scale.
 """
 
 from __future__ import annotations
@@ -159,6 +159,14 @@ class NarmaL2:
         v["bg"][...] = math.log(math.expm1(max(1.0 - c.g_min, 1e-3)))
         self.w = w
 
+    def copy(self) -> NarmaL2:
+        """An independent model with the same structure, weights and normalisation."""
+        net = NarmaL2(self.config)
+        net.w = self.w.copy()
+        net.phi_mean, net.phi_scale = self.phi_mean.copy(), self.phi_scale.copy()
+        net.t_mean, net.t_scale, net.u_scale = self.t_mean, self.t_scale, self.u_scale
+        return net
+
     def get_params(self) -> np.ndarray:
         """A copy of the flat weight vector."""
         return self.w.copy()
@@ -229,7 +237,12 @@ class NarmaL2:
 
     # ----- normalisation ----------------------------------------------------------
     def fit_normalisation(self, data: Dataset) -> None:
-        """Store means and scales of φ, the target and u (a constant column gets scale 1)."""
+        """Store means and scales of φ and the target, and the scale of u.
+
+        u is scaled by the inverse of the input gain of a linear least-squares fit, so
+        the normalised g starts near 1 and g_min is a fraction of that gain. If that fit
+        gives the wrong sign or u explains almost nothing, the RMS of u is used instead.
+        """
         def scale(a: np.ndarray) -> np.ndarray:
             s = np.std(a, axis=0)
             return np.where(s > 1e-12, s, 1.0)
@@ -238,6 +251,12 @@ class NarmaL2:
         self.t_mean, self.t_scale = float(data.target.mean()), float(scale(data.target))
         u_rms = float(np.sqrt(np.mean(data.u**2)))
         self.u_scale = u_rms if u_rms > 1e-12 else 1.0
+        phi_n = (data.phi - self.phi_mean) / self.phi_scale
+        A = np.column_stack((phi_n, np.ones(len(data)), data.u))
+        coef = np.linalg.lstsq(A, (data.target - self.t_mean) / self.t_scale, rcond=None)[0]
+        b = float(coef[-1]) * self.config.g_sign
+        if b * u_rms > 1e-3:
+            self.u_scale = 1.0 / b
 
     def normalise(self, data: Dataset) -> Dataset:
         return Dataset((data.phi - self.phi_mean) / self.phi_scale, data.u / self.u_scale,

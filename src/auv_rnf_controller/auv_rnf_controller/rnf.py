@@ -70,6 +70,7 @@ _SPEC: dict[str, tuple] = {
     "online_delta0": ("float", 0.0, _INF, False),
     "online_delta_max": ("float", 0.0, _INF, False),
     "alpha": ("optfloat", -20.0, 20.0, True),
+    "online_alpha": ("optfloat", -20.0, 20.0, True),
     "pred_err_max": ("float", 0.0, _INF, False),
     "pred_err_tau": ("float", 0.0, _INF, False),
     "pretrain_iters": ("int", 1, 10**7, True),
@@ -112,7 +113,8 @@ class RnfConfig:
     online_min_rows: int = 50
     online_delta0: float = 0.001
     online_delta_max: float = 0.005
-    alpha: float | None = None       # weight decay 10^−α Σw² (None: off)
+    alpha: float | None = 1.0        # pre-training weight decay 10^−α Σw² (eq. 21; None: off)
+    online_alpha: float | None = 2.0  # the same online (the window is shorter, so α is larger)
     pred_err_max: float = 0.05       # guard on the running RMS d-step prediction error [y units]
     pred_err_tau: float = 3.0        # its averaging time
     pretrain_iters: int = 1500
@@ -225,11 +227,11 @@ class RnfController:
 
     # ----- network ----------------------------------------------------------------
     def set_network(self, net: NarmaL2) -> None:
-        """Use ``net`` and reset; its weights now are what every :meth:`reset` returns to."""
+        """Use a copy of ``net`` and reset; online learning never changes ``net`` itself."""
         want = self.config.network_config()
         if net.config != want:
             raise ValueError(f"rnf: network structure {net.config} does not match the settings {want}")
-        self.network = net
+        self.network = net.copy()
         self._w0 = net.get_params()
         self.reset()
 
@@ -377,7 +379,7 @@ class RnfController:
         net = self.network
         w = net.w
         for _ in range(c.online_iters):
-            E, grad = net.loss_grad(w, data, c.alpha)
+            E, grad = net.loss_grad(w, data, c.online_alpha)
             w = self.opt.step(w, grad, E / len(data))
         if np.all(np.isfinite(w)):
             net.w = w
@@ -438,7 +440,7 @@ def pretrain(config: RnfConfig, y: np.ndarray, u_r: np.ndarray, u: np.ndarray, p
     seed = config.seed if seed is None else seed
     net = NarmaL2(config.network_config(), seed=seed)
     data = net.build(ys, v_nn, v_r)
-    net.fit(data, config.pretrain_iters if n_iter is None else n_iter, seed=seed)
+    net.fit(data, config.pretrain_iters if n_iter is None else n_iter, alpha=config.alpha, seed=seed)
     return net
 
 

@@ -34,12 +34,14 @@ def bag_info(path: str | os.PathLike) -> BagInfo:
 
 def human_size(size: int) -> str:
     """Bytes as ros2 bag info shows them (B, KiB, MiB, GiB)."""
-    value = float(size)
-    for unit in ("B", "KiB", "MiB", "GiB"):
-        if value < 1024 or unit == "GiB":
-            return f"{value:.0f} {unit}" if unit == "B" else f"{value:.1f} {unit}"
-        value /= 1024
-    return f"{value:.1f} GiB"
+    if size < 1024:
+        return f"{size} B"
+    value, unit = float(size) / 1024, "KiB"
+    for bigger in ("MiB", "GiB"):
+        if value < 1024:
+            break
+        value, unit = value / 1024, bigger
+    return f"{value:.1f} {unit}"
 
 
 def format_time(ns: int) -> str:

@@ -124,11 +124,20 @@ def dumps(meta: BagMetadata) -> str:
 
 
 def loads(text: str) -> BagMetadata:
-    """Parse metadata.yaml text of version 4 to 9."""
-    doc = yaml.safe_load(text)
+    """Parse metadata.yaml text of version 4 to 9; ValueError if it is not one."""
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        raise ValueError(f"metadata.yaml is not valid YAML: {err}") from err
     if not isinstance(doc, dict) or "rosbag2_bagfile_information" not in doc:
         raise ValueError("not a rosbag2 metadata.yaml: no rosbag2_bagfile_information")
-    info = doc["rosbag2_bagfile_information"]
+    try:
+        return _load_info(doc["rosbag2_bagfile_information"])
+    except (KeyError, TypeError) as err:
+        raise ValueError(f"metadata.yaml lacks or mistypes {err}") from err
+
+
+def _load_info(info: dict) -> BagMetadata:
     version = int(info.get("version", 0))
     if version < 4:
         raise ValueError(f"metadata version {version} is too old (need 4 or newer)")

@@ -37,8 +37,9 @@ def add_record_arguments(parser: argparse.ArgumentParser) -> None:
                         help="stamp messages with /clock time instead of the system clock")
     parser.add_argument("-p", "--topic-polling-interval", type=_positive, default=0.1, metavar="S",
                         help="how often to look for new topics (default 0.1 s)")
-    parser.add_argument("--qos-depth", type=_positive_int, default=1000,
-                        help="keep-last depth of the recording subscriptions (default 1000)")
+    parser.add_argument("--qos-depth", type=_positive_int, default=10000,
+                        help="keep-last depth of the recording subscriptions (default 10000): "
+                        "room for bursts while the recorder is busy; memory is only used then")
 
 
 def add_play_arguments(parser: argparse.ArgumentParser) -> None:
@@ -91,3 +92,23 @@ def _non_negative_int(text: str) -> int:
     if value < 0:
         raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
     return value
+
+
+def split_ros_args(argv: list[str]) -> tuple[list[str], list[str]]:
+    """``(own, ros)``: the ``--ros-args ... [--]`` sections go to rclpy, the rest is ours.
+
+    Only explicit ``--ros-args`` sections count, so a ``--remap a:=b`` of the player is
+    not taken for rcl's deprecated bare ``a:=b`` remapping.
+    """
+    own: list[str] = []
+    ros: list[str] = []
+    i = 0
+    while i < len(argv):
+        if argv[i] != "--ros-args":
+            own.append(argv[i])
+            i += 1
+            continue
+        end = argv.index("--", i) if "--" in argv[i:] else len(argv)
+        ros += argv[i:end]
+        i = end + 1
+    return own, ros

@@ -125,7 +125,7 @@ def _duration(value: dict) -> dict:
     return duration
 
 
-def adapt_request_to_offers(offers: Sequence[QosProfile], depth: int = 1000) -> QosProfile:
+def adapt_request_to_offers(offers: Sequence[QosProfile], depth: int = 10000) -> QosProfile:
     """The subscription profile that connects to every offer (rosbag2's rule).
 
     Reliable only if every publisher is reliable, transient-local only if every publisher

@@ -7,7 +7,8 @@ or does not check out. :func:`repair_file` then cuts the file there, writes any 
 indexes the last chunk lost, and appends a fresh summary and footer, in place: complete
 chunks are kept byte for byte, so every message of every closed chunk survives with its
 original CDR bytes. :func:`reindex_bag` does this for each file of a bag directory and
-rebuilds metadata.yaml from what the files hold (the metadata the recorder never wrote).
+rebuilds metadata.yaml from what the files hold (the metadata the recorder never wrote),
+and drops the recorder's disk-space reserve file.
 """
 
 from __future__ import annotations
@@ -37,7 +38,14 @@ from mcap.records import (
 
 from . import metadata as meta_mod
 from . import qos as qos_mod
-from .writer import MAGIC, PROFILE, message_index_bytes, record_bytes, summary_tail
+from .writer import (
+    MAGIC,
+    PROFILE,
+    message_index_bytes,
+    record_bytes,
+    reserve_path,
+    summary_tail,
+)
 
 _RECORD_HEADER = struct.Struct("<BQ")
 _MESSAGE_PREFIX = struct.Struct("<HIQ")
@@ -343,6 +351,8 @@ def reindex_bag(path: str | os.PathLike) -> tuple[meta_mod.BagMetadata, list[Fil
     """Repair every file of a bag directory (or one .mcap file) and, for a directory,
     rewrite metadata.yaml from the files."""
     path = Path(path)
+    if path.is_dir():
+        reserve_path(path).unlink(missing_ok=True)
     files = [path] if path.is_file() else bag_files(path)
     if not files:
         raise FileNotFoundError(f"no .mcap files in {path}")

@@ -10,11 +10,20 @@ buffer): schema and channel records as soon as they are added, a chunk with its 
 indexes when it is full or flushed. So whatever kills the process, the file on disk is a
 run of complete records plus at most one torn group, which :mod:`.reindex` cuts off; and
 on a write error (a full disk) :meth:`McapFile.close_after_error` cuts the torn group
-itself and finishes the file from what it knows was written.
+itself and finishes the file from what it knows was written. A hidden reserve file
+holds back the disk space the summary and metadata.yaml need, so a full disk still
+leaves room to finish the bag.
+
+Records are serialised with the ``mcap`` library's record classes (messages packed
+directly, they are the hot path). The file handling is our own because
+``mcap.writer.Writer`` buffers in user space (a killed process loses more than the open
+chunk), keeps its chunk indexes private and cannot end a file cleanly after a failed
+write.
 """
 
 from __future__ import annotations
 
+import errno
 import os
 import struct
 import sys
@@ -169,6 +178,11 @@ class McapFile:
                 + self._summary_size)
 
     @property
+    def summary_size(self) -> int:
+        """An upper bound of what the summary, footer and metadata records will take."""
+        return self._summary_size
+
+    @property
     def pending_count(self) -> int:
         """Messages in the open chunk, not yet on disk."""
         return self._pending
@@ -309,6 +323,45 @@ class McapFile:
             os.close(self._fd)
 
 
+class SpaceReserve:
+    """Disk space held in a hidden file, released first when a bag is closed, so that a
+    full disk still leaves room to finish the bag: the summary, the footer and
+    metadata.yaml. When the reserve cannot grow, the disk counts as full."""
+
+    STEP = 64 * 1024
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.size = 0
+        self._fd: int | None = None
+
+    def ensure(self, size: int) -> None:
+        """Hold at least ``size`` bytes (in steps of 64 KiB); OSError when the disk is full."""
+        if size <= self.size:
+            return
+        target = -(-size // self.STEP) * self.STEP
+        if self._fd is None:
+            self._fd = os.open(self.path, os.O_WRONLY | os.O_CREAT, 0o644)
+        try:
+            os.posix_fallocate(self._fd, 0, target)
+        except OSError as err:
+            if err.errno not in (errno.EOPNOTSUPP, errno.EINVAL):
+                raise
+            os.pwrite(self._fd, bytes(target - self.size), self.size)
+        self.size = target
+
+    def release(self) -> None:
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
+        self.path.unlink(missing_ok=True)
+        self.size = 0
+
+
+def reserve_path(bag_dir: Path) -> Path:
+    return bag_dir / f".{bag_dir.name}.reserve"
+
+
 @dataclass
 class _Topic:
     info: meta_mod.TopicInfo
@@ -353,8 +406,9 @@ class BagWriter:
         self._files: list[meta_mod.FileInfo] = []
         self._counts: dict[int, int] = {}
         self._file_first = -1
-        self._reserve = 0
+        self._metadata_room = 0
         self.closed = False
+        self._space = SpaceReserve(reserve_path(self.dir))
         self._file: McapFile | None = None
         self._file = self._open_file()
 
@@ -383,12 +437,17 @@ class BagWriter:
             raise
         self._file_first = -1
         self._file = mcap
-        self._update_reserve()
+        self._update_room()
         return mcap
 
-    def _update_reserve(self) -> None:
-        """Room kept for the ``rosbag2`` metadata record written at close (size splits)."""
-        self._reserve = len(serialized_metadata(self.metadata())) + 512
+    def _update_room(self) -> None:
+        """Room for the ``rosbag2`` metadata record written at close (size splits) and,
+        held on disk, for the summary and metadata.yaml."""
+        self._metadata_room = len(serialized_metadata(self.metadata())) + 512
+        self._space.ensure(self._space_needed())
+
+    def _space_needed(self) -> int:
+        return self._file.summary_size + 2 * self._metadata_room + 16 * 1024
 
     def add_topic(self, name: str, type_name: str, offered_qos_profiles: Sequence[dict] = (),
                   type_hash: str = "", serialization_format: str = "cdr") -> int:
@@ -405,7 +464,7 @@ class BagWriter:
         channel_id = len(self._topics)
         self._live_file().add_channel(channel_id, name, serialization_format, schema_id,
                                       topic.channel_metadata)
-        self._update_reserve()
+        self._update_room()
         return channel_id
 
     def _schema_for(self, type_name: str) -> int:
@@ -435,9 +494,11 @@ class BagWriter:
             self._file_first = log_time
         self._file.write(topic_id, log_time, data,
                          log_time if publish_time is None else publish_time, sequence)
+        if self._space_needed() > self._space.size:
+            self._space.ensure(self._space_needed())
 
     def _split_due(self, log_time: int) -> bool:
-        if self._max_size and self._file.size + self._reserve >= self._max_size:
+        if self._max_size and self._file.size + self._metadata_room >= self._max_size:
             return True
         return bool(self._max_duration) and log_time - self._file_first >= self._max_duration
 
@@ -479,6 +540,7 @@ class BagWriter:
     def close(self) -> meta_mod.BagMetadata:
         """Finish the current file and write metadata.yaml; returns the metadata."""
         if not self.closed:
+            self._space.release()
             self._finish_file()
             self.closed = True
             meta_mod.write(self.dir, self.metadata())
@@ -486,15 +548,19 @@ class BagWriter:
 
     def close_after_error(self) -> meta_mod.BagMetadata:
         """After a write error (a full disk): end the current file at its last complete
-        record, then write metadata.yaml. An OSError from the latter propagates, but the
-        files are valid MCAP by then."""
+        record, then write metadata.yaml. An OSError from the latter propagates (the files
+        are valid MCAP by then); calling again retries metadata.yaml."""
         if not self.closed:
             self.closed = True
+            self._space.release()
             if self._file is not None:
-                self._file.close_after_error()
-                self._account(self._file)
-            meta_mod.write(self.dir, self.metadata())
-        return self.metadata()
+                try:
+                    self._file.close_after_error()
+                finally:
+                    self._account(self._file)
+        meta = self.metadata()
+        meta_mod.write(self.dir, meta)
+        return meta
 
 
 def file_info(mcap: McapFile) -> meta_mod.FileInfo:

@@ -1,0 +1,98 @@
+"""Node-graph speed: lockstep steps/s, realtime measurement→command latency, CPU per node.
+
+Prints its figures; not a test. Starts the real nodes as processes (through
+:mod:`auv_bringup.launcher`) on ROS_DOMAIN_ID 39, localhost discovery.
+``python benchmarks/bench_graph.py [--lockstep-duration S] [--realtime-duration S]``.
+Targets: lockstep >= 1,000 steps/s; realtime latency p50 <= 1 ms, p99 <= 3 ms.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+from auv_bringup.launcher import PLANT, Graph, GraphOptions, child_env, node_specs
+
+DOMAIN = 39
+CLK_TCK = os.sysconf("SC_CLK_TCK")
+SCENARIO = {"name": "bench", "channel": "yaw",
+            "reference": {"kind": "sine", "amplitude": 0.349, "period": 60.0},
+            "controller": {"kind": "pid-tuned", "gains": {"yaw": {"kp": 3.0, "ki": 0.3, "kd": 3.0}}},
+            "disturbance": {"yaw_moment_sigma": 10.0, "noise_yaw": 0.003}, "seed": 1}
+
+
+def cpu_seconds(pid: int) -> float | None:
+    """utime + stime of a process from /proc/<pid>/stat (None once it is gone)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except (OSError, IndexError):
+        return None
+    return (int(fields[11]) + int(fields[12])) / CLK_TCK
+
+
+def run_graph(tmp: Path, mode: str, duration: float) -> tuple[dict, dict[str, float]]:
+    """Run the graph once; graph.json of the plant and each node's CPU share while stepping."""
+    scn = tmp / f"{mode}.yaml"
+    scn.write_text(yaml.safe_dump(SCENARIO | {"duration": duration}))
+    out = tmp / f"out-{mode}"
+    specs = node_specs(GraphOptions(scenario=scn, mode=mode, out=out))
+    env = child_env(DOMAIN) | {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    with open(tmp / f"{mode}.log", "w") as log:
+        graph = Graph(specs, env, out=log)
+        graph.start()
+        try:
+            cpu = _sample_cpu(graph, tmp / f"{mode}.log")
+        finally:
+            graph.stop(5.0)
+    return json.loads((out / "graph.json").read_text()), cpu
+
+
+def _sample_cpu(graph: Graph, log: Path) -> dict[str, float]:
+    """CPU per node (fraction of one core) from 'graph ready' to the plant's last sample."""
+    while "graph ready" not in log.read_text():
+        if graph.exited():
+            raise RuntimeError(f"graph did not start: {log.read_text()}")
+        time.sleep(0.05)
+    pids = {name: p.pid for name, p in graph.procs.items()}
+    start = {name: cpu_seconds(pid) for name, pid in pids.items()}
+    t0 = time.monotonic()
+    last, t1 = dict(start), t0
+    while PLANT not in graph.exited():
+        now = {name: cpu_seconds(pid) for name, pid in pids.items()}
+        if "finished" not in log.read_text() and all(v is not None for v in now.values()):
+            last, t1 = now, time.monotonic()
+        time.sleep(0.1)
+    wall = max(t1 - t0, 1e-9)
+    return {name: (last[name] - start[name]) / wall for name in pids}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--lockstep-duration", type=float, default=300.0, help="sim seconds (0.05 s steps)")
+    ap.add_argument("--realtime-duration", type=float, default=30.0, help="wall = sim seconds")
+    args = ap.parse_args()
+    load = os.getloadavg()[0]
+    print(f"machine: {os.cpu_count()} cores, load average {load:.1f}; Fast DDS, "
+          f"RMW_FASTRTPS_PUBLICATION_MODE={child_env(None)['RMW_FASTRTPS_PUBLICATION_MODE']}")
+    with tempfile.TemporaryDirectory() as d:
+        tmp = Path(d)
+        g, cpu = run_graph(tmp, "lockstep", args.lockstep_duration)
+        print(f"lockstep: {g['steps']} steps in {g['wall_s']:.2f} s = {g['steps_per_s']:.0f} steps/s "
+              f"(target >= 1000), {g['steps_per_s'] * 0.05:.0f} x real time; "
+              f"missed commands {g['missed_commands']}")
+        print("  CPU per node while stepping: " + ", ".join(f"{n} {100 * c:.0f} %" for n, c in cpu.items()))
+        g, cpu = run_graph(tmp, "realtime", args.realtime_duration)
+        print(f"realtime 100 Hz: {g['latency_samples']} commands, measurement->command latency "
+              f"p50 {g['latency_ms_p50']:.2f} ms (target <= 1), "
+              f"p99 {g['latency_ms_p99']:.2f} ms (target <= 3), max {g['latency_ms_max']:.1f} ms; "
+              f"neutral holds {g['neutral_holds']}")
+        print("  CPU per node: " + ", ".join(f"{n} {100 * c:.1f} %" for n, c in cpu.items()))
+
+
+if __name__ == "__main__":
+    main()

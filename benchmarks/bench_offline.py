@@ -1,0 +1,47 @@
+"""Offline closed-loop speed: control steps per second per controller kind, and the suite's wall time.
+
+Prints its figures; not a test. `python benchmarks/bench_offline.py [--suite] [--kinds ...]`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+from auv_bringup.closed_loop import run
+from auv_bringup.suite import BASELINE_KINDS, build_suite, run_many, scenario_for
+
+
+def steps_per_second(kind: str, channel: str = "yaw", duration: float = 300.0) -> float:
+    scn = scenario_for(channel, "sine", {"kind": kind}, 1, duration=duration)
+    t0 = time.perf_counter()
+    res = run(scn)
+    return len(res.series["t"]) / (time.perf_counter() - t0)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--kinds", default=",".join(BASELINE_KINDS + ("rnf",)))
+    ap.add_argument("--suite", action="store_true", help="also time the whole paper suite")
+    args = ap.parse_args()
+    kinds = args.kinds.split(",")
+    print(f"machine: {os.cpu_count()} cores")
+    print("offline loop, pitch channel, 300 s at 0.05 s control / 0.01 s plant (5 plant steps per control step)")
+    for kind in kinds:
+        try:
+            sps = steps_per_second(kind, "pitch")
+        except Exception as exc:  # a kind that is not installed is reported, not fatal
+            print(f"  {kind:13s} unavailable: {exc}")
+            continue
+        print(f"  {kind:13s} {sps:10.0f} control steps/s  ({sps * 0.05:6.0f} x real time)")
+    if args.suite:
+        scns = build_suite(kinds)
+        t0 = time.perf_counter()
+        run_many(scns, progress=False)
+        wall = time.perf_counter() - t0
+        print(f"paper suite: {len(scns)} runs of 600 s, kinds {kinds}: {wall:.1f} s wall on {os.cpu_count()} cores")
+
+
+if __name__ == "__main__":
+    main()

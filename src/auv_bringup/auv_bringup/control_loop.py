@@ -1,0 +1,243 @@
+"""The controller node's functional core: assemble measurements, pair them with the
+reference window, step the controller, and guard every input and output.
+
+Rules (docs/interfaces.md says the same to driver authors):
+
+* A measurement is the set attitude + depth + fins (+ the true state for the LQI oracle)
+  with one and the same stamp; the controller answers each complete set once, with a
+  command stamped like the set.
+* The reference window r(t_k) … r(t_k+P) comes from samples keyed by grid index. In
+  lockstep the window must be complete (the answer waits for it, exactly as offline);
+  in realtime a missing sample takes the latest earlier one.
+* Non-finite measurements, true states and references are rejected and counted, and so
+  is a non-finite controller output; the answer to a rejected set is the last valid
+  command, so nothing non-finite ever reaches the fins.
+* No valid measurement for ``timeout`` seconds: the safe command (fins neutral) is held
+  until measurements return. A measurement left waiting for its reference window that
+  long is answered with the last valid command and counted.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from auv_rnf_controller.base import Controller, Measurements
+
+from auv_bringup.closed_loop import fin_command, observation
+from auv_bringup.graph import NEUTRAL, grid_index
+
+PARTS = ("attitude", "depth", "fins")
+PENDING_LIMIT = 64
+"""Incomplete measurement sets (stamps) kept before the oldest is dropped."""
+
+WAITING, RUNNING, TIMEOUT = "waiting", "running", "measurement-timeout"
+
+
+@dataclass
+class Answer:
+    """A command to publish: stamp [ns] (None: the node's clock now), fins, status."""
+
+    stamp_ns: int | None
+    fins: tuple[float, float]
+    status: dict[str, float | str] = field(default_factory=dict)
+
+
+class ReferenceBuffer:
+    """Reference samples by grid index; non-finite ones rejected."""
+
+    def __init__(self, keep: int = 2000) -> None:
+        self.values: dict[int, float] = {}
+        self.latest: int | None = None
+        self.keep = keep
+
+    def add(self, k: int, value: float) -> bool:
+        if not math.isfinite(value):
+            return False
+        self.values[k] = value
+        self.latest = k if self.latest is None else max(self.latest, k)
+        if len(self.values) > 2 * self.keep:
+            self._prune(self.latest - self.keep)
+        return True
+
+    def _prune(self, below: int) -> None:
+        self.values = {k: v for k, v in self.values.items() if k >= below}
+
+    def window(self, k: int, n: int) -> list[float] | None:
+        """r(k) … r(k+n), or None while any is missing."""
+        out = [self.values.get(j) for j in range(k, k + n + 1)]
+        return None if any(v is None for v in out) else out
+
+    def window_hold(self, k: int, n: int) -> list[float] | None:
+        """r(k) … r(k+n), each missing sample taking the latest earlier one (None: no data)."""
+        if self.latest is None:
+            return None
+        first = min(self.values)
+        out, last = [], self.values[first]
+        for j in range(k, k + n + 1):
+            if j in self.values:
+                last = self.values[j]
+            elif j > self.latest:
+                last = self.values[self.latest]
+            elif j > first:
+                last = self._before(j)
+            out.append(last)
+        return out
+
+    def _before(self, j: int) -> float:
+        while j not in self.values:
+            j -= 1
+        return self.values[j]
+
+
+class MeasurementAssembler:
+    """Collects the parts of a measurement set by stamp; returns a set once it is complete."""
+
+    def __init__(self, parts: Sequence[str]) -> None:
+        self.parts = tuple(parts)
+        self.pending: dict[int, dict[str, tuple[float, ...]]] = {}
+        self.done = -1
+
+    def add(self, stamp_ns: int, part: str, values: tuple[float, ...]) -> dict[str, tuple[float, ...]] | None:
+        if stamp_ns <= self.done:
+            return None
+        got = self.pending.setdefault(stamp_ns, {})
+        got[part] = values
+        if len(got) < len(self.parts):
+            if len(self.pending) > PENDING_LIMIT:
+                del self.pending[min(self.pending)]
+            return None
+        del self.pending[stamp_ns]
+        self.done = stamp_ns
+        for s in [s for s in self.pending if s < stamp_ns]:
+            del self.pending[s]
+        return got
+
+
+def to_measurements(parts: dict[str, tuple[float, ...]]) -> Measurements:
+    """attitude (roll, pitch, yaw), depth (north, east, z), fins (rudder, stern)."""
+    roll, pitch, yaw = parts["attitude"]
+    rudder, stern = parts["fins"][:2]
+    return Measurements(roll, pitch, yaw, parts["depth"][2], rudder, stern)
+
+
+def to_true_state(values: tuple[float, ...]) -> dict[str, np.ndarray]:
+    """sim/true_state positions [v, r, ψ, q, θ, z, δr, δs] as the Observation's dict."""
+    x = np.asarray(values, dtype=float)
+    return {"steer": x[0:3], "dive": x[3:6], "fins": x[6:8]}
+
+
+class ControlLoop:
+    """One controller core behind the graph's guards; times ``now`` are wall seconds.
+
+    ``events`` collects what the node should log (a timeout, a recovery); the node
+    takes them after each call.
+    """
+
+    def __init__(self, controller: Controller, channel: str, dt: float, dt_ns: int, preview: int,
+                 strict: bool, needs_true_state: bool, timeout: float) -> None:
+        self.ctrl, self.channel, self.dt, self.dt_ns = controller, channel, dt, dt_ns
+        self.preview, self.strict, self.timeout = preview, strict, timeout
+        self.assembler = MeasurementAssembler(PARTS + (("true_state",) if needs_true_state else ()))
+        self.refs = ReferenceBuffer()
+        self.state = WAITING
+        self.last_cmd = NEUTRAL
+        self.last_valid = -math.inf
+        self.waiting: list[tuple[int, Measurements, dict | None, float]] = []
+        self.counts = {"answered": 0, "rejected_measurements": 0, "rejected_references": 0,
+                       "rejected_commands": 0, "missing_reference": 0, "measurement_timeouts": 0}
+        self.core_status: dict[str, float] = {}
+        self.events: list[str] = []
+
+    def add_reference(self, k: int, value: float) -> list[Answer]:
+        """A reference sample r(t_k); answers any measurement that was waiting for it."""
+        if not self.refs.add(k, value):
+            self.counts["rejected_references"] += 1
+            return []
+        return self._retry_waiting()
+
+    def add_part(self, stamp_ns: int, part: str, values: tuple[float, ...], now: float) -> list[Answer]:
+        """One part of a measurement set; the answer once the set is complete."""
+        parts = self.assembler.add(stamp_ns, part, values)
+        return [] if parts is None else self._on_set(stamp_ns, parts, now)
+
+    def _on_set(self, stamp_ns: int, parts: dict, now: float) -> list[Answer]:
+        meas = to_measurements(parts)
+        ts = parts.get("true_state")
+        if not (meas.is_finite() and (ts is None or all(math.isfinite(v) for v in ts))):
+            self.counts["rejected_measurements"] += 1
+            return [self._answer(stamp_ns)]
+        self._valid_measurement(now)
+        true_state = to_true_state(ts) if ts is not None else None
+        window = self._window(stamp_ns)
+        if window is None and self.strict:
+            self.waiting.append((stamp_ns, meas, true_state, now))
+            return []
+        if window is None:
+            self.counts["missing_reference"] += 1
+            return [self._answer(stamp_ns)]
+        return [self._step(stamp_ns, window, meas, true_state)]
+
+    def _valid_measurement(self, now: float) -> None:
+        if self.state == TIMEOUT:
+            self.events.append(f"measurements back after {now - self.last_valid:.2f} s; control resumed")
+        self.last_valid, self.state = now, RUNNING
+
+    def _window(self, stamp_ns: int) -> list[float] | None:
+        k = grid_index(stamp_ns, self.dt_ns)
+        return (self.refs.window if self.strict else self.refs.window_hold)(k, self.preview)
+
+    def _step(self, stamp_ns: int, window: list[float], meas: Measurements,
+              true_state: dict | None) -> Answer:
+        k = grid_index(stamp_ns, self.dt_ns)
+        out = self.ctrl.step(observation(k, self.dt, window, meas, true_state))
+        self.core_status = {**out.status, "u": out.u, "ref": float(window[0])}
+        if math.isfinite(out.u):
+            self.last_cmd = fin_command(self.channel, out.u)
+        else:
+            self.counts["rejected_commands"] += 1
+        return self._answer(stamp_ns)
+
+    def _answer(self, stamp_ns: int | None) -> Answer:
+        if stamp_ns is not None:
+            self.counts["answered"] += 1
+        return Answer(stamp_ns, self.last_cmd, self.status())
+
+    def _retry_waiting(self) -> list[Answer]:
+        out = []
+        while self.waiting:
+            stamp_ns, meas, ts, _ = self.waiting[0]
+            window = self._window(stamp_ns)
+            if window is None:
+                break
+            self.waiting.pop(0)
+            out.append(self._step(stamp_ns, window, meas, ts))
+        return out
+
+    def poll(self, now: float) -> list[Answer]:
+        """Timeouts at wall time ``now``: the answers to publish (the neutral hold included)."""
+        out = []
+        while self.waiting and now - self.waiting[0][3] > self.timeout:
+            stamp_ns = self.waiting.pop(0)[0]
+            self.counts["missing_reference"] += 1
+            self.events.append(f"no reference window for the measurement at {stamp_ns * 1e-9:.3f} s "
+                               f"within {self.timeout:g} s; last command held")
+            out.append(self._answer(stamp_ns))
+        if self.state == RUNNING and now - self.last_valid > self.timeout:
+            self.state = TIMEOUT
+            self.counts["measurement_timeouts"] += 1
+            self.events.append(f"no valid measurement for {self.timeout:g} s: holding fins neutral")
+        if self.state == TIMEOUT:
+            self.last_cmd = NEUTRAL
+            out.append(self._answer(None))
+        return out
+
+    def take_events(self) -> list[str]:
+        events, self.events = self.events, []
+        return events
+
+    def status(self) -> dict[str, float | str]:
+        """The controller/status record: mode, the core's status and the guard counters."""
+        return {"mode": self.state, **self.core_status, **{k: float(v) for k, v in self.counts.items()}}

@@ -1,0 +1,44 @@
+"""The ``auv launch`` subcommand (wired into :mod:`auv_bringup.cli`)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from auv_bringup.graph import MODES
+
+
+def add_launch_commands(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("launch", help="run the node graph (reference, controller, plant) as processes",
+                              description="Start reference, controller and plant_sim, each its own process, "
+                              "and stop them when the plant has finished the scenario.")
+    p.add_argument("scenario", help="scenario YAML file")
+    p.add_argument("--mode", choices=MODES, default="lockstep", help="time mode (default lockstep)")
+    p.add_argument("--duration", type=float, help="override the scenario's duration [s]")
+    p.add_argument("--seed", type=int, help="override the scenario's seed")
+    p.add_argument("--out", help="the plant writes metrics.json, series and graph.json here")
+    p.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID for the nodes")
+    p.add_argument("--namespace", default="/auv", help="namespace of the nodes and topics (default /auv)")
+    p.add_argument("--params-file", action="append", default=[], metavar="FILE",
+                   help="extra ROS params file for every node, after the mode's defaults (repeatable)")
+    p.add_argument("--record", metavar="DIR", help="also run `recorder -o DIR --all` (if installed)")
+    p.add_argument("--shutdown-timeout", type=float, default=5.0, metavar="S",
+                   help="seconds a node gets to exit after SIGINT (default 5)")
+    p.set_defaults(func=_launch)
+
+
+def _launch(args: argparse.Namespace) -> int:
+    from auv_bringup.launcher import GraphOptions, launch_graph
+    from auv_bringup.scenario import ScenarioError, load_scenario
+
+    try:
+        load_scenario(args.scenario)
+    except ScenarioError as exc:
+        print(f"auv launch: scenario error: {exc}", file=sys.stderr)
+        return 2
+    opts = GraphOptions(
+        scenario=Path(args.scenario), mode=args.mode, duration=args.duration, seed=args.seed,
+        out=Path(args.out) if args.out else None, namespace=args.namespace,
+        params_files=[Path(f) for f in args.params_file], record=Path(args.record) if args.record else None)
+    return launch_graph(opts, domain_id=args.domain_id, shutdown_timeout=args.shutdown_timeout)

@@ -1,0 +1,210 @@
+"""What the graph's three nodes share on the ROS side: QoS, typed parameters, messages, main().
+
+Parameters are declared with a ParameterDescriptor each (description, range, read-only);
+a bad value stops the node at start with an error that names the parameter and its
+range, and a non-zero exit (:func:`run_node`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import rclpy
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PointStamped, Vector3Stamped
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import (
+    InvalidParameterTypeException,
+    InvalidParameterValueException,
+    ParameterUninitializedException,
+)
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.task import Future
+
+from auv_bringup.graph import MODES, graph_scenario, split_ns
+from auv_bringup.scenario import Scenario, ScenarioError
+
+STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
+"""Measurements, commands, status and the true state: reliable, keep last 10, volatile."""
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+"""/clock as rclpy's time source subscribes to it."""
+INT_MAX = 2**31 - 1
+
+
+def reference_qos(depth: int) -> QoSProfile:
+    """Reliable and transient-local, so a late joiner gets the samples ahead of now."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class ParameterError(ValueError):
+    """A parameter value a node cannot start with; the message names the parameter."""
+
+
+@dataclass(frozen=True)
+class Param:
+    """A parameter: its default fixes the type; lo/hi a range, choices a set of strings."""
+
+    name: str
+    default: Any
+    description: str
+    lo: float | None = None
+    hi: float | None = None
+    choices: tuple[str, ...] = ()
+    read_only: bool = True
+
+    def allowed(self) -> str:
+        if self.choices:
+            return f"one of {', '.join(self.choices)}"
+        return f"in [{self.lo}, {self.hi}]" if self.lo is not None else f"a {type(self.default).__name__}"
+
+    def descriptor(self) -> ParameterDescriptor:
+        d = ParameterDescriptor(description=self.description, read_only=self.read_only)
+        if self.choices:
+            d.additional_constraints = self.allowed()
+        if self.lo is not None and isinstance(self.default, float):
+            d.floating_point_range = [FloatingPointRange(from_value=float(self.lo), to_value=float(self.hi))]
+        elif self.lo is not None:
+            d.integer_range = [IntegerRange(from_value=int(self.lo), to_value=int(self.hi), step=1)]
+        return d
+
+
+COMMON = (
+    Param("scenario", "", "scenario YAML (path, or the name of a shipped scenario): the one source of "
+          "the plant, reference and controller settings, read by all three nodes"),
+    Param("mode", "realtime", "time mode: lockstep (plant publishes /clock, steps on each command) or "
+          "realtime (wall-clock timer)", choices=MODES),
+    Param("seed", -1, "overrides the scenario's seed (-1: the scenario's)", lo=-1, hi=INT_MAX),
+    Param("duration", 0.0, "overrides the scenario's duration [s] (0: the scenario's)", lo=0.0, hi=1e6),
+)
+
+
+def declare(node: Node, params: tuple[Param, ...]) -> dict[str, Any]:
+    """Declare parameters and return their values; ParameterError names the first bad one."""
+    values = {}
+    for p in params:
+        try:
+            value = node.declare_parameter(p.name, p.default, p.descriptor()).value
+        except InvalidParameterValueException as exc:
+            raise ParameterError(f"parameter '{p.name}' must be {p.allowed()} ({p.description}): "
+                                 f"{exc}") from None
+        except (InvalidParameterTypeException, ParameterUninitializedException) as exc:
+            kind = type(p.default).__name__
+            raise ParameterError(f"parameter '{p.name}' must be a {kind} {p.allowed()} "
+                                 f"(e.g. {p.name}:={p.default!r}): {exc}") from None
+        if p.choices and value not in p.choices:
+            raise ParameterError(f"parameter '{p.name}' must be {p.allowed()}, got {value!r}")
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ParameterError(f"parameter '{p.name}' must be finite and {p.allowed()}, got {value}")
+        values[p.name] = value
+    return values
+
+
+def use_sim_time(node: Node) -> None:
+    """Follow /clock (lockstep: the plant's)."""
+    node.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
+
+
+def to_time(ns: int) -> Time:
+    sec, nanosec = split_ns(ns)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+def stamp_ns(msg: Any) -> int:
+    """header.stamp in integer nanoseconds."""
+    s = msg.header.stamp
+    return s.sec * 1_000_000_000 + s.nanosec
+
+
+def vector3(ns: int, frame: str, x: float, y: float, z: float = 0.0) -> Vector3Stamped:
+    msg = Vector3Stamped()
+    msg.header.stamp, msg.header.frame_id = to_time(ns), frame
+    msg.vector.x, msg.vector.y, msg.vector.z = float(x), float(y), float(z)
+    return msg
+
+
+def point(ns: int, frame: str, x: float, y: float = 0.0, z: float = 0.0) -> PointStamped:
+    msg = PointStamped()
+    msg.header.stamp, msg.header.frame_id = to_time(ns), frame
+    msg.point.x, msg.point.y, msg.point.z = float(x), float(y), float(z)
+    return msg
+
+
+LEVELS = {"running": DiagnosticStatus.OK, "waiting": DiagnosticStatus.WARN,
+          "measurement-timeout": DiagnosticStatus.ERROR}
+
+
+def status_array(ns: int, name: str, hardware_id: str, status: dict[str, Any]) -> DiagnosticArray:
+    """controller/status: one DiagnosticStatus, message = mode, values as exact text (repr)."""
+    mode = str(status.get("mode", ""))
+    values = [KeyValue(key=k, value=v if isinstance(v, str) else repr(float(v)))
+              for k, v in status.items() if k != "mode"]
+    st = DiagnosticStatus(level=LEVELS.get(mode, DiagnosticStatus.WARN), name=name, message=mode,
+                          hardware_id=hardware_id, values=values)
+    msg = DiagnosticArray(status=[st])
+    msg.header.stamp = to_time(ns)
+    return msg
+
+
+def parse_status(msg: DiagnosticArray) -> dict[str, float | str]:
+    """The numbers of a controller/status message back (text values stay text)."""
+    out: dict[str, float | str] = {}
+    for st in msg.status[:1]:
+        out["mode"] = st.message
+        for kv in st.values:
+            try:
+                out[kv.key] = float(kv.value)
+            except ValueError:
+                out[kv.key] = kv.value
+    return out
+
+
+class GraphNode(Node):
+    """A graph node: declares its parameters, and ``finished`` carries its exit code."""
+
+    def __init__(self, name: str, params: tuple[Param, ...]) -> None:
+        super().__init__(name)
+        self.finished = Future()
+        self.p = declare(self, COMMON + params)
+
+    def scenario(self, plant_rate: float = 0.0, blame: str = "scenario") -> Scenario:
+        """The scenario with this node's overrides; a bad one is a ParameterError naming ``blame``."""
+        try:
+            return graph_scenario(self.p["scenario"], self.p["seed"], self.p["duration"], plant_rate)
+        except ScenarioError as exc:
+            raise ParameterError(f"parameter '{blame}' ({self.p[blame]!r}): {exc}") from None
+
+    @property
+    def lockstep(self) -> bool:
+        return self.p["mode"] == "lockstep"
+
+    def finish(self, code: int) -> None:
+        if not self.finished.done():
+            self.finished.set_result(code)
+
+
+def run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None = None) -> int:
+    """main() of a graph node: spin until it finishes or Ctrl-C; 2 for a bad parameter or scenario."""
+    rclpy.init(args=args)
+    try:
+        node = make()
+        rclpy.spin_until_future_complete(node, node.finished)
+        return int(node.finished.result()) if node.finished.done() else 0
+    except ParameterError as exc:
+        rclpy.logging.get_logger(name).error(f"cannot start: {exc}")
+        return 2
+    except ScenarioError as exc:
+        rclpy.logging.get_logger(name).error(f"cannot start: parameter 'scenario': {exc}")
+        return 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return 0
+    finally:
+        rclpy.try_shutdown()

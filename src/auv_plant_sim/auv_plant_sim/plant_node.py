@@ -1,0 +1,204 @@
+"""The ``plant_sim`` node: the simulated vehicle behind the topics a real driver would serve.
+
+A thin shell over :class:`auv_plant_sim.vehicle.Vehicle` and the stepping rules of
+:mod:`auv_bringup.plant_loop`. Publishes ``state/attitude``, ``state/depth``,
+``state/fins`` and ``sim/true_state`` each control step (and ``/clock`` in lockstep);
+subscribes ``cmd/fins``, and for the run log ``reference/<channel>`` and, for the RNF
+(the one controller that reports an NN prediction error and fallbacks),
+``controller/status``. At the end of the scenario it writes the run (``output_dir``) and exits 0.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+from auv_bringup.closed_loop import make_vehicle
+from auv_bringup.graph import (
+    ATTITUDE,
+    CLOCK,
+    COMMAND,
+    DEPTH,
+    FINS,
+    FRAME_BODY,
+    FRAME_NED,
+    STATUS,
+    TRUE_STATE,
+    TRUE_STATE_NAMES,
+    grid_index,
+    reference_depth,
+    reference_topic,
+    step_ns,
+)
+from auv_bringup.plant_loop import LockstepPlant, RealtimePlant, Sample
+from auv_bringup.ros_io import (
+    CLOCK_QOS,
+    STATE_QOS,
+    GraphNode,
+    Param,
+    parse_status,
+    point,
+    reference_qos,
+    run_node,
+    stamp_ns,
+    to_time,
+    vector3,
+)
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PointStamped, Vector3Stamped
+from rclpy.clock import Clock, ClockType
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+
+PARAMS = (
+    Param("rate_hz", 100.0, "realtime: plant integration rate [Hz] (replaces sample_times.plant; the "
+          "control period must be a whole number of plant steps); lockstep uses the scenario's",
+          lo=1.0, hi=1000.0),
+    Param("command_timeout", 0.5, "wall seconds without a valid command before the fault path: realtime "
+          "holds the fins neutral, lockstep integrates the step with the last valid command",
+          lo=0.001, hi=60.0),
+    Param("start_timeout", 30.0, "wall seconds to wait for the controller (and in lockstep the reference) "
+          "to appear before giving up with exit code 1", lo=0.0, hi=3600.0),
+    Param("output_dir", "", "directory for series.npz/.csv, metrics.json, graph.json and scenario.yaml at "
+          "the end of the run ('' writes nothing)"),
+)
+DRAIN_S = 0.3
+"""Wall seconds to keep taking late status messages after the last step, before writing."""
+
+
+class PlantNode(GraphNode):
+    def __init__(self) -> None:
+        super().__init__("plant_sim", PARAMS)
+        scn = self.scenario()
+        if not self.lockstep:
+            scn = self.scenario(plant_rate=self.p["rate_hz"], blame="rate_hz")
+        self.scn, self.dt_ns = scn, step_ns(scn.control_dt)
+        self.vehicle = make_vehicle(scn)
+        plant = LockstepPlant if self.lockstep else RealtimePlant
+        self.loop = plant(scn, self.vehicle, self.dt_ns, self.p["command_timeout"])
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._state_publishers()
+        self.cmd_sub = self.create_subscription(Vector3Stamped, COMMAND, self.on_command, STATE_QOS)
+        self.ref_sub = self.create_subscription(PointStamped, reference_topic(scn.channel), self.on_reference,
+                                                reference_qos(reference_depth(scn.preview_steps)))
+        if scn.controller["kind"] == "rnf":
+            self.create_subscription(DiagnosticArray, STATUS, self.on_status, STATE_QOS)
+        self.start_deadline = time.monotonic() + self.p["start_timeout"]
+        self.timer = self.create_timer(0.05, self.wait_for_graph, clock=self.steady)
+        self.get_logger().info(f"{self.p['mode']} run of '{scn.name}' ({scn.channel}, {scn.steps} steps of "
+                               f"{scn.control_dt:g} s, plant dt {scn.plant_dt:g} s, seed {scn.seed}); "
+                               "waiting for the controller")
+
+    def _state_publishers(self) -> None:
+        self.pub_attitude = self.create_publisher(Vector3Stamped, ATTITUDE, STATE_QOS)
+        self.pub_depth = self.create_publisher(PointStamped, DEPTH, STATE_QOS)
+        self.pub_fins = self.create_publisher(Vector3Stamped, FINS, STATE_QOS)
+        self.pub_true = self.create_publisher(JointState, TRUE_STATE, STATE_QOS)
+        self.pub_clock = self.create_publisher(ClockMsg, CLOCK, CLOCK_QOS) if self.lockstep else None
+
+    def wait_for_graph(self) -> None:
+        """Start once the controller listens and answers (lockstep: and the reference is there)."""
+        state = (self.pub_attitude, self.pub_depth, self.pub_fins)
+        listening = all(p.get_subscription_count() > 0 for p in state)
+        ready = listening and self.cmd_sub.get_publisher_count() > 0
+        if self.lockstep:
+            ready = ready and self.loop.log.refs.latest is not None
+        if ready:
+            self.timer.cancel()
+            self.start()
+        elif time.monotonic() > self.start_deadline:
+            self.get_logger().error(f"no controller (or reference) after {self.p['start_timeout']:g} s: "
+                                    f"state topics listened to: {listening}, {COMMAND} publishers: "
+                                    f"{self.cmd_sub.get_publisher_count()}")
+            self.timer.cancel()
+            self.finish(1)
+
+    def start(self) -> None:
+        self.get_logger().info("graph ready: running")
+        if self.lockstep:
+            period = min(self.p["command_timeout"] / 4, 0.05)
+            self.timer = self.create_timer(period, self.check_timeout, clock=self.steady)
+            self.publish(self.loop.next_sample(time.monotonic()))
+        else:
+            self.timer = self.create_timer(1.0 / self.p["rate_hz"], self.tick, clock=self.steady)
+
+    def publish(self, s: Sample) -> None:
+        if self.pub_clock is not None:
+            self.pub_clock.publish(ClockMsg(clock=to_time(s.stamp_ns)))
+        m = s.meas
+        truth = JointState(name=list(TRUE_STATE_NAMES), position=s.true_state)
+        truth.header.stamp = to_time(s.stamp_ns)
+        self.pub_true.publish(truth)
+        self.pub_attitude.publish(vector3(s.stamp_ns, FRAME_NED, m["roll"], m["pitch"], m["yaw"]))
+        self.pub_depth.publish(point(s.stamp_ns, FRAME_NED, m["north"], m["east"], m["depth"]))
+        self.pub_fins.publish(vector3(s.stamp_ns, FRAME_BODY, m["rudder"], m["stern"]))
+
+    def on_command(self, msg: Vector3Stamped) -> None:
+        fins = (msg.vector.x, msg.vector.y)
+        if self.loop.done:
+            return
+        if not self.lockstep:
+            self.loop.note_latency(stamp_ns(msg), self.get_clock().now().nanoseconds)
+            self.loop.command(fins, time.monotonic())
+        elif self.loop.command(stamp_ns(msg), fins):
+            self.after_step()
+
+    def check_timeout(self) -> None:
+        if self.loop.check_timeout(time.monotonic()):
+            self.after_step()
+
+    def after_step(self) -> None:
+        self.log_events()
+        if self.loop.done:
+            self.end()
+        else:
+            self.publish(self.loop.next_sample(time.monotonic()))
+
+    def tick(self) -> None:
+        sample = self.loop.tick(self.get_clock().now().nanoseconds, time.monotonic())
+        self.log_events()
+        if sample is not None:
+            self.publish(sample)
+        if self.loop.done:
+            self.end()
+
+    def log_events(self) -> None:
+        for event in self.loop.take_events():
+            self.get_logger().warning(event)
+
+    def on_reference(self, msg: PointStamped) -> None:
+        self.loop.log.refs.add(grid_index(stamp_ns(msg), self.dt_ns), msg.point.x)
+
+    def on_status(self, msg: DiagnosticArray) -> None:
+        self.loop.log.add_status(grid_index(stamp_ns(msg), self.dt_ns), parse_status(msg))
+
+    def end(self) -> None:
+        """Stop stepping; write the run once late status messages are in."""
+        self.timer.cancel()
+        self.summary = self.loop.summary(time.monotonic())
+        self.timer = self.create_timer(DRAIN_S, self.write, clock=self.steady)
+
+    def write(self) -> None:
+        self.timer.cancel()
+        result = self.loop.log.result(self.vehicle)
+        m, s = result.metrics, self.summary
+        faults = ", ".join(f"{k}={s[k]}" for k in ("missed_commands", "neutral_holds", "rejected_commands"))
+        self.get_logger().info(f"finished {s['steps']} steps in {s['wall_s']:.2f} s: rmse={m['rmse']} "
+                               f"stable={m['stable']}, {faults}")
+        if self.p["output_dir"]:
+            out = Path(self.p["output_dir"])
+            result.save(out)
+            graph = {"mode": self.p["mode"], "command_timeout": self.p["command_timeout"], **s}
+            (out / "graph.json").write_text(json.dumps(graph, indent=2, default=float))
+            self.get_logger().info(f"run written to {out}")
+        self.finish(0)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(PlantNode, "plant_sim", args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

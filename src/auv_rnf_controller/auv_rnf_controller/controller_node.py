@@ -1,0 +1,116 @@
+"""The ``controller`` node: any controller kind of the factory, answering each measurement.
+
+A thin shell over :func:`auv_rnf_controller.factory.make_controller` (through
+:mod:`auv_bringup.closed_loop`) and the guards of :mod:`auv_bringup.control_loop`.
+Subscribes ``state/attitude``, ``state/depth``, ``state/fins`` (and ``sim/true_state`` for
+the LQI oracle) and ``reference/<channel>``; publishes ``cmd/fins``, stamped like the
+measurement it answers, and ``controller/status`` (diagnostic_msgs/DiagnosticArray) with
+each command. With no valid measurement for ``measurement_timeout`` wall seconds it holds
+the fins neutral, says so on the status and in the log, and recovers when measurements
+return.
+
+It needs no clock (the step comes from the stamps, the watchdog runs on wall time), so
+it does not follow /clock: a neutral hold sent in lockstep carries a wall-clock stamp,
+which a lockstep plant never takes for the answer to one of its steps.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Callable
+from typing import Any
+
+from auv_bringup.closed_loop import make_scenario_controller
+from auv_bringup.control_loop import Answer, ControlLoop
+from auv_bringup.graph import (
+    ATTITUDE,
+    COMMAND,
+    DEPTH,
+    FINS,
+    FRAME_BODY,
+    STATUS,
+    TRUE_STATE,
+    grid_index,
+    reference_depth,
+    reference_topic,
+    step_ns,
+)
+from auv_bringup.ros_io import (
+    STATE_QOS,
+    GraphNode,
+    Param,
+    reference_qos,
+    run_node,
+    stamp_ns,
+    status_array,
+    vector3,
+)
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PointStamped, Vector3Stamped
+from rclpy.clock import Clock, ClockType
+from sensor_msgs.msg import JointState
+
+PARAMS = (
+    Param("measurement_timeout", 0.5, "wall seconds without a valid measurement before the fins are held "
+          "neutral (also the longest a measurement waits for its reference window)", lo=0.01, hi=60.0),
+)
+
+
+class ControllerNode(GraphNode):
+    def __init__(self) -> None:
+        super().__init__("controller", PARAMS)
+        scn = self.scenario()
+        self.kind = scn.controller["kind"]
+        ctrl = make_scenario_controller(scn)
+        ctrl.reset()
+        self.dt_ns = step_ns(scn.control_dt)
+        self.loop = ControlLoop(ctrl, scn.channel, scn.control_dt, self.dt_ns, scn.preview_steps,
+                                strict=self.lockstep, needs_true_state=self.kind == "lqi",
+                                timeout=self.p["measurement_timeout"])
+        self.pub_cmd = self.create_publisher(Vector3Stamped, COMMAND, STATE_QOS)
+        self.pub_status = self.create_publisher(DiagnosticArray, STATUS, STATE_QOS)
+        self._subscribe(scn.channel, scn.preview_steps)
+        period = min(self.p["measurement_timeout"] / 2, 0.1)
+        self.create_timer(period, self.watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(f"{self.kind} on {scn.channel} at {scn.control_dt:g} s, preview "
+                               f"{scn.preview_steps} steps, {self.p['mode']}")
+
+    def _subscribe(self, channel: str, preview: int) -> None:
+        vec = lambda m: (m.vector.x, m.vector.y, m.vector.z)  # noqa: E731
+        self.create_subscription(Vector3Stamped, ATTITUDE, self._part("attitude", vec), STATE_QOS)
+        self.create_subscription(PointStamped, DEPTH, self._part("depth", lambda m: (m.point.x, m.point.y,
+                                                                                     m.point.z)), STATE_QOS)
+        self.create_subscription(Vector3Stamped, FINS, self._part("fins", vec), STATE_QOS)
+        if self.kind == "lqi":
+            truth = self._part("true_state", lambda m: tuple(m.position))
+            self.create_subscription(JointState, TRUE_STATE, truth, STATE_QOS)
+        self.create_subscription(PointStamped, reference_topic(channel), self.on_reference,
+                                 reference_qos(reference_depth(preview)))
+
+    def _part(self, name: str, values: Callable[[Any], tuple[float, ...]]) -> Callable[[Any], None]:
+        def callback(msg: Any) -> None:
+            self.publish(self.loop.add_part(stamp_ns(msg), name, values(msg), time.monotonic()))
+        return callback
+
+    def on_reference(self, msg: PointStamped) -> None:
+        self.publish(self.loop.add_reference(grid_index(stamp_ns(msg), self.dt_ns), msg.point.x))
+
+    def watchdog(self) -> None:
+        self.publish(self.loop.poll(time.monotonic()))
+
+    def publish(self, answers: list[Answer]) -> None:
+        for a in answers:
+            ns = self.get_clock().now().nanoseconds if a.stamp_ns is None else a.stamp_ns
+            self.pub_status.publish(status_array(ns, self.get_fully_qualified_name(), self.kind, a.status))
+            self.pub_cmd.publish(vector3(ns, FRAME_BODY, *a.fins))
+        for event in self.loop.take_events():
+            self.get_logger().warning(event)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(ControllerNode, "controller", args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

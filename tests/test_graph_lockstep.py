@@ -1,0 +1,62 @@
+"""Lockstep over DDS gives the offline loop's numbers, for the same scenario and seed.
+
+The graph runs through ``auv launch`` (so its happy path, exit 0 at the end of the
+scenario, is tested too), each case on its own ROS_DOMAIN_ID.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+import subprocess
+
+import numpy as np
+import pytest
+from auv_bringup.closed_loop import run
+from auv_bringup.scenario import load_scenario
+from graph_util import VENV, params_file, ros_env, scenario
+
+pytestmark = [pytest.mark.ros, pytest.mark.timeout(180)]
+HAS_RNF = importlib.util.find_spec("auv_rnf_controller.rnf_factory") is not None
+
+CASES = {
+    "pid-tuned": (10, {}),
+    "pid-tuned-ff": (11, {"controller": {"kind": "pid-tuned-ff", "gains": {"yaw": {
+        "kp": 3.0, "ki": 0.3, "kd": 3.0, "preview_steps": 6, "kff_rate": 1.0}}}, "preview_steps": 8}),
+    "lqi": (12, {"channel": "pitch", "reference": {"kind": "sine", "amplitude": 0.1745, "period": 20.0},
+                 "controller": {"kind": "lqi"}}),
+    "rnf": (13, {"controller": {"kind": "rnf"}}),
+}
+
+
+def assert_metrics_equal(graph: dict, offline: dict) -> None:
+    assert graph.keys() == offline.keys()
+    for key, want in offline.items():
+        got = graph[key]
+        if isinstance(want, float) and not isinstance(want, bool):
+            assert got == pytest.approx(want, rel=1e-9, abs=1e-12) or (math.isinf(want) and got == want), key
+        else:
+            assert got == want, key
+
+
+@pytest.mark.parametrize("kind", list(CASES))
+def test_lockstep_metrics_equal_offline(kind, tmp_path):
+    if kind == "rnf" and not HAS_RNF:
+        pytest.skip("auv_rnf_controller.rnf_factory not there yet")
+    domain, doc = CASES[kind]
+    scn_path = scenario(tmp_path, f"lockstep-{kind}", **doc)
+    out = tmp_path / "out"
+    cmd = [str(VENV / "bin" / "auv"), "launch", str(scn_path), "--mode", "lockstep", "--out", str(out),
+           "--domain-id", str(domain), "--params-file", str(params_file(tmp_path))]
+    proc = subprocess.run(cmd, env=ros_env(domain), capture_output=True, text=True, timeout=150)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "plant_sim finished the scenario" in proc.stdout
+
+    offline = run(load_scenario(scn_path))
+    assert_metrics_equal(json.loads((out / "metrics.json").read_text()), offline.metrics)
+    series = np.load(out / "series.npz")
+    for key, want in offline.series.items():
+        np.testing.assert_allclose(series[key], want, rtol=0, atol=1e-9, err_msg=key)
+    graph = json.loads((out / "graph.json").read_text())
+    assert graph["missed_commands"] == 0 and graph["steps"] == offline.series["t"].size
