@@ -90,20 +90,26 @@ def graph_scenario(value: str, seed: int = -1, duration: float = 0.0, plant_rate
 
 
 class ReferenceSchedule:
-    """Which reference samples to publish by when: up to ``ahead`` steps past the present.
+    """Which reference samples to publish by when, in batches.
 
     ``values[i]`` is r(t_i) of the scenario, i = 0 … steps + preview. ``epoch`` is the
     grid index the scenario's t = 0 falls on (0 in lockstep, the start in realtime).
+    Once fewer than ``keep`` samples past the present are out, the samples up to
+    ``ahead`` steps past it go out together: a batch wakes the subscribers once, not
+    once per sample.
     """
 
-    def __init__(self, values: np.ndarray, ahead: int, epoch: int = 0) -> None:
+    def __init__(self, values: np.ndarray, ahead: int, keep: int, epoch: int = 0) -> None:
         self.values = np.asarray(values, dtype=float)
-        self.ahead, self.epoch = int(ahead), int(epoch)
+        self.ahead, self.keep, self.epoch = int(ahead), int(keep), int(epoch)
         self.next = 0
 
     def due(self, now_index: int) -> list[tuple[int, float]]:
-        """(grid index, value) of the samples not yet published that are due at ``now_index``."""
-        last = min(now_index - self.epoch + self.ahead, self.values.size - 1)
+        """(grid index, value) of the samples to publish at ``now_index`` (often none)."""
+        now = now_index - self.epoch
+        if self.next > now + self.keep:
+            return []
+        last = min(now + self.ahead, self.values.size - 1)
         out = [(self.epoch + i, float(self.values[i])) for i in range(self.next, last + 1)]
         self.next = max(self.next, last + 1)
         return out

@@ -26,6 +26,7 @@ from .bag import metadata as meta_mod
 from .bag import options, reader
 from .bag import qos as bag_qos
 from .bag.playback import Event, parse_remaps, playback_events
+from .bag.topics import absolute
 from .recorder_node import install_stop_handlers, message_class, qos_from_dict
 
 _ACK_TIMEOUT = Duration(seconds=5)
@@ -41,8 +42,8 @@ class Player:
         self.node = node
         self.bag = bag
         self.meta = meta
-        remaps = remaps or {}
-        wanted = set(topics) if topics is not None else None
+        remaps = {absolute(k): absolute(v) for k, v in (remaps or {}).items()}
+        wanted = {absolute(t) for t in topics} if topics is not None else None
         self.topics = [t for t in meta.topics if wanted is None or t.name in wanted]
         self.publishers = {t.name: self._publisher(t, remaps.get(t.name, t.name), qos_depth)
                            for t in self.topics}
@@ -69,7 +70,7 @@ class Player:
     def play_once(self, start_offset: float, rate: float, stop: list[bool]) -> None:
         """Play the bag from ``start_offset`` seconds after its start."""
         start = self.meta.starting_time + int(start_offset * 1e9)
-        messages = reader.iter_messages(self.bag, [t.name for t in self.topics])
+        messages = reader.iter_messages(self.bag, [t.name for t in self.topics], start_time=start)
         t0 = time.monotonic()
         for event in playback_events(messages, start=start, rate=rate, clock_hz=self.clock_hz):
             if not _sleep_until(t0 + event.wall, stop):

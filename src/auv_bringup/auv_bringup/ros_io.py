@@ -17,12 +17,13 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped, Vector3Stamped
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.exceptions import (
     InvalidParameterTypeException,
     InvalidParameterValueException,
     ParameterUninitializedException,
 )
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -118,10 +119,14 @@ def to_time(ns: int) -> Time:
     return Time(sec=sec, nanosec=nanosec)
 
 
+def time_ns(t: Time) -> int:
+    """A builtin_interfaces/Time in integer nanoseconds."""
+    return t.sec * 1_000_000_000 + t.nanosec
+
+
 def stamp_ns(msg: Any) -> int:
     """header.stamp in integer nanoseconds."""
-    s = msg.header.stamp
-    return s.sec * 1_000_000_000 + s.nanosec
+    return time_ns(msg.header.stamp)
 
 
 def vector3(ns: int, frame: str, x: float, y: float, z: float = 0.0) -> Vector3Stamped:
@@ -136,6 +141,18 @@ def point(ns: int, frame: str, x: float, y: float = 0.0, z: float = 0.0) -> Poin
     msg.header.stamp, msg.header.frame_id = to_time(ns), frame
     msg.point.x, msg.point.y, msg.point.z = float(x), float(y), float(z)
     return msg
+
+
+def vector_values(msg: Vector3Stamped) -> tuple[float, float, float]:
+    return msg.vector.x, msg.vector.y, msg.vector.z
+
+
+def point_values(msg: PointStamped) -> tuple[float, float, float]:
+    return msg.point.x, msg.point.y, msg.point.z
+
+
+def joint_positions(msg: Any) -> tuple[float, ...]:
+    return tuple(msg.position)
 
 
 LEVELS = {"running": DiagnosticStatus.OK, "waiting": DiagnosticStatus.WARN,
@@ -175,6 +192,22 @@ class GraphNode(Node):
         self.finished = Future()
         self.p = declare(self, COMMON + params)
 
+    def step_publisher(self, msg_type: Any, topic: str, qos: QoSProfile = STATE_QOS) -> Any:
+        """A publisher for a topic that carries a message every control step.
+
+        Without rclpy's default QoS-event handlers: each is a waitable that the executor
+        adds to every wait, ~8 µs apiece per wake-up, which is most of a lockstep step's
+        budget. The low-rate reference topic keeps them (and so its QoS-mismatch warnings).
+        """
+        events = PublisherEventCallbacks(use_default_callbacks=False)
+        return self.create_publisher(msg_type, topic, qos, event_callbacks=events)
+
+    def step_subscription(self, msg_type: Any, topic: str, callback: Callable[[Any], None],
+                          qos: QoSProfile = STATE_QOS) -> Any:
+        """A subscription to a per-step topic, without the default QoS-event handlers."""
+        events = SubscriptionEventCallbacks(use_default_callbacks=False)
+        return self.create_subscription(msg_type, topic, callback, qos, event_callbacks=events)
+
     def scenario(self, plant_rate: float = 0.0, blame: str = "scenario") -> Scenario:
         """The scenario with this node's overrides; a bad one is a ParameterError naming ``blame``."""
         try:
@@ -191,12 +224,23 @@ class GraphNode(Node):
             self.finished.set_result(code)
 
 
+def make_executor() -> Any:
+    """rclpy's C++ events executor where this rclpy has it (Jazzy 7.1.x does), else the
+    single-threaded one. The Python executor rebuilds its wait set on every wake-up
+    (~0.1–0.3 ms in Python), which alone would cap lockstep at a few hundred steps/s."""
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError:
+        return SingleThreadedExecutor()
+    return EventsExecutor()
+
+
 def run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None = None) -> int:
     """main() of a graph node: spin until it finishes or Ctrl-C; 2 for a bad parameter or scenario."""
     rclpy.init(args=args)
     try:
         node = make()
-        rclpy.spin_until_future_complete(node, node.finished)
+        rclpy.spin_until_future_complete(node, node.finished, executor=make_executor())
         return int(node.finished.result()) if node.finished.done() else 0
     except ParameterError as exc:
         rclpy.logging.get_logger(name).error(f"cannot start: {exc}")

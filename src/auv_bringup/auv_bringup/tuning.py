@@ -5,7 +5,9 @@ Procedure (``auv tune``), per channel and variant (``plain``; ``ff`` with the sa
 
 1. objective: mean RMSE over :data:`~auv_bringup.suite.TUNING_SEEDS` × {sine, random}
    at the suite's disturbance, 300 s runs, on the nominal ``paper`` set; a run that is
-   not stable scores 10 × the reference amplitude;
+   not stable scores 10 × the reference amplitude; a run whose fin rate (RMS) exceeds
+   :data:`FIN_RATE_SOFT_MAX` has its RMSE scaled up by the excess fraction, so the tuner
+   does not buy RMSE with fins chattering at the 30°/s servo limit;
 2. Nelder–Mead over the logarithms of (Kp, Ki, Kd) [and Kff], from a hand start that
    stabilises the loop, at most ``max_evals`` evaluations;
 3. depth: the inner pitch PID is tuned first, then the outer depth PID around it.
@@ -28,6 +30,7 @@ from auv_bringup.suite import REFERENCE_KINDS, REFERENCES, TUNING_SEEDS, run_man
 from auv_rnf_controller.factory import TUNED_GAINS_FILE
 
 TUNING_DURATION = 300.0
+FIN_RATE_SOFT_MAX = math.radians(20.0)
 PREVIEW_STEPS = 6  # 0.3 s at 0.05 s: the RNF's y_r(k+d) horizon (d = 3 at 0.1 s)
 START = {
     "rudder": {"kp": 1.0, "ki": 5.0, "kd": 0.01},
@@ -47,7 +50,12 @@ def _score(channel: str, gains_doc: dict, variant: str, jobs: int) -> float:
             for ref in REFERENCE_KINDS for s in TUNING_SEEDS]
     rows = run_many(scns, jobs=jobs, progress=False, runner=_metrics_of)
     bad = 10.0 * _amplitude(channel)
-    return float(np.mean([r["rmse"] if r["stable"] else bad for r in rows]))
+    return float(np.mean([_penalised(r) if r["stable"] else bad for r in rows]))
+
+
+def _penalised(row: dict) -> float:
+    excess = max(0.0, row["fin_rate_rms"] - FIN_RATE_SOFT_MAX) / FIN_RATE_SOFT_MAX
+    return row["rmse"] * (1.0 + excess)
 
 
 def _metrics_of(scn):
@@ -106,7 +114,8 @@ def tune_all(max_evals: int = 60, jobs: int | None = None, channels=("rudder", "
         "provenance": {
             "made_by": "auv tune", "date": dt.date.today().isoformat(), "seeds": list(TUNING_SEEDS),
             "references": list(REFERENCE_KINDS), "duration_s": TUNING_DURATION, "max_evals": max_evals,
-            "objective": "mean RMSE (rad or m) over seeds x references; unstable = 10 x amplitude",
+            "objective": "mean RMSE (rad or m) over seeds x references, x (1 + fin-rate excess over "
+                         "20 deg/s); unstable = 10 x amplitude",
             "objective_values": scores,
         },
         "gains": gains,

@@ -35,7 +35,6 @@ from auv_bringup.graph import (
 from auv_bringup.plant_loop import LockstepPlant, RealtimePlant, Sample
 from auv_bringup.ros_io import (
     CLOCK_QOS,
-    STATE_QOS,
     GraphNode,
     Param,
     parse_status,
@@ -80,11 +79,11 @@ class PlantNode(GraphNode):
         self.loop = plant(scn, self.vehicle, self.dt_ns, self.p["command_timeout"])
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._state_publishers()
-        self.cmd_sub = self.create_subscription(Vector3Stamped, COMMAND, self.on_command, STATE_QOS)
+        self.cmd_sub = self.step_subscription(Vector3Stamped, COMMAND, self.on_command)
         self.ref_sub = self.create_subscription(PointStamped, reference_topic(scn.channel), self.on_reference,
                                                 reference_qos(reference_depth(scn.preview_steps)))
         if scn.controller["kind"] == "rnf":
-            self.create_subscription(DiagnosticArray, STATUS, self.on_status, STATE_QOS)
+            self.step_subscription(DiagnosticArray, STATUS, self.on_status)
         self.start_deadline = time.monotonic() + self.p["start_timeout"]
         self.timer = self.create_timer(0.05, self.wait_for_graph, clock=self.steady)
         self.get_logger().info(f"{self.p['mode']} run of '{scn.name}' ({scn.channel}, {scn.steps} steps of "
@@ -92,11 +91,11 @@ class PlantNode(GraphNode):
                                "waiting for the controller")
 
     def _state_publishers(self) -> None:
-        self.pub_attitude = self.create_publisher(Vector3Stamped, ATTITUDE, STATE_QOS)
-        self.pub_depth = self.create_publisher(PointStamped, DEPTH, STATE_QOS)
-        self.pub_fins = self.create_publisher(Vector3Stamped, FINS, STATE_QOS)
-        self.pub_true = self.create_publisher(JointState, TRUE_STATE, STATE_QOS)
-        self.pub_clock = self.create_publisher(ClockMsg, CLOCK, CLOCK_QOS) if self.lockstep else None
+        self.pub_attitude = self.step_publisher(Vector3Stamped, ATTITUDE)
+        self.pub_depth = self.step_publisher(PointStamped, DEPTH)
+        self.pub_fins = self.step_publisher(Vector3Stamped, FINS)
+        self.pub_true = self.step_publisher(JointState, TRUE_STATE)
+        self.pub_clock = self.step_publisher(ClockMsg, CLOCK, CLOCK_QOS) if self.lockstep else None
 
     def wait_for_graph(self) -> None:
         """Start once the controller listens and answers (lockstep: and the reference is there)."""
@@ -128,9 +127,10 @@ class PlantNode(GraphNode):
         if self.pub_clock is not None:
             self.pub_clock.publish(ClockMsg(clock=to_time(s.stamp_ns)))
         m = s.meas
-        truth = JointState(name=list(TRUE_STATE_NAMES), position=s.true_state)
-        truth.header.stamp = to_time(s.stamp_ns)
-        self.pub_true.publish(truth)
+        if self.pub_true.get_subscription_count():
+            truth = JointState(name=list(TRUE_STATE_NAMES), position=s.true_state)
+            truth.header.stamp = to_time(s.stamp_ns)
+            self.pub_true.publish(truth)
         self.pub_attitude.publish(vector3(s.stamp_ns, FRAME_NED, m["roll"], m["pitch"], m["yaw"]))
         self.pub_depth.publish(point(s.stamp_ns, FRAME_NED, m["north"], m["east"], m["depth"]))
         self.pub_fins.publish(vector3(s.stamp_ns, FRAME_BODY, m["rudder"], m["stern"]))

@@ -66,7 +66,10 @@ class Vehicle:
         self.dive_diverged = False
         self.rejected_commands = 0
         self._last_cmd = (0.0, 0.0)
-        self._v_current = self._cross_current(0.0, 0.0)
+        # The current's first sample sets its initial state, so the run does not start
+        # with a spurious jump in cross current (an impulse of −M_RB ν̇_c).
+        self._speed, self._direction = self.dist.speed.next(), self.dist.direction.next()
+        self._v_current = self._cross_current(self._speed, self._direction)
         self._w = np.zeros(4)
         self._u = np.zeros(6)
 
@@ -88,6 +91,7 @@ class Vehicle:
     def _advance(self, fins: np.ndarray) -> None:
         d, p = self.dist, self.params
         speed, direction = d.speed.next(), d.direction.next()
+        self._speed, self._direction = speed, direction
         v_c = self._cross_current(speed, direction)
         v_c_dot = (v_c - self._v_current) / self.dt
         self._v_current = v_c

@@ -3,8 +3,9 @@
 A thin shell over :func:`auv_reference.signals.make_signal` (through
 :mod:`auv_bringup.closed_loop`, so the samples are the offline loop's floats). Each sample
 r(t_j) goes out on ``reference/<channel>`` (geometry_msgs/PointStamped, point.x = value,
-header.stamp = t_j) ``preview_steps + lead_steps`` control steps before t_j, so the
-controller holds r(t_k) … r(t_k+P) when measurement k arrives. The topic is
+header.stamp = t_j) up to ``preview_steps + lead_steps`` control steps before t_j, and
+always more than ``preview_steps`` before, so the controller holds r(t_k) … r(t_k+P) when
+measurement k arrives. Samples go out in batches of about ``lead_steps``. The topic is
 transient-local: a late subscriber gets the samples ahead of now.
 """
 
@@ -14,6 +15,7 @@ import sys
 
 from auv_bringup.closed_loop import make_reference, reference_window
 from auv_bringup.graph import (
+    CLOCK,
     FRAME_NED,
     MAX_LEAD,
     ReferenceSchedule,
@@ -22,12 +24,22 @@ from auv_bringup.graph import (
     reference_topic,
     step_ns,
 )
-from auv_bringup.ros_io import GraphNode, Param, point, reference_qos, run_node, use_sim_time
+from auv_bringup.ros_io import (
+    CLOCK_QOS,
+    GraphNode,
+    Param,
+    point,
+    reference_qos,
+    run_node,
+    time_ns,
+    use_sim_time,
+)
 from geometry_msgs.msg import PointStamped
+from rosgraph_msgs.msg import Clock as ClockMsg
 
 PARAMS = (
-    Param("lead_steps", 5, "samples published beyond the preview horizon, so the controller never waits "
-          "for its window", lo=0, hi=MAX_LEAD),
+    Param("lead_steps", 10, "samples published beyond the preview horizon, in batches of about this many, "
+          "so the controller never waits for its window", lo=0, hi=MAX_LEAD),
 )
 
 
@@ -38,23 +50,38 @@ class ReferenceNode(GraphNode):
             use_sim_time(self)
         scn = self.scenario()
         self.dt_ns = step_ns(scn.control_dt)
+        self.done = False
         values = reference_window(make_reference(scn), 0, scn.steps + scn.preview_steps, scn.control_dt)
         # Lockstep time starts at 0; realtime's t = 0 is now, on the control grid.
         epoch = 0 if self.lockstep else grid_index(self.get_clock().now().nanoseconds, self.dt_ns)
-        self.schedule = ReferenceSchedule(values, scn.preview_steps + self.p["lead_steps"], epoch)
+        # Keep r(t_k+P+1) out by the time step k is measured, so step k+1 never waits for it.
+        ahead = scn.preview_steps + self.p["lead_steps"]
+        self.schedule = ReferenceSchedule(values, ahead, keep=scn.preview_steps + 1, epoch=epoch)
         self.pub = self.create_publisher(PointStamped, reference_topic(scn.channel),
                                          reference_qos(reference_depth(scn.preview_steps)))
         self.get_logger().info(f"{scn.reference['kind']} reference for {scn.channel}: {values.size} samples, "
                                f"{self.schedule.ahead} steps ahead on {self.pub.topic_name}")
-        self.timer = self.create_timer(scn.control_dt, self.publish_due)
-        self.publish_due()
+        self.publish_due(self._now_index())
+        if self.lockstep:
+            self.clock_sub = self.step_subscription(ClockMsg, CLOCK, self.on_clock, CLOCK_QOS)
+        else:
+            self.timer = self.create_timer(scn.control_dt, self.on_timer)
 
-    def publish_due(self) -> None:
-        now_index = grid_index(self.get_clock().now().nanoseconds, self.dt_ns)
+    def _now_index(self) -> int:
+        return grid_index(self.get_clock().now().nanoseconds, self.dt_ns)
+
+    def on_clock(self, msg: ClockMsg) -> None:
+        """Lockstep: each step's /clock (one wake-up, where a sim-time timer would take two)."""
+        self.publish_due(grid_index(time_ns(msg.clock), self.dt_ns))
+
+    def on_timer(self) -> None:
+        self.publish_due(self._now_index())
+
+    def publish_due(self, now_index: int) -> None:
         for j, value in self.schedule.due(now_index):
             self.pub.publish(point(j * self.dt_ns, FRAME_NED, value))
-        if self.schedule.finished and not self.timer.is_canceled():
-            self.timer.cancel()
+        if self.schedule.finished and not self.done:
+            self.done = True
             self.get_logger().info(f"all {self.schedule.values.size} samples published")
 
 

@@ -37,14 +37,16 @@ from auv_bringup.graph import (
     step_ns,
 )
 from auv_bringup.ros_io import (
-    STATE_QOS,
     GraphNode,
     Param,
+    joint_positions,
+    point_values,
     reference_qos,
     run_node,
     stamp_ns,
     status_array,
     vector3,
+    vector_values,
 )
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, Vector3Stamped
@@ -68,8 +70,8 @@ class ControllerNode(GraphNode):
         self.loop = ControlLoop(ctrl, scn.channel, scn.control_dt, self.dt_ns, scn.preview_steps,
                                 strict=self.lockstep, needs_true_state=self.kind == "lqi",
                                 timeout=self.p["measurement_timeout"])
-        self.pub_cmd = self.create_publisher(Vector3Stamped, COMMAND, STATE_QOS)
-        self.pub_status = self.create_publisher(DiagnosticArray, STATUS, STATE_QOS)
+        self.pub_cmd = self.step_publisher(Vector3Stamped, COMMAND)
+        self.pub_status = self.step_publisher(DiagnosticArray, STATUS)
         self._subscribe(scn.channel, scn.preview_steps)
         period = min(self.p["measurement_timeout"] / 2, 0.1)
         self.create_timer(period, self.watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -77,14 +79,11 @@ class ControllerNode(GraphNode):
                                f"{scn.preview_steps} steps, {self.p['mode']}")
 
     def _subscribe(self, channel: str, preview: int) -> None:
-        vec = lambda m: (m.vector.x, m.vector.y, m.vector.z)  # noqa: E731
-        self.create_subscription(Vector3Stamped, ATTITUDE, self._part("attitude", vec), STATE_QOS)
-        self.create_subscription(PointStamped, DEPTH, self._part("depth", lambda m: (m.point.x, m.point.y,
-                                                                                     m.point.z)), STATE_QOS)
-        self.create_subscription(Vector3Stamped, FINS, self._part("fins", vec), STATE_QOS)
+        self.step_subscription(Vector3Stamped, ATTITUDE, self._part("attitude", vector_values))
+        self.step_subscription(PointStamped, DEPTH, self._part("depth", point_values))
+        self.step_subscription(Vector3Stamped, FINS, self._part("fins", vector_values))
         if self.kind == "lqi":
-            truth = self._part("true_state", lambda m: tuple(m.position))
-            self.create_subscription(JointState, TRUE_STATE, truth, STATE_QOS)
+            self.step_subscription(JointState, TRUE_STATE, self._part("true_state", joint_positions))
         self.create_subscription(PointStamped, reference_topic(channel), self.on_reference,
                                  reference_qos(reference_depth(preview)))
 

@@ -12,7 +12,8 @@
 * Online identification: a sliding window of the last ``window`` NN samples, with
   ``online_iters`` iRprop+ iterations per controller step and a small step cap.
 * Guard: if the running RMS of the d-step prediction error passes ``pred_err_max``, or
-  the normalised g leaves [g_min, g_max], or anything is non-finite, u_NN is
+  the normalised g leaves [g_min, g_max], or the command saturates more than a
+  fraction ``sat_max`` of the recent time, or anything is non-finite, u_NN is
   rate-limited back to zero and u = u_r (``fallback``); it re-engages with hysteresis.
 
 All of it works in positive-gain coordinates (v raises y) and commands
@@ -73,6 +74,7 @@ _SPEC: dict[str, tuple] = {
     "online_alpha": ("optfloat", -20.0, 20.0, True),
     "pred_err_max": ("float", 0.0, _INF, False),
     "pred_err_tau": ("float", 0.0, _INF, False),
+    "sat_max": ("float", 0.0, 1.0, False),
     "pretrain_iters": ("int", 1, 10**7, True),
     "dither_amplitude": ("float", 0.0, _INF, True),
     "dither_hold": ("int", 1, 10000, True),
@@ -106,7 +108,7 @@ class RnfConfig:
     rho: float = 0.8                 # reference model e(k+d) = ρ·e(k)
     lam_du: float = 0.1              # penalty on changes of u_NN (normalised units)
     u_nn_max: float = math.radians(8.0)
-    du_nn_max: float = math.radians(3.0)  # per NN step
+    du_nn_max: float = math.radians(1.0)  # per NN step
     window: int = 300                # online window, NN samples
     online: bool = True
     online_iters: int = 1            # iRprop+ iterations per controller step
@@ -116,7 +118,8 @@ class RnfConfig:
     alpha: float | None = 1.0        # pre-training weight decay 10^−α Σw² (eq. 21; None: off)
     online_alpha: float | None = 2.0  # the same online (the window is shorter, so α is larger)
     pred_err_max: float = 0.05       # guard on the running RMS d-step prediction error [y units]
-    pred_err_tau: float = 3.0        # its averaging time
+    pred_err_tau: float = 3.0        # its averaging time (also of the saturation fraction)
+    sat_max: float = 0.2             # guard: fall back if the command saturates more often than this
     pretrain_iters: int = 1500
     dither_amplitude: float = math.radians(2.5)
     dither_hold: int = 3             # NN steps per dither level
@@ -252,6 +255,7 @@ class RnfController:
         self.fallback = False
         self.fallback_count = 0
         self.pred_ms, self.pred_n, self.pred_err = 0.0, 0, math.nan
+        self.sat_frac = 0.0
         self.g_last = self.g_norm_last = math.nan
         self.nn_saturated = False
         lags = max(c.n_y, c.n_u, c.n_r) + 1
@@ -314,7 +318,8 @@ class RnfController:
         c = self.config
         rms = math.sqrt(self.pred_ms)
         limit = c.pred_err_max * (0.7 if self.fallback else 1.0)
-        bad = not ok or not (c.g_min <= g_norm <= c.g_max) or (self.pred_n > 0 and rms > limit)
+        bad = (not ok or not (c.g_min <= g_norm <= c.g_max) or (self.pred_n > 0 and rms > limit)
+               or self.sat_frac > c.sat_max * (0.7 if self.fallback else 1.0))
         if bad and not self.fallback:
             self.fallback_count += 1
         self.fallback = bad
@@ -396,6 +401,8 @@ class RnfController:
             self.v_nn = v_nn
         v = v_r + self.v_nn
         v_sat = min(max(v, -c.u_max), c.u_max)
+        a = math.exp(-self.dt / c.pred_err_tau)
+        self.sat_frac = a * self.sat_frac + (1.0 - a) * float(v_sat != v)
         if nn_now:
             self._after_clamp(v_sat - v_r, phi_n, fg)
             self.nn_steps += 1

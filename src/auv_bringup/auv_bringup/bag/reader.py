@@ -68,14 +68,16 @@ def bag_metadata(path: str | os.PathLike) -> meta_mod.BagMetadata:
 
 
 def iter_messages(path: str | os.PathLike, topics: Iterable[str] | None = None,
-                  *, log_time_order: bool = True) -> Iterator[BagMessage]:
-    """Every message of a bag, file after file, each file in log-time order."""
+                  *, start_time: int | None = None,
+                  log_time_order: bool = True) -> Iterator[BagMessage]:
+    """Every message of a bag (on ``topics``, at or after ``start_time`` ns), file after
+    file, each file in log-time order."""
     wanted = list(topics) if topics is not None else None
     for file in bag_files(path):
         with open(file, "rb") as f:
             reader = make_reader(f)
             for schema, channel, message in reader.iter_messages(
-                    topics=wanted, log_time_order=log_time_order):
+                    topics=wanted, start_time=start_time, log_time_order=log_time_order):
                 yield BagMessage(channel.topic, schema.name if schema else "", message.log_time,
                                  message.data, message.publish_time, message.sequence)
 

@@ -11,7 +11,7 @@
   ros__parameters:
     mode: lockstep
     use_sim_time: true       # follows the plant's /clock
-    lead_steps: 5            # samples published beyond the preview horizon
+    lead_steps: 10           # samples published beyond the preview horizon (in batches)
 /**/controller:
   ros__parameters:
     mode: lockstep

@@ -10,7 +10,7 @@
 /**/reference:
   ros__parameters:
     mode: realtime
-    lead_steps: 5
+    lead_steps: 10           # samples published beyond the preview horizon (in batches)
 /**/controller:
   ros__parameters:
     mode: realtime
