@@ -5,7 +5,8 @@ Rules (docs/interfaces.md says the same to driver authors):
 
 * A measurement is the set attitude + depth + fins (+ the true state for the LQI oracle)
   with one and the same stamp; the controller answers each complete set once, with a
-  command stamped like the set.
+  command stamped like the set. A set sent again (a lockstep plant's resend) gets the
+  same answer again, without stepping the controller.
 * The reference window r(t_k) … r(t_k+P) comes from samples keyed by grid index. In
   lockstep the window must be complete (the answer waits for it, exactly as offline);
   in realtime a missing sample takes the latest earlier one.
@@ -147,9 +148,11 @@ class ControlLoop:
         self.last_valid = -math.inf
         self.waiting: list[tuple[int, Measurements, dict | None, float]] = []
         self.counts = {"answered": 0, "rejected_measurements": 0, "rejected_references": 0,
-                       "rejected_commands": 0, "missing_reference": 0, "measurement_timeouts": 0}
+                       "rejected_commands": 0, "missing_reference": 0, "measurement_timeouts": 0,
+                       "repeated": 0}
         self.core_status: dict[str, float] = {}
         self.events: list[str] = []
+        self.last_answer: Answer | None = None
 
     def add_reference(self, k: int, value: float) -> list[Answer]:
         """A reference sample r(t_k); answers any measurement that was waiting for it."""
@@ -160,6 +163,9 @@ class ControlLoop:
 
     def add_part(self, stamp_ns: int, part: str, values: tuple[float, ...], now: float) -> list[Answer]:
         """One part of a measurement set; the answer once the set is complete."""
+        if part == PARTS[0] and self.last_answer is not None and stamp_ns == self.last_answer.stamp_ns:
+            self.counts["repeated"] += 1
+            return [self.last_answer]
         parts = self.assembler.add(stamp_ns, part, values)
         return [] if parts is None else self._on_set(stamp_ns, parts, now)
 
@@ -203,7 +209,10 @@ class ControlLoop:
     def _answer(self, stamp_ns: int | None) -> Answer:
         if stamp_ns is not None:
             self.counts["answered"] += 1
-        return Answer(stamp_ns, self.last_cmd, self.status())
+        answer = Answer(stamp_ns, self.last_cmd, self.status())
+        if stamp_ns is not None:
+            self.last_answer = answer
+        return answer
 
     def _retry_waiting(self) -> list[Answer]:
         out = []

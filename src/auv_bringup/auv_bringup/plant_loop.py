@@ -2,8 +2,9 @@
 
 Lockstep (:class:`LockstepPlant`): step k measures, then waits for the command stamped
 t_k and integrates ``substeps`` plant steps with it, exactly the offline loop's order
-(:func:`auv_bringup.closed_loop.run`). No command within ``command_timeout`` (wall
-seconds) is a fault: counted, logged, and the last valid command is integrated.
+(:func:`auv_bringup.closed_loop.run`). An unanswered set is sent again every
+``RESEND_S``; no command within ``command_timeout`` (wall seconds) is a fault: counted,
+logged, and the last valid command is integrated.
 
 Realtime (:class:`RealtimePlant`): every tick of a wall-clock timer integrates one plant
 step with the command in force, then every ``substeps`` ticks measures. A command
@@ -31,6 +32,13 @@ from auv_bringup.graph import NEUTRAL, finite, grid_index
 from auv_bringup.scenario import Scenario
 
 COUNTED_STATUS = ("fallback", "saturated", "guard")
+RESEND_S = 0.25
+"""Lockstep: wall seconds after which an unanswered measurement set is sent again.
+
+Reliable volatile topics can lose the first samples while discovery is still matching
+the two sides; a resend (same stamp, same numbers, no new noise draw) is harmless, since
+the controller answers a stamp once and repeats that answer for a repeated set.
+"""
 
 
 @dataclass
@@ -145,10 +153,22 @@ class LockstepPlant(PlantLoop):
     def __init__(self, scn: Scenario, vehicle: Vehicle, dt_ns: int, command_timeout: float) -> None:
         super().__init__(scn, vehicle, dt_ns, command_timeout, hold_reference=False)
         self.deadline = math.inf
+        self.sample: Sample | None = None
+        self.sent_at = math.inf
+        self.counts["resent"] = 0
 
     def next_sample(self, now: float) -> Sample:
-        self.deadline = now + self.timeout
-        return self.measure(self.k * self.dt_ns, now)
+        self.deadline, self.sent_at = now + self.timeout, now
+        self.sample = self.measure(self.k * self.dt_ns, now)
+        return self.sample
+
+    def resend_due(self, now: float) -> Sample | None:
+        """Step k's set again, if it has gone unanswered for RESEND_S."""
+        if self.pending is None or now - self.sent_at <= RESEND_S:
+            return None
+        self.sent_at = now
+        self.counts["resent"] += 1
+        return self.sample
 
     def command(self, stamp_ns: int, fins: tuple[float, float]) -> bool:
         """A command arrived; True when it was step k's and the step is integrated."""

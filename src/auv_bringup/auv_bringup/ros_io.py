@@ -23,7 +23,7 @@ from rclpy.exceptions import (
     InvalidParameterValueException,
     ParameterUninitializedException,
 )
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -224,23 +224,12 @@ class GraphNode(Node):
             self.finished.set_result(code)
 
 
-def make_executor() -> Any:
-    """rclpy's C++ events executor where this rclpy has it (Jazzy 7.1.x does), else the
-    single-threaded one. The Python executor rebuilds its wait set on every wake-up
-    (~0.1–0.3 ms in Python), which alone would cap lockstep at a few hundred steps/s."""
-    try:
-        from rclpy.experimental import EventsExecutor
-    except ImportError:
-        return SingleThreadedExecutor()
-    return EventsExecutor()
-
-
 def run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None = None) -> int:
     """main() of a graph node: spin until it finishes or Ctrl-C; 2 for a bad parameter or scenario."""
     rclpy.init(args=args)
     try:
         node = make()
-        rclpy.spin_until_future_complete(node, node.finished, executor=make_executor())
+        rclpy.spin_until_future_complete(node, node.finished)
         return int(node.finished.result()) if node.finished.done() else 0
     except ParameterError as exc:
         rclpy.logging.get_logger(name).error(f"cannot start: {exc}")

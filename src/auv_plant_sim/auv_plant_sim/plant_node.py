@@ -146,8 +146,11 @@ class PlantNode(GraphNode):
             self.after_step()
 
     def check_timeout(self) -> None:
-        if self.loop.check_timeout(time.monotonic()):
+        now = time.monotonic()
+        if self.loop.check_timeout(now):
             self.after_step()
+        elif (again := self.loop.resend_due(now)) is not None:
+            self.publish(again)
 
     def after_step(self) -> None:
         self.log_events()

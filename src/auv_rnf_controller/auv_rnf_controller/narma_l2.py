@@ -177,6 +177,20 @@ class NarmaL2:
             raise ValueError(f"NarmaL2.set_params: expected shape ({self.n_params},), got {w.shape}")
         self.w = w.copy()
 
+    def subnet_mask(self, name: str) -> np.ndarray:
+        """Boolean mask of the flat parameters of sub-network ``"f"`` or ``"g"``."""
+        if name not in ("f", "g"):
+            raise ValueError(f"NarmaL2.subnet_mask: name must be 'f' or 'g', got {name!r}")
+        m = np.zeros(self.n_params)
+        v = self._views(m)
+        H = self.config.n_hidden
+        rows = slice(0, H) if name == "f" else slice(H, 2 * H)
+        v["W1"][rows] = 1.0
+        v["b1"][rows] = 1.0
+        v["w" + name][:] = 1.0
+        v["b" + name][...] = 1.0
+        return m.astype(bool)
+
     def _views(self, w: np.ndarray) -> dict[str, np.ndarray]:
         """Named reshaped views into a flat vector (writes go through to ``w``)."""
         return {name: w[a:b].reshape(shape) for name, a, b, shape in self._layout}

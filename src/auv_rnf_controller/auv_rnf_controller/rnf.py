@@ -67,6 +67,7 @@ _SPEC: dict[str, tuple] = {
     "window": ("int", 20, 100000, True),
     "online": ("bool",),
     "online_iters": ("int", 0, 100, True),
+    "online_g": ("bool",),
     "online_min_rows": ("int", 1, 100000, True),
     "online_delta0": ("float", 0.0, _INF, False),
     "online_delta_max": ("float", 0.0, _INF, False),
@@ -112,6 +113,7 @@ class RnfConfig:
     window: int = 300                # online window, NN samples
     online: bool = True
     online_iters: int = 1            # iRprop+ iterations per controller step
+    online_g: bool = True            # adapt the g sub-network online too (else f only)
     online_min_rows: int = 50
     online_delta0: float = 0.001
     online_delta_max: float = 0.005
@@ -271,6 +273,7 @@ class RnfController:
             self.rows = _Rows(c.window, self.network.config.n_features)
             self.opt = Rprop(self.network.n_params, "irprop+", delta0=c.online_delta0,
                              delta_max=c.online_delta_max)
+            self.online_mask = None if c.online_g else ~self.network.subnet_mask("g")
 
     # ----- PD part ----------------------------------------------------------------
     def _pd(self, obs: Observation, y: float, e: float) -> float:
@@ -385,6 +388,8 @@ class RnfController:
         w = net.w
         for _ in range(c.online_iters):
             E, grad = net.loss_grad(w, data, c.online_alpha)
+            if self.online_mask is not None:
+                grad *= self.online_mask
             w = self.opt.step(w, grad, E / len(data))
         if np.all(np.isfinite(w)):
             net.w = w

@@ -10,13 +10,20 @@ provenance:
   - sine
   - random
   duration_s: 300.0
-  max_evals: 50
-  objective: mean RMSE (rad or m) over seeds x references; unstable = 10 x amplitude
+  max_evals: 40
+  objective: mean RMSE (rad or m) over seeds x references, x (1 + fin-rate excess
+    over 20 deg/s); unstable = 10 x amplitude
   objective_values:
     plain:
-      yaw: 0.017097374976430556
+      rudder: 0.0017441152562793682
+      yaw: 0.023050790120327954
+      pitch: 0.012668946502468517
+      depth_outer: 0.13943641274096563
     ff:
-      yaw: 0.013495547726081887
+      rudder: 0.001306875769276583
+      yaw: 0.018941169879155062
+      pitch: 0.011547740586332275
+      depth_outer: 0.2302164821512623
   earlier:
   - made_by: auv tune
     date: '2026-12-12'
@@ -41,46 +48,63 @@ provenance:
         yaw: 0.014506894668587789
         pitch: 0.011475772015370861
         depth_outer: 0.17777704147804888
+  - made_by: auv tune
+    date: '2026-12-12'
+    seeds:
+    - 101
+    - 102
+    - 103
+    references:
+    - sine
+    - random
+    duration_s: 300.0
+    max_evals: 50
+    objective: mean RMSE (rad or m) over seeds x references; unstable = 10 x amplitude
+    objective_values:
+      plain:
+        yaw: 0.017097374976430556
+      ff:
+        yaw: 0.013495547726081887
 gains:
   plain:
-    yaw:
-      kp: 7.179237943902692
-      ki: 0.10599670865097034
-      kd: 5.241834242718715
     rudder:
-      kp: 2.381476690329737
-      ki: 43.40074379156479
-      kd: 0.01508569315413237
+      kp: 2.356452931701474
+      ki: 40.92191523896855
+      kd: 0.006004773623803765
+    yaw:
+      kp: 7.1359654517901445
+      ki: 0.11178989225154491
+      kd: 5.202749818245107
     pitch:
-      kp: 12.301310643005625
-      ki: 2.804326267815397
-      kd: 0.2286545327004581
+      kp: 11.437141326056947
+      ki: 3.011218997455416
+      kd: 0.3880223420649418
     depth_outer:
-      kp: 0.24254345200871522
-      ki: 0.17118627638850592
-      kd: 0.04310779234178762
+      kp: 0.14306552182131171
+      ki: 0.24847173680453474
+      kd: 0.0033325179775825203
   ff:
-    yaw:
-      kp: 6.7467184125306465
-      ki: 0.0563061948634837
-      kd: 5.957771195131304
-      kff_rate: 1.9585178492861857
-      preview_steps: 6
     rudder:
-      kp: 0.19305639124046178
-      ki: 3.378759923704912
-      kd: 0.10697812577960908
-      kff_rate: 0.05895269818472051
+      kp: 0.1776954793141908
+      ki: 3.4919210122182
+      kd: 0.09366760748697082
+      kff_rate: 0.057982700216451834
+      preview_steps: 6
+    yaw:
+      kp: 7.030440153119185
+      ki: 0.06282105394359278
+      kd: 6.496340035704566
+      kff_rate: 0.33609240456288936
       preview_steps: 6
     pitch:
-      kp: 11.596698888378304
-      ki: 2.6389062858444126
-      kd: 0.4315024305609478
-      kff_rate: 0.14042776640189744
+      kp: 11.43808761434063
+      ki: 2.5112066747930455
+      kd: 0.4513170454138114
+      kff_rate: 0.2811090686434349
       preview_steps: 6
     depth_outer:
-      kp: 0.22356875895200948
-      ki: 0.13963416114387017
-      kd: 0.06638691204751233
-      kff_rate: 0.44571171371048046
+      kp: 0.21160545105011874
+      ki: 0.1202299949902105
+      kd: 0.03916620825429969
+      kff_rate: 0.4183021591518564
       preview_steps: 6
