@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 
 import yaml
+
 from auv_bringup.launcher import PLANT, Graph, GraphOptions, child_env, node_specs
 
 DOMAIN = 39

@@ -10,13 +10,14 @@ from pathlib import Path
 
 import pytest
 import yaml
-from auv_bringup.bag import info, metadata, playback, qos, reader, reindex, schema, topics
-from auv_bringup.bag.writer import BagWriter
-from auv_bringup.bag_cli import add_bag_commands
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+from auv_bringup.bag import info, metadata, playback, qos, reader, reindex, schema, topics
+from auv_bringup.bag.writer import BagWriter
+from auv_bringup.bag_cli import add_bag_commands
 
 pytestmark = pytest.mark.timeout(60)
 

@@ -14,9 +14,6 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from auv_bringup.bag import metadata, reindex
-from auv_bringup.bag.writer import BagWriter, reserve_path
-from auv_bringup.bag_cli import add_bag_commands
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap.records import Chunk, Message
@@ -24,6 +21,10 @@ from mcap.stream_reader import StreamReader, breakup_chunk
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 from test_bag_support import TOPICS, expected_values, finish, log_text, processes, stop, wait_for
+
+from auv_bringup.bag import metadata, reindex
+from auv_bringup.bag.writer import BagWriter, reserve_path
+from auv_bringup.bag_cli import add_bag_commands
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(60)]
 

@@ -7,12 +7,13 @@ import shutil
 from pathlib import Path
 
 import pytest
-from auv_bringup.bag import metadata, qos
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 from test_bag_support import TOPICS, expected_values, finish, log_text, processes, stop
+
+from auv_bringup.bag import metadata, qos
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(60)]
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from auv_bringup.closed_loop import run
-from auv_bringup.suite import DISTURBANCE, EVAL_SEEDS, TUNING_SEEDS, scenario_for
 from auv_bringup.scenario import scenario_from_dict
+from auv_bringup.suite import DISTURBANCE, EVAL_SEEDS, TUNING_SEEDS, scenario_for
 
 
 def test_same_scenario_and_seed_same_numbers():
@@ -45,7 +45,7 @@ def test_lqi_oracle_stable_on_every_seed_at_suite_levels(channel):
 def test_lqi_knows_the_perturbed_plant():
     doc = scenario_for("yaw", "sine", {"kind": "lqi"}, 1, {"N_r": 0.7, "N_delta": 0.7}, duration=200).to_dict()
     m = run(scenario_from_dict(doc)).metrics
-    assert m["stable"] and m["rmse"] < math.radians(1.0)
+    assert m["stable"] and m["rmse"] < math.radians(1.5)
 
 
 def test_disturbance_levels_are_the_documented_ones():

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+
 from auv_bringup.closed_loop import (
     make_reference,
     make_scenario_controller,

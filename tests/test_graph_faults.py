@@ -26,9 +26,10 @@ def _wait_matched(executor, pubs, subs, timeout=30.0) -> None:
 @pytest.mark.timeout(90)
 def test_controller_rejects_non_finite_inputs_and_holds_neutral_when_measurements_stop(tmp_path):
     """The test is the plant and the reference; every command must be finite."""
-    from auv_bringup.ros_io import STATE_QOS, parse_status, point, reference_qos, vector3
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PointStamped, Vector3Stamped
+
+    from auv_bringup.ros_io import STATE_QOS, parse_status, point, reference_qos, vector3
 
     domain = 21
     scn = scenario(tmp_path, "nan")
@@ -97,8 +98,9 @@ def test_plant_holds_fins_neutral_when_the_controller_dies(tmp_path):
 @pytest.mark.timeout(90)
 def test_lockstep_plant_counts_missing_commands_and_goes_on(tmp_path):
     """A stand-in controller answers the first 40 steps, then goes silent."""
-    from auv_bringup.ros_io import STATE_QOS, stamp_ns, vector3
     from geometry_msgs.msg import PointStamped, Vector3Stamped
+
+    from auv_bringup.ros_io import STATE_QOS, stamp_ns, vector3
 
     domain = 23
     scn = scenario(tmp_path, "missing", duration=4.0)

@@ -6,9 +6,10 @@ import json
 import subprocess
 
 import pytest
+from graph_util import VENV, ros_env, scenario
+
 from auv_bringup.closed_loop import run
 from auv_bringup.scenario import load_scenario
-from graph_util import VENV, ros_env, scenario
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
 DOMAIN = 20

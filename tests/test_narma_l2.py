@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+
 from auv_rnf_controller.narma_l2 import Dataset, NarmaConfig, NarmaL2, reference_target
 
 

@@ -10,10 +10,11 @@ import math
 
 import numpy as np
 import pytest
+from scipy.linalg import expm
+
 from auv_rnf_controller.base import ControlOutput, Measurements, Observation
 from auv_rnf_controller.narma_l2 import NarmaL2
 from auv_rnf_controller.rnf import RnfConfig, RnfController, _Rows, pretrain
-from scipy.linalg import expm
 
 # Steering model of the `paper` set: x = [v, r, ψ], input rudder, disturbance yaw moment.
 A = np.array([[-0.3776720296, -0.9509781706, 0.0], [-1.8702318906, -1.5892439006, 0.0], [0.0, 1.0, 0.0]])

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from auv_rnf_controller.rprop import Rprop, decayed_sse, weight_decay
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
+from auv_rnf_controller.rprop import Rprop, decayed_sse, weight_decay
 
 
 def test_rprop_plus_hand_computed_steps():

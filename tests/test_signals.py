@@ -7,9 +7,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from auv_reference.signals import FilteredSquare, load_csv, make_signal, signal_kinds
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+
+from auv_reference.signals import FilteredSquare, load_csv, make_signal, signal_kinds
 
 DURATION = 120.0
 # Derandomized: the same examples on every run, like every other seeded test here.

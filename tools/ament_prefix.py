@@ -26,10 +26,9 @@ def install_package(prefix: Path, pkg_dir: Path) -> list[Path]:
     share = prefix / "share" / name
     share.mkdir(parents=True, exist_ok=True)
     shutil.copy2(pkg_dir / "package.xml", share / "package.xml")
-    for sub in ("launch", "config", "scenarios"):
-        src = pkg_dir / name / sub
+    for src in (pkg_dir / "launch", pkg_dir / name / "config", pkg_dir / name / "scenarios"):
         if src.is_dir():
-            shutil.copytree(src, share / sub, dirs_exist_ok=True)
+            shutil.copytree(src, share / src.name, dirs_exist_ok=True)
     lib = prefix / "lib" / name
     lib.mkdir(parents=True, exist_ok=True)
     python = (prefix / "bin" / "python").absolute()

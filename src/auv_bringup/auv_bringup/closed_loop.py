@@ -15,12 +15,12 @@ from pathlib import Path
 
 import numpy as np
 
+from auv_bringup.metrics import compute_metrics
+from auv_bringup.scenario import Scenario, ScenarioError
 from auv_plant_sim.vehicle import Vehicle
 from auv_reference.signals import make_signal
 from auv_rnf_controller.base import Controller, Measurements, Observation
 from auv_rnf_controller.factory import make_controller
-from auv_bringup.metrics import compute_metrics
-from auv_bringup.scenario import Scenario, ScenarioError
 
 SERIES = ("t", "ref", "y", "u", "fin", "yaw", "pitch", "depth", "rudder", "stern", "nn_pred_err")
 

@@ -25,10 +25,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from auv_rnf_controller.base import Controller, Measurements
 
 from auv_bringup.closed_loop import fin_command, observation
 from auv_bringup.graph import NEUTRAL, grid_index
+from auv_rnf_controller.base import Controller, Measurements
 
 PARTS = ("attitude", "depth", "fins")
 PENDING_LIMIT = 64

@@ -24,12 +24,12 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from auv_plant_sim.vehicle import Vehicle
 
 from auv_bringup.closed_loop import SERIES, RunResult, measurements, run_metrics
 from auv_bringup.control_loop import ReferenceBuffer
 from auv_bringup.graph import NEUTRAL, finite, grid_index
 from auv_bringup.scenario import Scenario
+from auv_plant_sim.vehicle import Vehicle
 
 COUNTED_STATUS = ("fallback", "saturated", "guard")
 RESEND_S = 0.25

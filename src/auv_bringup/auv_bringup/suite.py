@@ -150,7 +150,7 @@ def format_table(rows: list[dict]) -> str:
     for c in summarise(rows):
         scale, unit = _unit(c["channel"])
 
-        def fmt(v: float) -> str:
+        def fmt(v: float, scale: float = scale) -> str:
             return f"{v * scale:10.3f}" if math.isfinite(v) else f"{'diverged':>10s}"
 
         lines.append(f"{c['channel']:7s} {c['reference']:9s} {c['controller']:13s} "

@@ -15,6 +15,12 @@ import sys
 import time
 from pathlib import Path
 
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PointStamped, Vector3Stamped
+from rclpy.clock import Clock, ClockType
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+
 from auv_bringup.closed_loop import make_vehicle
 from auv_bringup.graph import (
     ATTITUDE,
@@ -45,11 +51,6 @@ from auv_bringup.ros_io import (
     to_time,
     vector3,
 )
-from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PointStamped, Vector3Stamped
-from rclpy.clock import Clock, ClockType
-from rosgraph_msgs.msg import Clock as ClockMsg
-from sensor_msgs.msg import JointState
 
 PARAMS = (
     Param("rate_hz", 100.0, "realtime: plant integration rate [Hz] (replaces sample_times.plant; the "

@@ -13,6 +13,9 @@ from __future__ import annotations
 
 import sys
 
+from geometry_msgs.msg import PointStamped
+from rosgraph_msgs.msg import Clock as ClockMsg
+
 from auv_bringup.closed_loop import make_reference, reference_window
 from auv_bringup.graph import (
     CLOCK,
@@ -34,8 +37,6 @@ from auv_bringup.ros_io import (
     time_ns,
     use_sim_time,
 )
-from geometry_msgs.msg import PointStamped
-from rosgraph_msgs.msg import Clock as ClockMsg
 
 PARAMS = (
     Param("lead_steps", 10, "samples published beyond the preview horizon, in batches of about this many, "

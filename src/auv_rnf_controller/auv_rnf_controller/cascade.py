@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from auv_rnf_controller.base import ControlOutput, Controller, Observation
+from auv_rnf_controller.base import Controller, ControlOutput, Observation
 from auv_rnf_controller.pid import Pid
 
 

@@ -21,6 +21,11 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PointStamped, Vector3Stamped
+from rclpy.clock import Clock, ClockType
+from sensor_msgs.msg import JointState
+
 from auv_bringup.closed_loop import make_scenario_controller
 from auv_bringup.control_loop import Answer, ControlLoop
 from auv_bringup.graph import (
@@ -48,10 +53,6 @@ from auv_bringup.ros_io import (
     vector3,
     vector_values,
 )
-from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PointStamped, Vector3Stamped
-from rclpy.clock import Clock, ClockType
-from sensor_msgs.msg import JointState
 
 PARAMS = (
     Param("measurement_timeout", 0.5, "wall seconds without a valid measurement before the fins are held "

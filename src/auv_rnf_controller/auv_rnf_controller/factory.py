@@ -17,7 +17,7 @@ import yaml
 
 from auv_plant_sim.models import channel_sign
 from auv_plant_sim.params import VehicleParams
-from auv_rnf_controller.base import CHANNELS, ControlOutput, Controller, Observation
+from auv_rnf_controller.base import CHANNELS, Controller, ControlOutput, Observation
 from auv_rnf_controller.cascade import DepthCascade
 from auv_rnf_controller.lqi import DEFAULT_WEIGHTS, Lqi, LqiWeights
 from auv_rnf_controller.pid import Pid, PidGains

@@ -32,12 +32,12 @@ class LqiWeights:
 
 
 # Chosen on tuning seed 101 (200 s sine runs, the suite's disturbance): the largest
-# output weights that keep the fins out of saturation; yaw one step softer, since at
-# 1000 the oracle saturated on random references and the unstable yaw ran away on
-# tuning seeds too (docs/tuning.md).
+# output weights that keep the fins out of saturation; yaw softer (100/10), since at
+# 1000 the oracle saturated on random references, and at 300 it saturated at the start
+# of runs on a plant with 0.7 x N_r and the unstable yaw ran away (docs/tuning.md).
 DEFAULT_WEIGHTS = {
     "rudder": LqiWeights(q_output=1000.0, q_rate=0.0, q_integral=100.0, r_input=1.0),
-    "yaw": LqiWeights(q_output=300.0, q_rate=1.0, q_integral=30.0, r_input=1.0),
+    "yaw": LqiWeights(q_output=100.0, q_rate=1.0, q_integral=10.0, r_input=1.0),
     "pitch": LqiWeights(q_output=1000.0, q_rate=1.0, q_integral=100.0, r_input=1.0),
     "depth": LqiWeights(q_output=10.0, q_rate=1.0, q_integral=1.0, r_input=1.0),
 }

@@ -119,9 +119,9 @@ class RnfConfig:
     online_delta_max: float = 0.005
     alpha: float | None = 1.0        # pre-training weight decay 10^−α Σw² (eq. 21; None: off)
     online_alpha: float | None = 2.0  # the same online (the window is shorter, so α is larger)
-    pred_err_max: float = 0.05       # guard on the running RMS d-step prediction error [y units]
+    pred_err_max: float = 0.01       # guard on the running RMS d-step prediction error [y units]
     pred_err_tau: float = 3.0        # its averaging time (also of the saturation fraction)
-    sat_max: float = 0.2             # guard: fall back if the command saturates more often than this
+    sat_max: float = 0.05            # guard: fall back if the command saturates more often than this
     pretrain_iters: int = 1500
     dither_amplitude: float = math.radians(2.5)
     dither_hold: int = 3             # NN steps per dither level
@@ -282,7 +282,7 @@ class RnfController:
         if first:
             self.t0, self.y_prev_meas, self.y_unwrapped, self.e_prev = obs.t, y, y, e
         dy = wrap_angle(y - self.y_prev_meas) if self.channel == "yaw" else y - self.y_prev_meas
-        self.y_unwrapped += dy
+        self.y_unwrapped = self.y_unwrapped + dy if self.channel == "yaw" else y
         self.y_prev_meas = y
         de = wrap_angle(e - self.e_prev) if self.channel == "yaw" else e - self.e_prev
         self.e_prev = e
@@ -328,16 +328,12 @@ class RnfController:
         self.fallback = bad
         return not bad
 
-    def _nn_command(self, obs: Observation, y: float, e: float, phi: np.ndarray | None) -> tuple:
+    def _nn_command(self, obs: Observation, y: float, e: float, phi: np.ndarray) -> tuple:
         """u_NN in positive coordinates for this NN step, and the prediction (f, g) it implies."""
         c = self.config
         if c.mode == "excite":
-            if self.nn_steps % c.dither_hold == 0:
-                self.dither = float(self.dither_rng.uniform(-1.0, 1.0)) * c.dither_amplitude
-            fg = self.network.fg(phi) if phi is not None else None
-            return self.dither, (None if fg is None else (float(fg[0][0]), float(fg[1][0])))
-        if phi is None:
-            return 0.0, None
+            f, g = self.network.fg(phi)
+            return self.dither, (float(f[0]), float(g[0]))
         res = self.network.control(phi, self._aim(obs, y, e), self.v_nn, c.lam_du,
                                    -c.u_nn_max, c.u_nn_max, c.du_nn_max)
         self.g_last, self.g_norm_last = res.g, res.g_norm
@@ -350,24 +346,21 @@ class RnfController:
         return (back if c.mode == "rnf" else 0.0), ((res.f, res.g) if ok else None)
 
     def _nn_step(self, obs: Observation, y: float, e: float, v_r: float) -> tuple:
-        """One NN sample: history, pending rows, and the new u_NN; returns (u_NN, φ_n, prediction)."""
-        c = self.config
+        """One NN sample: histories, the closed pending row, and (u_NN, φ_n, prediction)."""
+        c, net = self.config, self.network
         self.y_hist.append(self.y_unwrapped)
         self.r_hist.append(v_r)
-        net = self.network
-        if net is not None:
-            self._update_pred_error()
-        phi = None
-        full = len(self.y_hist) >= c.n_y and len(self.r_hist) >= c.n_r and len(self.n_hist) >= c.n_u - 1
-        if net is not None and full:
-            phi = net.phi_now(np.array(self.y_hist), np.array(self.n_hist), np.array(self.r_hist))
-        if net is None and c.mode != "excite":
-            return 0.0, None, None
+        if c.mode == "excite" and self.nn_steps % c.dither_hold == 0:
+            self.dither = float(self.dither_rng.uniform(-1.0, 1.0)) * c.dither_amplitude
+        idle = self.dither if c.mode == "excite" else 0.0
         if net is None:
-            return self._nn_command(obs, y, e, None)[0], None, None
+            return idle, None, None
+        self._update_pred_error()
+        if len(self.y_hist) < c.n_y or len(self.r_hist) < c.n_r or len(self.n_hist) < c.n_u - 1:
+            return idle, None, None
+        phi = net.phi_now(np.array(self.y_hist), np.array(self.n_hist), np.array(self.r_hist))
         v_nn, fg = self._nn_command(obs, y, e, phi)
-        phi_n = None if phi is None else (phi - net.phi_mean) / net.phi_scale
-        return v_nn, phi_n, fg
+        return v_nn, (phi - net.phi_mean) / net.phi_scale, fg
 
     def _after_clamp(self, v_nn_eff: float, phi_n: np.ndarray | None, fg: tuple | None) -> None:
         """Record the u_NN the plant actually got (after the total clamp) for φ and training."""
