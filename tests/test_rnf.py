@@ -14,7 +14,7 @@ from scipy.linalg import expm
 
 from auv_rnf_controller.base import ControlOutput, Measurements, Observation
 from auv_rnf_controller.narma_l2 import NarmaL2
-from auv_rnf_controller.rnf import RnfConfig, RnfController, _Rows, pretrain
+from auv_rnf_controller.rnf import Recorder, RnfConfig, RnfController, _Rows, pretrain
 
 # Steering model of the `paper` set: x = [v, r, ψ], input rudder, disturbance yaw moment.
 A = np.array([[-0.3776720296, -0.9509781706, 0.0], [-1.8702318906, -1.5892439006, 0.0], [0.0, 1.0, 0.0]])
@@ -235,6 +235,17 @@ def test_network_saved_and_loaded_by_path_gives_the_same_run(trained, tmp_path):
     a = run(RnfController(RnfConfig(), SIGN, trained), sine, 20.0, seed=16)
     b = run(RnfController(RnfConfig(), SIGN, str(path)), sine, 20.0, seed=16)
     np.testing.assert_array_equal(a["u"], b["u"])
+
+
+def test_recorder_keeps_what_pretrain_needs(trained):
+    rec = Recorder(RnfController(RnfConfig(mode="excite"), SIGN))
+    res = run(rec, excitation, 5.0, seed=17)
+    y, u_r, u = rec.record()
+    np.testing.assert_array_equal(y, res["y"])
+    np.testing.assert_array_equal(u, res["u"])
+    np.testing.assert_array_equal(u_r, [s["u_r"] for s in res["status"]])
+    rec.reset()
+    assert rec.record()[0].size == 0
 
 
 def test_pretrain_rejects_bad_records():

@@ -87,7 +87,12 @@ def series_from_bag(bag: str | Path, channel: str, ns: str = "/auv") -> dict[str
 
 def metrics_from_bag(bag: str | Path, scn: Scenario, ns: str = "/auv") -> dict:
     """The offline metrics of a recorded run, with the scenario's settle time and fin limit."""
-    s = series_from_bag(bag, scn.channel, ns)
+    return metrics_from_series(series_from_bag(bag, scn.channel, ns), scn)
+
+
+def metrics_from_series(s: dict[str, np.ndarray], scn: Scenario) -> dict:
+    """:func:`metrics_from_bag` of series already read (the times are put back on the grid)."""
+    s = dict(s)
     if s["t"].size:
         k = np.round(s["t"] / scn.control_dt).astype(np.int64)
         s["t"] = k * scn.control_dt

@@ -59,11 +59,10 @@ def _suite(args: argparse.Namespace, out: Path) -> int:
 
 
 def _rnf_kinds() -> list[str]:
-    try:
-        from auv_rnf_controller import rnf_factory  # noqa: F401
-    except ImportError:
-        return []
-    return ["rnf"]
+    """["rnf"] when the RNF can be built for every channel (its factory and weights are there)."""
+    from auv_bringup.paper import rnf_missing
+
+    return [] if rnf_missing() else ["rnf"]
 
 
 def _tune(args: argparse.Namespace) -> int:
@@ -77,18 +76,44 @@ def _tune(args: argparse.Namespace) -> int:
     return 0
 
 
+def _train(args: argparse.Namespace) -> int:
+    from auv_bringup import training
+
+    if args.defaults:
+        training.train_defaults()
+        return 0
+    if not (args.scenario and args.out):
+        print("auv train: give SCENARIO.yaml --out weights.npz, or --defaults", file=sys.stderr)
+        return 2
+    from auv_bringup.scenario import load_scenario
+
+    training.train(load_scenario(args.scenario), Path(args.out))
+    return 0
+
+
 def _run_paper(args: argparse.Namespace) -> int:
+    from auv_bringup import suite
+    from auv_bringup.paper import run_paper
+
     stamp = time.strftime("%Y%m%d-%H%M%S")
     out = Path(args.runs) / stamp
-    ns = argparse.Namespace(suite="paper", controllers=None, perturb=None, seeds=None, duration=600.0,
-                            jobs=None, quiet=False)
-    rc = _suite(ns, out)
+    seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else (
+        list(suite.EVAL_SEEDS) if args.full else [1])
+    rc = run_paper(out, args.full, seeds, args.duration, args.jobs, rnf=bool(_rnf_kinds()))
     latest = Path(args.runs) / "latest"
     if latest.is_symlink() or latest.exists():
         latest.unlink()
     latest.symlink_to(stamp)
-    print(f"results in {out} (runs/latest)")
+    print(f"results in {out} (runs/latest): report.md, report.html, figures/, metrics.json")
     return rc
+
+
+def _report(args: argparse.Namespace) -> int:
+    from auv_bringup.report import report
+
+    files = report([Path(p) for p in args.runs], Path(args.out), ns=args.namespace)
+    print(f"report: {files['markdown']}, {files['html']}, {files['metrics']}")
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -113,11 +138,33 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--variants", default="plain,ff")
     t.add_argument("--out", help="gains file (default: the package's tuned_gains.yaml)")
     t.set_defaults(func=_tune)
-    r = sub.add_parser("run-paper", help="the main job: the paper suite into runs/<timestamp>")
-    r.add_argument("--runs", default="runs")
+    tr = sub.add_parser("train", help="pre-train the RNF network from closed-loop excitation")
+    tr.add_argument("scenario", nargs="?", help="an rnf scenario (its settings, channel, seed, disturbance)")
+    tr.add_argument("--out", help="weights file (.npz)")
+    tr.add_argument("--defaults", action="store_true",
+                    help="remake the shipped networks (rudder, yaw, pitch) on tuning seed 101")
+    tr.set_defaults(func=_train)
+    r = sub.add_parser("run-paper", help="the main job: the paper matrix through the node graph, the "
+                       "offline suite and the report, into runs/<timestamp>")
+    r.add_argument("--runs", default="runs", help="parent directory of the run (default runs)")
+    r.add_argument("--full", action="store_true",
+                   help="every controller kind and the five evaluation seeds through the graph")
+    r.add_argument("--seeds", help="comma list of seeds for the graph runs (default 1; --full: 1,2,3,4,5)")
+    r.add_argument("--duration", type=float, default=600.0, help="run length [s] (default 600)")
+    r.add_argument("--jobs", type=int, default=2, help="graphs run at a time (default 2)")
     r.set_defaults(func=_run_paper)
+    rp = sub.add_parser("report", help="figures, metrics table and HTML from recorded runs")
+    rp.add_argument("runs", nargs="+", metavar="BAG_OR_RUN_DIR",
+                    help="run directories (scenario.yaml + bag/, as `auv launch --out RUN --record RUN/bag` "
+                    "writes), or their bags")
+    rp.add_argument("--out", required=True, help="output directory")
+    rp.add_argument("--namespace", default="/auv", help="namespace of the recorded topics (default /auv)")
+    rp.set_defaults(func=_report)
+    from auv_bringup.bag_cli import add_bag_commands
     from auv_bringup.launch_cli import add_launch_commands
+
     add_launch_commands(sub)
+    add_bag_commands(sub)
     return p
 
 

@@ -84,14 +84,15 @@ def _param(name: str, value: object) -> list[str]:
 
 def node_specs(opts: GraphOptions) -> list[NodeSpec]:
     """The command line of every node of the graph, recorder first, plant last."""
-    specs = []
-    if opts.record is not None:
-        specs += _recorder(opts)
+    specs = _recorder(opts) if opts.record is not None else []
+    # Recording: every node waits for the recorder on its topics before it publishes, so a
+    # lockstep run (faster than the recorder's discovery) loses nothing.
+    wait = ["-p", f"wait_for_subscriber_nodes:=[{specs[0].name}]"] if specs else []
     for package, exe in NODES:
         path = find_executable(package, exe)
         if path is None:
             raise LaunchError(f"executable '{exe}' of {package} not found (run `make setup`)")
-        specs.append(NodeSpec(exe, [path, "--ros-args", *_ros_args(opts, exe)]))
+        specs.append(NodeSpec(exe, [path, "--ros-args", *_ros_args(opts, exe), *wait]))
     return specs
 
 
@@ -205,8 +206,12 @@ def supervise(graph: Graph, stop_requested: Callable[[], bool], shutdown_timeout
         time.sleep(POLL_S)
 
 
-def launch_graph(opts: GraphOptions, domain_id: int | None = None, shutdown_timeout: float = 5.0) -> int:
-    """Run the graph until the plant finishes; 0, or 1 (a node died), 2 (cannot start), 130 (Ctrl-C)."""
+def run_graph(opts: GraphOptions, domain_id: int | None = None, shutdown_timeout: float = 5.0,
+              stop_requested: Callable[[], bool] = lambda: False, out: TextIO = sys.stdout) -> int:
+    """Run the graph until the plant finishes, without touching signal handlers (any thread).
+
+    0, or 1 (a node died), 2 (cannot start), 130 (``stop_requested``). Log lines go to ``out``.
+    """
     if not (CONFIG_DIR / f"{opts.mode}.yaml").is_file():
         print(f"auv launch: unknown mode '{opts.mode}'; allowed: lockstep, realtime", file=sys.stderr)
         return EXIT_USAGE
@@ -215,14 +220,21 @@ def launch_graph(opts: GraphOptions, domain_id: int | None = None, shutdown_time
     except LaunchError as exc:
         print(f"auv launch: {exc}", file=sys.stderr)
         return EXIT_USAGE
-    graph = Graph(specs, child_env(domain_id))
+    graph = Graph(specs, child_env(domain_id), out)
+    try:
+        graph.start()
+        return supervise(graph, stop_requested, shutdown_timeout)
+    finally:
+        graph.stop(shutdown_timeout)
+
+
+def launch_graph(opts: GraphOptions, domain_id: int | None = None, shutdown_timeout: float = 5.0) -> int:
+    """:func:`run_graph` with Ctrl-C and SIGTERM stopping the graph (main thread only)."""
     requested = threading.Event()
     stop_signals = (signal.SIGINT, signal.SIGTERM)
     previous = {sig: signal.signal(sig, lambda *_: requested.set()) for sig in stop_signals}
     try:
-        graph.start()
-        return supervise(graph, requested.is_set, shutdown_timeout)
+        return run_graph(opts, domain_id, shutdown_timeout, requested.is_set)
     finally:
-        graph.stop(shutdown_timeout)
         for sig, handler in previous.items():
             signal.signal(sig, handler)

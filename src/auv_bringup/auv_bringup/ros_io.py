@@ -8,7 +8,8 @@ range, and a non-zero exit (:func:`run_node`).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -17,6 +18,7 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped, Vector3Stamped
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.exceptions import (
     InvalidParameterTypeException,
@@ -35,9 +37,16 @@ from auv_bringup.scenario import Scenario, ScenarioError
 STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
 """Measurements, commands, status and the true state: reliable, keep last 10, volatile."""
+PUBLISH_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.VOLATILE)
+"""STATE_QOS with a deep writer history: a reliable keep-last writer drops a sample a slow
+reader has not acknowledged once ``depth`` newer ones are out, and a lockstep run outruns a
+recorder that stalls for 20 ms by 10 steps; 5000 steps are ~10 s of lockstep. Compatible
+with every STATE_QOS subscriber (depth does not take part in matching)."""
 CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 """/clock as rclpy's time source subscribes to it."""
 INT_MAX = 2**31 - 1
+WAIT_POLL_S = 0.02
 
 
 def reference_qos(depth: int) -> QoSProfile:
@@ -50,9 +59,13 @@ class ParameterError(ValueError):
     """A parameter value a node cannot start with; the message names the parameter."""
 
 
+class StartTimeoutError(RuntimeError):
+    """What a node waited for at start did not come within ``start_timeout``: a fault, exit 1."""
+
+
 @dataclass(frozen=True)
 class Param:
-    """A parameter: its default fixes the type; lo/hi a range, choices a set of strings."""
+    """A parameter: its default fixes the type (a tuple: a string array); lo/hi a range, choices a set of strings."""
 
     name: str
     default: Any
@@ -65,6 +78,8 @@ class Param:
     def allowed(self) -> str:
         if self.choices:
             return f"one of {', '.join(self.choices)}"
+        if isinstance(self.default, tuple):
+            return "a string array, e.g. [recorder]"
         return f"in [{self.lo}, {self.hi}]" if self.lo is not None else f"a {type(self.default).__name__}"
 
     def descriptor(self) -> ParameterDescriptor:
@@ -85,6 +100,12 @@ COMMON = (
           "realtime (wall-clock timer)", choices=MODES),
     Param("seed", -1, "overrides the scenario's seed (-1: the scenario's)", lo=-1, hi=INT_MAX),
     Param("duration", 0.0, "overrides the scenario's duration [s] (0: the scenario's)", lo=0.0, hi=1e6),
+    Param("wait_for_subscriber_nodes", (), "names of nodes (e.g. [recorder]) that must subscribe to every "
+          "per-run topic this node publishes before it publishes anything, so a recording holds every "
+          "message; empty (the default): no wait"),
+    Param("start_timeout", 30.0, "wall seconds to wait at start for what the node needs (the subscriber "
+          "nodes above; the plant: also the controller and, in lockstep, the reference) before giving up "
+          "with exit code 1", lo=0.0, hi=3600.0),
 )
 
 
@@ -92,8 +113,9 @@ def declare(node: Node, params: tuple[Param, ...]) -> dict[str, Any]:
     """Declare parameters and return their values; ParameterError names the first bad one."""
     values = {}
     for p in params:
+        default = Parameter.Type.STRING_ARRAY if isinstance(p.default, tuple) else p.default
         try:
-            value = node.declare_parameter(p.name, p.default, p.descriptor()).value
+            value = node.declare_parameter(p.name, default, p.descriptor()).value
         except InvalidParameterValueException as exc:
             raise ParameterError(f"parameter '{p.name}' must be {p.allowed()} ({p.description}): "
                                  f"{exc}") from None
@@ -105,7 +127,7 @@ def declare(node: Node, params: tuple[Param, ...]) -> dict[str, Any]:
             raise ParameterError(f"parameter '{p.name}' must be {p.allowed()}, got {value!r}")
         if isinstance(value, float) and not math.isfinite(value):
             raise ParameterError(f"parameter '{p.name}' must be finite and {p.allowed()}, got {value}")
-        values[p.name] = value
+        values[p.name] = tuple(value or ()) if isinstance(p.default, tuple) else value
     return values
 
 
@@ -192,7 +214,7 @@ class GraphNode(Node):
         self.finished = Future()
         self.p = declare(self, COMMON + params)
 
-    def step_publisher(self, msg_type: Any, topic: str, qos: QoSProfile = STATE_QOS) -> Any:
+    def step_publisher(self, msg_type: Any, topic: str, qos: QoSProfile = PUBLISH_QOS) -> Any:
         """A publisher for a topic that carries a message every control step.
 
         Without rclpy's default QoS-event handlers: each is a waitable that the executor
@@ -207,6 +229,52 @@ class GraphNode(Node):
         """A subscription to a per-step topic, without the default QoS-event handlers."""
         events = SubscriptionEventCallbacks(use_default_callbacks=False)
         return self.create_subscription(msg_type, topic, callback, qos, event_callbacks=events)
+
+    def missing_subscribers(self, publishers: Sequence[Any]) -> list[str]:
+        """Topics of ``publishers`` that some node of ``wait_for_subscriber_nodes`` does not subscribe yet.
+
+        A subscription counts once the graph lists its node and the publisher has matched
+        every listed subscription (the graph can know of a reader before the writer has
+        matched it, and until then a volatile sample would not reach it).
+        """
+        wanted = set(self.p["wait_for_subscriber_nodes"])
+        missing = []
+        for pub in publishers:
+            infos = self.get_subscriptions_info_by_topic(pub.topic_name)
+            if not wanted <= {i.node_name for i in infos} or pub.get_subscription_count() < len(infos):
+                missing.append(pub.topic_name)
+        return missing
+
+    def await_subscriber_nodes(self, publishers: Sequence[Any]) -> None:
+        """Block until the nodes of ``wait_for_subscriber_nodes`` subscribe to every publisher.
+
+        Blocking is fine here: the node publishes nothing before, and discovery runs on the
+        middleware's threads, not the executor. StartTimeoutError after ``start_timeout``.
+        """
+        wanted = self.p["wait_for_subscriber_nodes"]
+        if not wanted:
+            return
+        deadline = time.monotonic() + self.p["start_timeout"]
+        while missing := self.missing_subscribers(publishers):
+            if time.monotonic() > deadline:
+                raise StartTimeoutError(f"node(s) {', '.join(wanted)} not subscribed after "
+                                   f"{self.p['start_timeout']:g} s to: {', '.join(missing)}")
+            time.sleep(WAIT_POLL_S)
+        self.get_logger().info(f"{', '.join(wanted)} subscribed to all {len(publishers)} topics")
+
+    def await_acks(self, publishers: Sequence[Any], timeout_s: float = 5.0) -> None:
+        """With subscriber nodes to wait for (a recorder): let them acknowledge everything sent."""
+        if self.p["wait_for_subscriber_nodes"]:
+            for pub in publishers:
+                pub.wait_for_all_acked(Duration(seconds=timeout_s))
+
+    def listened(self, pub: Any) -> bool:
+        """Someone besides the nodes of ``wait_for_subscriber_nodes`` (a recorder) subscribes."""
+        if pub.get_subscription_count() == 0:
+            return False
+        wanted = set(self.p["wait_for_subscriber_nodes"])
+        return not wanted or any(i.node_name not in wanted
+                                 for i in self.get_subscriptions_info_by_topic(pub.topic_name))
 
     def scenario(self, plant_rate: float = 0.0, blame: str = "scenario") -> Scenario:
         """The scenario with this node's overrides; a bad one is a ParameterError naming ``blame``."""
@@ -237,6 +305,9 @@ def run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None = 
     except ScenarioError as exc:
         rclpy.logging.get_logger(name).error(f"cannot start: parameter 'scenario': {exc}")
         return 2
+    except StartTimeoutError as exc:
+        rclpy.logging.get_logger(name).error(f"start timeout (fault): {exc}")
+        return 1
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0
     finally:

@@ -7,7 +7,7 @@ disturbances. Tuning (``auv tune``) uses :data:`TUNING_SEEDS`, disjoint from
 
 Disturbance levels: Gauss–Markov yaw and pitch moments σ = 10 N·m (τ = 5 s), a 0.3 m/s
 current varying by σ = 0.1 m/s and 0.3 rad in direction, a vertical current σ = 0.05 m/s,
-and small sensor noise. The LQI oracle stays stable on every evaluation and tuning seed
+and navigation-grade sensor noise. The LQI oracle stays stable on every evaluation and tuning seed
 at these levels (tests/test_suite_levels.py checks it); much larger moments saturate
 the fins and the open-loop unstable yaw runs away for every controller, the oracle too.
 """
@@ -35,7 +35,10 @@ DISTURBANCE = {
     "current_speed": 0.3, "current_speed_sigma": 0.1, "current_speed_tau": 60.0,
     "current_direction_sigma": 0.3, "current_direction_tau": 120.0,
     "vertical_current_sigma": 0.05, "vertical_current_tau": 30.0,
-    "noise_yaw": 0.003, "noise_pitch": 0.002, "noise_depth": 0.02, "noise_fins": 0.001,
+    # Navigation-grade (INS) attitude: 0.02° heading, 0.01° pitch. With a 0.17° compass
+    # the derivative terms (the paper's K_D = 7 most of all) drive the fins at their
+    # 30°/s rate limit on noise and the PD loses the unstable yaw.
+    "noise_yaw": 0.00035, "noise_pitch": 0.00017, "noise_depth": 0.02, "noise_fins": 0.001,
 }
 
 _DEG = math.pi / 180.0

@@ -59,8 +59,6 @@ PARAMS = (
     Param("command_timeout", 0.5, "wall seconds without a valid command before the fault path: realtime "
           "holds the fins neutral, lockstep integrates the step with the last valid command",
           lo=0.001, hi=60.0),
-    Param("start_timeout", 30.0, "wall seconds to wait for the controller (and in lockstep the reference) "
-          "to appear before giving up with exit code 1", lo=0.0, hi=3600.0),
     Param("output_dir", "", "directory for series.npz/.csv, metrics.json, graph.json and scenario.yaml at "
           "the end of the run ('' writes nothing)"),
 )
@@ -80,6 +78,7 @@ class PlantNode(GraphNode):
         self.loop = plant(scn, self.vehicle, self.dt_ns, self.p["command_timeout"])
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._state_publishers()
+        self.await_subscriber_nodes(self.run_publishers())
         self.cmd_sub = self.step_subscription(Vector3Stamped, COMMAND, self.on_command)
         self.ref_sub = self.create_subscription(PointStamped, reference_topic(scn.channel), self.on_reference,
                                                 reference_qos(reference_depth(scn.preview_steps)))
@@ -98,10 +97,14 @@ class PlantNode(GraphNode):
         self.pub_true = self.step_publisher(JointState, TRUE_STATE)
         self.pub_clock = self.step_publisher(ClockMsg, CLOCK, CLOCK_QOS) if self.lockstep else None
 
+    def run_publishers(self) -> list:
+        pubs = [self.pub_attitude, self.pub_depth, self.pub_fins, self.pub_true]
+        return pubs + ([self.pub_clock] if self.pub_clock is not None else [])
+
     def wait_for_graph(self) -> None:
         """Start once the controller listens and answers (lockstep: and the reference is there)."""
         state = (self.pub_attitude, self.pub_depth, self.pub_fins)
-        listening = all(p.get_subscription_count() > 0 for p in state)
+        listening = all(self.listened(p) for p in state)
         ready = listening and self.cmd_sub.get_publisher_count() > 0
         if self.lockstep:
             ready = ready and self.loop.log.refs.latest is not None
@@ -197,6 +200,7 @@ class PlantNode(GraphNode):
             graph = {"mode": self.p["mode"], "command_timeout": self.p["command_timeout"], **s}
             (out / "graph.json").write_text(json.dumps(graph, indent=2, default=float))
             self.get_logger().info(f"run written to {out}")
+        self.await_acks(self.run_publishers())
         self.finish(0)
 
 

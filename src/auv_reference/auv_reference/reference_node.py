@@ -60,6 +60,7 @@ class ReferenceNode(GraphNode):
         self.schedule = ReferenceSchedule(values, ahead, keep=scn.preview_steps + 1, epoch=epoch)
         self.pub = self.create_publisher(PointStamped, reference_topic(scn.channel),
                                          reference_qos(reference_depth(scn.preview_steps)))
+        self.await_subscriber_nodes([self.pub])
         self.get_logger().info(f"{scn.reference['kind']} reference for {scn.channel}: {values.size} samples, "
                                f"{self.schedule.ahead} steps ahead on {self.pub.topic_name}")
         self.publish_due(self._now_index())

@@ -73,6 +73,8 @@ class ControllerNode(GraphNode):
                                 timeout=self.p["measurement_timeout"])
         self.pub_cmd = self.step_publisher(Vector3Stamped, COMMAND)
         self.pub_status = self.step_publisher(DiagnosticArray, STATUS)
+        # Measurements only once a recorder (if asked for) takes every command and status.
+        self.await_subscriber_nodes([self.pub_cmd, self.pub_status])
         self._subscribe(scn.channel, scn.preview_steps)
         period = min(self.p["measurement_timeout"] / 2, 0.1)
         self.create_timer(period, self.watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))

@@ -388,6 +388,9 @@ class NarmaL2:
             if bad:
                 raise ValueError(f"NarmaL2.load: {path}: unknown config key(s) {bad}")
             net = cls(NarmaConfig(**cfg))
+            p = net.config.n_features
+            if z["phi_mean"].shape != (p,) or z["phi_scale"].shape != (p,):
+                raise ValueError(f"NarmaL2.load: {path}: normalisation does not have {p} features")
             net.set_params(z["w"])
             net.phi_mean, net.phi_scale = z["phi_mean"].copy(), z["phi_scale"].copy()
             net.t_mean, net.t_scale, net.u_scale = (float(s) for s in z["scalars"])

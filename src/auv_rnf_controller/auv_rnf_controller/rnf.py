@@ -424,6 +424,32 @@ class RnfController:
         }
 
 
+class Recorder:
+    """Wraps a controller and keeps (y, u_r, u) of every step: the record :func:`pretrain` takes.
+
+    Drive it like the controller itself (e.g. an ``excite``-mode :class:`RnfController`
+    through the offline loop), then call ``pretrain(config, *rec.record(), plant_sign)``.
+    """
+
+    def __init__(self, controller: RnfController) -> None:
+        self.controller = controller
+        self.channel, self.dt = controller.channel, controller.dt
+        self.reset()
+
+    def reset(self) -> None:
+        self.controller.reset()
+        self._rows: list[tuple[float, float, float]] = []
+
+    def step(self, obs: Observation) -> ControlOutput:
+        out = self.controller.step(obs)
+        self._rows.append((obs.meas.output(self.channel), out.status["u_r"], out.u))
+        return out
+
+    def record(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        a = np.array(self._rows, dtype=np.float64).reshape(-1, 3)
+        return a[:, 0], a[:, 1], a[:, 2]
+
+
 def pretrain(config: RnfConfig, y: np.ndarray, u_r: np.ndarray, u: np.ndarray, plant_sign: float,
              n_iter: int | None = None, seed: int | None = None) -> NarmaL2:
     """Fit the network to a closed-loop excitation record (PD plus dither) before a run.

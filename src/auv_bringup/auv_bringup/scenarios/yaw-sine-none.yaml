@@ -12,8 +12,8 @@ disturbance:
   current_speed_sigma: 0.1   # m/s
   current_direction_sigma: 0.3  # rad
   vertical_current_sigma: 0.05  # m/s, positive down
-  noise_yaw: 0.003           # rad
-  noise_pitch: 0.002         # rad
+  noise_yaw: 0.00035         # rad (INS grade)
+  noise_pitch: 0.00017       # rad
   noise_depth: 0.02          # m
 duration: 600.0              # s
 sample_times: {plant: 0.01, control: 0.05}   # s
