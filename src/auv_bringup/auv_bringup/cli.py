@@ -36,25 +36,30 @@ def _simulate(args: argparse.Namespace) -> int:
 
 
 def _suite(args: argparse.Namespace, out: Path) -> int:
-    from auv_bringup import suite
+    from auv_bringup import study, suite
 
-    if args.suite != "paper":
-        print(f"auv simulate: unknown suite '{args.suite}'; allowed: paper", file=sys.stderr)
+    if args.suite not in ("paper", "adaptivity"):
+        print(f"auv simulate: unknown suite '{args.suite}'; allowed: paper, adaptivity", file=sys.stderr)
         return 2
-    kinds = args.controllers.split(",") if args.controllers else list(suite.BASELINE_KINDS) + _rnf_kinds()
-    perturb = suite.parse_perturb(args.perturb)
     seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else suite.EVAL_SEEDS
-    scns = suite.build_suite(kinds, seeds, perturb, duration=args.duration)
+    perturb = suite.parse_perturb(args.perturb)
+    if args.suite == "adaptivity":
+        kinds = args.controllers.split(",") if args.controllers else list(study.STUDY_KINDS)
+        scns = study.adaptivity_scenarios(kinds, seeds, args.duration)
+    else:
+        kinds = args.controllers.split(",") if args.controllers else list(suite.BASELINE_KINDS) + _rnf_kinds()
+        scns = suite.build_suite(kinds, seeds, perturb, duration=args.duration)
     t0 = time.perf_counter()
-    rows = suite.run_many(scns, jobs=args.jobs, progress=not args.quiet)
+    rows = study.tag(suite.run_many(scns, jobs=args.jobs, progress=not args.quiet), scns)
     wall = time.perf_counter() - t0
     out.mkdir(parents=True, exist_ok=True)
     (out / "suite.json").write_text(json.dumps(rows, indent=1, default=float))
-    table = suite.format_table(rows)
-    (out / "suite_table.txt").write_text(table + "\n")
-    title = f"paper suite, perturb={perturb or 'none'}, seeds={list(seeds)}, {len(rows)} runs, {wall:.1f} s"
-    print(title)
+    table = suite.format_table(rows) if args.suite == "paper" else ""
+    ratios = study.format_ratios(study.ratio_rows(rows))
+    (out / "suite_table.txt").write_text(table + "\n\n" + ratios + "\n")
+    print(f"{args.suite} suite, perturb={perturb or 'none'}, seeds={list(seeds)}, {len(rows)} runs, {wall:.1f} s")
     print(table)
+    print(ratios)
     return 0
 
 
@@ -122,7 +127,7 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("simulate", help="run one scenario offline, or the paper suite")
     s.add_argument("scenario", nargs="?", help="scenario YAML file")
     s.add_argument("--out", required=True, help="output directory")
-    s.add_argument("--suite", help="run a suite instead: paper")
+    s.add_argument("--suite", help="run a suite instead: paper, or adaptivity (plant coefficients x0.7, x1.3)")
     s.add_argument("--controllers", help="comma list of controller kinds (suite)")
     s.add_argument("--perturb", help="scale coefficients, e.g. N_r=0.7,M_q=0.7 (suite)")
     s.add_argument("--seeds", help="comma list of seeds (suite; default the evaluation seeds)")
