@@ -42,8 +42,11 @@ def test_lqi_oracle_stable_on_every_seed_at_suite_levels(channel):
             assert m["stable"], (channel, ref, seed, m["rmse"])
 
 
-def test_lqi_knows_the_perturbed_plant():
-    doc = scenario_for("yaw", "sine", {"kind": "lqi"}, 1, {"N_r": 0.7, "N_delta": 0.7}, duration=200).to_dict()
+@pytest.mark.parametrize("perturb", [{"N_r": 0.7}, {"N_delta": 0.7}, {"N_v": 1.3}])
+def test_lqi_knows_the_perturbed_plant(perturb):
+    """Single perturbations, as in the adaptivity study (0.7 x N_r and 0.7 x N_delta together
+    let the unstable yaw run away under saturation on seed 1, the oracle too)."""
+    doc = scenario_for("yaw", "sine", {"kind": "lqi"}, 1, perturb, duration=200).to_dict()
     m = run(scenario_from_dict(doc)).metrics
     assert m["stable"] and m["rmse"] < math.radians(1.5)
 

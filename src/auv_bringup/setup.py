@@ -15,6 +15,7 @@ setup(
         ("share/" + package_name, ["package.xml"]),
         ("share/" + package_name + "/launch", glob("launch/*.py")),
         ("share/" + package_name + "/config", glob(package_name + "/config/*.yaml")),
+        ("share/" + package_name + "/scenarios", glob(package_name + "/scenarios/*.yaml")),
     ],
     package_data={package_name: ["params/*.yaml", "scenarios/*.yaml", "config/*.yaml"]},
     include_package_data=True,

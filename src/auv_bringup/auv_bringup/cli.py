@@ -96,6 +96,11 @@ def _train(args: argparse.Namespace) -> int:
     return 0
 
 
+# The default `make run` fits in 10 minutes on 2 cores: 32 recorded lockstep graphs of
+# 120 s (a 600 s one costs ~44 CPU-seconds), then the full offline suite at 600 s.
+GRAPH_DURATION = 120.0
+
+
 def _run_paper(args: argparse.Namespace) -> int:
     from auv_bringup import suite
     from auv_bringup.paper import run_paper
@@ -104,7 +109,8 @@ def _run_paper(args: argparse.Namespace) -> int:
     out = Path(args.runs) / stamp
     seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else (
         list(suite.EVAL_SEEDS) if args.full else [1])
-    rc = run_paper(out, args.full, seeds, args.duration, args.jobs, rnf=bool(_rnf_kinds()))
+    duration = args.duration or (suite.DURATION if args.full else GRAPH_DURATION)
+    rc = run_paper(out, args.full, seeds, duration, args.jobs, rnf=bool(_rnf_kinds()))
     latest = Path(args.runs) / "latest"
     if latest.is_symlink() or latest.exists():
         latest.unlink()
@@ -155,7 +161,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--full", action="store_true",
                    help="every controller kind and the five evaluation seeds through the graph")
     r.add_argument("--seeds", help="comma list of seeds for the graph runs (default 1; --full: 1,2,3,4,5)")
-    r.add_argument("--duration", type=float, default=600.0, help="run length [s] (default 600)")
+    r.add_argument("--duration", type=float,
+                   help=f"graph run length [s] (default {GRAPH_DURATION:g}; --full: 600); the offline suite is 600 s")
     r.add_argument("--jobs", type=int, default=2, help="graphs run at a time (default 2)")
     r.set_defaults(func=_run_paper)
     rp = sub.add_parser("report", help="figures, metrics table and HTML from recorded runs")

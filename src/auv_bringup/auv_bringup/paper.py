@@ -128,7 +128,7 @@ def run_paper(out: Path, full: bool, seeds: Sequence[int], duration: float, jobs
         print(f"graph run {name} failed (exit {codes[name]}); see {out / 'runs' / name / 'launch.log'}")
     t_graph = time.perf_counter() - t0
     offline = suite.build_suite(list(suite.BASELINE_KINDS) + (["rnf"] if rnf else []), suite.EVAL_SEEDS,
-                                duration=duration)
+                                duration=suite.DURATION)
     rows = [{"source": "offline", **r} for r in suite.run_many(offline, jobs=None, progress=True)]
     t_offline = time.perf_counter() - t0 - t_graph
     graph_runs = [load_run(out / "runs" / s.name) for s in scns if s.name not in failed]

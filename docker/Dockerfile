@@ -1,0 +1,20 @@
+# The stack on the official ROS 2 Jazzy image, built with colcon like any workspace.
+#   docker build -f docker/Dockerfile -t auv-rnf .
+#   docker compose -f docker/compose.yaml up
+FROM ros:jazzy
+
+RUN apt-get update && apt-get install -y --no-install-recommends \
+        python3-numpy python3-scipy python3-yaml python3-matplotlib python3-tqdm python3-pip \
+        ros-jazzy-diagnostic-msgs ros-jazzy-sensor-msgs \
+    && rm -rf /var/lib/apt/lists/*
+# mcap (bag writing) is not packaged by Debian; install it from PyPI beside the system Python.
+RUN pip3 install --no-cache-dir --break-system-packages "mcap>=1.2" "mcap-ros2-support>=0.5" zstandard lz4
+
+WORKDIR /ws
+COPY src /ws/src
+RUN . /opt/ros/jazzy/setup.sh && colcon build --merge-install --event-handlers console_direct+
+
+COPY docker/entrypoint.sh /entrypoint.sh
+RUN chmod +x /entrypoint.sh
+ENTRYPOINT ["/entrypoint.sh"]
+CMD ["ros2", "run", "auv_bringup", "auv", "--help"]
