@@ -142,6 +142,6 @@ def run_metrics(scn: Scenario, s: dict, vehicle: Vehicle, counts: dict) -> dict:
                           vehicle.params.fins.max_angle, scn.settle_time, vehicle.diverged(scn.channel), nn)
     met.update({"channel": scn.channel, "reference": scn.reference["kind"], "controller": scn.controller["kind"],
                 "seed": scn.seed, "name": scn.name, "diverged": vehicle.diverged(scn.channel),
-                "fallback_steps": int(counts.get("fallback", 0)),
+                "fallback_steps": int(counts.get("fallback", 0)), "steps": int(len(s["t"])),
                 "rejected_commands": vehicle.rejected_commands})
     return {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in met.items()}

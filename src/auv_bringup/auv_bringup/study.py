@@ -63,24 +63,34 @@ def ratio_rows(rows: list[dict]) -> list[dict]:
                "rnf_stable": f"{sum(bool(x['stable']) for x in rnf)}/{len(rnf)}",
                "rnf_fin_rate_deg_s": math.degrees(sum(x["fin_rate_rms"] for x in rnf) / len(rnf)),
                "rnf_saturation_pct": 100 * sum(x["saturation_fraction"] for x in rnf) / len(rnf),
-               "rnf_fallback_pct": 100 * sum(x.get("fallback_steps", 0) / max(x["samples"], 1) for x in rnf)
-               / len(rnf)}
+               "rnf_fallback_pct": 100 * sum(x.get("fallback_steps", 0) / _steps(x) for x in rnf) / len(rnf)}
         for k in RATIO_TO:
             if k in mean:
-                row[f"rnf/{k}"] = mean["rnf"] / mean[k] if math.isfinite(mean[k]) and mean[k] > 0 else 0.0
+                row[f"rnf/{k}"] = mean["rnf"] / mean[k] if mean[k] > 0 else math.nan
         out.append(row)
     return out
 
 
+def _steps(row: dict) -> int:
+    """Control steps of a run (older rows lack ``steps``: derive it from the duration at 0.05 s)."""
+    return max(int(row.get("steps") or round(row["duration"] / 0.05) + 1), 1)
+
+
+def _ratio(v: float) -> str:
+    if v == 0.0:
+        return "0 (base diverged)"
+    return f"{v:.2f}" if math.isfinite(v) else "–"
+
+
 def format_ratios(rows: list[dict]) -> str:
-    """A markdown table of :func:`ratio_rows` (0.00 where the baseline diverged)."""
+    """A markdown table of :func:`ratio_rows`; "0 (base diverged)" where the baseline diverged on a seed."""
     cols = [c for c in ("rnf/pid-table3", "rnf/pid-tuned", "rnf/pid-tuned-ff", "rnf/lqi")
             if any(c in r for r in rows)]
     head = "| plant | channel | reference | RNF stable | " + " | ".join(cols) + \
         " | RNF fin rate °/s | RNF sat % | RNF fallback % |"
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in rows:
-        ratios = " | ".join(f"{r[c]:.2f}" if c in r else "–" for c in cols)
+        ratios = " | ".join(_ratio(r[c]) if c in r else "–" for c in cols)
         lines.append(f"| {r['perturbation']} | {r['channel']} | {r['reference']} | {r['rnf_stable']} | {ratios} | "
                      f"{r['rnf_fin_rate_deg_s']:.1f} | {r['rnf_saturation_pct']:.1f} | {r['rnf_fallback_pct']:.1f} |")
     return "\n".join(lines)
