@@ -66,7 +66,7 @@ def ratio_rows(rows: list[dict]) -> list[dict]:
                "rnf_fallback_pct": 100 * sum(x.get("fallback_steps", 0) / _steps(x) for x in rnf) / len(rnf)}
         for k in RATIO_TO:
             if k in mean:
-                row[f"rnf/{k}"] = mean["rnf"] / mean[k] if mean[k] > 0 else math.nan
+                row[f"rnf/{k}"] = _divide(mean["rnf"], mean[k])
         out.append(row)
     return out
 
@@ -76,10 +76,17 @@ def _steps(row: dict) -> int:
     return max(int(row.get("steps") or round(row["duration"] / 0.05) + 1), 1)
 
 
-def _ratio(v: float) -> str:
-    if v == 0.0:
-        return "0 (base diverged)"
-    return f"{v:.2f}" if math.isfinite(v) else "–"
+def _divide(rnf: float, base: float) -> float | str:
+    """RNF mean RMSE over the baseline's; a word where either diverged on some seed."""
+    if math.isinf(rnf):
+        return "both diverged" if math.isinf(base) else "RNF diverged"
+    if math.isinf(base):
+        return "baseline diverged"
+    return rnf / base if base > 0 else math.nan
+
+
+def _ratio(v: float | str) -> str:
+    return v if isinstance(v, str) else f"{v:.2f}"
 
 
 def format_ratios(rows: list[dict]) -> str:
