@@ -36,18 +36,19 @@ def cpu_seconds(pid: int) -> float | None:
     return (int(fields[11]) + int(fields[12])) / CLK_TCK
 
 
-def run_graph(tmp: Path, mode: str, duration: float) -> tuple[dict, dict[str, float]]:
+def run_graph(tmp: Path, mode: str, duration: float, record: bool = False) -> tuple[dict, dict[str, float]]:
     """Run the graph once; graph.json of the plant and each node's CPU share while stepping."""
-    scn = tmp / f"{mode}.yaml"
+    tag = mode + ("-rec" if record else "")
+    scn = tmp / f"{tag}.yaml"
     scn.write_text(yaml.safe_dump(SCENARIO | {"duration": duration}))
-    out = tmp / f"out-{mode}"
-    specs = node_specs(GraphOptions(scenario=scn, mode=mode, out=out))
+    out = tmp / f"out-{tag}"
+    specs = node_specs(GraphOptions(scenario=scn, mode=mode, out=out, record=tmp / f"bag-{tag}" if record else None))
     env = child_env(DOMAIN) | {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
-    with open(tmp / f"{mode}.log", "w") as log:
+    with open(tmp / f"{tag}.log", "w") as log:
         graph = Graph(specs, env, out=log)
         graph.start()
         try:
-            cpu = _sample_cpu(graph, tmp / f"{mode}.log")
+            cpu = _sample_cpu(graph, tmp / f"{tag}.log")
         finally:
             graph.stop(5.0)
     return json.loads((out / "graph.json").read_text()), cpu
@@ -92,6 +93,11 @@ def main() -> None:
               f"p50 {g['latency_ms_p50']:.2f} ms (target <= 1), "
               f"p99 {g['latency_ms_p99']:.2f} ms (target <= 3), max {g['latency_ms_max']:.1f} ms; "
               f"neutral holds {g['neutral_holds']}")
+        print("  CPU per node: " + ", ".join(f"{n} {100 * c:.1f} %" for n, c in cpu.items()))
+        r, cpu = run_graph(tmp, "realtime", args.realtime_duration, record=True)
+        cost = 100 * (r["latency_ms_p99"] / g["latency_ms_p99"] - 1)
+        print(f"realtime 100 Hz with the recorder (--all): latency p50 {r['latency_ms_p50']:.2f} ms, "
+              f"p99 {r['latency_ms_p99']:.2f} ms: recorder cost on p99 {cost:+.0f} % (target <= 10 %)")
         print("  CPU per node: " + ", ".join(f"{n} {100 * c:.1f} %" for n, c in cpu.items()))
 
 

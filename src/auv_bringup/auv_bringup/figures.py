@@ -82,7 +82,8 @@ def channel_figure(runs: list[dict], path: Path, u_max: float) -> Path:
         _panel(axes[:, j], run, u_max)
     axes[0, 0].legend(loc="upper right", fontsize=7)
     axes[1, 0].legend(loc="upper right", fontsize=7)
-    fig.suptitle(f"{LABELS[ch]}, {ref} reference (paper set, seed {runs[0].get('seed', '?')})", fontsize=11)
+    fig.suptitle(f"{LABELS[ch]}, {ref} reference (paper set, seed {runs[0].get('seed', '?')}; RMSE after the "
+                 "30 s settling time)", fontsize=11)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
