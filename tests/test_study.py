@@ -1,0 +1,46 @@
+"""Suite summaries and the RNF ratio table: diverged runs are named, never hidden in a ratio."""
+
+import math
+
+from auv_bringup import study, suite
+
+
+def row(kind, rmse, seed=1, channel="yaw", stable=True, fallback=0):
+    return {"channel": channel, "reference": "sine", "controller": kind, "seed": seed, "rmse": rmse,
+            "stable": stable, "fin_rate_rms": 0.1, "saturation_fraction": 0.0, "fallback_steps": fallback,
+            "steps": 100, "duration": 4.95, "samples": 80}
+
+
+def test_ratio_of_means_and_diverged_baselines():
+    rows = [row("rnf", 0.01), row("rnf", 0.03, seed=2), row("pid-tuned", 0.04), row("pid-tuned", 0.04, seed=2),
+            row("pid-table3", math.inf, stable=False), row("pid-table3", 0.1, seed=2)]
+    (r,) = study.ratio_rows(rows)
+    assert r["rnf/pid-tuned"] == 0.5
+    assert r["rnf/pid-table3"] == "baseline diverged"
+    assert r["rnf_stable"] == "2/2"
+    assert "baseline diverged" in study.format_ratios([r])
+
+
+def test_rnf_divergence_is_named():
+    rows = [row("rnf", math.inf, stable=False), row("lqi", 0.01)]
+    (r,) = study.ratio_rows(rows)
+    assert r["rnf/lqi"] == "RNF diverged" and r["rnf_stable"] == "0/1"
+
+
+def test_fallback_share_over_all_steps():
+    (r,) = study.ratio_rows([row("rnf", 0.01, fallback=50), row("lqi", 0.01)])
+    assert r["rnf_fallback_pct"] == 50.0
+
+
+def test_suite_table_marks_divergence_and_converts_units():
+    rows = [row("rnf", math.radians(1.0)), row("none", math.inf, stable=False)]
+    table = suite.format_table(rows)
+    assert "diverged" in table and "1.000" in table
+
+
+def test_adaptivity_scenarios_perturb_only_the_true_plant():
+    scns = study.adaptivity_scenarios(kinds=("lqi",), seeds=(1,), duration=10.0)
+    assert len(scns) == 2 * 2 * (3 + 2 + 2)
+    for s in scns:
+        assert s.vehicle_params().values != s.design_params().values
+        assert study.perturbation_label(s.vehicle_overrides["scale"]) != "nominal"
