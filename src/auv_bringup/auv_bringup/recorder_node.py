@@ -56,13 +56,12 @@ _POLICY_ENUMS = {
     "durability": DurabilityPolicy,
     "liveliness": LivelinessPolicy,
 }
-_DURATIONS = ("deadline", "lifespan", "liveliness_lease_duration")
 
 
 def qos_to_dict(profile: QoSProfile) -> dict:
     """An rclpy profile as a bag QoS profile (rosbag2's names and layout)."""
     values: dict[str, Any] = {key: getattr(profile, key).name.lower() for key in _POLICY_ENUMS}
-    for key in _DURATIONS:
+    for key in bag_qos.DURATIONS:
         values[key] = bag_qos.duration_from_ns(getattr(profile, key).nanoseconds)
     return bag_qos.make_profile(depth=profile.depth,
                                 avoid_ros_namespace_conventions=profile.avoid_ros_namespace_conventions,
@@ -76,7 +75,7 @@ def qos_from_dict(profile: dict) -> QoSProfile:
         name = str(profile[key]).upper()
         kwargs[key] = enum[name] if name in enum.__members__ and name != "UNKNOWN" \
             else enum.SYSTEM_DEFAULT
-    for key in _DURATIONS:
+    for key in bag_qos.DURATIONS:
         kwargs[key] = Duration(nanoseconds=bag_qos.duration_to_ns(profile[key]))
     depth = int(profile["depth"])
     if kwargs["history"] == HistoryPolicy.KEEP_LAST and depth <= 0:

@@ -35,7 +35,7 @@ _POLICIES = {
     "durability": DURABILITY,
     "liveliness": LIVELINESS,
 }
-_DURATIONS = ("deadline", "lifespan", "liveliness_lease_duration")
+DURATIONS = ("deadline", "lifespan", "liveliness_lease_duration")
 # Durations Foxy-era RMWs reported for "infinite"; rosbag2 maps them to RMW_DURATION_INFINITE.
 _FOXY_INFINITE = ({"sec": 2147483647, "nsec": 4294967295}, {"sec": 2147483647, "nsec": 2147483647})
 _NS_INFINITE = 2**63 - 1
@@ -104,7 +104,7 @@ def normalize(profile: dict) -> QosProfile:
             out[key] = profile[key]
     for key, names in _POLICIES.items():
         out[key] = _policy_name(out[key], names)
-    for key in _DURATIONS:
+    for key in DURATIONS:
         out[key] = _duration(out[key])
     out["depth"] = int(out["depth"])
     out["avoid_ros_namespace_conventions"] = bool(out["avoid_ros_namespace_conventions"])
