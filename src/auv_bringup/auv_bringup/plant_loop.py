@@ -142,6 +142,7 @@ class PlantLoop:
                "rejected_commands": self.vehicle.rejected_commands, **self.counts}
         if lat.size:
             out.update({"latency_ms_p50": float(np.percentile(lat, 50)),
+                        "latency_ms_p90": float(np.percentile(lat, 90)),
                         "latency_ms_p99": float(np.percentile(lat, 99)),
                         "latency_ms_max": float(lat.max()), "latency_samples": int(lat.size)})
         return out

@@ -30,7 +30,6 @@ from typing import Any
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import (
@@ -46,6 +45,7 @@ from .bag import options
 from .bag import qos as bag_qos
 from .bag.topics import TopicSelection
 from .bag.writer import BagWriter
+from .step_executor import StepExecutor, freeze_heap
 
 _DRAIN_LIMIT = 2000
 """Messages one callback takes from its queue before letting other topics have a turn."""
@@ -241,6 +241,7 @@ def record(args: argparse.Namespace, ros_args: Sequence[str] = ()) -> int:
                             polling_interval=args.topic_polling_interval,
                             chunk_interval=args.chunk_interval, use_sim_time=use_sim_time)
         node.get_logger().info(f"recording to {writer.dir}")
+        freeze_heap()
         _spin(node, recorder, stop)
         recorder.drain_all()
     finally:
@@ -263,7 +264,7 @@ def install_stop_handlers() -> list[bool]:
 
 
 def _spin(node: Node, recorder: Recorder, stop: list[bool]) -> None:
-    executor = SingleThreadedExecutor()
+    executor = StepExecutor()
     executor.add_node(node)
     while not stop[0] and recorder.error is None:
         executor.spin_once(timeout_sec=0.1)

@@ -33,6 +33,7 @@ from rclpy.task import Future
 
 from auv_bringup.graph import MODES, graph_scenario, split_ns
 from auv_bringup.scenario import Scenario, ScenarioError
+from auv_bringup.step_executor import StepExecutor, freeze_heap
 
 STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
@@ -297,7 +298,10 @@ def run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None = 
     rclpy.init(args=args)
     try:
         node = make()
-        rclpy.spin_until_future_complete(node, node.finished)
+        freeze_heap()
+        executor = StepExecutor()
+        executor.add_node(node)
+        executor.spin_until_future_complete(node.finished)
         return int(node.finished.result()) if node.finished.done() else 0
     except ParameterError as exc:
         rclpy.logging.get_logger(name).error(f"cannot start: {exc}")

@@ -82,8 +82,9 @@ class PlantNode(GraphNode):
         self.cmd_sub = self.step_subscription(Vector3Stamped, COMMAND, self.on_command)
         self.ref_sub = self.create_subscription(PointStamped, reference_topic(scn.channel), self.on_reference,
                                                 reference_qos(reference_depth(scn.preview_steps)))
+        self.status_sub = None
         if scn.controller["kind"] == "rnf":
-            self.step_subscription(DiagnosticArray, STATUS, self.on_status)
+            self.status_sub = self.step_subscription(DiagnosticArray, STATUS, self.on_status)
         self.start_deadline = time.monotonic() + self.p["start_timeout"]
         self.timer = self.create_timer(0.05, self.wait_for_graph, clock=self.steady)
         self.get_logger().info(f"{self.p['mode']} run of '{scn.name}' ({scn.channel}, {scn.steps} steps of "
@@ -102,10 +103,13 @@ class PlantNode(GraphNode):
         return pubs + ([self.pub_clock] if self.pub_clock is not None else [])
 
     def wait_for_graph(self) -> None:
-        """Start once the controller listens and answers (lockstep: and the reference is there)."""
+        """Start once the controller listens and answers (and reports status for the log; lockstep: and
+        the reference is there)."""
         state = (self.pub_attitude, self.pub_depth, self.pub_fins)
         listening = all(self.listened(p) for p in state)
         ready = listening and self.cmd_sub.get_publisher_count() > 0
+        if self.status_sub is not None:
+            ready = ready and self.status_sub.get_publisher_count() > 0
         if self.lockstep:
             ready = ready and self.loop.log.refs.latest is not None
         if ready:
@@ -128,16 +132,17 @@ class PlantNode(GraphNode):
             self.timer = self.create_timer(1.0 / self.p["rate_hz"], self.tick, clock=self.steady)
 
     def publish(self, s: Sample) -> None:
-        if self.pub_clock is not None:
-            self.pub_clock.publish(ClockMsg(clock=to_time(s.stamp_ns)))
+        """The step's measurements first (the controller waits for them), then the truth and /clock."""
         m = s.meas
+        self.pub_attitude.publish(vector3(s.stamp_ns, FRAME_NED, m["roll"], m["pitch"], m["yaw"]))
+        self.pub_depth.publish(point(s.stamp_ns, FRAME_NED, m["north"], m["east"], m["depth"]))
+        self.pub_fins.publish(vector3(s.stamp_ns, FRAME_BODY, m["rudder"], m["stern"]))
         if self.pub_true.get_subscription_count():
             truth = JointState(name=list(TRUE_STATE_NAMES), position=s.true_state)
             truth.header.stamp = to_time(s.stamp_ns)
             self.pub_true.publish(truth)
-        self.pub_attitude.publish(vector3(s.stamp_ns, FRAME_NED, m["roll"], m["pitch"], m["yaw"]))
-        self.pub_depth.publish(point(s.stamp_ns, FRAME_NED, m["north"], m["east"], m["depth"]))
-        self.pub_fins.publish(vector3(s.stamp_ns, FRAME_BODY, m["rudder"], m["stern"]))
+        if self.pub_clock is not None:
+            self.pub_clock.publish(ClockMsg(clock=to_time(s.stamp_ns)))
 
     def on_command(self, msg: Vector3Stamped) -> None:
         fins = (msg.vector.x, msg.vector.y)

@@ -102,10 +102,11 @@ class ControllerNode(GraphNode):
         self.publish(self.loop.poll(time.monotonic()))
 
     def publish(self, answers: list[Answer]) -> None:
+        """Each answer's command, then its status (the command first: it is what the plant waits for)."""
         for a in answers:
             ns = self.get_clock().now().nanoseconds if a.stamp_ns is None else a.stamp_ns
-            self.pub_status.publish(status_array(ns, self.get_fully_qualified_name(), self.kind, a.status))
             self.pub_cmd.publish(vector3(ns, FRAME_BODY, *a.fins))
+            self.pub_status.publish(status_array(ns, self.get_fully_qualified_name(), self.kind, a.status))
         for event in self.loop.take_events():
             self.get_logger().warning(event)
 
