@@ -70,16 +70,14 @@ class Vehicle:
         # with a spurious jump in cross current (an impulse of −M_RB ν̇_c).
         self._speed, self._direction = self.dist.speed.next(), self.dist.direction.next()
         self._v_current = self._cross_current(self._speed, self._direction)
-        self._w = np.zeros(4)
-        self._u = np.zeros(6)
 
     def _cross_current(self, speed: float, direction: float) -> float:
         return speed * math.sin(direction - self.x[2])
 
     def step(self, command: tuple[float, float] | np.ndarray) -> None:
         """Advance one dt with fin commands (rudder, stern) [rad]; non-finite ones are rejected."""
-        cmd = tuple(float(c) for c in command)
-        if len(cmd) != 2 or not (math.isfinite(cmd[0]) and math.isfinite(cmd[1])):
+        cmd = (float(command[0]), float(command[1])) if len(command) == 2 else ()
+        if not cmd or not (math.isfinite(cmd[0]) and math.isfinite(cmd[1])):
             self.rejected_commands += 1
             cmd = self._last_cmd
         self._last_cmd = cmd
@@ -96,14 +94,9 @@ class Vehicle:
         v_c_dot = (v_c - self._v_current) / self.dt
         self._v_current = v_c
         # A changing cross current accelerates the water, not the hull: −M_RB ν̇_c.
-        self._w[0] = -p["m"] * v_c_dot
-        self._w[1] = -p["m"] * p["x_G"] * v_c_dot + d.yaw_moment.next()
-        self._w[2] = d.pitch_moment.next()
-        self._w[3] = d.vertical.next()
-        self._u[:2] = fins
-        self._u[2:] = self._w
-        u = self._u
-        psi, v = self.x[2], self.x[0]
+        u = np.array((fins[0], fins[1], -p["m"] * v_c_dot, -p["m"] * p["x_G"] * v_c_dot + d.yaw_moment.next(),
+                      d.pitch_moment.next(), d.vertical.next()))
+        v, _, psi = self.x[:3].tolist()
         x_new = self.Ad @ self.x + self.Bd @ u
         self._check_divergence(x_new)
         if self.steer_diverged:
