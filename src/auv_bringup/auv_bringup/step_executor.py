@@ -43,6 +43,7 @@ class StepExecutor(Executor):
         super().__init__(context=context)
         self._wait_set: Any = None
         self._capacity: tuple[int, ...] = ()
+        self._entities: tuple[list, ...] | None = None
 
     def spin_once(self, timeout_sec: float | None = None) -> None:
         self._spin_once(timeout_sec, lambda: False)
@@ -73,14 +74,10 @@ class StepExecutor(Executor):
         return bool(tasks)
 
     def _wait_and_run(self, timeout_ns: int) -> None:
-        nodes = self.get_nodes()
-        subs = [s for n in nodes for s in n.subscriptions]
-        timers = [t for n in nodes for t in n.timers]
-        clients = [c for n in nodes for c in n.clients]
-        services = [s for n in nodes for s in n.services]
-        guards = [g for n in nodes for g in n.guards] + [self._guard, self._sigint_gc]
-        waitables = [w for n in nodes for w in n.waitables]
-        ws = self._prepare(subs, guards, timers, clients, services, waitables)
+        if self._entities is None:
+            self._entities = self._gather()
+        subs, guards, timers, clients, services, waitables = self._entities
+        ws = self._fill()
         ws.wait(timeout_ns)
         if self._is_shutdown:
             return
@@ -88,6 +85,8 @@ class StepExecutor(Executor):
             raise ExternalShutdownException()
         ready = {kind: set(ws.get_ready_entities(kind))
                  for kind in ("subscription", "guard_condition", "timer", "client", "service")}
+        if self._guard.handle.pointer in ready["guard_condition"]:
+            self._entities = None
         ready_waitables = [w for w in waitables if w.is_ready(ws)]
         for w in ready_waitables:
             self._execute(self._take_waitable(w))
@@ -107,9 +106,19 @@ class StepExecutor(Executor):
             if s.handle.pointer in ready["service"]:
                 self._execute(self._take_service(s))
 
-    def _prepare(self, subs: list, guards: list, timers: list, clients: list, services: list,
-                 waitables: list) -> Any:
-        """The wait set, filled; made anew only when the number of entities changes."""
+    def _gather(self) -> tuple[list, ...]:
+        """The nodes' entities, and a wait set sized for them.
+
+        Kept until the executor's guard condition fires: rclpy triggers it whenever a
+        node is added or removed or an entity is created or destroyed (``wake()``).
+        """
+        nodes = self.get_nodes()
+        subs = [s for n in nodes for s in n.subscriptions]
+        timers = [t for n in nodes for t in n.timers]
+        clients = [c for n in nodes for c in n.clients]
+        services = [s for n in nodes for s in n.services]
+        guards = [g for n in nodes for g in n.guards] + [self._guard, self._sigint_gc]
+        waitables = [w for n in nodes for w in n.waitables]
         count = NumberOfEntities(len(subs), len(guards), len(timers), len(clients), len(services))
         for w in waitables:
             count += w.get_num_entities()
@@ -117,6 +126,10 @@ class StepExecutor(Executor):
         if capacity != self._capacity:
             self._wait_set = _rclpy.WaitSet(*capacity, self._context.handle)
             self._capacity = capacity
+        return subs, guards, timers, clients, services, waitables
+
+    def _fill(self) -> Any:
+        subs, guards, timers, clients, services, waitables = self._entities
         ws = self._wait_set
         ws.clear_entities()
         for s in subs:
