@@ -12,7 +12,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-import yaml
+from auv_plant_sim.yaml_files import read_yaml
 
 PARAMS_DIR = Path(__file__).parent / "params"
 
@@ -76,7 +76,7 @@ def _resolve(name_or_path: str | Path) -> Path:
 def load_params(name_or_path: str | Path = "paper", overrides: dict | None = None) -> VehicleParams:
     """Load a parameter set by name or YAML path and apply overrides."""
     path = _resolve(name_or_path)
-    doc = yaml.safe_load(path.read_text())
+    doc = read_yaml(path)
     where = str(path)
     params = doc.get("parameters", {})
     missing = [k for k in COEFFICIENTS if k not in params]

@@ -13,10 +13,9 @@ from __future__ import annotations
 from dataclasses import fields, replace
 from pathlib import Path
 
-import yaml
-
 from auv_plant_sim.models import channel_sign
 from auv_plant_sim.params import VehicleParams
+from auv_plant_sim.yaml_files import read_yaml
 from auv_rnf_controller.base import CHANNELS, Controller, ControlOutput, Observation
 from auv_rnf_controller.cascade import DepthCascade
 from auv_rnf_controller.lqi import DEFAULT_WEIGHTS, Lqi, LqiWeights
@@ -50,7 +49,7 @@ def load_tuned_gains(path: Path = TUNED_GAINS_FILE) -> dict:
     """The tuned gains document: ``{variant: {channel or 'depth_outer': gains}}`` plus provenance."""
     if not path.is_file():
         raise ValueError(f"tuned gains not found at {path}; run `auv tune` to make them")
-    return yaml.safe_load(path.read_text())
+    return read_yaml(path)
 
 
 def _tuned(variant: str, key: str, overrides: dict) -> PidGains:
