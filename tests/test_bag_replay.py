@@ -101,8 +101,12 @@ def test_play_selected_topic_remapped_from_an_offset(original, tmp_path):
 
 def test_use_sim_time_stamps_with_the_played_clock(original, tmp_path):
     """Recorders on sim time (``--use-sim-time``, or the parameter through ``--ros-args``),
-    fed by a player publishing /clock, stamp messages with bag time: within a clock period
-    (20 ms of bag time here) of the original stamps."""
+    fed by a player publishing /clock, stamp messages with bag time: the median within two
+    clock periods (20 ms of bag time each here) of the original stamps, and 95 % within
+    0.5 s. The tail is loose on purpose: this VM stops a process for up to ~150 ms a few
+    times a second (benchmarks/bench_graph.py prints it), and a message taken after such
+    a stall is stamped up to that late. A wall-clock stamp would be off by at least the
+    seconds between the recording and the replay, and growing at the rate of 2."""
     replay(original, tmp_path, 45, ["--topics", "/auv/reference/yaw"],
            ["--topics", "/auv/reference/yaw", "--clock", "100", "--rate", "2"],
            sim_time_topics=["/auv/reference/yaw"])
@@ -111,7 +115,8 @@ def test_use_sim_time_stamps_with_the_played_clock(original, tmp_path):
         sim = list(reader.iter_messages(bag))
         assert len(sim) > COUNT * 0.9
         errors = sorted(abs(m.log_time - first[m.data]) for m in sim)
-        assert errors[int(0.95 * len(errors))] < 0.1e9, bag
+        assert errors[len(errors) // 2] < 0.04e9, bag
+        assert errors[int(0.95 * len(errors))] < 0.5e9, bag
 
 
 def test_loop_plays_again_until_stopped(original, tmp_path):
