@@ -17,6 +17,9 @@ nodes destroy nothing while spinning).
 
 Per wait it takes every queued message of a ready subscription (up to ``TAKE_BURST``), so
 a burst of samples costs one wake-up, not one each.
+
+:func:`freeze_heap` sits here too: it is the other half of what a node's loop needs to
+keep its wake-ups short (the recorder uses both without the graph nodes' ros_io).
 """
 
 from __future__ import annotations
@@ -77,7 +80,7 @@ class StepExecutor(Executor):
         if self._entities is None:
             self._entities = self._gather()
         subs, guards, timers, clients, services, waitables = self._entities
-        ws = self._fill()
+        ws = self._fill(self._entities)
         ws.wait(timeout_ns)
         if self._is_shutdown:
             return
@@ -128,8 +131,8 @@ class StepExecutor(Executor):
             self._capacity = capacity
         return subs, guards, timers, clients, services, waitables
 
-    def _fill(self) -> Any:
-        subs, guards, timers, clients, services, waitables = self._entities
+    def _fill(self, entities: tuple[list, ...]) -> Any:
+        subs, guards, timers, clients, services, waitables = entities
         ws = self._wait_set
         ws.clear_entities()
         for s in subs:

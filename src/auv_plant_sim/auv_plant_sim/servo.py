@@ -20,7 +20,6 @@ class FinServos:
     def __init__(self, limits: FinLimits, n: int = 2) -> None:
         self.limits = limits
         self.angle = np.zeros(n)
-        self._h, self._alpha = math.nan, math.nan
 
     def reset(self) -> None:
         self.angle[:] = 0.0
@@ -29,11 +28,10 @@ class FinServos:
         """Move every fin one step h towards its command (plain floats: this runs 100 times a second)."""
         lim = self.limits
         amax, dmax = lim.max_angle, lim.max_rate * h
-        if h != self._h:
-            self._h, self._alpha = h, 1.0 - math.exp(-h / lim.time_constant)
-        alpha, angle = self._alpha, self.angle
-        for i, a in enumerate(angle.tolist()):
-            cmd = min(max(float(command[i]), -amax), amax)
+        alpha = 1.0 - math.exp(-h / lim.time_constant)
+        for i, c in enumerate(command):
+            a = float(self.angle[i])
+            cmd = min(max(float(c), -amax), amax)
             change = min(max(alpha * (cmd - a), -dmax), dmax)
-            angle[i] = min(max(a + change, -amax), amax)
-        return angle
+            self.angle[i] = min(max(a + change, -amax), amax)
+        return self.angle
