@@ -15,7 +15,15 @@ from auv_bringup.closed_loop import (
     run,
 )
 from auv_bringup.control_loop import ControlLoop, MeasurementAssembler, ReferenceBuffer
-from auv_bringup.graph import NEUTRAL, ReferenceSchedule, graph_scenario, grid_index, step_ns
+from auv_bringup.graph import (
+    NEUTRAL,
+    ReferenceSchedule,
+    graph_scenario,
+    grid_index,
+    measurement_parts,
+    publish_order,
+    step_ns,
+)
 from auv_bringup.plant_loop import LockstepPlant, RealtimePlant
 from auv_bringup.scenario import ScenarioError, scenario_from_dict
 
@@ -92,6 +100,33 @@ def test_a_resent_set_gets_the_same_answer_without_stepping_the_controller():
     again = _set(loop, 0, 0.01, 0.3)
     assert len(again) == 1 and again[0] is first[0] and loop.counts["repeated"] == 1
     assert loop.counts["answered"] == 1
+
+
+PART_VALUES = {"attitude": (0.0, 0.01, 0.02), "depth": (0.0, 0.0, 1.0), "fins": (0.01, -0.01, 0.0)}
+
+
+@pytest.mark.parametrize("channel", ["rudder", "yaw", "pitch", "depth"])
+def test_the_answer_comes_once_the_parts_the_channel_reads_are_in(channel: str):
+    scn = scenario_from_dict({**DOC, "channel": channel, "controller": {"kind": "pid-tuned"}})
+    loop = ControlLoop(make_scenario_controller(scn), channel, 0.05, step_ns(0.05), scn.preview_steps,
+                       strict=True, needs_true_state=False, timeout=0.5)
+    for k in range(20):
+        loop.add_reference(k, 0.1)
+    needed = measurement_parts(channel)
+    order = publish_order(channel)
+    assert order[:len(needed)] == needed and sorted(order) == ["attitude", "depth", "fins"]
+    answered_after = []
+    for part in order:
+        values = PART_VALUES[part] if part in needed else (math.nan,) * 3
+        if loop.add_part(0, part, values, 0.0):
+            answered_after.append(part)
+    # One answer, on the channel's last part; NaN on the parts it never reads changes nothing.
+    assert answered_after == [needed[-1]] and loop.counts["rejected_measurements"] == 0
+    assert math.isfinite(loop.last_cmd[0]) and math.isfinite(loop.last_cmd[1])
+    bad = {needed[-1]: (math.nan,) * 3}
+    for part in needed:
+        loop.add_part(step_ns(0.05), part, bad.get(part, PART_VALUES[part]), 0.05)
+    assert loop.counts["rejected_measurements"] == 1
 
 
 def test_lockstep_plant_resends_an_unanswered_set():

@@ -42,7 +42,7 @@ def test_controller_rejects_non_finite_inputs_and_holds_neutral_when_measurement
         types = (("attitude", Vector3Stamped), ("depth", PointStamped), ("fins", Vector3Stamped))
         pub = {name: node.create_publisher(t, f"state/{name}", STATE_QOS) for name, t in types}
         ref = node.create_publisher(PointStamped, "reference/yaw", reference_qos(150))
-        _wait_matched(ex, list(pub.values()) + [ref], [cmd_sub])
+        _wait_matched(ex, [pub["attitude"], ref], [cmd_sub])  # a yaw controller reads attitude only
         now = node.get_clock().now().nanoseconds
         ref.publish(point(now, "ned", 0.1))
         ref.publish(point(now + 50_000_000, "ned", math.nan))
@@ -67,7 +67,8 @@ def test_controller_rejects_non_finite_inputs_and_holds_neutral_when_measurement
         assert spin_until(ex, lambda: status[-1]["mode"] == "running", 5)
     assert all(math.isfinite(v) for m in cmds for v in (m.vector.x, m.vector.y, m.vector.z))
     last = status[-1]
-    assert last["rejected_measurements"] == 4 and last["rejected_references"] >= 1
+    # The yaw channel reads no depth: the set with only depth infinite is answered as usual.
+    assert last["rejected_measurements"] == 3 and last["rejected_references"] >= 1
     assert last["measurement_timeouts"] == 1
     log = procs.log("controller")
     assert "holding fins neutral" in log and "control resumed" in log

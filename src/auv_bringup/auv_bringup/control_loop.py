@@ -3,9 +3,11 @@ reference window, step the controller, and guard every input and output.
 
 Rules (docs/interfaces.md says the same to driver authors):
 
-* A measurement is the set attitude + depth + fins (+ the true state for the LQI oracle)
-  with one and the same stamp; the controller answers each complete set once, with a
-  command stamped like the set. A set sent again (a lockstep plant's resend) gets the
+* A measurement is the set of the parts a channel uses (:data:`auv_bringup.graph.CHANNEL_PARTS`, plus the
+  true state for the LQI oracle) with one and the same stamp; the controller answers
+  each complete set once, with a command stamped like the set. It does not wait for
+  parts its channel never reads: each one it waited for would add a publish and a
+  wake-up to the measurement-to-command latency. A set sent again (a lockstep plant's resend) gets the
   same answer again, without stepping the controller.
 * The reference window r(t_k) … r(t_k+P) comes from samples keyed by grid index. In
   lockstep the window must be complete (the answer waits for it, exactly as offline);
@@ -27,10 +29,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from auv_bringup.closed_loop import fin_command, observation
-from auv_bringup.graph import NEUTRAL, grid_index
+from auv_bringup.graph import NEUTRAL, grid_index, measurement_parts
 from auv_rnf_controller.base import Controller, Measurements
 
-PARTS = ("attitude", "depth", "fins")
+USED_VALUES = {"attitude": slice(0, 3), "depth": slice(2, 3), "fins": slice(0, 2), "true_state": slice(None)}
+"""The values of each part a controller reads (depth: z only; fins: rudder and stern)."""
 PENDING_LIMIT = 64
 """Incomplete measurement sets (stamps) kept before the oldest is dropped."""
 
@@ -118,10 +121,15 @@ class MeasurementAssembler:
 
 
 def to_measurements(parts: dict[str, tuple[float, ...]]) -> Measurements:
-    """attitude (roll, pitch, yaw), depth (north, east, z), fins (rudder, stern)."""
-    roll, pitch, yaw = parts["attitude"]
-    rudder, stern = parts["fins"][:2]
-    return Measurements(roll, pitch, yaw, parts["depth"][2], rudder, stern)
+    """attitude (roll, pitch, yaw), depth (north, east, z), fins (rudder, stern).
+
+    A part the set does not hold reads NaN, so a controller that used it anyway would
+    have its command rejected rather than act on a made-up value.
+    """
+    nan = math.nan
+    roll, pitch, yaw = parts.get("attitude", (nan, nan, nan))
+    rudder, stern = parts.get("fins", (nan, nan))[:2]
+    return Measurements(roll, pitch, yaw, parts.get("depth", (nan, nan, nan))[2], rudder, stern)
 
 
 def to_true_state(values: tuple[float, ...]) -> dict[str, np.ndarray]:
@@ -141,7 +149,7 @@ class ControlLoop:
                  strict: bool, needs_true_state: bool, timeout: float) -> None:
         self.ctrl, self.channel, self.dt, self.dt_ns = controller, channel, dt, dt_ns
         self.preview, self.strict, self.timeout = preview, strict, timeout
-        self.assembler = MeasurementAssembler(PARTS + (("true_state",) if needs_true_state else ()))
+        self.assembler = MeasurementAssembler(measurement_parts(channel, needs_true_state))
         self.refs = ReferenceBuffer()
         self.state = WAITING
         self.last_cmd = NEUTRAL
@@ -163,7 +171,7 @@ class ControlLoop:
 
     def add_part(self, stamp_ns: int, part: str, values: tuple[float, ...], now: float) -> list[Answer]:
         """One part of a measurement set; the answer once the set is complete."""
-        if part == PARTS[0] and self.last_answer is not None and stamp_ns == self.last_answer.stamp_ns:
+        if part == self.assembler.parts[0] and self.last_answer is not None and stamp_ns == self.last_answer.stamp_ns:
             self.counts["repeated"] += 1
             return [self.last_answer]
         parts = self.assembler.add(stamp_ns, part, values)
@@ -172,7 +180,7 @@ class ControlLoop:
     def _on_set(self, stamp_ns: int, parts: dict, now: float) -> list[Answer]:
         meas = to_measurements(parts)
         ts = parts.get("true_state")
-        if not (meas.is_finite() and (ts is None or all(math.isfinite(v) for v in ts))):
+        if not all(math.isfinite(v) for name, values in parts.items() for v in values[USED_VALUES[name]]):
             self.counts["rejected_measurements"] += 1
             return [self._answer(stamp_ns)]
         self._valid_measurement(now)

@@ -35,9 +35,27 @@ FRAME_NED = "ned"
 FRAME_BODY = "base_link_frd"
 """Body frame (forward, right, down); fin angles and commands are given in it."""
 TRUE_STATE_NAMES = ("v", "r", "psi", "q", "theta", "z", "rudder", "stern")
+STATE_PARTS = ("attitude", "depth", "fins")
+"""The parts of a measurement set, one topic each (ATTITUDE, DEPTH, FINS)."""
+CHANNEL_PARTS = {"rudder": ("fins",), "yaw": ("attitude",), "pitch": ("attitude",),
+                 "depth": ("attitude", "depth")}
+"""The parts each channel's controllers read (depth: the cascade's inner loop reads the
+pitch of ``attitude``). The controller answers a set once it holds these; the plant
+publishes them first."""
 MAX_LEAD = 50
 """Most reference samples published beyond the preview horizon (reference node's lead_steps)."""
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
+
+
+def measurement_parts(channel: str, needs_true_state: bool = False) -> tuple[str, ...]:
+    """The parts a set must hold before the controller of ``channel`` answers it."""
+    return CHANNEL_PARTS[channel] + (("true_state",) if needs_true_state else ())
+
+
+def publish_order(channel: str) -> tuple[str, ...]:
+    """The state parts in the order a plant publishes them: the channel's own first."""
+    own = CHANNEL_PARTS[channel]
+    return own + tuple(p for p in STATE_PARTS if p not in own)
 
 
 def reference_topic(channel: str) -> str:

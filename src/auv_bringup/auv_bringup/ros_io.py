@@ -38,6 +38,12 @@ from auv_bringup.step_executor import StepExecutor, freeze_heap
 STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
 """Measurements, commands, status and the true state: reliable, keep last 10, volatile."""
+LOG_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.VOLATILE)
+"""STATE_QOS with a deep reader history, for a subscription that logs every sample (the
+plant's ``controller/status``): in lockstep the executor may run a burst of up to
+TAKE_BURST command callbacks, each one a step with its own status, before it takes the
+statuses, and a keep-last-10 reader would drop the oldest of them."""
 PUBLISH_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.VOLATILE)
 """STATE_QOS with a deep writer history: a reliable keep-last writer drops a sample a slow

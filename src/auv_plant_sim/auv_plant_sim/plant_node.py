@@ -34,6 +34,8 @@ from auv_bringup.graph import (
     TRUE_STATE,
     TRUE_STATE_NAMES,
     grid_index,
+    measurement_parts,
+    publish_order,
     reference_depth,
     reference_topic,
     step_ns,
@@ -41,6 +43,7 @@ from auv_bringup.graph import (
 from auv_bringup.plant_loop import LockstepPlant, RealtimePlant, Sample
 from auv_bringup.ros_io import (
     CLOCK_QOS,
+    LOG_QOS,
     GraphNode,
     Param,
     parse_status,
@@ -84,7 +87,7 @@ class PlantNode(GraphNode):
                                                 reference_qos(reference_depth(scn.preview_steps)))
         self.status_sub = None
         if scn.controller["kind"] == "rnf":
-            self.status_sub = self.step_subscription(DiagnosticArray, STATUS, self.on_status)
+            self.status_sub = self.step_subscription(DiagnosticArray, STATUS, self.on_status, LOG_QOS)
         self.start_deadline = time.monotonic() + self.p["start_timeout"]
         self.timer = self.create_timer(0.05, self.wait_for_graph, clock=self.steady)
         self.get_logger().info(f"{self.p['mode']} run of '{scn.name}' ({scn.channel}, {scn.steps} steps of "
@@ -97,6 +100,10 @@ class PlantNode(GraphNode):
         self.pub_fins = self.step_publisher(Vector3Stamped, FINS)
         self.pub_true = self.step_publisher(JointState, TRUE_STATE)
         self.pub_clock = self.step_publisher(ClockMsg, CLOCK, CLOCK_QOS) if self.lockstep else None
+        by_part = {"attitude": (self.pub_attitude, self._attitude), "depth": (self.pub_depth, self._depth),
+                   "fins": (self.pub_fins, self._fins)}
+        self.state_out = [by_part[p] for p in publish_order(self.scn.channel)]
+        self.controller_reads = [by_part[p][0] for p in measurement_parts(self.scn.channel)]
 
     def run_publishers(self) -> list:
         pubs = [self.pub_attitude, self.pub_depth, self.pub_fins, self.pub_true]
@@ -105,8 +112,7 @@ class PlantNode(GraphNode):
     def wait_for_graph(self) -> None:
         """Start once the controller listens and answers (and reports status for the log; lockstep: and
         the reference is there)."""
-        state = (self.pub_attitude, self.pub_depth, self.pub_fins)
-        listening = all(self.listened(p) for p in state)
+        listening = all(self.listened(p) for p in self.controller_reads)
         ready = listening and self.cmd_sub.get_publisher_count() > 0
         if self.status_sub is not None:
             ready = ready and self.status_sub.get_publisher_count() > 0
@@ -131,12 +137,23 @@ class PlantNode(GraphNode):
         else:
             self.timer = self.create_timer(1.0 / self.p["rate_hz"], self.tick, clock=self.steady)
 
+    @staticmethod
+    def _attitude(s: Sample) -> Vector3Stamped:
+        return vector3(s.stamp_ns, FRAME_NED, s.meas["roll"], s.meas["pitch"], s.meas["yaw"])
+
+    @staticmethod
+    def _depth(s: Sample) -> PointStamped:
+        return point(s.stamp_ns, FRAME_NED, s.meas["north"], s.meas["east"], s.meas["depth"])
+
+    @staticmethod
+    def _fins(s: Sample) -> Vector3Stamped:
+        return vector3(s.stamp_ns, FRAME_BODY, s.meas["rudder"], s.meas["stern"])
+
     def publish(self, s: Sample) -> None:
-        """The step's measurements first (the controller waits for them), then the truth and /clock."""
-        m = s.meas
-        self.pub_attitude.publish(vector3(s.stamp_ns, FRAME_NED, m["roll"], m["pitch"], m["yaw"]))
-        self.pub_depth.publish(point(s.stamp_ns, FRAME_NED, m["north"], m["east"], m["depth"]))
-        self.pub_fins.publish(vector3(s.stamp_ns, FRAME_BODY, m["rudder"], m["stern"]))
+        """The step's measurements first, the parts the controller reads before the rest (it
+        answers once it has those), then the truth and /clock."""
+        for pub, message in self.state_out:
+            pub.publish(message(s))
         if self.pub_true.get_subscription_count():
             truth = JointState(name=list(TRUE_STATE_NAMES), position=s.true_state)
             truth.header.stamp = to_time(s.stamp_ns)

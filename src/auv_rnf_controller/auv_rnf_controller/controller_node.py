@@ -2,8 +2,9 @@
 
 A thin shell over :func:`auv_rnf_controller.factory.make_controller` (through
 :mod:`auv_bringup.closed_loop`) and the guards of :mod:`auv_bringup.control_loop`.
-Subscribes ``state/attitude``, ``state/depth``, ``state/fins`` (and ``sim/true_state`` for
-the LQI oracle) and ``reference/<channel>``; publishes ``cmd/fins``, stamped like the
+Subscribes the measurement parts its channel reads (``state/attitude`` for yaw and
+pitch, ``state/attitude`` and ``state/depth`` for depth, ``state/fins`` for the rudder;
+``sim/true_state`` too for the LQI oracle) and ``reference/<channel>``; publishes ``cmd/fins``, stamped like the
 measurement it answers, and ``controller/status`` (diagnostic_msgs/DiagnosticArray) with
 each command. With no valid measurement for ``measurement_timeout`` wall seconds it holds
 the fins neutral, says so on the status and in the log, and recovers when measurements
@@ -27,7 +28,7 @@ from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
 
 from auv_bringup.closed_loop import make_scenario_controller
-from auv_bringup.control_loop import Answer, ControlLoop
+from auv_bringup.control_loop import Answer, ControlLoop, measurement_parts
 from auv_bringup.graph import (
     ATTITUDE,
     COMMAND,
@@ -82,11 +83,12 @@ class ControllerNode(GraphNode):
                                f"{scn.preview_steps} steps, {self.p['mode']}")
 
     def _subscribe(self, channel: str, preview: int) -> None:
-        self.step_subscription(Vector3Stamped, ATTITUDE, self._part("attitude", vector_values))
-        self.step_subscription(PointStamped, DEPTH, self._part("depth", point_values))
-        self.step_subscription(Vector3Stamped, FINS, self._part("fins", vector_values))
-        if self.kind == "lqi":
-            self.step_subscription(JointState, TRUE_STATE, self._part("true_state", joint_positions))
+        topics = {"attitude": (Vector3Stamped, ATTITUDE, vector_values), "depth": (PointStamped, DEPTH, point_values),
+                  "fins": (Vector3Stamped, FINS, vector_values),
+                  "true_state": (JointState, TRUE_STATE, joint_positions)}
+        for part in measurement_parts(channel, self.kind == "lqi"):
+            msg_type, topic, values = topics[part]
+            self.step_subscription(msg_type, topic, self._part(part, values))
         self.create_subscription(PointStamped, reference_topic(channel), self.on_reference,
                                  reference_qos(reference_depth(preview)))
 
