@@ -1,6 +1,9 @@
 """Suite summaries and the RNF ratio table: diverged runs are named, never hidden in a ratio."""
 
 import math
+import os
+
+import pytest
 
 from auv_bringup import study, suite
 
@@ -44,3 +47,17 @@ def test_adaptivity_scenarios_perturb_only_the_true_plant():
     for s in scns:
         assert s.vehicle_params().values != s.design_params().values
         assert study.perturbation_label(s.vehicle_overrides["scale"]) != "nominal"
+
+
+def _name_of(scn) -> dict:
+    return {"name": scn.name, "pid": os.getpid()}
+
+
+@pytest.mark.timeout(60)
+def test_run_many_starts_the_costly_runs_first_and_returns_rows_in_order():
+    scns = suite.build_suite(kinds=("pid-tuned", "rnf"), seeds=(1, 2), channels=("yaw",), duration=5.0)
+    assert [suite.run_cost(s) for s in scns] == [5.0, 5.0, 17.5, 17.5] * 2
+    assert suite.costliest_first(scns) == [2, 3, 6, 7, 0, 1, 4, 5]
+    rows = suite.run_many(scns, jobs=2, progress=False, runner=_name_of)
+    assert [r["name"] for r in rows] == [s.name for s in scns]
+    assert len({r["pid"] for r in rows} - {os.getpid()}) >= 1  # ran in the pool

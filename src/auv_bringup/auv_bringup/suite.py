@@ -100,24 +100,46 @@ def _run_one(scn: Scenario) -> dict:
     return run(scn).metrics
 
 
+RELATIVE_COST = {"rnf": 3.5}
+"""CPU per run relative to a baseline run of the same length (600 s on one core here: the
+RNF 2.6–2.8 s with its online training, none/PID/LQI 0.5–0.9 s)."""
+
+
+def run_cost(scn: Scenario) -> float:
+    """Expected CPU of a run, in baseline-run units per simulated second."""
+    return RELATIVE_COST.get(str(scn.controller.get("kind")), 1.0) * scn.duration
+
+
+def costliest_first(scenarios: list[Scenario]) -> list[int]:
+    """Indices of ``scenarios`` by falling :func:`run_cost`, ties in their given order."""
+    return sorted(range(len(scenarios)), key=lambda i: -run_cost(scenarios[i]))
+
+
 def run_many(scenarios: list[Scenario], jobs: int | None = None, progress: bool = True,
              runner: Callable[[Scenario], dict] = _run_one) -> list[dict]:
-    """Run scenarios on ``jobs`` processes (default: every core), in order, with a progress bar."""
+    """Run scenarios on ``jobs`` processes (default: every core) with a progress bar; the rows
+    come back in the order of ``scenarios``.
+
+    In parallel the costliest runs start first (longest-processing-time order), so no
+    long run is left alone on one core at the end while the others idle.
+    """
     jobs = jobs or os.cpu_count() or 1
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=len(scenarios), unit="run", desc="suite", dynamic_ncols=True)
-    rows = []
+    rows: list[dict] = [{} for _ in scenarios]
     if jobs == 1:
-        for scn in scenarios:
-            rows.append(runner(scn))
+        for i, scn in enumerate(scenarios):
+            rows[i] = runner(scn)
             bar and bar.update()
     else:
+        order = costliest_first(scenarios)
         with get_context("fork").Pool(jobs) as pool:
-            for row in pool.imap(runner, scenarios, chunksize=1):
-                rows.append(row)
+            ordered = [scenarios[i] for i in order]
+            for i, row in zip(order, pool.imap(runner, ordered, chunksize=1), strict=True):
+                rows[i] = row
                 bar and bar.update()
     if bar:
         bar.close()

@@ -27,24 +27,25 @@ class GaussMarkov:
         self.a = math.exp(-h / tau)
         self._rng = rng
         self._x = sigma * rng.standard_normal()
-        self._block = np.empty(0)
+        self._block: list[float] = []
         self._i = 0
 
     def _refill(self) -> None:
         drive = self.sigma * math.sqrt(1.0 - self.a**2) * self._rng.standard_normal(BLOCK)
         block, zf = lfilter([1.0], [1.0, -self.a], drive, zi=[self.a * self._x])
         self._x = block[-1]
-        self._block, self._i = block, 0
+        self._block, self._i = block.tolist(), 0  # a list: its items index faster than an array's
 
     def next(self) -> float:
         """The next sample (one step h later)."""
-        if self._i >= self._block.size:
+        i = self._i
+        if i >= len(self._block):
             if self.sigma == 0.0:
                 return self.mean
             self._refill()
-        v = self._block[self._i]
-        self._i += 1
-        return self.mean + float(v)
+            i = 0
+        self._i = i + 1
+        return self.mean + self._block[i]
 
 
 @dataclass(frozen=True)

@@ -20,18 +20,25 @@ class FinServos:
     def __init__(self, limits: FinLimits, n: int = 2) -> None:
         self.limits = limits
         self.angle = np.zeros(n)
+        self._h = math.nan
+        self._per_step = (0.0, 0.0, 0.0)
 
     def reset(self) -> None:
         self.angle[:] = 0.0
 
     def step(self, command: np.ndarray, h: float) -> np.ndarray:
         """Move every fin one step h towards its command (plain floats: this runs 100 times a second)."""
-        lim = self.limits
-        amax, dmax = lim.max_angle, lim.max_rate * h
-        alpha = 1.0 - math.exp(-h / lim.time_constant)
+        if h != self._h:
+            lim = self.limits
+            self._h, self._per_step = h, (lim.max_angle, lim.max_rate * h, 1.0 - math.exp(-h / lim.time_constant))
+        amax, dmax, alpha = self._per_step
+        angle = self.angle
+        # Clamps written out (min(max(x, lo), hi) without the calls, NaN passing through).
         for i, c in enumerate(command):
-            a = float(self.angle[i])
-            cmd = min(max(float(c), -amax), amax)
-            change = min(max(alpha * (cmd - a), -dmax), dmax)
-            self.angle[i] = min(max(a + change, -amax), amax)
+            a, cmd = float(angle[i]), float(c)
+            cmd = amax if cmd > amax else -amax if cmd < -amax else cmd
+            change = alpha * (cmd - a)
+            change = dmax if change > dmax else -dmax if change < -dmax else change
+            new = a + change
+            angle[i] = amax if new > amax else -amax if new < -amax else new
         return self.angle

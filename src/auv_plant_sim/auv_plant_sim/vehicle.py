@@ -49,6 +49,10 @@ class Vehicle:
         self.steer, self.dive = steering_model(params), dive_model(params)
         self.Ad, self.Bd = discretize(*_block_model(self.steer, self.dive), dt)
         self.servos = FinServos(params.fins, 2)
+        # Read once: the step below runs 100 times a simulated second.
+        self._neg_m = (-params["m"], -params["m"] * params["x_G"])
+        self._u0 = params["u0"]
+        self._limits = tuple(DIVERGENCE_LIMITS[k] for k in ("v", "r", "q", "theta"))
         self._initial = dict(initial or {})
         self.reset()
 
@@ -87,34 +91,36 @@ class Vehicle:
         self.t = self.k * self.dt
 
     def _advance(self, fins: np.ndarray) -> None:
-        d, p = self.dist, self.params
+        d = self.dist
         speed, direction = d.speed.next(), d.direction.next()
         self._speed, self._direction = speed, direction
-        v_c = self._cross_current(speed, direction)
+        v, _, psi = self.x[:3].tolist()
+        v_c = speed * math.sin(direction - psi)
         v_c_dot = (v_c - self._v_current) / self.dt
         self._v_current = v_c
         # A changing cross current accelerates the water, not the hull: −M_RB ν̇_c.
-        u = np.array((fins[0], fins[1], -p["m"] * v_c_dot, -p["m"] * p["x_G"] * v_c_dot + d.yaw_moment.next(),
+        neg_m, neg_m_xg = self._neg_m
+        u = np.array((fins[0], fins[1], neg_m * v_c_dot, neg_m_xg * v_c_dot + d.yaw_moment.next(),
                       d.pitch_moment.next(), d.vertical.next()))
-        v, _, psi = self.x[:3].tolist()
-        x_new = self.Ad @ self.x + self.Bd @ u
+        # ndarray.dot gives matmul's numbers for a matrix and a vector at half its call cost.
+        x_new = self.Ad.dot(self.x) + self.Bd.dot(u)
         self._check_divergence(x_new)
         if self.steer_diverged:
             x_new[:3] = self.x[:3]
         if self.dive_diverged:
             x_new[3:] = self.x[3:]
         self.x = x_new
-        u0 = p["u0"]
-        self.north += self.dt * (u0 * math.cos(psi) - v * math.sin(psi) + speed * math.cos(direction))
-        self.east += self.dt * (u0 * math.sin(psi) + v * math.cos(psi) + speed * math.sin(direction))
+        u0, dt = self._u0, self.dt
+        self.north += dt * (u0 * math.cos(psi) - v * math.sin(psi) + speed * math.cos(direction))
+        self.east += dt * (u0 * math.sin(psi) + v * math.cos(psi) + speed * math.sin(direction))
 
     def _check_divergence(self, x: np.ndarray) -> None:
         v, r, psi, q, theta, z = x.tolist()
-        lim = DIVERGENCE_LIMITS
+        lim_v, lim_r, lim_q, lim_theta = self._limits
         # `not (a <= b)` is also true for NaN.
-        if not (abs(v) <= lim["v"] and abs(r) <= lim["r"] and math.isfinite(psi)):
+        if not (abs(v) <= lim_v and abs(r) <= lim_r and math.isfinite(psi)):
             self.steer_diverged = True
-        if not (abs(q) <= lim["q"] and abs(theta) <= lim["theta"] and math.isfinite(z)):
+        if not (abs(q) <= lim_q and abs(theta) <= lim_theta and math.isfinite(z)):
             self.dive_diverged = True
 
     def diverged(self, channel: str) -> bool:
