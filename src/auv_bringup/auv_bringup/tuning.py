@@ -10,7 +10,9 @@ Procedure (``auv tune``), per channel and variant (``plain``; ``ff`` with the sa
    does not buy RMSE with fins chattering at the 30°/s servo limit;
 2. Nelder–Mead over the logarithms of (Kp, Ki, Kd) [and Kff], from a hand start that
    stabilises the loop, at most ``max_evals`` evaluations;
-3. depth: the inner pitch PID is tuned first, then the outer depth PID around it.
+3. depth: the inner pitch PID is tuned first, then the outer depth PID around it;
+   variant ``rnf`` tunes only the outer depth PID of the RNF's cascade, around the RNF's
+   own pitch loop (an outer loop tuned for one inner loop is not tuned for another).
 
 The result, with its provenance (seeds, duration, objective values), goes to
 ``auv_rnf_controller/config/tuned_gains.yaml``.
@@ -44,9 +46,16 @@ def _amplitude(channel: str) -> float:
     return float(REFERENCES[channel]["sine"]["amplitude"])
 
 
+def _controller(gains_doc: dict, variant: str) -> dict:
+    """The scenario's controller mapping that runs ``gains_doc`` in ``variant``."""
+    if variant == "rnf":
+        return {"kind": "rnf", "outer": gains_doc["depth_outer"]}
+    return {"kind": "pid-tuned-ff" if variant == "ff" else "pid-tuned", "gains": gains_doc}
+
+
 def _score(channel: str, gains_doc: dict, variant: str, jobs: int) -> float:
-    kind = "pid-tuned-ff" if variant == "ff" else "pid-tuned"
-    scns = [scenario_for(channel, ref, {"kind": kind, "gains": gains_doc}, s, duration=TUNING_DURATION)
+    spec = _controller(gains_doc, variant)
+    scns = [scenario_for(channel, ref, spec, s, duration=TUNING_DURATION)
             for ref in REFERENCE_KINDS for s in TUNING_SEEDS]
     rows = run_many(scns, jobs=jobs, progress=False, runner=_metrics_of)
     bad = 10.0 * _amplitude(channel)
@@ -64,7 +73,7 @@ def _metrics_of(scn):
 
 def _decode(x: np.ndarray, variant: str) -> dict:
     g = {"kp": float(math.exp(x[0])), "ki": float(math.exp(x[1])), "kd": float(math.exp(x[2]))}
-    if variant == "ff":
+    if variant in ("ff", "rnf"):
         g["kff_rate"] = float(math.exp(x[3]))
         g["preview_steps"] = PREVIEW_STEPS
     return g
@@ -75,7 +84,7 @@ def tune_one(channel: str, key: str, variant: str, fixed: dict, max_evals: int, 
     """Tune the gains under ``key`` (a channel or ``depth_outer``) with the others in ``fixed``."""
     start = START[key]
     x0 = [math.log(start["kp"]), math.log(start["ki"]), math.log(start["kd"])]
-    if variant == "ff":
+    if variant in ("ff", "rnf"):
         x0.append(math.log(0.3))
 
     def objective(x: np.ndarray) -> float:
@@ -101,7 +110,11 @@ def tune_all(max_evals: int = 60, jobs: int | None = None, channels=("rudder", "
     scores: dict = {v: {} for v in variants}
     for variant in variants:
         for ch in channels:
-            if ch == "depth":
+            if variant == "rnf":
+                if ch == "depth":
+                    gains[variant]["depth_outer"], scores[variant]["depth_outer"] = tune_one(
+                        "depth", "depth_outer", variant, {}, max_evals, jobs, log)
+            elif ch == "depth":
                 if "pitch" not in gains[variant]:
                     gains[variant]["pitch"], scores[variant]["pitch"] = tune_one(
                         "pitch", "pitch", variant, {}, max_evals, jobs, log)

@@ -4,9 +4,10 @@ Every key of the mapping except ``kind``, ``weights`` and ``outer`` is an
 :class:`~auv_rnf_controller.rnf.RnfConfig` setting (docs/rnf.md). The pre-trained
 network comes from ``weights`` (a .npz path) or, by default, from the package's
 ``config/rnf_<channel>.npz`` made by ``auv train`` on the tuning seeds. Depth runs
-through the cascade: the tuned outer depth PID (``ff`` variant, since the RNF sees the
-reference preview) sets the pitch reference of an inner pitch RNF, which uses the pitch
-network (the same PD-closed pitch loop).
+through the cascade: an outer depth PID with the reference preview and rate feedforward
+sets the pitch reference of an inner pitch RNF, which uses the pitch network (the same
+PD-closed pitch loop). The outer gains are the tuned ``rnf.depth_outer`` (``auv tune
+--variants rnf --channels depth``: tuned around this very inner loop), else ``ff``'s.
 """
 
 from __future__ import annotations
@@ -63,7 +64,8 @@ def make_rnf(spec: dict, channel: str, params: VehicleParams, dt: float) -> Cont
     inner = make_inner(spec, channel, params, dt)
     if channel != "depth":
         return inner
-    from auv_rnf_controller.factory import _tuned, depth_cascade
+    from auv_rnf_controller.factory import _tuned, depth_cascade, load_tuned_gains
 
-    outer = _tuned("ff", "depth_outer", {"depth_outer": spec.get("outer") or {}})
+    variant = "rnf" if "depth_outer" in load_tuned_gains()["gains"].get("rnf", {}) else "ff"
+    outer = _tuned(variant, "depth_outer", {"depth_outer": spec.get("outer") or {}})
     return depth_cascade(outer, inner, params, dt, feedforward=True)

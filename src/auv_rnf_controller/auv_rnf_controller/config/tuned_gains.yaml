@@ -10,20 +10,12 @@ provenance:
   - sine
   - random
   duration_s: 300.0
-  max_evals: 40
+  max_evals: 60
   objective: mean RMSE (rad or m) over seeds x references, x (1 + fin-rate excess
     over 20 deg/s); unstable = 10 x amplitude
   objective_values:
-    plain:
-      rudder: 0.0017441152562793682
-      yaw: 0.006826840280741026
-      pitch: 0.006628125896067043
-      depth_outer: 0.1378787334919792
-    ff:
-      rudder: 0.001306875769276583
-      yaw: 0.005490170043530599
-      pitch: 0.009240184383341152
-      depth_outer: 0.2223594253377469
+    rnf:
+      depth_outer: 0.09926284995578442
   earlier:
   - made_by: auv tune
     date: '2026-12-12'
@@ -89,7 +81,38 @@ provenance:
         yaw: 0.018941169879155062
         pitch: 0.011547740586332275
         depth_outer: 0.2302164821512623
+  - made_by: auv tune
+    date: '2026-12-12'
+    seeds:
+    - 101
+    - 102
+    - 103
+    references:
+    - sine
+    - random
+    duration_s: 300.0
+    max_evals: 40
+    objective: mean RMSE (rad or m) over seeds x references, x (1 + fin-rate excess
+      over 20 deg/s); unstable = 10 x amplitude
+    objective_values:
+      plain:
+        rudder: 0.0017441152562793682
+        yaw: 0.006826840280741026
+        pitch: 0.006628125896067043
+        depth_outer: 0.1378787334919792
+      ff:
+        rudder: 0.001306875769276583
+        yaw: 0.005490170043530599
+        pitch: 0.009240184383341152
+        depth_outer: 0.2223594253377469
 gains:
+  rnf:
+    depth_outer:
+      kp: 0.4918072642940006
+      ki: 0.09843082725168027
+      kd: 0.013394412197820522
+      kff_rate: 0.1408052320265537
+      preview_steps: 6
   plain:
     rudder:
       kp: 2.356452931701474
