@@ -72,7 +72,7 @@ def test_assembler_pairs_parts_by_stamp_only():
 def _loop(strict: bool) -> ControlLoop:
     scn = scenario_from_dict(DOC)
     return ControlLoop(make_scenario_controller(scn), "yaw", 0.05, step_ns(0.05), scn.preview_steps,
-                       strict=strict, needs_true_state=False, timeout=0.5)
+                       strict=strict, kind="pid-tuned", timeout=0.5)
 
 
 def _set(loop: ControlLoop, k: int, yaw: float, now: float) -> list:
@@ -109,11 +109,11 @@ PART_VALUES = {"attitude": (0.0, 0.01, 0.02), "depth": (0.0, 0.0, 1.0), "fins": 
 def test_the_answer_comes_once_the_parts_the_channel_reads_are_in(channel: str):
     scn = scenario_from_dict({**DOC, "channel": channel, "controller": {"kind": "pid-tuned"}})
     loop = ControlLoop(make_scenario_controller(scn), channel, 0.05, step_ns(0.05), scn.preview_steps,
-                       strict=True, needs_true_state=False, timeout=0.5)
+                       strict=True, kind="pid-tuned", timeout=0.5)
     for k in range(20):
         loop.add_reference(k, 0.1)
-    needed = measurement_parts(channel)
-    order = publish_order(channel)
+    needed = measurement_parts(channel, "pid-tuned")
+    order = publish_order(channel, "pid-tuned")
     assert order[:len(needed)] == needed and sorted(order) == ["attitude", "depth", "fins"]
     answered_after = []
     for part in order:
@@ -127,6 +127,14 @@ def test_the_answer_comes_once_the_parts_the_channel_reads_are_in(channel: str):
     for part in needed:
         loop.add_part(step_ns(0.05), part, bad.get(part, PART_VALUES[part]), 0.05)
     assert loop.counts["rejected_measurements"] == 1
+
+
+def test_a_kind_adds_the_parts_it_reads_and_they_go_out_first():
+    assert measurement_parts("yaw", "rnf") == ("attitude", "fins")  # the fin-rate guard
+    assert publish_order("yaw", "rnf") == ("attitude", "fins", "depth")
+    assert measurement_parts("rudder", "rnf") == ("fins",)
+    assert measurement_parts("pitch", "lqi") == ("attitude", "true_state")
+    assert publish_order("pitch", "lqi") == ("attitude", "depth", "fins")
 
 
 def test_lockstep_plant_resends_an_unanswered_set():

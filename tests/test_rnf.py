@@ -263,3 +263,22 @@ def test_training_window_keeps_the_last_rows_in_order():
     np.testing.assert_array_equal(view.u, [7.0, 8.0, 9.0, 10.0])
     np.testing.assert_array_equal(view.phi[:, 1], [-7.0, -8.0, -9.0, -10.0])
     np.testing.assert_array_equal(view.target, [70.0, 80.0, 90.0, 100.0])
+
+
+def test_the_fin_rate_guard_falls_back_while_the_fin_runs_at_its_rate_limit(trained):
+    step = 0.95 * FIN_RATE * DT  # the measured rudder moves at its rate limit every step
+
+    def observation(k: int, fin: float) -> Observation:
+        return Observation(k=k, t=k * DT, ref=0.0, meas=Measurements(yaw=0.0, rudder=fin), ref_preview=(0.0,) * 10)
+
+    status = {}
+    for guard in (0.4, 1.0):
+        ctrl = RnfController(RnfConfig(online=False, rate_sat_max=guard), SIGN, trained)
+        fin = 0.0
+        for k in range(200):
+            fin += step if k % 20 < 10 else -step
+            status[guard] = ctrl.step(observation(k, fin)).status
+    assert status[0.4]["rate_frac"] > 0.9 and status[1.0]["rate_frac"] > 0.9
+    assert status[0.4]["fallback"] == 1.0 and status[1.0]["fallback"] == 0.0
+    with pytest.raises(ValueError, match="rate_sat_max"):
+        RnfConfig(rate_sat_max=1.5)

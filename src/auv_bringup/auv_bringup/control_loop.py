@@ -146,10 +146,10 @@ class ControlLoop:
     """
 
     def __init__(self, controller: Controller, channel: str, dt: float, dt_ns: int, preview: int,
-                 strict: bool, needs_true_state: bool, timeout: float) -> None:
+                 strict: bool, kind: str, timeout: float) -> None:
         self.ctrl, self.channel, self.dt, self.dt_ns = controller, channel, dt, dt_ns
         self.preview, self.strict, self.timeout = preview, strict, timeout
-        self.assembler = MeasurementAssembler(measurement_parts(channel, needs_true_state))
+        self.assembler = MeasurementAssembler(measurement_parts(channel, kind))
         self.refs = ReferenceBuffer()
         self.state = WAITING
         self.last_cmd = NEUTRAL

@@ -40,22 +40,26 @@ STATE_PARTS = ("attitude", "depth", "fins")
 CHANNEL_PARTS = {"rudder": ("fins",), "yaw": ("attitude",), "pitch": ("attitude",),
                  "depth": ("attitude", "depth")}
 """The parts each channel's controllers read (depth: the cascade's inner loop reads the
-pitch of ``attitude``). The controller answers a set once it holds these; the plant
-publishes them first."""
+pitch of ``attitude``). The controller answers a set once it holds these (and its kind's
+:data:`KIND_PARTS`); the plant publishes them first."""
+KIND_PARTS = {"rnf": ("fins",), "lqi": ("true_state",)}
+"""Parts a controller kind reads beyond its channel's: the RNF's fin-rate guard reads the
+measured fin angle, the LQI oracle the true state."""
 MAX_LEAD = 50
 """Most reference samples published beyond the preview horizon (reference node's lead_steps)."""
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
 
 
-def measurement_parts(channel: str, needs_true_state: bool = False) -> tuple[str, ...]:
-    """The parts a set must hold before the controller of ``channel`` answers it."""
-    return CHANNEL_PARTS[channel] + (("true_state",) if needs_true_state else ())
-
-
-def publish_order(channel: str) -> tuple[str, ...]:
-    """The state parts in the order a plant publishes them: the channel's own first."""
+def measurement_parts(channel: str, kind: str = "") -> tuple[str, ...]:
+    """The parts a set must hold before a controller of ``kind`` on ``channel`` answers it."""
     own = CHANNEL_PARTS[channel]
-    return own + tuple(p for p in STATE_PARTS if p not in own)
+    return own + tuple(p for p in KIND_PARTS.get(kind, ()) if p not in own)
+
+
+def publish_order(channel: str, kind: str = "") -> tuple[str, ...]:
+    """The state parts in the order a plant publishes them: those the controller reads first."""
+    first = tuple(p for p in measurement_parts(channel, kind) if p in STATE_PARTS)
+    return first + tuple(p for p in STATE_PARTS if p not in first)
 
 
 def reference_topic(channel: str) -> str:

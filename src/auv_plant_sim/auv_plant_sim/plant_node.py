@@ -102,8 +102,10 @@ class PlantNode(GraphNode):
         self.pub_clock = self.step_publisher(ClockMsg, CLOCK, CLOCK_QOS) if self.lockstep else None
         by_part = {"attitude": (self.pub_attitude, self._attitude), "depth": (self.pub_depth, self._depth),
                    "fins": (self.pub_fins, self._fins)}
-        self.state_out = [by_part[p] for p in publish_order(self.scn.channel)]
-        self.controller_reads = [by_part[p][0] for p in measurement_parts(self.scn.channel)]
+        kind = self.scn.controller["kind"]
+        self.state_out = [by_part[p] for p in publish_order(self.scn.channel, kind)]
+        self.controller_reads = [by_part[p][0] for p in measurement_parts(self.scn.channel, kind)
+                                 if p in by_part]
 
     def run_publishers(self) -> list:
         pubs = [self.pub_attitude, self.pub_depth, self.pub_fins, self.pub_true]

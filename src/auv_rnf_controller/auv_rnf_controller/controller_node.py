@@ -2,9 +2,10 @@
 
 A thin shell over :func:`auv_rnf_controller.factory.make_controller` (through
 :mod:`auv_bringup.closed_loop`) and the guards of :mod:`auv_bringup.control_loop`.
-Subscribes the measurement parts its channel reads (``state/attitude`` for yaw and
-pitch, ``state/attitude`` and ``state/depth`` for depth, ``state/fins`` for the rudder;
-``sim/true_state`` too for the LQI oracle) and ``reference/<channel>``; publishes ``cmd/fins``, stamped like the
+Subscribes the measurement parts its channel and kind read (``state/attitude`` for yaw
+and pitch, ``state/attitude`` and ``state/depth`` for depth, ``state/fins`` for the
+rudder and for the RNF's fin-rate guard, ``sim/true_state`` for the LQI oracle) and
+``reference/<channel>``; publishes ``cmd/fins``, stamped like the
 measurement it answers, and ``controller/status`` (diagnostic_msgs/DiagnosticArray) with
 each command. With no valid measurement for ``measurement_timeout`` wall seconds it holds
 the fins neutral, says so on the status and in the log, and recovers when measurements
@@ -28,7 +29,7 @@ from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
 
 from auv_bringup.closed_loop import make_scenario_controller
-from auv_bringup.control_loop import Answer, ControlLoop, measurement_parts
+from auv_bringup.control_loop import Answer, ControlLoop
 from auv_bringup.graph import (
     ATTITUDE,
     COMMAND,
@@ -38,6 +39,7 @@ from auv_bringup.graph import (
     STATUS,
     TRUE_STATE,
     grid_index,
+    measurement_parts,
     reference_depth,
     reference_topic,
     step_ns,
@@ -70,7 +72,7 @@ class ControllerNode(GraphNode):
         ctrl.reset()
         self.dt_ns = step_ns(scn.control_dt)
         self.loop = ControlLoop(ctrl, scn.channel, scn.control_dt, self.dt_ns, scn.preview_steps,
-                                strict=self.lockstep, needs_true_state=self.kind == "lqi",
+                                strict=self.lockstep, kind=self.kind,
                                 timeout=self.p["measurement_timeout"])
         self.pub_cmd = self.step_publisher(Vector3Stamped, COMMAND)
         self.pub_status = self.step_publisher(DiagnosticArray, STATUS)
@@ -86,7 +88,7 @@ class ControllerNode(GraphNode):
         topics = {"attitude": (Vector3Stamped, ATTITUDE, vector_values), "depth": (PointStamped, DEPTH, point_values),
                   "fins": (Vector3Stamped, FINS, vector_values),
                   "true_state": (JointState, TRUE_STATE, joint_positions)}
-        for part in measurement_parts(channel, self.kind == "lqi"):
+        for part in measurement_parts(channel, self.kind):
             msg_type, topic, values = topics[part]
             self.step_subscription(msg_type, topic, self._part(part, values))
         self.create_subscription(PointStamped, reference_topic(channel), self.on_reference,

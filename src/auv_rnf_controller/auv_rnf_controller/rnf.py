@@ -76,6 +76,8 @@ _SPEC: dict[str, tuple] = {
     "pred_err_max": ("float", 0.0, _INF, False),
     "pred_err_tau": ("float", 0.0, _INF, False),
     "sat_max": ("float", 0.0, 1.0, False),
+    "rate_max": ("float", 0.0, _INF, False),
+    "rate_sat_max": ("float", 0.0, 1.0, False),
     "pretrain_iters": ("int", 1, 10**7, True),
     "dither_amplitude": ("float", 0.0, _INF, True),
     "dither_hold": ("int", 1, 10000, True),
@@ -122,6 +124,9 @@ class RnfConfig:
     pred_err_max: float = 0.01       # guard on the running RMS d-step prediction error [y units]
     pred_err_tau: float = 3.0        # its averaging time (also of the saturation fraction)
     sat_max: float = 0.05            # guard: fall back if the command saturates more often than this
+    rate_max: float = math.radians(30.0)  # the fin's rate limit (the factory fills it from the vehicle)
+    rate_sat_max: float = 1.0        # guard: fall back if the measured fin moves at >= 0.9·rate_max
+                                     # more often than this (1.0: off)
     pretrain_iters: int = 1500
     dither_amplitude: float = math.radians(2.5)
     dither_hold: int = 3             # NN steps per dither level
@@ -258,6 +263,8 @@ class RnfController:
         self.fallback_count = 0
         self.pred_ms, self.pred_n, self.pred_err = 0.0, 0, math.nan
         self.sat_frac = 0.0
+        self.rate_frac = 0.0
+        self.fin_prev: float | None = None
         self.g_last = self.g_norm_last = math.nan
         self.nn_saturated = False
         lags = max(c.n_y, c.n_u, c.n_r) + 1
@@ -322,7 +329,8 @@ class RnfController:
         rms = math.sqrt(self.pred_ms)
         limit = c.pred_err_max * (0.7 if self.fallback else 1.0)
         bad = (not ok or not (c.g_min <= g_norm <= c.g_max) or (self.pred_n > 0 and rms > limit)
-               or self.sat_frac > c.sat_max * (0.7 if self.fallback else 1.0))
+               or self.sat_frac > c.sat_max * (0.7 if self.fallback else 1.0)
+               or self.rate_frac > c.rate_sat_max * (0.7 if self.fallback else 1.0))
         if bad and not self.fallback:
             self.fallback_count += 1
         self.fallback = bad
@@ -401,6 +409,11 @@ class RnfController:
         v_sat = min(max(v, -c.u_max), c.u_max)
         a = math.exp(-self.dt / c.pred_err_tau)
         self.sat_frac = a * self.sat_frac + (1.0 - a) * float(v_sat != v)
+        fin = obs.meas.stern if self.channel in ("pitch", "depth") else obs.meas.rudder
+        if self.fin_prev is not None:
+            limited = abs(fin - self.fin_prev) >= 0.9 * c.rate_max * self.dt
+            self.rate_frac = a * self.rate_frac + (1.0 - a) * float(limited)
+        self.fin_prev = fin
         if nn_now:
             self._after_clamp(v_sat - v_r, phi_n, fg)
             self.nn_steps += 1
@@ -421,6 +434,7 @@ class RnfController:
             "fallback": float(self.fallback),
             "fallback_count": float(self.fallback_count),
             "saturated": float(clamped or self.nn_saturated),
+            "rate_frac": self.rate_frac,
         }
 
 

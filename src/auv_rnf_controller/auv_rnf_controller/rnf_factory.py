@@ -12,6 +12,7 @@ PD-closed pitch loop). The outer gains are the tuned ``rnf.depth_outer`` (``auv 
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from auv_plant_sim.models import channel_sign
@@ -25,7 +26,22 @@ RESERVED = ("kind", "weights", "outer")
 # plant is the fin servo itself (a 0.1 s lag and a 30°/s rate limit); the paper's
 # K_P = 10, K_D = 7 drive it into a rate-limited oscillation at the 30°/s limit, so the
 # PD part there is a plain unit proportional loop and the network supplies the rest.
-CHANNEL_DEFAULTS = {"rudder": {"kp": 1.0, "kd": 0.0}}
+#
+# On yaw the paper's K_P = 10, K_D = 7 leave the PD-closed loop 33° of phase margin on a
+# plant with 0.7 × N_r (42° nominal): with the network's rate-limited, often saturated
+# correction on top and the rudder at its 30°/s limit 15–25 % of the time (sensor noise
+# through K_D), a few seeds of the more unstable plants (N_r, N_δ × 0.7, N_v × 1.3) went
+# into a growing rate-limited oscillation that the PD alone could not recover from once
+# the guard fell back. K_P = 7, K_D = 7 gives 49° / 40° (nominal / N_r × 0.7) at about
+# the same crossover; the network (re-trained on that loop) then needs more authority
+# (u_NN up to 10°) and a faster reference model (ρ = 0.7) to keep the nominal tracking,
+# and a guard on the measured fin rate (fall back if the fin moves at its rate limit more
+# than 40 % of the recent time) keeps the network off while the fin cannot follow.
+# Chosen on the tuning seeds 101–103; the study and its numbers are in docs/results.md.
+CHANNEL_DEFAULTS = {
+    "rudder": {"kp": 1.0, "kd": 0.0},
+    "yaw": {"kp": 7.0, "kd": 7.0, "rho": 0.7, "u_nn_max": math.radians(10.0), "rate_sat_max": 0.4},
+}
 
 
 def inner_channel(channel: str) -> str:
@@ -44,6 +60,7 @@ def rnf_config(spec: dict, channel: str, params: VehicleParams, dt: float) -> Rn
     settings.setdefault("channel", inner_channel(channel))
     settings.setdefault("dt", dt)
     settings.setdefault("u_max", params.fins.max_angle)
+    settings.setdefault("rate_max", params.fins.max_rate)
     return RnfConfig.from_dict(settings)
 
 
