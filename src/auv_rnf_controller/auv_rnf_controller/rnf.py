@@ -13,8 +13,10 @@
   ``online_iters`` iRprop+ iterations per controller step and a small step cap.
 * Guard: if the running RMS of the d-step prediction error passes ``pred_err_max``, or
   the normalised g leaves [g_min, g_max], or the command saturates more than a
-  fraction ``sat_max`` of the recent time, or anything is non-finite, u_NN is
-  rate-limited back to zero and u = u_r (``fallback``); it re-engages with hysteresis.
+  fraction ``sat_max`` of the recent time, or the measured fin moves at its rate limit
+  more than a fraction ``rate_sat_max`` of it (1.0: that check off), or anything is
+  non-finite, u_NN is rate-limited back to zero and u = u_r (``fallback``); it
+  re-engages with hysteresis.
 
 All of it works in positive-gain coordinates (v raises y) and commands
 u = plant_sign·v (see :mod:`auv_rnf_controller.base`). Yaw is unwrapped internally.
@@ -330,7 +332,7 @@ class RnfController:
         limit = c.pred_err_max * (0.7 if self.fallback else 1.0)
         bad = (not ok or not (c.g_min <= g_norm <= c.g_max) or (self.pred_n > 0 and rms > limit)
                or self.sat_frac > c.sat_max * (0.7 if self.fallback else 1.0)
-               or self.rate_frac > c.rate_sat_max * (0.7 if self.fallback else 1.0))
+               or (c.rate_sat_max < 1.0 and self.rate_frac > c.rate_sat_max * (0.7 if self.fallback else 1.0)))
         if bad and not self.fallback:
             self.fallback_count += 1
         self.fallback = bad
