@@ -38,8 +38,15 @@ RESERVED = ("kind", "weights", "outer")
 # and a guard on the measured fin rate (fall back if the fin moves at its rate limit more
 # than 40 % of the recent time) keeps the network off while the fin cannot follow.
 # Chosen on the tuning seeds 101–103; the study and its numbers are in docs/results.md.
+#
+# On pitch (and so inside the depth cascade) K_P = 15, K_D = 7: the dive plane is stable
+# and slow, and with K_P = 10 the PD (which has no integral) left 1.6–2.0 × the tuned
+# PID's RMSE. On the tuning seeds K_P = 15 (network re-trained on that loop) was better
+# than 10 in every cell tried, nominal and M_q, M_δ × 0.7 and × 1.3 (0.64° against 0.87°
+# nominal on the sine); K_P = 20 or 25 lost the plant with M_q × 0.7 (2–4°).
 CHANNEL_DEFAULTS = {
     "rudder": {"kp": 1.0, "kd": 0.0},
+    "pitch": {"kp": 15.0, "kd": 7.0},
     "yaw": {"kp": 7.0, "kd": 7.0, "rho": 0.7, "u_nn_max": math.radians(10.0), "rate_sat_max": 0.4},
 }
 

@@ -15,7 +15,7 @@ provenance:
     over 20 deg/s); unstable = 10 x amplitude
   objective_values:
     rnf:
-      depth_outer: 0.09926284995578442
+      depth_outer: 0.10205448060075195
   earlier:
   - made_by: auv tune
     date: '2026-12-12'
@@ -105,13 +105,29 @@ provenance:
         yaw: 0.005490170043530599
         pitch: 0.009240184383341152
         depth_outer: 0.2223594253377469
+  - made_by: auv tune
+    date: '2026-12-12'
+    seeds:
+    - 101
+    - 102
+    - 103
+    references:
+    - sine
+    - random
+    duration_s: 300.0
+    max_evals: 60
+    objective: mean RMSE (rad or m) over seeds x references, x (1 + fin-rate excess
+      over 20 deg/s); unstable = 10 x amplitude
+    objective_values:
+      rnf:
+        depth_outer: 0.09926284995578442
 gains:
   rnf:
     depth_outer:
-      kp: 0.4918072642940006
-      ki: 0.09843082725168027
-      kd: 0.013394412197820522
-      kff_rate: 0.1408052320265537
+      kp: 0.30030451854126566
+      ki: 0.07511781068528876
+      kd: 0.005028031217004551
+      kff_rate: 0.0016939357243786943
       preview_steps: 6
   plain:
     rudder:
