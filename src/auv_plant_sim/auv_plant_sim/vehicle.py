@@ -73,10 +73,12 @@ class Vehicle:
         # The current's first sample sets its initial state, so the run does not start
         # with a spurious jump in cross current (an impulse of −M_RB ν̇_c).
         self._speed, self._direction = self.dist.speed.next(), self.dist.direction.next()
-        self._v_current = self._cross_current(self._speed, self._direction)
+        self._v_current = self._cross_current(self._speed, self._direction, float(self.x[2]))
 
-    def _cross_current(self, speed: float, direction: float) -> float:
-        return speed * math.sin(direction - self.x[2])
+    @staticmethod
+    def _cross_current(speed: float, direction: float, psi: float) -> float:
+        """The current's component along the body y axis (starboard) at heading psi."""
+        return speed * math.sin(direction - psi)
 
     def step(self, command: tuple[float, float] | np.ndarray) -> None:
         """Advance one dt with fin commands (rudder, stern) [rad]; non-finite ones are rejected."""
@@ -95,7 +97,7 @@ class Vehicle:
         speed, direction = d.speed.next(), d.direction.next()
         self._speed, self._direction = speed, direction
         v, _, psi = self.x[:3].tolist()
-        v_c = speed * math.sin(direction - psi)
+        v_c = self._cross_current(speed, direction, psi)
         v_c_dot = (v_c - self._v_current) / self.dt
         self._v_current = v_c
         # A changing cross current accelerates the water, not the hull: −M_RB ν̇_c.

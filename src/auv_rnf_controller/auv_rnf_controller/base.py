@@ -47,11 +47,6 @@ class Measurements:
         """The measured output of a control channel."""
         return {"rudder": self.rudder, "yaw": self.yaw, "pitch": self.pitch, "depth": self.depth}[channel]
 
-    def is_finite(self) -> bool:
-        return all(
-            math.isfinite(v) for v in (self.roll, self.pitch, self.yaw, self.depth, self.rudder, self.stern)
-        )
-
 
 @dataclass(frozen=True)
 class Observation:

@@ -329,10 +329,10 @@ class RnfController:
         """True if the network may act; counts entries into fallback (with hysteresis on re-entry)."""
         c = self.config
         rms = math.sqrt(self.pred_ms)
-        limit = c.pred_err_max * (0.7 if self.fallback else 1.0)
-        bad = (not ok or not (c.g_min <= g_norm <= c.g_max) or (self.pred_n > 0 and rms > limit)
-               or self.sat_frac > c.sat_max * (0.7 if self.fallback else 1.0)
-               or (c.rate_sat_max < 1.0 and self.rate_frac > c.rate_sat_max * (0.7 if self.fallback else 1.0)))
+        hyst = 0.7 if self.fallback else 1.0  # a guard once tripped needs a clear margin to let go
+        bad = (not ok or not (c.g_min <= g_norm <= c.g_max) or (self.pred_n > 0 and rms > c.pred_err_max * hyst)
+               or self.sat_frac > c.sat_max * hyst
+               or (c.rate_sat_max < 1.0 and self.rate_frac > c.rate_sat_max * hyst))
         if bad and not self.fallback:
             self.fallback_count += 1
         self.fallback = bad
