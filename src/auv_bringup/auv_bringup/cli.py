@@ -92,7 +92,36 @@ def _train(args: argparse.Namespace) -> int:
         return 2
     from auv_bringup.scenario import load_scenario
 
-    training.train(load_scenario(args.scenario), Path(args.out))
+    training.train(load_scenario(args.scenario), Path(args.out), loop=args.loop)
+    return 0
+
+
+def _factors(args: argparse.Namespace) -> int:
+    from auv_bringup import factor_study as fs
+
+    channels = args.channels.split(",")
+    bad = sorted(set(channels) - set(fs.CHANNELS))
+    known = sorted({s.factor for s in fs.SETTINGS})
+    factors = args.factors.split(",") if args.factors else None
+    unknown = sorted(set(factors or []) - set(known))
+    if bad or unknown:
+        print(f"auv factors: unknown channel(s) {bad} or factor(s) {unknown}; channels: "
+              f"{', '.join(fs.CHANNELS)}; factors: {', '.join(known)}", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    result = fs.run_study(out, channels, factors, duration=args.duration, jobs=args.jobs, progress=not args.quiet)
+    doc, text = {}, []
+    for ch, r in result.items():
+        doc[ch] = {"baselines": r["baselines"],
+                   "settings": [dataclasses.asdict(s) | {"summary": m} for s, m in r["settings"]]}
+        text += [f"## {ch}", "", fs.format_baselines(ch, r["baselines"]), "", fs.format_table(ch, r["settings"]), ""]
+    (out / "factors.json").write_text(json.dumps(doc, indent=1, default=float))
+    (out / "factors.md").write_text("\n".join(text))
+    print("\n".join(text))
+    print(f"factor study: {sum(len(r['settings']) for r in result.values())} settings, "
+          f"{time.perf_counter() - t0:.0f} s -> {out / 'factors.md'}")
     return 0
 
 
@@ -149,9 +178,21 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--variants", default="plain,ff")
     t.add_argument("--out", help="gains file (default: the package's tuned_gains.yaml)")
     t.set_defaults(func=_tune)
+    fa = sub.add_parser("factors", help="why the RNF misses its goal: one RNF setting changed at a time, "
+                        "on the tuning seeds (docs/results.md)")
+    fa.add_argument("--out", required=True, help="output directory (tables, rows, trained networks)")
+    fa.add_argument("--channels", default="yaw,depth")
+    fa.add_argument("--factors", help="comma list of factors (default all)")
+    fa.add_argument("--duration", type=float, default=300.0, help="run length [s]")
+    fa.add_argument("--jobs", type=int)
+    fa.add_argument("--quiet", action="store_true", help="no progress bar")
+    fa.set_defaults(func=_factors)
+
     tr = sub.add_parser("train", help="pre-train the RNF network from closed-loop excitation")
     tr.add_argument("scenario", nargs="?", help="an rnf scenario (its settings, channel, seed, disturbance)")
     tr.add_argument("--out", help="weights file (.npz)")
+    tr.add_argument("--loop", choices=("own", "cascade"), default="own",
+                    help="depth: excite the pitch network in its own pitch loop (default) or inside the cascade")
     tr.add_argument("--defaults", action="store_true",
                     help="remake the shipped networks (rudder, yaw, pitch) on tuning seed 101")
     tr.set_defaults(func=_train)

@@ -86,8 +86,11 @@ def make_inner(spec: dict, channel: str, params: VehicleParams, dt: float) -> Rn
 def make_rnf(spec: dict, channel: str, params: VehicleParams, dt: float) -> Controller:
     """The RNF controller (the depth cascade around an inner pitch RNF for depth)."""
     inner = make_inner(spec, channel, params, dt)
-    if channel != "depth":
-        return inner
+    return inner if channel != "depth" else rnf_cascade(inner, spec, params, dt)
+
+
+def rnf_cascade(inner: Controller, spec: dict, params: VehicleParams, dt: float) -> Controller:
+    """The depth cascade of the RNF: its outer PID (``outer``, else the tuned one) around ``inner``."""
     from auv_rnf_controller.factory import _tuned, depth_cascade, load_tuned_gains
 
     variant = "rnf" if "depth_outer" in load_tuned_gains()["gains"].get("rnf", {}) else "ff"

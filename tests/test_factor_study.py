@@ -1,0 +1,83 @@
+"""The RNF factor study (``auv factors``): its settings, its summaries, training inside the cascade."""
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from auv_bringup import factor_study as fs
+from auv_bringup import training
+from auv_bringup.suite import scenario_for
+from auv_rnf_controller.narma_l2 import NarmaL2
+from auv_rnf_controller.rnf_factory import make_rnf
+
+
+def row(kind, rmse, plant="nominal", ref="sine", stable=True, fallback=0, seed=1):
+    return {"controller": kind, "perturbation": plant, "reference": ref, "rmse": rmse, "stable": stable,
+            "fallback_steps": fallback, "steps": 100, "fin_rate_rms": math.radians(10.0), "cpu_s": 1.0,
+            "seed": seed}
+
+
+def test_every_channel_keeps_the_shipped_setting_and_only_depth_trains_in_the_cascade():
+    for ch in fs.CHANNELS:
+        labels = [s.label for s in fs.settings_for(ch, ["window"])]
+        assert labels == [fs.SHIPPED, "100", "1000"]
+    assert any(s.train_loop == "cascade" for s in fs.settings_for("depth"))
+    assert not any(s.train_loop == "cascade" for s in fs.settings_for("yaw"))
+    assert len({s.slug for s in fs.SETTINGS}) == len(fs.SETTINGS)
+
+
+def test_every_setting_is_a_valid_rnf_configuration():
+    from auv_plant_sim.params import load_params
+    from auv_rnf_controller.rnf_factory import rnf_config
+
+    p = load_params("paper")
+    for s in fs.SETTINGS:
+        for ch in s.channels:
+            cfg = rnf_config(s.overrides, ch, p, 0.05)
+            assert all(getattr(cfg, k) == pytest.approx(v) for k, v in s.overrides.items())
+
+
+def test_summary_ratios_use_the_worst_cell_and_skip_diverged_baselines():
+    rnf = [row("rnf", 0.02), row("rnf", 0.04, ref="random"), row("rnf", 0.06, plant="N_rx0.7")]
+    base = [row("pid-tuned", 0.04), row("pid-tuned", 0.04, ref="random"),
+            row("pid-tuned", math.inf, plant="N_rx0.7", stable=False),
+            row("pid-tuned-ff", 0.02), row("lqi", 0.1)]
+    m = fs.summarise(rnf, base)
+    assert m["worst / pid-tuned"] == pytest.approx(1.0) and m["cells / pid-tuned"] == 2
+    assert m["worst / pid-tuned-ff"] == pytest.approx(1.0) and m["cells / pid-tuned-ff"] == 1
+    assert m["worst / lqi"] == pytest.approx(0.2)
+    assert m["rmse nominal"] == pytest.approx(0.03) and m["rmse N_rx0.7"] == pytest.approx(0.06)
+    assert m["stable"] == 3 and m["fin rate deg/s"] == pytest.approx(10.0)
+
+
+def test_a_diverged_rnf_run_shows_in_its_plant_and_its_ratio():
+    rnf = [row("rnf", 0.02), row("rnf", math.inf, stable=False, seed=2)]
+    m = fs.summarise(rnf, [row("pid-tuned", 0.02)])
+    assert math.isinf(m["rmse nominal"]) and math.isinf(m["worst / pid-tuned"])
+    assert math.isnan(m["worst / lqi"]) and m["stable"] == 1
+    table = fs.format_table("yaw", [(fs.SETTINGS[0], m | {"rmse N_rx0.7": 0.0, "rmse N_rx1.3": 0.0})])
+    assert "diverged" in table and "1/2" in table
+
+
+def test_training_inside_the_cascade_excites_the_depth_loop(tmp_path):
+    scn = scenario_for("depth", "random", {"kind": "rnf", "pretrain_iters": 20}, 101, duration=30.0)
+    own = training.train(scn, tmp_path / "own.npz", log=lambda *a: None)
+    cas = training.train(scn, tmp_path / "cascade.npz", log=lambda *a: None, loop="cascade")
+    assert own["channel"] == "pitch" and cas["channel"] == "depth"
+    assert own["samples"] == cas["samples"] == 600
+    a, b = NarmaL2.load(tmp_path / "own.npz"), NarmaL2.load(tmp_path / "cascade.npz")
+    assert a.config == b.config and not np.allclose(a.get_params(), b.get_params())
+    ctrl = make_rnf({"kind": "rnf", "weights": str(tmp_path / "cascade.npz")}, "depth", scn.design_params(), 0.05)
+    assert ctrl.channel == "depth" and ctrl.inner.network is not None
+    with pytest.raises(ValueError, match="training loop"):
+        training.train(scn, tmp_path / "x.npz", loop="elsewhere")
+
+
+def test_cli_names_unknown_channels_and_factors(tmp_path):
+    for args in (["--channels", "roll"], ["--factors", "colour"]):
+        p = subprocess.run([sys.executable, "-m", "auv_bringup.cli", "factors", "--out", str(tmp_path), *args],
+                           capture_output=True, text=True, timeout=60)
+        assert p.returncode == 2 and "unknown" in p.stderr
