@@ -81,3 +81,23 @@ def test_cli_names_unknown_channels_and_factors(tmp_path):
         p = subprocess.run([sys.executable, "-m", "auv_bringup.cli", "factors", "--out", str(tmp_path), *args],
                            capture_output=True, text=True, timeout=60)
         assert p.returncode == 2 and "unknown" in p.stderr
+
+
+def test_error_sources_switch_off_exactly_what_they_name():
+    scn = scenario_for("yaw", "sine", {"kind": "pid-tuned"}, 101, duration=10.0)
+    quiet = fs.source_scenario(scn, "no reference")
+    assert quiet.reference["amplitude"] == 0.0 and quiet.disturbance == scn.disturbance
+    noise = fs.source_scenario(scn, "noise only")
+    assert noise.disturbance.noise_yaw == scn.disturbance.noise_yaw > 0
+    assert noise.disturbance.yaw_moment_sigma == 0.0 and noise.disturbance.current_speed == 0.0
+    ref = fs.source_scenario(scn, "reference only")
+    assert ref.reference == scn.reference and ref.disturbance.noise_yaw == 0.0
+    fast = fs.source_scenario(scn, "fin rate x2")
+    rate = scn.vehicle_params().fins.max_rate
+    assert fast.vehicle_params().fins.max_rate == fast.design_params().fins.max_rate == 2 * rate
+    assert fast.disturbance == scn.disturbance
+    pairs = fs.source_scenarios("yaw", "rnf-pd", seeds=(101,), duration=10.0)
+    assert [src for src, _ in pairs].count("no reference") == 1 and len(pairs) == 8
+    assert all(s.controller == {"kind": "rnf", "mode": "pd"} for _, s in pairs)
+    with pytest.raises(ValueError, match="error source"):
+        fs.source_scenario(scn, "moon")

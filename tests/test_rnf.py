@@ -178,6 +178,22 @@ def test_pretrained_network_predicts_held_out_closed_loop_data(trained):
     assert np.sqrt(np.mean(errs**2)) < 0.003  # rad over d·Ts = 0.3 s
 
 
+def test_bias_correction_predicts_the_models_error_under_a_slow_disturbance(trained):
+    """bias_tau > 0: the filtered d-step prediction error, subtracted from the aim. Under a
+    slowly varying moment the model's error is correlated, so the bias held before each new
+    error explains part of it; with bias_tau = 0 the bias stays exactly zero."""
+    cfg = RnfConfig(online=False, bias_tau=1.0)
+    rec = run(RnfController(cfg, SIGN, trained), sine, 200.0, seed=14)
+    err = np.array([s["nn_pred_err"] for s in rec["status"]])
+    bias = np.array([s["nn_bias"] for s in rec["status"]])
+    new = np.flatnonzero(np.isfinite(err[1:]) & (np.diff(err) != 0)) + 1
+    before = bias[new - 1]
+    assert new.size > 500 and np.any(before != 0) and rmse(rec) < math.radians(1.0)
+    assert np.mean((err[new] - before) ** 2) < 0.75 * np.mean(err[new] ** 2)
+    off = run(RnfController(RnfConfig(online=False), SIGN, trained), sine, 20.0, seed=14)
+    assert all(s["nn_bias"] == 0.0 for s in off["status"])
+
+
 def test_rnf_beats_its_pd_part_on_a_sine_and_stays_engaged(trained):
     pd = run(RnfController(RnfConfig(mode="pd"), SIGN), sine, 160.0, seed=13)
     rnf = run(RnfController(RnfConfig(), SIGN, trained), sine, 160.0, seed=13)

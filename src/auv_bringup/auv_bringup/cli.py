@@ -111,18 +111,31 @@ def _factors(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    result = fs.run_study(out, channels, factors, duration=args.duration, jobs=args.jobs, progress=not args.quiet)
-    doc, text = {}, []
-    for ch, r in result.items():
-        doc[ch] = {"baselines": r["baselines"],
-                   "settings": [dataclasses.asdict(s) | {"summary": m} for s, m in r["settings"]]}
-        text += [f"## {ch}", "", fs.format_baselines(ch, r["baselines"]), "", fs.format_table(ch, r["settings"]), ""]
-    (out / "factors.json").write_text(json.dumps(doc, indent=1, default=float))
-    (out / "factors.md").write_text("\n".join(text))
-    print("\n".join(text))
-    print(f"factor study: {sum(len(r['settings']) for r in result.values())} settings, "
-          f"{time.perf_counter() - t0:.0f} s -> {out / 'factors.md'}")
+    n_settings = 0
+    if args.part in ("sources", "all"):
+        sources = fs.run_sources(channels, duration=args.duration, jobs=args.jobs, progress=not args.quiet)
+        text = [s for ch, rows in sources.items()
+                for s in (f"## {ch}: where the error comes from", "", fs.format_sources(ch, rows), "")]
+        _write_study(out / "sources", sources, text)
+    if args.part in ("settings", "all"):
+        result = fs.run_study(out, channels, factors, duration=args.duration, jobs=args.jobs,
+                              progress=not args.quiet)
+        doc, text = {}, []
+        for ch, r in result.items():
+            doc[ch] = {"baselines": r["baselines"],
+                       "settings": [dataclasses.asdict(s) | {"summary": m} for s, m in r["settings"]]}
+            text += [f"## {ch}", "", fs.format_baselines(ch, r["baselines"]), "",
+                     fs.format_table(ch, r["settings"]), ""]
+            n_settings += len(r["settings"])
+        _write_study(out / "settings", doc, text)
+    print(f"factor study: {n_settings} settings, {time.perf_counter() - t0:.0f} s -> {out}")
     return 0
+
+
+def _write_study(stem: Path, doc: dict, text: list[str]) -> None:
+    stem.with_suffix(".json").write_text(json.dumps(doc, indent=1, default=float))
+    stem.with_suffix(".md").write_text("\n".join(text))
+    print("\n".join(text))
 
 
 # The default `make run` fits in 10 minutes on 2 cores: 32 recorded lockstep graphs of
@@ -183,6 +196,8 @@ def build_parser() -> argparse.ArgumentParser:
     fa.add_argument("--out", required=True, help="output directory (tables, rows, trained networks)")
     fa.add_argument("--channels", default="yaw,depth")
     fa.add_argument("--factors", help="comma list of factors (default all)")
+    fa.add_argument("--part", choices=("settings", "sources", "all"), default="all",
+                    help="the settings study, the error sources (reference, disturbance, noise) or both")
     fa.add_argument("--duration", type=float, default=300.0, help="run length [s]")
     fa.add_argument("--jobs", type=int)
     fa.add_argument("--quiet", action="store_true", help="no progress bar")

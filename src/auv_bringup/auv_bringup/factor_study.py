@@ -68,6 +68,7 @@ SETTINGS: tuple[Setting, ...] = (
     Setting("step cap", "delta_max 0.02", {"online_delta_max": 0.02}),
     Setting("guard", "off", _GUARD_OFF),
     Setting("guard", "sat 20 %, pred 0.02", {"sat_max": 0.2, "pred_err_max": 0.02}),
+    Setting("disturbance estimate", "bias tau 1 s", {"bias_tau": 1.0}),
     Setting("authority", "u_NN 2x, rate 2x", {"u_nn_max": 16 * _DEG, "du_nn_max": 2 * _DEG}),
     Setting("pre-training", "300 iterations", {"pretrain_iters": 300}, retrain=True),
     Setting("pre-training", "5000 iterations", {"pretrain_iters": 5000}, retrain=True),
@@ -177,6 +178,76 @@ def format_baselines(channel: str, rows: list[dict]) -> str:
         out.append(f"| {kind} | {sum(r['stable'] for r in rs)}/{len(rs)} | "
                    + " | ".join(_fmt(v, scale) for v in by) + " |")
     return "\n".join(out)
+
+
+SOURCES = ("all", "no reference", "noise only", "reference only", "fin rate x2")
+"""Where the error comes from: the suite's cell (``all``); the reference held at zero, so
+only the disturbances and the sensor noise act; the sensor noise alone; the reference
+alone, with no disturbance and no noise; and the whole cell with the fins' rate limit
+doubled (true plant and design model), to see whether the actuator is what binds."""
+SOURCE_KINDS = ("pid-tuned", "pid-tuned-ff", "lqi", "rnf", "rnf-pd")
+
+
+def source_scenario(scn: Scenario, source: str) -> Scenario:
+    """``scn`` with only the error source ``source`` left acting."""
+    if source not in SOURCES:
+        raise ValueError(f"error source '{source}' is not one of {', '.join(SOURCES)}")
+    dist = scn.disturbance
+    if source in ("no reference", "noise only"):
+        scn = dataclasses.replace(scn, reference=scn.reference | {"amplitude": 0.0})
+    if source == "noise only":
+        noise = {f.name: getattr(dist, f.name) for f in dataclasses.fields(dist) if f.name.startswith("noise_")}
+        dist = type(dist)(**noise)
+    elif source == "reference only":
+        dist = type(dist)()
+    elif source == "fin rate x2":
+        fins = {"max_rate": 2.0 * scn.vehicle_params().fins.max_rate}
+        scn = dataclasses.replace(scn, vehicle_overrides=scn.vehicle_overrides | {"fins": fins},
+                                  design_overrides=(scn.design_overrides or {}) | {"fins": fins})
+    return dataclasses.replace(scn, disturbance=dist, name=f"{scn.name}-{source.replace(' ', '-')}")
+
+
+def source_scenarios(channel: str, kind: str, seeds=TUNING_SEEDS,
+                     duration: float = DURATION) -> list[tuple[str, Scenario]]:
+    """(source, scenario) of the nominal cells of ``kind`` (``rnf-pd``: the RNF's PD part alone);
+    with the reference at zero, sine and random are the same run, so only one is made."""
+    spec = {"kind": "rnf", "mode": "pd"} if kind == "rnf-pd" else {"kind": kind}
+    out = []
+    for source in SOURCES:
+        refs = REFERENCE_KINDS[:1] if source in ("no reference", "noise only") else REFERENCE_KINDS
+        out += [(source, source_scenario(scenario_for(channel, ref, spec, s, duration=duration), source))
+                for ref in refs for s in seeds]
+    return out
+
+
+def format_sources(channel: str, rows: list[dict]) -> str:
+    """RMSE per controller (rows) and error source (columns), nominal plant, tuning seeds."""
+    name, scale = unit(channel)
+    out = ["| controller | " + " | ".join(f"{src} [{name}]" for src in SOURCES) + " |",
+           "|" + "---|" * (1 + len(SOURCES))]
+    for kind in SOURCE_KINDS:
+        cols = [_fmt(_mean_rmse([r for r in rows if r["kind"] == kind and r["source"] == src]), scale)
+                for src in SOURCES]
+        out.append(f"| {kind} | " + " | ".join(cols) + " |")
+    return "\n".join(out)
+
+
+def run_sources(channels=CHANNELS, seeds=TUNING_SEEDS, duration: float = DURATION, jobs: int | None = None,
+                progress: bool = True) -> dict[str, list[dict]]:
+    """Every controller of :data:`SOURCE_KINDS` under every error source; rows tagged ``kind``, ``source``."""
+    from auv_bringup.suite import run_many
+
+    scns, tags = [], []
+    for ch in channels:
+        for kind in SOURCE_KINDS:
+            for src, scn in source_scenarios(ch, kind, seeds, duration):
+                scns.append(scn)
+                tags.append((ch, kind, src))
+    rows = run_many(scns, jobs=jobs, progress=progress, runner=measure)
+    out: dict[str, list[dict]] = {ch: [] for ch in channels}
+    for r, (ch, kind, src) in zip(rows, tags, strict=True):
+        out[ch].append(r | {"kind": kind, "source": src})
+    return out
 
 
 def run_study(out: Path, channels=CHANNELS, factors: list[str] | None = None, seeds=TUNING_SEEDS,

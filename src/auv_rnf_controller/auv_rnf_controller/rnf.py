@@ -63,6 +63,7 @@ _SPEC: dict[str, tuple] = {
     "g_min": ("float", 0.0, _INF, False),
     "g_max": ("float", 0.0, _INF, False),
     "rho": ("float", 0.0, 1.0, True),
+    "bias_tau": ("float", 0.0, _INF, True),
     "lam_du": ("float", 0.0, _INF, True),
     "u_nn_max": ("float", 0.0, _INF, True),
     "du_nn_max": ("float", 0.0, _INF, False),
@@ -111,6 +112,7 @@ class RnfConfig:
     g_min: float = 0.05
     g_max: float = 50.0              # guard: fall back if normalised g exceeds this
     rho: float = 0.8                 # reference model e(k+d) = ρ·e(k)
+    bias_tau: float = 0.0            # low-pass time constant of the prediction-bias correction [s] (0 = off)
     lam_du: float = 0.1              # penalty on changes of u_NN (normalised units)
     u_nn_max: float = math.radians(8.0)
     du_nn_max: float = math.radians(1.0)  # per NN step
@@ -264,6 +266,7 @@ class RnfController:
         self.fallback = False
         self.fallback_count = 0
         self.pred_ms, self.pred_n, self.pred_err = 0.0, 0, math.nan
+        self.bias = 0.0
         self.sat_frac = 0.0
         self.rate_frac = 0.0
         self.fin_prev: float | None = None
@@ -324,6 +327,8 @@ class RnfController:
         a = math.exp(-c.nn_dt / c.pred_err_tau)
         self.pred_ms = a * self.pred_ms + (1.0 - a) * self.pred_err**2
         self.pred_n += 1
+        if c.bias_tau > 0.0 and math.isfinite(self.pred_err):
+            self.bias += (c.nn_dt / (c.bias_tau + c.nn_dt)) * (self.pred_err - self.bias)
 
     def _guard(self, g_norm: float, ok: bool) -> bool:
         """True if the network may act; counts entries into fallback (with hysteresis on re-entry)."""
@@ -344,7 +349,7 @@ class RnfController:
         if c.mode == "excite":
             f, g = self.network.fg(phi)
             return self.dither, (float(f[0]), float(g[0]))
-        res = self.network.control(phi, self._aim(obs, y, e), self.v_nn, c.lam_du,
+        res = self.network.control(phi, self._aim(obs, y, e) - self.bias, self.v_nn, c.lam_du,
                                    -c.u_nn_max, c.u_nn_max, c.du_nn_max)
         self.g_last, self.g_norm_last = res.g, res.g_norm
         ok = math.isfinite(res.u) and math.isfinite(res.f) and math.isfinite(res.g)
@@ -430,6 +435,7 @@ class RnfController:
             "u_nn": self.sign * v_nn_eff,
             "nn_pred_err": self.pred_err,
             "nn_pred_rms": math.sqrt(self.pred_ms) if self.pred_n else math.nan,
+            "nn_bias": self.bias,
             "g": self.g_last,
             "g_norm": self.g_norm_last,
             "nn_active": float(self.network is not None and self.config.mode == "rnf" and not self.fallback),
