@@ -1,14 +1,15 @@
 """Why the RNF misses the 0.75 × goal: one group of settings changed at a time (``auv factors``).
 
-Each setting changes one factor of the shipped RNF (sample time, prediction horizon,
-derivative filter, online window, iterations, step cap, guard, network authority,
-pre-training) and is scored on the tuning seeds only, 300 s runs, sine and random
-references, on the nominal plant and on the plant error that matters for the channel
-(yaw: N_r × 0.7 and × 1.3; depth: M_q × 0.7 and × 1.3). A setting that changes what the
-network predicts or how it is fitted (``retrain``) gets its own network, made as
-``auv train`` makes the shipped one (tuning seed 101 unless the setting says otherwise).
-The tuned PIDs, with and without the preview, and the LQI oracle run on the same cells,
-so every setting has its ratios to them.
+Each setting changes one factor of the shipped RNF (NN sample time, prediction horizon,
+derivative filter, online window, iterations, step cap, guard, reference model, penalty
+on u_NN changes, a prediction-bias estimate, network authority, pre-training) and is
+scored on the tuning seeds only, 300 s runs, sine and random references, on the nominal
+plant and on the plant error that matters for the channel (yaw: N_r × 0.7 and × 1.3;
+depth: M_q × 0.7 and × 1.3). A setting that changes what the network predicts or how it
+is fitted (``retrain``) gets its own network, made as ``auv train`` makes the shipped
+one (tuning seed 101 unless the setting says otherwise). The tuned PIDs, with and
+without the preview, and the LQI oracle run on the same cells, so every setting has its
+ratios to them.
 """
 
 from __future__ import annotations
@@ -53,6 +54,12 @@ class Setting:
 
 _DEG = math.pi / 180.0
 _GUARD_OFF = {"pred_err_max": 1e6, "g_max": 1e6, "sat_max": 1.0, "rate_sat_max": 1.0}
+# The cascade's outer PID re-tuned around an inner pitch PD with K_P = 10 by the same
+# procedure as the shipped one (`auv tune --variants rnf --channels depth` with
+# CHANNEL_DEFAULTS pitch kp 10: nominal plant, tuning seeds, objective 0.0993 against
+# 0.1021 around K_P = 15).
+_OUTER_KP10 = {"kp": 0.4918072642940006, "ki": 0.09843082725168027, "kd": 0.013394412197820522,
+               "kff_rate": 0.1408052320265537, "preview_steps": 6}
 SETTINGS: tuple[Setting, ...] = (
     Setting("defaults", SHIPPED),
     Setting("NN sample time", "0.05 s, d 6", {"nn_period": 1, "d": 6}, retrain=True),
@@ -68,11 +75,18 @@ SETTINGS: tuple[Setting, ...] = (
     Setting("step cap", "delta_max 0.02", {"online_delta_max": 0.02}),
     Setting("guard", "off", _GUARD_OFF),
     Setting("guard", "sat 20 %, pred 0.02", {"sat_max": 0.2, "pred_err_max": 0.02}),
+    Setting("reference model", "rho 0.5", {"rho": 0.5}),
+    Setting("reference model", "rho 0.9", {"rho": 0.9}),
+    Setting("u_NN change penalty", "lambda 0.03", {"lam_du": 0.03}),
+    Setting("u_NN change penalty", "lambda 0.3", {"lam_du": 0.3}),
     Setting("disturbance estimate", "bias tau 1 s", {"bias_tau": 1.0}),
     Setting("authority", "u_NN 2x, rate 2x", {"u_nn_max": 16 * _DEG, "du_nn_max": 2 * _DEG}),
     Setting("pre-training", "300 iterations", {"pretrain_iters": 300}, retrain=True),
     Setting("pre-training", "5000 iterations", {"pretrain_iters": 5000}, retrain=True),
     Setting("pre-training", "seed 102", retrain=True, train_seed=TUNING_SEEDS[1]),
+    Setting("inner pitch PD", "K_P 10 (paper)", {"kp": 10.0}, retrain=True, channels=("depth",)),
+    Setting("inner pitch PD", "K_P 10, outer re-tuned", {"kp": 10.0, "outer": _OUTER_KP10}, retrain=True,
+            channels=("depth",)),
     Setting("pre-training", "inside the cascade", retrain=True, train_loop="cascade", channels=("depth",)),
 )
 

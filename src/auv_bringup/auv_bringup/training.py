@@ -46,7 +46,7 @@ def train(scn: Scenario, out: Path, log=print, loop: str = "own") -> dict:
     exc = excitation_scenario(scn, loop)
     params = exc.design_params()
     spec = dict(exc.controller)
-    inner = make_inner(spec, exc.channel, params, exc.control_dt)
+    inner = make_inner(spec, scn.channel, params, exc.control_dt)  # depth: its own pitch settings
     rec = Recorder(inner)
     ctrl = rnf_cascade(rec, spec, params, exc.control_dt) if exc.channel == "depth" else rec
     res = run(exc, controller=ctrl)
