@@ -101,3 +101,12 @@ def test_error_sources_switch_off_exactly_what_they_name():
     assert all(s.controller == {"kind": "rnf", "mode": "pd"} for _, s in pairs)
     with pytest.raises(ValueError, match="error source"):
         fs.source_scenario(scn, "moon")
+
+
+def test_the_figure_draws_every_setting_and_a_diverged_cell(tmp_path):
+    from auv_bringup.figures import factor_figure
+
+    ok = {"rmse nominal": 0.005, "rmse N_rx0.7": 0.006, "rmse N_rx1.3": 0.004}
+    lines = [(fs.SETTINGS[0], ok), (fs.SETTINGS[1], ok | {"rmse N_rx0.7": math.inf})]
+    path = factor_figure("yaw", lines, tmp_path / "f.png")
+    assert path.stat().st_size > 5000

@@ -98,6 +98,7 @@ def _train(args: argparse.Namespace) -> int:
 
 def _factors(args: argparse.Namespace) -> int:
     from auv_bringup import factor_study as fs
+    from auv_bringup import figures
 
     channels = args.channels.split(",")
     bad = sorted(set(channels) - set(fs.CHANNELS))
@@ -127,6 +128,7 @@ def _factors(args: argparse.Namespace) -> int:
             text += [f"## {ch}", "", fs.format_baselines(ch, r["baselines"]), "",
                      fs.format_table(ch, r["settings"]), ""]
             n_settings += len(r["settings"])
+            figures.factor_figure(ch, r["settings"], out / f"settings-{ch}.png", fs.goal_marks(r["baselines"]))
         _write_study(out / "settings", doc, text)
     print(f"factor study: {n_settings} settings, {time.perf_counter() - t0:.0f} s -> {out}")
     return 0

@@ -264,6 +264,20 @@ def run_sources(channels=CHANNELS, seeds=TUNING_SEEDS, duration: float = DURATIO
     return out
 
 
+GOAL = 0.75
+"""The issue's goal: RNF RMSE at most this times the tuned PID's."""
+
+
+def goal_marks(baselines: list[dict]) -> dict[str, float]:
+    """GOAL × each tuned PID's mean nominal RMSE (where it is stable), for the figure."""
+    out = {}
+    for kind in BASELINES[:2]:
+        v = _mean_rmse([r for r in baselines if r["controller"] == kind and r["perturbation"] == "nominal"])
+        if math.isfinite(v):
+            out[f"{GOAL:g} x {kind} (nominal)"] = GOAL * v
+    return out
+
+
 def run_study(out: Path, channels=CHANNELS, factors: list[str] | None = None, seeds=TUNING_SEEDS,
               duration: float = DURATION, jobs: int | None = None, progress: bool = True, log=print) -> dict:
     """Train what the settings need, run every cell, and return {channel: {baselines, settings}}."""

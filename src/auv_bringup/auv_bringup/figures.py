@@ -89,3 +89,39 @@ def channel_figure(runs: list[dict], path: Path, u_max: float) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def factor_figure(channel: str, lines: list[tuple], path: Path, marks: dict[str, float] | None = None) -> Path:
+    """The factor study of one channel: each setting's mean RMSE per plant, the first setting's
+    (the shipped RNF's) nominal RMSE as a reference line, and ``marks`` (label → RMSE in SI,
+    e.g. the goal) as dashed lines; a diverged cell is drawn full, hatched."""
+    from auv_bringup.factor_study import PLANTS, perturbation_label, unit
+
+    name, scale = unit(channel)
+    plants = [perturbation_label(p) for p in PLANTS[channel]]
+    labels = [f"{s.factor}: {s.label}" for s, _ in lines]
+    vals = np.array([[m[f"rmse {p}"] * scale for p in plants] for _, m in lines])
+    finite = vals[np.isfinite(vals)]
+    top = 1.1 * float(finite.max()) if finite.size else 1.0
+    fig, ax = plt.subplots(figsize=(10, 0.32 * len(lines) + 1.5))
+    y = np.arange(len(lines))
+    h = 0.8 / len(plants)
+    for j, p in enumerate(plants):
+        v = vals[:, j]
+        bad = ~np.isfinite(v)
+        ax.barh(y + j * h, np.where(bad, top, v), h, label=p, color=f"C{j}")
+        if bad.any():
+            ax.barh((y + j * h)[bad], top, h, color="none", edgecolor="k", hatch="//")
+    ax.axvline(vals[0, 0], color="k", lw=0.8, ls=":", label=f"{labels[0]} ({plants[0]})")
+    for i, (label, v) in enumerate((marks or {}).items()):
+        ax.axvline(v * scale, color=f"C{len(plants) + i}", lw=1.0, ls="--", label=label)
+    ax.set_yticks(y + 0.4 - h / 2, labels, fontsize=7)
+    ax.invert_yaxis()
+    ax.set_xlim(0, top)
+    ax.set_xlabel(f"mean RMSE [{name}] (tuning seeds; hatched: diverged)")
+    ax.set_title(f"RNF factor study, {channel}")
+    ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
