@@ -110,3 +110,13 @@ def test_the_figure_draws_every_setting_and_a_diverged_cell(tmp_path):
     lines = [(fs.SETTINGS[0], ok), (fs.SETTINGS[1], ok | {"rmse N_rx0.7": math.inf})]
     path = factor_figure("yaw", lines, tmp_path / "f.png")
     assert path.stat().st_size > 5000
+
+
+def test_plants_can_be_chosen_and_sources_get_a_table_per_plant():
+    scns = fs.scenarios("yaw", {"kind": "rnf"}, seeds=(101,), duration=10.0, plants=[{}, {"N_r": 0.6}])
+    assert [s.vehicle_overrides["scale"] for s in scns] == [{}, {}, {"N_r": 0.6}, {"N_r": 0.6}]
+    pairs = fs.source_scenarios("depth", "lqi", seeds=(101,), duration=10.0, plant={"M_q": 0.7})
+    assert all(s.vehicle_overrides["scale"] == {"M_q": 0.7} for _, s in pairs)
+    rows = [row("x", 0.01, plant=p) | {"kind": "rnf", "source": "all"} for p in ("nominal", "M_qx0.7")]
+    text = fs.format_sources("depth", rows)
+    assert "| nominal: controller" in text and "| M_qx0.7: controller" in text

@@ -98,7 +98,7 @@ def _train(args: argparse.Namespace) -> int:
 
 def _factors(args: argparse.Namespace) -> int:
     from auv_bringup import factor_study as fs
-    from auv_bringup import figures
+    from auv_bringup import figures, suite
 
     channels = args.channels.split(",")
     bad = sorted(set(channels) - set(fs.CHANNELS))
@@ -109,18 +109,24 @@ def _factors(args: argparse.Namespace) -> int:
         print(f"auv factors: unknown channel(s) {bad} or factor(s) {unknown}; channels: "
               f"{', '.join(fs.CHANNELS)}; factors: {', '.join(known)}", file=sys.stderr)
         return 2
+    try:
+        plants = [suite.parse_perturb(p) for p in args.plants.split(";")] if args.plants else None
+    except ValueError as exc:
+        print(f"auv factors: --plants: {exc}", file=sys.stderr)
+        return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     n_settings = 0
     if args.part in ("sources", "all"):
-        sources = fs.run_sources(channels, duration=args.duration, jobs=args.jobs, progress=not args.quiet)
+        sources = fs.run_sources(channels, duration=args.duration, jobs=args.jobs, progress=not args.quiet,
+                                 plants=plants)
         text = [s for ch, rows in sources.items()
                 for s in (f"## {ch}: where the error comes from", "", fs.format_sources(ch, rows), "")]
         _write_study(out / "sources", sources, text)
     if args.part in ("settings", "all"):
         result = fs.run_study(out, channels, factors, duration=args.duration, jobs=args.jobs,
-                              progress=not args.quiet)
+                              progress=not args.quiet, plants=plants)
         doc, text = {}, []
         for ch, r in result.items():
             doc[ch] = {"baselines": r["baselines"],
@@ -200,6 +206,8 @@ def build_parser() -> argparse.ArgumentParser:
     fa.add_argument("--factors", help="comma list of factors (default all)")
     fa.add_argument("--part", choices=("settings", "sources", "all"), default="all",
                     help="the settings study, the error sources (reference, disturbance, noise) or both")
+    fa.add_argument("--plants", help="plants instead of the channel's own, ';'-separated, each like the suite's "
+                    "--perturb ('' is nominal), e.g. ';N_r=0.6;N_delta=0.6' (sources: default nominal only)")
     fa.add_argument("--duration", type=float, default=300.0, help="run length [s]")
     fa.add_argument("--jobs", type=int)
     fa.add_argument("--quiet", action="store_true", help="no progress bar")

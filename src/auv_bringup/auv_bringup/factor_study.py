@@ -109,9 +109,16 @@ def weights_for(setting: Setting, channel: str, out: Path, log=print) -> str | N
     return str(path)
 
 
-def scenarios(channel: str, controller: dict, seeds=TUNING_SEEDS, duration: float = DURATION) -> list[Scenario]:
+def scenarios(channel: str, controller: dict, seeds=TUNING_SEEDS, duration: float = DURATION,
+              plants: list[dict] | None = None) -> list[Scenario]:
+    """The cells of one controller: ``plants`` (default the channel's :data:`PLANTS`) × references × seeds."""
     return [scenario_for(channel, ref, controller, s, plant, duration)
-            for plant in PLANTS[channel] for ref in REFERENCE_KINDS for s in seeds]
+            for plant in (PLANTS[channel] if plants is None else plants) for ref in REFERENCE_KINDS for s in seeds]
+
+
+def plant_labels(summary: dict) -> list[str]:
+    """The plants of a summary line, in their order."""
+    return [k.removeprefix("rmse ") for k in summary if k.startswith("rmse ")]
 
 
 def measure(scn: Scenario) -> dict:
@@ -167,7 +174,7 @@ def _fmt(v: float, scale: float = 1.0, digits: int = 3) -> str:
 def format_table(channel: str, lines: list[tuple[Setting, dict]]) -> str:
     """A markdown table of one channel's settings."""
     name, scale = unit(channel)
-    plants = [perturbation_label(p) for p in PLANTS[channel]]
+    plants = plant_labels(lines[0][1]) if lines else []
     head = (["factor", "setting", "stable"] + [f"RMSE {p} [{name}]" for p in plants]
             + [f"worst / {k}" for k in BASELINES] + ["fallback %", "fin °/s", "CPU s/run"])
     out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -183,7 +190,7 @@ def format_table(channel: str, lines: list[tuple[Setting, dict]]) -> str:
 def format_baselines(channel: str, rows: list[dict]) -> str:
     """The baselines' RMSE per plant on the same cells, for scale."""
     name, scale = unit(channel)
-    plants = [perturbation_label(p) for p in PLANTS[channel]]
+    plants = list(dict.fromkeys(r["perturbation"] for r in rows))
     out = ["| baseline | stable | " + " | ".join(f"RMSE {p} [{name}]" for p in plants) + " |",
            "|" + "---|" * (2 + len(plants))]
     for kind in BASELINES:
@@ -221,42 +228,49 @@ def source_scenario(scn: Scenario, source: str) -> Scenario:
     return dataclasses.replace(scn, disturbance=dist, name=f"{scn.name}-{source.replace(' ', '-')}")
 
 
-def source_scenarios(channel: str, kind: str, seeds=TUNING_SEEDS,
-                     duration: float = DURATION) -> list[tuple[str, Scenario]]:
-    """(source, scenario) of the nominal cells of ``kind`` (``rnf-pd``: the RNF's PD part alone);
-    with the reference at zero, sine and random are the same run, so only one is made."""
+def source_scenarios(channel: str, kind: str, seeds=TUNING_SEEDS, duration: float = DURATION,
+                     plant: dict | None = None) -> list[tuple[str, Scenario]]:
+    """(source, scenario) of the cells of ``kind`` (``rnf-pd``: the RNF's PD part alone) on
+    ``plant`` (default nominal); with the reference at zero, sine and random are the same
+    run, so only one is made."""
     spec = {"kind": "rnf", "mode": "pd"} if kind == "rnf-pd" else {"kind": kind}
     out = []
     for source in SOURCES:
         refs = REFERENCE_KINDS[:1] if source in ("no reference", "noise only") else REFERENCE_KINDS
-        out += [(source, source_scenario(scenario_for(channel, ref, spec, s, duration=duration), source))
+        out += [(source, source_scenario(scenario_for(channel, ref, spec, s, plant, duration), source))
                 for ref in refs for s in seeds]
     return out
 
 
 def format_sources(channel: str, rows: list[dict]) -> str:
-    """RMSE per controller (rows) and error source (columns), nominal plant, tuning seeds."""
+    """RMSE per controller (rows) and error source (columns), a table per plant."""
     name, scale = unit(channel)
-    out = ["| controller | " + " | ".join(f"{src} [{name}]" for src in SOURCES) + " |",
-           "|" + "---|" * (1 + len(SOURCES))]
-    for kind in SOURCE_KINDS:
-        cols = [_fmt(_mean_rmse([r for r in rows if r["kind"] == kind and r["source"] == src]), scale)
-                for src in SOURCES]
-        out.append(f"| {kind} | " + " | ".join(cols) + " |")
-    return "\n".join(out)
+    out = []
+    for plant in dict.fromkeys(r["perturbation"] for r in rows):
+        mine = [r for r in rows if r["perturbation"] == plant]
+        out += [f"| {plant}: controller | " + " | ".join(f"{src} [{name}]" for src in SOURCES) + " |",
+                "|" + "---|" * (1 + len(SOURCES))]
+        for kind in SOURCE_KINDS:
+            cols = [_fmt(_mean_rmse([r for r in mine if r["kind"] == kind and r["source"] == src]), scale)
+                    for src in SOURCES]
+            out.append(f"| {kind} | " + " | ".join(cols) + " |")
+        out.append("")
+    return "\n".join(out).rstrip()
 
 
 def run_sources(channels=CHANNELS, seeds=TUNING_SEEDS, duration: float = DURATION, jobs: int | None = None,
-                progress: bool = True) -> dict[str, list[dict]]:
-    """Every controller of :data:`SOURCE_KINDS` under every error source; rows tagged ``kind``, ``source``."""
+                progress: bool = True, plants: list[dict] | None = None) -> dict[str, list[dict]]:
+    """Every controller of :data:`SOURCE_KINDS` under every error source, on each of ``plants``
+    (default the nominal one); rows tagged ``kind``, ``source`` and ``perturbation``."""
     from auv_bringup.suite import run_many
 
     scns, tags = [], []
     for ch in channels:
         for kind in SOURCE_KINDS:
-            for src, scn in source_scenarios(ch, kind, seeds, duration):
-                scns.append(scn)
-                tags.append((ch, kind, src))
+            for plant in plants or [{}]:
+                for src, scn in source_scenarios(ch, kind, seeds, duration, plant):
+                    scns.append(scn)
+                    tags.append((ch, kind, src))
     rows = run_many(scns, jobs=jobs, progress=progress, runner=measure)
     out: dict[str, list[dict]] = {ch: [] for ch in channels}
     for r, (ch, kind, src) in zip(rows, tags, strict=True):
@@ -279,20 +293,23 @@ def goal_marks(baselines: list[dict]) -> dict[str, float]:
 
 
 def run_study(out: Path, channels=CHANNELS, factors: list[str] | None = None, seeds=TUNING_SEEDS,
-              duration: float = DURATION, jobs: int | None = None, progress: bool = True, log=print) -> dict:
-    """Train what the settings need, run every cell, and return {channel: {baselines, settings}}."""
+              duration: float = DURATION, jobs: int | None = None, progress: bool = True, log=print,
+              plants: list[dict] | None = None) -> dict:
+    """Train what the settings need, run every cell (on ``plants``, default each channel's
+    :data:`PLANTS`), and return {channel: {baselines, settings}}."""
     from auv_bringup.suite import run_many
 
     scns: list[Scenario] = []
     tags: list[tuple[str, Setting | None]] = []
     for ch in channels:
         for kind in BASELINES:
-            batch = scenarios(ch, {"kind": kind}, seeds, duration)
+            batch = scenarios(ch, {"kind": kind}, seeds, duration, plants)
             scns += batch
             tags += [(ch, None)] * len(batch)
         for s in settings_for(ch, factors):
             w = weights_for(s, ch, out, log)
-            batch = scenarios(ch, {"kind": "rnf", **s.overrides} | ({"weights": w} if w else {}), seeds, duration)
+            spec = {"kind": "rnf", **s.overrides} | ({"weights": w} if w else {})
+            batch = scenarios(ch, spec, seeds, duration, plants)
             scns += batch
             tags += [(ch, s)] * len(batch)
     rows = run_many(scns, jobs=jobs, progress=progress, runner=measure)

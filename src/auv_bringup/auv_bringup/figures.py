@@ -95,10 +95,10 @@ def factor_figure(channel: str, lines: list[tuple], path: Path, marks: dict[str,
     """The factor study of one channel: each setting's mean RMSE per plant, the first setting's
     (the shipped RNF's) nominal RMSE as a reference line, and ``marks`` (label → RMSE in SI,
     e.g. the goal) as dashed lines; a diverged cell is drawn full, hatched."""
-    from auv_bringup.factor_study import PLANTS, perturbation_label, unit
+    from auv_bringup.factor_study import plant_labels, unit
 
     name, scale = unit(channel)
-    plants = [perturbation_label(p) for p in PLANTS[channel]]
+    plants = plant_labels(lines[0][1])
     labels = [f"{s.factor}: {s.label}" for s, _ in lines]
     vals = np.array([[m[f"rmse {p}"] * scale for p in plants] for _, m in lines])
     finite = vals[np.isfinite(vals)]
