@@ -120,3 +120,9 @@ def test_plants_can_be_chosen_and_sources_get_a_table_per_plant():
     rows = [row("x", 0.01, plant=p) | {"kind": "rnf", "source": "all"} for p in ("nominal", "M_qx0.7")]
     text = fs.format_sources("depth", rows)
     assert "| nominal: controller" in text and "| M_qx0.7: controller" in text
+
+
+def test_bad_plants_are_named_on_the_command_line(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "auv_bringup.cli", "factors", "--out", str(tmp_path),
+                        "--plants", ";N_r=x"], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2 and "'N_r=x': the factor must be a number" in p.stderr

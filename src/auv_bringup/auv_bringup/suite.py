@@ -70,7 +70,10 @@ def parse_perturb(text: str | None) -> dict[str, float]:
         key, sep, val = item.partition("=")
         if not sep:
             raise ValueError(f"--perturb: '{item}' is not NAME=FACTOR")
-        out[key.strip()] = float(val)
+        try:
+            out[key.strip()] = float(val)
+        except ValueError:
+            raise ValueError(f"--perturb: '{item}': the factor must be a number") from None
     return out
 
 
