@@ -25,7 +25,7 @@ import numpy as np
 from auv_bringup.closed_loop import run
 from auv_bringup.scenario import Scenario
 from auv_bringup.study import perturbation_label
-from auv_bringup.suite import REFERENCE_KINDS, TUNING_SEEDS, scenario_for
+from auv_bringup.suite import REFERENCE_KINDS, TUNING_SEEDS, display_unit, run_many, scenario_for
 from auv_bringup.training import TRAIN_DURATION, train
 
 DURATION = 300.0
@@ -164,7 +164,9 @@ def summarise(rows: list[dict], baselines: list[dict]) -> dict:
 
 
 def unit(channel: str) -> tuple[str, float]:
-    return ("m", 1.0) if channel == "depth" else ("°", 180.0 / math.pi)
+    """(symbol, scale from SI) for the study's tables."""
+    scale, name = display_unit(channel)
+    return {"deg": "°"}.get(name, name), scale
 
 
 def _fmt(v: float, scale: float = 1.0, digits: int = 3) -> str:
@@ -262,8 +264,6 @@ def run_sources(channels=CHANNELS, seeds=TUNING_SEEDS, duration: float = DURATIO
                 progress: bool = True, plants: list[dict] | None = None) -> dict[str, list[dict]]:
     """Every controller of :data:`SOURCE_KINDS` under every error source, on each of ``plants``
     (default the nominal one); rows tagged ``kind``, ``source`` and ``perturbation``."""
-    from auv_bringup.suite import run_many
-
     scns, tags = [], []
     for ch in channels:
         for kind in SOURCE_KINDS:
@@ -297,8 +297,6 @@ def run_study(out: Path, channels=CHANNELS, factors: list[str] | None = None, se
               plants: list[dict] | None = None) -> dict:
     """Train what the settings need, run every cell (on ``plants``, default each channel's
     :data:`PLANTS`), and return {channel: {baselines, settings}}."""
-    from auv_bringup.suite import run_many
-
     scns: list[Scenario] = []
     tags: list[tuple[str, Setting | None]] = []
     for ch in channels:

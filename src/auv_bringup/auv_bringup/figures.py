@@ -18,6 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from auv_bringup.metrics import tracking_error  # noqa: E402
+from auv_bringup.suite import display_unit  # noqa: E402
 
 LABELS = {"rudder": "rudder angle δr", "yaw": "yaw ψ", "pitch": "pitch θ", "depth": "depth z"}
 FIN = {"rudder": "rudder δr", "yaw": "rudder δr", "pitch": "stern planes δs", "depth": "stern planes δs"}
@@ -30,13 +31,9 @@ STYLE = {"ref": dict(color="black", lw=1.2, ls="--", label="reference"),
          "lim": dict(color="tab:red", lw=0.8, ls=":", label="fin limit")}
 
 
-def _scale(channel: str) -> tuple[float, str]:
-    return (1.0, "m") if channel == "depth" else (180.0 / math.pi, "deg")
-
-
 def _panel(axes, run: dict, u_max: float) -> None:
     s, m, ch = run["series"], run["metrics"], run["channel"]
-    k, unit = _scale(ch)
+    k, unit = display_unit(ch)
     t = np.asarray(s["t"])
     ax, axf, axe = axes
     ax.plot(t, np.asarray(s["ref"]) * k, **STYLE["ref"])

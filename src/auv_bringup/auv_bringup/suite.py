@@ -149,7 +149,8 @@ def run_many(scenarios: list[Scenario], jobs: int | None = None, progress: bool 
     return rows
 
 
-def _unit(channel: str) -> tuple[float, str]:
+def display_unit(channel: str) -> tuple[float, str]:
+    """(scale from SI, unit name) a channel's values are shown in: metres for depth, degrees else."""
     return (1.0, "m") if channel == "depth" else (180.0 / math.pi, "deg")
 
 
@@ -176,7 +177,7 @@ def format_table(rows: list[dict]) -> str:
     lines = [f"{'channel':7s} {'reference':9s} {'controller':13s} {'stable':>6s} {'RMSE mean':>10s} "
              f"{'RMSE worst':>10s} {'unit':>4s} {'fin rate':>9s} {'sat %':>6s}"]
     for c in summarise(rows):
-        scale, unit = _unit(c["channel"])
+        scale, unit = display_unit(c["channel"])
 
         def fmt(v: float, scale: float = scale) -> str:
             return f"{v * scale:10.3f}" if math.isfinite(v) else f"{'diverged':>10s}"
