@@ -24,7 +24,7 @@ import numpy as np
 
 from auv_bringup.closed_loop import run
 from auv_bringup.scenario import Scenario
-from auv_bringup.study import perturbation_label
+from auv_bringup.study import tag
 from auv_bringup.suite import REFERENCE_KINDS, TUNING_SEEDS, display_unit, run_many, scenario_for
 from auv_bringup.training import TRAIN_DURATION, train
 
@@ -126,8 +126,7 @@ def measure(scn: Scenario) -> dict:
     t0 = time.process_time()
     row = run(scn).metrics
     row["cpu_s"] = time.process_time() - t0
-    row["perturbation"] = perturbation_label((scn.vehicle_overrides or {}).get("scale"))
-    return row
+    return tag([row], [scn])[0]
 
 
 def _cells(rows: list[dict]) -> dict[tuple[str, str], list[dict]]:
