@@ -3,7 +3,8 @@ SHELL := /bin/bash
 VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip
-PKGS := auv_plant_sim auv_reference auv_rnf_controller auv_bringup
+# Bottom to top (docs/architecture.md): each package imports only those before it.
+PKGS := auv_vehicles auv_graph auv_plant_sim auv_reference auv_rnf_controller auv_bag auv_experiments auv_bringup
 STAMP := $(VENV)/.setup-stamp
 # The ROS wheels find their libraries and packages through the venv prefix.
 export AMENT_PREFIX_PATH := $(abspath $(VENV))

@@ -9,8 +9,8 @@ import argparse
 import os
 import time
 
-from auv_bringup.closed_loop import run
-from auv_bringup.suite import BASELINE_KINDS, build_suite, run_many, scenario_for
+from auv_experiments.closed_loop import run
+from auv_experiments.suite import BASELINE_KINDS, build_suite, run_many, scenario_for
 
 
 def steps_per_second(kind: str, channel: str = "yaw", duration: float = 300.0) -> float:

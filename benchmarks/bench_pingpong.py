@@ -38,8 +38,8 @@ def echo(poll: bool) -> None:
     from geometry_msgs.msg import Vector3Stamped
     from rclpy.executors import ExternalShutdownException
 
-    from auv_bringup.ros_io import PUBLISH_QOS, STATE_QOS
-    from auv_bringup.step_executor import StepExecutor, freeze_heap
+    from auv_graph.ros_io import PUBLISH_QOS, STATE_QOS
+    from auv_graph.step_executor import StepExecutor, freeze_heap
 
     rclpy.init()
     node = rclpy.create_node("echo")
@@ -60,8 +60,8 @@ def round_trips(seconds: float, period: float | None) -> np.ndarray:
     import rclpy
     from geometry_msgs.msg import Vector3Stamped
 
-    from auv_bringup.ros_io import PUBLISH_QOS, STATE_QOS, stamp_ns, vector3
-    from auv_bringup.step_executor import StepExecutor, freeze_heap
+    from auv_graph.ros_io import PUBLISH_QOS, STATE_QOS, stamp_ns, vector3
+    from auv_graph.step_executor import StepExecutor, freeze_heap
 
     node = rclpy.create_node("ping")
     pub = node.create_publisher(Vector3Stamped, "ping", PUBLISH_QOS)

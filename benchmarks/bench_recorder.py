@@ -72,7 +72,7 @@ def ros_env(domain: int) -> dict[str, str]:
 
 
 def bag_count(bag: Path) -> int:
-    from auv_bringup.bag import metadata
+    from auv_bag import metadata
 
     return metadata.read(bag).message_count
 
@@ -89,7 +89,7 @@ def run(rate: float, duration: float, topics: int, domain: int, compression: str
     with tempfile.TemporaryDirectory(prefix="bench_recorder_") as tmp:
         bag = Path(tmp) / "bench"
         recorder = subprocess.Popen(
-            [sys.executable, "-m", "auv_bringup.recorder_node", "-o", str(bag), "--regex",
+            [sys.executable, "-m", "auv_bag.recorder_node", "-o", str(bag), "--regex",
              "^/bench/", "--compression", compression, *extra], env=env,
             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         try:

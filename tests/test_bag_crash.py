@@ -22,9 +22,9 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 from test_bag_support import TOPICS, expected_values, finish, log_text, processes, stop, wait_for
 
-from auv_bringup.bag import metadata, reindex
-from auv_bringup.bag.writer import BagWriter, reserve_path
-from auv_bringup.bag_cli import add_bag_commands
+from auv_bag import metadata, reindex
+from auv_bag.writer import BagWriter, reserve_path
+from auv_bag.cli import add_bag_commands
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(60)]
 

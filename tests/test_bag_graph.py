@@ -1,6 +1,6 @@
 """A lockstep graph run recorded with ``auv launch --record`` holds every message.
 
-The metrics rebuilt from the bag (:func:`auv_bringup.bag_series.metrics_from_bag`) equal
+The metrics rebuilt from the bag (:func:`auv_experiments.bag_series.metrics_from_bag`) equal
 the plant's metrics.json and the offline loop's, and the bag opens and decodes with the
 independent ``rosbags`` library. Each case runs on its own ROS_DOMAIN_ID (61–69).
 """
@@ -16,9 +16,9 @@ from pathlib import Path
 import pytest
 from graph_util import VENV, params_file, ros_env, scenario
 
-from auv_bringup.bag_series import metrics_from_bag, series_from_bag
-from auv_bringup.closed_loop import run
-from auv_bringup.scenario import load_scenario
+from auv_experiments.bag_series import metrics_from_bag, series_from_bag
+from auv_experiments.closed_loop import run
+from auv_experiments.scenario import load_scenario
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(150)]
 METRICS = ("rmse", "iae", "max_abs_error", "control_effort", "fin_rate_rms", "saturation_fraction")

@@ -13,7 +13,7 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 from test_bag_support import TOPICS, expected_values, finish, log_text, processes, stop
 
-from auv_bringup.bag import metadata, qos
+from auv_bag import metadata, qos
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(60)]
 

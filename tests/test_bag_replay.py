@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from test_bag_support import TOPICS, finish, log_text, processes, stop, wait_for
 
-from auv_bringup.bag import metadata, reader
+from auv_bag import metadata, reader
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(60)]
 

@@ -54,10 +54,10 @@ class Processes:
         return proc
 
     def recorder(self, bag: Path, *args: str, name: str = "recorder") -> subprocess.Popen:
-        return self.start(name, ["-m", "auv_bringup.recorder_node", "-o", str(bag), *args])
+        return self.start(name, ["-m", "auv_bag.recorder_node", "-o", str(bag), *args])
 
     def player(self, bag: Path, *args: str) -> subprocess.Popen:
-        return self.start("player", ["-m", "auv_bringup.player_node", str(bag), *args])
+        return self.start("player", ["-m", "auv_bag.player_node", str(bag), *args])
 
     def publisher(self, *args: str) -> subprocess.Popen:
         return self.start("publisher", [str(HERE), *args])

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from auv_bringup.closed_loop import run
-from auv_bringup.scenario import scenario_from_dict
-from auv_bringup.suite import DISTURBANCE, EVAL_SEEDS, TUNING_SEEDS, scenario_for
+from auv_experiments.closed_loop import run
+from auv_experiments.scenario import scenario_from_dict
+from auv_experiments.suite import DISTURBANCE, EVAL_SEEDS, TUNING_SEEDS, scenario_for
 
 
 def test_same_scenario_and_seed_same_numbers():

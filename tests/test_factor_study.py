@@ -7,9 +7,9 @@ import sys
 import numpy as np
 import pytest
 
-from auv_bringup import factor_study as fs
-from auv_bringup import training
-from auv_bringup.suite import scenario_for
+from auv_experiments import factor_study as fs
+from auv_experiments import training
+from auv_experiments.suite import scenario_for
 from auv_rnf_controller.narma_l2 import NarmaL2
 from auv_rnf_controller.rnf_factory import make_rnf
 
@@ -30,7 +30,7 @@ def test_every_channel_keeps_the_shipped_setting_and_only_depth_trains_in_the_ca
 
 
 def test_every_setting_is_a_valid_rnf_configuration():
-    from auv_plant_sim.params import load_params
+    from auv_vehicles.params import load_params
     from auv_rnf_controller.rnf_factory import rnf_config
 
     p = load_params("paper")
@@ -104,7 +104,7 @@ def test_error_sources_switch_off_exactly_what_they_name():
 
 
 def test_the_figure_draws_every_setting_and_a_diverged_cell(tmp_path):
-    from auv_bringup.figures import factor_figure
+    from auv_experiments.figures import factor_figure
 
     ok = {"rmse nominal": 0.005, "rmse N_rx0.7": 0.006, "rmse N_rx1.3": 0.004}
     lines = [(fs.SETTINGS[0], ok), (fs.SETTINGS[1], ok | {"rmse N_rx0.7": math.inf})]

@@ -7,15 +7,15 @@ import math
 import numpy as np
 import pytest
 
-from auv_bringup.closed_loop import (
+from auv_experiments.closed_loop import (
     make_reference,
     make_scenario_controller,
     make_vehicle,
     reference_window,
     run,
 )
-from auv_bringup.control_loop import ControlLoop, MeasurementAssembler, ReferenceBuffer
-from auv_bringup.graph import (
+from auv_rnf_controller.control_loop import ControlLoop, MeasurementAssembler, ReferenceBuffer
+from auv_graph.contract import (
     NEUTRAL,
     ReferenceSchedule,
     graph_scenario,
@@ -24,8 +24,8 @@ from auv_bringup.graph import (
     publish_order,
     step_ns,
 )
-from auv_bringup.plant_loop import LockstepPlant, RealtimePlant
-from auv_bringup.scenario import ScenarioError, scenario_from_dict
+from auv_plant_sim.plant_loop import LockstepPlant, RealtimePlant
+from auv_experiments.scenario import ScenarioError, scenario_from_dict
 
 DOC = {"name": "core", "channel": "yaw", "reference": {"kind": "sine", "amplitude": 0.3, "period": 60.0},
        "controller": {"kind": "pid-tuned", "gains": {"yaw": {"kp": 3.0, "ki": 0.3, "kd": 3.0}}},

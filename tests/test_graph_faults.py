@@ -29,7 +29,7 @@ def test_controller_rejects_non_finite_inputs_and_holds_neutral_when_measurement
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PointStamped, Vector3Stamped
 
-    from auv_bringup.ros_io import STATE_QOS, parse_status, point, reference_qos, vector3
+    from auv_graph.ros_io import STATE_QOS, parse_status, point, reference_qos, vector3
 
     domain = 21
     scn = scenario(tmp_path, "nan")
@@ -101,7 +101,7 @@ def test_lockstep_plant_counts_missing_commands_and_goes_on(tmp_path):
     """A stand-in controller answers the first 40 steps, then goes silent."""
     from geometry_msgs.msg import PointStamped, Vector3Stamped
 
-    from auv_bringup.ros_io import STATE_QOS, stamp_ns, vector3
+    from auv_graph.ros_io import STATE_QOS, stamp_ns, vector3
 
     domain = 23
     scn = scenario(tmp_path, "missing", duration=4.0)

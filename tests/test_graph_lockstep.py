@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 from graph_util import VENV, params_file, ros_env, scenario
 
-from auv_bringup.closed_loop import run
-from auv_bringup.scenario import load_scenario
+from auv_experiments.closed_loop import run
+from auv_experiments.scenario import load_scenario
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(180)]
 HAS_RNF = importlib.util.find_spec("auv_rnf_controller.rnf_factory") is not None

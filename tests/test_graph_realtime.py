@@ -8,8 +8,8 @@ import subprocess
 import pytest
 from graph_util import VENV, ros_env, scenario
 
-from auv_bringup.closed_loop import run
-from auv_bringup.scenario import load_scenario
+from auv_experiments.closed_loop import run
+from auv_experiments.scenario import load_scenario
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
 DOMAIN = 20

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from scipy.signal import cont2discrete
 
-from auv_plant_sim.models import channel_sign, discretize, dive_model, steering_aij, steering_model
-from auv_plant_sim.params import available_sets, load_params
+from auv_vehicles.models import channel_sign, discretize, dive_model, steering_aij, steering_model
+from auv_vehicles.params import available_sets, load_params
 
 SETS = ["paper", "paper-literal", "remus100"]
 

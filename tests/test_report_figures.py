@@ -2,9 +2,9 @@
 
 import json
 
-from auv_bringup import report
-from auv_bringup.closed_loop import run
-from auv_bringup.suite import scenario_for
+from auv_experiments import report
+from auv_experiments.closed_loop import run
+from auv_experiments.suite import scenario_for
 
 
 def offline_run(channel, kind, seed=1, duration=20.0):

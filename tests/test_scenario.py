@@ -5,8 +5,8 @@ from pathlib import Path
 import pytest
 
 import auv_bringup
-from auv_bringup.closed_loop import build
-from auv_bringup.scenario import ScenarioError, load_scenario, scenario_from_dict
+from auv_experiments.closed_loop import build
+from auv_experiments.scenario import ScenarioError, load_scenario, scenario_from_dict
 
 SCENARIOS = sorted((Path(auv_bringup.__file__).parent / "scenarios").glob("*.yaml"))
 BASE = {"channel": "yaw", "reference": {"kind": "sine", "amplitude": 0.2, "period": 60}, "controller": {"kind": "lqi"}}

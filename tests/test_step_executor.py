@@ -17,7 +17,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 from std_msgs.msg import Float64
 
-from auv_bringup.step_executor import TAKE_BURST, StepExecutor
+from auv_graph.step_executor import TAKE_BURST, StepExecutor
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(60)]
 QOS = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)

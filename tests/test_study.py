@@ -5,7 +5,7 @@ import os
 
 import pytest
 
-from auv_bringup import study, suite
+from auv_experiments import study, suite
 
 
 def row(kind, rmse, seed=1, channel="yaw", stable=True, fallback=0):

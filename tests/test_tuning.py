@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from auv_bringup import tuning
-from auv_bringup.closed_loop import make_scenario_controller
-from auv_bringup.suite import scenario_for
-from auv_rnf_controller.factory import load_tuned_gains
+from auv_experiments import tuning
+from auv_experiments.closed_loop import make_scenario_controller
+from auv_experiments.suite import scenario_for
+from auv_rnf_controller.tuned_gains import load_tuned_gains
 
 
 def test_each_variant_scores_its_own_controller():

@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from auv_plant_sim.disturbance import DisturbanceConfig, GaussMarkov
-from auv_plant_sim.params import FinLimits, load_params
+from auv_vehicles.params import FinLimits, load_params
 from auv_plant_sim.servo import FinServos
 from auv_plant_sim.vehicle import Vehicle
 

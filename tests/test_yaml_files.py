@@ -7,7 +7,7 @@ import os
 import pytest
 import yaml
 
-from auv_plant_sim.yaml_files import read_yaml
+from auv_vehicles.yaml_files import read_yaml
 
 
 def test_an_edited_file_is_parsed_again(tmp_path):

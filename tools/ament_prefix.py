@@ -4,7 +4,7 @@ pip's editable installs put console scripts in ``bin/`` but skip setup.py's data
 so ``ros2 run`` (which looks for ``<prefix>/lib/<pkg>/<exe>`` under a prefix that has
 ``share/ament_index/resource_index/packages/<pkg>``) would not find them. This writes
 the resource marker, ``share/<pkg>/`` (package.xml, launch, config) and one executable
-per console script under ``lib/<pkg>/``.
+per console script under ``lib/<pkg>/``. Data folders are symlinks into the source tree.
 """
 
 from __future__ import annotations
@@ -17,6 +17,16 @@ from importlib.metadata import distribution
 from pathlib import Path
 
 
+def _link(src: Path, dst: Path) -> None:
+    """``dst`` -> ``src``, as ``colcon build --symlink-install`` does: an edit in the
+    source tree is what the installed share folder holds, with no re-install."""
+    if dst.is_symlink() or dst.is_file():
+        dst.unlink()
+    elif dst.is_dir():
+        shutil.rmtree(dst)
+    dst.symlink_to(src.resolve(), target_is_directory=True)
+
+
 def install_package(prefix: Path, pkg_dir: Path) -> list[Path]:
     """Write the ament layout for one package and return the executables written."""
     name = pkg_dir.name
@@ -26,9 +36,10 @@ def install_package(prefix: Path, pkg_dir: Path) -> list[Path]:
     share = prefix / "share" / name
     share.mkdir(parents=True, exist_ok=True)
     shutil.copy2(pkg_dir / "package.xml", share / "package.xml")
-    for src in (pkg_dir / "launch", pkg_dir / name / "config", pkg_dir / name / "scenarios"):
+    for src in (pkg_dir / "launch", pkg_dir / name / "config", pkg_dir / name / "scenarios",
+                pkg_dir / name / "vehicles"):
         if src.is_dir():
-            shutil.copytree(src, share / src.name, dirs_exist_ok=True)
+            _link(src, share / src.name)
     lib = prefix / "lib" / name
     lib.mkdir(parents=True, exist_ok=True)
     python = (prefix / "bin" / "python").absolute()

@@ -3,19 +3,22 @@
 <package format="3">
   <name>auv_bringup</name>
   <version>0.1.0</version>
-  <description>Scenarios, offline closed loop, launcher, bag recorder and player, analysis and the auv CLI</description>
+  <description>Launcher, launch files, configs, shipped scenarios, the paper job and the auv command</description>
   <maintainer email="maintainers@auv-rnf.org">AUV RNF maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>auv_graph</exec_depend>
+  <exec_depend>auv_plant_sim</exec_depend>
+  <exec_depend>auv_reference</exec_depend>
+  <exec_depend>auv_rnf_controller</exec_depend>
+  <exec_depend>auv_bag</exec_depend>
+  <exec_depend>auv_experiments</exec_depend>
   <exec_depend>rclpy</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
-  <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

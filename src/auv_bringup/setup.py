@@ -17,7 +17,7 @@ setup(
         ("share/" + package_name + "/config", glob(package_name + "/config/*.yaml")),
         ("share/" + package_name + "/scenarios", glob(package_name + "/scenarios/*.yaml")),
     ],
-    package_data={package_name: ["params/*.yaml", "scenarios/*.yaml", "config/*.yaml"]},
+    package_data={package_name: ['scenarios/*.yaml', 'config/*.yaml']},
     include_package_data=True,
     install_requires=["setuptools"],
     zip_safe=True,
@@ -27,8 +27,6 @@ setup(
     entry_points={
         "console_scripts": [
             'auv=auv_bringup.cli:main',
-            'recorder=auv_bringup.recorder_node:main',
-            'player=auv_bringup.player_node:main',
         ],
     },
 )

@@ -1,7 +1,5 @@
 """ament_python package auv_plant_sim: installs under lib/auv_plant_sim for ros2 run, and on PATH for the venv."""
 
-from glob import glob
-
 from setuptools import find_packages, setup
 
 package_name = "auv_plant_sim"
@@ -13,10 +11,8 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
-        ("share/" + package_name + "/launch", glob("launch/*.py")),
-        ("share/" + package_name + "/config", glob(package_name + "/config/*.yaml")),
     ],
-    package_data={package_name: ["params/*.yaml", "scenarios/*.yaml", "config/*.yaml"]},
+    package_data={package_name: []},
     include_package_data=True,
     install_requires=["setuptools"],
     zip_safe=True,

@@ -3,18 +3,16 @@
 <package format="3">
   <name>auv_reference</name>
   <version>0.1.0</version>
-  <description>Reference signals (sine, random, step, square, chirp, CSV) and the reference node</description>
+  <description>Reference signals (sine, random, step, square, chirp, CSV), their schema and publishing schedule, and the reference node</description>
   <maintainer email="maintainers@auv-rnf.org">AUV RNF maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>auv_graph</exec_depend>
   <exec_depend>rclpy</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>auv_bringup</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

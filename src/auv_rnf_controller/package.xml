@@ -3,20 +3,18 @@
 <package format="3">
   <name>auv_rnf_controller</name>
   <version>0.1.0</version>
-  <description>PID, LQI oracle and the robust neural feedback (RNF) controller with NARMA-L2 and RPROP, and the controller node</description>
+  <description>PID, depth cascade, LQI, the robust neural feedback (RNF) controller with NARMA-L2 and RPROP, the control loop core and the controller node</description>
   <maintainer email="maintainers@auv-rnf.org">AUV RNF maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>auv_vehicles</exec_depend>
+  <exec_depend>auv_graph</exec_depend>
   <exec_depend>rclpy</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>auv_bringup</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -13,10 +13,9 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
-        ("share/" + package_name + "/launch", glob("launch/*.py")),
         ("share/" + package_name + "/config", glob(package_name + "/config/*.yaml") + glob(package_name + "/config/*.npz")),
     ],
-    package_data={package_name: ["config/*.yaml", "config/*.npz"]},
+    package_data={package_name: ['config/*.yaml', 'config/*.npz']},
     include_package_data=True,
     install_requires=["setuptools"],
     zip_safe=True,

@@ -9,11 +9,11 @@ import sys
 import time
 from pathlib import Path
 
-from auv_bringup.scenario import ScenarioError
+from auv_experiments.scenario import ScenarioError
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    from auv_bringup import closed_loop
+    from auv_experiments import closed_loop
 
     out = Path(args.out)
     if args.suite:
@@ -21,7 +21,7 @@ def _simulate(args: argparse.Namespace) -> int:
     if not args.scenario:
         print("auv simulate: give a SCENARIO.yaml or --suite paper", file=sys.stderr)
         return 2
-    from auv_bringup.scenario import load_scenario
+    from auv_experiments.scenario import load_scenario
 
     scn = load_scenario(args.scenario)
     if args.seed is not None:
@@ -36,7 +36,7 @@ def _simulate(args: argparse.Namespace) -> int:
 
 
 def _suite(args: argparse.Namespace, out: Path) -> int:
-    from auv_bringup import study, suite
+    from auv_experiments import study, suite
 
     if args.suite not in ("paper", "adaptivity"):
         print(f"auv simulate: unknown suite '{args.suite}'; allowed: paper, adaptivity", file=sys.stderr)
@@ -71,7 +71,7 @@ def _rnf_kinds() -> list[str]:
 
 
 def _tune(args: argparse.Namespace) -> int:
-    from auv_bringup import tuning
+    from auv_experiments import tuning
 
     doc = tuning.tune_all(max_evals=args.max_evals, jobs=args.jobs,
                           channels=tuple(args.channels.split(",")), variants=tuple(args.variants.split(",")))
@@ -82,7 +82,7 @@ def _tune(args: argparse.Namespace) -> int:
 
 
 def _train(args: argparse.Namespace) -> int:
-    from auv_bringup import training
+    from auv_experiments import training
 
     if args.defaults:
         training.train_defaults()
@@ -90,15 +90,15 @@ def _train(args: argparse.Namespace) -> int:
     if not (args.scenario and args.out):
         print("auv train: give SCENARIO.yaml --out weights.npz, or --defaults", file=sys.stderr)
         return 2
-    from auv_bringup.scenario import load_scenario
+    from auv_experiments.scenario import load_scenario
 
     training.train(load_scenario(args.scenario), Path(args.out), loop=args.loop)
     return 0
 
 
 def _factors(args: argparse.Namespace) -> int:
-    from auv_bringup import factor_study as fs
-    from auv_bringup import figures, suite
+    from auv_experiments import factor_study as fs
+    from auv_experiments import figures, suite
 
     channels = args.channels.split(",")
     bad = sorted(set(channels) - set(fs.CHANNELS))
@@ -152,7 +152,7 @@ GRAPH_DURATION = 120.0
 
 
 def _run_paper(args: argparse.Namespace) -> int:
-    from auv_bringup import suite
+    from auv_experiments import suite
     from auv_bringup.paper import run_paper
 
     stamp = time.strftime("%Y%m%d-%H%M%S")
@@ -170,7 +170,7 @@ def _run_paper(args: argparse.Namespace) -> int:
 
 
 def _report(args: argparse.Namespace) -> int:
-    from auv_bringup.report import report
+    from auv_experiments.report import report
 
     files = report([Path(p) for p in args.runs], Path(args.out), ns=args.namespace)
     print(f"report: {files['markdown']}, {files['html']}, {files['metrics']}")
@@ -238,7 +238,7 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--out", required=True, help="output directory")
     rp.add_argument("--namespace", default="/auv", help="namespace of the recorded topics (default /auv)")
     rp.set_defaults(func=_report)
-    from auv_bringup.bag_cli import add_bag_commands
+    from auv_bag.cli import add_bag_commands
     from auv_bringup.launch_cli import add_launch_commands
 
     add_launch_commands(sub)

@@ -40,7 +40,7 @@ class Reading:
     north: float
     east: float
     depth: float  # down +
-    rudder: float  # measured fin angles, signs as in auv_plant_sim.models
+    rudder: float  # measured fin angles, signs as in auv_vehicles.models
     stern: float
 
 

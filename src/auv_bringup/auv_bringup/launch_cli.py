@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from auv_bringup.graph import MODES
+from auv_graph.contract import MODES
 
 
 def add_launch_commands(subparsers: argparse._SubParsersAction) -> None:
@@ -30,7 +30,7 @@ def add_launch_commands(subparsers: argparse._SubParsersAction) -> None:
 
 def _launch(args: argparse.Namespace) -> int:
     from auv_bringup.launcher import GraphOptions, launch_graph
-    from auv_bringup.scenario import ScenarioError, load_scenario
+    from auv_experiments.scenario import ScenarioError, load_scenario
 
     try:
         load_scenario(args.scenario)

@@ -30,7 +30,7 @@ from typing import TextIO
 CONFIG_DIR = Path(__file__).parent / "config"
 NODES = (("auv_reference", "reference"), ("auv_rnf_controller", "controller"), ("auv_plant_sim", "plant_sim"))
 PLANT = "plant_sim"
-RECORDER = ("auv_bringup", "recorder")
+RECORDER = ("auv_bag", "recorder")
 CHILD_ENV = {
     "PYTHONUNBUFFERED": "1",
     "RCUTILS_COLORIZED_OUTPUT": "0",

@@ -3,7 +3,7 @@
 Each graph run is one ``auv launch`` graph (every node its own process, lockstep),
 recorded into ``runs/<name>/bag``, on a domain id of its own so that parallel graphs do
 not see each other. The offline suite (every controller kind, the evaluation seeds) adds
-the table's statistics; the report (:mod:`auv_bringup.report`) rebuilds the graph runs
+the table's statistics; the report (:mod:`auv_experiments.report`) rebuilds the graph runs
 from their bags.
 """
 
@@ -19,8 +19,8 @@ from pathlib import Path
 
 import yaml
 
-from auv_bringup import suite
-from auv_bringup.scenario import Scenario
+from auv_experiments import suite
+from auv_experiments.scenario import Scenario
 
 DOMAIN_BASE = 80
 """Graph runs use ROS_DOMAIN_ID 80, 81, …: clear of the tests' 10–69."""
@@ -28,8 +28,8 @@ DOMAIN_BASE = 80
 
 def rnf_missing() -> str | None:
     """Why the RNF cannot run on every channel (factory not importable, no weights), or None."""
-    from auv_bringup.closed_loop import make_scenario_controller
-    from auv_bringup.scenario import ScenarioError
+    from auv_rnf_controller.control_loop import make_scenario_controller
+    from auv_experiments.scenario import ScenarioError
 
     try:
         from auv_rnf_controller import rnf_factory  # noqa: F401
@@ -110,7 +110,7 @@ class GraphRunner:
 def run_paper(out: Path, full: bool, seeds: Sequence[int], duration: float, jobs: int,
               rnf: bool) -> int:
     """The whole job into ``out``; 0 when every graph run finished, 1 otherwise."""
-    from auv_bringup.report import load_run, write_report
+    from auv_experiments.report import load_run, write_report
 
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     t0 = time.perf_counter()

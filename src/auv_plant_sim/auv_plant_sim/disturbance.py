@@ -14,6 +14,8 @@ from dataclasses import dataclass, fields
 import numpy as np
 from scipy.signal import lfilter
 
+from auv_graph.schema import Field, Section, number
+
 BLOCK = 4096
 
 
@@ -70,23 +72,9 @@ class DisturbanceConfig:
     noise_fins: float = 0.0             # [rad]
 
     @classmethod
-    def from_dict(cls, d: dict | None) -> DisturbanceConfig:
-        d = dict(d or {})
-        names = [f.name for f in fields(cls)]
-        bad = sorted(set(d) - set(names))
-        if bad:
-            raise ValueError(f"disturbance: unknown key(s) {bad}; allowed: {', '.join(names)}")
-        out = {}
-        for k, v in d.items():
-            v = float(v)
-            if not math.isfinite(v):
-                raise ValueError(f"disturbance.{k}: must be finite, got {v}")
-            if (k.endswith("sigma") or k.startswith("noise") or k == "current_speed") and v < 0:
-                raise ValueError(f"disturbance.{k}: must be >= 0, got {v}")
-            if k.endswith("tau") and v <= 0:
-                raise ValueError(f"disturbance.{k}: must be > 0 s, got {v}")
-            out[k] = v
-        return cls(**out)
+    def from_dict(cls, d: dict | None, where: str = "disturbance") -> DisturbanceConfig:
+        """From a scenario's ``disturbance`` section; ConfigError names a bad key's path."""
+        return cls(**DISTURBANCE.check(d, where))
 
 
 class Disturbances:
@@ -108,3 +96,20 @@ class Disturbances:
         c = self.cfg
         scale = np.array([c.noise_yaw, c.noise_pitch, c.noise_depth, c.noise_fins, c.noise_fins])
         return scale * self.noise_rng.standard_normal(5)
+
+
+def _field(name: str, default: float) -> Field:
+    unit = {"current_speed": "m/s", "current_direction": "rad", "vertical_current": "m/s",
+            "yaw_moment": "N·m", "pitch_moment": "N·m", "noise_yaw": "rad", "noise_pitch": "rad",
+            "noise_depth": "m", "noise_fins": "rad"}
+    if name.endswith("_tau"):
+        return number(default, "Gauss–Markov time constant", "s", lo=0.0, lo_open=True)
+    base = name.removesuffix("_sigma")
+    if name == "current_direction":
+        return number(default, "mean direction the current flows to, from north", "rad")
+    doc = "stationary standard deviation" if name.endswith("_sigma") else "level"
+    return number(default, doc, unit.get(base, ""), lo=0.0)
+
+
+DISTURBANCE = Section({f.name: _field(f.name, f.default) for f in fields(DisturbanceConfig)},
+                      "disturbance levels (zero sigma: that process off)")

@@ -1,7 +1,7 @@
 """The ``plant_sim`` node: the simulated vehicle behind the topics a real driver would serve.
 
 A thin shell over :class:`auv_plant_sim.vehicle.Vehicle` and the stepping rules of
-:mod:`auv_bringup.plant_loop`. Publishes ``state/attitude``, ``state/depth``,
+:mod:`auv_plant_sim.plant_loop`. Publishes ``state/attitude``, ``state/depth``,
 ``state/fins`` and ``sim/true_state`` each control step (and ``/clock`` in lockstep);
 subscribes ``cmd/fins``, and for the run log ``reference/<channel>`` and, for the RNF
 (the one controller that reports an NN prediction error and fallbacks),
@@ -21,8 +21,7 @@ from rclpy.clock import Clock, ClockType
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 
-from auv_bringup.closed_loop import make_vehicle
-from auv_bringup.graph import (
+from auv_graph.contract import (
     ATTITUDE,
     CLOCK,
     COMMAND,
@@ -40,8 +39,9 @@ from auv_bringup.graph import (
     reference_topic,
     step_ns,
 )
-from auv_bringup.plant_loop import LockstepPlant, RealtimePlant, Sample
-from auv_bringup.ros_io import (
+from auv_plant_sim.plant_loop import LockstepPlant, RealtimePlant, Sample, make_vehicle
+from auv_plant_sim.sections import SECTIONS
+from auv_graph.ros_io import (
     CLOCK_QOS,
     LOG_QOS,
     GraphNode,
@@ -71,7 +71,7 @@ DRAIN_S = 0.3
 
 class PlantNode(GraphNode):
     def __init__(self) -> None:
-        super().__init__("plant_sim", PARAMS)
+        super().__init__("plant_sim", PARAMS, SECTIONS)
         scn = self.scenario()
         if not self.lockstep:
             scn = self.scenario(plant_rate=self.p["rate_hz"], blame="rate_hz")

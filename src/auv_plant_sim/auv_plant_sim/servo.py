@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from auv_plant_sim.params import FinLimits
+from auv_vehicles.params import FinLimits
 
 
 class FinServos:

@@ -1,7 +1,7 @@
 """The ``reference`` node: publishes the scenario's reference ahead of time.
 
 A thin shell over :func:`auv_reference.signals.make_signal` (through
-:mod:`auv_bringup.closed_loop`, so the samples are the offline loop's floats). Each sample
+:mod:`auv_reference.schedule`, so the samples are the offline loop's floats). Each sample
 r(t_j) goes out on ``reference/<channel>`` (geometry_msgs/PointStamped, point.x = value,
 header.stamp = t_j) up to ``preview_steps + lead_steps`` control steps before t_j, and
 always more than ``preview_steps`` before, so the controller holds r(t_k) … r(t_k+P) when
@@ -16,18 +16,18 @@ import sys
 from geometry_msgs.msg import PointStamped
 from rosgraph_msgs.msg import Clock as ClockMsg
 
-from auv_bringup.closed_loop import make_reference, reference_window
-from auv_bringup.graph import (
+from auv_graph.contract import (
     CLOCK,
     FRAME_NED,
     MAX_LEAD,
-    ReferenceSchedule,
     grid_index,
     reference_depth,
     reference_topic,
     step_ns,
 )
-from auv_bringup.ros_io import (
+from auv_reference.schedule import ReferenceSchedule, make_reference, reference_window
+from auv_reference.spec import SECTIONS
+from auv_graph.ros_io import (
     CLOCK_QOS,
     GraphNode,
     Param,
@@ -46,7 +46,7 @@ PARAMS = (
 
 class ReferenceNode(GraphNode):
     def __init__(self) -> None:
-        super().__init__("reference", PARAMS)
+        super().__init__("reference", PARAMS, SECTIONS)
         if self.lockstep:
             use_sim_time(self)
         scn = self.scenario()

@@ -8,44 +8,24 @@ times (``at``, sweep and hold times, the CSV time column) count from ``start``.
 
 from __future__ import annotations
 
-import math
-import numbers
-import os
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from collections.abc import Mapping
 from typing import Any
 
-
-class _Required:
-    def __repr__(self) -> str:
-        return "REQUIRED"
+from auv_graph.schema import REQUIRED, ConfigError, Field, Section, integer, number
 
 
-REQUIRED: Any = _Required()
-"""Default of a parameter that the spec must give."""
+def Param(default: Any, rule: str, doc: str) -> Field:
+    """One spec parameter as a schema Field: its default (or REQUIRED), rule and meaning."""
+    nullable = default is None
+    if rule == "path":
+        return Field("path", default, doc, nullable=nullable)
+    if rule == "integer >= 0":
+        return integer(default, doc, lo=0, nullable=nullable)
+    bound = {"finite": {}, ">= 0": {"lo": 0.0}, "> 0": {"lo": 0.0, "lo_open": True}, ">= 1": {"lo": 1.0}}[rule]
+    return number(default, doc, **bound, nullable=nullable)
 
 
-@dataclass(frozen=True)
-class Param:
-    """One spec parameter: its default (or ``REQUIRED``), allowed range and meaning."""
-
-    default: Any
-    rule: str
-    doc: str
-
-    @property
-    def required(self) -> bool:
-        return self.default is REQUIRED
-
-
-_NUMBER_RULES: dict[str, Callable[[float], bool]] = {
-    "finite": lambda x: True,
-    ">= 0": lambda x: x >= 0,
-    "> 0": lambda x: x > 0,
-    ">= 1": lambda x: x >= 1,
-}
-
-_COMMON = {
+_COMMON: dict[str, Field] = {
     "offset": Param(0.0, "finite", "value before start, and the centre of the signal [rad or m]"),
     "start": Param(0.0, "finite", "time the signal begins [s]; kind-specific times count from here"),
 }
@@ -55,7 +35,7 @@ _PREFILTER = {
     "dt": Param(0.01, "> 0", "grid step on which the prefilter is discretised (exact ZOH) [s]"),
 }
 
-_KINDS: dict[str, dict[str, Param]] = {
+_KINDS: dict[str, dict[str, Field]] = {
     "sine": {
         "amplitude": Param(REQUIRED, ">= 0", "peak |r - offset| [rad or m]"),
         "period": Param(None, "> 0", "period [s]; give this or frequency_hz"),
@@ -92,70 +72,46 @@ _KINDS: dict[str, dict[str, Param]] = {
 }
 
 
-def signal_kinds() -> dict[str, dict[str, Param]]:
+def signal_kinds() -> dict[str, dict[str, Field]]:
     """Every signal kind and its parameters (common ones first) with defaults, rules and meanings."""
     return {kind: {**_COMMON, **params} for kind, params in _KINDS.items()}
 
 
-def parse_spec(spec: Mapping[str, Any]) -> tuple[str, dict[str, Any]]:
+def parse_spec(spec: Mapping[str, Any], where: str = "reference") -> tuple[str, dict[str, Any]]:
     """Validate ``spec`` and return its kind and every parameter of that kind, defaults filled in.
 
-    Raises ValueError naming the bad key and what it allows.
+    Raises ConfigError (a ValueError) naming the bad key's path (``where.key``) and what it allows.
     """
-    if not isinstance(spec, Mapping):
-        raise ValueError(f"reference spec must be a mapping with 'kind', got {type(spec).__name__}")
     kinds = signal_kinds()
-    kind = spec.get("kind")
-    if not isinstance(kind, str) or kind not in kinds:
-        raise ValueError(f"reference 'kind' {kind!r} is unknown; allowed: {', '.join(kinds)}")
-    schema = kinds[kind]
-    unknown = [key for key in spec if key != "kind" and key not in schema]
-    if unknown:
-        raise ValueError(f"{kind}: unknown parameter {unknown[0]!r}; allowed: {', '.join(schema)}")
-    params = {name: _resolve(kind, name, param, spec) for name, param in schema.items()}
-    _check_together(kind, params)
+    kind_field = Field("choice", REQUIRED, "the signal kind", choices=tuple(kinds))
+    if not isinstance(spec, Mapping):
+        raise ConfigError(f"{where}: must be a mapping with 'kind', got {type(spec).__name__}")
+    if "kind" not in spec:
+        raise ConfigError(f"{where}.kind: required; one of {', '.join(kinds)}")
+    kind = kind_field.check(spec["kind"], f"{where}.kind")
+    params = Section({"kind": kind_field, **kinds[kind]}).check(spec, where, fill=True)
+    params.pop("kind")
+    _check_together(kind, params, where)
     return kind, params
 
 
-def _resolve(kind: str, name: str, param: Param, spec: Mapping[str, Any]) -> Any:
-    if name not in spec:
-        if param.required:
-            raise ValueError(f"{kind}: missing required parameter {name!r} ({param.doc})")
-        return param.default
-    value = spec[name]
-    if value is None and param.default is None:
-        return None
-    return _check_value(kind, name, param.rule, value)
-
-
-def _check_value(kind: str, name: str, rule: str, value: Any) -> Any:
-    where = f"{kind} {name!r}"
-    if rule == "path":
-        if not isinstance(value, str | os.PathLike) or not str(value):
-            raise ValueError(f"{where} must be a file path, got {value!r}")
-        return value
-    if rule == "integer >= 0":
-        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
-            raise ValueError(f"{where} must be an integer >= 0, got {value!r}")
-        return int(value)
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{where} must be a number ({rule}), got {value!r}")
-    number = float(value)
-    if not math.isfinite(number):
-        raise ValueError(f"{where} must be finite ({rule}), got {value!r}")
-    if not _NUMBER_RULES[rule](number):
-        raise ValueError(f"{where} must be {rule}, got {value!r}")
-    return number
-
-
-def _check_together(kind: str, p: dict[str, Any]) -> None:
+def _check_together(kind: str, p: dict[str, Any], where: str) -> None:
     """Constraints that involve more than one parameter."""
     if kind == "sine" and (p["period"] is None) == (p["frequency_hz"] is None):
         raise ValueError("sine: give exactly one of 'period' [s] or 'frequency_hz' [Hz]")
     if kind == "random":
         if p["hold_min"] > p["hold_max"]:
-            raise ValueError(f"random 'hold_min' ({p['hold_min']}) must be <= 'hold_max' ({p['hold_max']})")
+            raise ConfigError(f"{where}: random 'hold_min' ({p['hold_min']}) must be <= 'hold_max' ({p['hold_max']})")
         if p["dt"] > p["hold_min"]:
-            raise ValueError(f"random 'dt' ({p['dt']}) must be <= 'hold_min' ({p['hold_min']})")
+            raise ConfigError(f"{where}: random 'dt' ({p['dt']}) must be <= 'hold_min' ({p['hold_min']})")
     if kind == "square" and p["omega_n"] is not None and p["dt"] > p["period"] / 2:
-        raise ValueError(f"square 'dt' ({p['dt']}) must be <= 'period' / 2 ({p['period'] / 2})")
+        raise ConfigError(f"{where}: square 'dt' ({p['dt']}) must be <= 'period' / 2 ({p['period'] / 2})")
+
+
+def check_reference(value: Any, path: str = "reference", header: Mapping[str, Any] | None = None) -> None:
+    """The scenario's ``reference`` section, as every entry point checks it."""
+    parse_spec(value, path)
+
+
+SECTIONS = {"reference": check_reference}
+"""What the reference node checks of a scenario besides the header."""

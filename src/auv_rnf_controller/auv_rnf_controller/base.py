@@ -17,7 +17,7 @@ depth     depth z (down +)       stern-plane command  −sign of b_q (ż = −u�
 
 Every controller works on "positive-gain" error coordinates: it computes a correction
 ``v`` that should raise ``y`` and commands ``u = plant_sign · v``. That sign is derived
-from the model once (:func:`auv_plant_sim.models.channel_sign`) and written down here
+from the model once (:func:`auv_vehicles.models.channel_sign`) and written down here
 only.
 """
 
@@ -29,24 +29,10 @@ from typing import Protocol
 
 import numpy as np
 
-CHANNELS = ("rudder", "yaw", "pitch", "depth")
+from auv_graph.contract import CHANNELS, Measurements
 
-
-@dataclass(frozen=True)
-class Measurements:
-    """What a vehicle (simulated or real) reports; angles in rad, depth in m (down +)."""
-
-    roll: float = 0.0
-    pitch: float = 0.0
-    yaw: float = 0.0
-    depth: float = 0.0
-    rudder: float = 0.0
-    stern: float = 0.0
-
-    def output(self, channel: str) -> float:
-        """The measured output of a control channel."""
-        return {"rudder": self.rudder, "yaw": self.yaw, "pitch": self.pitch, "depth": self.depth}[channel]
-
+__all__ = ["CHANNELS", "ControlOutput", "Controller", "Measurements", "Observation", "channel_error",
+           "wrap_angle"]
 
 @dataclass(frozen=True)
 class Observation:

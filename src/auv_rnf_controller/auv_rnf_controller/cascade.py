@@ -11,7 +11,10 @@ from __future__ import annotations
 from dataclasses import replace
 
 from auv_rnf_controller.base import Controller, ControlOutput, Observation
-from auv_rnf_controller.pid import Pid
+from auv_rnf_controller.pid import Pid, PidGains
+from auv_vehicles.params import VehicleParams
+
+THETA_MAX = 0.35  # rad: pitch reference limit of the depth cascade (20°)
 
 
 class DepthCascade:
@@ -45,3 +48,10 @@ class DepthCascade:
         status["outer_saturated"] = correction.status.get("saturated", 0.0)
         return ControlOutput(out.u, status)
 
+
+
+def depth_cascade(outer_gains: PidGains, inner: Controller, p: VehicleParams, dt: float,
+                  feedforward: bool) -> DepthCascade:
+    """Outer depth PID (plant sign −1: deeper needs nose down) around an inner pitch controller."""
+    outer = Pid("depth", outer_gains, dt, THETA_MAX, -1.0 if p["u0"] > 0 else 1.0)
+    return DepthCascade(outer, inner, p["u0"], feedforward)

@@ -1,7 +1,7 @@
 """The ``controller`` node: any controller kind of the factory, answering each measurement.
 
 A thin shell over :func:`auv_rnf_controller.factory.make_controller` (through
-:mod:`auv_bringup.closed_loop`) and the guards of :mod:`auv_bringup.control_loop`.
+:mod:`auv_experiments.closed_loop`) and the guards of :mod:`auv_rnf_controller.control_loop`.
 Subscribes the measurement parts its channel and kind read (``state/attitude`` for yaw
 and pitch, ``state/attitude`` and ``state/depth`` for depth, ``state/fins`` for the
 rudder and for the RNF's fin-rate guard, ``sim/true_state`` for the LQI oracle) and
@@ -28,9 +28,9 @@ from geometry_msgs.msg import PointStamped, Vector3Stamped
 from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
 
-from auv_bringup.closed_loop import make_scenario_controller
-from auv_bringup.control_loop import Answer, ControlLoop
-from auv_bringup.graph import (
+from auv_rnf_controller.control_loop import Answer, ControlLoop, make_scenario_controller
+from auv_rnf_controller.settings import SECTIONS
+from auv_graph.contract import (
     ATTITUDE,
     COMMAND,
     DEPTH,
@@ -44,7 +44,7 @@ from auv_bringup.graph import (
     reference_topic,
     step_ns,
 )
-from auv_bringup.ros_io import (
+from auv_graph.ros_io import (
     GraphNode,
     Param,
     joint_positions,
@@ -65,7 +65,7 @@ PARAMS = (
 
 class ControllerNode(GraphNode):
     def __init__(self) -> None:
-        super().__init__("controller", PARAMS)
+        super().__init__("controller", PARAMS, SECTIONS)
         scn = self.scenario()
         self.kind = scn.controller["kind"]
         ctrl = make_scenario_controller(scn)

@@ -17,8 +17,9 @@ In the spirit of ros2_control's control_toolbox PID, every limit spelled out:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
+from auv_graph.schema import ConfigError, Section, integer, number
 from auv_rnf_controller.base import ControlOutput, Observation, channel_error, wrap_angle
 
 
@@ -34,26 +35,24 @@ class PidGains:
 
     @classmethod
     def from_dict(cls, d: dict, where: str = "pid") -> PidGains:
-        names = [f.name for f in fields(cls)]
-        bad = sorted(set(d) - set(names))
-        if bad:
-            raise ValueError(f"{where}: unknown key(s) {bad}; allowed: {', '.join(names)}")
-        if "kp" not in d:
-            raise ValueError(f"{where}: 'kp' is required")
-        out = dict(d)
-        for k, v in out.items():
-            if v is None:
-                continue
-            if not math.isfinite(float(v)):
-                raise ValueError(f"{where}.{k}: must be finite, got {v}")
-            if k in ("kp", "ki", "kd", "kff_rate") and float(v) < 0:
-                raise ValueError(f"{where}.{k}: must be >= 0, got {v}")
-            if k in ("derivative_filter", "tracking_time") and float(v) <= 0:
-                raise ValueError(f"{where}.{k}: must be > 0, got {v}")
-        if int(out.get("preview_steps", 0)) < 0:
-            raise ValueError(f"{where}.preview_steps: must be >= 0, got {out['preview_steps']}")
-        out["preview_steps"] = int(out.get("preview_steps", 0))
+        """From a mapping (a scenario's gains, the tuned gains file); ConfigError names a bad key's path."""
+        out = PID_GAINS.check(d, where)
+        if out.get("kp") is None:
+            raise ConfigError(f"{where}.kp: required (the proportional gain)")
         return cls(**out)
+
+
+PID_GAINS = Section({
+    "kp": number(None, "proportional gain [u per unit of error]", lo=0.0),
+    "ki": number(0.0, "integral gain [u per unit of error·s]", lo=0.0),
+    "kd": number(0.0, "derivative gain [u per unit of error/s]", lo=0.0),
+    "derivative_filter": number(10.0, "N: derivative filter bandwidth N·Kp/Kd", lo=0.0, lo_open=True),
+    "tracking_time": number(None, "anti-windup tracking time Tt (null: sqrt(Ti·Td), or Ti/2)", "s", lo=0.0,
+                            lo_open=True, nullable=True),
+    "preview_steps": integer(0, "reference samples the error looks ahead", lo=0, hi=1000),
+    "kff_rate": number(0.0, "reference-rate feedforward gain", lo=0.0),
+}, "PID gains")
+"""PID gains as a config section (scenario ``gains``, ``outer``, the tuned gains file)."""
 
 
 class Pid:

@@ -28,64 +28,64 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
 import numpy as np
 
+from auv_graph.schema import Section, choice, flag, integer, number
 from auv_rnf_controller.base import CHANNELS, ControlOutput, Observation, channel_error, wrap_angle
 from auv_rnf_controller.narma_l2 import Dataset, NarmaConfig, NarmaL2, reference_target
 from auv_rnf_controller.rprop import Rprop
 
 MODES = ("rnf", "pd", "excite")
 DERIVATIVES = ("measurement", "error")
-_INF = math.inf
 
-# name: (kind, low, high, low inclusive) for numbers, or ("choice", allowed) for strings.
-_SPEC: dict[str, tuple] = {
-    "channel": ("choice", CHANNELS),
-    "dt": ("float", 0.0, _INF, False),
-    "kp": ("float", 0.0, _INF, True),
-    "kd": ("float", 0.0, _INF, True),
-    "r_decay": ("float", 0.0, _INF, True),
-    "derivative": ("choice", DERIVATIVES),
-    "d_filter_tau": ("float", 0.0, _INF, True),
-    "u_max": ("float", 0.0, _INF, False),
-    "mode": ("choice", MODES),
-    "nn_period": ("int", 1, 1000, True),
-    "d": ("int", 1, 50, True),
-    "n_y": ("int", 1, 20, True),
-    "n_u": ("int", 1, 20, True),
-    "n_r": ("int", 1, 20, True),
-    "n_hidden": ("int", 1, 200, True),
-    "increments": ("bool",),
-    "y_level": ("optbool",),
-    "g_min": ("float", 0.0, _INF, False),
-    "g_max": ("float", 0.0, _INF, False),
-    "rho": ("float", 0.0, 1.0, True),
-    "bias_tau": ("float", 0.0, _INF, True),
-    "lam_du": ("float", 0.0, _INF, True),
-    "u_nn_max": ("float", 0.0, _INF, True),
-    "du_nn_max": ("float", 0.0, _INF, False),
-    "window": ("int", 20, 100000, True),
-    "online": ("bool",),
-    "online_iters": ("int", 0, 100, True),
-    "online_g": ("bool",),
-    "online_min_rows": ("int", 1, 100000, True),
-    "online_delta0": ("float", 0.0, _INF, False),
-    "online_delta_max": ("float", 0.0, _INF, False),
-    "alpha": ("optfloat", -20.0, 20.0, True),
-    "online_alpha": ("optfloat", -20.0, 20.0, True),
-    "pred_err_max": ("float", 0.0, _INF, False),
-    "pred_err_tau": ("float", 0.0, _INF, False),
-    "sat_max": ("float", 0.0, 1.0, False),
-    "rate_max": ("float", 0.0, _INF, False),
-    "rate_sat_max": ("float", 0.0, 1.0, False),
-    "pretrain_iters": ("int", 1, 10**7, True),
-    "dither_amplitude": ("float", 0.0, _INF, True),
-    "dither_hold": ("int", 1, 10000, True),
-    "seed": ("int", 0, 2**63 - 1, True),
+_FIELDS = {
+    "channel": choice(None, CHANNELS),
+    "dt": number(None, lo=0.0, lo_open=True),
+    "kp": number(None, lo=0.0),
+    "kd": number(None, lo=0.0),
+    "r_decay": number(None, lo=0.0),
+    "derivative": choice(None, DERIVATIVES),
+    "d_filter_tau": number(None, lo=0.0),
+    "u_max": number(None, lo=0.0, lo_open=True),
+    "mode": choice(None, MODES),
+    "nn_period": integer(None, lo=1, hi=1000),
+    "d": integer(None, lo=1, hi=50),
+    "n_y": integer(None, lo=1, hi=20),
+    "n_u": integer(None, lo=1, hi=20),
+    "n_r": integer(None, lo=1, hi=20),
+    "n_hidden": integer(None, lo=1, hi=200),
+    "increments": flag(None),
+    "y_level": flag(None, nullable=True),
+    "g_min": number(None, lo=0.0, lo_open=True),
+    "g_max": number(None, lo=0.0, lo_open=True),
+    "rho": number(None, lo=0.0, hi=1.0),
+    "bias_tau": number(None, lo=0.0),
+    "lam_du": number(None, lo=0.0),
+    "u_nn_max": number(None, lo=0.0),
+    "du_nn_max": number(None, lo=0.0, lo_open=True),
+    "window": integer(None, lo=20, hi=100000),
+    "online": flag(None),
+    "online_iters": integer(None, lo=0, hi=100),
+    "online_g": flag(None),
+    "online_min_rows": integer(None, lo=1, hi=100000),
+    "online_delta0": number(None, lo=0.0, lo_open=True),
+    "online_delta_max": number(None, lo=0.0, lo_open=True),
+    "alpha": number(None, lo=-20.0, hi=20.0, nullable=True),
+    "online_alpha": number(None, lo=-20.0, hi=20.0, nullable=True),
+    "pred_err_max": number(None, lo=0.0, lo_open=True),
+    "pred_err_tau": number(None, lo=0.0, lo_open=True),
+    "sat_max": number(None, lo=0.0, lo_open=True, hi=1.0),
+    "rate_max": number(None, lo=0.0, lo_open=True),
+    "rate_sat_max": number(None, lo=0.0, lo_open=True, hi=1.0),
+    "pretrain_iters": integer(None, lo=1, hi=10**7),
+    "dither_amplitude": number(None, lo=0.0),
+    "dither_hold": integer(None, lo=1, hi=10000),
+    "seed": integer(None, lo=0, hi=2**63 - 1),
 }
+"""The range of every RnfConfig setting (defaults: the dataclass's)."""
 
 
 @dataclass(frozen=True)
@@ -137,8 +137,8 @@ class RnfConfig:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        for name, spec in _SPEC.items():
-            _check(name, getattr(self, name), spec)
+        for name, f in _FIELDS.items():
+            f.check(getattr(self, name), f"rnf.{name}")
         if self.online_delta0 > self.online_delta_max:
             raise ValueError(f"rnf.online_delta0: must be <= online_delta_max ({self.online_delta_max}), "
                              f"got {self.online_delta0}")
@@ -146,18 +146,9 @@ class RnfConfig:
             raise ValueError(f"rnf.g_max: must be > g_min ({self.g_min}), got {self.g_max}")
 
     @classmethod
-    def from_dict(cls, d: dict | None) -> RnfConfig:
+    def from_dict(cls, d: dict | None, where: str = "rnf") -> RnfConfig:
         """Build from a mapping (e.g. a scenario's ``controller`` block); unknown keys are errors."""
-        d = dict(d or {})
-        names = [f.name for f in fields(cls)]
-        bad = sorted(set(d) - set(names))
-        if bad:
-            raise ValueError(f"rnf: unknown key(s) {bad}; allowed: {', '.join(names)}")
-        for k, v in d.items():
-            _check(k, v, _SPEC[k])
-        out = {k: (float(v) if _SPEC[k][0] in ("float", "optfloat") and v is not None else v)
-               for k, v in d.items()}
-        return cls(**out)
+        return cls(**RNF_SETTINGS.check(d, where))
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -173,30 +164,9 @@ class RnfConfig:
                            d=self.d, increments=self.increments, y_level=level, g_sign=1.0, g_min=self.g_min)
 
 
-def _check(name: str, value: object, spec: tuple) -> None:
-    kind = spec[0]
-    if kind == "choice":
-        if value not in spec[1]:
-            raise ValueError(f"rnf.{name}: must be one of {', '.join(spec[1])}, got {value!r}")
-        return
-    if kind in ("bool", "optbool"):
-        if not (isinstance(value, bool) or (kind == "optbool" and value is None)):
-            allowed = "true, false or null" if kind == "optbool" else "true or false"
-            raise ValueError(f"rnf.{name}: must be {allowed}, got {value!r}")
-        return
-    if kind == "optfloat" and value is None:
-        return
-    low, high, low_incl = spec[1], spec[2], spec[3]
-    is_int = isinstance(value, (int, np.integer)) and not isinstance(value, bool)
-    is_num = is_int or isinstance(value, (float, np.floating))
-    if kind == "int" and not is_int:
-        raise ValueError(f"rnf.{name}: must be an integer in [{low}, {high}], got {value!r}")
-    if not is_num or not math.isfinite(float(value)):
-        raise ValueError(f"rnf.{name}: must be a finite number, got {value!r}")
-    v = float(value)
-    if not ((v >= low if low_incl else v > low) and v <= high):
-        lb = "[" if low_incl else "("
-        raise ValueError(f"rnf.{name}: must be in {lb}{low}, {high}], got {value!r}")
+RNF_SETTINGS = Section({f.name: replace(_FIELDS[f.name], default=f.default) for f in fields(RnfConfig)},
+                       "every RNF setting (docs/rnf.md)")
+"""The RNF's settings as a config section, each with its RnfConfig default."""
 
 
 class _Rows:

@@ -15,10 +15,12 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from auv_plant_sim.models import channel_sign
-from auv_plant_sim.params import VehicleParams
+from auv_vehicles.models import channel_sign
+from auv_vehicles.params import VehicleParams
 from auv_rnf_controller.base import Controller
+from auv_rnf_controller.cascade import depth_cascade
 from auv_rnf_controller.rnf import RnfConfig, RnfController
+from auv_rnf_controller.tuned_gains import load_tuned_gains, tuned
 
 CONFIG_DIR = Path(__file__).parent / "config"
 RESERVED = ("kind", "weights", "outer")
@@ -91,8 +93,6 @@ def make_rnf(spec: dict, channel: str, params: VehicleParams, dt: float) -> Cont
 
 def rnf_cascade(inner: Controller, spec: dict, params: VehicleParams, dt: float) -> Controller:
     """The depth cascade of the RNF: its outer PID (``outer``, else the tuned one) around ``inner``."""
-    from auv_rnf_controller.factory import _tuned, depth_cascade, load_tuned_gains
-
     variant = "rnf" if "depth_outer" in load_tuned_gains()["gains"].get("rnf", {}) else "ff"
-    outer = _tuned(variant, "depth_outer", {"depth_outer": spec.get("outer") or {}})
+    outer = tuned(variant, "depth_outer", {"depth_outer": spec.get("outer") or {}})
     return depth_cascade(outer, inner, params, dt, feedforward=True)

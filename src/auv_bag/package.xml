@@ -1,0 +1,22 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>auv_bag</name>
+  <version>0.1.0</version>
+  <description>rosbag2-layout MCAP bags: writer, reader, reindex, info, and the recorder and player nodes (any ROS 2 topics)</description>
+  <maintainer email="maintainers@auv-rnf.org">AUV RNF maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>auv_graph</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <!-- mcap, mcap_ros2 (mcap-ros2-support), zstandard and lz4 have no rosdep key: pip install them (README) -->
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,102 @@
+"""Time series of one control channel, rebuilt from a bag of the graph's topics.
+
+Rows are the control steps: a row is kept for every stamp at which the bag holds the
+measurement, the reference and the command (lockstep bags hold all three for every
+step). The fin angle is the noise-free one from ``sim/true_state`` when recorded (what
+the offline loop records), else the measured ``state/fins``. Metrics are then
+:func:`auv_graph.metrics.compute_metrics`, the same code as offline.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from auv_bag.reader import iter_decoded
+from auv_graph.metrics import compute_metrics
+from auv_experiments.scenario import Scenario
+
+_FIN_AXIS = {"rudder": "x", "yaw": "x", "pitch": "y", "depth": "y"}
+_TRUE_FIN = {"rudder": "rudder", "yaw": "rudder", "pitch": "stern", "depth": "stern"}
+
+
+def _stamp(msg) -> int:
+    return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+
+
+def _topic(ns: str, name: str) -> str:
+    return f"{ns.rstrip('/')}/{name}" if ns else f"/{name}"
+
+
+def _output(channel: str, topic: str, msg, ns: str) -> float | None:
+    if channel == "depth" and topic == _topic(ns, "state/depth"):
+        return float(msg.point.z)
+    if channel == "rudder" and topic == _topic(ns, "state/fins"):
+        return float(msg.vector.x)
+    if topic == _topic(ns, "state/attitude") and channel in ("yaw", "pitch"):
+        return float(msg.vector.z if channel == "yaw" else msg.vector.y)
+    return None
+
+
+def _status_value(msg, key: str) -> float:
+    for status in msg.status:
+        for kv in status.values:
+            if kv.key == key:
+                try:
+                    return float(kv.value)
+                except ValueError:
+                    return math.nan
+    return math.nan
+
+
+def series_from_bag(bag: str | Path, channel: str, ns: str = "/auv") -> dict[str, np.ndarray]:
+    """t, ref, y, u, fin (and nn_pred_err) per control step, keyed by the step's stamp."""
+    cols: dict[str, dict[int, float]] = {k: {} for k in ("ref", "y", "u", "fin_meas", "fin_true", "nn")}
+    ref_topic, cmd_topic = _topic(ns, f"reference/{channel}"), _topic(ns, "cmd/fins")
+    axis = _FIN_AXIS[channel]
+    for raw, msg in iter_decoded(bag):
+        topic = raw.topic
+        if topic == ref_topic:
+            cols["ref"][_stamp(msg)] = float(msg.point.x)
+        elif topic == cmd_topic:
+            cols["u"][_stamp(msg)] = float(getattr(msg.vector, axis))
+        elif topic == _topic(ns, "sim/true_state"):
+            cols["fin_true"][_stamp(msg)] = float(msg.position[list(msg.name).index(_TRUE_FIN[channel])])
+        elif topic == _topic(ns, "controller/status"):
+            cols["nn"][_stamp(msg)] = _status_value(msg, "nn_pred_err")
+        else:
+            if topic == _topic(ns, "state/fins"):
+                cols["fin_meas"][_stamp(msg)] = float(getattr(msg.vector, axis))
+            y = _output(channel, topic, msg, ns)
+            if y is not None:
+                cols["y"][_stamp(msg)] = y
+    fin = cols["fin_true"] or cols["fin_meas"]
+    stamps = sorted(set(cols["y"]) & set(cols["ref"]) & set(cols["u"]) & set(fin))
+    out = {
+        "t": np.array([s * 1e-9 for s in stamps]),
+        "ref": np.array([cols["ref"][s] for s in stamps]),
+        "y": np.array([cols["y"][s] for s in stamps]),
+        "u": np.array([cols["u"][s] for s in stamps]),
+        "fin": np.array([fin[s] for s in stamps]),
+        "nn_pred_err": np.array([cols["nn"].get(s, math.nan) for s in stamps]),
+    }
+    return out
+
+
+def metrics_from_bag(bag: str | Path, scn: Scenario, ns: str = "/auv") -> dict:
+    """The offline metrics of a recorded run, with the scenario's settle time and fin limit."""
+    return metrics_from_series(series_from_bag(bag, scn.channel, ns), scn)
+
+
+def metrics_from_series(s: dict[str, np.ndarray], scn: Scenario) -> dict:
+    """:func:`metrics_from_bag` of series already read (the times are put back on the grid)."""
+    s = dict(s)
+    if s["t"].size:
+        k = np.round(s["t"] / scn.control_dt).astype(np.int64)
+        s["t"] = k * scn.control_dt
+    nn = s["nn_pred_err"] if np.any(np.isfinite(s["nn_pred_err"])) else None
+    diverged = s["t"].size < scn.steps
+    return compute_metrics(scn.channel, s["t"], s["ref"], s["y"], s["u"], s["fin"],
+                           scn.vehicle_params().fins.max_angle, scn.settle_time, diverged, nn)

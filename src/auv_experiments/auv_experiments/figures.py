@@ -1,0 +1,124 @@
+"""Paper-style figures: per channel and reference, panels uncontrolled / PID / RNF.
+
+Each panel shows the reference against the response (degrees for angles, metres for
+depth, positive down drawn downwards as a depth axis), the fin angle with its
+saturation limits, and the tracking error, so a reader sees at a glance what the
+paper's Figures 6–12 show and what they leave out.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from auv_graph.metrics import tracking_error  # noqa: E402
+from auv_experiments.suite import display_unit  # noqa: E402
+
+LABELS = {"rudder": "rudder angle δr", "yaw": "yaw ψ", "pitch": "pitch θ", "depth": "depth z"}
+FIN = {"rudder": "rudder δr", "yaw": "rudder δr", "pitch": "stern planes δs", "depth": "stern planes δs"}
+KIND_TITLES = {"none": "uncontrolled (fins neutral)", "pid-table3": "PID, Table 3 gains",
+               "pid-tuned": "PID, tuned", "pid-tuned-ff": "PID, tuned + preview", "lqi": "LQI oracle",
+               "rnf": "RNF (PD + NARMA-L2)"}
+STYLE = {"ref": dict(color="black", lw=1.2, ls="--", label="reference"),
+         "y": dict(color="tab:blue", lw=1.2, label="response"),
+         "fin": dict(color="tab:orange", lw=0.9, label="fin angle"),
+         "lim": dict(color="tab:red", lw=0.8, ls=":", label="fin limit")}
+
+
+def _panel(axes, run: dict, u_max: float) -> None:
+    s, m, ch = run["series"], run["metrics"], run["channel"]
+    k, unit = display_unit(ch)
+    t = np.asarray(s["t"])
+    ax, axf, axe = axes
+    ax.plot(t, np.asarray(s["ref"]) * k, **STYLE["ref"])
+    ax.plot(t, np.asarray(s["y"]) * k, **STYLE["y"])
+    ref_span = max(float(np.nanmax(np.abs(np.asarray(s["ref"]) * k))), 1e-6)
+    lim = 1.8 * ref_span
+    ax.set_ylim(-lim, lim)
+    title = KIND_TITLES.get(run["controller"], run["controller"])
+    rmse = m.get("rmse", math.nan)
+    verdict = f"RMSE {rmse * k:.3g} {unit}" if rmse is not None and math.isfinite(rmse) else "diverged"
+    if m.get("diverged") or not m.get("stable", True):
+        t_end = float(t[-1]) if t.size else 0.0
+        ax.axvline(t_end, color="tab:red", lw=0.8)
+        ax.annotate(f"left the model's range at t = {t_end:.0f} s", xy=(0.03, 0.06), xycoords="axes fraction",
+                    color="tab:red", fontsize=8)
+    if ch == "depth":
+        ax.invert_yaxis()
+    ax.set_title(f"{title}: {verdict}", fontsize=9)
+    ax.set_ylabel(f"{LABELS[ch]} [{unit}]" + (" (down)" if ch == "depth" else ""))
+    axf.plot(t, np.degrees(s["fin"]), **STYLE["fin"])
+    for sign in (1, -1):
+        axf.axhline(sign * math.degrees(u_max), **(STYLE["lim"] | ({} if sign > 0 else {"label": None})))
+    axf.set_ylabel(f"{FIN[ch]} [deg]")
+    axf.set_ylim(-1.25 * math.degrees(u_max), 1.25 * math.degrees(u_max))
+    err = tracking_error(ch, s["ref"], s["y"]) * k
+    axe.plot(t, err, color="tab:green", lw=0.9, label="error")
+    axe.axhline(0, color="grey", lw=0.5)
+    finite = err[np.isfinite(err)]
+    if finite.size and np.max(np.abs(finite)) > lim:
+        axe.set_ylim(-lim, lim)
+    axe.set_ylabel(f"error [{unit}]")
+    axe.set_xlabel("time [s]")
+    for a in axes:
+        a.grid(alpha=0.3)
+
+
+def channel_figure(runs: list[dict], path: Path, u_max: float) -> Path:
+    """One figure: a column per run (e.g. none, PID, RNF) with response, fin and error rows."""
+    ch, ref = runs[0]["channel"], runs[0]["reference"]
+    fig, axes = plt.subplots(3, len(runs), figsize=(4.6 * len(runs), 7.2), sharex=True, squeeze=False,
+                             gridspec_kw={"height_ratios": [2.2, 1, 1]})
+    for j, run in enumerate(runs):
+        _panel(axes[:, j], run, u_max)
+    axes[0, 0].legend(loc="upper right", fontsize=7)
+    axes[1, 0].legend(loc="upper right", fontsize=7)
+    fig.suptitle(f"{LABELS[ch]}, {ref} reference (paper set, seed {runs[0].get('seed', '?')}; RMSE after the "
+                 "30 s settling time)", fontsize=11)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def factor_figure(channel: str, lines: list[tuple], path: Path, marks: dict[str, float] | None = None) -> Path:
+    """The factor study of one channel: each setting's mean RMSE per plant, the first setting's
+    (the shipped RNF's) nominal RMSE as a reference line, and ``marks`` (label → RMSE in SI,
+    e.g. the goal) as dashed lines; a diverged cell is drawn full, hatched."""
+    from auv_experiments.factor_study import plant_labels, unit
+
+    name, scale = unit(channel)
+    plants = plant_labels(lines[0][1])
+    labels = [f"{s.factor}: {s.label}" for s, _ in lines]
+    vals = np.array([[m[f"rmse {p}"] * scale for p in plants] for _, m in lines])
+    finite = vals[np.isfinite(vals)]
+    top = 1.1 * float(finite.max()) if finite.size else 1.0
+    fig, ax = plt.subplots(figsize=(10, 0.32 * len(lines) + 1.5))
+    y = np.arange(len(lines))
+    h = 0.8 / len(plants)
+    for j, p in enumerate(plants):
+        v = vals[:, j]
+        bad = ~np.isfinite(v)
+        ax.barh(y + j * h, np.where(bad, top, v), h, label=p, color=f"C{j}")
+        if bad.any():
+            ax.barh((y + j * h)[bad], top, h, color="none", edgecolor="k", hatch="//")
+    ax.axvline(vals[0, 0], color="k", lw=0.8, ls=":", label=f"{labels[0]} ({plants[0]})")
+    for i, (label, v) in enumerate((marks or {}).items()):
+        ax.axvline(v * scale, color=f"C{len(plants) + i}", lw=1.0, ls="--", label=label)
+    ax.set_yticks(y + 0.4 - h / 2, labels, fontsize=7)
+    ax.invert_yaxis()
+    ax.set_xlim(0, top)
+    ax.set_xlabel(f"mean RMSE [{name}] (tuning seeds; hatched: diverged)")
+    ax.set_title(f"RNF factor study, {channel}")
+    ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -1,0 +1,188 @@
+"""The paper's experiment as a matrix of scenarios, run in parallel, summarised in one table.
+
+Channels rudder, yaw, pitch, depth × references sine, random × controller kinds × the
+five evaluation seeds, on the ``paper`` set with random current and moment
+disturbances. Tuning (``auv tune``) uses :data:`TUNING_SEEDS`, disjoint from
+:data:`EVAL_SEEDS`, so no baseline is scored on the seeds it was tuned on.
+
+Disturbance levels: Gauss–Markov yaw and pitch moments σ = 10 N·m (τ = 5 s), a 0.3 m/s
+current varying by σ = 0.1 m/s and 0.3 rad in direction, a vertical current σ = 0.05 m/s,
+and navigation-grade sensor noise. The LQI oracle stays stable on every evaluation and tuning seed
+at these levels (tests/test_suite_levels.py checks it); much larger moments saturate
+the fins and the open-loop unstable yaw runs away for every controller, the oracle too.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections import defaultdict
+from collections.abc import Callable, Iterable
+from multiprocessing import get_context
+
+from auv_experiments.scenario import Scenario, scenario_from_dict
+
+EVAL_SEEDS = (1, 2, 3, 4, 5)
+TUNING_SEEDS = (101, 102, 103)
+CHANNELS = ("rudder", "yaw", "pitch", "depth")
+REFERENCE_KINDS = ("sine", "random")
+BASELINE_KINDS = ("none", "pid-table3", "pid-tuned", "pid-tuned-ff", "lqi")
+DURATION = 600.0
+
+DISTURBANCE = {
+    "yaw_moment_sigma": 10.0, "yaw_moment_tau": 5.0,
+    "pitch_moment_sigma": 10.0, "pitch_moment_tau": 5.0,
+    "current_speed": 0.3, "current_speed_sigma": 0.1, "current_speed_tau": 60.0,
+    "current_direction_sigma": 0.3, "current_direction_tau": 120.0,
+    "vertical_current_sigma": 0.05, "vertical_current_tau": 30.0,
+    # Navigation-grade (INS) attitude: 0.02° heading, 0.01° pitch. With a 0.17° compass
+    # the derivative terms (the paper's K_D = 7 most of all) drive the fins at their
+    # 30°/s rate limit on noise and the PD loses the unstable yaw.
+    "noise_yaw": 0.00035, "noise_pitch": 0.00017, "noise_depth": 0.02, "noise_fins": 0.001,
+}
+
+_DEG = math.pi / 180.0
+REFERENCES = {
+    "rudder": {"sine": {"kind": "sine", "amplitude": 10 * _DEG, "period": 20.0},
+               "random": {"kind": "random", "amplitude": 10 * _DEG, "hold_min": 4.0, "hold_max": 12.0,
+                          "omega_n": 2.0}},
+    # ω_n = 0.3 rad/s keeps the reference's turn rate (≤ 0.077 rad/s) well inside the
+    # 0.14 rad/s that a full 25° rudder can hold on the `paper` set; at 0.5 rad/s even the
+    # oracle saturates and the unstable yaw runs away.
+    "yaw": {"sine": {"kind": "sine", "amplitude": 20 * _DEG, "period": 60.0},
+            "random": {"kind": "random", "amplitude": 20 * _DEG, "hold_min": 15.0, "hold_max": 45.0,
+                       "omega_n": 0.3}},
+    "pitch": {"sine": {"kind": "sine", "amplitude": 10 * _DEG, "period": 40.0},
+              "random": {"kind": "random", "amplitude": 10 * _DEG, "hold_min": 10.0, "hold_max": 30.0,
+                         "omega_n": 0.8}},
+    "depth": {"sine": {"kind": "sine", "amplitude": 5.0, "period": 120.0},
+              "random": {"kind": "random", "amplitude": 5.0, "hold_min": 30.0, "hold_max": 90.0,
+                         "omega_n": 0.15}},
+}
+
+
+def parse_perturb(text: str | None) -> dict[str, float]:
+    """``"N_v=0.7,N_r=0.7"`` → scale factors (the robustness study's plant error)."""
+    if not text:
+        return {}
+    out = {}
+    for item in text.split(","):
+        key, sep, val = item.partition("=")
+        if not sep:
+            raise ValueError(f"--perturb: '{item}' is not NAME=FACTOR")
+        try:
+            out[key.strip()] = float(val)
+        except ValueError:
+            raise ValueError(f"--perturb: '{item}': the factor must be a number") from None
+    return out
+
+
+def scenario_for(channel: str, reference: str, controller: dict, seed: int, perturb: dict | None = None,
+                 duration: float = DURATION) -> Scenario:
+    """One cell run of the suite; the controller designs on the nominal set whatever the perturbation."""
+    doc = {
+        "name": f"{channel}-{reference}-{controller['kind']}-s{seed}",
+        "vehicle": {"set": "paper", "overrides": {"scale": dict(perturb or {})}, "design_overrides": {}},
+        "channel": channel, "reference": REFERENCES[channel][reference], "controller": controller,
+        "disturbance": DISTURBANCE, "duration": duration, "seed": seed,
+        "sample_times": {"plant": 0.01, "control": 0.05}, "metrics": {"settle_time": 30.0},
+    }
+    return scenario_from_dict(doc, "suite")
+
+
+def build_suite(kinds: Iterable[str] = BASELINE_KINDS, seeds: Iterable[int] = EVAL_SEEDS,
+                perturb: dict | None = None, channels: Iterable[str] = CHANNELS,
+                references: Iterable[str] = REFERENCE_KINDS, duration: float = DURATION) -> list[Scenario]:
+    return [scenario_for(ch, ref, {"kind": k}, s, perturb, duration)
+            for ch in channels for ref in references for k in kinds for s in seeds]
+
+
+def _run_one(scn: Scenario) -> dict:
+    from auv_experiments.closed_loop import run
+
+    return run(scn).metrics
+
+
+RELATIVE_COST = {"rnf": 3.5}
+"""CPU per run relative to a baseline run of the same length (600 s on one core here: the
+RNF 2.6–2.8 s with its online training, none/PID/LQI 0.5–0.9 s)."""
+
+
+def run_cost(scn: Scenario) -> float:
+    """Expected CPU of a run, in baseline-run units per simulated second."""
+    return RELATIVE_COST.get(str(scn.controller.get("kind")), 1.0) * scn.duration
+
+
+def costliest_first(scenarios: list[Scenario]) -> list[int]:
+    """Indices of ``scenarios`` by falling :func:`run_cost`, ties in their given order."""
+    return sorted(range(len(scenarios)), key=lambda i: -run_cost(scenarios[i]))
+
+
+def run_many(scenarios: list[Scenario], jobs: int | None = None, progress: bool = True,
+             runner: Callable[[Scenario], dict] = _run_one) -> list[dict]:
+    """Run scenarios on ``jobs`` processes (default: every core) with a progress bar; the rows
+    come back in the order of ``scenarios``.
+
+    In parallel the costliest runs start first (longest-processing-time order), so no
+    long run is left alone on one core at the end while the others idle.
+    """
+    jobs = jobs or os.cpu_count() or 1
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(scenarios), unit="run", desc="suite", dynamic_ncols=True)
+    rows: list[dict] = [{} for _ in scenarios]
+    if jobs == 1:
+        for i, scn in enumerate(scenarios):
+            rows[i] = runner(scn)
+            bar and bar.update()
+    else:
+        order = costliest_first(scenarios)
+        with get_context("fork").Pool(jobs) as pool:
+            ordered = [scenarios[i] for i in order]
+            for i, row in zip(order, pool.imap(runner, ordered, chunksize=1), strict=True):
+                rows[i] = row
+                bar and bar.update()
+    if bar:
+        bar.close()
+    return rows
+
+
+def display_unit(channel: str) -> tuple[float, str]:
+    """(scale from SI, unit name) a channel's values are shown in: metres for depth, degrees else."""
+    return (1.0, "m") if channel == "depth" else (180.0 / math.pi, "deg")
+
+
+def summarise(rows: list[dict]) -> list[dict]:
+    """Per cell (channel, reference, controller): mean and worst RMSE, fin rate, saturation, stable n/N."""
+    cells: dict[tuple, list[dict]] = defaultdict(list)
+    for r in rows:
+        cells[(r["channel"], r["reference"], r["controller"])].append(r)
+    out = []
+    for (ch, ref, kind), rs in cells.items():
+        rm = [r["rmse"] for r in rs]
+        out.append({
+            "channel": ch, "reference": ref, "controller": kind, "runs": len(rs),
+            "stable": sum(bool(r["stable"]) for r in rs),
+            "rmse_mean": sum(rm) / len(rm), "rmse_worst": max(rm),
+            "fin_rate_rms": sum(r["fin_rate_rms"] for r in rs) / len(rs),
+            "saturation": sum(r["saturation_fraction"] for r in rs) / len(rs),
+        })
+    return out
+
+
+def format_table(rows: list[dict]) -> str:
+    """The suite table: RMSE in deg (angles) or m (depth), fin rate in deg/s."""
+    lines = [f"{'channel':7s} {'reference':9s} {'controller':13s} {'stable':>6s} {'RMSE mean':>10s} "
+             f"{'RMSE worst':>10s} {'unit':>4s} {'fin rate':>9s} {'sat %':>6s}"]
+    for c in summarise(rows):
+        scale, unit = display_unit(c["channel"])
+
+        def fmt(v: float, scale: float = scale) -> str:
+            return f"{v * scale:10.3f}" if math.isfinite(v) else f"{'diverged':>10s}"
+
+        lines.append(f"{c['channel']:7s} {c['reference']:9s} {c['controller']:13s} "
+                     f"{c['stable']:>3d}/{c['runs']:<2d} {fmt(c['rmse_mean'])} {fmt(c['rmse_worst'])} "
+                     f"{unit:>4s} {math.degrees(c['fin_rate_rms']):9.2f} {100 * c['saturation']:6.1f}")
+    return "\n".join(lines)

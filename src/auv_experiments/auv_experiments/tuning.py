@@ -1,0 +1,152 @@
+"""Tune the baseline PIDs on the tuning seeds, never on the evaluation seeds.
+
+Procedure (``auv tune``), per channel and variant (``plain``; ``ff`` with the same
+0.3 s reference preview the RNF has, plus a tuned reference-rate feedforward):
+
+1. objective: mean RMSE over :data:`~auv_experiments.suite.TUNING_SEEDS` × {sine, random}
+   at the suite's disturbance, 300 s runs, on the nominal ``paper`` set; a run that is
+   not stable scores 10 × the reference amplitude; a run whose fin rate (RMS) exceeds
+   :data:`FIN_RATE_SOFT_MAX` has its RMSE scaled up by the excess fraction, so the tuner
+   does not buy RMSE with fins chattering at the 30°/s servo limit;
+2. Nelder–Mead over the logarithms of (Kp, Ki, Kd) [and Kff], from a hand start that
+   stabilises the loop, at most ``max_evals`` evaluations;
+3. depth: the inner pitch PID is tuned first, then the outer depth PID around it;
+   variant ``rnf`` tunes only the outer depth PID of the RNF's cascade, around the RNF's
+   own pitch loop (an outer loop tuned for one inner loop is not tuned for another).
+
+The result, with its provenance (seeds, duration, objective values), goes to
+``auv_rnf_controller/config/tuned_gains.yaml``.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import math
+
+import numpy as np
+import yaml
+from scipy.optimize import minimize
+
+from auv_experiments.closed_loop import run
+from auv_experiments.suite import REFERENCE_KINDS, REFERENCES, TUNING_SEEDS, run_many, scenario_for
+from auv_rnf_controller.tuned_gains import TUNED_GAINS_FILE
+
+TUNING_DURATION = 300.0
+FIN_RATE_SOFT_MAX = math.radians(20.0)
+PREVIEW_STEPS = 6  # 0.3 s at 0.05 s: the RNF's y_r(k+d) horizon (d = 3 at 0.1 s)
+START = {
+    "rudder": {"kp": 1.0, "ki": 5.0, "kd": 0.01},
+    "yaw": {"kp": 3.0, "ki": 0.3, "kd": 3.0},
+    "pitch": {"kp": 3.0, "ki": 1.0, "kd": 1.0},
+    "depth_outer": {"kp": 0.1, "ki": 0.005, "kd": 0.2},
+}
+
+
+def _amplitude(channel: str) -> float:
+    return float(REFERENCES[channel]["sine"]["amplitude"])
+
+
+def _controller(gains_doc: dict, variant: str) -> dict:
+    """The scenario's controller mapping that runs ``gains_doc`` in ``variant``."""
+    if variant == "rnf":
+        return {"kind": "rnf", "outer": gains_doc["depth_outer"]}
+    return {"kind": "pid-tuned-ff" if variant == "ff" else "pid-tuned", "gains": gains_doc}
+
+
+def _score(channel: str, gains_doc: dict, variant: str, jobs: int) -> float:
+    spec = _controller(gains_doc, variant)
+    scns = [scenario_for(channel, ref, spec, s, duration=TUNING_DURATION)
+            for ref in REFERENCE_KINDS for s in TUNING_SEEDS]
+    rows = run_many(scns, jobs=jobs, progress=False, runner=_metrics_of)
+    bad = 10.0 * _amplitude(channel)
+    return float(np.mean([_penalised(r) if r["stable"] else bad for r in rows]))
+
+
+def _penalised(row: dict) -> float:
+    excess = max(0.0, row["fin_rate_rms"] - FIN_RATE_SOFT_MAX) / FIN_RATE_SOFT_MAX
+    return row["rmse"] * (1.0 + excess)
+
+
+def _metrics_of(scn):
+    return run(scn).metrics
+
+
+def _decode(x: np.ndarray, variant: str) -> dict:
+    g = {"kp": float(math.exp(x[0])), "ki": float(math.exp(x[1])), "kd": float(math.exp(x[2]))}
+    if variant in ("ff", "rnf"):
+        g["kff_rate"] = float(math.exp(x[3]))
+        g["preview_steps"] = PREVIEW_STEPS
+    return g
+
+
+def tune_one(channel: str, key: str, variant: str, fixed: dict, max_evals: int, jobs: int,
+             log=print) -> tuple[dict, float]:
+    """Tune the gains under ``key`` (a channel or ``depth_outer``) with the others in ``fixed``."""
+    start = START[key]
+    x0 = [math.log(start["kp"]), math.log(start["ki"]), math.log(start["kd"])]
+    if variant in ("ff", "rnf"):
+        x0.append(math.log(0.3))
+
+    def objective(x: np.ndarray) -> float:
+        doc = dict(fixed)
+        doc[key] = _decode(x, variant)
+        val = _score(channel, doc, variant, jobs)
+        log(f"  {key:11s} {variant:5s} {doc[key]} -> {val:.5g}")
+        return val
+
+    # Start with a simplex that spans a factor of two in each gain (scipy's default 5 % of
+    # x0 is nothing in log space near log 1 = 0).
+    x0 = np.array(x0)
+    simplex = np.vstack([x0] + [x0 + math.log(2.0) * np.eye(x0.size)[i] for i in range(x0.size)])
+    res = minimize(objective, x0, method="Nelder-Mead",
+                   options={"maxfev": max_evals, "xatol": 0.02, "fatol": 1e-5, "initial_simplex": simplex})
+    return _decode(res.x, variant), float(res.fun)
+
+
+def tune_all(max_evals: int = 60, jobs: int | None = None, channels=("rudder", "yaw", "pitch", "depth"),
+             variants=("plain", "ff"), log=print) -> dict:
+    """Tune every channel and variant; returns the tuned_gains document."""
+    gains: dict = {v: {} for v in variants}
+    scores: dict = {v: {} for v in variants}
+    for variant in variants:
+        for ch in channels:
+            if variant == "rnf":
+                if ch == "depth":
+                    gains[variant]["depth_outer"], scores[variant]["depth_outer"] = tune_one(
+                        "depth", "depth_outer", variant, {}, max_evals, jobs, log)
+            elif ch == "depth":
+                if "pitch" not in gains[variant]:
+                    gains[variant]["pitch"], scores[variant]["pitch"] = tune_one(
+                        "pitch", "pitch", variant, {}, max_evals, jobs, log)
+                fixed = {"pitch": gains[variant]["pitch"]}
+                g, s = tune_one("depth", "depth_outer", variant, fixed, max_evals, jobs, log)
+                gains[variant]["depth_outer"], scores[variant]["depth_outer"] = g, s
+            elif ch not in gains[variant]:
+                gains[variant][ch], scores[variant][ch] = tune_one(ch, ch, variant, {}, max_evals, jobs, log)
+    return {
+        "provenance": {
+            "made_by": "auv tune", "date": dt.date.today().isoformat(), "seeds": list(TUNING_SEEDS),
+            "references": list(REFERENCE_KINDS), "duration_s": TUNING_DURATION, "max_evals": max_evals,
+            "objective": "mean RMSE (rad or m) over seeds x references, x (1 + fin-rate excess over "
+                         "20 deg/s); unstable = 10 x amplitude",
+            "objective_values": scores,
+        },
+        "gains": gains,
+    }
+
+
+def write_gains(doc: dict, path=TUNED_GAINS_FILE) -> None:
+    """Write the gains; channels tuned before and not now are kept, with their provenance."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.is_file():
+        old = yaml.safe_load(path.read_text()) or {}
+        for variant, gains in old.get("gains", {}).items():
+            doc["gains"].setdefault(variant, {})
+            for key, g in gains.items():
+                doc["gains"][variant].setdefault(key, g)
+        history = old.get("provenance", {})
+        doc["provenance"]["earlier"] = [history] if "earlier" not in history else \
+            history.pop("earlier") + [history]
+    path.write_text("# Made by `auv tune` (auv_bringup/tuning.py); do not edit by hand.\n"
+                    + yaml.safe_dump(doc, sort_keys=False))
+

@@ -1,0 +1,121 @@
+"""The node graph's contract, as pure code: channels, topic names, frames, the time grid.
+
+Every node of the graph (plant, reference, controller) reads the same scenario file
+(:mod:`auv_graph.scenario`) and builds its own core from it, so the three agree on the
+channel, the sample times and the seed without a word on the wire. See
+docs/interfaces.md for the contract a vehicle driver implements.
+
+Time: a stamp is integer nanoseconds. Control step k has the stamp ``k·dt_ns`` in
+lockstep (sim time starts at 0); any stamp maps back to the nearest grid index
+``round(stamp_ns / dt_ns)``, and the step's time is ``k·dt`` exactly as offline.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+CHANNELS = ("rudder", "yaw", "pitch", "depth")
+"""The paper's four control channels: the rudder servo, yaw (via the rudder), pitch and
+depth (via the stern planes)."""
+STEERING_CHANNELS = ("rudder", "yaw")
+"""Channels that command the rudder; the others command the stern planes."""
+MODES = ("lockstep", "realtime")
+NEUTRAL = (0.0, 0.0)
+"""The safe fin command (rudder, stern) [rad]: fins amidships."""
+
+ATTITUDE = "state/attitude"
+DEPTH = "state/depth"
+FINS = "state/fins"
+COMMAND = "cmd/fins"
+STATUS = "controller/status"
+TRUE_STATE = "sim/true_state"
+CLOCK = "/clock"
+FRAME_NED = "ned"
+"""Earth frame (north, east, down); attitude is the Euler ZYX angles of the body in it."""
+FRAME_BODY = "base_link_frd"
+"""Body frame (forward, right, down); fin angles and commands are given in it."""
+TRUE_STATE_NAMES = ("v", "r", "psi", "q", "theta", "z", "rudder", "stern")
+STATE_PARTS = ("attitude", "depth", "fins")
+"""The parts of a measurement set, one topic each (ATTITUDE, DEPTH, FINS)."""
+CHANNEL_PARTS = {"rudder": ("fins",), "yaw": ("attitude",), "pitch": ("attitude",),
+                 "depth": ("attitude", "depth")}
+"""The parts each channel's controllers read (depth: the cascade's inner loop reads the
+pitch of ``attitude``). The controller answers a set once it holds these (and its kind's
+:data:`KIND_PARTS`); the plant publishes them first."""
+KIND_PARTS = {"rnf": ("fins",), "lqi": ("true_state",)}
+"""Parts a controller kind reads beyond its channel's: the RNF's fin-rate guard reads the
+measured fin angle, the LQI oracle the true state."""
+MAX_LEAD = 50
+"""Most reference samples published beyond the preview horizon (reference node's lead_steps)."""
+
+
+def measurement_parts(channel: str, kind: str = "") -> tuple[str, ...]:
+    """The parts a set must hold before a controller of ``kind`` on ``channel`` answers it."""
+    own = CHANNEL_PARTS[channel]
+    return own + tuple(p for p in KIND_PARTS.get(kind, ()) if p not in own)
+
+
+def publish_order(channel: str, kind: str = "") -> tuple[str, ...]:
+    """The state parts in the order a plant publishes them: those the controller reads first."""
+    first = tuple(p for p in measurement_parts(channel, kind) if p in STATE_PARTS)
+    return first + tuple(p for p in STATE_PARTS if p not in first)
+
+
+def reference_topic(channel: str) -> str:
+    return f"reference/{channel}"
+
+
+def reference_depth(preview_steps: int) -> int:
+    """Keep-last depth of the reference topic: more than the samples published ahead at once."""
+    return 2 * preview_steps + MAX_LEAD + 50
+
+
+def step_ns(dt: float) -> int:
+    """A sample time in integer nanoseconds."""
+    return int(round(dt * 1e9))
+
+
+def grid_index(stamp_ns: int, dt_ns: int) -> int:
+    """The control step a stamp belongs to: round(stamp / dt), in integers."""
+    return (int(stamp_ns) + dt_ns // 2) // dt_ns
+
+
+def split_ns(ns: int) -> tuple[int, int]:
+    """(sec, nanosec) of a builtin_interfaces/Time."""
+    return divmod(int(ns), 1_000_000_000)
+
+
+def finite(*values: float) -> bool:
+    return all(math.isfinite(v) for v in values)
+
+
+@dataclass(frozen=True)
+class Measurements:
+    """What a vehicle (simulated or real) reports; angles in rad, depth in m (down +)."""
+
+    roll: float = 0.0
+    pitch: float = 0.0
+    yaw: float = 0.0
+    depth: float = 0.0
+    rudder: float = 0.0
+    stern: float = 0.0
+
+    def output(self, channel: str) -> float:
+        """The measured output of a control channel."""
+        return {"rudder": self.rudder, "yaw": self.yaw, "pitch": self.pitch, "depth": self.depth}[channel]
+
+
+def measurements(m: dict[str, float]) -> Measurements:
+    """A vehicle's readings (the simulator's ``measure()`` mapping) as Measurements."""
+    return Measurements(m["roll"], m["pitch"], m["yaw"], m["depth"], m["rudder"], m["stern"])
+
+
+def fin_index(channel: str) -> int:
+    """The fin a channel commands: 0 the rudder, 1 the stern planes."""
+    return 0 if channel in STEERING_CHANNELS else 1
+
+
+def fin_command(channel: str, u: float) -> tuple[float, float]:
+    """(rudder, stern) command for a channel's u; the other fin is held at zero."""
+    return (u, 0.0) if channel in STEERING_CHANNELS else (0.0, u)

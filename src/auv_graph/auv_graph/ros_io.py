@@ -1,0 +1,326 @@
+"""What the graph's three nodes share on the ROS side: QoS, typed parameters, messages, main().
+
+Parameters are declared with a ParameterDescriptor each (description, range, read-only);
+a bad value stops the node at start with an error that names the parameter and its
+range, and a non-zero exit (:func:`run_node`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import rclpy
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PointStamped, Vector3Stamped
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.duration import Duration
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+from rclpy.exceptions import (
+    InvalidParameterTypeException,
+    InvalidParameterValueException,
+    ParameterUninitializedException,
+)
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.task import Future
+
+from auv_graph.contract import MODES, split_ns
+from auv_graph.scenario import Scenario, ScenarioError, SectionCheck, graph_scenario
+from auv_graph.step_executor import StepExecutor, freeze_heap
+
+STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
+"""Measurements, commands, status and the true state: reliable, keep last 10, volatile."""
+LOG_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.VOLATILE)
+"""STATE_QOS with a deep reader history, for a subscription that logs every sample (the
+plant's ``controller/status``): in lockstep the executor may run a burst of up to
+TAKE_BURST command callbacks, each one a step with its own status, before it takes the
+statuses, and a keep-last-10 reader would drop the oldest of them."""
+PUBLISH_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.VOLATILE)
+"""STATE_QOS with a deep writer history: a reliable keep-last writer drops a sample a slow
+reader has not acknowledged once ``depth`` newer ones are out, and a lockstep run outruns a
+recorder that stalls for 20 ms by 10 steps; 5000 steps are ~10 s of lockstep. Compatible
+with every STATE_QOS subscriber (depth does not take part in matching)."""
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+"""/clock as rclpy's time source subscribes to it."""
+INT_MAX = 2**31 - 1
+WAIT_POLL_S = 0.02
+
+
+def reference_qos(depth: int) -> QoSProfile:
+    """Reliable and transient-local, so a late joiner gets the samples ahead of now."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class ParameterError(ValueError):
+    """A parameter value a node cannot start with; the message names the parameter."""
+
+
+class StartTimeoutError(RuntimeError):
+    """What a node waited for at start did not come within ``start_timeout``: a fault, exit 1."""
+
+
+@dataclass(frozen=True)
+class Param:
+    """A parameter: its default fixes the type (a tuple: a string array); lo/hi a range, choices a set of strings."""
+
+    name: str
+    default: Any
+    description: str
+    lo: float | None = None
+    hi: float | None = None
+    choices: tuple[str, ...] = ()
+    read_only: bool = True
+
+    def allowed(self) -> str:
+        if self.choices:
+            return f"one of {', '.join(self.choices)}"
+        if isinstance(self.default, tuple):
+            return "a string array, e.g. [recorder]"
+        return f"in [{self.lo}, {self.hi}]" if self.lo is not None else f"a {type(self.default).__name__}"
+
+    def descriptor(self) -> ParameterDescriptor:
+        d = ParameterDescriptor(description=self.description, read_only=self.read_only)
+        if self.choices:
+            d.additional_constraints = self.allowed()
+        if self.lo is not None and isinstance(self.default, float):
+            d.floating_point_range = [FloatingPointRange(from_value=float(self.lo), to_value=float(self.hi))]
+        elif self.lo is not None:
+            d.integer_range = [IntegerRange(from_value=int(self.lo), to_value=int(self.hi), step=1)]
+        return d
+
+
+COMMON = (
+    Param("scenario", "", "scenario YAML (path, or the name of a shipped scenario): the one source of "
+          "the plant, reference and controller settings, read by all three nodes"),
+    Param("mode", "realtime", "time mode: lockstep (plant publishes /clock, steps on each command) or "
+          "realtime (wall-clock timer)", choices=MODES),
+    Param("seed", -1, "overrides the scenario's seed (-1: the scenario's)", lo=-1, hi=INT_MAX),
+    Param("duration", 0.0, "overrides the scenario's duration [s] (0: the scenario's)", lo=0.0, hi=1e6),
+    Param("wait_for_subscriber_nodes", (), "names of nodes (e.g. [recorder]) that must subscribe to every "
+          "per-run topic this node publishes before it publishes anything, so a recording holds every "
+          "message; empty (the default): no wait"),
+    Param("start_timeout", 30.0, "wall seconds to wait at start for what the node needs (the subscriber "
+          "nodes above; the plant: also the controller and, in lockstep, the reference) before giving up "
+          "with exit code 1", lo=0.0, hi=3600.0),
+)
+
+
+def declare(node: Node, params: tuple[Param, ...]) -> dict[str, Any]:
+    """Declare parameters and return their values; ParameterError names the first bad one."""
+    values = {}
+    for p in params:
+        default = Parameter.Type.STRING_ARRAY if isinstance(p.default, tuple) else p.default
+        try:
+            value = node.declare_parameter(p.name, default, p.descriptor()).value
+        except InvalidParameterValueException as exc:
+            raise ParameterError(f"parameter '{p.name}' must be {p.allowed()} ({p.description}): "
+                                 f"{exc}") from None
+        except (InvalidParameterTypeException, ParameterUninitializedException) as exc:
+            kind = type(p.default).__name__
+            raise ParameterError(f"parameter '{p.name}' must be a {kind} {p.allowed()} "
+                                 f"(e.g. {p.name}:={p.default!r}): {exc}") from None
+        if p.choices and value not in p.choices:
+            raise ParameterError(f"parameter '{p.name}' must be {p.allowed()}, got {value!r}")
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ParameterError(f"parameter '{p.name}' must be finite and {p.allowed()}, got {value}")
+        values[p.name] = tuple(value or ()) if isinstance(p.default, tuple) else value
+    return values
+
+
+def use_sim_time(node: Node) -> None:
+    """Follow /clock (lockstep: the plant's)."""
+    node.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
+
+
+def to_time(ns: int) -> Time:
+    sec, nanosec = split_ns(ns)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+def time_ns(t: Time) -> int:
+    """A builtin_interfaces/Time in integer nanoseconds."""
+    return t.sec * 1_000_000_000 + t.nanosec
+
+
+def stamp_ns(msg: Any) -> int:
+    """header.stamp in integer nanoseconds."""
+    return time_ns(msg.header.stamp)
+
+
+def vector3(ns: int, frame: str, x: float, y: float, z: float = 0.0) -> Vector3Stamped:
+    msg = Vector3Stamped()
+    msg.header.stamp, msg.header.frame_id = to_time(ns), frame
+    msg.vector.x, msg.vector.y, msg.vector.z = float(x), float(y), float(z)
+    return msg
+
+
+def point(ns: int, frame: str, x: float, y: float = 0.0, z: float = 0.0) -> PointStamped:
+    msg = PointStamped()
+    msg.header.stamp, msg.header.frame_id = to_time(ns), frame
+    msg.point.x, msg.point.y, msg.point.z = float(x), float(y), float(z)
+    return msg
+
+
+def vector_values(msg: Vector3Stamped) -> tuple[float, float, float]:
+    return msg.vector.x, msg.vector.y, msg.vector.z
+
+
+def point_values(msg: PointStamped) -> tuple[float, float, float]:
+    return msg.point.x, msg.point.y, msg.point.z
+
+
+def joint_positions(msg: Any) -> tuple[float, ...]:
+    return tuple(msg.position)
+
+
+LEVELS = {"running": DiagnosticStatus.OK, "waiting": DiagnosticStatus.WARN,
+          "measurement-timeout": DiagnosticStatus.ERROR}
+
+
+def status_array(ns: int, name: str, hardware_id: str, status: dict[str, Any]) -> DiagnosticArray:
+    """controller/status: one DiagnosticStatus, message = mode, values as exact text (repr)."""
+    mode = str(status.get("mode", ""))
+    values = [KeyValue(key=k, value=v if isinstance(v, str) else repr(float(v)))
+              for k, v in status.items() if k != "mode"]
+    st = DiagnosticStatus(level=LEVELS.get(mode, DiagnosticStatus.WARN), name=name, message=mode,
+                          hardware_id=hardware_id, values=values)
+    msg = DiagnosticArray(status=[st])
+    msg.header.stamp = to_time(ns)
+    return msg
+
+
+def parse_status(msg: DiagnosticArray) -> dict[str, float | str]:
+    """The numbers of a controller/status message back (text values stay text)."""
+    out: dict[str, float | str] = {}
+    for st in msg.status[:1]:
+        out["mode"] = st.message
+        for kv in st.values:
+            try:
+                out[kv.key] = float(kv.value)
+            except ValueError:
+                out[kv.key] = kv.value
+    return out
+
+
+class GraphNode(Node):
+    """A graph node: declares its parameters, and ``finished`` carries its exit code."""
+
+    def __init__(self, name: str, params: tuple[Param, ...], sections: Mapping[str, SectionCheck]) -> None:
+        super().__init__(name)
+        self.finished = Future()
+        self.sections = sections
+        self.p = declare(self, COMMON + params)
+
+    def step_publisher(self, msg_type: Any, topic: str, qos: QoSProfile = PUBLISH_QOS) -> Any:
+        """A publisher for a topic that carries a message every control step.
+
+        Without rclpy's default QoS-event handlers: each is a waitable that the executor
+        adds to every wait, ~8 µs apiece per wake-up, which is most of a lockstep step's
+        budget. The low-rate reference topic keeps them (and so its QoS-mismatch warnings).
+        """
+        events = PublisherEventCallbacks(use_default_callbacks=False)
+        return self.create_publisher(msg_type, topic, qos, event_callbacks=events)
+
+    def step_subscription(self, msg_type: Any, topic: str, callback: Callable[[Any], None],
+                          qos: QoSProfile = STATE_QOS) -> Any:
+        """A subscription to a per-step topic, without the default QoS-event handlers."""
+        events = SubscriptionEventCallbacks(use_default_callbacks=False)
+        return self.create_subscription(msg_type, topic, callback, qos, event_callbacks=events)
+
+    def missing_subscribers(self, publishers: Sequence[Any]) -> list[str]:
+        """Topics of ``publishers`` that some node of ``wait_for_subscriber_nodes`` does not subscribe yet.
+
+        A subscription counts once the graph lists its node and the publisher has matched
+        every listed subscription (the graph can know of a reader before the writer has
+        matched it, and until then a volatile sample would not reach it).
+        """
+        wanted = set(self.p["wait_for_subscriber_nodes"])
+        missing = []
+        for pub in publishers:
+            infos = self.get_subscriptions_info_by_topic(pub.topic_name)
+            if not wanted <= {i.node_name for i in infos} or pub.get_subscription_count() < len(infos):
+                missing.append(pub.topic_name)
+        return missing
+
+    def await_subscriber_nodes(self, publishers: Sequence[Any]) -> None:
+        """Block until the nodes of ``wait_for_subscriber_nodes`` subscribe to every publisher.
+
+        Blocking is fine here: the node publishes nothing before, and discovery runs on the
+        middleware's threads, not the executor. StartTimeoutError after ``start_timeout``.
+        """
+        wanted = self.p["wait_for_subscriber_nodes"]
+        if not wanted:
+            return
+        deadline = time.monotonic() + self.p["start_timeout"]
+        while missing := self.missing_subscribers(publishers):
+            if time.monotonic() > deadline:
+                raise StartTimeoutError(f"node(s) {', '.join(wanted)} not subscribed after "
+                                   f"{self.p['start_timeout']:g} s to: {', '.join(missing)}")
+            time.sleep(WAIT_POLL_S)
+        self.get_logger().info(f"{', '.join(wanted)} subscribed to all {len(publishers)} topics")
+
+    def await_acks(self, publishers: Sequence[Any], timeout_s: float = 5.0) -> None:
+        """With subscriber nodes to wait for (a recorder): let them acknowledge everything sent."""
+        if self.p["wait_for_subscriber_nodes"]:
+            for pub in publishers:
+                pub.wait_for_all_acked(Duration(seconds=timeout_s))
+
+    def listened(self, pub: Any) -> bool:
+        """Someone besides the nodes of ``wait_for_subscriber_nodes`` (a recorder) subscribes."""
+        if pub.get_subscription_count() == 0:
+            return False
+        wanted = set(self.p["wait_for_subscriber_nodes"])
+        return not wanted or any(i.node_name not in wanted
+                                 for i in self.get_subscriptions_info_by_topic(pub.topic_name))
+
+    def scenario(self, plant_rate: float = 0.0, blame: str = "scenario") -> Scenario:
+        """The scenario with this node's overrides, its header and this node's ``sections`` checked;
+        a bad one is a ParameterError naming ``blame``."""
+        try:
+            return graph_scenario(self.p["scenario"], self.p["seed"], self.p["duration"], plant_rate, self.sections)
+        except ScenarioError as exc:
+            raise ParameterError(f"parameter '{blame}' ({self.p[blame]!r}): {exc}") from None
+
+    @property
+    def lockstep(self) -> bool:
+        return self.p["mode"] == "lockstep"
+
+    def finish(self, code: int) -> None:
+        if not self.finished.done():
+            self.finished.set_result(code)
+
+
+def run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None = None) -> int:
+    """main() of a graph node: spin until it finishes or Ctrl-C; 2 for a bad parameter or scenario."""
+    rclpy.init(args=args)
+    try:
+        node = make()
+        freeze_heap()
+        executor = StepExecutor()
+        executor.add_node(node)
+        executor.spin_until_future_complete(node.finished)
+        return int(node.finished.result()) if node.finished.done() else 0
+    except ParameterError as exc:
+        rclpy.logging.get_logger(name).error(f"cannot start: {exc}")
+        return 2
+    except ScenarioError as exc:
+        rclpy.logging.get_logger(name).error(f"cannot start: parameter 'scenario': {exc}")
+        return 2
+    except StartTimeoutError as exc:
+        rclpy.logging.get_logger(name).error(f"start timeout (fault): {exc}")
+        return 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return 0
+    finally:
+        rclpy.try_shutdown()

@@ -1,0 +1,53 @@
+"""The record of a run, the same for an offline run and a graph run: its series, its
+metrics.json, and the files they are written to.
+
+The plant node writes it at the end of a graph run from the series it logged; the
+offline loop writes it from the same series; the report rebuilds the metrics from a bag
+with the same :func:`auv_graph.metrics.compute_metrics`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from auv_graph.metrics import compute_metrics
+from auv_graph.scenario import Scenario
+
+SERIES = ("t", "ref", "y", "u", "fin", "yaw", "pitch", "depth", "rudder", "stern", "nn_pred_err")
+
+
+@dataclass
+class RunResult:
+    scenario: Scenario
+    series: dict[str, np.ndarray]
+    metrics: dict
+    status_counts: dict = field(default_factory=dict)
+
+    def save(self, out: Path) -> None:
+        """Write series.npz, series.csv, metrics.json and the scenario next to them."""
+        out.mkdir(parents=True, exist_ok=True)
+        np.savez(out / "series.npz", **self.series)
+        cols = list(self.series)
+        data = np.column_stack([self.series[c] for c in cols])
+        np.savetxt(out / "series.csv", data, delimiter=",", header=",".join(cols), comments="", fmt="%.10g")
+        (out / "metrics.json").write_text(json.dumps(self.metrics, indent=2, default=float))
+        (out / "scenario.yaml").write_text(yaml.safe_dump(self.scenario.to_dict(), sort_keys=False))
+
+
+def run_metrics(scn: Scenario, s: dict, vehicle: Any, counts: dict) -> dict:
+    """metrics.json of a run from its series; the plant node calls it on the series it logged."""
+    nn = s["nn_pred_err"] if np.any(np.isfinite(s["nn_pred_err"])) else None
+    met = compute_metrics(scn.channel, s["t"], s["ref"], s["y"], s["u"], s["fin"],
+                          vehicle.params.fins.max_angle, scn.settle_time, vehicle.diverged(scn.channel), nn)
+    met.update({"channel": scn.channel, "reference": scn.reference["kind"], "controller": scn.controller["kind"],
+                "seed": scn.seed, "name": scn.name, "diverged": vehicle.diverged(scn.channel),
+                "fallback_steps": int(counts.get("fallback", 0)), "steps": int(len(s["t"])),
+                "rejected_commands": vehicle.rejected_commands})
+    return {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in met.items()}

@@ -1,0 +1,233 @@
+"""Scenario files: one YAML mapping that says everything a run needs.
+
+This module owns the header every node reads (name, channel, vehicle, duration, sample
+times, seed, metrics, preview) and checks it with :mod:`auv_graph.schema`. The other
+sections belong to the package that uses them, which passes its checks in ``sections``:
+``reference`` (auv_reference), ``controller`` (auv_rnf_controller), ``disturbance`` and
+``initial`` (auv_plant_sim). A node checks the header and its own sections; the ``auv``
+command checks all of them (``auv_experiments.scenario``). Every error names the full
+path of the bad key. See docs/scenarios.md for the schema.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from auv_graph.contract import CHANNELS
+from auv_graph.schema import ConfigError, Field, Section, choice, integer, nested, number, table, text
+from auv_vehicles.params import COEFFICIENTS, FIN_KEYS, VehicleParams, available_sets, load_params
+
+MAX_STEPS = 20_000_000
+"""Most control steps a run may have (the series of one run then take ~2 GB)."""
+
+
+class ScenarioError(ConfigError):
+    """A scenario that cannot run, with the key that is wrong."""
+
+
+SectionCheck = Callable[[Any, str, Mapping[str, Any]], None]
+"""Checks one section: (its value, its path, the checked header); raises ConfigError."""
+
+_MAPPING_WITH_KIND = Field("any", doc="a mapping with a 'kind'")
+_POSITIVE = number(None, "fin limit (SI: rad, rad/s, s)", lo=0.0, lo_open=True)
+OVERRIDES = Section({
+    "scale": table(number(doc="factor"), COEFFICIENTS, "coefficients multiplied by a factor"),
+    "set": table(number(doc="SI value"), COEFFICIENTS, "coefficients set to an SI value"),
+    "fins": nested(Section({k: _POSITIVE for k in FIN_KEYS}), "fin limits set [rad, rad/s, s]"),
+}, "deviations from the parameter set")
+VEHICLE = Section({
+    "set": text("paper", "a shipped parameter set's name, or a path to a .yaml parameter file"),
+    "overrides": nested(OVERRIDES, "the true plant's deviations from the set"),
+    "design_overrides": nested(OVERRIDES, "the model the controllers were designed for (default nominal)",
+                               nullable=True),
+}, "the vehicle")
+SAMPLE_TIMES = Section({
+    "plant": number(0.01, "plant integration step", "s", lo=0.0, lo_open=True, hi=1.0),
+    "control": number(0.05, "control period (a whole multiple of the plant step)", "s", lo=0.0, lo_open=True,
+                      hi=10.0),
+})
+METRICS = Section({"settle_time": number(30.0, "metrics count from this time on", "s", lo=0.0)})
+HEADER = Section({
+    "name": text(None, "the run's name (default channel-reference-controller)"),
+    "vehicle": nested(VEHICLE),
+    "channel": choice(None, CHANNELS, "the controlled channel"),
+    "reference": _MAPPING_WITH_KIND,
+    "controller": _MAPPING_WITH_KIND,
+    "disturbance": Field("any", None, "disturbance levels (auv_plant_sim)"),
+    "duration": number(600.0, "run length", "s", lo=0.0, lo_open=True, hi=1e6),
+    "sample_times": nested(SAMPLE_TIMES),
+    "seed": integer(0, "seed of every random process of the run", lo=0, hi=2**63 - 1),
+    "metrics": nested(METRICS),
+    "initial": Field("any", None, "initial state (auv_plant_sim)"),
+    "preview_steps": integer(10, "reference samples published ahead of now", lo=0, hi=1000),
+})
+REQUIRED_KEYS = ("channel", "reference", "controller")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A checked scenario. ``reference``, ``controller``, ``disturbance`` and ``initial``
+    are the sections as given (their owners build from them)."""
+
+    name: str
+    channel: str
+    reference: dict
+    controller: dict
+    vehicle_set: str = "paper"
+    vehicle_overrides: dict = field(default_factory=dict)
+    design_overrides: dict | None = None
+    disturbance: dict = field(default_factory=dict)
+    duration: float = 600.0
+    plant_dt: float = 0.01
+    control_dt: float = 0.05
+    seed: int = 0
+    settle_time: float = 30.0
+    initial: dict = field(default_factory=dict)
+    preview_steps: int = 10
+
+    @property
+    def steps(self) -> int:
+        return int(round(self.duration / self.control_dt))
+
+    @property
+    def substeps(self) -> int:
+        return int(round(self.control_dt / self.plant_dt))
+
+    def vehicle_params(self) -> VehicleParams:
+        """The true plant (with any perturbation)."""
+        return load_params(self.vehicle_set, self.vehicle_overrides)
+
+    def design_params(self) -> VehicleParams:
+        """The model the controllers were designed for (nominal unless said otherwise)."""
+        return load_params(self.vehicle_set, self.design_overrides or {})
+
+    def to_dict(self) -> dict[str, Any]:
+        d = {
+            "name": self.name, "channel": self.channel, "reference": self.reference,
+            "controller": self.controller,
+            "vehicle": {"set": self.vehicle_set, "overrides": self.vehicle_overrides},
+            "disturbance": self.disturbance, "duration": self.duration,
+            "sample_times": {"plant": self.plant_dt, "control": self.control_dt},
+            "seed": self.seed, "metrics": {"settle_time": self.settle_time},
+            "initial": self.initial, "preview_steps": self.preview_steps,
+        }
+        if self.design_overrides is not None:
+            d["vehicle"]["design_overrides"] = self.design_overrides
+        return copy.deepcopy(d)
+
+
+def _kind_section(doc: dict, key: str) -> dict:
+    value = doc[key]
+    if not isinstance(value, Mapping) or not isinstance(value.get("kind"), str):
+        raise ScenarioError(f"{key}: must be a mapping with a 'kind', got {value!r}")
+    return dict(value)
+
+
+def _vehicle_set(v: dict) -> str:
+    name = str(v.get("set", "paper"))
+    if not (name.endswith((".yaml", ".yml")) or name in available_sets()):
+        raise ScenarioError(f"vehicle.set: '{name}' is not one of {', '.join(available_sets())} "
+                            "(or a path to a .yaml parameter file)")
+    return name
+
+
+def _sample_times(st: dict, duration: float) -> tuple[float, float]:
+    plant_dt, control_dt = st.get("plant", 0.01), st.get("control", 0.05)
+    ratio = control_dt / plant_dt
+    if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+        raise ScenarioError(f"sample_times.control ({control_dt}) must be a whole multiple of "
+                            f"sample_times.plant ({plant_dt})")
+    if duration / control_dt > MAX_STEPS:
+        raise ScenarioError(f"duration: {duration:g} s at sample_times.control {control_dt:g} s is "
+                            f"{duration / control_dt:.3g} steps; at most {MAX_STEPS}")
+    return plant_dt, control_dt
+
+
+def scenario_from_dict(doc: Any, source: str = "scenario",
+                       sections: Mapping[str, SectionCheck] | None = None) -> Scenario:
+    """Check a scenario mapping (the header, and each section in ``sections`` by its owner's check)."""
+    if not isinstance(doc, Mapping):
+        raise ScenarioError(f"{source}: the top level must be a mapping, got {type(doc).__name__}")
+    try:
+        head = HEADER.check(doc, "")
+        missing = [k for k in REQUIRED_KEYS if k not in doc]
+        if missing:
+            raise ScenarioError(f"{missing[0]}: required ({HEADER.fields[missing[0]].doc or 'see docs/scenarios.md'})")
+        ref, ctrl = _kind_section(head, "reference"), _kind_section(head, "controller")
+        vehicle = head.get("vehicle", {})
+        duration = head.get("duration", 600.0)
+        plant_dt, control_dt = _sample_times(head.get("sample_times", {}), duration)
+        scn = Scenario(
+            name=head.get("name") or f"{head['channel']}-{ref['kind']}-{ctrl['kind']}", channel=head["channel"],
+            reference=ref, controller=ctrl, vehicle_set=_vehicle_set(vehicle),
+            vehicle_overrides=dict(vehicle.get("overrides") or {}), design_overrides=vehicle.get("design_overrides"),
+            disturbance=dict(doc.get("disturbance") or {}), duration=duration, plant_dt=plant_dt,
+            control_dt=control_dt, seed=head.get("seed", 0),
+            settle_time=head.get("metrics", {}).get("settle_time", 30.0), initial=dict(doc.get("initial") or {}),
+            preview_steps=head.get("preview_steps", 10),
+        )
+        scn.vehicle_params()
+        scn.design_params()
+        for key, check in (sections or {}).items():
+            check(doc.get(key), key, head)
+    except ConfigError as exc:
+        raise ScenarioError(f"{source}: {exc}" if source != "scenario" else str(exc)) from None
+    except ValueError as exc:
+        raise ScenarioError(f"{source}: {exc}" if source != "scenario" else str(exc)) from None
+    return scn
+
+
+def load_scenario(path: str | Path, sections: Mapping[str, SectionCheck] | None = None) -> Scenario:
+    """Read and check a scenario YAML file."""
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(f"scenario file not found: {path}")
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f"{path}: not valid YAML: {exc}") from None
+    return scenario_from_dict(doc, str(path), sections)
+
+
+def shipped_scenarios_dirs() -> list[Path]:
+    """Where the shipped scenarios are installed: ``share/auv_bringup/scenarios`` under each
+    ament prefix (the ament index's rule; found by path, so no import of auv_bringup)."""
+    prefixes = [p for p in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
+    return [Path(p) / "share" / "auv_bringup" / "scenarios" for p in prefixes]
+
+
+def resolve_scenario(value: str) -> Path:
+    """A scenario path, or the name of a shipped one (without .yaml)."""
+    path = Path(value).expanduser()
+    if path.is_file() or not value or "/" in value:
+        return path
+    for d in shipped_scenarios_dirs():
+        shipped = d / f"{value.removesuffix('.yaml')}.yaml"
+        if shipped.is_file():
+            return shipped
+    return path
+
+
+def graph_scenario(value: str, seed: int = -1, duration: float = 0.0, plant_rate: float = 0.0,
+                   sections: Mapping[str, SectionCheck] | None = None) -> Scenario:
+    """The scenario a node runs: the file, with the seed (>= 0), duration (> 0) and plant
+    rate (> 0, realtime only) overrides applied and everything checked again."""
+    if not value:
+        raise ScenarioError("no scenario given (a path to a scenario YAML or a shipped scenario's name)")
+    path = resolve_scenario(value)
+    scn = load_scenario(path, sections)
+    doc = scn.to_dict()
+    if seed >= 0:
+        doc["seed"] = int(seed)
+    if duration > 0:
+        doc["duration"] = float(duration)
+    if plant_rate > 0:
+        doc["sample_times"]["plant"] = 1.0 / plant_rate
+    return scenario_from_dict(doc, str(value), sections)

@@ -1,0 +1,24 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>auv_graph</name>
+  <version>0.1.0</version>
+  <description>The node graph's contract and plumbing: topics, frames, QoS, the scenario header, config schemas, run records and metrics, parameters with descriptors, node main, step executor</description>
+  <maintainer email="maintainers@auv-rnf.org">AUV RNF maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>auv_vehicles</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,248 @@
+"""The plant node's functional core: when to measure, which command to integrate, what to log.
+
+Lockstep (:class:`LockstepPlant`): step k measures, then waits for the command stamped
+t_k and integrates ``substeps`` plant steps with it, exactly the offline loop's order
+(the offline loop, ``auv_experiments.closed_loop``, runs this very class). An unanswered set is sent again every
+``RESEND_S``; no command within ``command_timeout`` (wall seconds) is a fault: counted,
+logged, and the last valid command is integrated.
+
+Realtime (:class:`RealtimePlant`): every tick of a wall-clock timer integrates one plant
+step with the command in force, then every ``substeps`` ticks measures. A command
+integrates from the tick after it arrives; with no valid command for ``command_timeout``
+the fins go neutral until commands return.
+
+Both log the series the offline loop records (t, ref, y, u, fin, …) through
+:class:`RunLog`: y and fin from the plant itself, u as the command integrated over the
+step, ref from the reference topic by grid index, and the NN prediction error and the
+fallback flag from controller/status. So ``metrics.json`` is computed by the same
+function on the same numbers as offline.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from auv_graph.contract import NEUTRAL, fin_index, finite, grid_index, measurements
+from auv_graph.reference_buffer import ReferenceBuffer
+from auv_graph.run_record import SERIES, RunResult, run_metrics
+from auv_graph.scenario import Scenario
+from auv_plant_sim.disturbance import DisturbanceConfig
+from auv_plant_sim.vehicle import Vehicle
+
+COUNTED_STATUS = ("fallback", "saturated", "guard")
+RESEND_S = 0.25
+"""Lockstep: wall seconds after which an unanswered measurement set is sent again.
+
+Reliable volatile topics can lose the first samples while discovery is still matching
+the two sides; a resend (same stamp, same numbers, no new noise draw) is harmless, since
+the controller answers a stamp once and repeats that answer for a repeated set.
+"""
+
+
+def make_vehicle(scn: Scenario) -> Vehicle:
+    """The scenario's simulated vehicle (the plant node and the offline loop build it here)."""
+    dist = DisturbanceConfig.from_dict(scn.disturbance)
+    initial = {k: float(v) for k, v in scn.initial.items()}
+    return Vehicle(scn.vehicle_params(), dist, scn.seed, scn.plant_dt, initial)
+
+
+@dataclass
+class Sample:
+    """One control step's measurement, for the node to publish."""
+
+    stamp_ns: int
+    meas: dict[str, float]
+    true_state: list[float]
+
+
+class RunLog:
+    """The offline loop's series, filled step by step from the graph."""
+
+    def __init__(self, scn: Scenario, hold_reference: bool) -> None:
+        self.scn, self.hold = scn, hold_reference
+        n = scn.steps
+        self.rec = {k: np.full(n, np.nan) for k in SERIES}
+        self.grid = np.zeros(n, dtype=np.int64)
+        self.refs = ReferenceBuffer(keep=n + scn.preview_steps + 1)
+        self.status: dict[int, dict[str, float]] = {}
+        self.steps = 0
+
+    def record(self, k: int, grid: int, meas: dict[str, float], u: float, fin: float) -> None:
+        m = measurements(meas)
+        r = self.rec
+        r["t"][k], r["y"][k] = k * self.scn.control_dt, m.output(self.scn.channel)
+        r["u"][k], r["fin"][k] = u, fin
+        r["yaw"][k], r["pitch"][k], r["depth"][k] = m.yaw, m.pitch, m.depth
+        r["rudder"][k], r["stern"][k] = m.rudder, m.stern
+        self.grid[k] = grid
+        self.steps = k + 1
+
+    def add_status(self, grid: int, status: dict[str, float]) -> None:
+        self.status[grid] = status
+
+    def result(self, vehicle: Vehicle) -> RunResult:
+        last = self.steps
+        series = {key: v[:last].copy() for key, v in self.rec.items()}
+        counts = dict.fromkeys(COUNTED_STATUS, 0.0)
+        for i, g in enumerate(self.grid[:last].tolist()):
+            series["ref"][i] = self._reference(g)
+            st = self.status.get(g, {})
+            series["nn_pred_err"][i] = st.get("nn_pred_err", math.nan)
+            for key in COUNTED_STATUS:
+                counts[key] += st.get(key, 0.0)
+        return RunResult(self.scn, series, run_metrics(self.scn, series, vehicle, counts), counts)
+
+    def _reference(self, g: int) -> float:
+        window = (self.refs.window_hold if self.hold else self.refs.window)(g, 0)
+        return math.nan if window is None else window[0]
+
+
+class PlantLoop:
+    """What both modes share: the vehicle, the log, the fault counters and the events to log."""
+
+    def __init__(self, scn: Scenario, vehicle: Vehicle, dt_ns: int, command_timeout: float,
+                 hold_reference: bool) -> None:
+        self.scn, self.vehicle, self.dt_ns, self.timeout = scn, vehicle, dt_ns, command_timeout
+        self.fin_index = fin_index(scn.channel)
+        self.log = RunLog(scn, hold_reference)
+        self.k = 0
+        self.done = False
+        self.last_valid = NEUTRAL
+        self.pending: tuple[int, dict[str, float], float] | None = None
+        self.counts = {"missed_commands": 0, "stale_commands": 0, "neutral_holds": 0}
+        self.latencies: list[float] = []
+        self.events: list[str] = []
+        self.wall = [math.nan, math.nan]
+
+    def measure(self, stamp_ns: int, now: float) -> Sample:
+        """Measure step k (one sensor-noise draw, as offline) and remember it for the log."""
+        if math.isnan(self.wall[0]):
+            self.wall[0] = now
+        m = self.vehicle.measure()
+        self.pending = (stamp_ns, m, float(self.vehicle.fins[self.fin_index]))
+        ts = self.vehicle.true_state()
+        return Sample(stamp_ns, m, [*ts["steer"].tolist(), *ts["dive"].tolist(), *ts["fins"].tolist()])
+
+    def _close_step(self, applied: tuple[float, float]) -> None:
+        """Log step k with the command integrated over it; finish on divergence or at the end."""
+        stamp_ns, m, fin = self.pending
+        self.log.record(self.k, grid_index(stamp_ns, self.dt_ns), m, applied[self.fin_index], fin)
+        self.pending = None
+        self.k += 1
+        if self.k >= self.scn.steps or self.vehicle.diverged(self.scn.channel):
+            self.done = True
+
+    def note_latency(self, stamp_ns: int, now_ns: int) -> None:
+        self.latencies.append((now_ns - stamp_ns) * 1e-9)
+
+    def take_events(self) -> list[str]:
+        events, self.events = self.events, []
+        return events
+
+    def summary(self, now: float) -> dict:
+        """graph.json: timing, latency and fault counts of the run (not part of metrics.json)."""
+        wall = now - self.wall[0] if math.isfinite(self.wall[0]) else math.nan
+        lat = np.asarray(self.latencies) * 1e3
+        out = {"steps": self.k, "wall_s": wall, "steps_per_s": self.k / wall if wall > 0 else math.nan,
+               "rejected_commands": self.vehicle.rejected_commands, **self.counts}
+        if lat.size:
+            out.update({"latency_ms_p50": float(np.percentile(lat, 50)),
+                        "latency_ms_p90": float(np.percentile(lat, 90)),
+                        "latency_ms_p99": float(np.percentile(lat, 99)),
+                        "latency_ms_max": float(lat.max()), "latency_samples": int(lat.size)})
+        return out
+
+
+class LockstepPlant(PlantLoop):
+    """Measure k, wait for the command stamped t_k, integrate, measure k+1."""
+
+    def __init__(self, scn: Scenario, vehicle: Vehicle, dt_ns: int, command_timeout: float) -> None:
+        super().__init__(scn, vehicle, dt_ns, command_timeout, hold_reference=False)
+        self.deadline = math.inf
+        self.sample: Sample | None = None
+        self.sent_at = math.inf
+        self.counts["resent"] = 0
+
+    def next_sample(self, now: float) -> Sample:
+        self.deadline, self.sent_at = now + self.timeout, now
+        self.sample = self.measure(self.k * self.dt_ns, now)
+        return self.sample
+
+    def resend_due(self, now: float) -> Sample | None:
+        """Step k's set again, if it has gone unanswered for RESEND_S."""
+        if self.pending is None or now - self.sent_at <= RESEND_S:
+            return None
+        self.sent_at = now
+        self.counts["resent"] += 1
+        return self.sample
+
+    def command(self, stamp_ns: int, fins: tuple[float, float]) -> bool:
+        """A command arrived; True when it was step k's and the step is integrated."""
+        if self.pending is None or grid_index(stamp_ns, self.dt_ns) != self.k:
+            self.counts["stale_commands"] += 1
+            return False
+        self._integrate(fins)
+        return True
+
+    def check_timeout(self, now: float) -> bool:
+        """True when step k's command is overdue and the step was integrated with the last valid one."""
+        if self.pending is None or now <= self.deadline:
+            return False
+        self.counts["missed_commands"] += 1
+        self.events.append(f"no command for step {self.k} (t = {self.k * self.scn.control_dt:.2f} s) within "
+                           f"{self.timeout:g} s: fault, holding the last valid command {self.last_valid}")
+        self._integrate(self.last_valid)
+        return True
+
+    def _integrate(self, fins: tuple[float, float]) -> None:
+        if finite(*fins):
+            self.last_valid = fins
+        for _ in range(self.scn.substeps):
+            self.vehicle.step(fins)
+        self._close_step(fins)
+
+
+class RealtimePlant(PlantLoop):
+    """One plant step per timer tick with the command in force; a measurement every substeps ticks."""
+
+    def __init__(self, scn: Scenario, vehicle: Vehicle, dt_ns: int, command_timeout: float) -> None:
+        super().__init__(scn, vehicle, dt_ns, command_timeout, hold_reference=True)
+        self.ticks = 0
+        self.cmd = NEUTRAL
+        self.cmd_time = -math.inf
+        self.neutral = False
+
+    def command(self, fins: tuple[float, float], now: float) -> None:
+        """The newest command; only a finite one counts as a sign of life."""
+        self.cmd = fins
+        if finite(*fins):
+            self.cmd_time = now
+            if self.neutral:
+                self.neutral = False
+                self.events.append("commands back: following them again")
+
+    def in_force(self, now: float) -> tuple[float, float]:
+        if now - self.cmd_time <= self.timeout:
+            return self.cmd
+        if not self.neutral:
+            self.neutral = True
+            self.counts["neutral_holds"] += 1
+            self.events.append(f"no valid command for {self.timeout:g} s: fins neutral {NEUTRAL}")
+        return NEUTRAL
+
+    def tick(self, stamp_ns: int, now: float) -> Sample | None:
+        """One timer tick: integrate with the command in force, then measure if it is time."""
+        if self.ticks == 0:
+            self.cmd_time = now
+        else:
+            applied = self.in_force(now)
+            self.vehicle.step(applied)
+            if self.ticks % self.scn.substeps == 0:
+                self._close_step(applied)
+        self.ticks += 1
+        if self.done or (self.ticks - 1) % self.scn.substeps:
+            return None
+        return self.measure(stamp_ns, now)

@@ -1,0 +1,230 @@
+"""The controller node's functional core: assemble measurements, pair them with the
+reference window, step the controller, and guard every input and output.
+
+Rules (docs/interfaces.md says the same to driver authors):
+
+* A measurement is the set of the parts a channel uses (:data:`auv_graph.contract.CHANNEL_PARTS`, plus the
+  true state for the LQI oracle) with one and the same stamp; the controller answers
+  each complete set once, with a command stamped like the set. It does not wait for
+  parts its channel never reads: each one it waited for would add a publish and a
+  wake-up to the measurement-to-command latency. A set sent again (a lockstep plant's resend) gets the
+  same answer again, without stepping the controller.
+* The reference window r(t_k) … r(t_k+P) comes from samples keyed by grid index. In
+  lockstep the window must be complete (the answer waits for it, exactly as offline);
+  in realtime a missing sample takes the latest earlier one.
+* Non-finite measurements, true states and references are rejected and counted, and so
+  is a non-finite controller output; the answer to a rejected set is the last valid
+  command, so nothing non-finite ever reaches the fins.
+* No valid measurement for ``timeout`` seconds: the safe command (fins neutral) is held
+  until measurements return. A measurement left waiting for its reference window that
+  long is answered with the last valid command and counted.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from auv_graph.contract import NEUTRAL, Measurements, fin_command, grid_index, measurement_parts
+from auv_graph.reference_buffer import ReferenceBuffer
+from auv_graph.scenario import Scenario, ScenarioError
+from auv_rnf_controller.base import Controller, Observation
+from auv_rnf_controller.factory import make_controller
+
+def make_scenario_controller(scn: Scenario) -> Controller:
+    """The scenario's controller (the controller node and the offline loop build it here)."""
+    try:
+        return make_controller(scn.controller, scn.channel, scn.vehicle_params(), scn.control_dt,
+                               design_params=scn.design_params())
+    except (ValueError, KeyError) as exc:
+        raise ScenarioError(f"controller: {exc}") from None
+
+
+def observation(k: int, dt: float, window, meas: Measurements, true_state: dict | None) -> Observation:
+    """Step k's Observation from the reference window r(t_k) … r(t_k+P) (P = len(window) − 1)."""
+    return Observation(k=k, t=k * dt, ref=float(window[0]), meas=meas,
+                       ref_preview=tuple(float(r) for r in window[1:]), true_state=true_state)
+
+
+USED_VALUES = {"attitude": slice(0, 3), "depth": slice(2, 3), "fins": slice(0, 2), "true_state": slice(None)}
+"""The values of each part a controller reads (depth: z only; fins: rudder and stern)."""
+PENDING_LIMIT = 64
+"""Incomplete measurement sets (stamps) kept before the oldest is dropped."""
+
+WAITING, RUNNING, TIMEOUT = "waiting", "running", "measurement-timeout"
+
+
+@dataclass
+class Answer:
+    """A command to publish: stamp [ns] (None: the node's clock now), fins, status."""
+
+    stamp_ns: int | None
+    fins: tuple[float, float]
+    status: dict[str, float | str] = field(default_factory=dict)
+
+
+class MeasurementAssembler:
+    """Collects the parts of a measurement set by stamp; returns a set once it is complete."""
+
+    def __init__(self, parts: Sequence[str]) -> None:
+        self.parts = tuple(parts)
+        self.pending: dict[int, dict[str, tuple[float, ...]]] = {}
+        self.done = -1
+
+    def add(self, stamp_ns: int, part: str, values: tuple[float, ...]) -> dict[str, tuple[float, ...]] | None:
+        if stamp_ns <= self.done:
+            return None
+        got = self.pending.setdefault(stamp_ns, {})
+        got[part] = values
+        if len(got) < len(self.parts):
+            if len(self.pending) > PENDING_LIMIT:
+                del self.pending[min(self.pending)]
+            return None
+        del self.pending[stamp_ns]
+        self.done = stamp_ns
+        for s in [s for s in self.pending if s < stamp_ns]:
+            del self.pending[s]
+        return got
+
+
+def to_measurements(parts: dict[str, tuple[float, ...]]) -> Measurements:
+    """attitude (roll, pitch, yaw), depth (north, east, z), fins (rudder, stern).
+
+    A part the set does not hold reads NaN, so a controller that used it anyway would
+    have its command rejected rather than act on a made-up value.
+    """
+    nan = math.nan
+    roll, pitch, yaw = parts.get("attitude", (nan, nan, nan))
+    rudder, stern = parts.get("fins", (nan, nan))[:2]
+    return Measurements(roll, pitch, yaw, parts.get("depth", (nan, nan, nan))[2], rudder, stern)
+
+
+def to_true_state(values: tuple[float, ...]) -> dict[str, np.ndarray]:
+    """sim/true_state positions [v, r, ψ, q, θ, z, δr, δs] as the Observation's dict."""
+    x = np.asarray(values, dtype=float)
+    return {"steer": x[0:3], "dive": x[3:6], "fins": x[6:8]}
+
+
+class ControlLoop:
+    """One controller core behind the graph's guards; times ``now`` are wall seconds.
+
+    ``events`` collects what the node should log (a timeout, a recovery); the node
+    takes them after each call.
+    """
+
+    def __init__(self, controller: Controller, channel: str, dt: float, dt_ns: int, preview: int,
+                 strict: bool, kind: str, timeout: float) -> None:
+        self.ctrl, self.channel, self.dt, self.dt_ns = controller, channel, dt, dt_ns
+        self.preview, self.strict, self.timeout = preview, strict, timeout
+        self.assembler = MeasurementAssembler(measurement_parts(channel, kind))
+        self.refs = ReferenceBuffer()
+        self.state = WAITING
+        self.last_cmd = NEUTRAL
+        self.last_valid = -math.inf
+        self.waiting: list[tuple[int, Measurements, dict | None, float]] = []
+        self.counts = {"answered": 0, "rejected_measurements": 0, "rejected_references": 0,
+                       "rejected_commands": 0, "missing_reference": 0, "measurement_timeouts": 0,
+                       "repeated": 0}
+        self.core_status: dict[str, float] = {}
+        self.events: list[str] = []
+        self.last_answer: Answer | None = None
+
+    def add_reference(self, k: int, value: float) -> list[Answer]:
+        """A reference sample r(t_k); answers any measurement that was waiting for it."""
+        if not self.refs.add(k, value):
+            self.counts["rejected_references"] += 1
+            return []
+        return self._retry_waiting()
+
+    def add_part(self, stamp_ns: int, part: str, values: tuple[float, ...], now: float) -> list[Answer]:
+        """One part of a measurement set; the answer once the set is complete."""
+        if part == self.assembler.parts[0] and self.last_answer is not None and stamp_ns == self.last_answer.stamp_ns:
+            self.counts["repeated"] += 1
+            return [self.last_answer]
+        parts = self.assembler.add(stamp_ns, part, values)
+        return [] if parts is None else self._on_set(stamp_ns, parts, now)
+
+    def _on_set(self, stamp_ns: int, parts: dict, now: float) -> list[Answer]:
+        meas = to_measurements(parts)
+        ts = parts.get("true_state")
+        if not all(math.isfinite(v) for name, values in parts.items() for v in values[USED_VALUES[name]]):
+            self.counts["rejected_measurements"] += 1
+            return [self._answer(stamp_ns)]
+        self._valid_measurement(now)
+        true_state = to_true_state(ts) if ts is not None else None
+        window = self._window(stamp_ns)
+        if window is None and self.strict:
+            self.waiting.append((stamp_ns, meas, true_state, now))
+            return []
+        if window is None:
+            self.counts["missing_reference"] += 1
+            return [self._answer(stamp_ns)]
+        return [self._step(stamp_ns, window, meas, true_state)]
+
+    def _valid_measurement(self, now: float) -> None:
+        if self.state == TIMEOUT:
+            self.events.append(f"measurements back after {now - self.last_valid:.2f} s; control resumed")
+        self.last_valid, self.state = now, RUNNING
+
+    def _window(self, stamp_ns: int) -> list[float] | None:
+        k = grid_index(stamp_ns, self.dt_ns)
+        return (self.refs.window if self.strict else self.refs.window_hold)(k, self.preview)
+
+    def _step(self, stamp_ns: int, window: list[float], meas: Measurements,
+              true_state: dict | None) -> Answer:
+        k = grid_index(stamp_ns, self.dt_ns)
+        out = self.ctrl.step(observation(k, self.dt, window, meas, true_state))
+        self.core_status = {**out.status, "u": out.u, "ref": float(window[0])}
+        if math.isfinite(out.u):
+            self.last_cmd = fin_command(self.channel, out.u)
+        else:
+            self.counts["rejected_commands"] += 1
+        return self._answer(stamp_ns)
+
+    def _answer(self, stamp_ns: int | None) -> Answer:
+        if stamp_ns is not None:
+            self.counts["answered"] += 1
+        answer = Answer(stamp_ns, self.last_cmd, self.status())
+        if stamp_ns is not None:
+            self.last_answer = answer
+        return answer
+
+    def _retry_waiting(self) -> list[Answer]:
+        out = []
+        while self.waiting:
+            stamp_ns, meas, ts, _ = self.waiting[0]
+            window = self._window(stamp_ns)
+            if window is None:
+                break
+            self.waiting.pop(0)
+            out.append(self._step(stamp_ns, window, meas, ts))
+        return out
+
+    def poll(self, now: float) -> list[Answer]:
+        """Timeouts at wall time ``now``: the answers to publish (the neutral hold included)."""
+        out = []
+        while self.waiting and now - self.waiting[0][3] > self.timeout:
+            stamp_ns = self.waiting.pop(0)[0]
+            self.counts["missing_reference"] += 1
+            self.events.append(f"no reference window for the measurement at {stamp_ns * 1e-9:.3f} s "
+                               f"within {self.timeout:g} s; last command held")
+            out.append(self._answer(stamp_ns))
+        if self.state == RUNNING and now - self.last_valid > self.timeout:
+            self.state = TIMEOUT
+            self.counts["measurement_timeouts"] += 1
+            self.events.append(f"no valid measurement for {self.timeout:g} s: holding fins neutral")
+        if self.state == TIMEOUT:
+            self.last_cmd = NEUTRAL
+            out.append(self._answer(None))
+        return out
+
+    def take_events(self) -> list[str]:
+        events, self.events = self.events, []
+        return events
+
+    def status(self) -> dict[str, float | str]:
+        """The controller/status record: mode, the core's status and the guard counters."""
+        return {"mode": self.state, **self.core_status, **{k: float(v) for k, v in self.counts.items()}}
