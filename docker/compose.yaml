@@ -28,7 +28,7 @@ services:
       --params-file /ws/install/share/auv_bringup/config/realtime.yaml -p scenario:=$$SCENARIO"]
   recorder:
     <<: *node
-    command: ["ros2", "run", "auv_bringup", "recorder", "-o", "/bags/run", "--all"]
+    command: ["ros2", "run", "auv_bag", "recorder", "-o", "/bags/run", "--all"]
 
 networks:
   auvnet: {}

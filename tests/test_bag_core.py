@@ -16,8 +16,8 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from auv_bag import info, metadata, playback, qos, reader, reindex, schema, topics
-from auv_bag.writer import BagWriter
 from auv_bag.cli import add_bag_commands
+from auv_bag.writer import BagWriter
 
 pytestmark = pytest.mark.timeout(60)
 

@@ -23,8 +23,8 @@ from rosbags.typesys import Stores, get_typestore
 from test_bag_support import TOPICS, expected_values, finish, log_text, processes, stop, wait_for
 
 from auv_bag import metadata, reindex
-from auv_bag.writer import BagWriter, reserve_path
 from auv_bag.cli import add_bag_commands
+from auv_bag.writer import BagWriter, reserve_path
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(60)]
 

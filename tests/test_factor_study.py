@@ -10,6 +10,7 @@ import pytest
 from auv_experiments import factor_study as fs
 from auv_experiments import training
 from auv_experiments.suite import scenario_for
+from auv_plant_sim.disturbance import DisturbanceConfig
 from auv_rnf_controller.narma_l2 import NarmaL2
 from auv_rnf_controller.rnf_factory import make_rnf
 
@@ -30,8 +31,8 @@ def test_every_channel_keeps_the_shipped_setting_and_only_depth_trains_in_the_ca
 
 
 def test_every_setting_is_a_valid_rnf_configuration():
-    from auv_vehicles.params import load_params
     from auv_rnf_controller.rnf_factory import rnf_config
+    from auv_vehicles.params import load_params
 
     p = load_params("paper")
     for s in fs.SETTINGS:
@@ -88,10 +89,11 @@ def test_error_sources_switch_off_exactly_what_they_name():
     quiet = fs.source_scenario(scn, "no reference")
     assert quiet.reference["amplitude"] == 0.0 and quiet.disturbance == scn.disturbance
     noise = fs.source_scenario(scn, "noise only")
-    assert noise.disturbance.noise_yaw == scn.disturbance.noise_yaw > 0
-    assert noise.disturbance.yaw_moment_sigma == 0.0 and noise.disturbance.current_speed == 0.0
+    given, left = DisturbanceConfig.from_dict(scn.disturbance), DisturbanceConfig.from_dict(noise.disturbance)
+    assert left.noise_yaw == given.noise_yaw > 0
+    assert left.yaw_moment_sigma == 0.0 and left.current_speed == 0.0 and given.yaw_moment_sigma > 0
     ref = fs.source_scenario(scn, "reference only")
-    assert ref.reference == scn.reference and ref.disturbance.noise_yaw == 0.0
+    assert ref.reference == scn.reference and DisturbanceConfig.from_dict(ref.disturbance) == DisturbanceConfig()
     fast = fs.source_scenario(scn, "fin rate x2")
     rate = scn.vehicle_params().fins.max_rate
     assert fast.vehicle_params().fins.max_rate == fast.design_params().fins.max_rate == 2 * rate

@@ -7,25 +7,13 @@ import math
 import numpy as np
 import pytest
 
-from auv_experiments.closed_loop import (
-    make_reference,
-    make_scenario_controller,
-    make_vehicle,
-    reference_window,
-    run,
-)
-from auv_rnf_controller.control_loop import ControlLoop, MeasurementAssembler, ReferenceBuffer
-from auv_graph.contract import (
-    NEUTRAL,
-    ReferenceSchedule,
-    graph_scenario,
-    grid_index,
-    measurement_parts,
-    publish_order,
-    step_ns,
-)
-from auv_plant_sim.plant_loop import LockstepPlant, RealtimePlant
-from auv_experiments.scenario import ScenarioError, scenario_from_dict
+from auv_experiments.closed_loop import run
+from auv_experiments.scenario import ScenarioError, graph_scenario, scenario_from_dict
+from auv_graph.contract import NEUTRAL, grid_index, measurement_parts, publish_order, step_ns
+from auv_graph.reference_buffer import ReferenceBuffer
+from auv_plant_sim.plant_loop import LockstepPlant, RealtimePlant, make_vehicle
+from auv_reference.schedule import ReferenceSchedule, make_reference, reference_window
+from auv_rnf_controller.control_loop import ControlLoop, MeasurementAssembler, make_scenario_controller
 
 DOC = {"name": "core", "channel": "yaw", "reference": {"kind": "sine", "amplitude": 0.3, "period": 60.0},
        "controller": {"kind": "pid-tuned", "gains": {"yaw": {"kp": 3.0, "ki": 0.3, "kd": 3.0}}},

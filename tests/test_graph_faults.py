@@ -194,3 +194,31 @@ def test_ros_free_launcher_builds_the_documented_command_lines(tmp_path):
     assert "seed:=4" in plant and "use_sim_time:=true" in specs[0].argv
     helped = subprocess.run([str(VENV / "bin" / "auv"), "launch", "--help"], capture_output=True, text=True)
     assert helped.returncode == 0 and "--domain-id" in helped.stdout
+
+
+BAD_SCENARIOS = [
+    ("plant_sim", {"disturbance": {"noise_yaw": [1, 2]}}, "disturbance.noise_yaw: must be a finite number >= 0"),
+    ("plant_sim", {"initial": {"psii": 0.1}}, "initial.psii: unknown key; known: v, r, psi"),
+    ("reference", {"reference": {"kind": "sine", "amplitude": 0.3, "period": 60.0, "amp": 1}},
+     "reference.amp: unknown key"),
+    ("controller", {"controller": {"kind": "pid-tuned", "gains": {"yaww": {"kp": 1.0}}}},
+     "controller.gains.yaww: unknown key; known: rudder, yaw, pitch, depth, depth_outer"),
+    ("controller", {"duration": 1e12}, "duration: must be a finite number in (0, 1e+06]"),
+    ("reference", {"duration": 1e12}, "duration: must be a finite number in (0, 1e+06]"),
+    ("plant_sim", {"sample_times": {"contrl": 0.05}}, "sample_times.contrl: unknown key; known: plant, control"),
+]
+
+
+@pytest.mark.timeout(90)
+def test_each_node_refuses_a_bad_scenario_in_one_line_naming_the_key(tmp_path):
+    """Every node checks the header and its own sections: exit 2, one error line, no traceback."""
+    domain = 26
+    with Procs(tmp_path, ros_env(domain)) as procs:
+        for i, (exe, patch, _) in enumerate(BAD_SCENARIOS):
+            procs.node(f"scn{i}", exe, *node_args(scenario(tmp_path, f"bad{i}", **patch), "lockstep"))
+        for i, (exe, _, needle) in enumerate(BAD_SCENARIOS):
+            code = procs.procs[f"scn{i}"].wait(timeout=60)
+            log = procs.log(f"scn{i}")
+            errors = [line for line in log.splitlines() if "ERROR" in line]
+            assert code == 2 and len(errors) == 1 and needle in errors[0], (exe, log)
+            assert "Traceback" not in log, log

@@ -10,7 +10,8 @@ import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("auv_plant_sim", "auv_reference", "auv_rnf_controller", "auv_bringup")
+PACKAGES = ("auv_vehicles", "auv_graph", "auv_plant_sim", "auv_reference", "auv_rnf_controller", "auv_bag",
+            "auv_experiments", "auv_bringup")
 
 
 def entry_points(pkg: str) -> set[str]:

@@ -104,7 +104,7 @@ def test_config_rejects_bad_keys_and_values_naming_them(d, key):
 
 
 def test_unknown_key_message_lists_allowed_keys():
-    with pytest.raises(ValueError, match="allowed: .*kp.*kd"):
+    with pytest.raises(ValueError, match="rnf.gain: unknown key; known: .*kp.*kd"):
         RnfConfig.from_dict({"gain": 1.0})
 
 

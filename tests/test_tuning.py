@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from auv_experiments import tuning
-from auv_experiments.closed_loop import make_scenario_controller
 from auv_experiments.suite import scenario_for
+from auv_rnf_controller.control_loop import make_scenario_controller
 from auv_rnf_controller.tuned_gains import load_tuned_gains
 
 

@@ -7,9 +7,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from auv_plant_sim.disturbance import DisturbanceConfig, GaussMarkov
-from auv_vehicles.params import FinLimits, load_params
 from auv_plant_sim.servo import FinServos
 from auv_plant_sim.vehicle import Vehicle
+from auv_vehicles.params import FinLimits, load_params
 
 LIM = FinLimits(max_angle=math.radians(25), max_rate=math.radians(30), time_constant=0.1)
 

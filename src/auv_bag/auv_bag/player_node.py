@@ -26,8 +26,8 @@ from . import metadata as meta_mod
 from . import options, reader
 from . import qos as bag_qos
 from .playback import Event, parse_remaps, playback_events
-from .topics import absolute
 from .recorder_node import install_stop_handlers, message_class, qos_from_dict
+from .topics import absolute
 
 _ACK_TIMEOUT = Duration(seconds=5)
 _POLL = 0.05

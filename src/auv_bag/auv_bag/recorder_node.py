@@ -41,11 +41,12 @@ from rclpy.qos import (
 )
 from rclpy.signals import SignalHandlerOptions
 
+from auv_graph.step_executor import StepExecutor, freeze_heap
+
 from . import options
 from . import qos as bag_qos
 from .topics import TopicSelection
 from .writer import BagWriter
-from auv_graph.step_executor import StepExecutor, freeze_heap
 
 _DRAIN_LIMIT = 2000
 """Messages one callback takes from its queue before letting other topics have a turn."""

@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 from auv_experiments.scenario import ScenarioError
+from auv_graph.schema import ConfigError
 
 
 def _simulate(args: argparse.Namespace) -> int:
@@ -21,11 +22,19 @@ def _simulate(args: argparse.Namespace) -> int:
     if not args.scenario:
         print("auv simulate: give a SCENARIO.yaml or --suite paper", file=sys.stderr)
         return 2
-    from auv_experiments.scenario import load_scenario
+    suite_only = [flag for flag, value in (("--perturb", args.perturb), ("--seeds", args.seeds),
+                                           ("--controllers", args.controllers)) if value]
+    if suite_only:
+        print(f"auv simulate: {', '.join(suite_only)} apply to a suite (--suite), not to a scenario file; "
+              "put the setting in the file (vehicle.overrides, seed, controller) or use --seed", file=sys.stderr)
+        return 2
+    from auv_experiments.scenario import load_scenario, scenario_from_dict
 
     scn = load_scenario(args.scenario)
-    if args.seed is not None:
-        scn = dataclasses.replace(scn, seed=args.seed)
+    if args.seed is not None or args.duration is not None:
+        doc = scn.to_dict()
+        doc.update({k: v for k, v in (("seed", args.seed), ("duration", args.duration)) if v is not None})
+        scn = scenario_from_dict(doc, f"{args.scenario} with --seed/--duration")
     t0 = time.perf_counter()
     res = closed_loop.run(scn)
     res.save(out)
@@ -41,14 +50,23 @@ def _suite(args: argparse.Namespace, out: Path) -> int:
     if args.suite not in ("paper", "adaptivity"):
         print(f"auv simulate: unknown suite '{args.suite}'; allowed: paper, adaptivity", file=sys.stderr)
         return 2
+    if args.scenario or args.seed is not None:
+        print("auv simulate: --suite runs its own scenarios; give no SCENARIO.yaml and no --seed (use --seeds)",
+              file=sys.stderr)
+        return 2
+    if args.suite == "adaptivity" and args.perturb:
+        print("auv simulate: --perturb does not apply to --suite adaptivity, which runs its own perturbed plants "
+              "(coefficients x0.7 and x1.3); use --suite paper --perturb", file=sys.stderr)
+        return 2
+    duration = args.duration or suite.DURATION
     seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else suite.EVAL_SEEDS
     perturb = suite.parse_perturb(args.perturb)
     if args.suite == "adaptivity":
         kinds = args.controllers.split(",") if args.controllers else list(study.STUDY_KINDS)
-        scns = study.adaptivity_scenarios(kinds, seeds, args.duration)
+        scns = study.adaptivity_scenarios(kinds, seeds, duration)
     else:
         kinds = args.controllers.split(",") if args.controllers else list(suite.BASELINE_KINDS) + _rnf_kinds()
-        scns = suite.build_suite(kinds, seeds, perturb, duration=args.duration)
+        scns = suite.build_suite(kinds, seeds, perturb, duration=duration)
     t0 = time.perf_counter()
     rows = study.tag(suite.run_many(scns, jobs=args.jobs, progress=not args.quiet), scns)
     wall = time.perf_counter() - t0
@@ -152,8 +170,8 @@ GRAPH_DURATION = 120.0
 
 
 def _run_paper(args: argparse.Namespace) -> int:
-    from auv_experiments import suite
     from auv_bringup.paper import run_paper
+    from auv_experiments import suite
 
     stamp = time.strftime("%Y%m%d-%H%M%S")
     out = Path(args.runs) / stamp
@@ -188,7 +206,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--perturb", help="scale coefficients, e.g. N_r=0.7,M_q=0.7 (suite)")
     s.add_argument("--seeds", help="comma list of seeds (suite; default the evaluation seeds)")
     s.add_argument("--seed", type=int, help="override the scenario's seed")
-    s.add_argument("--duration", type=float, default=600.0, help="run length [s] (suite)")
+    s.add_argument("--duration", type=float, help="run length [s] (suite default 600; with a scenario file: "
+                   "replaces its duration)")
     s.add_argument("--jobs", type=int, help="parallel processes (default: all cores)")
     s.add_argument("--quiet", action="store_true", help="no progress bar")
     s.set_defaults(func=_simulate)
@@ -252,6 +271,9 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.func(args) or 0)
     except ScenarioError as exc:
         print(f"auv: scenario error: {exc}", file=sys.stderr)
+        return 2
+    except ConfigError as exc:
+        print(f"auv: config error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("auv: interrupted", file=sys.stderr)

@@ -28,8 +28,8 @@ DOMAIN_BASE = 80
 
 def rnf_missing() -> str | None:
     """Why the RNF cannot run on every channel (factory not importable, no weights), or None."""
-    from auv_rnf_controller.control_loop import make_scenario_controller
     from auv_experiments.scenario import ScenarioError
+    from auv_rnf_controller.control_loop import make_scenario_controller
 
     try:
         from auv_rnf_controller import rnf_factory  # noqa: F401

@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from auv_bag.reader import iter_decoded
-from auv_graph.metrics import compute_metrics
 from auv_experiments.scenario import Scenario
+from auv_graph.metrics import compute_metrics
 
 _FIN_AXIS = {"rudder": "x", "yaw": "x", "pitch": "y", "depth": "y"}
 _TRUE_FIN = {"rudder": "rudder", "yaw": "rudder", "pitch": "stern", "depth": "stern"}

@@ -218,10 +218,9 @@ def source_scenario(scn: Scenario, source: str) -> Scenario:
     if source in ("no reference", "noise only"):
         scn = dataclasses.replace(scn, reference=scn.reference | {"amplitude": 0.0})
     if source == "noise only":
-        noise = {f.name: getattr(dist, f.name) for f in dataclasses.fields(dist) if f.name.startswith("noise_")}
-        dist = type(dist)(**noise)
+        dist = {k: v for k, v in dist.items() if k.startswith("noise_")}
     elif source == "reference only":
-        dist = type(dist)()
+        dist = {}
     elif source == "fin rate x2":
         fins = {"max_rate": 2.0 * scn.vehicle_params().fins.max_rate}
         scn = dataclasses.replace(scn, vehicle_overrides=scn.vehicle_overrides | {"fins": fins},

@@ -17,8 +17,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from auv_graph.metrics import tracking_error  # noqa: E402
 from auv_experiments.suite import display_unit  # noqa: E402
+from auv_graph.metrics import tracking_error  # noqa: E402
 
 LABELS = {"rudder": "rudder angle δr", "yaw": "yaw ψ", "pitch": "pitch θ", "depth": "depth z"}
 FIN = {"rudder": "rudder δr", "yaw": "rudder δr", "pitch": "stern planes δs", "depth": "stern planes δs"}

@@ -19,8 +19,7 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 from auv_experiments.bag_series import metrics_from_series, series_from_bag
-from auv_experiments.scenario import graph_scenario
-from auv_experiments.scenario import Scenario, ScenarioError
+from auv_experiments.scenario import Scenario, ScenarioError, graph_scenario
 
 PANEL_ORDER = ("none", "pid-table3", "pid-tuned", "rnf")
 """Panels first in this order (the paper's comparison), then any other controller by name."""

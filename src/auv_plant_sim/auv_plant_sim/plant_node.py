@@ -39,8 +39,6 @@ from auv_graph.contract import (
     reference_topic,
     step_ns,
 )
-from auv_plant_sim.plant_loop import LockstepPlant, RealtimePlant, Sample, make_vehicle
-from auv_plant_sim.sections import SECTIONS
 from auv_graph.ros_io import (
     CLOCK_QOS,
     LOG_QOS,
@@ -54,6 +52,8 @@ from auv_graph.ros_io import (
     to_time,
     vector3,
 )
+from auv_plant_sim.plant_loop import LockstepPlant, RealtimePlant, Sample, make_vehicle
+from auv_plant_sim.sections import SECTIONS
 
 PARAMS = (
     Param("rate_hz", 100.0, "realtime: plant integration rate [Hz] (replaces sample_times.plant; the "

@@ -17,9 +17,9 @@ import math
 import numpy as np
 
 from auv_plant_sim.disturbance import DisturbanceConfig, Disturbances
+from auv_plant_sim.servo import FinServos
 from auv_vehicles.models import LinearModel, discretize, dive_model, steering_model
 from auv_vehicles.params import VehicleParams
-from auv_plant_sim.servo import FinServos
 
 # A linear model is meaningless far from its operating point; past these a subsystem
 # (steering or dive plane) is declared diverged and its state frozen

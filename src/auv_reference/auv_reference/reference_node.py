@@ -25,8 +25,6 @@ from auv_graph.contract import (
     reference_topic,
     step_ns,
 )
-from auv_reference.schedule import ReferenceSchedule, make_reference, reference_window
-from auv_reference.spec import SECTIONS
 from auv_graph.ros_io import (
     CLOCK_QOS,
     GraphNode,
@@ -37,6 +35,8 @@ from auv_graph.ros_io import (
     time_ns,
     use_sim_time,
 )
+from auv_reference.schedule import ReferenceSchedule, make_reference, reference_window
+from auv_reference.spec import SECTIONS
 
 PARAMS = (
     Param("lead_steps", 10, "samples published beyond the preview horizon, in batches of about this many, "

@@ -34,6 +34,7 @@ from auv_graph.scenario import Scenario, ScenarioError
 from auv_rnf_controller.base import Controller, Observation
 from auv_rnf_controller.factory import make_controller
 
+
 def make_scenario_controller(scn: Scenario) -> Controller:
     """The scenario's controller (the controller node and the offline loop build it here)."""
     try:

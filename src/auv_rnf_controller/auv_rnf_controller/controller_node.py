@@ -28,8 +28,6 @@ from geometry_msgs.msg import PointStamped, Vector3Stamped
 from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
 
-from auv_rnf_controller.control_loop import Answer, ControlLoop, make_scenario_controller
-from auv_rnf_controller.settings import SECTIONS
 from auv_graph.contract import (
     ATTITUDE,
     COMMAND,
@@ -56,6 +54,8 @@ from auv_graph.ros_io import (
     vector3,
     vector_values,
 )
+from auv_rnf_controller.control_loop import Answer, ControlLoop, make_scenario_controller
+from auv_rnf_controller.settings import SECTIONS
 
 PARAMS = (
     Param("measurement_timeout", 0.5, "wall seconds without a valid measurement before the fins are held "

@@ -16,9 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import solve_discrete_are
 
+from auv_rnf_controller.base import ControlOutput, Observation, channel_error
 from auv_vehicles.models import discretize, dive_model, steering_model
 from auv_vehicles.params import VehicleParams
-from auv_rnf_controller.base import ControlOutput, Observation, channel_error
 
 
 @dataclass(frozen=True)

@@ -15,12 +15,12 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from auv_vehicles.models import channel_sign
-from auv_vehicles.params import VehicleParams
 from auv_rnf_controller.base import Controller
 from auv_rnf_controller.cascade import depth_cascade
 from auv_rnf_controller.rnf import RnfConfig, RnfController
 from auv_rnf_controller.tuned_gains import load_tuned_gains, tuned
+from auv_vehicles.models import channel_sign
+from auv_vehicles.params import VehicleParams
 
 CONFIG_DIR = Path(__file__).parent / "config"
 RESERVED = ("kind", "weights", "outer")
