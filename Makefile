@@ -6,6 +6,9 @@ PIP := $(PY) -m pip
 # Bottom to top (docs/architecture.md): each package imports only those before it.
 PKGS := auv_vehicles auv_graph auv_plant_sim auv_reference auv_rnf_controller auv_bag auv_experiments auv_bringup
 STAMP := $(VENV)/.setup-stamp
+# colcon in a venv of its own (its pytest plugins stay out of the project's test run).
+COLCON_VENV := $(VENV)/colcon
+COLCON_STAMP := $(COLCON_VENV)/.setup-stamp
 # The ROS wheels find their libraries and packages through the venv prefix.
 export AMENT_PREFIX_PATH := $(abspath $(VENV))
 export PATH := $(abspath $(VENV))/bin:$(PATH)
@@ -15,6 +18,11 @@ RUN_ARGS ?=
 .PHONY: setup test lint run bench clean
 
 setup: $(STAMP)
+
+$(COLCON_STAMP):
+	test -x $(COLCON_VENV)/bin/python || python3 -m venv $(COLCON_VENV)
+	$(COLCON_VENV)/bin/python -m pip install -q --disable-pip-version-check colcon-common-extensions setuptools
+	touch $(COLCON_STAMP)
 
 $(STAMP): requirements.txt $(foreach p,$(PKGS),src/$(p)/setup.py) tools/ament_prefix.py
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -26,7 +34,7 @@ $(STAMP): requirements.txt $(foreach p,$(PKGS),src/$(p)/setup.py) tools/ament_pr
 lint: setup
 	$(VENV)/bin/ruff check src tests benchmarks tools
 
-test: setup lint
+test: setup lint $(COLCON_STAMP)
 	$(PY) -m pytest -q tests
 
 run: setup

@@ -42,10 +42,12 @@ def test_controller_rejects_non_finite_inputs_and_holds_neutral_when_measurement
         types = (("attitude", Vector3Stamped), ("depth", PointStamped), ("fins", Vector3Stamped))
         pub = {name: node.create_publisher(t, f"state/{name}", STATE_QOS) for name, t in types}
         ref = node.create_publisher(PointStamped, "reference/yaw", reference_qos(150))
-        _wait_matched(ex, [pub["attitude"], ref], [cmd_sub])  # a yaw controller reads attitude only
+        _wait_matched(ex, [ref], [cmd_sub])
         now = node.get_clock().now().nanoseconds
         ref.publish(point(now, "ned", 0.1))
         ref.publish(point(now + 50_000_000, "ned", math.nan))
+        # It listens to the measurements once it holds a reference (a yaw controller reads attitude only).
+        _wait_matched(ex, [pub["attitude"]], [])
 
         def send(yaw: float = 0.05, depth: float = 0.0) -> None:
             ns = node.get_clock().now().nanoseconds
@@ -153,10 +155,10 @@ def _zombie(pid: int) -> bool:
 
 
 BAD = [
-    ("plant_sim", {"mode": "realtime", "rate_hz": 5000.0}, ["'rate_hz'", "[1.0, 1000.0]"]),
+    ("plant_sim", {"mode": "realtime", "rate_hz": 5000.0}, ["'rate_hz'", "in [1, 1000]"]),
     ("plant_sim", {"mode": "realtime", "rate_hz": 30.0}, ["'rate_hz'", "whole multiple"]),
     ("plant_sim", {"command_timeout": 1}, ["'command_timeout'", "float"]),
-    ("controller", {"measurement_timeout": -1.0}, ["'measurement_timeout'", "[0.01, 60.0]"]),
+    ("controller", {"measurement_timeout": -1.0}, ["'measurement_timeout'", "in [0.01, 60]"]),
     ("reference", {"mode": "fast"}, ["'mode'", "lockstep, realtime"]),
     ("controller", {"scenario": "/nonexistent/scenario.yaml"}, ["'scenario'", "not found"]),
 ]

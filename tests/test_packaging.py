@@ -37,6 +37,30 @@ def launch_executables() -> list[tuple[str, str]]:
     return found
 
 
+def documented_executables() -> list[tuple[str, str]]:
+    """Every `ros2 run PKG EXE` and `ros2 launch PKG FILE` in the README and docs/."""
+    found = []
+    for path in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
+        text = path.read_text()
+        found += [(pkg, exe) for pkg, exe in re.findall(r"ros2 run (\w+) (\w+)", text)]
+        found += [(pkg, f"launch/{name}") for pkg, name in re.findall(r"ros2 launch (\w+) ([\w.]+)", text)]
+    return found
+
+
+@pytest.mark.parametrize("pkg, exe", documented_executables())
+def test_documented_commands_name_real_executables(pkg, exe):
+    assert pkg in PACKAGES
+    if exe.startswith("launch/"):
+        assert (ROOT / "src" / pkg / exe).is_file()
+    else:
+        assert exe in entry_points(pkg)
+
+
+def test_docs_name_every_node_package():
+    assert {pkg for pkg, _ in documented_executables()} >= {"auv_plant_sim", "auv_reference", "auv_rnf_controller",
+                                                             "auv_bag", "auv_bringup"}
+
+
 def test_compose_has_one_service_per_node():
     names = {exe for _, exe in compose_executables()}
     assert {"plant_sim", "reference", "controller", "recorder"} <= names

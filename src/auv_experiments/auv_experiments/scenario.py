@@ -24,8 +24,8 @@ def scenario_from_dict(doc: Any, source: str = "scenario") -> Scenario:
 
 
 def load_scenario(path: str | Path) -> Scenario:
-    """A scenario file with every section checked."""
-    return graph.load_scenario(path, ALL_SECTIONS)
+    """A scenario file (or a shipped scenario's name) with every section checked."""
+    return graph.load_scenario(graph.resolve_scenario(str(path)), ALL_SECTIONS)
 
 
 def graph_scenario(value: str, seed: int = -1, duration: float = 0.0, plant_rate: float = 0.0) -> Scenario:

@@ -7,7 +7,6 @@ range, and a non-zero exit (:func:`run_node`).
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -33,6 +32,7 @@ from rclpy.task import Future
 
 from auv_graph.contract import MODES, split_ns
 from auv_graph.scenario import Scenario, ScenarioError, SectionCheck, graph_scenario
+from auv_graph.schema import ConfigError, Field
 from auv_graph.step_executor import StepExecutor, freeze_heap
 
 STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
@@ -72,7 +72,9 @@ class StartTimeoutError(RuntimeError):
 
 @dataclass(frozen=True)
 class Param:
-    """A parameter: its default fixes the type (a tuple: a string array); lo/hi a range, choices a set of strings."""
+    """A node parameter: its default fixes the type (a tuple: a string array); lo/hi a range,
+    choices a set of strings. Checked with the same :class:`~auv_graph.schema.Field` as
+    every config section, and declared with a descriptor that says the same."""
 
     name: str
     default: Any
@@ -82,12 +84,17 @@ class Param:
     choices: tuple[str, ...] = ()
     read_only: bool = True
 
-    def allowed(self) -> str:
+    @property
+    def field(self) -> Field:
         if self.choices:
-            return f"one of {', '.join(self.choices)}"
+            return Field("choice", self.default, self.description, choices=self.choices)
         if isinstance(self.default, tuple):
-            return "a string array, e.g. [recorder]"
-        return f"in [{self.lo}, {self.hi}]" if self.lo is not None else f"a {type(self.default).__name__}"
+            return Field("any", self.default, self.description)
+        kind = {bool: "bool", int: "int", float: "float", str: "str"}[type(self.default)]
+        return Field(kind, self.default, self.description, lo=self.lo, hi=self.hi)
+
+    def allowed(self) -> str:
+        return "a string array, e.g. [recorder]" if isinstance(self.default, tuple) else self.field.allowed()
 
     def descriptor(self) -> ParameterDescriptor:
         d = ParameterDescriptor(description=self.description, read_only=self.read_only)
@@ -130,11 +137,13 @@ def declare(node: Node, params: tuple[Param, ...]) -> dict[str, Any]:
             kind = type(p.default).__name__
             raise ParameterError(f"parameter '{p.name}' must be a {kind} {p.allowed()} "
                                  f"(e.g. {p.name}:={p.default!r}): {exc}") from None
-        if p.choices and value not in p.choices:
-            raise ParameterError(f"parameter '{p.name}' must be {p.allowed()}, got {value!r}")
-        if isinstance(value, float) and not math.isfinite(value):
-            raise ParameterError(f"parameter '{p.name}' must be finite and {p.allowed()}, got {value}")
-        values[p.name] = tuple(value or ()) if isinstance(p.default, tuple) else value
+        if isinstance(p.default, tuple):
+            values[p.name] = tuple(value or ())
+            continue
+        try:
+            values[p.name] = p.field.check(value, f"parameter '{p.name}'")
+        except ConfigError as exc:
+            raise ParameterError(str(exc)) from None
     return values
 
 

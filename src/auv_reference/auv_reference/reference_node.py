@@ -13,10 +13,11 @@ from __future__ import annotations
 
 import sys
 
-from geometry_msgs.msg import PointStamped
+from geometry_msgs.msg import PointStamped, Vector3Stamped
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from auv_graph.contract import (
+    ATTITUDE,
     CLOCK,
     FRAME_NED,
     MAX_LEAD,
@@ -32,6 +33,7 @@ from auv_graph.ros_io import (
     point,
     reference_qos,
     run_node,
+    stamp_ns,
     time_ns,
     use_sim_time,
 )
@@ -53,21 +55,44 @@ class ReferenceNode(GraphNode):
         self.dt_ns = step_ns(scn.control_dt)
         self.done = False
         values = reference_window(make_reference(scn), 0, scn.steps + scn.preview_steps, scn.control_dt)
-        # Lockstep time starts at 0; realtime's t = 0 is now, on the control grid.
-        epoch = 0 if self.lockstep else grid_index(self.get_clock().now().nanoseconds, self.dt_ns)
         # Keep r(t_k+P+1) out by the time step k is measured, so step k+1 never waits for it.
         ahead = scn.preview_steps + self.p["lead_steps"]
-        self.schedule = ReferenceSchedule(values, ahead, keep=scn.preview_steps + 1, epoch=epoch)
+        self.schedule = ReferenceSchedule(values, ahead, keep=scn.preview_steps + 1, epoch=0)
+        # Lockstep time starts at 0. Realtime: r(0) is held (published ahead like any sample)
+        # until the loop's first measurement comes; the signal's t = 0 is the first step not
+        # yet held, so whatever the order and gaps of the nodes' starts, it starts from r(0).
+        self.started = self.lockstep
+        self.held = None
         self.pub = self.create_publisher(PointStamped, reference_topic(scn.channel),
                                          reference_qos(reference_depth(scn.preview_steps)))
         self.await_subscriber_nodes([self.pub])
         self.get_logger().info(f"{scn.reference['kind']} reference for {scn.channel}: {values.size} samples, "
                                f"{self.schedule.ahead} steps ahead on {self.pub.topic_name}")
-        self.publish_due(self._now_index())
         if self.lockstep:
+            self.publish_due(0)
             self.clock_sub = self.step_subscription(ClockMsg, CLOCK, self.on_clock, CLOCK_QOS)
         else:
+            self.hold(self._now_index())
+            self.start_sub = self.step_subscription(Vector3Stamped, ATTITUDE, self.on_measurement)
             self.timer = self.create_timer(scn.control_dt, self.on_timer)
+
+    def hold(self, now_index: int) -> None:
+        """Realtime, before the loop runs: r(0) for every step up to ``ahead`` past now."""
+        first = now_index if self.held is None else self.held + 1
+        last = now_index + self.schedule.ahead
+        for j in range(first, last + 1):
+            self.pub.publish(point(j * self.dt_ns, FRAME_NED, float(self.schedule.values[0])))
+        self.held = max(last, self.held if self.held is not None else last)
+
+    def on_measurement(self, msg: Vector3Stamped) -> None:
+        """Realtime: the loop runs; the reference moves from the first step not yet held."""
+        if self.started:
+            return
+        self.started = True
+        self.schedule.epoch = self.held + 1
+        self.get_logger().info(f"loop running (first measurement at {stamp_ns(msg) * 1e-9:.2f} s): the "
+                               f"reference moves from {self.schedule.epoch * self.dt_ns * 1e-9:.2f} s")
+        self.publish_due(self.schedule.epoch)
 
     def _now_index(self) -> int:
         return grid_index(self.get_clock().now().nanoseconds, self.dt_ns)
@@ -77,7 +102,10 @@ class ReferenceNode(GraphNode):
         self.publish_due(grid_index(time_ns(msg.clock), self.dt_ns))
 
     def on_timer(self) -> None:
-        self.publish_due(self._now_index())
+        if self.started:
+            self.publish_due(self._now_index())
+        else:
+            self.hold(self._now_index())
 
     def publish_due(self, now_index: int) -> None:
         for j, value in self.schedule.due(now_index):

@@ -78,21 +78,26 @@ class ControllerNode(GraphNode):
         self.pub_status = self.step_publisher(DiagnosticArray, STATUS)
         # Measurements only once a recorder (if asked for) takes every command and status.
         self.await_subscriber_nodes([self.pub_cmd, self.pub_status])
-        self._subscribe(scn.channel, scn.preview_steps)
+        self.channel = scn.channel
+        self.measuring = False
+        self.create_subscription(PointStamped, reference_topic(scn.channel), self.on_reference,
+                                 reference_qos(reference_depth(scn.preview_steps)))
         period = min(self.p["measurement_timeout"] / 2, 0.1)
         self.create_timer(period, self.watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"{self.kind} on {scn.channel} at {scn.control_dt:g} s, preview "
                                f"{scn.preview_steps} steps, {self.p['mode']}")
 
-    def _subscribe(self, channel: str, preview: int) -> None:
+    def _subscribe_measurements(self) -> None:
+        """Listen to the measurements once a reference sample is in: a plant starts when the
+        controller listens, so the loop never runs with a controller that has no reference."""
         topics = {"attitude": (Vector3Stamped, ATTITUDE, vector_values), "depth": (PointStamped, DEPTH, point_values),
                   "fins": (Vector3Stamped, FINS, vector_values),
                   "true_state": (JointState, TRUE_STATE, joint_positions)}
-        for part in measurement_parts(channel, self.kind):
+        for part in measurement_parts(self.channel, self.kind):
             msg_type, topic, values = topics[part]
             self.step_subscription(msg_type, topic, self._part(part, values))
-        self.create_subscription(PointStamped, reference_topic(channel), self.on_reference,
-                                 reference_qos(reference_depth(preview)))
+        self.measuring = True
+        self.get_logger().info("reference in: listening to the measurements")
 
     def _part(self, name: str, values: Callable[[Any], tuple[float, ...]]) -> Callable[[Any], None]:
         def callback(msg: Any) -> None:
@@ -101,6 +106,8 @@ class ControllerNode(GraphNode):
 
     def on_reference(self, msg: PointStamped) -> None:
         self.publish(self.loop.add_reference(grid_index(stamp_ns(msg), self.dt_ns), msg.point.x))
+        if not self.measuring and self.loop.refs.latest is not None:
+            self._subscribe_measurements()
 
     def watchdog(self) -> None:
         self.publish(self.loop.poll(time.monotonic()))

@@ -23,16 +23,9 @@ import math
 
 import numpy as np
 
+from auv_graph.schema import choice, integer, number
+
 VARIANTS = ("rprop+", "irprop+")
-
-
-def _check_range(name: str, value: float, low: float, high: float, low_open: bool, high_open: bool) -> None:
-    ok_low = value > low if low_open else value >= low
-    ok_high = value < high if high_open else value <= high
-    if not (math.isfinite(value) and ok_low and ok_high):
-        lb = "(" if low_open else "["
-        rb = ")" if high_open else "]"
-        raise ValueError(f"Rprop: {name} must be in {lb}{low}, {high}{rb}, got {value!r}")
 
 
 class Rprop:
@@ -41,15 +34,13 @@ class Rprop:
     def __init__(self, n_params: int, variant: str = "irprop+", eta_plus: float = 1.2,
                  eta_minus: float = 0.5, delta0: float = 0.1, delta_min: float = 1e-6,
                  delta_max: float = 50.0) -> None:
-        if not isinstance(n_params, (int, np.integer)) or isinstance(n_params, bool) or n_params < 1:
-            raise ValueError(f"Rprop: n_params must be an integer >= 1, got {n_params!r}")
-        if variant not in VARIANTS:
-            raise ValueError(f"Rprop: variant must be one of {', '.join(VARIANTS)}, got {variant!r}")
-        _check_range("eta_plus", eta_plus, 1.0, math.inf, True, True)
-        _check_range("eta_minus", eta_minus, 0.0, 1.0, True, True)
-        _check_range("delta_min", delta_min, 0.0, math.inf, True, True)
-        _check_range("delta_max", delta_max, delta_min, math.inf, False, True)
-        _check_range("delta0", delta0, delta_min, delta_max, False, False)
+        integer(None, lo=1).check(n_params, "Rprop.n_params")
+        choice(None, VARIANTS).check(variant, "Rprop.variant")
+        number(None, lo=1.0, lo_open=True).check(eta_plus, "Rprop.eta_plus")
+        number(None, lo=0.0, lo_open=True, hi=1.0, hi_open=True).check(eta_minus, "Rprop.eta_minus")
+        number(None, lo=0.0, lo_open=True).check(delta_min, "Rprop.delta_min")
+        number(None, lo=delta_min).check(delta_max, "Rprop.delta_max")
+        number(None, lo=delta_min, hi=delta_max).check(delta0, "Rprop.delta0")
         self.n_params = int(n_params)
         self.variant = variant
         self.eta_plus, self.eta_minus = float(eta_plus), float(eta_minus)
