@@ -4,6 +4,7 @@ import math
 import subprocess
 import sys
 
+import matplotlib.image as mpimg
 import numpy as np
 import pytest
 
@@ -111,7 +112,8 @@ def test_the_figure_draws_every_setting_and_a_diverged_cell(tmp_path):
     ok = {"rmse nominal": 0.005, "rmse N_rx0.7": 0.006, "rmse N_rx1.3": 0.004}
     lines = [(fs.SETTINGS[0], ok), (fs.SETTINGS[1], ok | {"rmse N_rx0.7": math.inf})]
     path = factor_figure("yaw", lines, tmp_path / "f.png")
-    assert path.stat().st_size > 5000
+    img = mpimg.imread(path)
+    assert img.shape[0] >= 150 and img.shape[1] >= 600 and (img[..., :3].mean(axis=2) < 0.6).mean() > 0.005
 
 
 def test_plants_can_be_chosen_and_sources_get_a_table_per_plant():

@@ -6,7 +6,6 @@ scenario, is tested too), each case on its own ROS_DOMAIN_ID.
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 import subprocess
@@ -19,7 +18,6 @@ from auv_experiments.closed_loop import run
 from auv_experiments.scenario import load_scenario
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(180)]
-HAS_RNF = importlib.util.find_spec("auv_rnf_controller.rnf_factory") is not None
 
 CASES = {
     "pid-tuned": (10, {}),
@@ -32,19 +30,14 @@ CASES = {
 
 
 def assert_metrics_equal(graph: dict, offline: dict) -> None:
+    """Bit for bit: the graph runs the offline loop's very cores, over DDS."""
     assert graph.keys() == offline.keys()
     for key, want in offline.items():
-        got = graph[key]
-        if isinstance(want, float) and not isinstance(want, bool):
-            assert got == pytest.approx(want, rel=1e-9, abs=1e-12) or (math.isinf(want) and got == want), key
-        else:
-            assert got == want, key
+        assert graph[key] == want or (isinstance(want, float) and math.isnan(want) and math.isnan(graph[key])), key
 
 
 @pytest.mark.parametrize("kind", list(CASES))
 def test_lockstep_metrics_equal_offline(kind, tmp_path):
-    if kind == "rnf" and not HAS_RNF:
-        pytest.skip("auv_rnf_controller.rnf_factory not there yet")
     domain, doc = CASES[kind]
     scn_path = scenario(tmp_path, f"lockstep-{kind}", **doc)
     out = tmp_path / "out"
@@ -58,6 +51,6 @@ def test_lockstep_metrics_equal_offline(kind, tmp_path):
     assert_metrics_equal(json.loads((out / "metrics.json").read_text()), offline.metrics)
     series = np.load(out / "series.npz")
     for key, want in offline.series.items():
-        np.testing.assert_allclose(series[key], want, rtol=0, atol=1e-9, err_msg=key)
+        np.testing.assert_array_equal(series[key], want, err_msg=key)
     graph = json.loads((out / "graph.json").read_text())
     assert graph["missed_commands"] == 0 and graph["steps"] == offline.series["t"].size

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.signal import cont2discrete
 
-from auv_vehicles.models import channel_sign, discretize, dive_model, steering_aij, steering_model
+from auv_vehicles.models import channel_sign, discretize, dive_model, steering_model
 from auv_vehicles.params import available_sets, load_params
 
 SETS = ["paper", "paper-literal", "remus100"]
@@ -14,26 +14,41 @@ def test_shipped_sets():
     assert set(SETS) <= set(available_sets())
 
 
-@pytest.mark.parametrize("name", SETS)
-def test_steering_matrices_equal_closed_form(name):
-    p = load_params(name)
-    m = steering_model(p)
-    a = steering_aij(p)
-    expected = np.array([[a["a11"], a["a12"], 0], [a["a21"], a["a22"], 0], [0, 1, 0]])
-    np.testing.assert_allclose(m.A, expected, rtol=1e-12, atol=1e-12)
-    np.testing.assert_allclose(m.B, [a["b1"], a["b2"], 0], rtol=1e-12, atol=1e-12)
+def _fossen_steering(p) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """M, N, b of Fossen's steering equations M ν̇ + N ν = b δ, written from the parameter table."""
+    m, xg, u0 = p["m"], p["x_G"], p["u0"]
+    M = np.array([[m - p["Y_vdot"], m * xg - p["Y_rdot"]], [m * xg - p["N_vdot"], p["I_z"] - p["N_rdot"]]])
+    N = np.array([[-p["Y_v"], m * u0 - p["Y_r"]], [-p["N_v"], m * xg * u0 - p["N_r"]]])
+    return M, N, np.array([p["Y_delta"], p["N_delta"]])
 
 
 @pytest.mark.parametrize("name", SETS)
-def test_dive_matrices_equal_closed_form(name):
+def test_steering_model_satisfies_fossens_equations(name):
+    """For random states and rudders, the model's ν̇ makes M ν̇ + N ν − b δ vanish (a residual
+    of the equations of motion, not a second copy of the model's formulas), and ψ̇ = r."""
     p = load_params(name)
-    m = dive_model(p)
+    model = steering_model(p)
+    M, N, b = _fossen_steering(p)
+    rng = np.random.default_rng(7)
+    for x, delta in zip(rng.normal(size=(20, 3)), rng.normal(size=20), strict=True):
+        xdot = model.A @ x + model.B * delta
+        residual = M @ xdot[:2] + N @ x[:2] - b * delta
+        np.testing.assert_allclose(residual, 0.0, atol=1e-9 * max(1.0, np.abs(M).max()))
+        assert xdot[2] == pytest.approx(x[1])
+
+
+@pytest.mark.parametrize("name", SETS)
+def test_dive_model_satisfies_its_equations(name):
+    p = load_params(name)
+    model = dive_model(p)
     jy = p["I_y"] - p["M_qdot"]
-    assert m.A[0, 0] == pytest.approx((p["M_q"] - p["m"] * p["x_G"] * p["u0"]) / jy)
-    assert m.A[0, 1] == pytest.approx(-p["W"] * (p["z_G"] - p["z_B"]) / jy)
-    assert m.A[2, 1] == pytest.approx(-p["u0"])
-    assert m.B[0] == pytest.approx(p["M_delta"] / jy)
-    np.testing.assert_array_equal(m.A[1], [1, 0, 0])
+    rng = np.random.default_rng(8)
+    for (q, theta, z), delta in zip(rng.normal(size=(20, 3)), rng.normal(size=20), strict=True):
+        qdot, thetadot, zdot = model.A @ [q, theta, z] + model.B * delta
+        lhs = jy * qdot
+        rhs = (p["M_q"] - p["m"] * p["x_G"] * p["u0"]) * q - p["W"] * (p["z_G"] - p["z_B"]) * theta + p["M_delta"] * delta
+        assert lhs == pytest.approx(rhs, rel=1e-9, abs=1e-9)
+        assert thetadot == pytest.approx(q) and zdot == pytest.approx(-p["u0"] * theta)
 
 
 def test_paper_steering_has_one_unstable_pole_near_half():

@@ -21,8 +21,8 @@ Sign conventions, written down once for the whole stack:
   θ̇ = q, ż = −u₀ θ + w_c (vertical current, positive down).
 
 The paper's printed a_ij are garbled (squared, dimensionally inconsistent terms); the
-matrices here are derived from the form above, and :func:`steering_aij` gives the
-closed form the tests check them against.
+matrices here are derived from the form above. The tests check them against the
+equations of motion and the simulated vehicle against python-control.
 """
 
 from __future__ import annotations
@@ -67,24 +67,6 @@ def steering_model(p: VehicleParams) -> LinearModel:
     E = np.zeros((3, 2))
     E[:2, :] = Minv
     return LinearModel(A, B, E, ("v", "r", "psi"), ("Y_ext", "N_ext"))
-
-
-def steering_aij(p: VehicleParams) -> dict[str, float]:
-    """Closed-form a_ij, b_i of the steering model (Cramer's rule on M ν̇ = −N ν + b δ)."""
-    m, xg, u0 = p["m"], p["x_G"], p["u0"]
-    m11, m12 = m - p["Y_vdot"], m * xg - p["Y_rdot"]
-    m21, m22 = m * xg - p["N_vdot"], p["I_z"] - p["N_rdot"]
-    det = m11 * m22 - m12 * m21
-    n11, n12 = -p["Y_v"], m * u0 - p["Y_r"]
-    n21, n22 = -p["N_v"], m * xg * u0 - p["N_r"]
-    return {
-        "a11": -(m22 * n11 - m12 * n21) / det,
-        "a12": -(m22 * n12 - m12 * n22) / det,
-        "a21": -(m11 * n21 - m21 * n11) / det,
-        "a22": -(m11 * n22 - m21 * n12) / det,
-        "b1": (m22 * p["Y_delta"] - m12 * p["N_delta"]) / det,
-        "b2": (m11 * p["N_delta"] - m21 * p["Y_delta"]) / det,
-    }
 
 
 def dive_model(p: VehicleParams) -> LinearModel:
