@@ -13,7 +13,7 @@ lockstep (sim time starts at 0); any stamp maps back to the nearest grid index
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 CHANNELS = ("rudder", "yaw", "pitch", "depth")
 """The paper's four control channels: the rudder servo, yaw (via the rudder), pitch and
@@ -90,9 +90,15 @@ def finite(*values: float) -> bool:
     return all(math.isfinite(v) for v in values)
 
 
-@dataclass(frozen=True)
-class Measurements:
-    """What a vehicle (simulated or real) reports; angles in rad, depth in m (down +)."""
+_OUTPUT_INDEX = {"yaw": 2, "pitch": 1, "depth": 3, "rudder": 4}
+
+
+class Measurements(NamedTuple):
+    """What a vehicle (simulated or real) reports; angles in rad, depth in m (down +).
+
+    Immutable, and a tuple: built once per control step by the plant's log and the
+    controller's loop, where a frozen dataclass costs three times as much to make.
+    """
 
     roll: float = 0.0
     pitch: float = 0.0
@@ -103,7 +109,7 @@ class Measurements:
 
     def output(self, channel: str) -> float:
         """The measured output of a control channel."""
-        return {"rudder": self.rudder, "yaw": self.yaw, "pitch": self.pitch, "depth": self.depth}[channel]
+        return self[_OUTPUT_INDEX[channel]]
 
 
 def measurements(m: dict[str, float]) -> Measurements:

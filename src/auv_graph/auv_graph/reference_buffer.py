@@ -16,7 +16,7 @@ class ReferenceBuffer:
     def add(self, k: int, value: float) -> bool:
         if not math.isfinite(value):
             return False
-        self.values[k] = value
+        self.values[k] = float(value)
         self.latest = k if self.latest is None else max(self.latest, k)
         if len(self.values) > 2 * self.keep:
             self._prune(self.latest - self.keep)
@@ -27,8 +27,11 @@ class ReferenceBuffer:
 
     def window(self, k: int, n: int) -> list[float] | None:
         """r(k) … r(k+n), or None while any is missing."""
-        out = [self.values.get(j) for j in range(k, k + n + 1)]
-        return None if any(v is None for v in out) else out
+        values = self.values
+        try:
+            return [values[j] for j in range(k, k + n + 1)]
+        except KeyError:
+            return None
 
     def window_hold(self, k: int, n: int) -> list[float] | None:
         """r(k) … r(k+n), each missing sample taking the latest earlier one (None: no data)."""

@@ -96,7 +96,9 @@ class RunLog:
         return RunResult(self.scn, series, run_metrics(self.scn, series, vehicle, counts), counts)
 
     def _reference(self, g: int) -> float:
-        window = (self.refs.window_hold if self.hold else self.refs.window)(g, 0)
+        if not self.hold:
+            return self.refs.values.get(g, math.nan)
+        window = self.refs.window_hold(g, 0)
         return math.nan if window is None else window[0]
 
 
@@ -123,8 +125,8 @@ class PlantLoop:
             self.wall[0] = now
         m = self.vehicle.measure()
         self.pending = (stamp_ns, m, float(self.vehicle.fins[self.fin_index]))
-        ts = self.vehicle.true_state()
-        return Sample(stamp_ns, m, [*ts["steer"].tolist(), *ts["dive"].tolist(), *ts["fins"].tolist()])
+        # [v, r, ψ, q, θ, z, δr, δs]: the vehicle's true_state() in TRUE_STATE_NAMES order.
+        return Sample(stamp_ns, m, self.vehicle.x.tolist() + self.vehicle.fins.tolist())
 
     def _close_step(self, applied: tuple[float, float]) -> None:
         """Log step k with the command integrated over it; finish on divergence or at the end."""

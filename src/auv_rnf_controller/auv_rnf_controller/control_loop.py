@@ -46,8 +46,8 @@ def make_scenario_controller(scn: Scenario) -> Controller:
 
 def observation(k: int, dt: float, window, meas: Measurements, true_state: dict | None) -> Observation:
     """Step k's Observation from the reference window r(t_k) … r(t_k+P) (P = len(window) − 1)."""
-    return Observation(k=k, t=k * dt, ref=float(window[0]), meas=meas,
-                       ref_preview=tuple(float(r) for r in window[1:]), true_state=true_state)
+    return Observation(k=k, t=k * dt, ref=float(window[0]), meas=meas, ref_preview=tuple(map(float, window[1:])),
+                       true_state=true_state)
 
 
 USED_VALUES = {"attitude": slice(0, 3), "depth": slice(2, 3), "fins": slice(0, 2), "true_state": slice(None)}
@@ -151,7 +151,7 @@ class ControlLoop:
     def _on_set(self, stamp_ns: int, parts: dict, now: float) -> list[Answer]:
         meas = to_measurements(parts)
         ts = parts.get("true_state")
-        if not all(math.isfinite(v) for name, values in parts.items() for v in values[USED_VALUES[name]]):
+        if not all(all(map(math.isfinite, values[USED_VALUES[name]])) for name, values in parts.items()):
             self.counts["rejected_measurements"] += 1
             return [self._answer(stamp_ns)]
         self._valid_measurement(now)
