@@ -9,9 +9,11 @@ on the first problem, naming the full path of the key::
     controller.gains.yaww: unknown key; known: rudder, yaw, pitch, depth, depth_outer
     disturbance.noise_yaw: must be a number >= 0 [rad], got [1, 2]
 
-Why not pydantic or msgspec: a colcon user installs this stack with rosdep, and the
-Ubuntu 24.04 (Jazzy) archive has pydantic 1.x only, msgspec not at all; one small
-helper with the error format above serves every section the same way on every install.
+Why not pydantic 2 or msgspec: a colcon user installs this stack with rosdep, which takes
+the distribution's packages, and those are pydantic 1.x (Ubuntu 24.04, Jazzy's platform:
+1.10; Debian 12: 1.10.4, checked with apt-cache) and no msgspec (not in Debian 12). attrs
+(22.2 there) checks types but not unknown keys with their paths. One small helper with
+the error format above serves every section the same way on every install.
 """
 
 from __future__ import annotations
