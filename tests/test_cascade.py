@@ -1,0 +1,62 @@
+"""The depth cascade: the outer PID's pitch reference and its feedforward θ_ff = −ż_r/u₀
+(ż = −u₀ θ: going deeper at ż_r needs the nose down by ż_r/u₀), given to the inner loop
+at now and at every preview time."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from auv_rnf_controller.base import ControlOutput, Measurements, Observation
+from auv_rnf_controller.cascade import THETA_MAX, depth_cascade
+from auv_rnf_controller.pid import PidGains
+from auv_vehicles.params import load_params
+
+DT = 0.05
+
+
+class Inner:
+    """A pitch controller that records what the cascade asks of it."""
+
+    channel, dt = "pitch", DT
+
+    def __init__(self) -> None:
+        self.seen: list[Observation] = []
+
+    def reset(self) -> None:
+        self.seen.clear()
+
+    def step(self, obs: Observation) -> ControlOutput:
+        self.seen.append(obs)
+        return ControlOutput(0.123, {"saturated": 0.0})
+
+
+def _cascade(gains: PidGains, feedforward: bool) -> tuple:
+    inner = Inner()
+    return depth_cascade(gains, inner, load_params("paper"), DT, feedforward), inner
+
+
+def test_feedforward_is_the_pitch_that_holds_the_reference_depth_rate():
+    p = load_params("paper")
+    rate = 0.1  # m/s down
+    refs = [10.0 + rate * DT * i for i in range(6)]
+    cascade, inner = _cascade(PidGains(kp=0.0), feedforward=True)
+    out = cascade.step(Observation(0, 0.0, refs[0], Measurements(depth=10.0), tuple(refs[1:])))
+    want = -rate / p["u0"]
+    assert inner.seen[0].ref == pytest.approx(want, rel=1e-9) and want < 0
+    assert inner.seen[0].ref_preview == pytest.approx((want,) * 5, rel=1e-9)
+    assert out.u == 0.123 and out.status["theta_ref"] == pytest.approx(want)
+
+
+def test_without_feedforward_a_deeper_reference_asks_for_nose_down_through_the_outer_pid():
+    cascade, inner = _cascade(PidGains(kp=0.1), feedforward=False)
+    cascade.step(Observation(0, 0.0, 12.0, Measurements(depth=10.0), (12.0,) * 3))
+    assert inner.seen[0].ref == pytest.approx(-0.1 * 2.0)  # 2 m too shallow: 0.2 rad nose down
+
+
+def test_the_outer_pid_clamps_the_pitch_reference():
+    cascade, inner = _cascade(PidGains(kp=10.0), feedforward=False)
+    out = cascade.step(Observation(0, 0.0, 50.0, Measurements(depth=0.0), ()))
+    assert inner.seen[0].ref == pytest.approx(-THETA_MAX) and out.status["outer_saturated"] == 1.0
+    assert THETA_MAX == pytest.approx(math.radians(20.05), abs=1e-3)
