@@ -15,7 +15,7 @@ export PATH := $(abspath $(VENV))/bin:$(PATH)
 export PYTHONDONTWRITEBYTECODE := 1
 RUN_ARGS ?=
 
-.PHONY: setup test lint run bench clean
+.PHONY: setup test lint run bench mutation clean
 
 setup: $(STAMP)
 
@@ -39,6 +39,9 @@ test: setup lint $(COLCON_STAMP)
 
 run: setup
 	$(VENV)/bin/auv run-paper $(RUN_ARGS)
+
+mutation: setup
+	$(PY) tools/mutation.py --markdown runs/mutation/summary.md
 
 bench: setup
 	for b in benchmarks/*.py; do $(PY) $$b || exit 1; done

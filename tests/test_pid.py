@@ -60,3 +60,30 @@ def test_bad_gains_name_the_key():
         PidGains.from_dict({"kp": 1.0, "kd": -1.0})
     with pytest.raises(ValueError, match="kpp"):
         PidGains.from_dict({"kpp": 1.0})
+
+
+def test_derivative_filter_is_first_order_with_time_constant_kd_over_kp_n():
+    """tf = Kd/(Kp·N) (control_toolbox's convention); a measurement step of −0.1 gives the
+    filtered D term a·raw, a = dt/(tf + dt), then decays by (1 − a) per step."""
+    kp, kd, n, dt = 2.0, 0.5, 10.0, 0.05
+    pid = Pid("pitch", PidGains(kp=kp, kd=kd, derivative_filter=n), dt, u_max=10.0, plant_sign=1.0)
+    pid.step(obs(0, 0.0, 0.0))
+    pid.step(obs(1, 0.0, -0.1))
+    tf = kd / (kp * n)
+    a = dt / (tf + dt)
+    raw = -kd * (-0.1) / dt
+    assert pid.d_term == pytest.approx(a * raw, rel=1e-12)
+    pid.step(obs(2, 0.0, -0.1))
+    assert pid.d_term == pytest.approx(a * raw * (1 - a), rel=1e-12)
+
+
+def test_back_calculation_tracking_time_is_sqrt_ti_td_by_default():
+    """Saturated: I ← I + dt·(Ki·e + (v_sat − v)/Tt), Tt = √(Ti·Td), Ti = Kp/Ki, Td = Kd/Kp."""
+    kp, ki, kd, dt, umax = 2.0, 1.0, 0.5, 0.05, 0.1
+    pid = Pid("pitch", PidGains(kp=kp, ki=ki, kd=kd), dt, u_max=umax, plant_sign=1.0)
+    pid.step(obs(0, 1.0, 0.0))  # e = 1, D = 0 on the first step, v = Kp·e = 2 > u_max
+    tt = math.sqrt((kp / ki) * (kd / kp))
+    assert pid.tt == pytest.approx(tt)
+    assert pid.i_term == pytest.approx(dt * (ki * 1.0 + (umax - kp * 1.0) / tt), rel=1e-12)
+    no_d = Pid("pitch", PidGains(kp=kp, ki=ki), dt, u_max=umax, plant_sign=1.0)
+    assert no_d.tt == pytest.approx((kp / ki) / 2.0)
