@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 CORE = {
     "auv_vehicles/models.py": ["test_models.py", "test_models_reference.py"],
     "auv_plant_sim/vehicle.py": ["test_vehicle.py", "test_models_reference.py"],
-    "auv_plant_sim/servo.py": ["test_vehicle.py", "test_models_reference.py"],
+    "auv_plant_sim/servo.py": ["test_servo.py", "test_vehicle.py", "test_models_reference.py"],
     "auv_plant_sim/disturbance.py": ["test_vehicle.py"],
     "auv_graph/metrics.py": ["test_metrics.py"],
     "auv_rnf_controller/pid.py": ["test_pid.py"],
