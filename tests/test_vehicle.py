@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -87,3 +88,52 @@ def test_disturbance_config_errors_name_the_key():
         DisturbanceConfig.from_dict({"yaw_moment_sigm": 1})
     with pytest.raises(ValueError, match="yaw_moment_tau"):
         DisturbanceConfig.from_dict({"yaw_moment_tau": 0})
+
+
+def _moved_vehicle(dist: DisturbanceConfig | None = None) -> Vehicle:
+    v = Vehicle(load_params("paper"), dist, seed=4, initial={"v": 0.01, "r": 0.02, "psi": 0.03, "q": 0.004,
+                                                              "theta": 0.05, "z": 0.6})
+    for _ in range(30):
+        v.step((0.05, -0.04))
+    return v
+
+
+def test_each_reading_is_its_own_state_without_noise():
+    v = _moved_vehicle()
+    m = v.measure()
+    x, fins = v.x, v.fins
+    assert (m["yaw"], m["pitch"], m["depth"], m["roll"]) == (x[2], x[4], x[5], 0.0)
+    assert (m["rudder"], m["stern"]) == (fins[0], fins[1]) and fins[0] > 0 > fins[1]
+    assert (m["north"], m["east"]) == (v.north, v.east) and v.north > 0
+    assert v.k == 30 and v.t == 30 * v.dt
+
+
+def test_each_reading_carries_its_own_noise_level():
+    levels = {"yaw": 0.001, "pitch": 0.003, "depth": 0.05, "rudder": 0.0004, "stern": 0.0004}
+    v = Vehicle(load_params("paper"), DisturbanceConfig(noise_yaw=0.001, noise_pitch=0.003, noise_depth=0.05,
+                                                        noise_fins=0.0004), seed=2)
+    samples = {k: [] for k in levels}
+    for _ in range(4000):
+        m = v.measure()
+        for k in levels:
+            samples[k].append(m[k])
+    for k, sigma in levels.items():
+        assert np.std(samples[k]) == pytest.approx(sigma, rel=0.08), k
+    assert abs(np.corrcoef(samples["rudder"], samples["stern"])[0, 1]) < 0.1
+
+
+def test_divergence_is_per_plane_and_commands_are_counted():
+    v = Vehicle(load_params("paper"), seed=1)
+    for _ in range(3000):
+        v.step((0.1, 0.0))
+    assert v.diverged("yaw") and not v.diverged("pitch") and not v.diverged("depth") and not v.diverged("rudder")
+    frozen = v.x[:3].copy()
+    v.step((0.1, 0.0))
+    np.testing.assert_array_equal(v.x[:3], frozen)
+    w = Vehicle(load_params("paper"), seed=1)
+    w.step((math.nan, 0.0))
+    w.step((0.0, math.inf))
+    w.step((0.01,))
+    assert w.rejected_commands == 3 and np.all(w.fins == 0.0)
+    w.step((0.01, 0.02))
+    assert w.rejected_commands == 3 and w.fins[0] > 0 and w.fins[1] > 0
