@@ -191,3 +191,14 @@ def test_graph_scenario_overrides_and_blames():
         graph_scenario("yaw-sine-pid-table3", plant_rate=30.0)
     scn = graph_scenario("yaw-sine-pid-table3", seed=9, duration=12.0, plant_rate=200.0)
     assert (scn.seed, scn.duration, scn.plant_dt, scn.substeps) == (9, 12.0, 0.005, 10)
+
+
+def test_realtime_reference_holds_r0_until_the_loop_runs_then_starts_after_the_held_steps():
+    sched = ReferenceSchedule(np.arange(1.0, 101.0), ahead=20, keep=11)
+    first = sched.hold(1000)
+    assert first == [(j, 1.0) for j in range(1000, 1021)]
+    assert sched.hold(1001) == [(1021, 1.0)] and sched.hold(1001) == []  # each step once
+    assert sched.start() == 1022
+    due = sched.due(1022)
+    assert due[0] == (1022, 1.0) and due[1] == (1023, 2.0)  # r(0) again at t = 0: no jump
+    assert ReferenceSchedule(np.arange(3.0), ahead=1, keep=1).start() == 0

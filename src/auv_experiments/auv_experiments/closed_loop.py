@@ -16,7 +16,7 @@ import math
 from auv_graph.contract import measurement_parts, step_ns
 from auv_graph.run_record import RunResult
 from auv_graph.scenario import Scenario
-from auv_plant_sim.plant_loop import LockstepPlant, Sample, make_vehicle
+from auv_plant_sim.plant_loop import LockstepPlant, make_vehicle
 from auv_reference.schedule import make_reference, reference_window
 from auv_rnf_controller.base import Controller
 from auv_rnf_controller.control_loop import ControlLoop, make_scenario_controller
@@ -26,18 +26,6 @@ def build(scn: Scenario) -> tuple:
     """The vehicle, reference signal and controller of a scenario (validates all three)."""
     signal = make_reference(scn)
     return make_vehicle(scn), signal, make_scenario_controller(scn)
-
-
-def _part_values(sample: Sample, part: str) -> tuple[float, ...]:
-    """A part of a plant sample as the controller node receives it from its topic."""
-    m = sample.meas
-    if part == "attitude":
-        return m["roll"], m["pitch"], m["yaw"]
-    if part == "depth":
-        return m["north"], m["east"], m["depth"]
-    if part == "fins":
-        return m["rudder"], m["stern"], 0.0
-    return tuple(sample.true_state)
 
 
 def run(scn: Scenario, controller: Controller | None = None) -> RunResult:
@@ -62,7 +50,7 @@ def run(scn: Scenario, controller: Controller | None = None) -> RunResult:
         sample = plant.next_sample(0.0)
         answers = []
         for part in parts:
-            answers += loop.add_part(sample.stamp_ns, part, _part_values(sample, part), 0.0)
+            answers += loop.add_part(sample.stamp_ns, part, sample.part(part), 0.0)
         answer = answers[-1]
         plant.log.add_status(k, answer.status)
         plant.command(answer.stamp_ns, answer.fins)

@@ -177,9 +177,7 @@ def scenario_from_dict(doc: Any, source: str = "scenario",
         scn.design_params()
         for key, check in (sections or {}).items():
             check(doc.get(key), key, head)
-    except ConfigError as exc:
-        raise ScenarioError(f"{source}: {exc}" if source != "scenario" else str(exc)) from None
-    except ValueError as exc:
+    except ValueError as exc:  # ConfigError, and a parameter file's own errors
         raise ScenarioError(f"{source}: {exc}" if source != "scenario" else str(exc)) from None
     return scn
 

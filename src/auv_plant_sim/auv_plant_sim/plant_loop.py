@@ -57,6 +57,18 @@ class Sample:
     meas: dict[str, float]
     true_state: list[float]
 
+    def part(self, name: str) -> tuple[float, ...]:
+        """The values of one measurement part as its topic carries them (docs/interfaces.md):
+        attitude (roll, pitch, yaw), depth (north, east, z), fins (rudder, stern, 0), true_state."""
+        m = self.meas
+        if name == "attitude":
+            return m["roll"], m["pitch"], m["yaw"]
+        if name == "depth":
+            return m["north"], m["east"], m["depth"]
+        if name == "fins":
+            return m["rudder"], m["stern"], 0.0
+        return tuple(self.true_state)
+
 
 class RunLog:
     """The offline loop's series, filled step by step from the graph."""

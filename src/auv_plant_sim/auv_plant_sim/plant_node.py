@@ -141,15 +141,15 @@ class PlantNode(GraphNode):
 
     @staticmethod
     def _attitude(s: Sample) -> Vector3Stamped:
-        return vector3(s.stamp_ns, FRAME_NED, s.meas["roll"], s.meas["pitch"], s.meas["yaw"])
+        return vector3(s.stamp_ns, FRAME_NED, *s.part("attitude"))
 
     @staticmethod
     def _depth(s: Sample) -> PointStamped:
-        return point(s.stamp_ns, FRAME_NED, s.meas["north"], s.meas["east"], s.meas["depth"])
+        return point(s.stamp_ns, FRAME_NED, *s.part("depth"))
 
     @staticmethod
     def _fins(s: Sample) -> Vector3Stamped:
-        return vector3(s.stamp_ns, FRAME_BODY, s.meas["rudder"], s.meas["stern"])
+        return vector3(s.stamp_ns, FRAME_BODY, *s.part("fins"))
 
     def publish(self, s: Sample) -> None:
         """The step's measurements first, the parts the controller reads before the rest (it

@@ -62,7 +62,6 @@ class ReferenceNode(GraphNode):
         # until the loop's first measurement comes; the signal's t = 0 is the first step not
         # yet held, so whatever the order and gaps of the nodes' starts, it starts from r(0).
         self.started = self.lockstep
-        self.held = None
         self.pub = self.create_publisher(PointStamped, reference_topic(scn.channel),
                                          reference_qos(reference_depth(scn.preview_steps)))
         self.await_subscriber_nodes([self.pub])
@@ -72,24 +71,16 @@ class ReferenceNode(GraphNode):
             self.publish_due(0)
             self.clock_sub = self.step_subscription(ClockMsg, CLOCK, self.on_clock, CLOCK_QOS)
         else:
-            self.hold(self._now_index())
+            self.publish(self.schedule.hold(self._now_index()))
             self.start_sub = self.step_subscription(Vector3Stamped, ATTITUDE, self.on_measurement)
             self.timer = self.create_timer(scn.control_dt, self.on_timer)
-
-    def hold(self, now_index: int) -> None:
-        """Realtime, before the loop runs: r(0) for every step up to ``ahead`` past now."""
-        first = now_index if self.held is None else self.held + 1
-        last = now_index + self.schedule.ahead
-        for j in range(first, last + 1):
-            self.pub.publish(point(j * self.dt_ns, FRAME_NED, float(self.schedule.values[0])))
-        self.held = max(last, self.held if self.held is not None else last)
 
     def on_measurement(self, msg: Vector3Stamped) -> None:
         """Realtime: the loop runs; the reference moves from the first step not yet held."""
         if self.started:
             return
         self.started = True
-        self.schedule.epoch = self.held + 1
+        self.schedule.start()
         self.get_logger().info(f"loop running (first measurement at {stamp_ns(msg) * 1e-9:.2f} s): the "
                                f"reference moves from {self.schedule.epoch * self.dt_ns * 1e-9:.2f} s")
         self.publish_due(self.schedule.epoch)
@@ -105,11 +96,14 @@ class ReferenceNode(GraphNode):
         if self.started:
             self.publish_due(self._now_index())
         else:
-            self.hold(self._now_index())
+            self.publish(self.schedule.hold(self._now_index()))
+
+    def publish(self, samples: list[tuple[int, float]]) -> None:
+        for j, value in samples:
+            self.pub.publish(point(j * self.dt_ns, FRAME_NED, value))
 
     def publish_due(self, now_index: int) -> None:
-        for j, value in self.schedule.due(now_index):
-            self.pub.publish(point(j * self.dt_ns, FRAME_NED, value))
+        self.publish(self.schedule.due(now_index))
         if self.schedule.finished and not self.done:
             self.done = True
             self.get_logger().info(f"all {self.schedule.values.size} samples published")

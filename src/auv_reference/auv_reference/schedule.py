@@ -40,6 +40,19 @@ class ReferenceSchedule:
         self.values = np.asarray(values, dtype=float)
         self.ahead, self.keep, self.epoch = int(ahead), int(keep), int(epoch)
         self.next = 0
+        self.held: int | None = None
+
+    def hold(self, now_index: int) -> list[tuple[int, float]]:
+        """Before the loop runs (realtime): r(0) for each step up to ``ahead`` past now not yet out."""
+        first = now_index if self.held is None else self.held + 1
+        last = now_index + self.ahead
+        self.held = last if self.held is None else max(self.held, last)
+        return [(j, float(self.values[0])) for j in range(first, last + 1)]
+
+    def start(self) -> int:
+        """The loop runs: the signal's t = 0 is the first step not yet held (returned)."""
+        self.epoch = 0 if self.held is None else self.held + 1
+        return self.epoch
 
     def due(self, now_index: int) -> list[tuple[int, float]]:
         """(grid index, value) of the samples to publish at ``now_index`` (often none)."""
