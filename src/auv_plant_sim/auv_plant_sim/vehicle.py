@@ -70,15 +70,19 @@ class Vehicle:
         self.dive_diverged = False
         self.rejected_commands = 0
         self._last_cmd = (0.0, 0.0)
-        # The current's first sample sets its initial state, so the run does not start
-        # with a spurious jump in cross current (an impulse of −M_RB ν̇_c).
+        # The current's first sample is its state at t = 0, so the run does not start
+        # with a spurious jump in the current (an impulse of −M_RB ν̇_c).
         self._speed, self._direction = self.dist.speed.next(), self.dist.direction.next()
-        self._v_current = self._cross_current(self._speed, self._direction, float(self.x[2]))
 
-    @staticmethod
-    def _cross_current(speed: float, direction: float, psi: float) -> float:
-        """The current's component along the body y axis (starboard) at heading psi."""
-        return speed * math.sin(direction - psi)
+    def _cross_current_change(self, speed: float, direction: float, psi: float) -> float:
+        """The change over one step of the current in NED, seen along body y at heading ψ [m/s].
+
+        Only the current's own change in NED forces the hull, as −M_RB ν̇_c: for a current
+        constant in NED the equations in the relative velocity carry no current term
+        (Fossen 2011, Property 8.1), however the vehicle turns. So both samples are
+        projected at the same heading; a turn alone changes nothing here.
+        """
+        return speed * math.sin(direction - psi) - self._speed * math.sin(self._direction - psi)
 
     def step(self, command: tuple[float, float] | np.ndarray) -> None:
         """Advance one dt with fin commands (rudder, stern) [rad]; non-finite ones are rejected."""
@@ -95,12 +99,9 @@ class Vehicle:
     def _advance(self, fins: np.ndarray) -> None:
         d = self.dist
         speed, direction = d.speed.next(), d.direction.next()
-        self._speed, self._direction = speed, direction
         v, _, psi = self.x[:3].tolist()
-        v_c = self._cross_current(speed, direction, psi)
-        v_c_dot = (v_c - self._v_current) / self.dt
-        self._v_current = v_c
-        # A changing cross current accelerates the water, not the hull: −M_RB ν̇_c.
+        v_c_dot = self._cross_current_change(speed, direction, psi) / self.dt
+        self._speed, self._direction = speed, direction
         neg_m, neg_m_xg = self._neg_m
         u = np.array((fins[0], fins[1], neg_m * v_c_dot, neg_m_xg * v_c_dot + d.yaw_moment.next(),
                       d.pitch_moment.next(), d.vertical.next()))
