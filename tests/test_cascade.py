@@ -60,3 +60,26 @@ def test_the_outer_pid_clamps_the_pitch_reference():
     out = cascade.step(Observation(0, 0.0, 50.0, Measurements(depth=0.0), ()))
     assert inner.seen[0].ref == pytest.approx(-THETA_MAX) and out.status["outer_saturated"] == 1.0
     assert THETA_MAX == pytest.approx(math.radians(20.05), abs=1e-3)
+
+
+def test_the_clamp_acts_after_the_feedforward_now_and_at_every_preview_time():
+    """A reference diving at 1 m/s asks θ_ff = −1/u₀, past the 20° limit: θ_ref stays at it."""
+    p = load_params("paper")
+    refs = [10.0 + 1.0 * DT * i for i in range(6)]
+    assert 1.0 / p["u0"] > THETA_MAX
+    cascade, inner = _cascade(PidGains(kp=0.5), feedforward=True)
+    out = cascade.step(Observation(0, 0.0, refs[0], Measurements(depth=9.0), tuple(refs[1:])))
+    assert inner.seen[0].ref == pytest.approx(-THETA_MAX)
+    assert all(r == pytest.approx(-THETA_MAX) for r in inner.seen[0].ref_preview)
+    assert out.status["outer_saturated"] == 1.0
+
+
+def test_the_outer_integrator_sees_the_clamp_after_the_feedforward():
+    """Feedforward alone saturates θ_ref; the integrator must not wind up behind it."""
+    refs = [10.0 + 1.0 * DT * i for i in range(6)]
+    gains = PidGains(kp=0.1, ki=0.05)
+    cascade, _ = _cascade(gains, feedforward=True)
+    for k in range(400):
+        cascade.step(Observation(k, k * DT, refs[0], Measurements(depth=9.0), tuple(refs[1:])))
+    # error +1 m for 20 s: without anti-windup I would reach ki·e·t = 1.0 rad
+    assert abs(cascade.outer.i_term) < 0.2

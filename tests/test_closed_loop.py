@@ -54,3 +54,14 @@ def test_lqi_knows_the_perturbed_plant(perturb):
 def test_disturbance_levels_are_the_documented_ones():
     assert DISTURBANCE["yaw_moment_sigma"] == 10.0 and DISTURBANCE["pitch_moment_sigma"] == 10.0
     assert set(EVAL_SEEDS).isdisjoint(TUNING_SEEDS)
+
+
+def test_every_shipped_scenario_runs_stable_on_its_own_seed():
+    """What a user runs first must not diverge: each shipped scenario, as shipped."""
+    from auv_experiments.scenario import load_scenario, shipped_scenarios_dir
+
+    paths = sorted(shipped_scenarios_dir().glob("*.yaml"))
+    assert len(paths) >= 8
+    for path in paths:
+        m = run(load_scenario(str(path))).metrics
+        assert m["stable"], (path.name, m["rmse"], m["max_abs_error"], m["error_bound"])

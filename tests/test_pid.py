@@ -87,3 +87,44 @@ def test_back_calculation_tracking_time_is_sqrt_ti_td_by_default():
     assert pid.i_term == pytest.approx(dt * (ki * 1.0 + (umax - kp * 1.0) / tt), rel=1e-12)
     no_d = Pid("pitch", PidGains(kp=kp, ki=ki), dt, u_max=umax, plant_sign=1.0)
     assert no_d.tt == pytest.approx((kp / ki) / 2.0)
+
+
+def _fin_obs(k, ref, y, fin):
+    return Observation(k=k, t=k * 0.05, ref=ref, meas=Measurements(pitch=y, stern=fin))
+
+
+def test_anti_windup_sees_the_fin_rate_limit():
+    """Kp 1, Ki 2, Tt 0.5 s, no angle clamp; the fin at 0 can move 30°/s · 0.05 s this step.
+
+    The integrator takes dt·(Ki·e + (v_ach − v)/Tt) with v_ach the fin's reach, by hand:
+    e = 0.2, v = 0.2, v_ach = 0.0261799 (1.5°): I = 0.05·(0.4 + (0.0261799 − 0.2)/0.5) = 0.0026180.
+    """
+    gains = PidGains(kp=1.0, ki=2.0, tracking_time=0.5)
+    pid = Pid("pitch", gains, 0.05, u_max=10.0, plant_sign=1.0, max_rate=math.radians(30))
+    out = pid.step(_fin_obs(0, 0.2, 0.0, fin=0.0))
+    assert pid.i_term == pytest.approx(0.05 * (0.4 + (math.radians(1.5) - 0.2) / 0.5), rel=1e-12)
+    assert out.u == pytest.approx(0.2) and out.status["saturated"] == 1.0
+    # With the fin already there the rate limit does not bind: plain integration.
+    pid.reset()
+    pid.step(_fin_obs(0, 0.2, 0.0, fin=0.19))
+    assert pid.i_term == pytest.approx(0.05 * 0.4, rel=1e-12)
+
+
+def test_rate_aware_anti_windup_follows_the_plant_sign_and_needs_a_fin():
+    gains = PidGains(kp=1.0, ki=2.0, tracking_time=0.5)
+    neg = Pid("pitch", gains, 0.05, u_max=10.0, plant_sign=-1.0, max_rate=math.radians(30))
+    out = neg.step(_fin_obs(0, 0.2, 0.0, fin=0.0))  # commands −0.2: the fin reaches −1.5°
+    assert out.u == pytest.approx(-0.2)
+    assert neg.i_term == pytest.approx(0.05 * (0.4 + (math.radians(1.5) - 0.2) / 0.5), rel=1e-12)
+    blind = Pid("pitch", gains, 0.05, u_max=10.0, plant_sign=1.0, max_rate=math.radians(30))
+    blind.step(_fin_obs(0, 0.2, 0.0, fin=math.nan))  # no fin reading: angle clamp only
+    assert blind.i_term == pytest.approx(0.05 * 0.4, rel=1e-12)
+    rudder = Pid("yaw", gains, 0.05, u_max=10.0, plant_sign=1.0, max_rate=math.radians(30))
+    rudder.step(Observation(0, 0.0, 0.2, Measurements(yaw=0.0, rudder=0.0, stern=0.19)))
+    assert rudder.i_term < 0.05 * 0.4 - 1e-3  # the yaw PID reads the rudder, not the stern
+
+
+def test_bias_is_added_before_the_clamp():
+    pid = Pid("pitch", PidGains(kp=1.0), 0.05, u_max=0.3, plant_sign=1.0)
+    out = pid.step(obs(0, 0.1, 0.0), bias=0.25)
+    assert out.u == pytest.approx(0.3) and out.status["unclamped"] == pytest.approx(0.35)

@@ -298,3 +298,30 @@ def test_the_fin_rate_guard_falls_back_while_the_fin_runs_at_its_rate_limit(trai
     assert status[0.4]["fallback"] == 1.0 and status[1.0]["fallback"] == 0.0
     with pytest.raises(ValueError, match="rate_sat_max"):
         RnfConfig(rate_sat_max=1.5)
+
+
+@pytest.mark.parametrize("variant", ["rprop+", "irprop+"])
+def test_online_rprop_compares_errors_on_the_same_window(trained, variant):
+    """iRprop+'s revert test needs E(t−1) and E(t) on the same data: the previous weights are
+    scored again on the current window, by an independent pass of the loss. Rprop+ needs no
+    error and the optimiser is built as that variant."""
+    ctrl = RnfController(RnfConfig(online_rprop=variant), SIGN, trained)
+    seen: list[tuple[float, np.ndarray, np.ndarray]] = []
+    step = ctrl.opt.step
+
+    def spy(w, grad, error=None):
+        data = ctrl.rows.view()
+        seen.append((ctrl.opt.prev_error, np.array(w), (data.phi.copy(), data.u.copy(), data.target.copy())))
+        return step(w, grad, error)
+
+    ctrl.opt.step = spy
+    run(ctrl, sine, 30.0, seed=15)
+    assert ctrl.opt.variant == variant and len(seen) > 100
+    if variant == "rprop+":
+        return
+    net, alpha = ctrl.network, ctrl.config.online_alpha
+    for (_, w_prev, _), (prev_error, _, (phi, u, target)) in zip(seen[-40:-1], seen[-39:], strict=True):
+        f, g = net.fg_norm(phi, w_prev)
+        r = np.ravel(f) + np.ravel(g) * u - target
+        decay = 10.0 ** -alpha * float(w_prev @ w_prev)
+        assert prev_error == pytest.approx((0.5 * float(r @ r) + decay) / len(target), rel=1e-9)

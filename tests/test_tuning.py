@@ -24,3 +24,41 @@ def test_the_rnf_cascade_uses_the_outer_gains_tuned_around_it():
     over = {"kp": 0.5, "ki": 0.2, "kd": 0.1}
     ctrl = make_scenario_controller(scenario_for("depth", "sine", {"kind": "rnf", "outer": over}, 1, duration=5.0))
     assert (ctrl.outer.gains.kp, ctrl.outer.gains.ki, ctrl.outer.gains.kd) == (0.5, 0.2, 0.1)
+
+
+def test_the_objective_scores_every_tuning_plant_and_no_study_plant():
+    from auv_experiments.study import FACTORS, PERTURBATIONS
+    from auv_experiments.suite import EVAL_SEEDS, TUNING_SEEDS
+
+    for channel, plants in tuning.TUNING_PLANTS.items():
+        scns = tuning.tuning_scenarios(channel, {"kind": "pid-tuned"}, duration=5.0)
+        assert len(scns) == len(plants) * 2 * len(TUNING_SEEDS)
+        assert {s.seed for s in scns} == set(TUNING_SEEDS) and not set(EVAL_SEEDS) & {s.seed for s in scns}
+        study = [{c: f} for c in PERTURBATIONS.get(channel, ()) for f in FACTORS]
+        assert not any(p in study for p in plants)
+    assert len(tuning.TUNING_PLANTS["yaw"]) == 3 and {} in tuning.TUNING_PLANTS["yaw"]
+
+
+def test_the_objective_penalises_instability_and_fin_chatter():
+    amp = tuning._amplitude("yaw")
+    ok = {"stable": True, "rmse": 0.01, "fin_rate_rms": 0.0}
+    chatter = {"stable": True, "rmse": 0.01, "fin_rate_rms": 1.5 * tuning.FIN_RATE_SOFT_MAX}
+    lost = {"stable": False, "rmse": 0.01, "fin_rate_rms": 0.0}
+    assert tuning.objective("yaw", [ok]) == 0.01
+    assert tuning.objective("yaw", [chatter]) == 0.015
+    assert tuning.objective("yaw", [ok, lost]) == (0.01 + 10 * amp) / 2
+
+
+def test_lqi_weights_come_from_the_tuned_file_when_it_has_them():
+    from auv_rnf_controller.factory import lqi_weights
+    from auv_rnf_controller.lqi import DEFAULT_WEIGHTS
+
+    doc = load_tuned_gains()["gains"].get("lqi", {})
+    for ch in ("rudder", "yaw", "pitch", "depth"):
+        w = lqi_weights(ch)
+        if ch in doc:
+            assert all(getattr(w, k) == v for k, v in doc[ch].items())
+        else:
+            assert w == DEFAULT_WEIGHTS[ch]
+    assert tuning._controller({"yaw": {"q_output": 5.0}}, "lqi", "yaw") == {"kind": "lqi",
+                                                                           "weights": {"q_output": 5.0}}

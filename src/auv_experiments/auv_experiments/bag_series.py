@@ -2,8 +2,10 @@
 
 Rows are the control steps: a row is kept for every stamp at which the bag holds the
 measurement, the reference and the command (lockstep bags hold all three for every
-step). The fin angle is the noise-free one from ``sim/true_state`` when recorded (what
-the offline loop records), else the measured ``state/fins``. Metrics are then
+step). Where ``sim/true_state`` is recorded, the output scored (``y_true``), the fin angle
+and the linear-range flag are the noise-free ones, exactly what the offline loop
+records; a bag without it (a real vehicle's) is scored on the measured output, and its
+metrics say so (``scored_output``). Metrics are then
 :func:`auv_graph.metrics.compute_metrics`, the same code as offline.
 """
 
@@ -16,7 +18,8 @@ import numpy as np
 
 from auv_bag.reader import iter_decoded
 from auv_experiments.scenario import Scenario
-from auv_graph.metrics import compute_metrics
+from auv_graph.contract import TRUE_STATE_NAMES, true_output
+from auv_graph.metrics import compute_metrics, in_linear_range
 
 _FIN_AXIS = {"rudder": "x", "yaw": "x", "pitch": "y", "depth": "y"}
 _TRUE_FIN = {"rudder": "rudder", "yaw": "rudder", "pitch": "stern", "depth": "stern"}
@@ -52,8 +55,9 @@ def _status_value(msg, key: str) -> float:
 
 
 def series_from_bag(bag: str | Path, channel: str, ns: str = "/auv") -> dict[str, np.ndarray]:
-    """t, ref, y, u, fin (and nn_pred_err) per control step, keyed by the step's stamp."""
-    cols: dict[str, dict[int, float]] = {k: {} for k in ("ref", "y", "u", "fin_meas", "fin_true", "nn")}
+    """t, ref, y, in_range, u, fin, nn_pred_err and (with sim/true_state) y_true per control step."""
+    cols: dict[str, dict[int, float]] = {k: {} for k in ("ref", "y", "u", "fin_meas", "fin_true", "nn",
+                                                            "y_true", "in_range")}
     ref_topic, cmd_topic = _topic(ns, f"reference/{channel}"), _topic(ns, "cmd/fins")
     axis = _FIN_AXIS[channel]
     for raw, msg in iter_decoded(bag):
@@ -63,7 +67,11 @@ def series_from_bag(bag: str | Path, channel: str, ns: str = "/auv") -> dict[str
         elif topic == cmd_topic:
             cols["u"][_stamp(msg)] = float(getattr(msg.vector, axis))
         elif topic == _topic(ns, "sim/true_state"):
-            cols["fin_true"][_stamp(msg)] = float(msg.position[list(msg.name).index(_TRUE_FIN[channel])])
+            x = [float(msg.position[list(msg.name).index(n)]) for n in TRUE_STATE_NAMES]
+            stamp = _stamp(msg)
+            cols["fin_true"][stamp] = x[TRUE_STATE_NAMES.index(_TRUE_FIN[channel])]
+            cols["y_true"][stamp] = true_output(channel, x)
+            cols["in_range"][stamp] = float(in_linear_range(channel, x))
         elif topic == _topic(ns, "controller/status"):
             cols["nn"][_stamp(msg)] = _status_value(msg, "nn_pred_err")
         else:
@@ -73,15 +81,19 @@ def series_from_bag(bag: str | Path, channel: str, ns: str = "/auv") -> dict[str
             if y is not None:
                 cols["y"][_stamp(msg)] = y
     fin = cols["fin_true"] or cols["fin_meas"]
-    stamps = sorted(set(cols["y"]) & set(cols["ref"]) & set(cols["u"]) & set(fin))
+    truth = cols["y_true"] or cols["y"]
+    stamps = sorted(set(cols["y"]) & set(cols["ref"]) & set(cols["u"]) & set(fin) & set(truth))
     out = {
         "t": np.array([s * 1e-9 for s in stamps]),
         "ref": np.array([cols["ref"][s] for s in stamps]),
         "y": np.array([cols["y"][s] for s in stamps]),
+        "in_range": np.array([cols["in_range"].get(s, 1.0) for s in stamps]),
         "u": np.array([cols["u"][s] for s in stamps]),
         "fin": np.array([fin[s] for s in stamps]),
         "nn_pred_err": np.array([cols["nn"].get(s, math.nan) for s in stamps]),
     }
+    if cols["y_true"]:
+        out["y_true"] = np.array([truth[s] for s in stamps])
     return out
 
 
@@ -98,5 +110,8 @@ def metrics_from_series(s: dict[str, np.ndarray], scn: Scenario) -> dict:
         s["t"] = k * scn.control_dt
     nn = s["nn_pred_err"] if np.any(np.isfinite(s["nn_pred_err"])) else None
     diverged = s["t"].size < scn.steps
-    return compute_metrics(scn.channel, s["t"], s["ref"], s["y"], s["u"], s["fin"],
-                           scn.vehicle_params().fins.max_angle, scn.settle_time, diverged, nn)
+    scored = "true" if "y_true" in s else "measured"
+    met = compute_metrics(scn.channel, s["t"], s["ref"], s.get("y_true", s["y"]), s["u"], s["fin"],
+                          scn.vehicle_params().fins.max_angle, scn.settle_time, diverged, nn,
+                          y_measured=s["y"], in_range=s["in_range"] > 0.5)
+    return {**met, "scored_output": scored}

@@ -31,13 +31,25 @@ STYLE = {"ref": dict(color="black", lw=1.2, ls="--", label="reference"),
          "lim": dict(color="tab:red", lw=0.8, ls=":", label="fin limit")}
 
 
+def _instability(m: dict, t_end: float) -> str:
+    """Why a run is not stable, as the figure says it (docs/metrics.md)."""
+    if m.get("diverged"):
+        return f"left the model's range at t = {t_end:.0f} s"
+    if m.get("in_linear_range") is False:
+        return "not stable: outside the linear model's range"
+    if m.get("saturated_growth"):
+        return "not stable: error grows with the fins saturated"
+    return "not stable: error past its bound"
+
+
 def _panel(axes, run: dict, u_max: float) -> None:
     s, m, ch = run["series"], run["metrics"], run["channel"]
     k, unit = display_unit(ch)
     t = np.asarray(s["t"])
     ax, axf, axe = axes
     ax.plot(t, np.asarray(s["ref"]) * k, **STYLE["ref"])
-    ax.plot(t, np.asarray(s["y"]) * k, **STYLE["y"])
+    y = np.asarray(s.get("y_true", s["y"]))  # the output the metrics score
+    ax.plot(t, y * k, **STYLE["y"])
     ref_span = max(float(np.nanmax(np.abs(np.asarray(s["ref"]) * k))), 1e-6)
     lim = 1.8 * ref_span
     ax.set_ylim(-lim, lim)
@@ -47,8 +59,8 @@ def _panel(axes, run: dict, u_max: float) -> None:
     if m.get("diverged") or not m.get("stable", True):
         t_end = float(t[-1]) if t.size else 0.0
         ax.axvline(t_end, color="tab:red", lw=0.8)
-        ax.annotate(f"left the model's range at t = {t_end:.0f} s", xy=(0.03, 0.06), xycoords="axes fraction",
-                    color="tab:red", fontsize=8)
+        ax.annotate(_instability(m, t_end), xy=(0.03, 0.06), xycoords="axes fraction", color="tab:red",
+                    fontsize=8)
     if ch == "depth":
         ax.invert_yaxis()
     ax.set_title(f"{title}: {verdict}", fontsize=9)
@@ -58,7 +70,7 @@ def _panel(axes, run: dict, u_max: float) -> None:
         axf.axhline(sign * math.degrees(u_max), **(STYLE["lim"] | ({} if sign > 0 else {"label": None})))
     axf.set_ylabel(f"{FIN[ch]} [deg]")
     axf.set_ylim(-1.25 * math.degrees(u_max), 1.25 * math.degrees(u_max))
-    err = tracking_error(ch, s["ref"], s["y"]) * k
+    err = tracking_error(ch, s["ref"], y) * k
     axe.plot(t, err, color="tab:green", lw=0.9, label="error")
     axe.axhline(0, color="grey", lw=0.5)
     finite = err[np.isfinite(err)]

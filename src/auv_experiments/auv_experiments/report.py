@@ -94,7 +94,8 @@ def draw_figures(runs: Sequence[dict], out: Path) -> list[Path]:
 
 
 def summarise(rows: Iterable[dict]) -> list[dict]:
-    """Per source, channel, reference, controller: runs, stable n/N, mean and worst RMSE, fin rate, saturation."""
+    """Per source, channel, reference, controller: runs, stable and tracking n/N, mean and worst RMSE
+    of the true output, mean RMSE of the measured one, fin rate, saturation."""
     cells: dict[tuple, list[dict]] = defaultdict(list)
     for r in rows:
         cells[(r.get("source", ""), r["channel"], r["reference"], r["controller"])].append(r)
@@ -103,7 +104,10 @@ def summarise(rows: Iterable[dict]) -> list[dict]:
         rmse = [_num(r.get("rmse")) for r in rs]
         out.append({"source": src, "channel": ch, "reference": ref, "controller": kind, "runs": len(rs),
                     "stable": sum(bool(r.get("stable")) for r in rs),
+                    "tracking": sum(bool(r.get("tracking")) for r in rs),
                     "rmse_mean": sum(rmse) / len(rmse), "rmse_worst": max(rmse),
+                    "rmse_measured_mean": sum(_num(r.get("rmse_measured")) for r in rs) / len(rs),
+                    "scored_output": "/".join(sorted({str(r.get("scored_output", "true")) for r in rs})),
                     "fin_rate_rms": sum(_num(r.get("fin_rate_rms")) for r in rs) / len(rs),
                     "saturation": sum(_num(r.get("saturation_fraction")) for r in rs) / len(rs)})
     return sorted(out, key=lambda c: (c["source"], _channel_rank(c["channel"]), c["reference"],
@@ -115,8 +119,8 @@ def _num(v: object) -> float:
     return math.nan if v is None else float(v)
 
 
-TABLE_HEAD = ("source", "channel", "reference", "controller", "stable", "RMSE mean", "RMSE worst", "unit",
-              "fin rate [deg/s]", "saturation [%]")
+TABLE_HEAD = ("source", "channel", "reference", "controller", "stable", "tracking", "scored", "RMSE mean",
+              "RMSE worst", "RMSE measured", "unit", "fin rate [deg/s]", "saturation [%]")
 
 
 def table_cells(cells: Iterable[dict]) -> list[list[str]]:
@@ -125,7 +129,8 @@ def table_cells(cells: Iterable[dict]) -> list[list[str]]:
     for c in cells:
         scale, unit = (1.0, "m") if c["channel"] == "depth" else (180.0 / math.pi, "deg")
         out.append([c["source"], c["channel"], c["reference"], c["controller"], f"{c['stable']}/{c['runs']}",
-                    _fmt(c["rmse_mean"] * scale), _fmt(c["rmse_worst"] * scale), unit,
+                    f"{c['tracking']}/{c['runs']}", c["scored_output"], _fmt(c["rmse_mean"] * scale),
+                    _fmt(c["rmse_worst"] * scale), _fmt(c["rmse_measured_mean"] * scale), unit,
                     f"{math.degrees(c['fin_rate_rms']):.2f}", f"{100 * c['saturation']:.1f}"])
     return out
 
@@ -136,9 +141,15 @@ def _fmt(v: float) -> str:
     return "n/a" if math.isnan(v) else f"{v:.3f}"
 
 
+LEGEND = ("RMSE after the settling time, of the output named under *scored*: *true* is the noise-free "
+          "output (sim/true_state), *measured* what the sensors said (a bag without the true state); "
+          "*RMSE measured* beside it. *diverged*: the run left the linear model's range (RMSE infinite). "
+          "*Stable*: bounded error, inside the linear range, no saturation-driven growth; *tracking*: stable "
+          "with an RMSE under a fifth of the reference's own spread (docs/metrics.md).")
+
+
 def markdown(title: str, rows: list[list[str]], figures: Sequence[Path]) -> str:
-    lines = [f"# {title}", "", "RMSE after the settling time; *diverged*: the run left the linear model's "
-             "range (RMSE infinite). Stable: runs that tracked without diverging.", "",
+    lines = [f"# {title}", "", LEGEND, "",
              "| " + " | ".join(TABLE_HEAD) + " |", "|" + "---|" * len(TABLE_HEAD)]
     lines += ["| " + " | ".join(r) + " |" for r in rows]
     lines += ["", "## Figures", ""] + [f"![{p.stem}](figures/{p.name})" for p in figures]
@@ -158,8 +169,7 @@ def html_page(title: str, rows: list[list[str]], figures: Sequence[Path]) -> str
              "img{max-width:100%}figure{margin:1.5em 0}")
     return (f"<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>{esc(title)}</title>"
             f"<style>{style}</style></head><body><h1>{esc(title)}</h1>\n"
-            "<p>RMSE after the settling time; <em>diverged</em>: the run left the linear model's range. "
-            "Stable: runs that tracked without diverging.</p>\n"
+            f"<p>{esc(LEGEND)}</p>\n"
             f"<table><tr>{head}</tr>\n{body}</table>\n<h2>Figures</h2>\n{imgs}\n</body></html>\n")
 
 

@@ -16,10 +16,10 @@ from __future__ import annotations
 
 import math
 import os
-from collections import defaultdict
 from collections.abc import Callable, Iterable
 from multiprocessing import get_context
 
+from auv_experiments.report import summarise
 from auv_experiments.scenario import Scenario, scenario_from_dict
 
 EVAL_SEEDS = (1, 2, 3, 4, 5)
@@ -154,28 +154,12 @@ def display_unit(channel: str) -> tuple[float, str]:
     return (1.0, "m") if channel == "depth" else (180.0 / math.pi, "deg")
 
 
-def summarise(rows: list[dict]) -> list[dict]:
-    """Per cell (channel, reference, controller): mean and worst RMSE, fin rate, saturation, stable n/N."""
-    cells: dict[tuple, list[dict]] = defaultdict(list)
-    for r in rows:
-        cells[(r["channel"], r["reference"], r["controller"])].append(r)
-    out = []
-    for (ch, ref, kind), rs in cells.items():
-        rm = [r["rmse"] for r in rs]
-        out.append({
-            "channel": ch, "reference": ref, "controller": kind, "runs": len(rs),
-            "stable": sum(bool(r["stable"]) for r in rs),
-            "rmse_mean": sum(rm) / len(rm), "rmse_worst": max(rm),
-            "fin_rate_rms": sum(r["fin_rate_rms"] for r in rs) / len(rs),
-            "saturation": sum(r["saturation_fraction"] for r in rs) / len(rs),
-        })
-    return out
-
-
 def format_table(rows: list[dict]) -> str:
-    """The suite table: RMSE in deg (angles) or m (depth), fin rate in deg/s."""
-    lines = [f"{'channel':7s} {'reference':9s} {'controller':13s} {'stable':>6s} {'RMSE mean':>10s} "
-             f"{'RMSE worst':>10s} {'unit':>4s} {'fin rate':>9s} {'sat %':>6s}"]
+    """The suite table: RMSE of the true output (and of the measured one) in deg (angles) or
+    m (depth), fin rate in deg/s."""
+    lines = [f"{'channel':7s} {'reference':9s} {'controller':13s} {'stable':>6s} {'tracking':>8s} "
+             f"{'RMSE mean':>10s} {'RMSE worst':>10s} {'measured':>10s} {'unit':>4s} {'fin rate':>9s} "
+             f"{'sat %':>6s}"]
     for c in summarise(rows):
         scale, unit = display_unit(c["channel"])
 
@@ -183,6 +167,7 @@ def format_table(rows: list[dict]) -> str:
             return f"{v * scale:10.3f}" if math.isfinite(v) else f"{'diverged':>10s}"
 
         lines.append(f"{c['channel']:7s} {c['reference']:9s} {c['controller']:13s} "
-                     f"{c['stable']:>3d}/{c['runs']:<2d} {fmt(c['rmse_mean'])} {fmt(c['rmse_worst'])} "
+                     f"{c['stable']:>3d}/{c['runs']:<2d} {c['tracking']:>5d}/{c['runs']:<2d} "
+                     f"{fmt(c['rmse_mean'])} {fmt(c['rmse_worst'])} {fmt(c['rmse_measured_mean'])} "
                      f"{unit:>4s} {math.degrees(c['fin_rate_rms']):9.2f} {100 * c['saturation']:6.1f}")
     return "\n".join(lines)

@@ -1,20 +1,25 @@
-"""Tune the baseline PIDs on the tuning seeds, never on the evaluation seeds.
+"""Tune every baseline on the tuning seeds and tuning plants, never on the evaluation ones.
 
-Procedure (``auv tune``), per channel and variant (``plain``; ``ff`` with the same
-0.3 s reference preview the RNF has, plus a tuned reference-rate feedforward):
+Procedure (``auv tune``), per channel and variant (``plain`` PID; ``ff`` PID with the same
+0.3 s reference preview the RNF has, plus a tuned reference-rate feedforward; ``rnf``, the
+RNF's own outer depth loop; ``lqi``, the LQI's cost weights):
 
-1. objective: mean RMSE over :data:`~auv_experiments.suite.TUNING_SEEDS` × {sine, random}
-   at the suite's disturbance, 300 s runs, on the nominal ``paper`` set; a run that is
-   not stable scores 10 × the reference amplitude; a run whose fin rate (RMS) exceeds
-   :data:`FIN_RATE_SOFT_MAX` has its RMSE scaled up by the excess fraction, so the tuner
-   does not buy RMSE with fins chattering at the 30°/s servo limit;
-2. Nelder–Mead over the logarithms of (Kp, Ki, Kd) [and Kff], from a hand start that
-   stabilises the loop, at most ``max_evals`` evaluations;
+1. one objective for all of them (:func:`objective`): the mean over
+   :data:`~auv_experiments.suite.TUNING_SEEDS` × {sine, random} × :data:`TUNING_PLANTS`
+   (the nominal ``paper`` set and two perturbed tuning plants per channel, unlike any
+   plant of the robustness study) at the suite's disturbance, 300 s runs, of the RMSE of
+   the true output; a run that is not stable scores 10 × the reference amplitude; a run
+   whose fin rate (RMS) exceeds :data:`FIN_RATE_SOFT_MAX` has its RMSE scaled up by the
+   excess fraction, so the tuner does not buy RMSE with fins chattering at the servo's
+   rate limit. So every design is given the same chance to be robust;
+2. Nelder–Mead over the logarithms of the parameters (Kp, Ki, Kd [and Kff]; the LQI's
+   output, rate and integral weights), from a hand start that stabilises the loop, at
+   most ``max_evals`` evaluations;
 3. depth: the inner pitch PID is tuned first, then the outer depth PID around it;
    variant ``rnf`` tunes only the outer depth PID of the RNF's cascade, around the RNF's
    own pitch loop (an outer loop tuned for one inner loop is not tuned for another).
 
-The result, with its provenance (seeds, duration, objective values), goes to
+The result, with its provenance (seeds, plants, duration, objective values), goes to
 ``auv_rnf_controller/config/tuned_gains.yaml``.
 """
 
@@ -34,6 +39,20 @@ from auv_rnf_controller.tuned_gains import TUNED_GAINS_FILE
 TUNING_DURATION = 300.0
 FIN_RATE_SOFT_MAX = math.radians(20.0)
 PREVIEW_STEPS = 6  # 0.3 s at 0.05 s: the RNF's y_r(k+d) horizon (d = 3 at 0.1 s)
+TUNING_PLANTS = {
+    "rudder": ({},),
+    "yaw": ({}, {"N_r": 0.8, "N_v": 1.15}, {"Y_delta": 1.2}),
+    "pitch": ({}, {"M_q": 0.8, "M_delta": 0.85}, {"M_q": 1.2, "M_delta": 1.15}),
+    "depth": ({}, {"M_q": 0.8, "M_delta": 0.85}, {"M_q": 1.2, "M_delta": 1.15}),
+}
+"""The plants every design is scored on: nominal and two perturbed ones per channel (scale
+factors of the true plant; designs see the nominal model, the LQI the true one). None is
+a plant of the robustness study (one coefficient × 0.7 or × 1.3); the rudder channel is
+the servo alone, which no hull coefficient changes."""
+VARIANTS = ("plain", "ff", "rnf", "lqi")
+LQI_START = {"rudder": {"q_output": 1000.0, "q_integral": 100.0}, "yaw": {"q_output": 100.0, "q_rate": 1.0,
+             "q_integral": 10.0}, "pitch": {"q_output": 1000.0, "q_rate": 1.0, "q_integral": 100.0},
+             "depth": {"q_output": 10.0, "q_rate": 1.0, "q_integral": 1.0}}
 START = {
     "rudder": {"kp": 1.0, "ki": 5.0, "kd": 0.01},
     "yaw": {"kp": 3.0, "ki": 0.3, "kd": 3.0},
@@ -46,20 +65,30 @@ def _amplitude(channel: str) -> float:
     return float(REFERENCES[channel]["sine"]["amplitude"])
 
 
-def _controller(gains_doc: dict, variant: str) -> dict:
+def _controller(gains_doc: dict, variant: str, channel: str = "") -> dict:
     """The scenario's controller mapping that runs ``gains_doc`` in ``variant``."""
     if variant == "rnf":
         return {"kind": "rnf", "outer": gains_doc["depth_outer"]}
+    if variant == "lqi":
+        return {"kind": "lqi", "weights": gains_doc[channel]}
     return {"kind": "pid-tuned-ff" if variant == "ff" else "pid-tuned", "gains": gains_doc}
 
 
-def _score(channel: str, gains_doc: dict, variant: str, jobs: int) -> float:
-    spec = _controller(gains_doc, variant)
-    scns = [scenario_for(channel, ref, spec, s, duration=TUNING_DURATION)
-            for ref in REFERENCE_KINDS for s in TUNING_SEEDS]
-    rows = run_many(scns, jobs=jobs, progress=False, runner=_metrics_of)
+def tuning_scenarios(channel: str, spec: dict, duration: float = TUNING_DURATION) -> list:
+    """The runs of one evaluation of the objective: seeds × references × tuning plants."""
+    return [scenario_for(channel, ref, spec, s, plant, duration=duration)
+            for plant in TUNING_PLANTS[channel] for ref in REFERENCE_KINDS for s in TUNING_SEEDS]
+
+
+def objective(channel: str, rows: list[dict]) -> float:
+    """The one tuning objective over a design's runs (module docstring, step 1)."""
     bad = 10.0 * _amplitude(channel)
     return float(np.mean([_penalised(r) if r["stable"] else bad for r in rows]))
+
+
+def _score(channel: str, gains_doc: dict, variant: str, jobs: int) -> float:
+    scns = tuning_scenarios(channel, _controller(gains_doc, variant, channel))
+    return objective(channel, run_many(scns, jobs=jobs, progress=False, runner=_metrics_of))
 
 
 def _penalised(row: dict) -> float:
@@ -71,36 +100,43 @@ def _metrics_of(scn):
     return run(scn).metrics
 
 
-def _decode(x: np.ndarray, variant: str) -> dict:
-    g = {"kp": float(math.exp(x[0])), "ki": float(math.exp(x[1])), "kd": float(math.exp(x[2]))}
+def _names(key: str, variant: str) -> list[str]:
+    """The parameters tuned, in the order of the search vector."""
+    if variant == "lqi":
+        return list(LQI_START[key])
+    return ["kp", "ki", "kd"] + (["kff_rate"] if variant in ("ff", "rnf") else [])
+
+
+def _start(key: str, variant: str) -> dict:
+    return LQI_START[key] if variant == "lqi" else START[key] | {"kff_rate": 0.3}
+
+
+def _decode(x: np.ndarray, names: list[str], variant: str) -> dict:
+    g = {n: float(math.exp(v)) for n, v in zip(names, x, strict=True)}
     if variant in ("ff", "rnf"):
-        g["kff_rate"] = float(math.exp(x[3]))
         g["preview_steps"] = PREVIEW_STEPS
     return g
 
 
 def tune_one(channel: str, key: str, variant: str, fixed: dict, max_evals: int, jobs: int,
              log=print) -> tuple[dict, float]:
-    """Tune the gains under ``key`` (a channel or ``depth_outer``) with the others in ``fixed``."""
-    start = START[key]
-    x0 = [math.log(start["kp"]), math.log(start["ki"]), math.log(start["kd"])]
-    if variant in ("ff", "rnf"):
-        x0.append(math.log(0.3))
+    """Tune the settings under ``key`` (a channel or ``depth_outer``) with the others in ``fixed``."""
+    names, start = _names(key, variant), _start(key, variant)
+    x0 = np.array([math.log(start[n]) for n in names])
 
-    def objective(x: np.ndarray) -> float:
+    def evaluate(x: np.ndarray) -> float:
         doc = dict(fixed)
-        doc[key] = _decode(x, variant)
+        doc[key] = _decode(x, names, variant)
         val = _score(channel, doc, variant, jobs)
         log(f"  {key:11s} {variant:5s} {doc[key]} -> {val:.5g}")
         return val
 
     # Start with a simplex that spans a factor of two in each gain (scipy's default 5 % of
     # x0 is nothing in log space near log 1 = 0).
-    x0 = np.array(x0)
     simplex = np.vstack([x0] + [x0 + math.log(2.0) * np.eye(x0.size)[i] for i in range(x0.size)])
-    res = minimize(objective, x0, method="Nelder-Mead",
+    res = minimize(evaluate, x0, method="Nelder-Mead",
                    options={"maxfev": max_evals, "xatol": 0.02, "fatol": 1e-5, "initial_simplex": simplex})
-    return _decode(res.x, variant), float(res.fun)
+    return _decode(res.x, names, variant), float(res.fun)
 
 
 def tune_all(max_evals: int = 60, jobs: int | None = None, channels=("rudder", "yaw", "pitch", "depth"),
@@ -109,8 +145,12 @@ def tune_all(max_evals: int = 60, jobs: int | None = None, channels=("rudder", "
     gains: dict = {v: {} for v in variants}
     scores: dict = {v: {} for v in variants}
     for variant in variants:
+        if variant not in VARIANTS:
+            raise ValueError(f"--variants: '{variant}' is not one of {', '.join(VARIANTS)}")
         for ch in channels:
-            if variant == "rnf":
+            if variant == "lqi":
+                gains[variant][ch], scores[variant][ch] = tune_one(ch, ch, variant, {}, max_evals, jobs, log)
+            elif variant == "rnf":
                 if ch == "depth":
                     gains[variant]["depth_outer"], scores[variant]["depth_outer"] = tune_one(
                         "depth", "depth_outer", variant, {}, max_evals, jobs, log)
@@ -127,8 +167,9 @@ def tune_all(max_evals: int = 60, jobs: int | None = None, channels=("rudder", "
         "provenance": {
             "made_by": "auv tune", "date": dt.date.today().isoformat(), "seeds": list(TUNING_SEEDS),
             "references": list(REFERENCE_KINDS), "duration_s": TUNING_DURATION, "max_evals": max_evals,
-            "objective": "mean RMSE (rad or m) over seeds x references, x (1 + fin-rate excess over "
-                         "20 deg/s); unstable = 10 x amplitude",
+            "plants": {ch: [dict(p) for p in TUNING_PLANTS[ch]] for ch in channels},
+            "objective": "mean RMSE of the true output (rad or m) over seeds x references x tuning plants, "
+                         "x (1 + fin-rate excess over 20 deg/s); not stable = 10 x amplitude",
             "objective_values": scores,
         },
         "gains": gains,

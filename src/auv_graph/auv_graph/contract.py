@@ -36,6 +36,13 @@ FRAME_NED = "ned"
 FRAME_BODY = "base_link_frd"
 """Body frame (forward, right, down); fin angles and commands are given in it."""
 TRUE_STATE_NAMES = ("v", "r", "psi", "q", "theta", "z", "rudder", "stern")
+TRUE_OUTPUT = {"rudder": "rudder", "yaw": "psi", "pitch": "theta", "depth": "z"}
+"""The true-state entry that is each channel's output: what the metrics score."""
+
+
+def true_output(channel: str, true_state) -> float:
+    """A channel's noise-free output from a true state in :data:`TRUE_STATE_NAMES` order."""
+    return float(true_state[TRUE_STATE_NAMES.index(TRUE_OUTPUT[channel])])
 STATE_PARTS = ("attitude", "depth", "fins")
 """The parts of a measurement set, one topic each (ATTITUDE, DEPTH, FINS)."""
 CHANNEL_PARTS = {"rudder": ("fins",), "yaw": ("attitude",), "pitch": ("attitude",),
@@ -43,9 +50,11 @@ CHANNEL_PARTS = {"rudder": ("fins",), "yaw": ("attitude",), "pitch": ("attitude"
 """The parts each channel's controllers read (depth: the cascade's inner loop reads the
 pitch of ``attitude``). The controller answers a set once it holds these (and its kind's
 :data:`KIND_PARTS`); the plant publishes them first."""
-KIND_PARTS = {"rnf": ("fins",), "lqi": ("true_state",)}
-"""Parts a controller kind reads beyond its channel's: the RNF's fin-rate guard reads the
-measured fin angle, the LQI oracle the true state."""
+KIND_PARTS = {"rnf": ("fins",), "pid-table3": ("fins",), "pid-tuned": ("fins",), "pid-tuned-ff": ("fins",),
+              "lqi": ("true_state",), "oracle": ("true_state",)}
+"""Parts a controller kind reads beyond its channel's: the RNF's fin-rate guard and the
+PIDs' rate-aware anti-windup read the measured fin angle, the LQI and MPC oracles the
+true state."""
 MAX_LEAD = 50
 """Most reference samples published beyond the preview horizon (reference node's lead_steps)."""
 

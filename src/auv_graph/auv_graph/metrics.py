@@ -10,8 +10,27 @@ import math
 
 import numpy as np
 
-# A run whose error exceeds this is not "tracking" whatever its RMSE says [rad or m].
-UNSTABLE_ERROR = {"rudder": math.radians(45), "yaw": math.pi / 2, "pitch": math.radians(45), "depth": 50.0}
+STABILITY_FLOOR = {"rudder": math.radians(1.0), "yaw": math.radians(2.0), "pitch": math.radians(1.0),
+                   "depth": 0.5}
+"""The error floor of the stability and tracking tests per channel [rad or m]: what noise,
+disturbances and a constant reference may leave however well a loop works."""
+STABLE_MULTIPLE = 2.0
+"""Stable: after the settling time |e| never exceeds this many reference amplitudes plus the floor."""
+TRACKING_FRACTION = 0.2
+"""Tracking: the RMSE is at most this fraction of the reference's RMS deviation plus the floor."""
+SATURATED_GROWTH = 0.5
+"""Saturation-driven growth: the fins saturated over more than this fraction of the last third."""
+LINEAR_RANGE = {"v": 1.0, "r": math.radians(20.0), "q": math.radians(20.0), "theta": math.radians(30.0)}
+"""The linear models' range (|v| m/s, |r|, |q| rad/s, |θ| rad): past it small-angle and
+constant-speed assumptions fail (sin θ off by 5 % at 30°), so a run that goes there says
+nothing about the real vehicle. True-state order [v, r, ψ, q, θ, z, δr, δs]."""
+_RANGE_INDEX = {"yaw": ((0, "v"), (1, "r")), "pitch": ((3, "q"), (4, "theta")), "depth": ((3, "q"), (4, "theta")),
+                "rudder": ()}
+
+
+def in_linear_range(channel: str, true_state) -> bool:
+    """Whether the plane a channel controls is inside :data:`LINEAR_RANGE` at a true state."""
+    return all(abs(true_state[i]) <= LINEAR_RANGE[name] for i, name in _RANGE_INDEX[channel])
 
 
 def tracking_error(channel: str, ref: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -37,9 +56,42 @@ def _step_metrics(t: np.ndarray, ref: np.ndarray, y: np.ndarray) -> dict[str, fl
     return {"overshoot_pct": overshoot, "settling_time": settle}
 
 
+def _rms(a: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(a**2))) if a.size else 0.0
+
+
+def stability(channel: str, ref: np.ndarray, e: np.ndarray, fin: np.ndarray, u_max: float,
+              finite: bool, in_range: bool) -> dict[str, bool | float]:
+    """``stable`` and ``tracking`` of the samples after the settling time (docs/metrics.md).
+
+    Stable: the run stayed finite and inside the linear range, its error stayed within
+    :data:`STABLE_MULTIPLE` reference amplitudes (half the peak-to-peak) plus the floor,
+    and the error did not grow over the run while the fins sat at their limit.
+    Tracking: stable, and the RMSE is at most :data:`TRACKING_FRACTION` of the
+    reference's RMS deviation from its mean plus the floor.
+    """
+    floor = STABILITY_FLOOR[channel]
+    amplitude = 0.5 * float(np.ptp(ref)) if ref.size else 0.0
+    bound = STABLE_MULTIPLE * amplitude + floor
+    third = max(len(e) // 3, 1)
+    saturated_late = float(np.mean(np.abs(fin[-third:]) >= 0.999 * u_max)) if fin.size else 0.0
+    growing = saturated_late > SATURATED_GROWTH and _rms(e[-third:]) > _rms(e[:third])
+    bounded = finite and float(np.max(np.abs(e), initial=0.0)) <= bound
+    stable = bool(bounded and in_range and not growing)
+    tracking = bool(stable and _rms(e) <= TRACKING_FRACTION * (_rms(ref - np.mean(ref)) + floor))
+    return {"stable": stable, "tracking": tracking, "error_bound": bound, "saturated_growth": bool(growing),
+            "in_linear_range": bool(in_range)}
+
+
 def compute_metrics(channel: str, t, ref, y, u, fin, u_max: float, settle_time: float,
-                    diverged: bool = False, nn_pred_err=None) -> dict[str, float | bool]:
-    """rmse, iae, max_abs_error, effort ∫u², fin-rate RMS, saturation fraction, stable, NN RMSE."""
+                    diverged: bool = False, nn_pred_err=None, y_measured=None,
+                    in_range=None) -> dict[str, float | bool]:
+    """rmse, iae, max_abs_error, effort ∫u², fin-rate RMS, saturation fraction, stable, tracking, NN RMSE.
+
+    ``y`` is the output scored: the true output where it is known. ``y_measured`` (what
+    the controller saw) adds ``rmse_measured`` beside it. ``in_range`` holds, per
+    sample, whether the state was inside :data:`LINEAR_RANGE` (None: not known).
+    """
     t, ref, y, u, fin = (np.asarray(a, float) for a in (t, ref, y, u, fin))
     e = tracking_error(channel, ref, y)
     keep = t >= settle_time
@@ -60,7 +112,11 @@ def compute_metrics(channel: str, t, ref, y, u, fin, u_max: float, settle_time: 
         "samples": int(keep.sum()),
         "duration": float(t[-1] - t[0]) if t.size else 0.0,
     }
-    out["stable"] = bool(not diverged and finite and out["max_abs_error"] < UNSTABLE_ERROR[channel])
+    if y_measured is not None:
+        em = tracking_error(channel, ref, np.asarray(y_measured, float))[keep]
+        out["rmse_measured"] = float(np.sqrt(np.mean(em**2))) if finite and np.all(np.isfinite(em)) else math.inf
+    ranged = True if in_range is None else bool(np.all(np.asarray(in_range, bool)))
+    out.update(stability(channel, ref[keep], ek, fin[keep], u_max, finite, ranged))
     if nn_pred_err is not None:
         p = np.asarray(nn_pred_err, float)[keep]
         p = p[np.isfinite(p)]

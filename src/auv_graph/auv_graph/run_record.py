@@ -20,7 +20,10 @@ import yaml
 from auv_graph.metrics import compute_metrics
 from auv_graph.scenario import Scenario
 
-SERIES = ("t", "ref", "y", "u", "fin", "yaw", "pitch", "depth", "rudder", "stern", "nn_pred_err")
+SERIES = ("t", "ref", "y", "y_true", "in_range", "u", "fin", "yaw", "pitch", "depth", "rudder", "stern",
+          "nn_pred_err")
+"""y: the measured output (what the controller saw); y_true: the noise-free output the
+metrics score; in_range: 1 where the channel's plane was inside the linear range."""
 
 
 @dataclass
@@ -44,9 +47,11 @@ class RunResult:
 def run_metrics(scn: Scenario, s: dict, vehicle: Any, counts: dict) -> dict:
     """metrics.json of a run from its series; the plant node calls it on the series it logged."""
     nn = s["nn_pred_err"] if np.any(np.isfinite(s["nn_pred_err"])) else None
-    met = compute_metrics(scn.channel, s["t"], s["ref"], s["y"], s["u"], s["fin"],
-                          vehicle.params.fins.max_angle, scn.settle_time, vehicle.diverged(scn.channel), nn)
-    met.update({"channel": scn.channel, "reference": scn.reference["kind"], "controller": scn.controller["kind"],
+    met = compute_metrics(scn.channel, s["t"], s["ref"], s["y_true"], s["u"], s["fin"],
+                          vehicle.params.fins.max_angle, scn.settle_time, vehicle.diverged(scn.channel), nn,
+                          y_measured=s["y"], in_range=s["in_range"] > 0.5)
+    met.update({"scored_output": "true", "channel": scn.channel, "reference": scn.reference["kind"],
+                "controller": scn.controller["kind"],
                 "seed": scn.seed, "name": scn.name, "diverged": vehicle.diverged(scn.channel),
                 "fallback_steps": int(counts.get("fallback", 0)), "steps": int(len(s["t"])),
                 "rejected_commands": vehicle.rejected_commands})

@@ -12,9 +12,10 @@ integrates from the tick after it arrives; with no valid command for ``command_t
 the fins go neutral until commands return.
 
 Both log the series the offline loop records (t, ref, y, u, fin, …) through
-:class:`RunLog`: y and fin from the plant itself, u as the command integrated over the
-step, ref from the reference topic by grid index, and the NN prediction error and the
-fallback flag from controller/status. So ``metrics.json`` is computed by the same
+:class:`RunLog`: y (measured), y_true (noise-free, what the metrics score) and fin
+from the plant itself, u as the command integrated over the step, ref from the
+reference topic by grid index, and the NN prediction error and the fallback flag from
+controller/status. So ``metrics.json`` is computed by the same
 function on the same numbers as offline.
 """
 
@@ -25,7 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auv_graph.contract import NEUTRAL, fin_index, finite, grid_index, measurements
+from auv_graph.contract import NEUTRAL, fin_index, finite, grid_index, measurements, true_output
+from auv_graph.metrics import in_linear_range
 from auv_graph.reference_buffer import ReferenceBuffer
 from auv_graph.run_record import SERIES, RunResult, run_metrics
 from auv_graph.scenario import Scenario
@@ -82,10 +84,12 @@ class RunLog:
         self.status: dict[int, dict[str, float]] = {}
         self.steps = 0
 
-    def record(self, k: int, grid: int, meas: dict[str, float], u: float, fin: float) -> None:
+    def record(self, k: int, grid: int, meas: dict[str, float], true_state: list[float], u: float,
+               fin: float) -> None:
         m = measurements(meas)
-        r = self.rec
-        r["t"][k], r["y"][k] = k * self.scn.control_dt, m.output(self.scn.channel)
+        r, ch = self.rec, self.scn.channel
+        r["t"][k], r["y"][k] = k * self.scn.control_dt, m.output(ch)
+        r["y_true"][k], r["in_range"][k] = true_output(ch, true_state), float(in_linear_range(ch, true_state))
         r["u"][k], r["fin"][k] = u, fin
         r["yaw"][k], r["pitch"][k], r["depth"][k] = m.yaw, m.pitch, m.depth
         r["rudder"][k], r["stern"][k] = m.rudder, m.stern
@@ -125,7 +129,7 @@ class PlantLoop:
         self.k = 0
         self.done = False
         self.last_valid = NEUTRAL
-        self.pending: tuple[int, dict[str, float], float] | None = None
+        self.pending: tuple[int, dict[str, float], list[float], float] | None = None
         self.counts = {"missed_commands": 0, "stale_commands": 0, "neutral_holds": 0}
         self.latencies: list[float] = []
         self.events: list[str] = []
@@ -136,14 +140,15 @@ class PlantLoop:
         if math.isnan(self.wall[0]):
             self.wall[0] = now
         m = self.vehicle.measure()
-        self.pending = (stamp_ns, m, float(self.vehicle.fins[self.fin_index]))
         # [v, r, ψ, q, θ, z, δr, δs]: the vehicle's true_state() in TRUE_STATE_NAMES order.
-        return Sample(stamp_ns, m, self.vehicle.x.tolist() + self.vehicle.fins.tolist())
+        true_state = self.vehicle.x.tolist() + self.vehicle.fins.tolist()
+        self.pending = (stamp_ns, m, true_state, float(self.vehicle.fins[self.fin_index]))
+        return Sample(stamp_ns, m, true_state)
 
     def _close_step(self, applied: tuple[float, float]) -> None:
         """Log step k with the command integrated over it; finish on divergence or at the end."""
-        stamp_ns, m, fin = self.pending
-        self.log.record(self.k, grid_index(stamp_ns, self.dt_ns), m, applied[self.fin_index], fin)
+        stamp_ns, m, true_state, fin = self.pending
+        self.log.record(self.k, grid_index(stamp_ns, self.dt_ns), m, true_state, applied[self.fin_index], fin)
         self.pending = None
         self.k += 1
         if self.k >= self.scn.steps or self.vehicle.diverged(self.scn.channel):

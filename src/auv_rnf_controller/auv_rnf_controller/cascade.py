@@ -4,6 +4,8 @@
 output, the pitch reference, is clamped to ±``theta_max``. With ``feedforward`` the pitch
 that holds the reference depth rate, θ_ff = −ż_r/u₀, is added at every preview time, so
 an inner controller that looks ahead (the RNF's y_r(k+d)) gets a meaningful preview.
+The clamp acts after the feedforward (the outer PID takes θ_ff as its bias), so the pitch
+reference never passes ±theta_max and the outer integrator sees that clamp.
 """
 
 from __future__ import annotations
@@ -37,10 +39,14 @@ class DepthCascade:
         return -(refs[j + 1] - refs[j]) / (self.dt * self.u0)
 
     def step(self, obs: Observation) -> ControlOutput:
-        correction = self.outer.step(obs)
         refs = (obs.ref,) + tuple(obs.ref_preview)
-        theta_ref = correction.u + self._theta_ff(refs, 0)
-        preview = tuple(correction.u + self._theta_ff(refs, i + 1) for i in range(len(obs.ref_preview)))
+        ff = self._theta_ff(refs, 0)
+        correction = self.outer.step(obs, bias=ff / self.outer.sign)
+        theta_ref = correction.u
+        feedback = correction.status["unclamped"] - ff
+        lim = self.outer.u_max
+        preview = tuple(min(max(feedback + self._theta_ff(refs, i + 1), -lim), lim)
+                        for i in range(len(obs.ref_preview)))
         inner_obs = replace(obs, ref=theta_ref, ref_preview=preview, meas=obs.meas)
         out = self.inner.step(inner_obs)
         status = dict(out.status)

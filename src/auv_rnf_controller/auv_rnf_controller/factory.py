@@ -15,11 +15,11 @@ from dataclasses import replace
 from auv_graph.contract import CHANNELS
 from auv_rnf_controller.base import Controller, ControlOutput, Observation
 from auv_rnf_controller.cascade import depth_cascade
-from auv_rnf_controller.lqi import DEFAULT_WEIGHTS, Lqi
+from auv_rnf_controller.lqi import DEFAULT_WEIGHTS, Lqi, LqiWeights
 from auv_rnf_controller.pid import Pid, PidGains
 from auv_rnf_controller.rnf_factory import make_rnf
 from auv_rnf_controller.settings import KINDS, LQI_WEIGHTS
-from auv_rnf_controller.tuned_gains import tuned
+from auv_rnf_controller.tuned_gains import load_tuned_gains, tuned
 from auv_vehicles.models import channel_sign
 from auv_vehicles.params import VehicleParams
 
@@ -45,7 +45,7 @@ class Neutral:
 
 
 def _pid(channel: str, gains: PidGains, p: VehicleParams, dt: float) -> Pid:
-    return Pid(channel, gains, dt, p.fins.max_angle, channel_sign(p, channel))
+    return Pid(channel, gains, dt, p.fins.max_angle, channel_sign(p, channel), p.fins.max_rate)
 
 
 def _pid_controller(kind: str, channel: str, spec: dict, p: VehicleParams, dt: float) -> Controller:
@@ -58,6 +58,14 @@ def _pid_controller(kind: str, channel: str, spec: dict, p: VehicleParams, dt: f
         return _pid(channel, tuned(variant, channel, gains_over), p, dt)
     inner = _pid("pitch", tuned(variant, "pitch", gains_over), p, dt)
     return depth_cascade(tuned(variant, "depth_outer", gains_over), inner, p, dt, feedforward=variant == "ff")
+
+
+def lqi_weights(channel: str) -> LqiWeights:
+    """The LQI weights ``auv tune --variants lqi`` made for a channel, else the hand-set defaults."""
+    tuned_doc = load_tuned_gains().get("gains", {}).get("lqi", {}).get(channel)
+    if tuned_doc is None:
+        return DEFAULT_WEIGHTS[channel]
+    return replace(DEFAULT_WEIGHTS[channel], **LQI_WEIGHTS.check(tuned_doc, f"tuned_gains.lqi.{channel}"))
 
 
 def make_controller(spec: dict, channel: str, params: VehicleParams, dt: float,
@@ -79,6 +87,6 @@ def make_controller(spec: dict, channel: str, params: VehicleParams, dt: float,
         return _pid_controller(kind, channel, spec, design, dt)
     if kind == "lqi":
         given = LQI_WEIGHTS.check(spec.get("weights"), "controller.weights")
-        w = replace(DEFAULT_WEIGHTS[channel], **given)
+        w = replace(lqi_weights(channel), **given)
         return Lqi(channel, params, dt, params.fins.max_angle, w)
     return make_rnf(spec, channel, design, dt)

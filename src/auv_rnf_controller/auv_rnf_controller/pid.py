@@ -5,9 +5,13 @@ In the spirit of ros2_control's control_toolbox PID, every limit spelled out:
 * ``v = Kp·e + I + D`` with e = r − y (wrapped for yaw) and D the derivative of −y,
   low-pass filtered with time constant ``Kd/(Kp·N)`` (N = ``derivative_filter``);
 * the output is clamped to ±``u_max``;
-* back-calculation anti-windup: ``I ← I + dt·(Ki·e + (v_sat − v)/Tt)`` with tracking time
+* back-calculation anti-windup: ``I ← I + dt·(Ki·e + (v_ach − v)/Tt)`` with tracking time
   Tt (default √(Ti·Td), or Ti/2 without derivative), so the integrator stops winding
-  while the fins are saturated;
+  while the fins are saturated. v_ach is what the fin can reach this step: the clamped
+  output, further held within ``max_rate·dt`` of the measured fin angle when the PID
+  drives a fin (its rate limit saturates the loop as surely as its angle limit);
+* ``bias`` (a cascade's feedforward) is added before the clamp, so the output never
+  passes ±u_max however large the feedforward;
 * optional reference feedforward for a fair comparison with the RNF (which sees
   y_r(k+d)): the error uses the reference ``preview_steps`` samples ahead, and
   ``kff_rate`` times the reference rate is added;
@@ -58,10 +62,13 @@ PID_GAINS = Section({
 class Pid:
     """Discrete PID for one channel; implements the Controller protocol."""
 
-    def __init__(self, channel: str, gains: PidGains, dt: float, u_max: float, plant_sign: float) -> None:
+    def __init__(self, channel: str, gains: PidGains, dt: float, u_max: float, plant_sign: float,
+                 max_rate: float | None = None) -> None:
+        """``max_rate`` [rad/s]: the fin's rate limit when the output drives a fin (None: it does not)."""
         if not dt > 0:
             raise ValueError(f"pid: dt must be > 0 s, got {dt}")
         self.channel, self.gains, self.dt, self.u_max, self.sign = channel, gains, dt, u_max, plant_sign
+        self.max_step = max_rate * dt if max_rate is not None else math.inf
         g = gains
         ti = g.kp / g.ki if g.ki > 0 else math.inf
         td = g.kd / g.kp if g.kp > 0 else 0.0
@@ -100,15 +107,28 @@ class Pid:
         self.d_term += a * (raw - self.d_term)
         return self.d_term
 
-    def step(self, obs: Observation) -> ControlOutput:
+    def _reachable(self, v_sat: float, obs: Observation) -> float:
+        """The part of v_sat the fin can reach within one step of its measured angle."""
+        if not math.isfinite(self.max_step):
+            return v_sat
+        fin = obs.meas.rudder if self.channel in ("rudder", "yaw") else obs.meas.stern
+        if not math.isfinite(fin):
+            return v_sat
+        lo, hi = fin - self.max_step, fin + self.max_step
+        u = self.sign * v_sat
+        return self.sign * (lo if u < lo else hi if u > hi else u)
+
+    def step(self, obs: Observation, bias: float = 0.0) -> ControlOutput:
         g = self.gains
         y = obs.meas.output(self.channel)
         r, rate = self._reference(obs)
         e = channel_error(self.channel, r, y)
         d = self._derivative(y)
-        v = g.kp * e + self.i_term + d + g.kff_rate * rate
+        v = g.kp * e + self.i_term + d + g.kff_rate * rate + bias
         v_sat = min(max(v, -self.u_max), self.u_max)
+        v_ach = self._reachable(v_sat, obs)
         if g.ki > 0:
-            back = (v_sat - v) / self.tt if math.isfinite(self.tt) else 0.0
+            back = (v_ach - v) / self.tt if math.isfinite(self.tt) else 0.0
             self.i_term += self.dt * (g.ki * e + back)
-        return ControlOutput(self.sign * v_sat, {"saturated": float(v_sat != v), "error": e})
+        return ControlOutput(self.sign * v_sat, {"saturated": float(v_ach != v), "error": e,
+                                                 "unclamped": self.sign * v})

@@ -10,7 +10,12 @@
   every ``nn_period`` controller steps and aims at the reference model
   e(k+d) = ρ·e(k), using the previewed y_r(k+d).
 * Online identification: a sliding window of the last ``window`` NN samples, with
-  ``online_iters`` iRprop+ iterations per controller step and a small step cap.
+  ``online_iters`` RPROP iterations per controller step and a small step cap. The
+  window moves under the optimiser, so ``online_rprop`` says how a sign change is
+  handled: ``rprop+`` reverts every step whose gradient changed sign (it compares
+  gradients only, of windows that share all rows but one); ``irprop+`` reverts only if
+  the error grew, with both errors on the current window (the previous weights are
+  scored on it again, one more pass over the window).
 * Guard: if the running RMS of the d-step prediction error passes ``pred_err_max``, or
   the normalised g leaves [g_min, g_max], or the command saturates more than a
   fraction ``sat_max`` of the recent time, or the measured fin moves at its rate limit
@@ -37,6 +42,9 @@ from auv_graph.schema import Section, choice, flag, integer, number
 from auv_rnf_controller.base import CHANNELS, ControlOutput, Observation, channel_error, wrap_angle
 from auv_rnf_controller.narma_l2 import Dataset, NarmaConfig, NarmaL2, reference_target
 from auv_rnf_controller.rprop import Rprop
+
+ONLINE_RPROP = ("rprop+", "irprop+")
+"""Online RPROP variants (``online_rprop``); both are checked in tests/test_rnf.py."""
 
 MODES = ("rnf", "pd", "excite")
 DERIVATIVES = ("measurement", "error")
@@ -69,6 +77,7 @@ _FIELDS = {
     "window": integer(None, lo=20, hi=100000),
     "online": flag(None),
     "online_iters": integer(None, lo=0, hi=100),
+    "online_rprop": choice(None, ONLINE_RPROP),
     "online_g": flag(None),
     "online_min_rows": integer(None, lo=1, hi=100000),
     "online_delta0": number(None, lo=0.0, lo_open=True),
@@ -118,7 +127,8 @@ class RnfConfig:
     du_nn_max: float = math.radians(1.0)  # per NN step
     window: int = 300                # online window, NN samples
     online: bool = True
-    online_iters: int = 1            # iRprop+ iterations per controller step
+    online_iters: int = 1            # RPROP iterations per controller step
+    online_rprop: str = "rprop+"     # online variant: "rprop+" or "irprop+" (errors on the same window)
     online_g: bool = True            # adapt the g sub-network online too (else f only)
     online_min_rows: int = 50
     online_delta0: float = 0.001
@@ -253,8 +263,9 @@ class RnfController:
         if self.network is not None:
             self.network.set_params(self._w0)
             self.rows = _Rows(c.window, self.network.config.n_features)
-            self.opt = Rprop(self.network.n_params, "irprop+", delta0=c.online_delta0,
+            self.opt = Rprop(self.network.n_params, c.online_rprop, delta0=c.online_delta0,
                              delta_max=c.online_delta_max)
+            self.w_prev: np.ndarray | None = None
             self.online_mask = None if c.online_g else ~self.network.subnet_mask("g")
 
     # ----- PD part ----------------------------------------------------------------
@@ -368,6 +379,11 @@ class RnfController:
             E, grad = net.loss_grad(w, data, c.online_alpha)
             if self.online_mask is not None:
                 grad *= self.online_mask
+            if c.online_rprop == "irprop+":
+                # E(t−1) of the previous weights on this window, so the revert test compares like with like.
+                prev = math.inf if self.w_prev is None else net.loss_grad(self.w_prev, data, c.online_alpha)[0]
+                self.opt.prev_error = prev / len(data)
+            self.w_prev = w
             w = self.opt.step(w, grad, E / len(data))
         if np.all(np.isfinite(w)):
             net.w = w
