@@ -1,4 +1,4 @@
-"""Time the RNF control step (PD + NARMA-L2 forward pass + online iRprop+ update).
+"""Time the RNF control step (PD + NARMA-L2 forward pass + online RPROP update).
 
 A synthetic closed loop: the ``paper`` steering model (exact ZOH at 0.05 s, rudder
 saturation), a 300 s excitation run with PD plus dither, pre-training, then the RNF
@@ -55,10 +55,10 @@ def closed_loop(ctrl: RnfController, seconds: float, ref, timed: bool = False) -
 
 
 def iteration_time(ctrl: RnfController, n: int = 2000) -> float:
-    """Median µs of one iRprop+ iteration (loss, gradient, step) on a full window."""
+    """Median µs of one online RPROP iteration (loss, gradient, step) on a full window."""
     net, data = ctrl.network, ctrl.rows.view()
     data = Dataset(data.phi.copy(), data.u.copy(), data.target.copy())
-    opt = Rprop(net.n_params, "irprop+", delta0=1e-3, delta_max=5e-3)
+    opt = Rprop(net.n_params, ctrl.config.online_rprop, delta0=1e-3, delta_max=5e-3)
     w, times = net.get_params(), []
     for _ in range(n):
         t0 = time.perf_counter_ns()
@@ -90,11 +90,11 @@ def main() -> None:
     us = res["ns"][int(round(warm / DT)):] / 1e3
     nn_steps = us[:: cfg.nn_period]
     print(f"RNF control step, {us.size} steps after a {warm:.0f} s warm-up (window {cfg.window} NN samples, "
-          f"{cfg.online_iters} iRprop+ iteration(s) per step, NN every {cfg.nn_period} steps)")
+          f"{cfg.online_iters} {cfg.online_rprop} iteration(s) per step, NN every {cfg.nn_period} steps)")
     print(f"  median {np.median(us):7.1f} us   p99 {np.percentile(us, 99):7.1f} us   "
           f"mean {us.mean():7.1f} us   max {us.max():8.1f} us")
     print(f"  NN steps only: median {np.median(nn_steps):7.1f} us   p99 {np.percentile(nn_steps, 99):7.1f} us")
-    print(f"  one iRprop+ iteration on the {cfg.window}-sample window: {iteration_time(ctrl):.1f} us (median)")
+    print(f"  one {cfg.online_rprop} iteration on the {cfg.window}-sample window: {iteration_time(ctrl):.1f} us (median)")
     print(f"  pre-training: {pre_s:.2f} s for 500 iterations on {rec['y'].size // cfg.nn_period} samples")
     print("  target: median <= 200 us")
 

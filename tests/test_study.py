@@ -61,3 +61,21 @@ def test_run_many_starts_the_costly_runs_first_and_returns_rows_in_order():
     rows = suite.run_many(scns, jobs=2, progress=False, runner=_name_of)
     assert [r["name"] for r in rows] == [s.name for s in scns]
     assert len({r["pid"] for r in rows} - {os.getpid()}) >= 1  # ran in the pool
+
+
+def test_distance_from_the_oracle_per_cell():
+    rows = [row("oracle", 0.01), row("oracle", 0.03, seed=2), row("pid-tuned", 0.04), row("pid-tuned", 0.06, seed=2),
+            row("none", math.inf, stable=False), row("rnf", 0.02, channel="pitch")]
+    (r,) = study.oracle_rows(rows)  # the pitch cell has no oracle run: left out
+    assert r["pid-tuned"] == pytest.approx(2.5) and r["none"] == "diverged"
+    assert r["oracle_rmse"] == pytest.approx(0.02)
+    table = study.format_oracle([r])
+    assert "| nominal | yaw | sine | 1.146 ° | diverged | 2.50 |" in table
+
+
+def test_markdown_suite_table_shows_tracking_and_the_measured_rmse():
+    a = row("pid-tuned", math.radians(0.5)) | {"tracking": True, "rmse_measured": math.radians(0.6)}
+    b = row("pid-tuned", math.radians(1.5), seed=2) | {"tracking": False, "rmse_measured": math.radians(1.6)}
+    table = suite.markdown_table([a, b])
+    assert "| yaw | sine | pid-tuned | 2/2 | 1/2 | 1.000 | 1.500 | 1.100 | ° |" in table
+    assert "commit" in suite.provenance() and "true output" in suite.provenance()

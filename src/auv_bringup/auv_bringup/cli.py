@@ -74,10 +74,16 @@ def _suite(args: argparse.Namespace, out: Path) -> int:
     (out / "suite.json").write_text(json.dumps(rows, indent=1, default=float))
     table = suite.format_table(rows) if args.suite == "paper" else ""
     ratios = study.format_ratios(study.ratio_rows(rows))
-    (out / "suite_table.txt").write_text(table + "\n\n" + ratios + "\n")
+    oracle = study.format_oracle(study.oracle_rows(rows))
+    source = suite.provenance()
+    (out / "suite_table.txt").write_text("\n\n".join((source, table, ratios, oracle)) + "\n")
+    if args.suite == "paper":
+        (out / "suite_table.md").write_text("\n\n".join((source, suite.markdown_table(rows), ratios, oracle)) + "\n")
     print(f"{args.suite} suite, perturb={perturb or 'none'}, seeds={list(seeds)}, {len(rows)} runs, {wall:.1f} s")
+    print(source)
     print(table)
     print(ratios)
+    print(oracle)
     return 0
 
 
@@ -211,11 +217,12 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--jobs", type=int, help="parallel processes (default: all cores)")
     s.add_argument("--quiet", action="store_true", help="no progress bar")
     s.set_defaults(func=_simulate)
-    t = sub.add_parser("tune", help="tune the baseline PIDs on the tuning seeds")
+    t = sub.add_parser("tune", help="tune the baselines (PIDs, LQI weights, the RNF outer depth loop) on the "
+                       "tuning seeds and tuning plants with one objective (docs/tuning.md)")
     t.add_argument("--max-evals", type=int, default=60)
     t.add_argument("--jobs", type=int)
     t.add_argument("--channels", default="rudder,yaw,pitch,depth")
-    t.add_argument("--variants", default="plain,ff")
+    t.add_argument("--variants", default="plain,ff,lqi,rnf", help="of plain, ff, lqi, rnf")
     t.add_argument("--out", help="gains file (default: the package's tuned_gains.yaml)")
     t.set_defaults(func=_tune)
     fa = sub.add_parser("factors", help="why the RNF misses its goal: one RNF setting changed at a time, "

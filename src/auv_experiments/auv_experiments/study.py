@@ -22,7 +22,7 @@ PERTURBATIONS = {
     "depth": ("M_q", "M_delta"),
 }
 FACTORS = (0.7, 1.3)
-RATIO_TO = ("pid-table3", "pid-tuned", "pid-tuned-ff", "lqi")
+RATIO_TO = ("pid-table3", "pid-tuned", "pid-tuned-ff", "lqi", "oracle")
 
 
 def perturbation_label(perturb: dict | None) -> str:
@@ -91,8 +91,7 @@ def _ratio(v: float | str) -> str:
 
 def format_ratios(rows: list[dict]) -> str:
     """A markdown table of :func:`ratio_rows`; "0 (base diverged)" where the baseline diverged on a seed."""
-    cols = [c for c in ("rnf/pid-table3", "rnf/pid-tuned", "rnf/pid-tuned-ff", "rnf/lqi")
-            if any(c in r for r in rows)]
+    cols = [c for c in (f"rnf/{k}" for k in RATIO_TO) if any(c in r for r in rows)]
     head = "| plant | channel | reference | RNF stable | " + " | ".join(cols) + \
         " | RNF fin rate °/s | RNF sat % | RNF fallback % |"
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
@@ -100,4 +99,42 @@ def format_ratios(rows: list[dict]) -> str:
         ratios = " | ".join(_ratio(r[c]) if c in r else "–" for c in cols)
         lines.append(f"| {r['perturbation']} | {r['channel']} | {r['reference']} | {r['rnf_stable']} | {ratios} | "
                      f"{r['rnf_fin_rate_deg_s']:.1f} | {r['rnf_saturation_pct']:.1f} | {r['rnf_fallback_pct']:.1f} |")
+    return "\n".join(lines)
+
+
+def oracle_rows(rows: list[dict]) -> list[dict]:
+    """Per (perturbation, channel, reference): every controller's mean RMSE over the oracle's.
+
+    1.0 is the best achievable; a word where a controller diverged on some seed. Cells
+    without an oracle run are left out.
+    """
+    cells: dict[tuple, dict[str, list[dict]]] = defaultdict(lambda: defaultdict(list))
+    for r in rows:
+        cells[(r.get("perturbation", "nominal"), r["channel"], r["reference"])][r["controller"]].append(r)
+    out = []
+    for (pert, ch, ref), by_kind in sorted(cells.items()):
+        if "oracle" not in by_kind:
+            continue
+        mean = {k: sum(x["rmse"] for x in v) / len(v) for k, v in by_kind.items()}
+        row: dict = {"perturbation": pert, "channel": ch, "reference": ref, "oracle_rmse": mean["oracle"]}
+        for k in mean:
+            if k != "oracle":
+                row[k] = "diverged" if math.isinf(mean[k]) else _divide(mean[k], mean["oracle"])
+        out.append(row)
+    return out
+
+
+def format_oracle(rows: list[dict]) -> str:
+    """A markdown table of :func:`oracle_rows`: each controller's distance from the oracle."""
+    kinds = [k for k in ("none", "pid-table3", "pid-tuned", "pid-tuned-ff", "lqi", "rnf")
+             if any(k in r for r in rows)]
+    kinds += sorted({k for r in rows for k in r} - set(kinds) - {"perturbation", "channel", "reference",
+                                                                 "oracle_rmse"})
+    head = "| plant | channel | reference | oracle RMSE | " + " | ".join(f"{k} / oracle" for k in kinds) + " |"
+    lines = [head, "|" + "---|" * (head.count("|") - 1)]
+    for r in rows:
+        scale, unit = (1.0, "m") if r["channel"] == "depth" else (180.0 / math.pi, "°")
+        ratios = " | ".join(_ratio(r[k]) if k in r else "–" for k in kinds)
+        lines.append(f"| {r['perturbation']} | {r['channel']} | {r['reference']} | "
+                     f"{r['oracle_rmse'] * scale:.3f} {unit} | {ratios} |")
     return "\n".join(lines)

@@ -171,3 +171,39 @@ def format_table(rows: list[dict]) -> str:
                      f"{fmt(c['rmse_mean'])} {fmt(c['rmse_worst'])} {fmt(c['rmse_measured_mean'])} "
                      f"{unit:>4s} {math.degrees(c['fin_rate_rms']):9.2f} {100 * c['saturation']:6.1f}")
     return "\n".join(lines)
+
+
+def markdown_table(rows: list[dict]) -> str:
+    """:func:`format_table` as markdown, for docs/results.md."""
+    head = ("| channel | reference | controller | stable | tracking | RMSE mean | RMSE worst | RMSE measured "
+            "| unit | fin rate °/s | sat % |")
+    lines = [head, "|" + "---|" * (head.count("|") - 1)]
+    for c in summarise(rows):
+        scale, unit = display_unit(c["channel"])
+        unit = "°" if unit == "deg" else unit
+
+        def fmt(v: float, scale: float = scale) -> str:
+            return f"{v * scale:.3f}" if math.isfinite(v) else "diverged"
+
+        lines.append(f"| {c['channel']} | {c['reference']} | {c['controller']} | {c['stable']}/{c['runs']} | "
+                     f"{c['tracking']}/{c['runs']} | {fmt(c['rmse_mean'])} | {fmt(c['rmse_worst'])} | "
+                     f"{fmt(c['rmse_measured_mean'])} | {unit} | {math.degrees(c['fin_rate_rms']):.1f} | "
+                     f"{100 * c['saturation']:.1f} |")
+    return "\n".join(lines)
+
+
+def provenance() -> str:
+    """Where a table came from: the commit (and whether the tree had changes), the machine's cores."""
+    import subprocess
+    from pathlib import Path
+
+    here = Path(__file__).resolve().parent
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=here, capture_output=True,
+                                text=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=here,
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        commit, dirty = "", ""
+    where = f"commit {commit}" + (" with uncommitted changes" if dirty else "") if commit else "no git checkout"
+    return f"{where}, {os.cpu_count()} cores; RMSE of the true output after the settling time (docs/metrics.md)"
