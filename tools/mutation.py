@@ -25,7 +25,7 @@ CORE = {
     "auv_vehicles/models.py": ["test_models.py", "test_models_reference.py"],
     "auv_plant_sim/vehicle.py": ["test_vehicle.py", "test_models_reference.py"],
     "auv_plant_sim/servo.py": ["test_servo.py", "test_vehicle.py", "test_models_reference.py"],
-    "auv_plant_sim/disturbance.py": ["test_vehicle.py"],
+    "auv_plant_sim/disturbance.py": ["test_disturbance.py", "test_vehicle.py"],
     "auv_graph/metrics.py": ["test_metrics.py"],
     "auv_rnf_controller/pid.py": ["test_pid.py"],
     "auv_rnf_controller/cascade.py": ["test_cascade.py"],

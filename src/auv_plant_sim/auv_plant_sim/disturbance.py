@@ -108,8 +108,14 @@ def _field(name: str, default: float) -> Field:
     if name == "current_direction":
         return number(default, "mean direction the current flows to, from north", "rad")
     doc = "stationary standard deviation" if name.endswith("_sigma") else "level"
-    return number(default, doc, unit.get(base, ""), lo=0.0)
+    return number(default, doc, unit[base], lo=0.0)
 
 
-DISTURBANCE = Section({f.name: _field(f.name, f.default) for f in fields(DisturbanceConfig)},
-                      "disturbance levels (zero sigma: that process off)")
+def disturbance_section() -> Section:
+    """The ``disturbance`` section: one field per DisturbanceConfig field, same name and default
+    (a function so the tests can build it again; DISTURBANCE is its value at import)."""
+    return Section({f.name: _field(f.name, f.default) for f in fields(DisturbanceConfig)},
+                   "disturbance levels (zero sigma: that process off)")
+
+
+DISTURBANCE = disturbance_section()

@@ -20,18 +20,14 @@ class FinServos:
     def __init__(self, limits: FinLimits, n: int = 2) -> None:
         self.limits = limits
         self.angle = np.zeros(n)
-        self._h = math.nan
-        self._per_step = (0.0, 0.0, 0.0)
 
     def reset(self) -> None:
         self.angle[:] = 0.0
 
     def step(self, command: np.ndarray, h: float) -> np.ndarray:
         """Move every fin one step h towards its command (plain floats: this runs 100 times a second)."""
-        if h != self._h:
-            lim = self.limits
-            self._h, self._per_step = h, (lim.max_angle, lim.max_rate * h, 1.0 - math.exp(-h / lim.time_constant))
-        amax, dmax, alpha = self._per_step
+        lim = self.limits
+        amax, dmax, alpha = lim.max_angle, lim.max_rate * h, 1.0 - math.exp(-h / lim.time_constant)
         angle = self.angle
         # Clamps written out (min(max(x, lo), hi) without the calls, NaN passing through).
         for i, c in enumerate(command):
@@ -39,6 +35,6 @@ class FinServos:
             cmd = amax if cmd > amax else -amax if cmd < -amax else cmd
             change = alpha * (cmd - a)
             change = dmax if change > dmax else -dmax if change < -dmax else change
-            new = a + change
+            new = a + change  # inside ±amax but for rounding (when alpha is 1.0, e.g.)
             angle[i] = amax if new > amax else -amax if new < -amax else new
         return self.angle

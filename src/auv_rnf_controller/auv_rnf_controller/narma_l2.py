@@ -181,15 +181,15 @@ class NarmaL2:
         """Boolean mask of the flat parameters of sub-network ``"f"`` or ``"g"``."""
         if name not in ("f", "g"):
             raise ValueError(f"NarmaL2.subnet_mask: name must be 'f' or 'g', got {name!r}")
-        m = np.zeros(self.n_params)
+        m = np.zeros(self.n_params, dtype=bool)
         v = self._views(m)
         H = self.config.n_hidden
         rows = slice(0, H) if name == "f" else slice(H, 2 * H)
-        v["W1"][rows] = 1.0
-        v["b1"][rows] = 1.0
-        v["w" + name][:] = 1.0
-        v["b" + name][...] = 1.0
-        return m.astype(bool)
+        v["W1"][rows] = True
+        v["b1"][rows] = True
+        v["w" + name][:] = True
+        v["b" + name][...] = True
+        return m
 
     def _views(self, w: np.ndarray) -> dict[str, np.ndarray]:
         """Named reshaped views into a flat vector (writes go through to ``w``)."""

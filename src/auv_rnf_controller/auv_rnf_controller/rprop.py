@@ -34,13 +34,13 @@ class Rprop:
     def __init__(self, n_params: int, variant: str = "irprop+", eta_plus: float = 1.2,
                  eta_minus: float = 0.5, delta0: float = 0.1, delta_min: float = 1e-6,
                  delta_max: float = 50.0) -> None:
-        integer(None, lo=1).check(n_params, "Rprop.n_params")
+        integer(lo=1).check(n_params, "Rprop.n_params")
         choice(None, VARIANTS).check(variant, "Rprop.variant")
-        number(None, lo=1.0, lo_open=True).check(eta_plus, "Rprop.eta_plus")
-        number(None, lo=0.0, lo_open=True, hi=1.0, hi_open=True).check(eta_minus, "Rprop.eta_minus")
-        number(None, lo=0.0, lo_open=True).check(delta_min, "Rprop.delta_min")
-        number(None, lo=delta_min).check(delta_max, "Rprop.delta_max")
-        number(None, lo=delta_min, hi=delta_max).check(delta0, "Rprop.delta0")
+        number(lo=1.0, lo_open=True).check(eta_plus, "Rprop.eta_plus")
+        number(lo=0.0, lo_open=True, hi=1.0, hi_open=True).check(eta_minus, "Rprop.eta_minus")
+        number(lo=0.0, lo_open=True).check(delta_min, "Rprop.delta_min")
+        number(lo=delta_min).check(delta_max, "Rprop.delta_max")
+        number(lo=delta_min, hi=delta_max).check(delta0, "Rprop.delta0")
         self.n_params = int(n_params)
         self.variant = variant
         self.eta_plus, self.eta_minus = float(eta_plus), float(eta_minus)
