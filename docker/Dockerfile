@@ -8,7 +8,7 @@ RUN apt-get update && apt-get install -y --no-install-recommends \
         ros-jazzy-diagnostic-msgs ros-jazzy-sensor-msgs \
     && rm -rf /var/lib/apt/lists/*
 # mcap (bag writing) is not packaged by Debian; install it from PyPI beside the system Python.
-RUN pip3 install --no-cache-dir --break-system-packages "mcap>=1.2" "mcap-ros2-support>=0.5" zstandard lz4
+RUN pip3 install --no-cache-dir --break-system-packages "mcap>=1.2" "mcap-ros2-support>=0.5" zstandard lz4 "osqp>=1.0"
 
 WORKDIR /ws
 COPY src /ws/src

@@ -21,8 +21,8 @@ PURE_MODULES = {
     "auv_graph": ("contract", "scenario", "schema", "metrics", "run_record", "reference_buffer"),
     "auv_plant_sim": ("vehicle", "servo", "disturbance", "plant_loop", "sections"),
     "auv_reference": ("signals", "spec", "schedule"),
-    "auv_rnf_controller": ("base", "pid", "cascade", "lqi", "rprop", "narma_l2", "rnf", "rnf_factory", "factory",
-                           "tuned_gains", "settings", "control_loop"),
+    "auv_rnf_controller": ("base", "pid", "cascade", "lqi", "oracle", "rprop", "narma_l2", "rnf", "rnf_factory",
+                           "factory", "tuned_gains", "settings", "control_loop"),
     "auv_experiments": ("closed_loop", "suite", "study", "tuning", "training", "factor_study", "scenario"),
 }
 """The functional cores: modules that must not import rclpy or any ROS message package."""

@@ -188,8 +188,8 @@ def test_realtime_plant_core_goes_neutral_without_commands():
 
 def test_graph_scenario_overrides_and_blames():
     with pytest.raises(ScenarioError, match="whole multiple"):
-        graph_scenario("yaw-sine-pid-table3", plant_rate=30.0)
-    scn = graph_scenario("yaw-sine-pid-table3", seed=9, duration=12.0, plant_rate=200.0)
+        graph_scenario("rudder-sine-pid-table3", plant_rate=30.0)
+    scn = graph_scenario("rudder-sine-pid-table3", seed=9, duration=12.0, plant_rate=200.0)
     assert (scn.seed, scn.duration, scn.plant_dt, scn.substeps) == (9, 12.0, 0.005, 10)
 
 

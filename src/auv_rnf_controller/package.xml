@@ -15,6 +15,7 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <!-- osqp (>= 1.0, the MPC oracle's QP solver) has no rosdep key: pip install it (requirements.txt) -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -23,7 +23,8 @@ from auv_graph.metrics import tracking_error  # noqa: E402
 LABELS = {"rudder": "rudder angle δr", "yaw": "yaw ψ", "pitch": "pitch θ", "depth": "depth z"}
 FIN = {"rudder": "rudder δr", "yaw": "rudder δr", "pitch": "stern planes δs", "depth": "stern planes δs"}
 KIND_TITLES = {"none": "uncontrolled (fins neutral)", "pid-table3": "PID, Table 3 gains",
-               "pid-tuned": "PID, tuned", "pid-tuned-ff": "PID, tuned + preview", "lqi": "LQI oracle",
+               "pid-tuned": "PID, tuned", "pid-tuned-ff": "PID, tuned + preview", "lqi": "LQI (model-based)",
+               "oracle": "MPC oracle (best achievable)",
                "rnf": "RNF (PD + NARMA-L2)"}
 STYLE = {"ref": dict(color="black", lw=1.2, ls="--", label="reference"),
          "y": dict(color="tab:blue", lw=1.2, label="response"),

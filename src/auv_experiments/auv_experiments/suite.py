@@ -26,7 +26,7 @@ EVAL_SEEDS = (1, 2, 3, 4, 5)
 TUNING_SEEDS = (101, 102, 103)
 CHANNELS = ("rudder", "yaw", "pitch", "depth")
 REFERENCE_KINDS = ("sine", "random")
-BASELINE_KINDS = ("none", "pid-table3", "pid-tuned", "pid-tuned-ff", "lqi")
+BASELINE_KINDS = ("none", "pid-table3", "pid-tuned", "pid-tuned-ff", "lqi", "oracle")
 DURATION = 600.0
 
 DISTURBANCE = {
@@ -103,9 +103,9 @@ def _run_one(scn: Scenario) -> dict:
     return run(scn).metrics
 
 
-RELATIVE_COST = {"rnf": 3.5}
+RELATIVE_COST = {"rnf": 3.5, "oracle": 1.5}
 """CPU per run relative to a baseline run of the same length (600 s on one core here: the
-RNF 2.6–2.8 s with its online training, none/PID/LQI 0.5–0.9 s)."""
+RNF 2.6–2.8 s with its online training, the MPC oracle about 1.5 s, none/PID/LQI 0.5–0.9 s)."""
 
 
 def run_cost(scn: Scenario) -> float:

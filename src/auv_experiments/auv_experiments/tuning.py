@@ -13,8 +13,9 @@ RNF's own outer depth loop; ``lqi``, the LQI's cost weights):
    excess fraction, so the tuner does not buy RMSE with fins chattering at the servo's
    rate limit. So every design is given the same chance to be robust;
 2. Nelder–Mead over the logarithms of the parameters (Kp, Ki, Kd [and Kff]; the LQI's
-   output, rate and integral weights), from a hand start that stabilises the loop, at
-   most ``max_evals`` evaluations;
+   output, rate and integral weights), from the previous tuning's result where the
+   gains file has one, else from a hand start that stabilises the loop, at most
+   ``max_evals`` evaluations;
 3. depth: the inner pitch PID is tuned first, then the outer depth PID around it;
    variant ``rnf`` tunes only the outer depth PID of the RNF's cascade, around the RNF's
    own pitch loop (an outer loop tuned for one inner loop is not tuned for another).
@@ -34,7 +35,7 @@ from scipy.optimize import minimize
 
 from auv_experiments.closed_loop import run
 from auv_experiments.suite import REFERENCE_KINDS, REFERENCES, TUNING_SEEDS, run_many, scenario_for
-from auv_rnf_controller.tuned_gains import TUNED_GAINS_FILE
+from auv_rnf_controller.tuned_gains import TUNED_GAINS_FILE, load_tuned_gains
 
 TUNING_DURATION = 300.0
 FIN_RATE_SOFT_MAX = math.radians(20.0)
@@ -108,7 +109,16 @@ def _names(key: str, variant: str) -> list[str]:
 
 
 def _start(key: str, variant: str) -> dict:
-    return LQI_START[key] if variant == "lqi" else START[key] | {"kff_rate": 0.3}
+    """The previous tuning's result where the gains file has one (a warm start), else a hand start."""
+    hand = LQI_START[key] if variant == "lqi" else START[key] | {"kff_rate": 0.3}
+    try:
+        previous = load_tuned_gains().get("gains", {}).get(variant, {}).get(key, {})
+    except ValueError:
+        previous = {}
+    names = _names(key, variant)
+    if not all(isinstance(previous.get(n), (int, float)) and previous[n] > 0 for n in names):
+        return hand
+    return {n: float(previous[n]) for n in names}
 
 
 def _decode(x: np.ndarray, names: list[str], variant: str) -> dict:

@@ -13,6 +13,7 @@ lockstep (sim time starts at 0); any stamp maps back to the nearest grid index
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import NamedTuple
 
 CHANNELS = ("rudder", "yaw", "pitch", "depth")
@@ -55,6 +56,11 @@ KIND_PARTS = {"rnf": ("fins",), "pid-table3": ("fins",), "pid-tuned": ("fins",),
 """Parts a controller kind reads beyond its channel's: the RNF's fin-rate guard and the
 PIDs' rate-aware anti-windup read the measured fin angle, the LQI and MPC oracles the
 true state."""
+KIND_PREVIEW = {"oracle": 60}
+"""Default reference preview [control steps] of a kind that plans over a horizon: the MPC
+oracle's default horizon (a scenario that sets ``controller.horizon`` gets that much)."""
+DEFAULT_PREVIEW = 10
+"""Preview of a scenario that names none, for every other kind."""
 MAX_LEAD = 50
 """Most reference samples published beyond the preview horizon (reference node's lead_steps)."""
 
@@ -63,6 +69,18 @@ def measurement_parts(channel: str, kind: str = "") -> tuple[str, ...]:
     """The parts a set must hold before a controller of ``kind`` on ``channel`` answers it."""
     own = CHANNEL_PARTS[channel]
     return own + tuple(p for p in KIND_PARTS.get(kind, ()) if p not in own)
+
+
+def default_preview(controller: Mapping | None) -> int:
+    """``preview_steps`` of a scenario that gives none: a planning kind's horizon, else DEFAULT_PREVIEW.
+
+    A horizon that is not a whole number is left to the controller's own check to reject.
+    """
+    kind = controller.get("kind") if isinstance(controller, Mapping) else None
+    if kind not in KIND_PREVIEW:
+        return DEFAULT_PREVIEW
+    horizon = controller.get("horizon", KIND_PREVIEW[kind])
+    return horizon if isinstance(horizon, int) and not isinstance(horizon, bool) and horizon > 0 else KIND_PREVIEW[kind]
 
 
 def publish_order(channel: str, kind: str = "") -> tuple[str, ...]:

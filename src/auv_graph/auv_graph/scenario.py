@@ -20,7 +20,7 @@ from typing import Any
 
 import yaml
 
-from auv_graph.contract import CHANNELS
+from auv_graph.contract import CHANNELS, DEFAULT_PREVIEW, default_preview
 from auv_graph.schema import ConfigError, Field, Section, choice, integer, nested, number, table, text
 from auv_vehicles.params import COEFFICIENTS, FIN_KEYS, VehicleParams, available_sets, load_params
 
@@ -66,7 +66,8 @@ HEADER = Section({
     "seed": integer(0, "seed of every random process of the run", lo=0, hi=2**63 - 1),
     "metrics": nested(METRICS),
     "initial": Field("any", None, "initial state (auv_plant_sim)"),
-    "preview_steps": integer(10, "reference samples published ahead of now", lo=0, hi=1000),
+    "preview_steps": integer(DEFAULT_PREVIEW, "reference samples published ahead of now (default: 10, the MPC "
+                             "oracle its horizon)", lo=0, hi=1000),
 })
 REQUIRED_KEYS = ("channel", "reference", "controller")
 
@@ -171,7 +172,7 @@ def scenario_from_dict(doc: Any, source: str = "scenario",
             disturbance=dict(doc.get("disturbance") or {}), duration=duration, plant_dt=plant_dt,
             control_dt=control_dt, seed=head.get("seed", 0),
             settle_time=head.get("metrics", {}).get("settle_time", 30.0), initial=dict(doc.get("initial") or {}),
-            preview_steps=head.get("preview_steps", 10),
+            preview_steps=head.get("preview_steps", default_preview(ctrl)),
         )
         scn.vehicle_params()
         scn.design_params()

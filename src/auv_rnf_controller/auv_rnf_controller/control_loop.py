@@ -39,7 +39,7 @@ def make_scenario_controller(scn: Scenario) -> Controller:
     """The scenario's controller (the controller node and the offline loop build it here)."""
     try:
         return make_controller(scn.controller, scn.channel, scn.vehicle_params(), scn.control_dt,
-                               design_params=scn.design_params())
+                               design_params=scn.design_params(), plant_dt=scn.plant_dt)
     except (ValueError, KeyError) as exc:
         raise ScenarioError(f"controller: {exc}") from None
 

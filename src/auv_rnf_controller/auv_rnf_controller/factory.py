@@ -5,7 +5,8 @@ Table 3 gains as printed, read as SI: rad/rad for angles and rad/m for depth, on
 per channel, so depth is a single loop), ``pid-tuned`` and ``pid-tuned-ff`` (gains from
 ``tuned_gains.yaml``, made by ``auv tune`` on seeds disjoint from the evaluation seeds;
 depth through the cascade; ``-ff`` adds reference preview and feedforward), ``lqi`` (the
-model-based oracle) and ``rnf`` (the robust neural feedback controller).
+model-based baseline on the true state), ``oracle`` (constrained MPC on the true plant:
+the best-achievable reference) and ``rnf`` (the robust neural feedback controller).
 """
 
 from __future__ import annotations
@@ -16,9 +17,11 @@ from auv_graph.contract import CHANNELS
 from auv_rnf_controller.base import Controller, ControlOutput, Observation
 from auv_rnf_controller.cascade import depth_cascade
 from auv_rnf_controller.lqi import DEFAULT_WEIGHTS, Lqi, LqiWeights
+from auv_rnf_controller.oracle import DEFAULT_SETTINGS as ORACLE_DEFAULTS
+from auv_rnf_controller.oracle import Oracle
 from auv_rnf_controller.pid import Pid, PidGains
 from auv_rnf_controller.rnf_factory import make_rnf
-from auv_rnf_controller.settings import KINDS, LQI_WEIGHTS
+from auv_rnf_controller.settings import KINDS, LQI_WEIGHTS, ORACLE
 from auv_rnf_controller.tuned_gains import load_tuned_gains, tuned
 from auv_vehicles.models import channel_sign
 from auv_vehicles.params import VehicleParams
@@ -68,12 +71,22 @@ def lqi_weights(channel: str) -> LqiWeights:
     return replace(DEFAULT_WEIGHTS[channel], **LQI_WEIGHTS.check(tuned_doc, f"tuned_gains.lqi.{channel}"))
 
 
+def _oracle(spec: dict, channel: str, p: VehicleParams, dt: float, plant_dt: float | None) -> Oracle:
+    """The MPC oracle: the channel's defaults with the section's keys over them."""
+    given = ORACLE.check(spec, "controller")
+    flat = {k: v for k, v in given.items() if k not in ("kind", "weights", "solver")}
+    flat |= given.get("weights", {}) | given.get("solver", {})
+    settings = replace(ORACLE_DEFAULTS[channel], **flat)
+    return Oracle(channel, p, dt, settings, plant_dt=plant_dt or 0.01)
+
+
 def make_controller(spec: dict, channel: str, params: VehicleParams, dt: float,
-                    design_params: VehicleParams | None = None) -> Controller:
+                    design_params: VehicleParams | None = None, plant_dt: float | None = None) -> Controller:
     """A controller for ``channel``; ``design_params`` is the model a model-based design assumes.
 
-    The LQI oracle designs on ``params`` (the true, possibly perturbed, model); the PID and
-    RNF settings are fixed and do not see the perturbation.
+    The LQI and MPC oracles design on ``params`` (the true, possibly perturbed, model); the
+    PID and RNF settings are fixed and do not see the perturbation. ``plant_dt`` is the
+    plant step the MPC oracle composes its prediction model from (default 0.01 s).
     """
     if channel not in CHANNELS:
         raise ValueError(f"unknown channel '{channel}'; allowed: {', '.join(CHANNELS)}")
@@ -89,4 +102,6 @@ def make_controller(spec: dict, channel: str, params: VehicleParams, dt: float,
         given = LQI_WEIGHTS.check(spec.get("weights"), "controller.weights")
         w = replace(lqi_weights(channel), **given)
         return Lqi(channel, params, dt, params.fins.max_angle, w)
+    if kind == "oracle":
+        return _oracle(spec, channel, params, dt, plant_dt)
     return make_rnf(spec, channel, design, dt)

@@ -1,6 +1,6 @@
-name: yaw-sine-none
-channel: yaw
-reference: {kind: sine, amplitude: 0.349, period: 60.0}   # 20 deg
+name: pitch-sine-none
+channel: pitch
+reference: {kind: sine, amplitude: 0.1745, period: 40.0}   # 10 deg; uncontrolled: the dive plane is stable, it drifts and does not track
 controller:
   kind: none
 vehicle:

@@ -1,6 +1,6 @@
-name: yaw-sine-pid-table3
-channel: yaw
-reference: {kind: sine, amplitude: 0.349, period: 60.0}
+name: rudder-sine-pid-table3
+channel: rudder
+reference: {kind: sine, amplitude: 0.1745, period: 20.0}   # 10 deg; Table 3 in SI: bounded, but it does not follow
 controller:
   kind: pid-table3
 vehicle:
