@@ -3,9 +3,10 @@
 Each setting changes one factor of the shipped RNF (NN sample time, prediction horizon,
 derivative filter, online window, iterations, step cap, guard, reference model, penalty
 on u_NN changes, a prediction-bias estimate, network authority, pre-training) and is
-scored on the tuning seeds only, 300 s runs, sine and random references, on the nominal
-plant and on the plant error that matters for the channel (yaw: N_r × 0.7 and × 1.3;
-depth: M_q × 0.7 and × 1.3). A setting that changes what the network predicts or how it
+scored on the tuning seeds only, 300 s runs, sine and random references, on the tuning
+plants of the one tuning objective (:data:`auv_experiments.tuning.TUNING_PLANTS`: the
+nominal plant and two perturbed ones per channel), so the RNF's settings are judged as
+every baseline is tuned. A setting that changes what the network predicts or how it
 is fitted (``retrain``) gets its own network, made as ``auv train`` makes the shipped
 one (tuning seed 101 unless the setting says otherwise). The tuned PIDs, with and
 without the preview, and the LQI oracle run on the same cells, so every setting has its
@@ -27,10 +28,11 @@ from auv_experiments.scenario import Scenario
 from auv_experiments.study import tag
 from auv_experiments.suite import REFERENCE_KINDS, TUNING_SEEDS, display_unit, run_many, scenario_for
 from auv_experiments.training import TRAIN_DURATION, train
+from auv_experiments.tuning import TUNING_PLANTS
 
 DURATION = 300.0
 CHANNELS = ("yaw", "depth")
-PLANTS = {"yaw": ({}, {"N_r": 0.7}, {"N_r": 1.3}), "depth": ({}, {"M_q": 0.7}, {"M_q": 1.3})}
+PLANTS = {ch: TUNING_PLANTS[ch] for ch in CHANNELS}
 BASELINES = ("pid-tuned", "pid-tuned-ff", "lqi")
 SHIPPED = "shipped"
 

@@ -15,7 +15,7 @@ from collections import defaultdict
 from auv_experiments.scenario import Scenario
 from auv_experiments.suite import EVAL_SEEDS, REFERENCE_KINDS, scenario_for
 
-STUDY_KINDS = ("pid-table3", "pid-tuned", "pid-tuned-ff", "lqi", "rnf")
+STUDY_KINDS = ("pid-table3", "pid-tuned", "pid-tuned-ff", "lqi", "oracle", "rnf")
 PERTURBATIONS = {
     "yaw": ("N_v", "N_r", "N_delta"),
     "pitch": ("M_q", "M_delta"),
