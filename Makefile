@@ -34,8 +34,12 @@ $(STAMP): requirements.txt $(foreach p,$(PKGS),src/$(p)/setup.py) tools/ament_pr
 lint: setup
 	$(VENV)/bin/ruff check src tests benchmarks tools
 
+# Unit, property and offline tests on every core; then the DDS integration tests (marker
+# `ros`: real nodes as processes, each on its own ROS_DOMAIN_ID, with wall-clock deadlines)
+# one at a time, so no other test's load stretches their deadlines.
 test: setup lint $(COLCON_STAMP)
-	$(PY) -m pytest -q tests
+	$(PY) -m pytest -q -n auto -m "not ros" tests
+	$(PY) -m pytest -q -m ros tests
 
 run: setup
 	$(VENV)/bin/auv run-paper $(RUN_ARGS)
