@@ -83,3 +83,63 @@ def test_the_outer_integrator_sees_the_clamp_after_the_feedforward():
         cascade.step(Observation(k, k * DT, refs[0], Measurements(depth=9.0), tuple(refs[1:])))
     # error +1 m for 20 s: without anti-windup I would reach ki·e·t = 1.0 rad
     assert abs(cascade.outer.i_term) < 0.2
+
+
+def test_the_cascade_needs_a_depth_outer_pid_and_a_pitch_inner_loop():
+    from auv_rnf_controller.cascade import DepthCascade
+    from auv_rnf_controller.pid import Pid
+
+    depth = Pid("depth", PidGains(kp=0.1), DT, THETA_MAX, -1.0)
+    pitch = Pid("pitch", PidGains(kp=0.1), DT, THETA_MAX, -1.0)
+    yaw_inner = Inner()
+    yaw_inner.channel = "yaw"
+    msg = r"^depth cascade needs an outer depth PID and an inner pitch controller$"
+    with pytest.raises(ValueError, match=msg):
+        DepthCascade(depth, yaw_inner, 2.0, False)
+    with pytest.raises(ValueError, match=msg):
+        DepthCascade(pitch, Inner(), 2.0, False)
+    cascade = DepthCascade(depth, Inner(), 2.0, False)
+    assert (cascade.channel, cascade.dt) == ("depth", DT)
+
+
+def test_the_inner_loop_sees_the_vehicles_measurements():
+    cascade, inner = _cascade(PidGains(kp=0.1), feedforward=False)
+    meas = Measurements(pitch=0.02, depth=10.0, stern=0.1)
+    cascade.step(Observation(3, 0.15, 12.0, meas, (12.0,) * 3))
+    assert inner.seen[0].meas == meas and (inner.seen[0].k, inner.seen[0].t) == (3, 0.15)
+
+
+def test_feedforward_follows_a_changing_depth_rate_at_every_preview_time():
+    """z_r = 10 + a t²/2 (a = 0.02 m/s²): the forward difference over dt is ż = a (t + dt/2), so
+    θ_ff(t_i) = −a (t_i + dt/2)/u₀; the last preview time, with no sample after it, keeps the one
+    before. Kp = 0: θ_ref is θ_ff alone."""
+    p = load_params("paper")
+    a, n = 0.02, 5
+    refs = [10.0 + 0.5 * a * (i * DT) ** 2 for i in range(n + 1)]
+    cascade, inner = _cascade(PidGains(kp=0.0), feedforward=True)
+    cascade.step(Observation(0, 0.0, refs[0], Measurements(depth=10.0), tuple(refs[1:])))
+    want = [-a * (min(i, n - 1) * DT + DT / 2) / p["u0"] for i in range(n + 1)]
+    assert inner.seen[0].ref == pytest.approx(want[0], rel=1e-6)
+    assert inner.seen[0].ref_preview == pytest.approx(tuple(want[1:n]) + (want[n - 1],), rel=1e-6)
+    # One preview sample is enough for a rate; none gives no feedforward.
+    cascade.step(Observation(0, 0.0, refs[0], Measurements(depth=10.0), (refs[1],)))
+    assert inner.seen[1].ref == pytest.approx(want[0], rel=1e-6)
+    cascade.step(Observation(0, 0.0, refs[0], Measurements(depth=10.0), ()))
+    assert inner.seen[2].ref == 0.0
+
+
+def test_without_feedforward_a_moving_reference_gives_feedback_alone():
+    refs = [10.0 + 0.1 * DT * i for i in range(4)]  # diving at 0.1 m/s, 1 m too shallow
+    cascade, inner = _cascade(PidGains(kp=0.1), feedforward=False)
+    cascade.step(Observation(0, 0.0, refs[0], Measurements(depth=9.0), tuple(refs[1:])))
+    assert inner.seen[0].ref == pytest.approx(-0.1) and inner.seen[0].ref_preview == pytest.approx((-0.1,) * 3)
+
+
+@pytest.mark.parametrize(("u0", "nose"), [(0.5, -1.0), (-1.0, 1.0)])
+def test_the_outer_sign_follows_the_surge_speed(u0, nose):
+    """ż = −u₀ θ: ahead (u₀ > 0) going deeper needs the nose down, astern (u₀ < 0) up."""
+    inner = Inner()
+    p = load_params("paper", {"set": {"u0": u0}})
+    cascade = depth_cascade(PidGains(kp=0.1), inner, p, DT, feedforward=False)
+    cascade.step(Observation(0, 0.0, 12.0, Measurements(depth=10.0), ()))
+    assert inner.seen[0].ref == pytest.approx(nose * 0.2)

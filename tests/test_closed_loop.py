@@ -44,10 +44,21 @@ def test_lqi_oracle_stable_on_every_seed_at_suite_levels(channel):
 
 @pytest.mark.parametrize("perturb", [{"N_r": 0.7}, {"N_delta": 0.7}, {"N_v": 1.3}])
 def test_lqi_knows_the_perturbed_plant(perturb):
-    """Single perturbations, as in the adaptivity study (0.7 x N_r and 0.7 x N_delta together
-    let the unstable yaw run away under saturation on seed 1, the oracle too)."""
-    doc = scenario_for("yaw", "sine", {"kind": "lqi"}, 1, perturb, duration=200).to_dict()
-    m = run(scenario_from_dict(doc)).metrics
+    """Single perturbations, as in the adaptivity study. The LQI designs on the true plant:
+    its gain differs from the nominal design's, and with the hand-set soft weights it holds
+    the perturbed yaw. (The tuned, stiffer weights lose some of these runs to saturation:
+    docs/results.md.)"""
+    from dataclasses import asdict
+
+    from auv_rnf_controller.control_loop import make_scenario_controller
+    from auv_rnf_controller.lqi import DEFAULT_WEIGHTS
+
+    soft = {"kind": "lqi", "weights": asdict(DEFAULT_WEIGHTS["yaw"])}
+    doc = scenario_for("yaw", "sine", soft, 1, perturb, duration=200).to_dict()
+    scn = scenario_from_dict(doc)
+    nominal = make_scenario_controller(scenario_for("yaw", "sine", soft, 1, duration=200))
+    assert not np.allclose(make_scenario_controller(scn).K, nominal.K, rtol=1e-3)
+    m = run(scn).metrics
     assert m["stable"] and m["rmse"] < math.radians(1.5)
 
 

@@ -5,6 +5,8 @@ table, not from the code's matrices)."""
 
 from __future__ import annotations
 
+import math
+
 import control
 import numpy as np
 import pytest
@@ -107,3 +109,145 @@ def test_a_steady_dive_gets_the_pitch_and_fin_that_hold_the_depth_rate():
     xr = lqi._reference_state(Observation(0, 0.0, 5.0, Measurements(depth=5.0), (5.0 + zdot * DT, 5.0 + 2 * zdot * DT)))
     assert xr[0] == pytest.approx(0.0, abs=1e-12) and xr[1] == pytest.approx(theta, rel=1e-9)
     assert xr[2] == 5.0 and xr[3] == pytest.approx(delta, rel=1e-9)
+
+
+def _dlqr_gain(A, B, out: int, rate: int | None, w) -> np.ndarray:
+    """python-control's dlqr on the ZOH model augmented with ∫(r − y)."""
+    n = A.shape[0]
+    sysd = control.c2d(control.ss(A, B, np.eye(n), np.zeros((n, 1))), DT, "zoh")
+    Aa = np.eye(n + 1)
+    Aa[:n, :n] = sysd.A
+    Aa[n, out] = -DT
+    Q = np.zeros((n + 1, n + 1))
+    Q[out, out], Q[n, n] = w.q_output, w.q_integral
+    if rate is not None:
+        Q[rate, rate] = w.q_rate
+    K, _, _ = control.dlqr(Aa, np.vstack((sysd.B, [[0.0]])), Q, np.array([[w.r_input]]))
+    return np.asarray(K).ravel()
+
+
+def _moment_balance_fin(p, theta: float, q: float) -> float:
+    """Fossen's pitch equation at q̇ = 0: (M_q − m x_G u₀) q − W (z_G − z_B) θ + M_δ δ = 0."""
+    return (p["W"] * (p["z_G"] - p["z_B"]) * theta - (p["M_q"] - p["m"] * p["x_G"] * p["u0"]) * q) / p["M_delta"]
+
+
+def _ts(dive=(0.0, 0.0, 0.0), steer=(0.0, 0.0, 0.0), fins=(0.0, 0.0)):
+    return {"steer": np.array(steer, float), "dive": np.array(dive, float), "fins": np.array(fins, float)}
+
+
+def test_the_rudder_oracle_is_dlqr_on_the_servo_lag_and_holds_the_reference():
+    """The rudder channel is the servo alone, δ̇ = (δ_c − δ)/τ: its gain is dlqr's, its
+    feedforward the reference itself, and the law u = r − K [δ − r, ∫e]."""
+    p = load_params("paper")
+    tau = p.fins.time_constant
+    K = _dlqr_gain(np.array([[-1.0 / tau]]), np.array([[1.0 / tau]]), 0, None, DEFAULT_WEIGHTS["rudder"])
+    lqi = Lqi("rudder", p, DT, p.fins.max_angle)
+    np.testing.assert_allclose(lqi.K, K, rtol=1e-6, atol=1e-9)
+    r = 0.1
+    out = lqi.step(Observation(0, 0.0, r, Measurements(rudder=r - 0.01), (r, r), _ts(fins=(r - 0.01, math.nan))))
+    assert out.u == pytest.approx(r + K[0] * 0.01, rel=1e-6) and out.status["error"] == pytest.approx(0.01)
+
+
+def test_the_lqi_needs_the_true_state():
+    lqi = Lqi("pitch", load_params("paper"), DT, 0.4)
+    with pytest.raises(ValueError, match=r"^the LQI oracle needs the simulator's true state \(true_state\)$"):
+        lqi.step(Observation(0, 0.0, 0.0, Measurements()))
+
+
+def test_yaw_reads_the_steering_plane_and_the_rudder_and_wraps_the_error():
+    """Heading reference just short of +π, heading just past −π: the error is −0.02, not 2π − 0.02.
+    The dive plane and the stern plane are NaN: the yaw oracle must not read them."""
+    p = load_params("paper")
+    K = _dlqr_gain(*_design(p, "yaw"), 2, 1, DEFAULT_WEIGHTS["yaw"])
+    lqi = Lqi("yaw", p, DT, p.fins.max_angle)
+    ref, psi, v, r, delta = math.pi - 0.01, -math.pi + 0.01, 0.01, 0.002, 0.01
+    ts = _ts(dive=(math.nan,) * 3, steer=(v, r, psi), fins=(delta, math.nan))
+    out = lqi.step(Observation(0, 0.0, ref, Measurements(yaw=psi), (ref, ref), ts))
+    assert out.status["error"] == pytest.approx(-0.02, abs=1e-12)
+    assert out.u == pytest.approx(-(K[0] * v + K[1] * r + K[2] * 0.02 + K[3] * delta), rel=1e-6)
+
+
+@pytest.mark.parametrize("offset", [0.002, -0.002])
+def test_the_pitch_law_is_feedforward_minus_state_and_integral_feedback(offset):
+    """u = δ_r − K [x − x_r, ∫e] with python-control's K, x_r = [0, θ_r, δ_r] from the moment
+    balance, ∫e = dt·e after one unsaturated step; the output error enters x − x_r as y − r."""
+    p = load_params("paper")
+    A, B = _pitch_design(p)
+    K = _dlqr_gain(A, B, 1, 0, DEFAULT_WEIGHTS["pitch"])
+    lqi = Lqi("pitch", p, DT, p.fins.max_angle)
+    theta_r, q, delta = 0.05, 0.002, 0.02
+    theta = theta_r + offset
+    d_r = _moment_balance_fin(p, theta_r, 0.0)
+    obs = Observation(0, 0.0, theta_r, Measurements(pitch=theta), (theta_r, theta_r), _ts(dive=(q, theta, 0.0),
+                                                                                         fins=(0.0, delta)))
+    dx = np.array([q, offset, delta - d_r])
+    first = lqi.step(obs)
+    assert first.u == pytest.approx(d_r - K[:3] @ dx, rel=1e-6) and first.status["saturated"] == 0.0
+    assert lqi.integral == pytest.approx(-DT * offset, rel=1e-12)
+    second = lqi.step(obs)
+    assert second.u == pytest.approx(d_r - K[:3] @ dx - K[3] * (-DT * offset), rel=1e-6)
+    assert lqi.integral == pytest.approx(-2 * DT * offset, rel=1e-12)
+
+
+def test_a_pitch_ramp_gets_its_rate_and_the_fin_that_holds_it():
+    """θ_r rising at ω (one preview sample is enough): x_r = [ω, θ_r, δ] with δ from the moment
+    balance at q = ω; with no preview the reference is held (ω = 0)."""
+    p = load_params("paper")
+    lqi = Lqi("pitch", p, DT, p.fins.max_angle)
+    theta, w = 0.05, 0.01
+    xr = lqi._reference_state(Observation(0, 0.0, theta, Measurements(pitch=theta), (theta + w * DT,)))
+    assert xr[0] == pytest.approx(w, rel=1e-9) and xr[1] == theta
+    assert xr[2] == pytest.approx(_moment_balance_fin(p, theta, w), rel=1e-9)
+    held = lqi._reference_state(Observation(0, 0.0, theta, Measurements(pitch=theta)))
+    assert held[0] == 0.0 and held[2] == pytest.approx(_moment_balance_fin(p, theta, 0.0), rel=1e-12)
+
+
+@pytest.mark.parametrize("n_preview", [1, 2, 3])
+def test_an_accelerating_dive_gets_the_pitch_rate_that_bends_the_path(n_preview):
+    """z_r = z₀ + ż t + a t²/2: θ_r = −(forward difference)/u₀ = −(ż + a dt/2)/u₀, and from
+    z̈ = −u₀ q, q_r = −a/u₀ (which needs two preview samples; with one, q_r = 0)."""
+    p = load_params("paper")
+    lqi = Lqi("depth", p, DT, p.fins.max_angle)
+    z0, zdot, a = 5.0, 0.1, 0.02
+    zs = [z0 + zdot * (k * DT) + 0.5 * a * (k * DT) ** 2 for k in range(1, n_preview + 1)]
+    xr = lqi._reference_state(Observation(0, 0.0, z0, Measurements(depth=z0), tuple(zs)))
+    theta = -(zdot + a * DT / 2) / p["u0"]
+    q = -a / p["u0"] if n_preview > 1 else 0.0
+    assert xr[1] == pytest.approx(theta, rel=1e-9) and xr[0] == pytest.approx(q, rel=1e-6, abs=1e-15)
+    assert xr[2] == z0 and xr[3] == pytest.approx(_moment_balance_fin(p, theta, q), rel=1e-6)
+
+
+def _saturating(channel: str, side: float, e_sign: float, u_max: float = 0.05):
+    """One step of a held output 0.01 off (the sign of e = r − y given), the fin 2 rad off the way
+    that saturates the command on ``side``; the integral after it."""
+    p = load_params("paper")
+    lqi = Lqi(channel, p, DT, u_max)
+    r = 0.05 if channel == "pitch" else 5.0
+    y = r - 0.01 * e_sign
+    delta = -side * 2.0 * math.copysign(1.0, lqi.K[-2])
+    plant = (0.0, y, 0.0) if channel == "pitch" else (0.0, 0.0, y)
+    ts = _ts(dive=plant, fins=(0.0, delta))
+    out = lqi.step(Observation(0, 0.0, r, Measurements(), (r, r), ts))
+    return lqi, out
+
+
+@pytest.mark.parametrize("channel", ["pitch", "depth"])
+@pytest.mark.parametrize("side", [1.0, -1.0])
+@pytest.mark.parametrize("e_sign", [1.0, -1.0])
+def test_the_integrator_freezes_only_while_it_would_drive_the_command_further_into_the_limit(channel, side, e_sign):
+    lqi, out = _saturating(channel, side, e_sign)
+    e = out.status["error"]
+    assert out.status["saturated"] == 1.0 and out.u == side * 0.05 and abs(e) == pytest.approx(0.01)
+    pushing = side * (-lqi.K[-1] * e) > 0  # the integral's share of u, −K_I·∫e, grows towards the limit
+    assert lqi.integral == (0.0 if pushing else pytest.approx(DT * e, rel=1e-12))
+
+
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_a_command_exactly_at_the_limit_is_not_saturated_and_integrates(side):
+    """Run once unclamped to learn u, then clamp at exactly |u|: the command reaches the limit
+    without passing it, so the integrator runs even though it pushes that way."""
+    probe, out = _saturating("pitch", side, -side * 1.0, u_max=10.0)
+    assert side * (-probe.K[-1] * out.status["error"]) > 0 and side * out.u > 0
+    lqi, at = _saturating("pitch", side, -side * 1.0, u_max=abs(out.u))
+    assert at.u == out.u and at.status["saturated"] == 0.0
+    assert lqi.integral == pytest.approx(DT * at.status["error"], rel=1e-12)

@@ -5,11 +5,19 @@ its 2 % settling time τ·ln 50."""
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
 
-from auv_graph.metrics import LINEAR_RANGE, compute_metrics, in_linear_range, tracking_error
+from auv_graph.metrics import (
+    LINEAR_RANGE,
+    STABILITY_FLOOR,
+    TRACKING_FRACTION,
+    compute_metrics,
+    in_linear_range,
+    tracking_error,
+)
 
 DT = 0.01
 
@@ -48,7 +56,8 @@ def test_first_order_step_overshoot_and_settling():
     y = np.where(t >= 5.0, 1.0 - np.exp(-(t - 5.0) / tau), 0.0)
     m = compute_metrics("depth", t, ref, y, np.zeros_like(t), np.zeros_like(t), 0.4, settle_time=0.0)
     assert m["overshoot_pct"] == 0.0
-    assert m["settling_time"] == pytest.approx(tau * math.log(50.0), abs=2 * DT)
+    # The last sample outside the 2 % band is the last grid time before τ ln 50.
+    assert tau * math.log(50.0) - DT < m["settling_time"] <= tau * math.log(50.0) + 1e-9
     y2 = np.where(t >= 5.0, 1.0 + 0.2 * np.exp(-(t - 5.0) / tau) * np.sin(t - 5.0), 0.0)
     assert compute_metrics("depth", t, ref, y2, 0 * t, 0 * t, 0.4, 0.0)["overshoot_pct"] > 5.0
 
@@ -106,7 +115,9 @@ def test_saturation_driven_growth_is_not_stable():
     t = _grid(90.0)
     ref = math.radians(10) * np.sin(2 * np.pi * t / 30.0)
     growing = math.radians(10) * (t / t[-1]) * np.sin(2 * np.pi * t / 7.0)
-    pinned = np.where(t > 55.0, 0.4, 0.1)  # fins at the limit over the last third and more
+    # Fins at 99.9 % of the limit (which counts) over 20 of the last 30 s: more than half of the
+    # last third, but not of the last two thirds.
+    pinned = np.where(t > 70.0, 0.999 * 0.4, 0.1)
     free = np.full_like(t, 0.1)
     assert _run("pitch", ref, ref + growing, free)["stable"]
     m = _run("pitch", ref, ref + growing, pinned)
@@ -120,7 +131,7 @@ def test_leaving_the_linear_range_is_not_stable():
     ok = np.ones_like(t, bool)
     once = ok.copy()
     once[500] = False
-    assert _run("yaw", 0 * t, 0 * t, in_range=ok)["stable"]
+    assert _run("yaw", 0 * t, 0 * t, in_range=ok)["stable"] and _run("yaw", 0 * t, 0 * t, in_range=ok)["in_linear_range"]
     m = _run("yaw", 0 * t, 0 * t, in_range=once)
     assert not m["stable"] and not m["in_linear_range"]
 
@@ -146,3 +157,143 @@ def test_measured_rmse_is_kept_beside_the_true_one():
     m = _run("pitch", ref, ref + 0.001, y_measured=ref + 0.001 + noise)
     assert m["rmse"] == pytest.approx(0.001, rel=1e-9)
     assert m["rmse_measured"] == pytest.approx(math.sqrt(0.001**2 + 0.003**2), rel=1e-3)
+
+
+def _second_order_step(t: np.ndarray, t0: float, zeta: float, wd: float) -> np.ndarray:
+    """The unit step response of ω²/(s² + 2ζω s + ω²), ω_d = ω√(1 − ζ²), starting at t0."""
+    s = np.clip(t - t0, 0.0, None)
+    sigma = zeta * wd / math.sqrt(1 - zeta**2)
+    return np.where(t >= t0, 1.0 - np.exp(-sigma * s) * (np.cos(wd * s) + sigma / wd * np.sin(wd * s)), 0.0)
+
+
+def test_second_order_step_overshoot_from_a_nonzero_level():
+    """ζ = 0.5: overshoot e^{−ζπ/√(1−ζ²)} = 16.3 % of the span, at t_p = π/ω_d = 2 s (a grid point),
+    for a pitch step from 0.05 to 0.15 rad (levels closer than 1: rounding them to whole units would merge them)."""
+    t = _grid(30.0)
+    ref = np.where(t >= 5.0, 0.15, 0.05)
+    y = 0.05 + 0.1 * _second_order_step(t, 5.0, 0.5, math.pi / 2)
+    m = compute_metrics("pitch", t, ref, y, 0 * t, 0 * t, 0.4, 0.0)
+    assert m["overshoot_pct"] == pytest.approx(100 * math.exp(-0.5 * math.pi / math.sqrt(0.75)), rel=1e-6)
+
+
+def test_step_metrics_at_the_edges_of_the_series():
+    ref = np.ones(100)
+    ref[0] = 0.0
+    at_once = compute_metrics("depth", _grid(1.0), ref, ref, 0 * ref, 0 * ref, 0.4, 0.0)
+    assert at_once["overshoot_pct"] == 0.0 and at_once["settling_time"] == 0.0  # a step at the second sample
+    last = np.zeros(100)
+    last[-1] = 1.0
+    late = compute_metrics("depth", _grid(1.0), last, last, 0 * last, 0 * last, 0.4, 0.0)
+    assert late["overshoot_pct"] == 0.0 and late["settling_time"] == 0.0  # a step at the last sample
+    # Levels that differ by float rounding (4e-13) are one level: still a single step.
+    wobble = np.where(np.arange(100) % 2 == 0, 1.0, 1.0 + 4e-13)
+    ref2 = np.where(np.arange(100) < 10, 0.0, wobble)
+    assert "overshoot_pct" in compute_metrics("depth", _grid(1.0), ref2, ref2, 0 * ref2, 0 * ref2, 0.4, 0.0)
+
+
+def test_short_series_and_the_settling_window():
+    one = compute_metrics("pitch", [0.0], [0.1], [0.0], [0.2], [0.0], 0.4, 0.0)
+    assert (one["rmse"], one["iae"], one["control_effort"], one["fin_rate_rms"], one["duration"], one["samples"]) == \
+        (0.1, 0.0, 0.0, 0.0, 0.0, 1)
+    two = compute_metrics("pitch", [0.0, 0.01], [0.1, 0.1], [0.0, 0.0], [0.2, 0.2], [0.0, 0.02], 0.4, 0.0)
+    assert two["iae"] == pytest.approx(0.002) and two["fin_rate_rms"] == pytest.approx(2.0)
+    t = _grid(1.0)
+    e = np.where(t < 0.9, 0.0, 1.0)
+    # Exactly two samples at or after the settling time are scored ...
+    end = compute_metrics("pitch", t, e, 0 * t, 0 * t, 0 * t, 0.4, settle_time=0.975)
+    assert end["samples"] == 2 and end["rmse"] == 1.0
+    # ... fewer, and the whole run is.
+    past = compute_metrics("pitch", t, e, 0 * t, 0 * t, 0 * t, 0.4, settle_time=5.0)
+    assert past["samples"] == 100 and past["rmse"] == pytest.approx(math.sqrt(0.1))
+    shifted = compute_metrics("pitch", 3.0 + t, e, 0 * t, 0 * t, 0 * t, 0.4, 0.0)
+    assert shifted["duration"] == pytest.approx(0.99)
+
+
+def test_a_run_that_diverged_before_its_first_sample():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # the saturation share of no sample is NaN
+        m = compute_metrics("depth", [], [], [], [], [], 0.4, 0.0, diverged=True)
+    assert math.isinf(m["rmse"]) and math.isinf(m["max_abs_error"]) and not m["stable"] and not m["tracking"]
+    assert (m["samples"], m["duration"], m["error_bound"], m["iae"]) == (0, 0.0, STABILITY_FLOOR["depth"], 0.0)
+
+
+def test_diverged_and_wrapped_measured_errors():
+    t = _grid(10.0)
+    ref = np.full_like(t, math.pi - 0.01)
+    m = compute_metrics("yaw", t, ref, 0 * t - math.pi + 0.01, 0 * t, 0 * t, 0.4, 0.0,
+                        y_measured=0 * t - math.pi + 0.03)
+    assert m["rmse"] == pytest.approx(0.02) and m["rmse_measured"] == pytest.approx(0.04)
+    d = compute_metrics("yaw", t, 0 * t, 0 * t + 0.01, 0 * t, 0 * t, 0.4, 0.0, diverged=True, y_measured=0 * t)
+    assert math.isinf(d["max_abs_error"]) and math.isinf(d["rmse_measured"])
+
+
+def test_float32_samples_are_scored_in_double_precision():
+    """A bag may carry float32 samples; squares and sums are taken in float64."""
+    t = _grid(10.0)
+    u = np.full(t.size, 0.1, np.float32)
+    m = compute_metrics("pitch", t, 0 * t, 0 * t, u, u, 0.4, 0.0)
+    assert m["control_effort"] == pytest.approx(t.size * float(np.float32(0.1)) ** 2 * DT, rel=1e-12)
+
+
+def test_no_prediction_at_all_gives_nan_without_a_warning():
+    t = _grid(10.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        m = compute_metrics("yaw", t, 0 * t, 0 * t, 0 * t, 0 * t, 0.4, 0.0, nn_pred_err=np.full_like(t, math.nan))
+    assert math.isnan(m["nn_pred_rmse"])
+
+
+def test_the_stability_and_tracking_bounds_are_inclusive():
+    """Reference 0: the bound is the floor (1° on pitch) and the tracking limit a fifth of it."""
+    floor = STABILITY_FLOOR["pitch"]
+    at = _run("pitch", np.zeros(100), np.full(100, -floor))
+    assert at["error_bound"] == floor and at["max_abs_error"] == floor and at["stable"]
+    limit = TRACKING_FRACTION * floor
+    edge = compute_metrics("pitch", [0.0, 0.01], [0.0, 0.0], [-limit, -limit], [0.0, 0.0], [0.0, 0.0], 0.4, 0.0)
+    assert edge["rmse"] == limit and edge["tracking"]
+
+
+def test_tracking_measures_the_spread_about_the_references_mean():
+    """Depth sine of 1 m about 10 m: spread 0.707 m, limit 0.2·(0.707 + 0.5) = 0.24 m."""
+    t = _grid(200.0)
+    ref = 10.0 + np.sin(2 * np.pi * t / 50.0)
+    m = _run("depth", ref, ref + 0.3)
+    assert m["stable"] and not m["tracking"]
+
+
+def _growth_case(pinned: int, envelope) -> dict:
+    """90 s of pitch (thirds of 3000 samples), the fins at the limit over the last ``pinned`` samples."""
+    t = _grid(90.0)
+    ref = math.radians(10) * np.sin(2 * np.pi * t / 30.0)
+    e = math.radians(4) * envelope(t) * np.sin(2 * np.pi * t / 0.7)
+    return _run("pitch", ref, ref + e, np.where(np.arange(t.size) >= t.size - pinned, 0.4, 0.1))
+
+
+def test_saturation_growth_needs_more_than_half_of_the_last_third():
+    rising = _growth_case(1350, lambda t: t / 90.0)  # 45 % of the last third (60 % of the last quarter)
+    assert rising["stable"] and not rising["saturated_growth"]
+    half = _growth_case(1500, lambda t: t / 90.0)  # exactly half of it
+    assert half["stable"] and not half["saturated_growth"]
+    assert _growth_case(1501, lambda t: t / 90.0)["saturated_growth"]
+
+
+def test_saturation_growth_compares_the_last_third_with_the_first():
+    """Error 1 in the first third, 0.1 in the middle, 1.1 in the last: the last third grew (the
+    last two thirds together did not); a constant error has the same RMS in both thirds."""
+    grew = _growth_case(3000, lambda t: np.select([t < 30.0, t < 60.0], [1.0, 0.1], 1.1))
+    assert grew["saturated_growth"] and not grew["stable"]
+    t = _grid(90.0)
+    flat = _run("pitch", 0 * t, 0 * t + 0.01, np.where(np.arange(t.size) >= 6000, 0.4, 0.1))
+    assert not flat["saturated_growth"] and flat["stable"]
+
+
+def test_saturation_growth_on_a_three_sample_run_compares_single_samples():
+    m = compute_metrics("pitch", [0.0, 0.01, 0.02], [0.0] * 3, [-0.001, -0.001, -0.002], [0.0] * 3,
+                        [0.0, 0.0, 0.4], 0.4, 0.0)
+    assert m["saturated_growth"] and not m["stable"]
+
+
+def test_a_fin_at_99_9_percent_of_its_limit_counts_as_saturated():
+    t = _grid(10.0)
+    fin = np.where(t < 5.0, 0.999 * 0.4, math.nextafter(0.999 * 0.4, 0.0))
+    assert _run("pitch", 0 * t, 0 * t, fin)["saturation_fraction"] == pytest.approx(0.5)

@@ -62,10 +62,11 @@ def test_bad_gains_name_the_key():
         PidGains.from_dict({"kpp": 1.0})
 
 
-def test_derivative_filter_is_first_order_with_time_constant_kd_over_kp_n():
+@pytest.mark.parametrize("kp", [2.0, 0.5])
+def test_derivative_filter_is_first_order_with_time_constant_kd_over_kp_n(kp):
     """tf = Kd/(Kp·N) (control_toolbox's convention); a measurement step of −0.1 gives the
     filtered D term a·raw, a = dt/(tf + dt), then decays by (1 − a) per step."""
-    kp, kd, n, dt = 2.0, 0.5, 10.0, 0.05
+    kd, n, dt = 0.5, 10.0, 0.05
     pid = Pid("pitch", PidGains(kp=kp, kd=kd, derivative_filter=n), dt, u_max=10.0, plant_sign=1.0)
     pid.step(obs(0, 0.0, 0.0))
     pid.step(obs(1, 0.0, -0.1))
@@ -79,7 +80,7 @@ def test_derivative_filter_is_first_order_with_time_constant_kd_over_kp_n():
 
 def test_back_calculation_tracking_time_is_sqrt_ti_td_by_default():
     """Saturated: I ← I + dt·(Ki·e + (v_sat − v)/Tt), Tt = √(Ti·Td), Ti = Kp/Ki, Td = Kd/Kp."""
-    kp, ki, kd, dt, umax = 2.0, 1.0, 0.5, 0.05, 0.1
+    kp, ki, kd, dt, umax = 2.0, 0.5, 0.5, 0.05, 0.1  # Ti = 4 s, Td = 0.25 s, Tt = 1 s
     pid = Pid("pitch", PidGains(kp=kp, ki=ki, kd=kd), dt, u_max=umax, plant_sign=1.0)
     pid.step(obs(0, 1.0, 0.0))  # e = 1, D = 0 on the first step, v = Kp·e = 2 > u_max
     tt = math.sqrt((kp / ki) * (kd / kp))
@@ -128,3 +129,76 @@ def test_bias_is_added_before_the_clamp():
     pid = Pid("pitch", PidGains(kp=1.0), 0.05, u_max=0.3, plant_sign=1.0)
     out = pid.step(obs(0, 0.1, 0.0), bias=0.25)
     assert out.u == pytest.approx(0.3) and out.status["unclamped"] == pytest.approx(0.35)
+
+
+def test_gains_from_a_mapping_and_their_errors_name_the_path():
+    assert PidGains.from_dict({"kp": 2.0, "ki": 0.5, "preview_steps": 3}) == PidGains(kp=2.0, ki=0.5, preview_steps=3)
+    with pytest.raises(ValueError, match=r"^pid\.kp: required"):
+        PidGains.from_dict({"ki": 0.5})
+    with pytest.raises(ValueError, match=r"^pid\.kd: "):
+        PidGains.from_dict({"kp": 1.0, "kd": -1.0})
+    with pytest.raises(ValueError, match=r"^outer\.kp: required"):
+        PidGains.from_dict({}, "outer")
+    for dt in (0.0, -0.05):
+        with pytest.raises(ValueError, match=r"pid: dt must be > 0 s"):
+            Pid("pitch", PidGains(kp=1.0), dt, u_max=0.4, plant_sign=1.0)
+
+
+def test_a_pi_output_adds_the_integral_to_the_proportional_part():
+    """Kp 2, Ki 0.5, error 0.1 held: I = dt·Ki·e after the first step, so the second output is
+    Kp·e + I = 0.2 + 0.0025 (unsaturated: no back-calculation)."""
+    pid = Pid("pitch", PidGains(kp=2.0, ki=0.5), 0.05, u_max=1.0, plant_sign=1.0)
+    assert pid.step(obs(0, 0.1, 0.0)).u == pytest.approx(0.2, rel=1e-12)
+    out = pid.step(obs(1, 0.1, 0.0))
+    assert out.u == pytest.approx(0.2 + 0.0025, rel=1e-12)
+    assert out.status["error"] == pytest.approx(0.1) and out.status["saturated"] == 0.0
+
+
+def test_without_ki_there_is_no_integrator_even_with_a_tracking_time():
+    pid = Pid("pitch", PidGains(kp=100.0, tracking_time=1.0), 0.05, u_max=0.1, plant_sign=1.0)
+    for k in range(5):
+        assert pid.step(obs(k, 1.0, 0.0)).u == pytest.approx(0.1)
+    assert pid.i_term == 0.0
+    assert Pid("pitch", PidGains(kp=1.0), 0.05, u_max=0.1, plant_sign=1.0).tt == math.inf
+
+
+def test_an_infinite_tracking_time_turns_back_calculation_off():
+    pid = Pid("pitch", PidGains(kp=10.0, ki=1.0, tracking_time=math.inf), 0.05, u_max=0.1, plant_sign=1.0)
+    pid.step(obs(0, 1.0, 0.0))  # saturated: v = 10, v_sat = 0.1
+    assert pid.i_term == pytest.approx(0.05 * 1.0, rel=1e-12)
+
+
+def test_without_kp_the_derivative_is_unfiltered():
+    """Kp = 0: no Td = Kd/Kp, so no filter; D is the raw −Kd·Δy/dt = −0.5·(−0.1)/0.05 = 1."""
+    pid = Pid("pitch", PidGains(kp=0.0, kd=0.5), 0.05, u_max=10.0, plant_sign=1.0)
+    pid.step(obs(0, 0.0, 0.0))
+    assert pid.step(obs(1, 0.0, -0.1)).u == pytest.approx(1.0, rel=1e-12)
+
+
+def test_preview_beyond_the_offered_samples_uses_the_last_and_the_rate_needs_one():
+    pid = Pid("pitch", PidGains(kp=1.0, preview_steps=5, kff_rate=0.5), 0.05, u_max=10.0, plant_sign=1.0)
+    # Two preview samples: the error uses the last (0.3), the rate the first step (1.1 − 1.0)/dt.
+    assert pid.step(obs(0, 1.0, 0.0, preview=(1.1, 1.3))).u == pytest.approx(1.3 + 0.5 * 0.1 / 0.05, rel=1e-9)
+    pid.reset()
+    assert pid.step(obs(0, 1.0, 0.0, preview=(1.1,))).u == pytest.approx(1.1 + 0.5 * 0.1 / 0.05, rel=1e-9)
+    pid.reset()
+    assert pid.step(obs(0, 1.0, 0.0)).u == pytest.approx(1.0, rel=1e-12)  # no preview: no rate
+
+
+def test_the_rudder_pid_reads_the_rudder_for_its_rate_limit():
+    gains = PidGains(kp=1.0, ki=2.0, tracking_time=0.5)
+    pid = Pid("rudder", gains, 0.05, u_max=10.0, plant_sign=1.0, max_rate=math.radians(30))
+    pid.step(Observation(0, 0.0, 0.2, Measurements(rudder=0.0, stern=0.19)))
+    assert pid.i_term == pytest.approx(0.05 * (0.4 + (math.radians(1.5) - 0.2) / 0.5), rel=1e-12)
+
+
+def test_pure_integral_pid_saturates_without_dividing_by_zero():
+    """Kp = 0 has no Ti: the tracking time is dt, so a saturated integrator ends each step at
+    the limit plus one step's integration, I = u_max + dt·Ki·e = 0.05 + 0.1, and stays there."""
+    pid = Pid("pitch", PidGains(kp=0.0, ki=2.0), 0.05, u_max=0.05, plant_sign=1.0)
+    assert pid.tt == 0.05
+    first = pid.step(obs(0, 1.0, 0.0))
+    assert first.u == 0.0 and pid.i_term == pytest.approx(0.1)
+    for k in range(1, 50):
+        out = pid.step(obs(k, 1.0, 0.0))
+        assert out.u == pytest.approx(0.05) and pid.i_term == pytest.approx(0.15)

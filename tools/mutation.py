@@ -7,8 +7,10 @@ it for every mutant, and prints one row per module: mutants, killed, survived, n
 timeout, and the kill rate. ``--markdown FILE`` also writes the table and the surviving
 mutants' names (``mutmut show NAME`` in the staging folder prints each diff).
 
-The installed packages stay the editable ones for everything not under test; the staged
-package shadows its own (mutmut puts its ``mutants/`` folder first on ``sys.path``).
+The installed packages stay the editable ones (or ``PYTHONPATH``'s) for everything not under
+test; the staged package shadows its own (mutmut puts its ``mutants/`` folder first on
+``sys.path``). The whole package is staged there (``also_copy``): with only the mutated file,
+``mutants/<pkg>`` had no ``__init__.py``, and any other copy of the package shadowed it.
 """
 
 from __future__ import annotations
@@ -23,13 +25,14 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 CORE = {
     "auv_vehicles/models.py": ["test_models.py", "test_models_reference.py"],
-    "auv_plant_sim/vehicle.py": ["test_vehicle.py", "test_models_reference.py"],
+    "auv_plant_sim/vehicle.py": ["test_vehicle.py", "test_models_reference.py", "test_current_force.py"],
     "auv_plant_sim/servo.py": ["test_servo.py", "test_vehicle.py", "test_models_reference.py"],
     "auv_plant_sim/disturbance.py": ["test_disturbance.py", "test_vehicle.py"],
     "auv_graph/metrics.py": ["test_metrics.py"],
     "auv_rnf_controller/pid.py": ["test_pid.py"],
     "auv_rnf_controller/cascade.py": ["test_cascade.py"],
     "auv_rnf_controller/lqi.py": ["test_lqi.py"],
+    "auv_rnf_controller/oracle.py": ["test_oracle.py"],
     "auv_rnf_controller/rprop.py": ["test_rprop.py"],
     "auv_rnf_controller/narma_l2.py": ["test_narma_l2.py"],
     "auv_rnf_controller/rnf.py": ["test_rnf.py"],
@@ -49,7 +52,8 @@ def stage(module: str, out: Path) -> Path:
     shutil.copytree(ROOT / "tests", d / "tests")
     tests = ", ".join(f'"tests/{t}"' for t in CORE[module])
     (d / "pyproject.toml").write_text(
-        f'[tool.mutmut]\nsource_paths = ["{module}"]\npytest_add_cli_args_test_selection = [{tests}]\n'
+        f'[tool.mutmut]\nsource_paths = ["{module}"]\nalso_copy = ["{pkg}/"]\n'
+        f'pytest_add_cli_args_test_selection = [{tests}]\n'
         '[tool.pytest.ini_options]\naddopts = "-p no:cacheprovider"\n'
         'markers = ["ros: starts real rclpy nodes over DDS", "slow: long-running"]\n')
     return d

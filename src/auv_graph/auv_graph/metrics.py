@@ -57,7 +57,8 @@ def _step_metrics(t: np.ndarray, ref: np.ndarray, y: np.ndarray) -> dict[str, fl
 
 
 def _rms(a: np.ndarray) -> float:
-    return float(np.sqrt(np.mean(a**2))) if a.size else 0.0
+    """Root mean square of a non-empty array (every caller's is: see :func:`stability`)."""
+    return float(np.sqrt(np.mean(a**2)))
 
 
 def stability(channel: str, ref: np.ndarray, e: np.ndarray, fin: np.ndarray, u_max: float,
@@ -76,7 +77,9 @@ def stability(channel: str, ref: np.ndarray, e: np.ndarray, fin: np.ndarray, u_m
     third = max(len(e) // 3, 1)
     saturated_late = float(np.mean(np.abs(fin[-third:]) >= 0.999 * u_max)) if fin.size else 0.0
     growing = saturated_late > SATURATED_GROWTH and _rms(e[-third:]) > _rms(e[:third])
-    bounded = finite and float(np.max(np.abs(e), initial=0.0)) <= bound
+    # Empty e (a run that diverged before its first sample) is never finite: neither the max
+    # nor the RMS of an empty array is taken (`and` stops first, and saturated_late is 0).
+    bounded = finite and float(np.max(np.abs(e))) <= bound
     stable = bool(bounded and in_range and not growing)
     tracking = bool(stable and _rms(e) <= TRACKING_FRACTION * (_rms(ref - np.mean(ref)) + floor))
     return {"stable": stable, "tracking": tracking, "error_bound": bound, "saturated_growth": bool(growing),
@@ -101,21 +104,20 @@ def compute_metrics(channel: str, t, ref, y, u, fin, u_max: float, settle_time: 
     ek = e[keep]
     # A diverged run stops early, so its error over the samples it has would flatter it.
     finite = bool(np.all(np.isfinite(ek))) and not diverged
-    fin_rate = np.diff(fin[keep]) / dt if dt > 0 else np.zeros(1)
     out: dict[str, float | bool] = {
         "rmse": float(np.sqrt(np.mean(ek**2))) if finite else math.inf,
         "iae": float(np.sum(np.abs(ek)) * dt),
         "max_abs_error": float(np.max(np.abs(ek))) if finite else math.inf,
         "control_effort": float(np.sum(u[keep] ** 2) * dt),
-        "fin_rate_rms": float(np.sqrt(np.mean(fin_rate**2))) if fin_rate.size else 0.0,
+        "fin_rate_rms": _rms(np.diff(fin[keep]) / dt) if dt > 0 else 0.0,
         "saturation_fraction": float(np.mean(np.abs(fin[keep]) >= 0.999 * u_max)),
         "samples": int(keep.sum()),
         "duration": float(t[-1] - t[0]) if t.size else 0.0,
     }
     if y_measured is not None:
-        em = tracking_error(channel, ref, np.asarray(y_measured, float))[keep]
+        em = tracking_error(channel, ref, y_measured)[keep]
         out["rmse_measured"] = float(np.sqrt(np.mean(em**2))) if finite and np.all(np.isfinite(em)) else math.inf
-    ranged = True if in_range is None else bool(np.all(np.asarray(in_range, bool)))
+    ranged = True if in_range is None else bool(np.all(in_range))
     out.update(stability(channel, ref[keep], ek, fin[keep], u_max, finite, ranged))
     if nn_pred_err is not None:
         p = np.asarray(nn_pred_err, float)[keep]

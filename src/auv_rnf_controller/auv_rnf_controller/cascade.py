@@ -47,11 +47,11 @@ class DepthCascade:
         lim = self.outer.u_max
         preview = tuple(min(max(feedback + self._theta_ff(refs, i + 1), -lim), lim)
                         for i in range(len(obs.ref_preview)))
-        inner_obs = replace(obs, ref=theta_ref, ref_preview=preview, meas=obs.meas)
+        inner_obs = replace(obs, ref=theta_ref, ref_preview=preview)
         out = self.inner.step(inner_obs)
         status = dict(out.status)
         status["theta_ref"] = theta_ref
-        status["outer_saturated"] = correction.status.get("saturated", 0.0)
+        status["outer_saturated"] = correction.status["saturated"]  # a Pid always reports it
         return ControlOutput(out.u, status)
 
 

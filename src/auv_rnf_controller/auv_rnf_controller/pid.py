@@ -6,7 +6,7 @@ In the spirit of ros2_control's control_toolbox PID, every limit spelled out:
   low-pass filtered with time constant ``Kd/(Kp·N)`` (N = ``derivative_filter``);
 * the output is clamped to ±``u_max``;
 * back-calculation anti-windup: ``I ← I + dt·(Ki·e + (v_ach − v)/Tt)`` with tracking time
-  Tt (default √(Ti·Td), or Ti/2 without derivative), so the integrator stops winding
+  Tt (default √(Ti·Td), Ti/2 without derivative, dt without a proportional term), so the integrator stops winding
   while the fins are saturated. v_ach is what the fin can reach this step: the clamped
   output, further held within ``max_rate·dt`` of the measured fin angle when the PID
   drives a fin (its rate limit saturates the loop as surely as its angle limit);
@@ -74,6 +74,8 @@ class Pid:
         td = g.kd / g.kp if g.kp > 0 else 0.0
         if g.tracking_time is not None:
             self.tt = g.tracking_time
+        elif ti == 0.0:
+            self.tt = dt  # Kp = 0: no Ti to scale by; saturated, I stays one step's integration past the reach
         elif math.isfinite(ti):
             self.tt = math.sqrt(ti * td) if td > 0 else ti / 2.0
         else:

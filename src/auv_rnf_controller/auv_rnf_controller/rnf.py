@@ -238,9 +238,7 @@ class RnfController:
     def reset(self) -> None:
         c = self.config
         self.k = 0
-        self.t0: float | None = None
-        self.y_prev_meas = self.y_unwrapped = 0.0
-        self.e_prev = 0.0
+        self.t0: float | None = None  # None: the next _pd is the first, and sets y_prev_meas, y_unwrapped, e_prev
         self.rate = 0.0
         self.v_nn = 0.0
         self.fallback = False
@@ -348,7 +346,7 @@ class RnfController:
         self.r_hist.append(v_r)
         if c.mode == "excite" and self.nn_steps % c.dither_hold == 0:
             self.dither = float(self.dither_rng.uniform(-1.0, 1.0)) * c.dither_amplitude
-        idle = self.dither if c.mode == "excite" else 0.0
+        idle = self.dither  # 0.0 but in excite mode, the only one that draws it
         if net is None:
             return idle, None, None
         self._update_pred_error()
@@ -477,13 +475,7 @@ def pretrain(config: RnfConfig, y: np.ndarray, u_r: np.ndarray, u: np.ndarray, p
     ys = np.unwrap(y[s]) if config.channel == "yaw" else y[s]
     v_r, v_nn = plant_sign * u_r[s], plant_sign * (u[s] - u_r[s])
     seed = config.seed if seed is None else seed
-    net = NarmaL2(config.network_config(), seed=seed)
+    net = NarmaL2(config.network_config())  # fit re-initialises the weights from the seed
     data = net.build(ys, v_nn, v_r)
     net.fit(data, config.pretrain_iters if n_iter is None else n_iter, alpha=config.alpha, seed=seed)
     return net
-
-
-def prediction_rmse(net: NarmaL2, data: Dataset) -> float:
-    """Root-mean-square error of the model's prediction on raw-unit rows."""
-    r = net.predict(data) - data.target
-    return float(np.sqrt(np.mean(r**2)))
