@@ -150,7 +150,7 @@ def test_the_rudder_oracle_is_dlqr_on_the_servo_lag_and_holds_the_reference():
 
 def test_the_lqi_needs_the_true_state():
     lqi = Lqi("pitch", load_params("paper"), DT, 0.4)
-    with pytest.raises(ValueError, match=r"^the LQI oracle needs the simulator's true state \(true_state\)$"):
+    with pytest.raises(ValueError, match=r"^the LQI needs the simulator's true state \(true_state\)$"):
         lqi.step(Observation(0, 0.0, 0.0, Measurements()))
 
 

@@ -117,7 +117,7 @@ def run_paper(out: Path, full: bool, seeds: Sequence[int], duration: float, jobs
     kinds = graph_kinds(full, rnf)
     if not rnf:
         print(f"auv run-paper: no RNF runs ({rnf_missing()})"
-              + ("" if full else "; the LQI oracle takes its panel"))
+              + ("" if full else "; the LQI takes its panel"))
     scns = suite.build_suite(kinds, seeds, duration=duration)
     paths = write_scenarios(scns, out / "scenarios")
     print(f"graph: {len(paths)} lockstep runs of {duration:g} s ({', '.join(kinds)}; seeds {list(seeds)}), "

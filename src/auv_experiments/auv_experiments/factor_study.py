@@ -9,7 +9,7 @@ nominal plant and two perturbed ones per channel), so the RNF's settings are jud
 every baseline is tuned. A setting that changes what the network predicts or how it
 is fitted (``retrain``) gets its own network, made as ``auv train`` makes the shipped
 one (tuning seed 101 unless the setting says otherwise). The tuned PIDs, with and
-without the preview, and the LQI oracle run on the same cells, so every setting has its
+without the preview, the LQI and the MPC oracle run on the same cells, so every setting has its
 ratios to them.
 """
 

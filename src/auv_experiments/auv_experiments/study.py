@@ -48,11 +48,17 @@ def tag(rows: list[dict], scenarios: list[Scenario]) -> list[dict]:
     return rows
 
 
-def ratio_rows(rows: list[dict]) -> list[dict]:
-    """Per (perturbation, channel, reference): RNF mean RMSE over each baseline's, with RNF fin use."""
+def _by_cell_and_kind(rows: list[dict]) -> dict[tuple, dict[str, list[dict]]]:
+    """(perturbation, channel, reference) → controller kind → its runs."""
     cells: dict[tuple, dict[str, list[dict]]] = defaultdict(lambda: defaultdict(list))
     for r in rows:
         cells[(r.get("perturbation", "nominal"), r["channel"], r["reference"])][r["controller"]].append(r)
+    return cells
+
+
+def ratio_rows(rows: list[dict]) -> list[dict]:
+    """Per (perturbation, channel, reference): RNF mean RMSE over each baseline's, with RNF fin use."""
+    cells = _by_cell_and_kind(rows)
     out = []
     for (pert, ch, ref), by_kind in sorted(cells.items()):
         rnf = by_kind.get("rnf")
@@ -108,9 +114,7 @@ def oracle_rows(rows: list[dict]) -> list[dict]:
     1.0 is the best achievable; a word where a controller diverged on some seed. Cells
     without an oracle run are left out.
     """
-    cells: dict[tuple, dict[str, list[dict]]] = defaultdict(lambda: defaultdict(list))
-    for r in rows:
-        cells[(r.get("perturbation", "nominal"), r["channel"], r["reference"])][r["controller"]].append(r)
+    cells = _by_cell_and_kind(rows)
     out = []
     for (pert, ch, ref), by_kind in sorted(cells.items()):
         if "oracle" not in by_kind:

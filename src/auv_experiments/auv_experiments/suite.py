@@ -7,7 +7,7 @@ disturbances. Tuning (``auv tune``) uses :data:`TUNING_SEEDS`, disjoint from
 
 Disturbance levels: Gauss–Markov yaw and pitch moments σ = 10 N·m (τ = 5 s), a 0.3 m/s
 current varying by σ = 0.1 m/s and 0.3 rad in direction, a vertical current σ = 0.05 m/s,
-and navigation-grade sensor noise. The LQI oracle stays stable on every evaluation and tuning seed
+and navigation-grade sensor noise. The LQI (tuned weights) stays stable on every evaluation and tuning seed
 at these levels (tests/test_suite_levels.py checks it); much larger moments saturate
 the fins and the open-loop unstable yaw runs away for every controller, the oracle too.
 """

@@ -153,5 +153,5 @@ class Vehicle:
         }
 
     def true_state(self) -> dict[str, np.ndarray]:
-        """Noise-free state for the LQI oracle: steer [v, r, ψ], dive [q, θ, z], fins [δr, δs]."""
+        """Noise-free state for the LQI and the MPC oracle: steer [v, r, ψ], dive [q, θ, z], fins [δr, δs]."""
         return {"steer": self.x[:3].copy(), "dive": self.x[3:].copy(), "fins": self.fins.copy()}

@@ -32,7 +32,7 @@ import numpy as np
 from auv_graph.contract import CHANNELS, Measurements
 
 __all__ = ["CHANNELS", "ControlOutput", "Controller", "Measurements", "Observation", "channel_error",
-           "wrap_angle"]
+           "channel_state", "wrap_angle"]
 
 @dataclass(frozen=True)
 class Observation:
@@ -40,7 +40,7 @@ class Observation:
 
     ``ref_preview[i]`` is the reference at ``t + (i + 1)·dt`` (the reference node
     publishes it; a preview of zero length means none is offered). ``true_state`` is the
-    simulator's noise-free state, for the LQI oracle only: ``{"steer": [v, r, ψ],
+    simulator's noise-free state, for the LQI and the MPC oracle only: ``{"steer": [v, r, ψ],
     "dive": [q, θ, z], "fins": [δr, δs]}``.
     """
 
@@ -69,6 +69,23 @@ class Controller(Protocol):
     def reset(self) -> None: ...
 
     def step(self, obs: Observation) -> ControlOutput: ...
+
+
+def channel_state(obs: Observation, channel: str, idx: list[int], who: str) -> np.ndarray:
+    """[the channel's plant states at ``idx``…, its fin angle] from the simulator's true state.
+
+    The rudder channel's plant is the servo alone: its state is the fin angle. ``who``
+    names the controller in the error when the observation has no true state.
+    """
+    ts = obs.true_state
+    if ts is None:
+        raise ValueError(f"the {who} needs the simulator's true state (true_state)")
+    fins = ts["fins"]
+    if channel == "rudder":
+        return np.array([float(fins[0])])
+    plant = ts["steer"] if channel == "yaw" else ts["dive"]
+    delta = fins[0] if channel == "yaw" else fins[1]
+    return np.concatenate((np.asarray(plant, float)[idx], [float(delta)]))
 
 
 def wrap_angle(a: float) -> float:

@@ -4,7 +4,7 @@ reference window, step the controller, and guard every input and output.
 Rules (docs/interfaces.md says the same to driver authors):
 
 * A measurement is the set of the parts a channel uses (:data:`auv_graph.contract.CHANNEL_PARTS`, plus the
-  true state for the LQI oracle) with one and the same stamp; the controller answers
+  true state for the LQI and the MPC oracle) with one and the same stamp; the controller answers
   each complete set once, with a command stamped like the set. It does not wait for
   parts its channel never reads: each one it waited for would add a publish and a
   wake-up to the measurement-to-command latency. A set sent again (a lockstep plant's resend) gets the

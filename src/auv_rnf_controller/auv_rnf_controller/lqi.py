@@ -1,7 +1,8 @@
-"""LQI oracle: discrete LQR with integral action on the true (also a perturbed) model.
+"""LQI: discrete LQR with integral action on the true (also a perturbed) model.
 
-It reads the simulator's noise-free state (``Observation.true_state``), so it shows how
-far from the best achievable each controller is; no real vehicle offers it. The design
+It reads the simulator's noise-free state (``Observation.true_state``), which no real
+vehicle offers: a model-based baseline beside the MPC oracle (:mod:`oracle`), the best
+achievable. The design
 model includes the fin servo lag as a state (its rate limit and saturation are not
 linear and are left out). Reference tracking: the state is driven towards the
 reference trajectory's steady state x_r(r, ṙ, r̈) with the feedforward fin u_r that holds
@@ -16,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import solve_discrete_are
 
-from auv_rnf_controller.base import ControlOutput, Observation, channel_error
+from auv_rnf_controller.base import ControlOutput, Observation, channel_error, channel_state
 from auv_vehicles.models import discretize, dive_model, steering_model
 from auv_vehicles.params import VehicleParams
 
@@ -102,15 +103,7 @@ class Lqi:
         self.integral = 0.0
 
     def _state(self, obs: Observation) -> np.ndarray:
-        ts = obs.true_state
-        if ts is None:
-            raise ValueError("the LQI oracle needs the simulator's true state (true_state)")
-        fins = ts["fins"]
-        if self.channel == "rudder":
-            return np.array([fins[0]])
-        plant = ts["steer"] if self.channel == "yaw" else ts["dive"]
-        delta = fins[0] if self.channel == "yaw" else fins[1]
-        return np.concatenate((plant[self.idx], [delta]))
+        return channel_state(obs, self.channel, self.idx, "LQI")
 
     def _derivatives(self, obs: Observation) -> tuple[float, float]:
         seq = np.array((obs.ref,) + tuple(obs.ref_preview[:2]))

@@ -38,7 +38,7 @@ from scipy import sparse
 from scipy.linalg import solve_discrete_are
 
 from auv_graph.contract import KIND_PREVIEW
-from auv_rnf_controller.base import ControlOutput, Observation, wrap_angle
+from auv_rnf_controller.base import ControlOutput, Observation, channel_state, wrap_angle
 from auv_vehicles.models import discretize, dive_model, steering_model
 from auv_vehicles.params import VehicleParams
 
@@ -265,15 +265,7 @@ class Oracle:
 
     def state(self, obs: Observation) -> np.ndarray:
         """z = [plant states of the channel…, its fin angle] from the true state."""
-        ts = obs.true_state
-        if ts is None:
-            raise ValueError("the MPC oracle needs the simulator's true state (true_state)")
-        fins = ts["fins"]
-        if self.channel == "rudder":
-            return np.array([float(fins[0])])
-        plant = ts["steer"] if self.channel == "yaw" else ts["dive"]
-        delta = fins[0] if self.channel == "yaw" else fins[1]
-        return np.concatenate((np.asarray(plant, float)[self.step_model.idx], [float(delta)]))
+        return channel_state(obs, self.channel, self.step_model.idx, "MPC oracle")
 
     def _fin_path(self, delta: float, cmd: float) -> np.ndarray:
         """The servo's fin angles after each plant step of the last control step (exact, nonlinear)."""
