@@ -10,7 +10,7 @@ import pytest
 
 from auv_experiments import factor_study as fs
 from auv_experiments import training
-from auv_experiments.suite import scenario_for
+from auv_experiments.suite import REFERENCES, scenario_for
 from auv_plant_sim.disturbance import DisturbanceConfig
 from auv_rnf_controller.narma_l2 import NarmaL2
 from auv_rnf_controller.rnf_factory import make_rnf
@@ -47,17 +47,34 @@ def test_summary_ratios_use_the_worst_cell_and_skip_diverged_baselines():
     base = [row("pid-tuned", 0.04), row("pid-tuned", 0.04, ref="random"),
             row("pid-tuned", math.inf, plant="N_rx0.7", stable=False),
             row("pid-tuned-ff", 0.02), row("lqi", 0.1)]
-    m = fs.summarise(rnf, base)
+    m = fs.summarise("yaw", rnf, base)
     assert m["worst / pid-tuned"] == pytest.approx(1.0) and m["cells / pid-tuned"] == 2
     assert m["worst / pid-tuned-ff"] == pytest.approx(1.0) and m["cells / pid-tuned-ff"] == 1
     assert m["worst / lqi"] == pytest.approx(0.2)
     assert m["rmse nominal"] == pytest.approx(0.03) and m["rmse N_rx0.7"] == pytest.approx(0.06)
     assert m["stable"] == 3 and m["fin rate deg/s"] == pytest.approx(10.0)
+    assert m["objective"] == pytest.approx(0.04) and math.isnan(m["worst / oracle"])
+
+
+def test_a_diverged_run_costs_the_objective_ten_amplitudes_and_fast_fins_a_penalty():
+    a = REFERENCES["yaw"]["sine"]["amplitude"]
+    m = fs.summarise("yaw", [row("rnf", 0.02), row("rnf", math.inf, stable=False)], [])
+    assert m["objective"] == pytest.approx((0.02 + 10 * a) / 2)
+    fast = row("rnf", 0.02) | {"fin_rate_rms": math.radians(30.0)}
+    assert fs.summarise("yaw", [fast], [])["objective"] == pytest.approx(0.02 * 1.5)
+
+
+def test_the_choice_keeps_the_shipped_setting_unless_another_wins_by_the_margin():
+    shipped, a, b = fs.SETTINGS[0], fs.SETTINGS[7], fs.SETTINGS[8]
+    near = [(shipped, {"objective": 1.0}), (a, {"objective": 0.98}), (b, {"objective": 1.2})]
+    assert fs.choice(near) == (shipped, 1.0)
+    far = [(shipped, {"objective": 1.0}), (a, {"objective": 0.9}), (b, {"objective": 0.8})]
+    assert fs.choice(far) == (b, pytest.approx(0.8))
 
 
 def test_a_diverged_rnf_run_shows_in_its_plant_and_its_ratio():
     rnf = [row("rnf", 0.02), row("rnf", math.inf, stable=False, seed=2)]
-    m = fs.summarise(rnf, [row("pid-tuned", 0.02)])
+    m = fs.summarise("yaw", rnf, [row("pid-tuned", 0.02)])
     assert math.isinf(m["rmse nominal"]) and math.isinf(m["worst / pid-tuned"])
     assert math.isnan(m["worst / lqi"]) and m["stable"] == 1
     table = fs.format_table("yaw", [(fs.SETTINGS[0], m | {"rmse N_rx0.7": 0.0, "rmse N_rx1.3": 0.0})])

@@ -26,7 +26,12 @@ CASES = {
     "lqi": (12, {"channel": "pitch", "reference": {"kind": "sine", "amplitude": 0.1745, "period": 20.0},
                  "controller": {"kind": "lqi"}}),
     "rnf": (13, {"controller": {"kind": "rnf"}}),
+    "vehicle": (14, {"channel": ["yaw", "depth"],
+                     "reference": {"yaw": {"kind": "sine", "amplitude": 0.349, "period": 60.0},
+                                   "depth": {"kind": "sine", "amplitude": 2.0, "period": 40.0}},
+                     "controller": {"yaw": {"kind": "rnf"}, "depth": {"kind": "lqi"}}}),
 }
+"""Each case's ROS_DOMAIN_ID and scenario; ``vehicle`` flies yaw (RNF) and depth (LQI) together."""
 
 
 def assert_metrics_equal(graph: dict, offline: dict) -> None:

@@ -155,8 +155,12 @@ def _factors(args: argparse.Namespace) -> int:
         for ch, r in result.items():
             doc[ch] = {"baselines": r["baselines"],
                        "settings": [dataclasses.asdict(s) | {"summary": m} for s, m in r["settings"]]}
+            picked, ratio = fs.choice(r["settings"])
+            doc[ch]["choice"] = {"factor": picked.factor, "label": picked.label, "objective_ratio": ratio}
             text += [f"## {ch}", "", fs.format_baselines(ch, r["baselines"]), "",
-                     fs.format_table(ch, r["settings"]), ""]
+                     fs.format_table(ch, r["settings"]), "",
+                     f"The tuning objective picks: {picked.factor} / {picked.label} "
+                     f"({ratio:.3f} x the shipped setting's objective).", ""]
             n_settings += len(r["settings"])
             figures.factor_figure(ch, r["settings"], out / f"settings-{ch}.png", fs.goal_marks(r["baselines"]))
         _write_study(out / "settings", doc, text)

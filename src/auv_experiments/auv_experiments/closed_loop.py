@@ -14,39 +14,48 @@ from __future__ import annotations
 import math
 
 from auv_graph.contract import measurement_parts, step_ns
-from auv_graph.run_record import RunResult
+from auv_graph.run_record import RunResult, VehicleResult
 from auv_graph.scenario import Scenario
 from auv_plant_sim.plant_loop import LockstepPlant, make_vehicle
 from auv_reference.schedule import make_reference, reference_window
 from auv_rnf_controller.base import Controller
-from auv_rnf_controller.control_loop import ControlLoop, make_scenario_controller
+from auv_rnf_controller.control_loop import make_loop, make_scenario_controller
 
 
 def build(scn: Scenario) -> tuple:
-    """The vehicle, reference signal and controller of a scenario (validates all three)."""
-    signal = make_reference(scn)
-    return make_vehicle(scn), signal, make_scenario_controller(scn)
+    """The vehicle, reference signal(s) and controller(s) of a scenario (validates all of them).
+
+    Vehicle mode: a signal per channel and the vehicle's loop in place of one controller.
+    """
+    if scn.vehicle_mode:
+        signals = {ch: make_reference(scn.sub(ch)) for ch in scn.channels}
+        return make_vehicle(scn), signals, make_loop(scn, strict=True, timeout=math.inf)
+    return make_vehicle(scn), make_reference(scn), make_scenario_controller(scn)
 
 
-def run(scn: Scenario, controller: Controller | None = None) -> RunResult:
-    """Run one scenario offline and measure it."""
+def run(scn: Scenario, controller: Controller | None = None) -> RunResult | VehicleResult:
+    """Run one scenario offline and measure it (vehicle mode: every channel at once)."""
     vehicle, signal, ctrl = build(scn)
-    ctrl = controller or ctrl
-    ctrl.reset()
-    dt_ns = step_ns(scn.control_dt)
-    kind = str(scn.controller.get("kind", ""))
-    plant = LockstepPlant(scn, vehicle, dt_ns, command_timeout=math.inf)
-    loop = ControlLoop(ctrl, scn.channel, scn.control_dt, dt_ns, scn.preview_steps, strict=True, kind=kind,
-                       timeout=math.inf)
-    refs = reference_window(signal, 0, scn.steps + scn.preview_steps, scn.control_dt).tolist()
-    for i, r in enumerate(refs):
-        plant.log.refs.add(i, r)
-    for i in range(scn.preview_steps):
-        loop.add_reference(i, refs[i])
-    parts = measurement_parts(scn.channel, kind)
+    if scn.vehicle_mode:
+        loop, signals = ctrl, signal
+        if controller is not None:
+            raise ValueError("a vehicle-mode scenario builds its own controllers, one per channel")
+    else:
+        loop, signals = make_loop(scn, strict=True, timeout=math.inf, controller=controller or ctrl), {
+            scn.channel: signal}
+    plant = LockstepPlant(scn, vehicle, step_ns(scn.control_dt), command_timeout=math.inf)
+    n = scn.preview_steps
+    refs = {ch: reference_window(sig, 0, scn.steps + n, scn.control_dt).tolist() for ch, sig in signals.items()}
+    for ch, values in refs.items():
+        for i, r in enumerate(values):
+            plant.log.add_reference(ch, i, r)
+        for i in range(n):
+            loop.add_reference(i, values[i], ch)
+    parts = loop.parts if scn.vehicle_mode else measurement_parts(scn.channel, str(scn.controller.get("kind", "")))
     while not plant.done:
         k = plant.k
-        loop.add_reference(k + scn.preview_steps, refs[k + scn.preview_steps])
+        for ch, values in refs.items():
+            loop.add_reference(k + n, values[k + n], ch)
         sample = plant.next_sample(0.0)
         answers = []
         for part in parts:

@@ -28,12 +28,12 @@ from auv_experiments.scenario import Scenario
 from auv_experiments.study import tag
 from auv_experiments.suite import REFERENCE_KINDS, TUNING_SEEDS, display_unit, run_many, scenario_for
 from auv_experiments.training import TRAIN_DURATION, train
-from auv_experiments.tuning import TUNING_PLANTS
+from auv_experiments.tuning import TUNING_PLANTS, objective
 
 DURATION = 300.0
 CHANNELS = ("yaw", "depth")
 PLANTS = {ch: TUNING_PLANTS[ch] for ch in CHANNELS}
-BASELINES = ("pid-tuned", "pid-tuned-ff", "lqi")
+BASELINES = ("pid-tuned", "pid-tuned-ff", "lqi", "oracle")
 SHIPPED = "shipped"
 
 
@@ -145,12 +145,14 @@ def _mean_rmse(rows: list[dict]) -> float:
     return float(np.mean([r["rmse"] for r in rows])) if all(r["stable"] for r in rows) else math.inf
 
 
-def summarise(rows: list[dict], baselines: list[dict]) -> dict:
-    """A setting's line: RMSE per plant, worst-cell ratio to each baseline, fallback, fin rate, CPU."""
+def summarise(channel: str, rows: list[dict], baselines: list[dict]) -> dict:
+    """A setting's line: the tuning objective, RMSE per plant, worst-cell ratio to each
+    baseline, fallback, fin rate, CPU."""
     cells, base = _cells(rows), defaultdict(list)
     for r in baselines:
         base[(r["controller"], r["perturbation"], r["reference"])].append(r)
-    out: dict = {"stable": sum(r["stable"] for r in rows), "runs": len(rows)}
+    out: dict = {"stable": sum(r["stable"] for r in rows), "runs": len(rows),
+                 "objective": objective(channel, rows) if rows else math.nan}
     for plant in dict.fromkeys(r["perturbation"] for r in rows):
         out[f"rmse {plant}"] = _mean_rmse([r for r in rows if r["perturbation"] == plant])
     for kind in BASELINES:
@@ -178,11 +180,11 @@ def format_table(channel: str, lines: list[tuple[Setting, dict]]) -> str:
     """A markdown table of one channel's settings."""
     name, scale = unit(channel)
     plants = plant_labels(lines[0][1]) if lines else []
-    head = (["factor", "setting", "stable"] + [f"RMSE {p} [{name}]" for p in plants]
+    head = (["factor", "setting", "stable", f"objective [{name}]"] + [f"RMSE {p} [{name}]" for p in plants]
             + [f"worst / {k}" for k in BASELINES] + ["fallback %", "fin °/s", "CPU s/run"])
     out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for s, m in lines:
-        cols = [s.factor, s.label, f"{m['stable']}/{m['runs']}"]
+        cols = [s.factor, s.label, f"{m['stable']}/{m['runs']}", _fmt(m["objective"], scale)]
         cols += [_fmt(m[f"rmse {p}"], scale) for p in plants]
         cols += [_fmt(m[f"worst / {k}"], digits=2) for k in BASELINES]
         cols += [f"{m['fallback %']:.1f}", f"{m['fin rate deg/s']:.1f}", f"{m['cpu s/run']:.2f}"]
@@ -194,12 +196,13 @@ def format_baselines(channel: str, rows: list[dict]) -> str:
     """The baselines' RMSE per plant on the same cells, for scale."""
     name, scale = unit(channel)
     plants = list(dict.fromkeys(r["perturbation"] for r in rows))
-    out = ["| baseline | stable | " + " | ".join(f"RMSE {p} [{name}]" for p in plants) + " |",
-           "|" + "---|" * (2 + len(plants))]
+    out = [f"| baseline | stable | objective [{name}] | " + " | ".join(f"RMSE {p} [{name}]" for p in plants)
+           + " |", "|" + "---|" * (3 + len(plants))]
     for kind in BASELINES:
         rs = [r for r in rows if r["controller"] == kind]
         by = [_mean_rmse([r for r in rs if r["perturbation"] == p]) for p in plants]
-        out.append(f"| {kind} | {sum(r['stable'] for r in rs)}/{len(rs)} | "
+        score = objective(channel, rs) if rs else math.nan
+        out.append(f"| {kind} | {sum(r['stable'] for r in rs)}/{len(rs)} | {_fmt(score, scale)} | "
                    + " | ".join(_fmt(v, scale) for v in by) + " |")
     return "\n".join(out)
 
@@ -278,6 +281,25 @@ def run_sources(channels=CHANNELS, seeds=TUNING_SEEDS, duration: float = DURATIO
     return out
 
 
+CHOICE_MARGIN = 0.03
+"""A setting replaces the shipped one only if it lowers the tuning objective by more than
+this fraction: the tuning seeds are few, and a change smaller than that is within what
+another seed would move."""
+
+
+def choice(lines: list[tuple[Setting, dict]]) -> tuple[Setting, float]:
+    """The setting the one tuning objective picks, and its objective over the shipped one's.
+
+    The shipped setting stands unless another beats its objective by more than
+    :data:`CHOICE_MARGIN`; among those that do, the lowest objective wins.
+    """
+    shipped = next(m["objective"] for s, m in lines if s.label == SHIPPED)
+    best, score = min(lines, key=lambda line: line[1]["objective"])
+    if score["objective"] < (1.0 - CHOICE_MARGIN) * shipped:
+        return best, score["objective"] / shipped
+    return next(s for s, _ in lines if s.label == SHIPPED), 1.0
+
+
 GOAL = 0.75
 """The issue's goal: RNF RMSE at most this times the tuned PID's."""
 
@@ -317,6 +339,6 @@ def run_study(out: Path, channels=CHANNELS, factors: list[str] | None = None, se
         lines = []
         for s in settings_for(ch, factors):
             mine = [r for r, (c, t) in zip(rows, tags, strict=True) if c == ch and t == s]
-            lines.append((s, summarise(mine, base)))
+            lines.append((s, summarise(ch, mine, base)))
         result[ch] = {"baselines": base, "settings": lines}
     return result

@@ -24,6 +24,8 @@ SERIES = ("t", "ref", "y", "y_true", "in_range", "u", "fin", "yaw", "pitch", "de
           "nn_pred_err")
 """y: the measured output (what the controller saw); y_true: the noise-free output the
 metrics score; in_range: 1 where the channel's plane was inside the linear range."""
+TRACK = ("north", "east")
+"""Vehicle mode's track over ground [m, NED], measured, beside the channels' series."""
 
 
 @dataclass
@@ -42,6 +44,41 @@ class RunResult:
         np.savetxt(out / "series.csv", data, delimiter=",", header=",".join(cols), comments="", fmt="%.10g")
         (out / "metrics.json").write_text(json.dumps(self.metrics, indent=2, default=float))
         (out / "scenario.yaml").write_text(yaml.safe_dump(self.scenario.to_dict(), sort_keys=False))
+
+
+@dataclass
+class VehicleResult:
+    """A vehicle-mode run: one channel's RunResult per channel over the same steps, and the track.
+
+    ``metrics`` holds the run's header and one metrics block per channel under ``channels``;
+    ``series`` the channels' series as ``<channel>.<name>`` beside ``t``, ``north``, ``east``.
+    """
+
+    scenario: Scenario
+    channels: dict[str, RunResult]
+    track: dict[str, np.ndarray]
+
+    @property
+    def metrics(self) -> dict:
+        blocks = {ch: r.metrics for ch, r in self.channels.items()}
+        scn = self.scenario
+        return {"name": scn.name, "channel": scn.channel, "mode": "vehicle", "seed": scn.seed,
+                "reference": {ch: scn.sub(ch).reference["kind"] for ch in scn.channels},
+                "controller": {ch: scn.sub(ch).controller["kind"] for ch in scn.channels},
+                "stable": all(b["stable"] for b in blocks.values()),
+                "diverged": any(b["diverged"] for b in blocks.values()),
+                "steps": min(b["steps"] for b in blocks.values()), "scored_output": "true", "channels": blocks}
+
+    @property
+    def series(self) -> dict[str, np.ndarray]:
+        first = next(iter(self.channels.values()))
+        out = {"t": first.series["t"], **self.track}
+        for ch, r in self.channels.items():
+            out.update({f"{ch}.{k}": v for k, v in r.series.items() if k != "t"})
+        return out
+
+    def save(self, out: Path) -> None:
+        RunResult(self.scenario, self.series, self.metrics).save(out)
 
 
 def run_metrics(scn: Scenario, s: dict, vehicle: Any, counts: dict) -> dict:

@@ -12,6 +12,7 @@ path of the bad key. See docs/scenarios.md for the schema.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -20,8 +21,15 @@ from typing import Any
 
 import yaml
 
-from auv_graph.contract import CHANNELS, DEFAULT_PREVIEW, default_preview
-from auv_graph.schema import ConfigError, Field, Section, choice, integer, nested, number, table, text
+from auv_graph.contract import (
+    CHANNELS,
+    DEFAULT_PREVIEW,
+    STATE_PARTS,
+    STEERING_CHANNELS,
+    default_preview,
+    measurement_parts,
+)
+from auv_graph.schema import ConfigError, Field, Section, integer, nested, number, table, text
 from auv_vehicles.params import COEFFICIENTS, FIN_KEYS, VehicleParams, available_sets, load_params
 
 MAX_STEPS = 20_000_000
@@ -57,7 +65,8 @@ METRICS = Section({"settle_time": number(30.0, "metrics count from this time on"
 HEADER = Section({
     "name": text(None, "the run's name (default channel-reference-controller)"),
     "vehicle": nested(VEHICLE),
-    "channel": choice(None, CHANNELS, "the controlled channel"),
+    "channel": Field("any", None, f"the controlled channel ({', '.join(CHANNELS)}), or a steering and a dive "
+                     "channel together (vehicle mode, e.g. [yaw, depth])"),
     "reference": _MAPPING_WITH_KIND,
     "controller": _MAPPING_WITH_KIND,
     "disturbance": Field("any", None, "disturbance levels (auv_plant_sim)"),
@@ -70,6 +79,8 @@ HEADER = Section({
                              "oracle its horizon)", lo=0, hi=1000),
 })
 REQUIRED_KEYS = ("channel", "reference", "controller")
+PER_CHANNEL = ("reference", "controller")
+"""Sections a vehicle-mode scenario gives once per channel."""
 
 
 @dataclass(frozen=True)
@@ -81,6 +92,7 @@ class Scenario:
     channel: str
     reference: dict
     controller: dict
+    channels: tuple[str, ...] = ()
     vehicle_set: str = "paper"
     vehicle_overrides: dict = field(default_factory=dict)
     design_overrides: dict | None = None
@@ -92,6 +104,39 @@ class Scenario:
     settle_time: float = 30.0
     initial: dict = field(default_factory=dict)
     preview_steps: int = 10
+
+    def __post_init__(self) -> None:
+        if not self.channels:
+            object.__setattr__(self, "channels", (self.channel,))
+
+    @property
+    def vehicle_mode(self) -> bool:
+        """One controller flies a steering and a dive channel together (``channel: [yaw, depth]``)."""
+        return len(self.channels) > 1
+
+    def sub(self, channel: str) -> Scenario:
+        """The one-channel view of a vehicle-mode scenario: its channel's reference and controller
+        sections under the shared header (itself for a one-channel scenario)."""
+        if not self.vehicle_mode:
+            return self
+        if channel not in self.channels:
+            raise ScenarioError(f"channel: {channel} is not one of this scenario's {list(self.channels)}")
+        return dataclasses.replace(self, name=f"{self.name}.{channel}", channel=channel, channels=(channel,),
+                                   reference=self.reference[channel], controller=self.controller[channel],
+                                   preview_steps=self.preview_steps)
+
+    def kinds(self) -> dict[str, str]:
+        """The controller kind of each channel."""
+        return {ch: str(self.sub(ch).controller.get("kind", "")) for ch in self.channels}
+
+    def measurement_parts(self) -> tuple[str, ...]:
+        """The parts a set must hold before the controller answers it (every channel's)."""
+        return tuple(dict.fromkeys(p for ch, kind in self.kinds().items() for p in measurement_parts(ch, kind)))
+
+    def publish_order(self) -> tuple[str, ...]:
+        """The state parts in the order a plant publishes them: those the controller reads first."""
+        first = tuple(p for p in self.measurement_parts() if p in STATE_PARTS)
+        return first + tuple(p for p in STATE_PARTS if p not in first)
 
     @property
     def steps(self) -> int:
@@ -111,7 +156,8 @@ class Scenario:
 
     def to_dict(self) -> dict[str, Any]:
         d = {
-            "name": self.name, "channel": self.channel, "reference": self.reference,
+            "name": self.name, "channel": list(self.channels) if self.vehicle_mode else self.channel,
+            "reference": self.reference,
             "controller": self.controller,
             "vehicle": {"set": self.vehicle_set, "overrides": self.vehicle_overrides},
             "disturbance": self.disturbance, "duration": self.duration,
@@ -124,11 +170,32 @@ class Scenario:
         return copy.deepcopy(d)
 
 
-def _kind_section(doc: dict, key: str) -> dict:
+def _kind_section(doc: Mapping, key: str, path: str = "") -> dict:
     value = doc[key]
     if not isinstance(value, Mapping) or not isinstance(value.get("kind"), str):
-        raise ScenarioError(f"{key}: must be a mapping with a 'kind', got {value!r}")
+        raise ScenarioError(f"{path or key}: must be a mapping with a 'kind', got {value!r}")
     return dict(value)
+
+
+def _channels(value: Any) -> tuple[str, ...]:
+    """The header's ``channel``: one of CHANNELS, or [steering, dive] for vehicle mode."""
+    if isinstance(value, str) and value in CHANNELS:
+        return (value,)
+    if isinstance(value, list) and len(value) == 2 and all(isinstance(c, str) and c in CHANNELS for c in value):
+        steer = [c for c in value if c in STEERING_CHANNELS]
+        if len(steer) == 1:
+            return (steer[0], next(c for c in value if c not in STEERING_CHANNELS))
+    raise ScenarioError(f"channel: must be one of {', '.join(CHANNELS)}, or a list of one steering channel "
+                        f"({', '.join(STEERING_CHANNELS)}) and one dive channel (pitch, depth), got {value!r}")
+
+
+def _per_channel(doc: dict, key: str, channels: tuple[str, ...]) -> dict:
+    """A vehicle-mode section: one mapping with a 'kind' per channel, and no other key."""
+    value = doc[key]
+    if not isinstance(value, Mapping) or set(value) != set(channels):
+        raise ScenarioError(f"{key}: in vehicle mode must map each channel ({', '.join(channels)}) to its own "
+                            f"{key} section, got {value!r}")
+    return {ch: _kind_section(value, ch, f"{key}.{ch}") for ch in channels}
 
 
 def _vehicle_set(v: dict) -> str:
@@ -161,23 +228,36 @@ def scenario_from_dict(doc: Any, source: str = "scenario",
         missing = [k for k in REQUIRED_KEYS if k not in doc]
         if missing:
             raise ScenarioError(f"{missing[0]}: required ({HEADER.fields[missing[0]].doc or 'see docs/scenarios.md'})")
-        ref, ctrl = _kind_section(head, "reference"), _kind_section(head, "controller")
+        channels = _channels(head["channel"])
+        if len(channels) == 1:
+            ref, ctrl = _kind_section(head, "reference"), _kind_section(head, "controller")
+            label, ref_kind, ctrl_kind = channels[0], ref["kind"], ctrl["kind"]
+        else:
+            ref, ctrl = _per_channel(head, "reference", channels), _per_channel(head, "controller", channels)
+            label = "+".join(channels)
+            ref_kind = "+".join(dict.fromkeys(ref[c]["kind"] for c in channels))
+            ctrl_kind = "+".join(dict.fromkeys(ctrl[c]["kind"] for c in channels))
         vehicle = head.get("vehicle", {})
         duration = head.get("duration", 600.0)
         plant_dt, control_dt = _sample_times(head.get("sample_times", {}), duration)
         scn = Scenario(
-            name=head.get("name") or f"{head['channel']}-{ref['kind']}-{ctrl['kind']}", channel=head["channel"],
+            name=head.get("name") or f"{label}-{ref_kind}-{ctrl_kind}", channel=label, channels=channels,
             reference=ref, controller=ctrl, vehicle_set=_vehicle_set(vehicle),
             vehicle_overrides=dict(vehicle.get("overrides") or {}), design_overrides=vehicle.get("design_overrides"),
             disturbance=dict(doc.get("disturbance") or {}), duration=duration, plant_dt=plant_dt,
             control_dt=control_dt, seed=head.get("seed", 0),
             settle_time=head.get("metrics", {}).get("settle_time", 30.0), initial=dict(doc.get("initial") or {}),
-            preview_steps=head.get("preview_steps", default_preview(ctrl)),
+            preview_steps=head.get("preview_steps", max(default_preview(ctrl[c]) for c in channels)
+                                   if len(channels) > 1 else default_preview(ctrl)),
         )
         scn.vehicle_params()
         scn.design_params()
         for key, check in (sections or {}).items():
-            check(doc.get(key), key, head)
+            if key in PER_CHANNEL and len(channels) > 1:
+                for ch in channels:
+                    check(doc[key][ch], f"{key}.{ch}", head | {"channel": ch})
+            else:
+                check(doc.get(key), key, head | {"channel": channels[0]} if len(channels) > 1 else head)
     except ValueError as exc:  # ConfigError, and a parameter file's own errors
         raise ScenarioError(f"{source}: {exc}" if source != "scenario" else str(exc)) from None
     return scn

@@ -29,7 +29,7 @@ import numpy as np
 from auv_graph.contract import NEUTRAL, fin_index, finite, grid_index, measurements, true_output
 from auv_graph.metrics import in_linear_range
 from auv_graph.reference_buffer import ReferenceBuffer
-from auv_graph.run_record import SERIES, RunResult, run_metrics
+from auv_graph.run_record import SERIES, TRACK, RunResult, VehicleResult, run_metrics
 from auv_graph.scenario import Scenario
 from auv_plant_sim.disturbance import DisturbanceConfig
 from auv_plant_sim.vehicle import Vehicle
@@ -84,10 +84,12 @@ class RunLog:
         self.status: dict[int, dict[str, float]] = {}
         self.steps = 0
 
-    def record(self, k: int, grid: int, meas: dict[str, float], true_state: list[float], u: float,
-               fin: float) -> None:
+    def record(self, k: int, grid: int, meas: dict[str, float], true_state: list[float],
+               applied: tuple[float, float], fins: tuple[float, float]) -> None:
+        """Step k: its measurement, true state, the command integrated over it and the fins at its start."""
         m = measurements(meas)
         r, ch = self.rec, self.scn.channel
+        u, fin = applied[fin_index(ch)], fins[fin_index(ch)]
         r["t"][k], r["y"][k] = k * self.scn.control_dt, m.output(ch)
         r["y_true"][k], r["in_range"][k] = true_output(ch, true_state), float(in_linear_range(ch, true_state))
         r["u"][k], r["fin"][k] = u, fin
@@ -98,6 +100,13 @@ class RunLog:
 
     def add_status(self, grid: int, status: dict[str, float]) -> None:
         self.status[grid] = status
+
+    def add_reference(self, channel: str, k: int, value: float) -> None:
+        self.refs.add(k, value)
+
+    @property
+    def has_reference(self) -> bool:
+        return self.refs.latest is not None
 
     def result(self, vehicle: Vehicle) -> RunResult:
         last = self.steps
@@ -118,18 +127,56 @@ class RunLog:
         return math.nan if window is None else window[0]
 
 
+class VehicleLog:
+    """Vehicle mode's log: one :class:`RunLog` per channel over the same steps, and the track."""
+
+    def __init__(self, scn: Scenario, hold_reference: bool) -> None:
+        self.scn = scn
+        self.logs = {ch: RunLog(scn.sub(ch), hold_reference) for ch in scn.channels}
+        self.track = {k: np.full(scn.steps, np.nan) for k in TRACK}
+
+    def record(self, k: int, grid: int, meas: dict[str, float], true_state: list[float],
+               applied: tuple[float, float], fins: tuple[float, float]) -> None:
+        for log in self.logs.values():
+            log.record(k, grid, meas, true_state, applied, fins)
+        self.track["north"][k], self.track["east"][k] = meas["north"], meas["east"]
+
+    def add_status(self, grid: int, status: dict[str, float]) -> None:
+        for ch, log in self.logs.items():
+            head = f"{ch}."
+            log.add_status(grid, {k.removeprefix(head): v for k, v in status.items() if k.startswith(head)})
+
+    def add_reference(self, channel: str, k: int, value: float) -> None:
+        self.logs[channel].refs.add(k, value)
+
+    @property
+    def has_reference(self) -> bool:
+        return all(log.has_reference for log in self.logs.values())
+
+    @property
+    def steps(self) -> int:
+        return min(log.steps for log in self.logs.values())
+
+    def result(self, vehicle: Vehicle) -> VehicleResult:
+        track = {k: v[:self.steps].copy() for k, v in self.track.items()}
+        return VehicleResult(self.scn, {ch: log.result(vehicle) for ch, log in self.logs.items()}, track)
+
+
+def make_log(scn: Scenario, hold_reference: bool) -> RunLog | VehicleLog:
+    return VehicleLog(scn, hold_reference) if scn.vehicle_mode else RunLog(scn, hold_reference)
+
+
 class PlantLoop:
     """What both modes share: the vehicle, the log, the fault counters and the events to log."""
 
     def __init__(self, scn: Scenario, vehicle: Vehicle, dt_ns: int, command_timeout: float,
                  hold_reference: bool) -> None:
         self.scn, self.vehicle, self.dt_ns, self.timeout = scn, vehicle, dt_ns, command_timeout
-        self.fin_index = fin_index(scn.channel)
-        self.log = RunLog(scn, hold_reference)
+        self.log = make_log(scn, hold_reference)
         self.k = 0
         self.done = False
         self.last_valid = NEUTRAL
-        self.pending: tuple[int, dict[str, float], list[float], float] | None = None
+        self.pending: tuple[int, dict[str, float], list[float], tuple[float, float]] | None = None
         self.counts = {"missed_commands": 0, "stale_commands": 0, "neutral_holds": 0}
         self.latencies: list[float] = []
         self.events: list[str] = []
@@ -142,16 +189,16 @@ class PlantLoop:
         m = self.vehicle.measure()
         # [v, r, ψ, q, θ, z, δr, δs]: the vehicle's true_state() in TRUE_STATE_NAMES order.
         true_state = self.vehicle.x.tolist() + self.vehicle.fins.tolist()
-        self.pending = (stamp_ns, m, true_state, float(self.vehicle.fins[self.fin_index]))
+        self.pending = (stamp_ns, m, true_state, (float(self.vehicle.fins[0]), float(self.vehicle.fins[1])))
         return Sample(stamp_ns, m, true_state)
 
     def _close_step(self, applied: tuple[float, float]) -> None:
         """Log step k with the command integrated over it; finish on divergence or at the end."""
-        stamp_ns, m, true_state, fin = self.pending
-        self.log.record(self.k, grid_index(stamp_ns, self.dt_ns), m, true_state, applied[self.fin_index], fin)
+        stamp_ns, m, true_state, fins = self.pending
+        self.log.record(self.k, grid_index(stamp_ns, self.dt_ns), m, true_state, applied, fins)
         self.pending = None
         self.k += 1
-        if self.k >= self.scn.steps or self.vehicle.diverged(self.scn.channel):
+        if self.k >= self.scn.steps or any(self.vehicle.diverged(ch) for ch in self.scn.channels):
             self.done = True
 
     def note_latency(self, stamp_ns: int, now_ns: int) -> None:

@@ -3,7 +3,8 @@
 A thin shell over :class:`auv_plant_sim.vehicle.Vehicle` and the stepping rules of
 :mod:`auv_plant_sim.plant_loop`. Publishes ``state/attitude``, ``state/depth``,
 ``state/fins`` and ``sim/true_state`` each control step (and ``/clock`` in lockstep);
-subscribes ``cmd/fins``, and for the run log ``reference/<channel>`` and, for the RNF
+subscribes ``cmd/fins``, and for the run log ``reference/<channel>`` (each channel's, in vehicle
+mode) and, for the RNF
 (the one controller that reports an NN prediction error and fallbacks),
 ``controller/status``. At the end of the scenario it writes the run (``output_dir``) and exits 0.
 """
@@ -33,8 +34,6 @@ from auv_graph.contract import (
     TRUE_STATE,
     TRUE_STATE_NAMES,
     grid_index,
-    measurement_parts,
-    publish_order,
     reference_depth,
     reference_topic,
     step_ns,
@@ -83,10 +82,11 @@ class PlantNode(GraphNode):
         self._state_publishers()
         self.await_subscriber_nodes(self.run_publishers())
         self.cmd_sub = self.step_subscription(Vector3Stamped, COMMAND, self.on_command)
-        self.ref_sub = self.create_subscription(PointStamped, reference_topic(scn.channel), self.on_reference,
-                                                reference_qos(reference_depth(scn.preview_steps)))
+        self.ref_subs = [self.create_subscription(PointStamped, reference_topic(ch), self._on_reference(ch),
+                                                  reference_qos(reference_depth(scn.preview_steps)))
+                         for ch in scn.channels]
         self.status_sub = None
-        if scn.controller["kind"] == "rnf":
+        if "rnf" in scn.kinds().values():
             self.status_sub = self.step_subscription(DiagnosticArray, STATUS, self.on_status, LOG_QOS)
         self.start_deadline = time.monotonic() + self.p["start_timeout"]
         self.timer = self.create_timer(0.05, self.wait_for_graph, clock=self.steady)
@@ -102,10 +102,8 @@ class PlantNode(GraphNode):
         self.pub_clock = self.step_publisher(ClockMsg, CLOCK, CLOCK_QOS) if self.lockstep else None
         by_part = {"attitude": (self.pub_attitude, self._attitude), "depth": (self.pub_depth, self._depth),
                    "fins": (self.pub_fins, self._fins)}
-        kind = self.scn.controller["kind"]
-        self.state_out = [by_part[p] for p in publish_order(self.scn.channel, kind)]
-        self.controller_reads = [by_part[p][0] for p in measurement_parts(self.scn.channel, kind)
-                                 if p in by_part]
+        self.state_out = [by_part[p] for p in self.scn.publish_order()]
+        self.controller_reads = [by_part[p][0] for p in self.scn.measurement_parts() if p in by_part]
 
     def run_publishers(self) -> list:
         pubs = [self.pub_attitude, self.pub_depth, self.pub_fins, self.pub_true]
@@ -119,7 +117,7 @@ class PlantNode(GraphNode):
         if self.status_sub is not None:
             ready = ready and self.status_sub.get_publisher_count() > 0
         if self.lockstep:
-            ready = ready and self.loop.log.refs.latest is not None
+            ready = ready and self.loop.log.has_reference
         if ready:
             self.timer.cancel()
             self.start()
@@ -199,8 +197,10 @@ class PlantNode(GraphNode):
         for event in self.loop.take_events():
             self.get_logger().warning(event)
 
-    def on_reference(self, msg: PointStamped) -> None:
-        self.loop.log.refs.add(grid_index(stamp_ns(msg), self.dt_ns), msg.point.x)
+    def _on_reference(self, channel: str):
+        def callback(msg: PointStamped) -> None:
+            self.loop.log.add_reference(channel, grid_index(stamp_ns(msg), self.dt_ns), msg.point.x)
+        return callback
 
     def on_status(self, msg: DiagnosticArray) -> None:
         self.loop.log.add_status(grid_index(stamp_ns(msg), self.dt_ns), parse_status(msg))
@@ -216,7 +216,9 @@ class PlantNode(GraphNode):
         result = self.loop.log.result(self.vehicle)
         m, s = result.metrics, self.summary
         faults = ", ".join(f"{k}={s[k]}" for k in ("missed_commands", "neutral_holds", "rejected_commands"))
-        self.get_logger().info(f"finished {s['steps']} steps in {s['wall_s']:.2f} s: rmse={m['rmse']} "
+        blocks = m.get("channels", {self.scn.channel: m})
+        rmse = ", ".join(f"{ch} rmse={b['rmse']}" for ch, b in blocks.items())
+        self.get_logger().info(f"finished {s['steps']} steps in {s['wall_s']:.2f} s: {rmse} "
                                f"stable={m['stable']}, {faults}")
         if self.p["output_dir"]:
             out = Path(self.p["output_dir"])

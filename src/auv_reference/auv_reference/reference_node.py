@@ -54,24 +54,29 @@ class ReferenceNode(GraphNode):
         scn = self.scenario()
         self.dt_ns = step_ns(scn.control_dt)
         self.done = False
-        values = reference_window(make_reference(scn), 0, scn.steps + scn.preview_steps, scn.control_dt)
         # Keep r(t_k+P+1) out by the time step k is measured, so step k+1 never waits for it.
         ahead = scn.preview_steps + self.p["lead_steps"]
-        self.schedule = ReferenceSchedule(values, ahead, keep=scn.preview_steps + 1, epoch=0)
+        # One schedule and topic per channel (two in vehicle mode), stepped together.
+        self.schedules, self.pubs = [], []
+        for ch in scn.channels:
+            sub = scn.sub(ch)
+            values = reference_window(make_reference(sub), 0, scn.steps + scn.preview_steps, scn.control_dt)
+            self.schedules.append(ReferenceSchedule(values, ahead, keep=scn.preview_steps + 1, epoch=0))
+            self.pubs.append(self.create_publisher(PointStamped, reference_topic(ch),
+                                                   reference_qos(reference_depth(scn.preview_steps))))
+            self.get_logger().info(f"{sub.reference['kind']} reference for {ch}: {values.size} samples, "
+                                   f"{ahead} steps ahead on {self.pubs[-1].topic_name}")
+        self.schedule = self.schedules[0]
         # Lockstep time starts at 0. Realtime: r(0) is held (published ahead like any sample)
         # until the loop's first measurement comes; the signal's t = 0 is the first step not
         # yet held, so whatever the order and gaps of the nodes' starts, it starts from r(0).
         self.started = self.lockstep
-        self.pub = self.create_publisher(PointStamped, reference_topic(scn.channel),
-                                         reference_qos(reference_depth(scn.preview_steps)))
-        self.await_subscriber_nodes([self.pub])
-        self.get_logger().info(f"{scn.reference['kind']} reference for {scn.channel}: {values.size} samples, "
-                               f"{self.schedule.ahead} steps ahead on {self.pub.topic_name}")
+        self.await_subscriber_nodes(self.pubs)
         if self.lockstep:
             self.publish_due(0)
             self.clock_sub = self.step_subscription(ClockMsg, CLOCK, self.on_clock, CLOCK_QOS)
         else:
-            self.publish(self.schedule.hold(self._now_index()))
+            self.publish([sch.hold(self._now_index()) for sch in self.schedules])
             self.start_sub = self.step_subscription(Vector3Stamped, ATTITUDE, self.on_measurement)
             self.timer = self.create_timer(scn.control_dt, self.on_timer)
 
@@ -80,7 +85,8 @@ class ReferenceNode(GraphNode):
         if self.started:
             return
         self.started = True
-        self.schedule.start()
+        for sch in self.schedules:
+            sch.start()
         self.get_logger().info(f"loop running (first measurement at {stamp_ns(msg) * 1e-9:.2f} s): the "
                                f"reference moves from {self.schedule.epoch * self.dt_ns * 1e-9:.2f} s")
         self.publish_due(self.schedule.epoch)
@@ -96,15 +102,17 @@ class ReferenceNode(GraphNode):
         if self.started:
             self.publish_due(self._now_index())
         else:
-            self.publish(self.schedule.hold(self._now_index()))
+            self.publish([sch.hold(self._now_index()) for sch in self.schedules])
 
-    def publish(self, samples: list[tuple[int, float]]) -> None:
-        for j, value in samples:
-            self.pub.publish(point(j * self.dt_ns, FRAME_NED, value))
+    def publish(self, batches: list[list[tuple[int, float]]]) -> None:
+        """One batch of (grid index, value) per channel, on that channel's topic."""
+        for pub, samples in zip(self.pubs, batches, strict=True):
+            for j, value in samples:
+                pub.publish(point(j * self.dt_ns, FRAME_NED, value))
 
     def publish_due(self, now_index: int) -> None:
-        self.publish(self.schedule.due(now_index))
-        if self.schedule.finished and not self.done:
+        self.publish([sch.due(now_index) for sch in self.schedules])
+        if all(sch.finished for sch in self.schedules) and not self.done:
             self.done = True
             self.get_logger().info(f"all {self.schedule.values.size} samples published")
 

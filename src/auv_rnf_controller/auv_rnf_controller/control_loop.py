@@ -18,6 +18,9 @@ Rules (docs/interfaces.md says the same to driver authors):
 * No valid measurement for ``timeout`` seconds: the safe command (fins neutral) is held
   until measurements return. A measurement left waiting for its reference window that
   long is answered with the last valid command and counted.
+* Vehicle mode (:class:`VehicleLoop`): each channel has its own loop with the rules above;
+  a measurement set is answered once every channel has answered it, with the steering
+  channel's rudder and the dive channel's stern planes in one command.
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from auv_graph.contract import NEUTRAL, Measurements, fin_command, grid_index, measurement_parts
+from auv_graph.contract import NEUTRAL, Measurements, fin_command, grid_index, measurement_parts, step_ns
 from auv_graph.reference_buffer import ReferenceBuffer
 from auv_graph.scenario import Scenario, ScenarioError
 from auv_rnf_controller.base import Controller, Observation
@@ -133,8 +136,15 @@ class ControlLoop:
         self.events: list[str] = []
         self.last_answer: Answer | None = None
 
-    def add_reference(self, k: int, value: float) -> list[Answer]:
-        """A reference sample r(t_k); answers any measurement that was waiting for it."""
+    @property
+    def has_reference(self) -> bool:
+        return self.refs.latest is not None
+
+    def add_reference(self, k: int, value: float, channel: str | None = None) -> list[Answer]:
+        """A reference sample r(t_k) (of ``channel``, if given: it must be this loop's); answers
+        any measurement that was waiting for it."""
+        if channel not in (None, self.channel):
+            raise ValueError(f"a {channel} reference for the {self.channel} loop")
         if not self.refs.add(k, value):
             self.counts["rejected_references"] += 1
             return []
@@ -229,3 +239,92 @@ class ControlLoop:
     def status(self) -> dict[str, float | str]:
         """The controller/status record: mode, the core's status and the guard counters."""
         return {"mode": self.state, **self.core_status, **{k: float(v) for k, v in self.counts.items()}}
+
+
+MODE_RANK = (RUNNING, WAITING, TIMEOUT)
+"""A vehicle's mode is its worst channel's, in this order."""
+
+
+class VehicleLoop:
+    """Vehicle mode: a steering and a dive channel, each behind its own :class:`ControlLoop`,
+    answered together in one fin command (rudder from the first, stern planes from the second).
+
+    Status keys are the channel loops' own, prefixed ``<channel>.``; ``mode`` is the worst.
+    """
+
+    def __init__(self, loops: dict[str, ControlLoop]) -> None:
+        self.loops = loops
+        self.channels = tuple(loops)
+        self.parts = tuple(dict.fromkeys(p for lp in loops.values() for p in lp.assembler.parts))
+        self.answered: dict[int, dict[str, Answer]] = {}
+
+    @property
+    def has_reference(self) -> bool:
+        return all(lp.has_reference for lp in self.loops.values())
+
+    def add_reference(self, k: int, value: float, channel: str | None = None) -> list[Answer]:
+        if channel not in self.loops:
+            raise ValueError(f"a reference for {channel!r}: vehicle mode takes {', '.join(self.channels)}")
+        return self._combine(channel, self.loops[channel].add_reference(k, value))
+
+    def add_part(self, stamp_ns: int, part: str, values: tuple[float, ...], now: float) -> list[Answer]:
+        out = []
+        for ch, lp in self.loops.items():
+            if part in lp.assembler.parts:
+                out += self._combine(ch, lp.add_part(stamp_ns, part, values, now))
+        return out
+
+    def _combine(self, channel: str, answers: list[Answer]) -> list[Answer]:
+        out = []
+        for a in answers:
+            got = self.answered.setdefault(a.stamp_ns, {})
+            got[channel] = a
+            if len(got) == len(self.loops):
+                del self.answered[a.stamp_ns]
+                for s in [s for s in self.answered if s is not None and a.stamp_ns is not None and s < a.stamp_ns]:
+                    del self.answered[s]
+                out.append(self._joined(a.stamp_ns, got))
+        return out
+
+    def _joined(self, stamp_ns: int | None, got: dict[str, Answer]) -> Answer:
+        steer, dive = (got[ch] for ch in self.channels)
+        return Answer(stamp_ns, (steer.fins[0], dive.fins[1]), self._status({ch: a.status for ch, a in got.items()}))
+
+    def _status(self, by_channel: dict[str, dict]) -> dict[str, float | str]:
+        mode = max((st.get("mode", WAITING) for st in by_channel.values()), key=MODE_RANK.index)
+        return {"mode": mode, **{f"{ch}.{k}": v for ch, st in by_channel.items() for k, v in st.items()
+                                 if k != "mode"}}
+
+    def poll(self, now: float) -> list[Answer]:
+        out, hold = [], False
+        for ch, lp in self.loops.items():
+            answers = lp.poll(now)
+            hold = hold or any(a.stamp_ns is None for a in answers)
+            out += self._combine(ch, [a for a in answers if a.stamp_ns is not None])
+        if hold:
+            steer, dive = (self.loops[ch] for ch in self.channels)
+            out.append(Answer(None, (steer.last_cmd[0], dive.last_cmd[1]), self.status()))
+        return out
+
+    def take_events(self) -> list[str]:
+        return [f"{ch}: {e}" for ch, lp in self.loops.items() for e in lp.take_events()]
+
+    def status(self) -> dict[str, float | str]:
+        return self._status({ch: lp.status() for ch, lp in self.loops.items()})
+
+
+def make_loop(scn: Scenario, strict: bool, timeout: float, controller: Controller | None = None
+              ) -> ControlLoop | VehicleLoop:
+    """The scenario's control loop: one channel's, or a vehicle's (one loop per channel)."""
+    def one(sub: Scenario, ctrl: Controller | None) -> ControlLoop:
+        ctrl = ctrl or make_scenario_controller(sub)
+        ctrl.reset()
+        dt_ns = step_ns(sub.control_dt)
+        return ControlLoop(ctrl, sub.channel, sub.control_dt, dt_ns, sub.preview_steps, strict=strict,
+                           kind=str(sub.controller.get("kind", "")), timeout=timeout)
+
+    if not scn.vehicle_mode:
+        return one(scn, controller)
+    if controller is not None:
+        raise ValueError("a vehicle-mode scenario builds its own controllers, one per channel")
+    return VehicleLoop({ch: one(scn.sub(ch), None) for ch in scn.channels})

@@ -5,7 +5,8 @@ A thin shell over :func:`auv_rnf_controller.factory.make_controller` (through
 Subscribes the measurement parts its channel and kind read (``state/attitude`` for yaw
 and pitch, ``state/attitude`` and ``state/depth`` for depth, ``state/fins`` for the
 rudder and for the RNF's fin-rate guard, ``sim/true_state`` for the LQI and MPC oracle) and
-``reference/<channel>``; publishes ``cmd/fins``, stamped like the
+``reference/<channel>`` (vehicle mode: both channels' references and the union of their
+parts); publishes ``cmd/fins``, stamped like the
 measurement it answers, and ``controller/status`` (diagnostic_msgs/DiagnosticArray) with
 each command. With no valid measurement for ``measurement_timeout`` wall seconds it holds
 the fins neutral, says so on the status and in the log, and recovers when measurements
@@ -37,7 +38,6 @@ from auv_graph.contract import (
     STATUS,
     TRUE_STATE,
     grid_index,
-    measurement_parts,
     reference_depth,
     reference_topic,
     step_ns,
@@ -54,7 +54,7 @@ from auv_graph.ros_io import (
     vector3,
     vector_values,
 )
-from auv_rnf_controller.control_loop import Answer, ControlLoop, make_scenario_controller
+from auv_rnf_controller.control_loop import Answer, make_loop
 from auv_rnf_controller.settings import SECTIONS
 
 PARAMS = (
@@ -67,21 +67,19 @@ class ControllerNode(GraphNode):
     def __init__(self) -> None:
         super().__init__("controller", PARAMS, SECTIONS)
         scn = self.scenario()
-        self.kind = scn.controller["kind"]
-        ctrl = make_scenario_controller(scn)
-        ctrl.reset()
+        self.scn = scn
+        self.kind = "+".join(dict.fromkeys(scn.kinds().values()))
         self.dt_ns = step_ns(scn.control_dt)
-        self.loop = ControlLoop(ctrl, scn.channel, scn.control_dt, self.dt_ns, scn.preview_steps,
-                                strict=self.lockstep, kind=self.kind,
-                                timeout=self.p["measurement_timeout"])
+        self.loop = make_loop(scn, strict=self.lockstep, timeout=self.p["measurement_timeout"])
         self.pub_cmd = self.step_publisher(Vector3Stamped, COMMAND)
         self.pub_status = self.step_publisher(DiagnosticArray, STATUS)
         # Measurements only once a recorder (if asked for) takes every command and status.
         self.await_subscriber_nodes([self.pub_cmd, self.pub_status])
         self.channel = scn.channel
         self.measuring = False
-        self.create_subscription(PointStamped, reference_topic(scn.channel), self.on_reference,
-                                 reference_qos(reference_depth(scn.preview_steps)))
+        for ch in scn.channels:
+            self.create_subscription(PointStamped, reference_topic(ch), self._on_reference(ch),
+                                     reference_qos(reference_depth(scn.preview_steps)))
         period = min(self.p["measurement_timeout"] / 2, 0.1)
         self.create_timer(period, self.watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"{self.kind} on {scn.channel} at {scn.control_dt:g} s, preview "
@@ -93,7 +91,7 @@ class ControllerNode(GraphNode):
         topics = {"attitude": (Vector3Stamped, ATTITUDE, vector_values), "depth": (PointStamped, DEPTH, point_values),
                   "fins": (Vector3Stamped, FINS, vector_values),
                   "true_state": (JointState, TRUE_STATE, joint_positions)}
-        for part in measurement_parts(self.channel, self.kind):
+        for part in self.scn.measurement_parts():
             msg_type, topic, values = topics[part]
             self.step_subscription(msg_type, topic, self._part(part, values))
         self.measuring = True
@@ -104,10 +102,12 @@ class ControllerNode(GraphNode):
             self.publish(self.loop.add_part(stamp_ns(msg), name, values(msg), time.monotonic()))
         return callback
 
-    def on_reference(self, msg: PointStamped) -> None:
-        self.publish(self.loop.add_reference(grid_index(stamp_ns(msg), self.dt_ns), msg.point.x))
-        if not self.measuring and self.loop.refs.latest is not None:
-            self._subscribe_measurements()
+    def _on_reference(self, channel: str) -> Callable[[PointStamped], None]:
+        def callback(msg: PointStamped) -> None:
+            self.publish(self.loop.add_reference(grid_index(stamp_ns(msg), self.dt_ns), msg.point.x, channel))
+            if not self.measuring and self.loop.has_reference:
+                self._subscribe_measurements()
+        return callback
 
     def watchdog(self) -> None:
         self.publish(self.loop.poll(time.monotonic()))
