@@ -75,4 +75,5 @@ def test_every_shipped_scenario_runs_stable_on_its_own_seed():
     assert len(paths) >= 8
     for path in paths:
         m = run(load_scenario(str(path))).metrics
-        assert m["stable"], (path.name, m["rmse"], m["max_abs_error"], m["error_bound"])
+        blocks = m.get("channels", {"": m})
+        assert m["stable"], (path.name, {c: (b["rmse"], b["max_abs_error"], b["error_bound"]) for c, b in blocks.items()})

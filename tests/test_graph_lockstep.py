@@ -27,11 +27,14 @@ CASES = {
                  "controller": {"kind": "lqi"}}),
     "rnf": (13, {"controller": {"kind": "rnf"}}),
     "vehicle": (14, {"channel": ["yaw", "depth"],
-                     "reference": {"yaw": {"kind": "sine", "amplitude": 0.349, "period": 60.0},
-                                   "depth": {"kind": "sine", "amplitude": 2.0, "period": 40.0}},
-                     "controller": {"yaw": {"kind": "rnf"}, "depth": {"kind": "lqi"}}}),
+                     "reference": {"yaw": {"kind": "mission", "legs": [[10.0, 0.0], [20.0, 0.5]]},
+                                   "depth": {"kind": "mission", "legs": [[15.0, 3.0], [15.0, 6.0]]}},
+                     "controller": {"yaw": {"kind": "rnf"}, "depth": {"kind": "lqi"}},
+                     "initial": {"psi": 0.1, "z": 1.0}}),
 }
-"""Each case's ROS_DOMAIN_ID and scenario; ``vehicle`` flies yaw (RNF) and depth (LQI) together."""
+"""Each case's ROS_DOMAIN_ID and scenario; ``vehicle`` flies a heading and depth mission (shaped
+by the controller's governor from where the vehicle starts) with the RNF on yaw and the LQI on
+depth, together."""
 
 
 def assert_metrics_equal(graph: dict, offline: dict) -> None:

@@ -329,7 +329,7 @@ def test_too_fine_a_grid_is_refused() -> None:
 
 def test_schema_lists_every_kind_with_common_parameters_and_defaults() -> None:
     kinds = signal_kinds()
-    assert list(kinds) == ["sine", "random", "step", "square", "chirp", "csv"]
+    assert list(kinds) == ["sine", "random", "step", "square", "chirp", "csv", "mission"]
     for params in kinds.values():
         assert params["offset"].default == 0.0 and params["start"].default == 0.0
     assert kinds["random"]["zeta"].default == 1.0 and kinds["random"]["dt"].default == 0.01
@@ -338,8 +338,37 @@ def test_schema_lists_every_kind_with_common_parameters_and_defaults() -> None:
 
 def test_every_listed_parameter_is_accepted(csv_file: Path) -> None:
     values = {"path": str(csv_file), "period": 4.0, "frequency_hz": None, "seed": 1, "duration": 10.0}
+    mission = csv_file.with_suffix(".yaml")
+    mission.write_text("legs:\n- {duration: 5.0, heading: 0.5, depth: 2.0}\n")
     for kind, params in signal_kinds().items():
         spec = {"kind": kind}
         for name, param in params.items():
             spec[name] = values.get(name, param.default if not param.required else 1.0)
+        if kind == "mission":
+            spec["path"] = str(mission)
         make_signal(spec, DURATION, 0)
+
+
+def test_a_mission_holds_each_leg_for_its_duration_then_the_last(tmp_path: Path) -> None:
+    sig = make_signal({"kind": "mission", "legs": [[10.0, 0.0], [20.0, 1.5708], [5.0, -1.0]]}, 60.0, 0)
+    t = np.array([0.0, 9.99, 10.0, 29.99, 30.0, 34.99, 35.0, 59.0])
+    np.testing.assert_array_equal(sig.value(t), [0.0, 0.0, 1.5708, 1.5708, -1.0, -1.0, -1.0, -1.0])
+    assert sig.bound == 1.5708 and math.isinf(sig.rate_bound)
+    f = tmp_path / "m.yaml"
+    f.write_text("legs:\n- {duration: 4, heading: 0.2, depth: 5}\n- {duration: 4, heading: 0.4, depth: 15}\n")
+    depth = make_signal({"kind": "mission", "path": str(f), "field": "depth"}, 10.0, 0)
+    heading = make_signal({"kind": "mission", "path": str(f)}, 10.0, 0)
+    assert depth.value(5.0) == 15.0 and heading.value(1.0) == 0.2
+
+
+@pytest.mark.parametrize("spec, match", [
+    ({"kind": "mission"}, "exactly one of 'legs'"),
+    ({"kind": "mission", "legs": []}, "non-empty list"),
+    ({"kind": "mission", "legs": [[0.0, 1.0]]}, r"legs\[0\]\[0\]: must be a finite number > 0"),
+    ({"kind": "mission", "legs": [[1.0, float("nan")]]}, r"legs\[0\]\[1\]"),
+    ({"kind": "mission", "legs": [[1.0]]}, r"legs\[0\]: must be \[duration"),
+    ({"kind": "mission", "path": "/nonexistent/m.yaml"}, "mission file not found"),
+])
+def test_bad_missions_are_named(spec, match) -> None:
+    with pytest.raises(ValueError, match=match):
+        make_signal(spec, 10.0, 0)

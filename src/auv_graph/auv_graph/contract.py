@@ -89,6 +89,13 @@ def publish_order(channel: str, kind: str = "") -> tuple[str, ...]:
     return first + tuple(p for p in STATE_PARTS if p not in first)
 
 
+def absolute_reference(spec: Mapping) -> bool:
+    """A reference the vehicle flies from where it is (a heading in NED, a depth below the
+    surface), shaped by the controller's governor: a mission, or a spec marked ``absolute``.
+    Every other reference is the paper's: a deviation around the start, as given."""
+    return spec.get("kind") == "mission" or spec.get("absolute") is True
+
+
 def reference_topic(channel: str) -> str:
     return f"reference/{channel}"
 

@@ -26,6 +26,8 @@ SERIES = ("t", "ref", "y", "y_true", "in_range", "u", "fin", "yaw", "pitch", "de
 metrics score; in_range: 1 where the channel's plane was inside the linear range."""
 TRACK = ("north", "east")
 """Vehicle mode's track over ground [m, NED], measured, beside the channels' series."""
+VEHICLE_SHARED = ("t", "yaw", "pitch", "depth", "rudder", "stern")
+"""Series a vehicle-mode run holds once (the measurements), not once per channel."""
 
 
 @dataclass
@@ -51,7 +53,8 @@ class VehicleResult:
     """A vehicle-mode run: one channel's RunResult per channel over the same steps, and the track.
 
     ``metrics`` holds the run's header and one metrics block per channel under ``channels``;
-    ``series`` the channels' series as ``<channel>.<name>`` beside ``t``, ``north``, ``east``.
+    ``series`` the channels' own series as ``<channel>.<name>`` beside the shared measurements
+    (:data:`VEHICLE_SHARED`) and the track (``north``, ``east``).
     """
 
     scenario: Scenario
@@ -72,9 +75,9 @@ class VehicleResult:
     @property
     def series(self) -> dict[str, np.ndarray]:
         first = next(iter(self.channels.values()))
-        out = {"t": first.series["t"], **self.track}
+        out = {k: first.series[k] for k in VEHICLE_SHARED} | self.track
         for ch, r in self.channels.items():
-            out.update({f"{ch}.{k}": v for k, v in r.series.items() if k != "t"})
+            out.update({f"{ch}.{k}": v for k, v in r.series.items() if k not in VEHICLE_SHARED})
         return out
 
     def save(self, out: Path) -> None:

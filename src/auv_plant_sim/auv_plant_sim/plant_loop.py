@@ -26,7 +26,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auv_graph.contract import NEUTRAL, fin_index, finite, grid_index, measurements, true_output
+from auv_graph.contract import (
+    NEUTRAL,
+    absolute_reference,
+    fin_index,
+    finite,
+    grid_index,
+    measurements,
+    true_output,
+)
 from auv_graph.metrics import in_linear_range
 from auv_graph.reference_buffer import ReferenceBuffer
 from auv_graph.run_record import SERIES, TRACK, RunResult, VehicleResult, run_metrics
@@ -73,12 +81,18 @@ class Sample:
 
 
 class RunLog:
-    """The offline loop's series, filled step by step from the graph."""
+    """The offline loop's series, filled step by step from the graph.
+
+    An absolute (shaped) reference's ``ref`` is the governor's, from controller/status (what
+    the controller was asked to track, and what the metrics score against); ``ref_cmd`` is
+    the commanded setpoint from the reference topic.
+    """
 
     def __init__(self, scn: Scenario, hold_reference: bool) -> None:
         self.scn, self.hold = scn, hold_reference
+        self.shaped = absolute_reference(scn.reference)
         n = scn.steps
-        self.rec = {k: np.full(n, np.nan) for k in SERIES}
+        self.rec = {k: np.full(n, np.nan) for k in SERIES + (("ref_cmd",) if self.shaped else ())}
         self.grid = np.zeros(n, dtype=np.int64)
         self.refs = ReferenceBuffer(keep=n + scn.preview_steps + 1)
         self.status: dict[int, dict[str, float]] = {}
@@ -113,8 +127,12 @@ class RunLog:
         series = {key: v[:last].copy() for key, v in self.rec.items()}
         counts = dict.fromkeys(COUNTED_STATUS, 0.0)
         for i, g in enumerate(self.grid[:last].tolist()):
-            series["ref"][i] = self._reference(g)
             st = self.status.get(g, {})
+            if self.shaped:
+                series["ref_cmd"][i] = self._reference(g)
+                series["ref"][i] = st.get("ref", math.nan)
+            else:
+                series["ref"][i] = self._reference(g)
             series["nn_pred_err"][i] = st.get("nn_pred_err", math.nan)
             for key in COUNTED_STATUS:
                 counts[key] += st.get(key, 0.0)

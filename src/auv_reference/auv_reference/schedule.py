@@ -11,12 +11,13 @@ import numpy as np
 
 from auv_graph.scenario import Scenario, ScenarioError
 from auv_reference.signals import Signal, make_signal
+from auv_reference.spec import with_channel
 
 
 def make_reference(scn: Scenario) -> Signal:
     """The scenario's reference signal."""
     try:
-        return make_signal(scn.reference, scn.duration, scn.seed)
+        return make_signal(with_channel(scn.reference, scn.channel), scn.duration, scn.seed)
     except ValueError as exc:
         raise ScenarioError(f"reference: {exc}") from None
 

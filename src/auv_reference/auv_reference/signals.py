@@ -20,15 +20,18 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
 from numpy.typing import ArrayLike
 from scipy.signal import cont2discrete, lfilter, ss2tf
 
-from auv_reference.spec import Param, parse_spec, signal_kinds
+from auv_graph.schema import ConfigError
+from auv_reference.spec import Param, mission_legs, parse_spec, signal_kinds
 
 __all__ = [
     "Chirp",
     "FilteredRandom",
     "FilteredSquare",
+    "Mission",
     "Param",
     "PiecewiseLinear",
     "Signal",
@@ -374,6 +377,54 @@ def _chirp(p: dict[str, Any], duration: float, seed: int, base_dir: str | Path |
     )
 
 
+class Mission(Signal):
+    """Legs of setpoints: ``values[i]`` from the sum of the earlier durations on, for ``durations[i]``;
+    the last value holds after the last leg. Sharp edges (``rate_bound`` inf): a mission's
+    setpoints are shaped by the controller's reference governor, from the vehicle's state."""
+
+    def __init__(self, *, durations: ArrayLike, values: ArrayLike, offset: float = 0.0,
+                 start: float = 0.0) -> None:
+        self.ends = np.cumsum(np.asarray(durations, dtype=float))
+        self.values = np.asarray(values, dtype=float)
+        bound = float(np.max(np.abs(self.values)))
+        super().__init__(offset=offset, start=start, bound=bound, rate_bound=math.inf)
+
+    def _shape(self, tau: np.ndarray) -> np.ndarray:
+        i = np.searchsorted(self.ends, tau, side="right")
+        return self.values[np.minimum(i, self.values.size - 1)]
+
+
+def load_mission(path: str | Path, field: str) -> list[tuple[float, float]]:
+    """A mission file's legs as (duration, setpoint of ``field``): YAML ``legs: [{duration, heading, depth}]``."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"mission file not found: {path}")
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: not valid YAML: {exc}") from None
+    legs = doc.get("legs") if isinstance(doc, dict) else None
+    if not isinstance(legs, list) or not legs:
+        raise ConfigError(f"{path}: legs: must be a non-empty list of {{duration, heading, depth}}")
+    bad = [i for i, leg in enumerate(legs) if not (isinstance(leg, dict) and "duration" in leg and field in leg)]
+    if bad:
+        raise ConfigError(f"{path}: legs[{bad[0]}]: must be a mapping with 'duration' and '{field}', "
+                          f"got {legs[bad[0]]!r}")
+    return mission_legs([[leg["duration"], leg[field]] for leg in legs], f"{path}: legs({field})")
+
+
+def _mission(p: dict[str, Any], duration: float, seed: int, base_dir: str | Path | None) -> Signal:
+    if p["legs"] is not None:
+        legs = mission_legs(p["legs"], "reference.legs")
+    else:
+        path = Path(p["path"])
+        if base_dir is not None and not path.is_absolute():
+            path = Path(base_dir) / path
+        legs = load_mission(path, p["field"] or "heading")
+    return Mission(durations=[d for d, _ in legs], values=[v for _, v in legs], offset=p["offset"],
+                   start=p["start"])
+
+
 def _csv(p: dict[str, Any], duration: float, seed: int, base_dir: str | Path | None) -> Signal:
     path = Path(p["path"])
     if base_dir is not None and not path.is_absolute():
@@ -389,4 +440,5 @@ _BUILDERS: dict[str, Callable[[dict[str, Any], float, int, str | Path | None], S
     "square": _square,
     "chirp": _chirp,
     "csv": _csv,
+    "mission": _mission,
 }

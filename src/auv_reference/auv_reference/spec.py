@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from auv_graph.contract import absolute_reference as is_absolute
 from auv_graph.schema import REQUIRED, ConfigError, Field, Section, integer, number
 
 
@@ -28,6 +29,8 @@ def Param(default: Any, rule: str, doc: str) -> Field:
 _COMMON: dict[str, Field] = {
     "offset": Param(0.0, "finite", "value before start, and the centre of the signal [rad or m]"),
     "start": Param(0.0, "finite", "time the signal begins [s]; kind-specific times count from here"),
+    "absolute": Field("bool", False, "yaw and depth only: the values are a heading in NED [rad] or a depth "
+                      "below the surface [m, >= 0], shaped from where the vehicle is (always so for a mission)"),
 }
 
 _PREFILTER = {
@@ -69,7 +72,17 @@ _KINDS: dict[str, dict[str, Field]] = {
     "csv": {
         "path": Param(REQUIRED, "path", "CSV file with columns time,value (a header line is allowed)"),
     },
+    "mission": {
+        "legs": Field("any", None, "the legs inline: a list of [duration [s], setpoint [rad or m]]"),
+        "path": Param(None, "path", "a mission file (legs: a list of {duration, heading, depth}); give this "
+                      "or legs"),
+        "field": Field("choice", None, "the mission file's column this channel follows (default: heading "
+                       "for yaw, depth for depth)", choices=("heading", "depth"), nullable=True),
+    },
 }
+ABSOLUTE_CHANNELS = ("yaw", "depth")
+"""The channels whose references can be absolute (shaped from the vehicle's state)."""
+MISSION_FIELD = {"yaw": "heading", "depth": "depth"}
 
 
 def signal_kinds() -> dict[str, dict[str, Field]]:
@@ -106,11 +119,53 @@ def _check_together(kind: str, p: dict[str, Any], where: str) -> None:
             raise ConfigError(f"{where}: random 'dt' ({p['dt']}) must be <= 'hold_min' ({p['hold_min']})")
     if kind == "square" and p["omega_n"] is not None and p["dt"] > p["period"] / 2:
         raise ConfigError(f"{where}: square 'dt' ({p['dt']}) must be <= 'period' / 2 ({p['period'] / 2})")
+    if kind == "mission" and (p["legs"] is None) == (p["path"] is None):
+        raise ConfigError(f"{where}: mission: give exactly one of 'legs' (inline) or 'path' (a mission file)")
+    if kind == "mission" and p["legs"] is not None:
+        mission_legs(p["legs"], f"{where}.legs")
+
+
+def mission_legs(legs: Any, where: str) -> list[tuple[float, float]]:
+    """Inline legs checked: a non-empty list of [duration > 0 [s], finite setpoint]."""
+    if not isinstance(legs, list) or not legs:
+        raise ConfigError(f"{where}: must be a non-empty list of [duration, setpoint], got {legs!r}")
+    out = []
+    for i, leg in enumerate(legs):
+        if not (isinstance(leg, list | tuple) and len(leg) == 2):
+            raise ConfigError(f"{where}[{i}]: must be [duration [s], setpoint], got {leg!r}")
+        duration = number(REQUIRED, "leg duration", "s", lo=0.0, lo_open=True).check(leg[0], f"{where}[{i}][0]")
+        value = number(REQUIRED, "setpoint").check(leg[1], f"{where}[{i}][1]")
+        out.append((duration, value))
+    return out
+
+
+def with_channel(spec: Mapping[str, Any], channel: str) -> dict[str, Any]:
+    """The spec with a mission file's column defaulted from the channel (heading for yaw, depth for depth)."""
+    out = dict(spec)
+    if out.get("kind") == "mission" and out.get("path") is not None and out.get("field") is None:
+        out["field"] = MISSION_FIELD.get(channel, "heading")
+    return out
 
 
 def check_reference(value: Any, path: str = "reference", header: Mapping[str, Any] | None = None) -> None:
-    """The scenario's ``reference`` section, as every entry point checks it."""
+    """The scenario's ``reference`` section, as every entry point checks it: its kind's
+    parameters, and for an absolute reference its channel (yaw or depth) and, on depth, no
+    setpoint above the surface."""
     parse_spec(value, path)
+    channel = (header or {}).get("channel")
+    if not is_absolute(value) or channel is None:
+        return
+    if channel not in ABSOLUTE_CHANNELS:
+        raise ConfigError(f"{path}: an absolute reference (or a mission) is for "
+                          f"{' or '.join(ABSOLUTE_CHANNELS)}, not {channel}")
+    if channel == "depth":
+        from auv_reference.signals import make_signal
+
+        sig = make_signal(with_channel(value, channel), float((header or {}).get("duration", 600.0)), 0)
+        lowest = sig.offset + float(sig.values.min()) if value.get("kind") == "mission" else sig.offset - sig.bound
+        if lowest < 0.0:
+            raise ConfigError(f"{path}: an absolute depth reference reaches {lowest:g} m, above the surface; "
+                              "depths are metres below it (>= 0)")
 
 
 SECTIONS = {"reference": check_reference}

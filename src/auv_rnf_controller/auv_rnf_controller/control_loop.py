@@ -18,6 +18,11 @@ Rules (docs/interfaces.md says the same to driver authors):
 * No valid measurement for ``timeout`` seconds: the safe command (fins neutral) is held
   until measurements return. A measurement left waiting for its reference window that
   long is answered with the last valid command and counted.
+* An absolute reference (a mission; :func:`auv_graph.contract.absolute_reference`) is
+  shaped by the :class:`~auv_rnf_controller.governor.Governor` from the output measured
+  at the loop's first step, and the controller works in deviations from that output (its
+  datum), the coordinates every design and network of the stack was made in. A driver may
+  wrap its heading to [−π, π): every controller wraps its heading errors (``channel_error``).
 * Vehicle mode (:class:`VehicleLoop`): each channel has its own loop with the rules above;
   a measurement set is answered once every channel has answered it, with the steering
   channel's rudder and the dive channel's stern planes in one command.
@@ -31,11 +36,21 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from auv_graph.contract import NEUTRAL, Measurements, fin_command, grid_index, measurement_parts, step_ns
+from auv_graph.contract import (
+    NEUTRAL,
+    Measurements,
+    absolute_reference,
+    fin_command,
+    grid_index,
+    measurement_parts,
+    step_ns,
+)
 from auv_graph.reference_buffer import ReferenceBuffer
 from auv_graph.scenario import Scenario, ScenarioError
 from auv_rnf_controller.base import Controller, Observation
 from auv_rnf_controller.factory import make_controller
+from auv_rnf_controller.governor import Governor
+from auv_vehicles.capacity import capacity
 
 
 def make_scenario_controller(scn: Scenario) -> Controller:
@@ -120,8 +135,10 @@ class ControlLoop:
     """
 
     def __init__(self, controller: Controller, channel: str, dt: float, dt_ns: int, preview: int,
-                 strict: bool, kind: str, timeout: float) -> None:
+                 strict: bool, kind: str, timeout: float, governor: Governor | None = None) -> None:
         self.ctrl, self.channel, self.dt, self.dt_ns = controller, channel, dt, dt_ns
+        self.governor = governor
+        self.datum = 0.0
         self.preview, self.strict, self.timeout = preview, strict, timeout
         self.assembler = MeasurementAssembler(measurement_parts(channel, kind))
         self.refs = ReferenceBuffer()
@@ -187,13 +204,36 @@ class ControlLoop:
     def _step(self, stamp_ns: int, window: list[float], meas: Measurements,
               true_state: dict | None) -> Answer:
         k = grid_index(stamp_ns, self.dt_ns)
+        extra = {}
+        if self.governor is not None:
+            commanded = window
+            window, meas, true_state = self._shaped(k, window, meas, true_state)
+            extra = {"ref_cmd": float(commanded[0])}
         out = self.ctrl.step(observation(k, self.dt, window, meas, true_state))
-        self.core_status = {**out.status, "u": out.u, "ref": float(window[0])}
+        ref = float(window[0]) if self.governor is None else float(window[0]) + self.datum
+        self.core_status = {**out.status, "u": out.u, "ref": ref, **extra}
         if math.isfinite(out.u):
             self.last_cmd = fin_command(self.channel, out.u)
         else:
             self.counts["rejected_commands"] += 1
         return self._answer(stamp_ns)
+
+    def _shaped(self, k: int, commanded: list[float], meas: Measurements, true_state: dict | None
+                ) -> tuple[list[float], Measurements, dict | None]:
+        """The governor's window and the measurement, both relative to the datum (see the module docstring)."""
+        gov, yaw = self.governor, self.channel == "yaw"
+        y = meas.output(self.channel)
+        if not gov.started:
+            gov.start(k, y)
+            self.datum = y
+        shaped = gov.window(k, commanded)
+        meas = meas._replace(**{"yaw" if yaw else "depth": y - self.datum})
+        if true_state is not None:
+            plane = "steer" if yaw else "dive"
+            x = true_state[plane].copy()
+            x[2] -= self.datum  # ψ of [v, r, ψ], z of [q, θ, z]
+            true_state = {**true_state, plane: x}
+        return [v - self.datum for v in shaped], meas, true_state
 
     def _answer(self, stamp_ns: int | None) -> Answer:
         if stamp_ns is not None:
@@ -313,6 +353,15 @@ class VehicleLoop:
         return self._status({ch: lp.status() for ch, lp in self.loops.items()})
 
 
+def make_governor(scn: Scenario) -> Governor | None:
+    """The governor of a one-channel scenario with an absolute reference (None otherwise), its
+    limits the design model's capacity (:func:`auv_vehicles.capacity.capacity`)."""
+    if not absolute_reference(scn.reference):
+        return None
+    rate, accel = capacity(scn.design_params()).limits(scn.channel)
+    return Governor(rate, accel, scn.control_dt, angular=scn.channel == "yaw")
+
+
 def make_loop(scn: Scenario, strict: bool, timeout: float, controller: Controller | None = None
               ) -> ControlLoop | VehicleLoop:
     """The scenario's control loop: one channel's, or a vehicle's (one loop per channel)."""
@@ -321,7 +370,7 @@ def make_loop(scn: Scenario, strict: bool, timeout: float, controller: Controlle
         ctrl.reset()
         dt_ns = step_ns(sub.control_dt)
         return ControlLoop(ctrl, sub.channel, sub.control_dt, dt_ns, sub.preview_steps, strict=strict,
-                           kind=str(sub.controller.get("kind", "")), timeout=timeout)
+                           kind=str(sub.controller.get("kind", "")), timeout=timeout, governor=make_governor(sub))
 
     if not scn.vehicle_mode:
         return one(scn, controller)

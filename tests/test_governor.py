@@ -1,0 +1,122 @@
+"""The reference governor and the vehicle capacity it takes its limits from.
+
+Checked against closed forms (the trapezoidal rate profile's arrival time) and against
+python-control (the steady turn and pitch per unit fin as the models' DC gains), not
+against the code's own formulas.
+"""
+
+from __future__ import annotations
+
+import math
+
+import control
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from auv_rnf_controller.base import wrap_angle as wrap
+from auv_rnf_controller.governor import Governor
+from auv_vehicles.capacity import FIN_SHARE, PITCH_MAX, capacity
+from auv_vehicles.models import dive_model, steering_model
+from auv_vehicles.params import load_params
+
+DT = 0.05
+
+
+def shaped(gov: Governor, target: float, steps: int, preview: int = 0) -> np.ndarray:
+    return np.array([gov.window(k, [target] * (preview + 1))[0] for k in range(steps)])
+
+
+def test_a_step_follows_the_trapezoid_and_arrives_without_overshoot():
+    rate, accel, size = 0.1, 0.02, 1.0
+    gov = Governor(rate, accel, DT, angular=False)
+    gov.start(0, 0.0)
+    s = shaped(gov, size, 2000)
+    v = np.diff(np.concatenate([[0.0], s])) / DT
+    assert np.max(np.abs(v)) <= rate + 1e-12
+    assert np.max(np.abs(np.diff(v))) <= accel * DT + 1e-12
+    assert s.max() <= size + accel * DT**2 and abs(s[-1] - size) < 1e-9
+    arrival = DT * (np.argmax(np.abs(s - size) < 1e-6) + 1)
+    closed_form = size / rate + rate / accel  # accelerate, cruise at the rate limit, brake
+    assert arrival == pytest.approx(closed_form, abs=0.3)
+
+
+def test_a_short_step_is_a_triangle_that_never_reaches_the_rate_limit():
+    rate, accel, size = 1.0, 0.1, 0.4  # size < rate²/accel: no cruise
+    gov = Governor(rate, accel, DT, angular=False)
+    gov.start(0, 0.0)
+    s = shaped(gov, size, 1000)
+    v = np.diff(np.concatenate([[0.0], s])) / DT
+    assert v.max() == pytest.approx(math.sqrt(accel * size), rel=0.05)
+    arrival = DT * (np.argmax(np.abs(s - size) < 1e-6) + 1)
+    assert arrival == pytest.approx(2 * math.sqrt(size / accel), abs=0.3)
+
+
+def test_headings_take_the_short_way_round_and_stay_continuous():
+    gov = Governor(0.2, 0.1, DT, angular=True)
+    gov.start(0, math.radians(170.0))
+    s = shaped(gov, math.radians(-170.0), 400)
+    assert np.all(np.diff(s) >= -0.1 * DT**2)  # turning to starboard, through 180°
+    assert s[-1] == pytest.approx(math.radians(190.0), abs=1e-9)
+    assert wrap(s[-1]) == pytest.approx(math.radians(-170.0), abs=1e-9)
+
+
+def test_a_window_is_the_same_whenever_it_is_asked_for():
+    a, b = Governor(0.1, 0.05, DT, angular=False), Governor(0.1, 0.05, DT, angular=False)
+    a.start(0, 2.0)
+    b.start(0, 2.0)
+    cmds = [5.0] * 40 + [1.0] * 80
+    full = [a.window(k, cmds[k:k + 11])[0] for k in range(100)]
+    late = b.window(0, cmds[0:11])
+    for k in range(1, 100):
+        late = b.window(k, cmds[k:k + 11])
+        assert late[0] == full[k]
+    assert late == [a.window(99, cmds[99:110])[i] for i in range(11)]
+
+
+@settings(max_examples=40, deadline=None)
+@given(start=st.floats(-50, 50), target=st.floats(-50, 50), rate=st.floats(0.01, 2.0), accel=st.floats(0.005, 1.0))
+def test_the_shaped_reference_never_leaves_the_segment_between_start_and_target(start, target, rate, accel):
+    gov = Governor(rate, accel, DT, angular=False)
+    gov.start(0, start)
+    s = shaped(gov, target, 300)
+    lo, hi = min(start, target), max(start, target)
+    slack = accel * DT * DT + 1e-9
+    assert np.all(s >= lo - slack) and np.all(s <= hi + slack)
+
+
+@pytest.mark.parametrize("bad", [(0.0, 1.0, DT), (1.0, -1.0, DT), (1.0, 1.0, 0.0), (math.inf, 1.0, DT)])
+def test_bad_limits_are_refused(bad):
+    with pytest.raises(ValueError, match="governor limits"):
+        Governor(*bad, angular=False)
+
+
+def test_a_window_before_start_is_an_error():
+    with pytest.raises(RuntimeError, match="start"):
+        Governor(0.1, 0.1, DT, angular=False).window(0, [1.0])
+
+
+@pytest.mark.parametrize("name", ["paper", "remus100"])
+def test_capacity_is_the_steady_turn_and_pitch_on_half_the_fins(name):
+    p = load_params(name)
+    cap = capacity(p)
+    steer = steering_model(p)
+    sway_yaw = control.ss(steer.A[:2, :2], steer.B[:2].reshape(2, 1), [[0.0, 1.0]], [[0.0]])
+    turn_per_rad = abs(float(control.dcgain(sway_yaw)))
+    assert cap.turn_rate == pytest.approx(turn_per_rad * FIN_SHARE * p.fins.max_angle, rel=1e-9)
+    dive = dive_model(p)
+    pitch_plane = control.ss(dive.A[:2, :2], dive.B[:2].reshape(2, 1), [[0.0, 1.0]], [[0.0]])
+    pitch = min(abs(float(control.dcgain(pitch_plane))) * FIN_SHARE * p.fins.max_angle, PITCH_MAX)
+    assert cap.depth_rate == pytest.approx(p["u0"] * pitch, rel=1e-9)
+    slowest = 1.0 / min(abs(pole.real) for pole in control.poles(sway_yaw))
+    assert cap.turn_accel == pytest.approx(cap.turn_rate / (2 * slowest), rel=1e-9)
+    assert cap.limits("yaw") == (cap.turn_rate, cap.turn_accel)
+    with pytest.raises(ValueError, match="only yaw and depth"):
+        cap.limits("pitch")
+
+
+def test_capacity_numbers_for_the_paper_vehicle_are_what_docs_say():
+    cap = capacity(load_params("paper"))
+    assert math.degrees(cap.turn_rate) == pytest.approx(4.07, abs=0.01)
+    assert cap.depth_rate == pytest.approx(0.451, abs=0.001)
