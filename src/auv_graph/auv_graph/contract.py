@@ -44,6 +44,14 @@ TRUE_OUTPUT = {"rudder": "rudder", "yaw": "psi", "pitch": "theta", "depth": "z"}
 def true_output(channel: str, true_state) -> float:
     """A channel's noise-free output from a true state in :data:`TRUE_STATE_NAMES` order."""
     return float(true_state[TRUE_STATE_NAMES.index(TRUE_OUTPUT[channel])])
+PART_TOPICS = {"attitude": ATTITUDE, "depth": DEPTH, "fins": FINS, "true_state": TRUE_STATE}
+"""The topic of each measurement part."""
+STATUS_STATES = ("waiting", "running", "degraded", "fault")
+"""controller/status ``state``: waiting (for its first complete measurement set or its
+reference), running, degraded (running, with a warning: a measurement rate off the control
+rate, a QoS mismatch), fault (no valid measurement: fins neutral); ``reason`` says why."""
+RATE_TOLERANCE = 0.10
+"""Measurement sets arriving more than this fraction off the control period are a warning."""
 STATE_PARTS = ("attitude", "depth", "fins")
 """The parts of a measurement set, one topic each (ATTITUDE, DEPTH, FINS)."""
 CHANNEL_PARTS = {"rudder": ("fins",), "yaw": ("attitude",), "pitch": ("attitude",),

@@ -27,7 +27,7 @@ from rclpy.exceptions import (
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSPolicyKind, QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 
 from auv_graph.contract import MODES, split_ns
@@ -222,6 +222,17 @@ def parse_status(msg: DiagnosticArray) -> dict[str, float | str]:
     return out
 
 
+def _incompatible(topic: str, report: Callable[[str, str], None]) -> Callable[[Any], None]:
+    """A QoS-incompatibility event handler that names the topic and the policy that did not match."""
+    def callback(info: Any) -> None:
+        try:
+            policy = QoSPolicyKind(info.last_policy_kind).name.lower()
+        except ValueError:
+            policy = str(info.last_policy_kind)
+        report(topic, policy)
+    return callback
+
+
 class GraphNode(Node):
     """A graph node: declares its parameters, and ``finished`` carries its exit code."""
 
@@ -231,20 +242,26 @@ class GraphNode(Node):
         self.sections = sections
         self.p = declare(self, COMMON + params)
 
-    def step_publisher(self, msg_type: Any, topic: str, qos: QoSProfile = PUBLISH_QOS) -> Any:
+    def step_publisher(self, msg_type: Any, topic: str, qos: QoSProfile = PUBLISH_QOS,
+                       on_incompatible: Callable[[str, str], None] | None = None) -> Any:
         """A publisher for a topic that carries a message every control step.
 
         Without rclpy's default QoS-event handlers: each is a waitable that the executor
         adds to every wait, ~8 µs apiece per wake-up, which is most of a lockstep step's
-        budget. The low-rate reference topic keeps them (and so its QoS-mismatch warnings).
+        budget. ``on_incompatible(topic, policy)`` is the one handler a node may ask for:
+        a subscriber whose QoS cannot match this publisher's.
         """
-        events = PublisherEventCallbacks(use_default_callbacks=False)
+        cb = None if on_incompatible is None else _incompatible(topic, on_incompatible)
+        events = PublisherEventCallbacks(incompatible_qos=cb, use_default_callbacks=False)
         return self.create_publisher(msg_type, topic, qos, event_callbacks=events)
 
     def step_subscription(self, msg_type: Any, topic: str, callback: Callable[[Any], None],
-                          qos: QoSProfile = STATE_QOS) -> Any:
-        """A subscription to a per-step topic, without the default QoS-event handlers."""
-        events = SubscriptionEventCallbacks(use_default_callbacks=False)
+                          qos: QoSProfile = STATE_QOS,
+                          on_incompatible: Callable[[str, str], None] | None = None) -> Any:
+        """A subscription to a per-step topic, without the default QoS-event handlers (but
+        ``on_incompatible``, as for :meth:`step_publisher`)."""
+        cb = None if on_incompatible is None else _incompatible(topic, on_incompatible)
+        events = SubscriptionEventCallbacks(incompatible_qos=cb, use_default_callbacks=False)
         return self.create_subscription(msg_type, topic, callback, qos, event_callbacks=events)
 
     def missing_subscribers(self, publishers: Sequence[Any]) -> list[str]:

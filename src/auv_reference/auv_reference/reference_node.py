@@ -7,6 +7,10 @@ header.stamp = t_j) up to ``preview_steps + lead_steps`` control steps before t_
 always more than ``preview_steps`` before, so the controller holds r(t_k) … r(t_k+P) when
 measurement k arrives. Samples go out in batches of about ``lead_steps``. The topic is
 transient-local: a late subscriber gets the samples ahead of now.
+
+Realtime: r(0) is held until the loop is ready (the controller's first ``cmd/fins``), so
+the reference's t = 0 is the loop's, whatever the order and gaps of the nodes' starts; the
+node exits 0 once the run's time has passed.
 """
 
 from __future__ import annotations
@@ -17,8 +21,8 @@ from geometry_msgs.msg import PointStamped, Vector3Stamped
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from auv_graph.contract import (
-    ATTITUDE,
     CLOCK,
+    COMMAND,
     FRAME_NED,
     MAX_LEAD,
     grid_index,
@@ -46,6 +50,11 @@ PARAMS = (
 )
 
 
+END_GRACE_S = 2.0
+"""Realtime: wall seconds past the last sample's time before the node exits 0 (the
+controller ends the run a second after its duration; this outlives it)."""
+
+
 class ReferenceNode(GraphNode):
     def __init__(self) -> None:
         super().__init__("reference", PARAMS, SECTIONS)
@@ -68,26 +77,28 @@ class ReferenceNode(GraphNode):
                                    f"{ahead} steps ahead on {self.pubs[-1].topic_name}")
         self.schedule = self.schedules[0]
         # Lockstep time starts at 0. Realtime: r(0) is held (published ahead like any sample)
-        # until the loop's first measurement comes; the signal's t = 0 is the first step not
-        # yet held, so whatever the order and gaps of the nodes' starts, it starts from r(0).
+        # until the controller's first command; the signal's t = 0 is the first step not yet
+        # held, so whatever the order and gaps of the nodes' starts, it starts from r(0).
         self.started = self.lockstep
+        self.end_grace = int(round(END_GRACE_S / scn.control_dt))
         self.await_subscriber_nodes(self.pubs)
         if self.lockstep:
             self.publish_due(0)
             self.clock_sub = self.step_subscription(ClockMsg, CLOCK, self.on_clock, CLOCK_QOS)
         else:
             self.publish([sch.hold(self._now_index()) for sch in self.schedules])
-            self.start_sub = self.step_subscription(Vector3Stamped, ATTITUDE, self.on_measurement)
+            self.start_sub = self.step_subscription(Vector3Stamped, COMMAND, self.on_command)
             self.timer = self.create_timer(scn.control_dt, self.on_timer)
 
-    def on_measurement(self, msg: Vector3Stamped) -> None:
-        """Realtime: the loop runs; the reference moves from the first step not yet held."""
+    def on_command(self, msg: Vector3Stamped) -> None:
+        """Realtime: the loop is ready (a measurement came and the controller answered it); the
+        reference moves from the first step not yet held."""
         if self.started:
             return
         self.started = True
         for sch in self.schedules:
             sch.start()
-        self.get_logger().info(f"loop running (first measurement at {stamp_ns(msg) * 1e-9:.2f} s): the "
+        self.get_logger().info(f"loop running (first command at {stamp_ns(msg) * 1e-9:.2f} s): the "
                                f"reference moves from {self.schedule.epoch * self.dt_ns * 1e-9:.2f} s")
         self.publish_due(self.schedule.epoch)
 
@@ -100,7 +111,11 @@ class ReferenceNode(GraphNode):
 
     def on_timer(self) -> None:
         if self.started:
-            self.publish_due(self._now_index())
+            now = self._now_index()
+            self.publish_due(now)
+            if now > self.schedule.epoch + self.schedule.values.size + self.end_grace:
+                self.get_logger().info("run complete: every sample published and its time passed; exiting")
+                self.finish(0)
         else:
             self.publish([sch.hold(self._now_index()) for sch in self.schedules])
 

@@ -38,11 +38,14 @@ import numpy as np
 
 from auv_graph.contract import (
     NEUTRAL,
+    PART_TOPICS,
+    RATE_TOLERANCE,
     Measurements,
     absolute_reference,
     fin_command,
     grid_index,
     measurement_parts,
+    reference_topic,
     step_ns,
 )
 from auv_graph.reference_buffer import ReferenceBuffer
@@ -74,6 +77,8 @@ PENDING_LIMIT = 64
 """Incomplete measurement sets (stamps) kept before the oldest is dropped."""
 
 WAITING, RUNNING, TIMEOUT = "waiting", "running", "measurement-timeout"
+RATE_WINDOW = 40
+"""Complete measurement sets whose median interval is compared with the control period (realtime)."""
 
 
 @dataclass
@@ -152,6 +157,8 @@ class ControlLoop:
         self.core_status: dict[str, float] = {}
         self.events: list[str] = []
         self.last_answer: Answer | None = None
+        self.warnings: dict[str, str] = {}
+        self.set_times: list[float] = []
 
     @property
     def has_reference(self) -> bool:
@@ -196,6 +203,25 @@ class ControlLoop:
         if self.state == TIMEOUT:
             self.events.append(f"measurements back after {now - self.last_valid:.2f} s; control resumed")
         self.last_valid, self.state = now, RUNNING
+        if not self.strict:
+            self._check_rate(now)
+
+    def _check_rate(self, now: float) -> None:
+        """Realtime: the median interval of the last RATE_WINDOW sets against the control period."""
+        self.set_times.append(now)
+        if len(self.set_times) < RATE_WINDOW:
+            return
+        interval = float(np.median(np.diff(self.set_times)))
+        self.set_times.clear()
+        if abs(interval / self.dt - 1.0) > RATE_TOLERANCE:
+            self.warn("rate", f"measurement sets arrive every {interval:.4f} s, the control period is "
+                      f"{self.dt:g} s ({100 * (interval / self.dt - 1):+.0f} %): the designs assume the period")
+
+    def warn(self, key: str, reason: str) -> None:
+        """A condition that degrades the run: said once in the log and kept in the status."""
+        if key not in self.warnings:
+            self.warnings[key] = reason
+            self.events.append(f"degraded: {reason}")
 
     def _window(self, stamp_ns: int) -> list[float] | None:
         k = grid_index(stamp_ns, self.dt_ns)
@@ -277,12 +303,28 @@ class ControlLoop:
         return events
 
     def status(self) -> dict[str, float | str]:
-        """The controller/status record: mode, the core's status and the guard counters."""
-        return {"mode": self.state, **self.core_status, **{k: float(v) for k, v in self.counts.items()}}
+        """The controller/status record: mode, state and reason, the core's status and the guard counters."""
+        state, reason = self.state_reason()
+        return {"mode": self.state, "state": state, "reason": reason, **self.core_status,
+                **{k: float(v) for k, v in self.counts.items()}}
+
+    def state_reason(self) -> tuple[str, str]:
+        """:data:`auv_graph.contract.STATUS_STATES` state, and why."""
+        if self.state == TIMEOUT:
+            return "fault", f"no valid measurement for {self.timeout:g} s: fins neutral"
+        if self.state == WAITING:
+            if not self.has_reference:
+                return "waiting", f"waiting for {reference_topic(self.channel)}"
+            return "waiting", "waiting for a complete measurement set: " + ", ".join(
+                PART_TOPICS[p] for p in self.assembler.parts)
+        if self.warnings:
+            return "degraded", "; ".join(self.warnings.values())
+        return "running", ""
 
 
 MODE_RANK = (RUNNING, WAITING, TIMEOUT)
-"""A vehicle's mode is its worst channel's, in this order."""
+STATE_RANK = ("running", "degraded", "waiting", "fault")
+"""A vehicle's mode and state are its worst channel's, in these orders."""
 
 
 class VehicleLoop:
@@ -332,8 +374,14 @@ class VehicleLoop:
 
     def _status(self, by_channel: dict[str, dict]) -> dict[str, float | str]:
         mode = max((st.get("mode", WAITING) for st in by_channel.values()), key=MODE_RANK.index)
-        return {"mode": mode, **{f"{ch}.{k}": v for ch, st in by_channel.items() for k, v in st.items()
-                                 if k != "mode"}}
+        state = max((st.get("state", "waiting") for st in by_channel.values()), key=STATE_RANK.index)
+        reason = "; ".join(f"{ch}: {st['reason']}" for ch, st in by_channel.items() if st.get("reason"))
+        return {"mode": mode, "state": state, "reason": reason,
+                **{f"{ch}.{k}": v for ch, st in by_channel.items() for k, v in st.items()
+                   if k not in ("mode", "state", "reason")}}
+
+    def warn(self, key: str, reason: str) -> None:
+        next(iter(self.loops.values())).warn(key, reason)
 
     def poll(self, now: float) -> list[Answer]:
         out, hold = [], False

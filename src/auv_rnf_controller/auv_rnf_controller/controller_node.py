@@ -10,7 +10,10 @@ parts); publishes ``cmd/fins``, stamped like the
 measurement it answers, and ``controller/status`` (diagnostic_msgs/DiagnosticArray) with
 each command. With no valid measurement for ``measurement_timeout`` wall seconds it holds
 the fins neutral, says so on the status and in the log, and recovers when measurements
-return.
+return. It publishes ``controller/status`` at the control rate from its start (state waiting,
+running, degraded or fault, with the reason), warns once of a measurement rate off the
+control rate or a QoS mismatch on any of its topics, and in realtime ends the run
+``duration`` after its first command (fins neutral, exit 0).
 
 It needs no clock (the step comes from the stamps, the watchdog runs on wall time), so
 it does not follow /clock: a neutral hold sent in lockstep carries a wall-clock stamp,
@@ -19,6 +22,7 @@ which a lockstep plant never takes for the answer to one of its steps.
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from collections.abc import Callable
@@ -30,13 +34,10 @@ from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
 
 from auv_graph.contract import (
-    ATTITUDE,
     COMMAND,
-    DEPTH,
-    FINS,
     FRAME_BODY,
+    PART_TOPICS,
     STATUS,
-    TRUE_STATE,
     grid_index,
     reference_depth,
     reference_topic,
@@ -61,6 +62,12 @@ PARAMS = (
     Param("measurement_timeout", 0.5, "wall seconds without a valid measurement before the fins are held "
           "neutral (also the longest a measurement waits for its reference window)", lo=0.01, hi=60.0),
 )
+EXIT_GRACE_S = 1.0
+"""Realtime: wall seconds past the scenario's duration (from the loop's first command) before
+the controller sends fins neutral and exits 0, so a driver's last measurements are answered."""
+TOPICS = {"attitude": (Vector3Stamped, vector_values), "depth": (PointStamped, point_values),
+          "fins": (Vector3Stamped, vector_values), "true_state": (JointState, joint_positions)}
+"""Message type and value reader of each measurement part (topics: contract.PART_TOPICS)."""
 
 
 class ControllerNode(GraphNode):
@@ -71,29 +78,31 @@ class ControllerNode(GraphNode):
         self.kind = "+".join(dict.fromkeys(scn.kinds().values()))
         self.dt_ns = step_ns(scn.control_dt)
         self.loop = make_loop(scn, strict=self.lockstep, timeout=self.p["measurement_timeout"])
-        self.pub_cmd = self.step_publisher(Vector3Stamped, COMMAND)
-        self.pub_status = self.step_publisher(DiagnosticArray, STATUS)
+        self.pub_cmd = self.step_publisher(Vector3Stamped, COMMAND, on_incompatible=self.on_incompatible)
+        self.pub_status = self.step_publisher(DiagnosticArray, STATUS, on_incompatible=self.on_incompatible)
         # Measurements only once a recorder (if asked for) takes every command and status.
         self.await_subscriber_nodes([self.pub_cmd, self.pub_status])
         self.channel = scn.channel
         self.measuring = False
+        self.last_status = -math.inf
+        self.run_started = math.nan
         for ch in scn.channels:
             self.create_subscription(PointStamped, reference_topic(ch), self._on_reference(ch),
                                      reference_qos(reference_depth(scn.preview_steps)))
-        period = min(self.p["measurement_timeout"] / 2, 0.1)
-        self.create_timer(period, self.watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(min(self.p["measurement_timeout"] / 2, 0.1), self.watchdog, clock=steady)
+        self.create_timer(scn.control_dt, self.heartbeat, clock=steady)
+        needs = [reference_topic(ch) for ch in scn.channels] + [PART_TOPICS[p] for p in scn.measurement_parts()]
         self.get_logger().info(f"{self.kind} on {scn.channel} at {scn.control_dt:g} s, preview "
-                               f"{scn.preview_steps} steps, {self.p['mode']}")
+                               f"{scn.preview_steps} steps, {self.p['mode']}; needs {', '.join(needs)}")
 
     def _subscribe_measurements(self) -> None:
         """Listen to the measurements once a reference sample is in: a plant starts when the
         controller listens, so the loop never runs with a controller that has no reference."""
-        topics = {"attitude": (Vector3Stamped, ATTITUDE, vector_values), "depth": (PointStamped, DEPTH, point_values),
-                  "fins": (Vector3Stamped, FINS, vector_values),
-                  "true_state": (JointState, TRUE_STATE, joint_positions)}
         for part in self.scn.measurement_parts():
-            msg_type, topic, values = topics[part]
-            self.step_subscription(msg_type, topic, self._part(part, values))
+            msg_type, values = TOPICS[part]
+            self.step_subscription(msg_type, PART_TOPICS[part], self._part(part, values),
+                                   on_incompatible=self.on_incompatible)
         self.measuring = True
         self.get_logger().info("reference in: listening to the measurements")
 
@@ -109,8 +118,27 @@ class ControllerNode(GraphNode):
                 self._subscribe_measurements()
         return callback
 
+    def on_incompatible(self, topic: str, policy: str) -> None:
+        """A peer whose QoS cannot match ours (docs/interfaces.md gives the contract's): a warning, once."""
+        self.loop.warn(f"qos {topic}", f"QoS mismatch on {topic}: a peer's {policy} policy is incompatible "
+                       "with the contract's (docs/interfaces.md, QoS)")
+        self.log_events()
+
     def watchdog(self) -> None:
-        self.publish(self.loop.poll(time.monotonic()))
+        now = time.monotonic()
+        self.publish(self.loop.poll(now))
+        if not self.lockstep and now - self.run_started > self.scn.duration + EXIT_GRACE_S:
+            self.pub_cmd.publish(vector3(self.get_clock().now().nanoseconds, FRAME_BODY, 0.0, 0.0))
+            self.get_logger().info(f"run complete ({self.scn.duration:g} s from the first command): fins "
+                                   "neutral, exiting")
+            self.finish(0)
+
+    def heartbeat(self) -> None:
+        """controller/status at the control rate from the start, also while no command goes out."""
+        if time.monotonic() - self.last_status >= self.scn.control_dt:
+            ns = self.get_clock().now().nanoseconds
+            self.pub_status.publish(status_array(ns, self.get_fully_qualified_name(), self.kind, self.loop.status()))
+            self.last_status = time.monotonic()
 
     def publish(self, answers: list[Answer]) -> None:
         """Each answer's command, then its status (the command first: it is what the plant waits for)."""
@@ -118,6 +146,13 @@ class ControllerNode(GraphNode):
             ns = self.get_clock().now().nanoseconds if a.stamp_ns is None else a.stamp_ns
             self.pub_cmd.publish(vector3(ns, FRAME_BODY, *a.fins))
             self.pub_status.publish(status_array(ns, self.get_fully_qualified_name(), self.kind, a.status))
+            if a.stamp_ns is not None and math.isnan(self.run_started):
+                self.run_started = time.monotonic()
+        if answers:
+            self.last_status = time.monotonic()
+        self.log_events()
+
+    def log_events(self) -> None:
         for event in self.loop.take_events():
             self.get_logger().warning(event)
 
