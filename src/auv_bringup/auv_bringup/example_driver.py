@@ -1,13 +1,22 @@
 """A minimal vehicle driver: the skeleton of what replaces ``plant_sim`` on a real AUV.
 
-It shows the whole contract of docs/interfaces.md in code: every control period it
-publishes attitude, depth and measured fin angles with one shared stamp; it applies each
-finite ``cmd/fins`` it gets; and with no valid command for ``COMMAND_TIMEOUT`` it puts the
-fins amidships itself. Replace :class:`FakeHardware` with your vehicle's I/O.
+It shows the whole contract of docs/interfaces.md in code: every control period (the
+scenario's ``sample_times.control``, parameter ``control_period``) it publishes attitude,
+depth and measured fin angles with one shared stamp, on the contract's topics and QoS
+(:mod:`auv_graph.contract`, ``auv_graph.ros_io.STATE_QOS``); it applies each finite
+``cmd/fins`` it gets; with no valid command for ``command_timeout`` it puts the fins
+amidships itself. A sign map (parameters ``sign_*``, ±1) turns the vehicle's own
+conventions into the contract's (NED, FRD, yaw clockwise from north, pitch nose up,
+depth down, fin signs as in ``auv_vehicles.models``) and back for the fins.
 
-    python -m auv_bringup.example_driver --ros-args -r __ns:=/auv
+Replace :class:`FirstOrderVehicle` with your vehicle's I/O. As shipped it is a trivial
+model to close the loop with: a first-order yaw rate (Nomoto, gain ``K`` and time constant
+``T``) and a depth that follows the stern planes the same way.
 
-then start the reference and controller nodes (realtime) on the same scenario.
+    python -m auv_bringup.example_driver --ros-args -r __ns:=/auv -p control_period:=0.05
+
+then start the reference and controller nodes (realtime) on the same scenario, or
+``auv launch SCENARIO --mode realtime --no-sim``.
 """
 
 from __future__ import annotations
@@ -21,71 +30,92 @@ import rclpy
 from geometry_msgs.msg import PointStamped, Vector3Stamped
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-CONTROL_DT = 0.05  # s: must be the scenario's sample_times.control
-COMMAND_TIMEOUT = 0.5  # s
-NEUTRAL = (0.0, 0.0)  # rad: rudder, stern planes amidships
-QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                 durability=DurabilityPolicy.VOLATILE)
+from auv_graph.contract import ATTITUDE, COMMAND, DEPTH, FINS, FRAME_BODY, FRAME_NED, NEUTRAL
+from auv_graph.ros_io import STATE_QOS
+
+SIGNS = ("roll", "pitch", "yaw", "depth", "rudder", "stern")
+"""The quantities the sign map covers: +1 where the vehicle's convention is the contract's."""
 
 
 @dataclass
 class Reading:
-    """One sensor sample, in the contract's units and frames (rad, m; NED, FRD)."""
+    """One sensor sample in the vehicle's own conventions (the sign map makes them the contract's)."""
 
     roll: float
-    pitch: float  # nose up +
-    yaw: float  # heading, clockwise from north seen from above +
+    pitch: float
+    yaw: float
     north: float
     east: float
-    depth: float  # down +
-    rudder: float  # measured fin angles, signs as in auv_vehicles.models
+    depth: float
+    rudder: float
     stern: float
 
 
-class FakeHardware:
-    """Stands in for the vehicle: the fins go where they are told, nothing else moves."""
+class FirstOrderVehicle:
+    """A stand-in vehicle: yaw rate r' = (−K·δr − r)/T (a positive rudder turns the bow to
+    port, as in the ``paper`` set) and the depth rate w' = (K_z·δs − w)/T (a positive stern
+    plane dives); the fins go where they are told."""
 
-    def __init__(self) -> None:
+    def __init__(self, K: float = 0.3, T: float = 2.0, K_z: float = 0.5, depth: float = 5.0) -> None:
+        self.K, self.T, self.K_z = K, T, K_z
+        self.yaw = self.r = self.w = 0.0
+        self.depth = depth
         self.fins = NEUTRAL
 
+    def advance(self, dt: float) -> None:
+        rudder, stern = self.fins
+        self.r += dt * (-self.K * rudder - self.r) / self.T
+        self.w += dt * (self.K_z * stern - self.w) / self.T
+        self.yaw += dt * self.r
+        self.depth += dt * self.w
+
     def read(self) -> Reading:
-        return Reading(0.0, 0.0, 0.0, 0.0, 0.0, 5.0, *self.fins)
+        return Reading(0.0, 0.0, self.yaw, 0.0, 0.0, self.depth, *self.fins)
 
     def set_fins(self, rudder: float, stern: float) -> None:
         self.fins = (rudder, stern)
 
 
 class ExampleDriver(Node):
-    def __init__(self, hardware: FakeHardware) -> None:
+    """The driver node; without a ``vehicle`` it drives the stand-in model, whose Nomoto gain is
+    parameter ``model_K`` (a negative one is a vehicle whose rudder sign is the contract's opposite)."""
+
+    def __init__(self, vehicle: FirstOrderVehicle | None = None) -> None:
         super().__init__("vehicle_driver")
-        self.hw = hardware
-        self.pub_attitude = self.create_publisher(Vector3Stamped, "state/attitude", QOS)
-        self.pub_depth = self.create_publisher(PointStamped, "state/depth", QOS)
-        self.pub_fins = self.create_publisher(Vector3Stamped, "state/fins", QOS)
-        self.create_subscription(Vector3Stamped, "cmd/fins", self.on_command, QOS)
+        self.vehicle = vehicle or FirstOrderVehicle(K=self.declare_parameter("model_K", 0.3).value)
+        self.dt = self.declare_parameter("control_period", 0.05).value
+        self.timeout = self.declare_parameter("command_timeout", 0.5).value
+        self.sign = {k: float(self.declare_parameter(f"sign_{k}", 1.0).value) for k in SIGNS}
+        if not (0.0 < self.dt <= 10.0) or any(s not in (-1.0, 1.0) for s in self.sign.values()):
+            raise ValueError(f"control_period must be in (0, 10] s and every sign_* ±1, got {self.dt}, {self.sign}")
+        self.pub_attitude = self.create_publisher(Vector3Stamped, ATTITUDE, STATE_QOS)
+        self.pub_depth = self.create_publisher(PointStamped, DEPTH, STATE_QOS)
+        self.pub_fins = self.create_publisher(Vector3Stamped, FINS, STATE_QOS)
+        self.create_subscription(Vector3Stamped, COMMAND, self.on_command, STATE_QOS)
         self.last_command = -math.inf
         self.neutral = True
-        self.create_timer(CONTROL_DT, self.sample)
+        self.commands = 0
+        self.create_timer(self.dt, self.sample)
 
     def sample(self) -> None:
         """Publish one measurement set; all three messages carry the same stamp."""
-        if not self.neutral and time.monotonic() - self.last_command > COMMAND_TIMEOUT:
-            self.get_logger().warning(f"no command for {COMMAND_TIMEOUT} s: fins neutral")
-            self.hw.set_fins(*NEUTRAL)
+        if not self.neutral and time.monotonic() - self.last_command > self.timeout:
+            self.get_logger().warning(f"no command for {self.timeout} s: fins neutral")
+            self.vehicle.set_fins(*NEUTRAL)
             self.neutral = True
-        r = self.hw.read()
+        self.vehicle.advance(self.dt)
+        r, s = self.vehicle.read(), self.sign
         stamp = self.get_clock().now().to_msg()
         att = Vector3Stamped()
-        att.header.stamp, att.header.frame_id = stamp, "ned"
-        att.vector.x, att.vector.y, att.vector.z = r.roll, r.pitch, r.yaw
+        att.header.stamp, att.header.frame_id = stamp, FRAME_NED
+        att.vector.x, att.vector.y, att.vector.z = s["roll"] * r.roll, s["pitch"] * r.pitch, s["yaw"] * r.yaw
         pos = PointStamped()
-        pos.header.stamp, pos.header.frame_id = stamp, "ned"
-        pos.point.x, pos.point.y, pos.point.z = r.north, r.east, r.depth
+        pos.header.stamp, pos.header.frame_id = stamp, FRAME_NED
+        pos.point.x, pos.point.y, pos.point.z = r.north, r.east, s["depth"] * r.depth
         fins = Vector3Stamped()
-        fins.header.stamp, fins.header.frame_id = stamp, "base_link_frd"
-        fins.vector.x, fins.vector.y = r.rudder, r.stern
+        fins.header.stamp, fins.header.frame_id = stamp, FRAME_BODY
+        fins.vector.x, fins.vector.y = s["rudder"] * r.rudder, s["stern"] * r.stern
         self.pub_attitude.publish(att)
         self.pub_depth.publish(pos)
         self.pub_fins.publish(fins)
@@ -96,16 +126,22 @@ class ExampleDriver(Node):
         if not (math.isfinite(rudder) and math.isfinite(stern)):
             self.get_logger().error("non-finite fin command ignored")
             return
-        self.hw.set_fins(rudder, stern)
+        self.vehicle.set_fins(self.sign["rudder"] * rudder, self.sign["stern"] * stern)
         self.last_command, self.neutral = time.monotonic(), False
+        self.commands += 1
+        if self.commands == 1:
+            self.get_logger().info("first command applied")
 
 
 def main(args: list[str] | None = None) -> int:
     rclpy.init(args=args)
     try:
-        rclpy.spin(ExampleDriver(FakeHardware()))
+        rclpy.spin(ExampleDriver())
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except ValueError as exc:
+        rclpy.logging.get_logger("vehicle_driver").error(f"cannot start: {exc}")
+        return 2
     finally:
         rclpy.try_shutdown()
     return 0

@@ -23,6 +23,9 @@ def add_launch_commands(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--params-file", action="append", default=[], metavar="FILE",
                    help="extra ROS params file for every node, after the mode's defaults (repeatable)")
     p.add_argument("--record", metavar="DIR", help="also run `recorder -o DIR --all` (if installed)")
+    p.add_argument("--no-sim", action="store_true",
+                   help="leave the simulator out: a vehicle's driver serves state/* and takes cmd/fins "
+                   "(realtime only; the run ends after the scenario's duration)")
     p.add_argument("--shutdown-timeout", type=float, default=5.0, metavar="S",
                    help="seconds a node gets to exit after SIGINT (default 5)")
     p.set_defaults(func=_launch)
@@ -40,5 +43,6 @@ def _launch(args: argparse.Namespace) -> int:
     opts = GraphOptions(
         scenario=Path(args.scenario), mode=args.mode, duration=args.duration, seed=args.seed,
         out=Path(args.out) if args.out else None, namespace=args.namespace,
-        params_files=[Path(f) for f in args.params_file], record=Path(args.record) if args.record else None)
+        params_files=[Path(f) for f in args.params_file], record=Path(args.record) if args.record else None,
+        sim=not args.no_sim)
     return launch_graph(opts, domain_id=args.domain_id, shutdown_timeout=args.shutdown_timeout)

@@ -4,8 +4,9 @@ Each node (reference, controller, plant_sim, and a recorder if asked) is its own
 started with ``--ros-args`` (namespace, the mode's params file from ``config/``, any extra
 params files, then ``-p`` overrides). Their log lines come out prefixed with the node's
 name. Ctrl-C (SIGINT) or SIGTERM is passed on to every node. The run ends when the plant
-has finished the scenario (exit 0); if any node dies before that, the whole graph is torn
-down with a message naming it and a non-zero exit.
+has finished the scenario (exit 0); with ``--no-sim`` (a vehicle's driver instead of the
+simulator, realtime only) when the controller has run the scenario's duration. If any node
+dies before that, the whole graph is torn down with a message naming it and a non-zero exit.
 
 Children get their own session (so a terminal's Ctrl-C reaches them once, through the
 launcher) and the parent-death signal SIGTERM (so a launcher that is killed outright
@@ -66,6 +67,14 @@ class GraphOptions:
     record: Path | None = None
     extra: dict[str, list[str]] = field(default_factory=dict)
     """More ``--ros-args`` items per node name (for tests and benchmarks)."""
+    sim: bool = True
+    """False (``--no-sim``): no plant_sim; a vehicle's driver serves the state topics, and
+    the run ends when the controller has run the scenario's duration (realtime only)."""
+
+    @property
+    def last(self) -> str:
+        """The node whose exit 0 ends the run: the plant, or the controller without one."""
+        return PLANT if self.sim else "controller"
 
 
 def find_executable(package: str, exe: str) -> str | None:
@@ -89,6 +98,8 @@ def node_specs(opts: GraphOptions) -> list[NodeSpec]:
     # lockstep run (faster than the recorder's discovery) loses nothing.
     wait = ["-p", f"wait_for_subscriber_nodes:=[{specs[0].name}]"] if specs else []
     for package, exe in NODES:
+        if exe == PLANT and not opts.sim:
+            continue
         path = find_executable(package, exe)
         if path is None:
             raise LaunchError(f"executable '{exe}' of {package} not found (run `make setup`)")
@@ -186,16 +197,17 @@ def child_env(domain_id: int | None) -> dict[str, str]:
     return env
 
 
-def supervise(graph: Graph, stop_requested: Callable[[], bool], shutdown_timeout: float) -> int:
-    """Wait for the plant to finish or a node to die; tear down; the launcher's exit code."""
+def supervise(graph: Graph, stop_requested: Callable[[], bool], shutdown_timeout: float,
+              last: str = PLANT) -> int:
+    """Wait for ``last`` to finish or a node to die; tear down; the launcher's exit code."""
     while True:
         if stop_requested():
             graph.say("launch", "interrupted: stopping the graph")
             graph.stop(shutdown_timeout)
             return EXIT_INTERRUPTED
         ended = graph.exited()
-        if ended.get(PLANT) == 0:
-            graph.say("launch", f"{PLANT} finished the scenario: stopping the graph")
+        if ended.get(last) == 0:
+            graph.say("launch", f"{last} finished the scenario: stopping the graph")
             graph.stop(shutdown_timeout)
             return 0
         if ended:
@@ -215,6 +227,10 @@ def run_graph(opts: GraphOptions, domain_id: int | None = None, shutdown_timeout
     if not (CONFIG_DIR / f"{opts.mode}.yaml").is_file():
         print(f"auv launch: unknown mode '{opts.mode}'; allowed: lockstep, realtime", file=sys.stderr)
         return EXIT_USAGE
+    if not opts.sim and opts.mode != "realtime":
+        print("auv launch: --no-sim needs --mode realtime (lockstep time comes from the simulator's /clock)",
+              file=sys.stderr)
+        return EXIT_USAGE
     try:
         specs = node_specs(opts)
     except LaunchError as exc:
@@ -223,7 +239,7 @@ def run_graph(opts: GraphOptions, domain_id: int | None = None, shutdown_timeout
     graph = Graph(specs, child_env(domain_id), out)
     try:
         graph.start()
-        return supervise(graph, stop_requested, shutdown_timeout)
+        return supervise(graph, stop_requested, shutdown_timeout, opts.last)
     finally:
         graph.stop(shutdown_timeout)
 

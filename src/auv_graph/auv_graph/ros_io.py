@@ -251,7 +251,7 @@ class GraphNode(Node):
         budget. ``on_incompatible(topic, policy)`` is the one handler a node may ask for:
         a subscriber whose QoS cannot match this publisher's.
         """
-        cb = None if on_incompatible is None else _incompatible(topic, on_incompatible)
+        cb = None if on_incompatible is None else _incompatible(self.resolve_topic_name(topic), on_incompatible)
         events = PublisherEventCallbacks(incompatible_qos=cb, use_default_callbacks=False)
         return self.create_publisher(msg_type, topic, qos, event_callbacks=events)
 
@@ -260,7 +260,7 @@ class GraphNode(Node):
                           on_incompatible: Callable[[str, str], None] | None = None) -> Any:
         """A subscription to a per-step topic, without the default QoS-event handlers (but
         ``on_incompatible``, as for :meth:`step_publisher`)."""
-        cb = None if on_incompatible is None else _incompatible(topic, on_incompatible)
+        cb = None if on_incompatible is None else _incompatible(self.resolve_topic_name(topic), on_incompatible)
         events = SubscriptionEventCallbacks(incompatible_qos=cb, use_default_callbacks=False)
         return self.create_subscription(msg_type, topic, callback, qos, event_callbacks=events)
 
