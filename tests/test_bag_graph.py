@@ -89,3 +89,32 @@ def test_bag_complete_and_decodes_with_rosbags(recorded):
     for topic in STEP_TOPICS:
         assert counts.get(topic, 0) >= scn.steps, (topic, counts)
     assert counts[f"/auv/reference/{scn.channel}"] == scn.steps + scn.preview_steps + 1
+
+
+def test_a_vehicle_mission_bag_gives_each_channels_metrics_and_a_report(tmp_path):
+    """Vehicle mode: the report rebuilds both channels from the bag (the shaped references from
+    controller/status), equal to the plant's per-channel metrics and the offline run's."""
+    from auv_experiments.report import load_run, write_report
+
+    doc = {"channel": ["yaw", "depth"],
+           "reference": {"yaw": {"kind": "mission", "legs": [[10.0, 0.0], [20.0, 0.5]]},
+                         "depth": {"kind": "mission", "legs": [[15.0, 3.0], [15.0, 6.0]]}},
+           "controller": {"yaw": {"kind": "pid-tuned-ff"}, "depth": {"kind": "lqi"}},
+           "initial": {"psi": 0.1, "z": 1.0}}
+    scn_path = scenario(tmp_path, "vehicle", **doc)
+    out = launch_recorded(tmp_path, 65, scn_path)
+    plant = json.loads((out / "metrics.json").read_text())
+    offline = run(load_scenario(scn_path)).metrics
+    runs = load_run(out)
+    assert [r["channel"] for r in runs] == ["yaw", "depth"]
+    for r in runs:
+        ch = r["channel"]
+        assert r["series"]["t"].size == load_scenario(scn_path).steps
+        assert r["series"]["ref_cmd"][0] == (0.0 if ch == "yaw" else 3.0) and r["series"]["ref"][0] != r[
+            "series"]["ref_cmd"][0]
+        for key in METRICS:
+            assert r["metrics"][key] == pytest.approx(plant["channels"][ch][key], rel=1e-9, abs=1e-12), (ch, key)
+            assert r["metrics"][key] == pytest.approx(offline["channels"][ch][key], rel=1e-9, abs=1e-12), (ch, key)
+    files = write_report(tmp_path / "report", runs)
+    text = files["markdown"].read_text()
+    assert "yaw" in text and "depth" in text and len(list((tmp_path / "report" / "figures").glob("*.png"))) == 2

@@ -297,3 +297,24 @@ def test_a_fin_at_99_9_percent_of_its_limit_counts_as_saturated():
     t = _grid(10.0)
     fin = np.where(t < 5.0, 0.999 * 0.4, math.nextafter(0.999 * 0.4, 0.0))
     assert _run("pitch", 0 * t, 0 * t, fin)["saturation_fraction"] == pytest.approx(0.5)
+
+
+def test_step_response_band_heading_steps_and_a_response_that_never_settles():
+    from auv_graph.metrics import step_response
+
+    t = _grid(60.0)
+    tau = 4.0
+    ref = np.where(t >= 5.0, 1.0, 0.0)
+    y = np.where(t >= 5.0, 1.0 - np.exp(-(t - 5.0) / tau), 0.0)
+    five = step_response(t, ref, y, band=0.05)
+    assert tau * math.log(20.0) - DT < five["settling_time"] <= tau * math.log(20.0) + 1e-9  # closed form
+    # A heading step from 170° to −170° is +20° the short way; the response crosses ±180°.
+    a0, a1 = math.radians(170.0), math.radians(-170.0)
+    ref_h = np.where(t >= 5.0, a1, a0)
+    y_h = a0 + math.radians(20.0) * np.where(t >= 5.0, 1.0 - np.exp(-(t - 5.0) / tau), 0.0)
+    y_h = (y_h + math.pi) % (2 * math.pi) - math.pi  # as a driver reports it
+    h = step_response(t, ref_h, y_h, band=0.05, angular=True)
+    assert h["overshoot_pct"] == 0.0 and h["settling_time"] == pytest.approx(five["settling_time"], abs=DT)
+    assert compute_metrics("yaw", t, ref_h, y_h, 0 * t, 0 * t, 0.4, 0.0)["overshoot_pct"] == 0.0
+    slow = step_response(t, ref, np.where(t >= 5.0, 0.5, 0.0))
+    assert slow["overshoot_pct"] == 0.0 and math.isnan(slow["settling_time"])

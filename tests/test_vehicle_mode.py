@@ -160,3 +160,29 @@ def test_a_one_channel_mission_is_shaped_too():
     assert r.metrics["stable"] and "ref_cmd" in r.series
     assert r.series["ref"][0] == pytest.approx(-0.5, abs=0.01) and r.series["y_true"][-1] == pytest.approx(1.5708,
                                                                                                         abs=0.02)
+
+
+@pytest.mark.parametrize("kind", ["rnf", "lqi"])
+def test_each_channel_flies_as_alone_because_the_paper_planes_are_decoupled(kind):
+    """The paper's linear steering and dive-plane models share no state and each draws its own
+    disturbance stream, so vehicle mode must give each channel's one-channel numbers exactly
+    (a vehicle loop that mixed the channels' commands, references or guards would not)."""
+    from auv_experiments.suite import scenario_for
+    from auv_experiments.vehicle_study import combined_scenario
+
+    both = run(combined_scenario("random", kind, 2, duration=120.0))
+    for ch in ("yaw", "depth"):
+        alone = run(scenario_for(ch, "random", {"kind": kind}, 2, duration=120.0))
+        assert both.metrics["channels"][ch]["rmse"] == alone.metrics["rmse"]
+        np.testing.assert_array_equal(both.series[f"{ch}.u"], alone.series["u"])
+
+
+def test_the_step_study_measures_a_shaped_step_against_its_command():
+    from auv_experiments.vehicle_study import format_steps, measure_step, step_scenario
+
+    row = measure_step(step_scenario("yaw", math.radians(90.0), "lqi", 1))
+    assert row["stable"] and row["size"] == pytest.approx(math.radians(90.0))
+    cap = capacity(load_params("paper"))
+    assert row["settling_time"] > math.radians(90.0) / cap.turn_rate  # it cannot turn faster than the governor
+    assert row["overshoot_pct"] < 5.0
+    assert "| heading 90° | lqi | 1/1 |" in format_steps([row])

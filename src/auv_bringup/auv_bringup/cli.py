@@ -39,8 +39,14 @@ def _simulate(args: argparse.Namespace) -> int:
     res = closed_loop.run(scn)
     res.save(out)
     m = res.metrics
-    print(f"{scn.name}: rmse={m['rmse']:.5g} stable={m['stable']} fin_rate_rms={m['fin_rate_rms']:.4g} rad/s "
-          f"saturation={m['saturation_fraction']:.3f} ({time.perf_counter() - t0:.2f} s) -> {out}")
+    for ch, b in m.get("channels", {scn.channel: m}).items():
+        print(f"{scn.name} {ch}: rmse={b['rmse']:.5g} stable={b['stable']} fin_rate_rms={b['fin_rate_rms']:.4g} "
+              f"rad/s saturation={b['saturation_fraction']:.3f}")
+    if scn.vehicle_mode and {"yaw", "depth"} <= set(scn.channels) and "yaw.ref_cmd" in res.series:
+        from auv_experiments.figures import mission_figure
+
+        print(f"figure: {mission_figure(res.series, out / 'mission.png', scn.name)}")
+    print(f"{scn.name}: stable={m['stable']} ({time.perf_counter() - t0:.2f} s) -> {out}")
     return 0
 
 
@@ -168,6 +174,25 @@ def _factors(args: argparse.Namespace) -> int:
     return 0
 
 
+def _vehicle_study(args: argparse.Namespace) -> int:
+    from auv_experiments import vehicle_study as vs
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    seeds = tuple(int(s) for s in args.seeds.split(",")) if args.seeds else vs.SEEDS
+    t0 = time.perf_counter()
+    doc, text = {}, []
+    if args.part in ("steps", "all"):
+        doc["steps"] = vs.run_steps(seeds=seeds, jobs=args.jobs, progress=not args.quiet)
+        text += ["## Shaped steps (paper set, suite disturbances)", "", vs.format_steps(doc["steps"]), ""]
+    if args.part in ("combined", "all"):
+        doc["combined"] = vs.run_combined(seeds=seeds, jobs=args.jobs, progress=not args.quiet)
+        text += ["## Yaw and depth together against each alone", "", vs.format_combined(doc["combined"]), ""]
+    _write_study(out / "vehicle", doc, text)
+    print(f"vehicle study: {time.perf_counter() - t0:.0f} s -> {out}")
+    return 0
+
+
 def _write_study(stem: Path, doc: dict, text: list[str]) -> None:
     stem.with_suffix(".json").write_text(json.dumps(doc, indent=1, default=float))
     stem.with_suffix(".md").write_text("\n".join(text))
@@ -243,6 +268,14 @@ def build_parser() -> argparse.ArgumentParser:
     fa.add_argument("--quiet", action="store_true", help="no progress bar")
     fa.set_defaults(func=_factors)
 
+    vs = sub.add_parser("vehicle-study", help="heading and depth together: shaped steps per controller, and "
+                        "each channel's RMSE together against alone")
+    vs.add_argument("--out", required=True, help="directory for vehicle.json and vehicle.md")
+    vs.add_argument("--part", choices=("steps", "combined", "all"), default="all")
+    vs.add_argument("--seeds", help="comma-separated seeds (default 1,2,3,4,5)")
+    vs.add_argument("--jobs", type=int, help="worker processes (default: the cores)")
+    vs.add_argument("--quiet", action="store_true", help="no progress bar")
+    vs.set_defaults(func=_vehicle_study)
     tr = sub.add_parser("train", help="pre-train the RNF network from closed-loop excitation")
     tr.add_argument("scenario", nargs="?", help="an rnf scenario (its settings, channel, seed, disturbance)")
     tr.add_argument("--out", help="weights file (.npz)")

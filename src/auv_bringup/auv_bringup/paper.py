@@ -131,7 +131,7 @@ def run_paper(out: Path, full: bool, seeds: Sequence[int], duration: float, jobs
                                 duration=suite.DURATION)
     rows = [{"source": "offline", **r} for r in suite.run_many(offline, jobs=None, progress=True)]
     t_offline = time.perf_counter() - t0 - t_graph
-    graph_runs = [load_run(out / "runs" / s.name) for s in scns if s.name not in failed]
+    graph_runs = [run for s in scns if s.name not in failed for run in load_run(out / "runs" / s.name)]
     write_report(out, graph_runs, rows, title=f"AUV paper matrix ({out.name})")
     print(f"graph {t_graph:.0f} s, offline suite {t_offline:.0f} s, total {time.perf_counter() - t0:.0f} s")
     print(suite.format_table(rows))

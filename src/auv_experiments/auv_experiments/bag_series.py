@@ -54,10 +54,16 @@ def _status_value(msg, key: str) -> float:
     return math.nan
 
 
-def series_from_bag(bag: str | Path, channel: str, ns: str = "/auv") -> dict[str, np.ndarray]:
-    """t, ref, y, in_range, u, fin, nn_pred_err and (with sim/true_state) y_true per control step."""
+def series_from_bag(bag: str | Path, channel: str, ns: str = "/auv", status_prefix: str = "",
+                    shaped: bool = False) -> dict[str, np.ndarray]:
+    """t, ref, y, in_range, u, fin, nn_pred_err and (with sim/true_state) y_true per control step.
+
+    ``status_prefix`` is the channel's prefix in a vehicle-mode status (``"yaw."``). A
+    ``shaped`` (absolute) reference's ``ref`` is the governor's, from the status, and
+    ``ref_cmd`` the commanded setpoint from the reference topic, as offline.
+    """
     cols: dict[str, dict[int, float]] = {k: {} for k in ("ref", "y", "u", "fin_meas", "fin_true", "nn",
-                                                            "y_true", "in_range")}
+                                                            "y_true", "in_range", "shaped")}
     ref_topic, cmd_topic = _topic(ns, f"reference/{channel}"), _topic(ns, "cmd/fins")
     axis = _FIN_AXIS[channel]
     for raw, msg in iter_decoded(bag):
@@ -73,7 +79,9 @@ def series_from_bag(bag: str | Path, channel: str, ns: str = "/auv") -> dict[str
             cols["y_true"][stamp] = true_output(channel, x)
             cols["in_range"][stamp] = float(in_linear_range(channel, x))
         elif topic == _topic(ns, "controller/status"):
-            cols["nn"][_stamp(msg)] = _status_value(msg, "nn_pred_err")
+            cols["nn"][_stamp(msg)] = _status_value(msg, f"{status_prefix}nn_pred_err")
+            if shaped:
+                cols["shaped"][_stamp(msg)] = _status_value(msg, f"{status_prefix}ref")
         else:
             if topic == _topic(ns, "state/fins"):
                 cols["fin_meas"][_stamp(msg)] = float(getattr(msg.vector, axis))
@@ -82,10 +90,11 @@ def series_from_bag(bag: str | Path, channel: str, ns: str = "/auv") -> dict[str
                 cols["y"][_stamp(msg)] = y
     fin = cols["fin_true"] or cols["fin_meas"]
     truth = cols["y_true"] or cols["y"]
-    stamps = sorted(set(cols["y"]) & set(cols["ref"]) & set(cols["u"]) & set(fin) & set(truth))
+    stamps = sorted(set(cols["y"]) & set(cols["ref"]) & set(cols["u"]) & set(fin) & set(truth)
+                    & (set(cols["shaped"]) if shaped else set(cols["y"])))
     out = {
         "t": np.array([s * 1e-9 for s in stamps]),
-        "ref": np.array([cols["ref"][s] for s in stamps]),
+        "ref": np.array([(cols["shaped"] if shaped else cols["ref"])[s] for s in stamps]),
         "y": np.array([cols["y"][s] for s in stamps]),
         "in_range": np.array([cols["in_range"].get(s, 1.0) for s in stamps]),
         "u": np.array([cols["u"][s] for s in stamps]),
@@ -94,6 +103,8 @@ def series_from_bag(bag: str | Path, channel: str, ns: str = "/auv") -> dict[str
     }
     if cols["y_true"]:
         out["y_true"] = np.array([truth[s] for s in stamps])
+    if shaped:
+        out["ref_cmd"] = np.array([cols["ref"][s] for s in stamps])
     return out
 
 

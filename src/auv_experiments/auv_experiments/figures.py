@@ -135,3 +135,35 @@ def factor_figure(channel: str, lines: list[tuple], path: Path, marks: dict[str,
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def mission_figure(series: dict, path: Path, title: str = "") -> Path:
+    """A vehicle-mode run: heading and depth against their commanded and shaped references,
+    and the track over ground (north up, east right)."""
+    fig, (ax_h, ax_z, ax_t) = plt.subplots(1, 3, figsize=(15, 4.2))
+    t = series["t"]
+    deg = 180.0 / math.pi
+    ax_h.plot(t, series["yaw.ref_cmd"] * deg, color="grey", lw=0.9, ls=":", label="commanded")
+    ax_h.plot(t, series["yaw.ref"] * deg, **STYLE["ref"] | {"label": "shaped reference"})
+    ax_h.plot(t, series["yaw.y_true"] * deg, **STYLE["y"] | {"label": "heading"})
+    ax_h.set(xlabel="t [s]", ylabel="heading ψ [°] (NED, unwrapped)", title="heading")
+    ax_z.plot(t, series["depth.ref_cmd"], color="grey", lw=0.9, ls=":", label="commanded")
+    ax_z.plot(t, series["depth.ref"], **STYLE["ref"] | {"label": "shaped reference"})
+    ax_z.plot(t, series["depth.y_true"], **STYLE["y"] | {"label": "depth"})
+    ax_z.invert_yaxis()
+    ax_z.set(xlabel="t [s]", ylabel="depth z [m] (down)", title="depth")
+    ax_t.plot(series["east"], series["north"], color="tab:blue", lw=1.2)
+    ax_t.plot(series["east"][:1], series["north"][:1], "o", color="tab:green", label="start")
+    ax_t.plot(series["east"][-1:], series["north"][-1:], "s", color="tab:red", label="end")
+    ax_t.set(xlabel="east [m]", ylabel="north [m]", title="track over ground")
+    ax_t.set_aspect("equal", adjustable="datalim")
+    for ax in (ax_h, ax_z, ax_t):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="best")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

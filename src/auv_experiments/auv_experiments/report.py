@@ -20,6 +20,7 @@ from pathlib import Path
 
 from auv_experiments.bag_series import metrics_from_series, series_from_bag
 from auv_experiments.scenario import Scenario, ScenarioError, graph_scenario
+from auv_graph.contract import absolute_reference
 
 PANEL_ORDER = ("none", "pid-table3", "pid-tuned", "rnf")
 """Panels first in this order (the paper's comparison), then any other controller by name."""
@@ -38,15 +39,21 @@ def find_run(path: Path) -> tuple[Path, Path]:
     return scn, bag
 
 
-def load_run(path: Path, ns: str = "/auv") -> dict:
-    """One recorded run: its identity, series and metrics, all from the bag."""
+def load_run(path: Path, ns: str = "/auv") -> list[dict]:
+    """One recorded run: its identity, series and metrics, all from the bag; a vehicle-mode run
+    is one entry per channel (its name ``<name>.<channel>``), so tables and figures show each."""
     scn_path, bag = find_run(Path(path))
     scn = graph_scenario(str(scn_path))
-    series = series_from_bag(bag, scn.channel, ns)
-    metrics = metrics_from_series(series, scn)
-    metrics["diverged"] = bool(series["t"].size < scn.steps)
-    return {**identity(scn, "graph"), "metrics": metrics, "series": series, "u_max": fin_limit(scn),
-            "path": str(path)}
+    runs = []
+    for ch in scn.channels:
+        sub = scn.sub(ch)
+        prefix = f"{ch}." if scn.vehicle_mode else ""
+        series = series_from_bag(bag, ch, ns, prefix, shaped=absolute_reference(sub.reference))
+        metrics = metrics_from_series(series, sub)
+        metrics["diverged"] = bool(series["t"].size < scn.steps)
+        runs.append({**identity(sub, "graph"), "metrics": metrics, "series": series, "u_max": fin_limit(sub),
+                     "path": str(path)})
+    return runs
 
 
 def identity(scn: Scenario, source: str) -> dict:
@@ -188,4 +195,4 @@ def write_report(out: Path, runs: Sequence[dict], extra_rows: Sequence[dict] = (
 
 def report(paths: Sequence[Path], out: Path, ns: str = "/auv") -> dict[str, Path]:
     """``auv report``: load every run, then write the report."""
-    return write_report(out, [load_run(Path(p), ns) for p in paths])
+    return write_report(out, [run for p in paths for run in load_run(Path(p), ns)])

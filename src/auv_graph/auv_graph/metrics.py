@@ -39,19 +39,33 @@ def tracking_error(channel: str, ref: np.ndarray, y: np.ndarray) -> np.ndarray:
     return (e + np.pi) % (2 * np.pi) - np.pi if channel == "yaw" else e
 
 
-def _step_metrics(t: np.ndarray, ref: np.ndarray, y: np.ndarray) -> dict[str, float]:
-    """Overshoot [%] and 2 % settling time for a single-step reference, else empty."""
+def step_response(t: np.ndarray, ref: np.ndarray, y: np.ndarray, band: float = 0.02,
+                  angular: bool = False) -> dict[str, float]:
+    """Overshoot [%] and settling time [s] of the response ``y`` to a reference with one step
+    (two levels), else empty.
+
+    Overshoot: how far ``y`` goes past the new level, in % of the step; settling time: from
+    the step to the last sample outside ``band`` × the step around the new level (0 if none;
+    NaN if the last sample is outside: not settled). ``angular`` (headings): the step is
+    taken the short way round (wrapped to [−π, π)) and so is each sample's distance from it.
+    """
+    t, ref, y = np.asarray(t, float), np.asarray(ref, float), np.asarray(y, float)
     levels = np.unique(np.round(ref, 12))
     if levels.size != 2:
         return {}
     r0, r1 = ref[0], ref[-1]
-    span = r1 - r0
+    span = (r1 - r0 + np.pi) % (2 * np.pi) - np.pi if angular else r1 - r0
     if span == 0:
         return {}
     k0 = int(np.argmax(ref != r0))
-    after = (y[k0:] - r0) / span
+    moved = y[k0:] - r0
+    if angular:
+        moved = span + (moved - span + np.pi) % (2 * np.pi) - np.pi
+    after = moved / span
     overshoot = max(0.0, float(after.max() - 1.0) * 100.0)
-    outside = np.nonzero(np.abs(after - 1.0) > 0.02)[0]
+    outside = np.nonzero(np.abs(after - 1.0) > band)[0]
+    if outside.size and outside[-1] == after.size - 1:
+        return {"overshoot_pct": overshoot, "settling_time": math.nan}
     settle = float(t[k0 + outside[-1]] - t[k0]) if outside.size else 0.0
     return {"overshoot_pct": overshoot, "settling_time": settle}
 
@@ -123,5 +137,5 @@ def compute_metrics(channel: str, t, ref, y, u, fin, u_max: float, settle_time: 
         p = np.asarray(nn_pred_err, float)[keep]
         p = p[np.isfinite(p)]
         out["nn_pred_rmse"] = float(np.sqrt(np.mean(p**2))) if p.size else math.nan
-    out.update(_step_metrics(t, ref, y))
+    out.update(step_response(t, ref, y, angular=channel == "yaw"))
     return out
