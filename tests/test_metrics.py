@@ -318,3 +318,14 @@ def test_step_response_band_heading_steps_and_a_response_that_never_settles():
     assert compute_metrics("yaw", t, ref_h, y_h, 0 * t, 0 * t, 0.4, 0.0)["overshoot_pct"] == 0.0
     slow = step_response(t, ref, np.where(t >= 5.0, 0.5, 0.0))
     assert slow["overshoot_pct"] == 0.0 and math.isnan(slow["settling_time"])
+
+
+def test_a_180_degree_heading_step_is_measured_on_the_turn_the_vehicle_makes():
+    from auv_graph.metrics import step_response
+
+    t = _grid(60.0)
+    ref = np.where(t >= 5.0, math.pi, 0.0)
+    frac = np.where(t >= 5.0, 1.0 - np.exp(-(t - 5.0) / 4.0), 0.0)
+    for turn in (-math.pi, math.pi):  # to port or to starboard: the same heading at the end
+        m = step_response(t, ref, turn * frac, band=0.05, angular=True)
+        assert m["overshoot_pct"] == 0.0 and m["settling_time"] == pytest.approx(4.0 * math.log(20.0), abs=DT)

@@ -48,7 +48,8 @@ def digests() -> dict[str, str]:
             h.update(res.series[key].tobytes())
         h.update(json.dumps(res.metrics, sort_keys=True, default=float).encode())
         out[scn.name] = h.hexdigest()
-        print(f"{scn.name}: {out[scn.name][:16]} rmse={res.metrics['rmse']}", flush=True)
+        rmse = {ch: b["rmse"] for ch, b in res.metrics.get("channels", {"": res.metrics}).items()}
+        print(f"{scn.name}: {out[scn.name][:16]} rmse={rmse}", flush=True)
     return out
 
 

@@ -47,7 +47,8 @@ def step_response(t: np.ndarray, ref: np.ndarray, y: np.ndarray, band: float = 0
     Overshoot: how far ``y`` goes past the new level, in % of the step; settling time: from
     the step to the last sample outside ``band`` × the step around the new level (0 if none;
     NaN if the last sample is outside: not settled). ``angular`` (headings): the step is
-    taken the short way round (wrapped to [−π, π)) and so is each sample's distance from it.
+    the turn to the new heading that the (unwrapped) response ends nearest, so a 180° step is
+    measured on the side the vehicle turned, and a driver's wrapped yaw reads the same.
     """
     t, ref, y = np.asarray(t, float), np.asarray(ref, float), np.asarray(y, float)
     levels = np.unique(np.round(ref, 12))
@@ -59,8 +60,9 @@ def step_response(t: np.ndarray, ref: np.ndarray, y: np.ndarray, band: float = 0
         return {}
     k0 = int(np.argmax(ref != r0))
     moved = y[k0:] - r0
-    if angular:
-        moved = span + (moved - span + np.pi) % (2 * np.pi) - np.pi
+    if angular:  # continuous through ±π; the step is the turn (span + 2πn) the response ends nearest
+        moved = np.unwrap(moved)
+        span = span + 2 * np.pi * np.round((moved[-1] - span) / (2 * np.pi))
     after = moved / span
     overshoot = max(0.0, float(after.max() - 1.0) * 100.0)
     outside = np.nonzero(np.abs(after - 1.0) > band)[0]
