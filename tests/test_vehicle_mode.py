@@ -24,7 +24,10 @@ KINDS = ("rnf", "pid-tuned", "pid-tuned-ff", "lqi", "oracle")
 
 
 def mission(**changes) -> dict:
+    """The shipped survey with ``changes``; its preview left to each kind's default (the oracle's
+    horizon is 60 steps, and the file's own 10 would hold its last sample for the rest)."""
     doc = load_scenario(MISSION).to_dict()
+    doc.pop("preview_steps")
     doc.update(changes)
     return doc
 
