@@ -172,13 +172,16 @@ class Oracle:
     # --- set-up ---------------------------------------------------------------------------------
 
     def _estimator_setup(self) -> None:
-        """The exact one-step prediction pieces and the least-squares map of its residual."""
+        """The exact one-step prediction pieces and the least-squares map of its residual.
+
+        On the rudder (no plant states, no disturbance input) they are empty and never read.
+        """
         n, sm = self.n - 1, self.step_model
         Ax, bx = sm.M[:n, :n], sm.N[:n] / sm.alpha  # plant block and fin column of the ZOH
         self._AxS = np.linalg.matrix_power(Ax, self.substeps)
         self._Bsub = np.column_stack([np.linalg.matrix_power(Ax, self.substeps - 1 - j) @ bx
-                                      for j in range(self.substeps)]) if n else np.zeros((0, self.substeps))
-        self._pinv = np.linalg.pinv(self.Gw[:n]) if self.nw else np.zeros((0, n))
+                                      for j in range(self.substeps)])
+        self._pinv = np.linalg.pinv(self.Gw[:n])
         self._beta = 1.0 - math.exp(-self.dt / self.s.disturbance_tau)
         alpha, dmax = sm.alpha, self.p.fins.max_rate * self.h
         self._servo = (self.u_max, dmax, alpha)
