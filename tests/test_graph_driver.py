@@ -22,7 +22,7 @@ def _fly(tmp_path, domain: int, driver_args: list[str]) -> dict:
     from auv_graph.ros_io import STATE_QOS, parse_status, reference_qos
 
     scn = scenario(tmp_path, f"driver{domain}", reference={"kind": "sine", "amplitude": 0.1, "period": 20.0},
-                   disturbance={}, duration=8.0)
+                   disturbance={}, duration=6.0)
     env = ros_env(domain)
     with Procs(tmp_path, env) as procs, ros_node(domain) as (node, ex):
         yaw, ref, status = [], {}, []
@@ -49,7 +49,7 @@ def _fly(tmp_path, domain: int, driver_args: list[str]) -> dict:
     # latest reference sample at or before it.
     keys = np.array(sorted(ref))
     err = []
-    for ns, psi in yaw[-60:]:  # the last 3 s
+    for ns, psi in yaw[-60:]:  # the last 3 s of 6
         i = np.searchsorted(keys, ns, side="right") - 1
         if i >= 0:
             err.append(psi - ref[keys[i]])

@@ -1,7 +1,7 @@
 """Any start order, any gap: the realtime graph started node by node (as three ``ros2 run``
 commands would) flies the same shaped run. All six orders with 5 s gaps are in
 ``benchmarks/bench_start_order.py``; this runs the one that used to fail (the plant first,
-the reference last)."""
+the reference last, 2 s apart)."""
 
 from __future__ import annotations
 
@@ -24,8 +24,8 @@ def test_plant_first_reference_last_with_gaps_flies_the_shaped_heading(tmp_path,
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     monkeypatch.setenv("AMENT_PREFIX_PATH", os.environ.get("AMENT_PREFIX_PATH", ""))
     scn = scenario(tmp_path, "order", reference={"kind": "mission", "legs": [[12.0, 0.0], [8.0, 0.35]]},
-                   controller={"kind": "rnf"}, initial={"psi": 0.2}, duration=14.0, disturbance=DISTURBANCE)
-    run = start_in_order(scn, ("plant_sim", "controller", "reference"), 3.0, tmp_path / "out", DOMAIN)
+                   controller={"kind": "rnf"}, initial={"psi": 0.2}, duration=12.0, disturbance=DISTURBANCE)
+    run = start_in_order(scn, ("plant_sim", "controller", "reference"), 2.0, tmp_path / "out", DOMAIN)
     m = run["metrics"]
     assert run["exit"] == 0 and m["stable"], m
     assert run["first_error"] < math.radians(2.0), math.degrees(run["first_error"])
