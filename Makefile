@@ -35,11 +35,13 @@ lint: setup
 	$(VENV)/bin/ruff check src tests benchmarks tools
 
 # Unit, property and offline tests on every core; then the DDS integration tests (marker
-# `ros`: real nodes as processes, each on its own ROS_DOMAIN_ID, with wall-clock deadlines)
-# one at a time, so no other test's load stretches their deadlines.
+# `ros`: real nodes as processes, each on its own ROS_DOMAIN_ID, with wall-clock deadlines):
+# the lockstep ones (marker `lockstep`: their numbers cannot depend on timing) two files at
+# a time (a module's recorded run is one fixture), the others one at a time, so no other test's load stretches their deadlines.
 test: setup lint $(COLCON_STAMP)
 	$(PY) -m pytest -q -n auto -m "not ros" tests
-	$(PY) -m pytest -q -m ros tests
+	$(PY) -m pytest -q -n 2 --dist loadfile -m "ros and lockstep" tests
+	$(PY) -m pytest -q -m "ros and not lockstep" tests
 
 run: setup
 	$(VENV)/bin/auv run-paper $(RUN_ARGS)

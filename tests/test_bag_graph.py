@@ -20,7 +20,7 @@ from auv_experiments.bag_series import metrics_from_bag, series_from_bag
 from auv_experiments.closed_loop import run
 from auv_experiments.scenario import load_scenario
 
-pytestmark = [pytest.mark.ros, pytest.mark.timeout(150)]
+pytestmark = [pytest.mark.ros, pytest.mark.lockstep, pytest.mark.timeout(150)]
 METRICS = ("rmse", "iae", "max_abs_error", "control_effort", "fin_rate_rms", "saturation_fraction")
 CASES = {
     "yaw-pid-tuned": (61, {}),

@@ -17,7 +17,7 @@ from graph_util import VENV, params_file, ros_env, scenario
 from auv_experiments.closed_loop import run
 from auv_experiments.scenario import load_scenario
 
-pytestmark = [pytest.mark.ros, pytest.mark.timeout(180)]
+pytestmark = [pytest.mark.ros, pytest.mark.lockstep, pytest.mark.timeout(180)]
 
 CASES = {
     "pid-tuned": (10, {}),
