@@ -9,6 +9,7 @@ import re
 import signal
 import subprocess
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -195,7 +196,27 @@ def test_ros_free_launcher_builds_the_documented_command_lines(tmp_path):
     assert f"output_dir:={(tmp_path / 'o').resolve()}" in plant and "duration:=30.0" in plant
     assert "seed:=4" in plant and "use_sim_time:=true" in specs[0].argv
     helped = subprocess.run([str(VENV / "bin" / "auv"), "launch", "--help"], capture_output=True, text=True)
-    assert helped.returncode == 0 and "--domain-id" in helped.stdout
+    assert helped.returncode == 0 and "--domain-id" in helped.stdout and "--no-sim" in helped.stdout
+
+
+def test_a_shipped_scenario_by_name_and_no_sim_reach_the_nodes(tmp_path, monkeypatch):
+    """`auv launch vehicle-lawnmower-rnf --no-sim`: every node gets the shipped file's path
+    (not the name under the working directory), and there is no plant_sim; lockstep refuses it."""
+    import argparse
+
+    from auv_bringup.launch_cli import add_launch_commands, graph_options
+    from auv_bringup.launcher import node_specs, run_graph
+
+    monkeypatch.chdir(tmp_path)
+    parser = argparse.ArgumentParser()
+    add_launch_commands(parser.add_subparsers())
+    opts = graph_options(parser.parse_args(["launch", "vehicle-lawnmower-rnf", "--mode", "realtime", "--no-sim"]))
+    specs = node_specs(opts)
+    assert [s.name for s in specs] == ["reference", "controller"] and opts.last == "controller"
+    arg = next(a for a in specs[1].argv if a.startswith("scenario:="))
+    assert arg.endswith("scenarios/vehicle-lawnmower-rnf.yaml") and Path(arg[len("scenario:="):]).is_file()
+    opts.mode = "lockstep"
+    assert run_graph(opts) == 2
 
 
 BAD_SCENARIOS = [

@@ -31,8 +31,21 @@ def add_launch_commands(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_launch)
 
 
+def graph_options(args: argparse.Namespace):
+    """The launcher's options from the command line; a shipped scenario's name becomes its path
+    (the nodes get an absolute path, whatever their working directory)."""
+    from auv_bringup.launcher import GraphOptions
+    from auv_graph.scenario import resolve_scenario
+
+    return GraphOptions(
+        scenario=resolve_scenario(args.scenario), mode=args.mode, duration=args.duration, seed=args.seed,
+        out=Path(args.out) if args.out else None, namespace=args.namespace,
+        params_files=[Path(f) for f in args.params_file], record=Path(args.record) if args.record else None,
+        sim=not args.no_sim)
+
+
 def _launch(args: argparse.Namespace) -> int:
-    from auv_bringup.launcher import GraphOptions, launch_graph
+    from auv_bringup.launcher import launch_graph
     from auv_experiments.scenario import ScenarioError, load_scenario
 
     try:
@@ -40,9 +53,4 @@ def _launch(args: argparse.Namespace) -> int:
     except ScenarioError as exc:
         print(f"auv launch: scenario error: {exc}", file=sys.stderr)
         return 2
-    opts = GraphOptions(
-        scenario=Path(args.scenario), mode=args.mode, duration=args.duration, seed=args.seed,
-        out=Path(args.out) if args.out else None, namespace=args.namespace,
-        params_files=[Path(f) for f in args.params_file], record=Path(args.record) if args.record else None,
-        sim=not args.no_sim)
-    return launch_graph(opts, domain_id=args.domain_id, shutdown_timeout=args.shutdown_timeout)
+    return launch_graph(graph_options(args), domain_id=args.domain_id, shutdown_timeout=args.shutdown_timeout)
