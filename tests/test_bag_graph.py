@@ -115,6 +115,9 @@ def test_a_vehicle_mission_bag_gives_each_channels_metrics_and_a_report(tmp_path
         for key in METRICS:
             assert r["metrics"][key] == pytest.approx(plant["channels"][ch][key], rel=1e-9, abs=1e-12), (ch, key)
             assert r["metrics"][key] == pytest.approx(offline["channels"][ch][key], rel=1e-9, abs=1e-12), (ch, key)
+    track = runs[0]["vehicle"]["series"]
+    assert track["t"].size == load_scenario(scn_path).steps and track["north"][-1] > 20.0  # 30 s at 2 m/s
     files = write_report(tmp_path / "report", runs)
     text = files["markdown"].read_text()
-    assert "yaw" in text and "depth" in text and len(list((tmp_path / "report" / "figures").glob("*.png"))) == 2
+    figs = sorted(p.name for p in (tmp_path / "report" / "figures").glob("*.png"))
+    assert "yaw" in text and "depth" in text and figs == ["depth-mission.png", "mission-vehicle.png", "yaw-mission.png"]

@@ -108,6 +108,12 @@ def series_from_bag(bag: str | Path, channel: str, ns: str = "/auv", status_pref
     return out
 
 
+def track_from_bag(bag: str | Path, ns: str = "/auv") -> dict[float, tuple[float, float]]:
+    """(north, east) [m] of ``state/depth`` by stamp [s]: the track over ground."""
+    return {_stamp(msg) * 1e-9: (float(msg.point.x), float(msg.point.y))
+            for _, msg in iter_decoded(bag, [_topic(ns, "state/depth")])}
+
+
 def metrics_from_bag(bag: str | Path, scn: Scenario, ns: str = "/auv") -> dict:
     """The offline metrics of a recorded run, with the scenario's settle time and fin limit."""
     return metrics_from_series(series_from_bag(bag, scn.channel, ns), scn)

@@ -18,7 +18,9 @@ from collections import defaultdict
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
-from auv_experiments.bag_series import metrics_from_series, series_from_bag
+import numpy as np
+
+from auv_experiments.bag_series import metrics_from_series, series_from_bag, track_from_bag
 from auv_experiments.scenario import Scenario, ScenarioError, graph_scenario
 from auv_graph.contract import absolute_reference
 
@@ -53,7 +55,24 @@ def load_run(path: Path, ns: str = "/auv") -> list[dict]:
         metrics["diverged"] = bool(series["t"].size < scn.steps)
         runs.append({**identity(sub, "graph"), "metrics": metrics, "series": series, "u_max": fin_limit(sub),
                      "path": str(path)})
+    if scn.vehicle_mode and {"yaw", "depth"} == set(scn.channels) and all("ref_cmd" in r["series"] for r in runs):
+        runs[0]["vehicle"] = {"name": scn.name, "series": mission_series(runs, track_from_bag(bag, ns))}
     return runs
+
+
+def mission_series(runs: Sequence[dict], track: dict[float, tuple[float, float]]) -> dict:
+    """The series :func:`auv_experiments.figures.mission_figure` draws, from a vehicle run's two
+    channels (rows where both have one) and the track (north, east by time)."""
+    by = {r["channel"]: r["series"] for r in runs}
+    times = sorted(set(by["yaw"]["t"]) & set(by["depth"]["t"]) & set(track))
+    out: dict = {"t": np.array(times), "north": np.array([track[t][0] for t in times]),
+                 "east": np.array([track[t][1] for t in times])}
+    for ch, s in by.items():
+        index = {t: i for i, t in enumerate(s["t"])}
+        rows = [index[t] for t in times]
+        for key in ("ref", "ref_cmd", "y_true" if "y_true" in s else "y"):
+            out[f"{ch}.{'y_true' if key == 'y' else key}"] = s[key][rows]
+    return out
 
 
 def identity(scn: Scenario, source: str) -> dict:
@@ -93,11 +112,14 @@ def _channel_rank(channel: str) -> int:
 
 
 def draw_figures(runs: Sequence[dict], out: Path) -> list[Path]:
-    """One PNG per channel × reference into ``out``."""
-    from auv_experiments.figures import channel_figure
+    """One PNG per channel × reference into ``out``, and one per vehicle-mode mission (heading,
+    depth and the track over ground)."""
+    from auv_experiments.figures import channel_figure, mission_figure
 
-    return [channel_figure(group, out / f"{ch}-{ref}.png", group[0]["u_max"])
+    figs = [channel_figure(group, out / f"{ch}-{ref}.png", group[0]["u_max"])
             for (ch, ref), group in figure_groups(runs).items()]
+    missions = {r["vehicle"]["name"]: r["vehicle"]["series"] for r in runs if "vehicle" in r}
+    return figs + [mission_figure(series, out / f"mission-{name}.png", name) for name, series in missions.items()]
 
 
 def summarise(rows: Iterable[dict]) -> list[dict]:
