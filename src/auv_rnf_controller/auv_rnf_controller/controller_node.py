@@ -84,7 +84,7 @@ class ControllerNode(GraphNode):
         self.await_subscriber_nodes([self.pub_cmd, self.pub_status])
         self.channel = scn.channel
         self.measuring = False
-        self.last_status = -math.inf
+        self.status_sent = False
         self.run_started = math.nan
         for ch in scn.channels:
             self.create_subscription(PointStamped, reference_topic(ch), self._on_reference(ch),
@@ -134,11 +134,12 @@ class ControllerNode(GraphNode):
             self.finish(0)
 
     def heartbeat(self) -> None:
-        """controller/status at the control rate from the start, also while no command goes out."""
-        if time.monotonic() - self.last_status >= self.scn.control_dt:
+        """controller/status at the control rate from the start: on each tick of the control-rate
+        timer that no command's status went out since the last one."""
+        if not self.status_sent:
             ns = self.get_clock().now().nanoseconds
             self.pub_status.publish(status_array(ns, self.get_fully_qualified_name(), self.kind, self.loop.status()))
-            self.last_status = time.monotonic()
+        self.status_sent = False
 
     def publish(self, answers: list[Answer]) -> None:
         """Each answer's command, then its status (the command first: it is what the plant waits for)."""
@@ -149,7 +150,7 @@ class ControllerNode(GraphNode):
             if a.stamp_ns is not None and math.isnan(self.run_started):
                 self.run_started = time.monotonic()
         if answers:
-            self.last_status = time.monotonic()
+            self.status_sent = True
         self.log_events()
 
     def log_events(self) -> None:
