@@ -23,7 +23,7 @@ PURE_MODULES = {
     "auv_plant_sim": ("vehicle", "servo", "disturbance", "plant_loop", "sections"),
     "auv_reference": ("signals", "spec", "schedule"),
     "auv_rnf_controller": ("base", "pid", "cascade", "lqi", "oracle", "rprop", "narma_l2", "rnf", "rnf_factory",
-                           "factory", "tuned_gains", "settings", "control_loop", "governor"),
+                           "factory", "tuned_gains", "settings", "control_loop", "governor", "fin_model"),
     "auv_experiments": ("closed_loop", "suite", "study", "tuning", "training", "factor_study", "scenario",
                         "vehicle_study"),
 }

@@ -10,12 +10,12 @@ import time
 
 import numpy as np
 import pytest
-from graph_util import VENV, Procs, ros_env, ros_node, scenario, spin_until
+from graph_util import VENV, Procs, params_file, ros_env, ros_node, scenario, spin_until
 
 pytestmark = [pytest.mark.ros]
 
 
-def _fly(tmp_path, domain: int, driver_args: list[str]) -> dict:
+def _fly(tmp_path, domain: int, driver_args: list[str], launch_args: tuple[str, ...] = ()) -> dict:
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PointStamped, Vector3Stamped
 
@@ -36,13 +36,14 @@ def _fly(tmp_path, domain: int, driver_args: list[str]) -> dict:
         procs.start("driver", [sys.executable, "-m", "auv_bringup.example_driver", "--ros-args", "-r",
                                "__ns:=/auv", *driver_args])
         launch = procs.start("launch", [str(VENV / "bin" / "auv"), "launch", str(scn), "--mode", "realtime",
-                                        "--no-sim", "--domain-id", str(domain)])
+                                        "--no-sim", "--domain-id", str(domain), *launch_args])
         deadline = time.monotonic() + 60.0
         while launch.poll() is None and time.monotonic() < deadline:
             spin_until(ex, lambda: False, 0.05)
         assert launch.returncode == 0, procs.log("launch")
         log = procs.log("launch")
     assert "controller finished the scenario" in log and "run complete" in log
+    assert "needs reference/yaw, state/attitude" in log and "state/attitude, state/fins" not in log
     running = [s for s in status if s.get("mode") == "running"]
     assert running and all(s["state"] == "running" for s in running[20:]), {s.get("reason") for s in running}
     # The reference's grid and the driver's stamps differ: pair each measurement with the
@@ -58,10 +59,13 @@ def _fly(tmp_path, domain: int, driver_args: list[str]) -> dict:
 
 @pytest.mark.timeout(150)
 def test_the_example_driver_closes_the_loop_and_its_sign_map_undoes_a_flipped_rudder(tmp_path):
-    """A vehicle whose rudder sign is the contract's opposite, with the sign map that says so.
-    (Measured by hand: the same vehicle without ``sign_rudder:=-1`` saturates the rudder and
-    leaves 0.57 rad RMS.)"""
-    run = _fly(tmp_path, 29, ["-p", "model_K:=-0.3", "-p", "sign_rudder:=-1.0"])
+    """A vehicle whose rudder sign is the contract's opposite, with the sign map that says so, and
+    no fin feedback: the driver publishes no state/fins and the controller (``fin_feedback:=false``)
+    estimates the fin from its commands. (Measured by hand: the same vehicle without
+    ``sign_rudder:=-1`` saturates the rudder and leaves 0.57 rad RMS.)"""
+    params = params_file(tmp_path, {"/**/controller": {"ros__parameters": {"fin_feedback": False}}}, "nofins")
+    run = _fly(tmp_path, 29, ["-p", "model_K:=-0.3", "-p", "sign_rudder:=-1.0", "-p", "publish_fins:=false"],
+               ("--params-file", str(params)))
     assert run["samples"] > 40 and run["rms"] < 0.05, run  # a 0.1 rad sine held to half its amplitude
     assert run["status"]["rejected_measurements"] == 0
 

@@ -87,6 +87,7 @@ class ExampleDriver(Node):
         self.dt = self.declare_parameter("control_period", 0.05).value
         self.timeout = self.declare_parameter("command_timeout", 0.5).value
         self.sign = {k: float(self.declare_parameter(f"sign_{k}", 1.0).value) for k in SIGNS}
+        self.publish_fins = bool(self.declare_parameter("publish_fins", True).value)
         if not (0.0 < self.dt <= 10.0) or any(s not in (-1.0, 1.0) for s in self.sign.values()):
             raise ValueError(f"control_period must be in (0, 10] s and every sign_* ±1, got {self.dt}, {self.sign}")
         self.pub_attitude = self.create_publisher(Vector3Stamped, ATTITUDE, STATE_QOS)
@@ -118,7 +119,8 @@ class ExampleDriver(Node):
         fins.vector.x, fins.vector.y = s["rudder"] * r.rudder, s["stern"] * r.stern
         self.pub_attitude.publish(att)
         self.pub_depth.publish(pos)
-        self.pub_fins.publish(fins)
+        if self.publish_fins:  # false: a vehicle without fin feedback (the controller's fin_feedback:=false)
+            self.pub_fins.publish(fins)
 
     def on_command(self, msg: Vector3Stamped) -> None:
         """Apply a command (header.stamp = the measurement it answers); never a non-finite one."""

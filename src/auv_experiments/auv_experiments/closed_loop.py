@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 
-from auv_graph.contract import measurement_parts, step_ns
+from auv_graph.contract import step_ns
 from auv_graph.run_record import RunResult, VehicleResult
 from auv_graph.scenario import Scenario
 from auv_plant_sim.plant_loop import LockstepPlant, make_vehicle
@@ -33,16 +33,20 @@ def build(scn: Scenario) -> tuple:
     return make_vehicle(scn), make_reference(scn), make_scenario_controller(scn)
 
 
-def run(scn: Scenario, controller: Controller | None = None) -> RunResult | VehicleResult:
-    """Run one scenario offline and measure it (vehicle mode: every channel at once)."""
+def run(scn: Scenario, controller: Controller | None = None, fin_feedback: bool = True
+        ) -> RunResult | VehicleResult:
+    """Run one scenario offline and measure it (vehicle mode: every channel at once).
+    ``fin_feedback`` False: the controller estimates the fins from its commands, as for a
+    driver without ``state/fins``."""
     vehicle, signal, ctrl = build(scn)
     if scn.vehicle_mode:
-        loop, signals = ctrl, signal
         if controller is not None:
             raise ValueError("a vehicle-mode scenario builds its own controllers, one per channel")
+        loop = ctrl if fin_feedback else make_loop(scn, strict=True, timeout=math.inf, fin_feedback=False)
+        signals = signal
     else:
-        loop, signals = make_loop(scn, strict=True, timeout=math.inf, controller=controller or ctrl), {
-            scn.channel: signal}
+        loop = make_loop(scn, strict=True, timeout=math.inf, controller=controller or ctrl, fin_feedback=fin_feedback)
+        signals = {scn.channel: signal}
     plant = LockstepPlant(scn, vehicle, step_ns(scn.control_dt), command_timeout=math.inf)
     n = scn.preview_steps
     refs = {ch: reference_window(sig, 0, scn.steps + n, scn.control_dt).tolist() for ch, sig in signals.items()}
@@ -51,7 +55,7 @@ def run(scn: Scenario, controller: Controller | None = None) -> RunResult | Vehi
             plant.log.add_reference(ch, i, r)
         for i in range(n):
             loop.add_reference(i, values[i], ch)
-    parts = loop.parts if scn.vehicle_mode else measurement_parts(scn.channel, str(scn.controller.get("kind", "")))
+    parts = loop.parts
     while not plant.done:
         k = plant.k
         for ch, values in refs.items():

@@ -52,6 +52,7 @@ from auv_graph.reference_buffer import ReferenceBuffer
 from auv_graph.scenario import Scenario, ScenarioError
 from auv_rnf_controller.base import Controller, Observation
 from auv_rnf_controller.factory import make_controller
+from auv_rnf_controller.fin_model import FinEstimate
 from auv_rnf_controller.governor import Governor
 from auv_vehicles.capacity import capacity
 
@@ -140,12 +141,15 @@ class ControlLoop:
     """
 
     def __init__(self, controller: Controller, channel: str, dt: float, dt_ns: int, preview: int,
-                 strict: bool, kind: str, timeout: float, governor: Governor | None = None) -> None:
+                 strict: bool, kind: str, timeout: float, governor: Governor | None = None,
+                 fin_estimate: FinEstimate | None = None) -> None:
         self.ctrl, self.channel, self.dt, self.dt_ns = controller, channel, dt, dt_ns
         self.governor = governor
         self.datum = 0.0
         self.preview, self.strict, self.timeout = preview, strict, timeout
-        self.assembler = MeasurementAssembler(measurement_parts(channel, kind))
+        self.fin_estimate = fin_estimate
+        parts = measurement_parts(channel, kind)
+        self.assembler = MeasurementAssembler([p for p in parts if not (fin_estimate and p == "fins")])
         self.refs = ReferenceBuffer()
         self.state = WAITING
         self.last_cmd = NEUTRAL
@@ -163,6 +167,11 @@ class ControlLoop:
     @property
     def has_reference(self) -> bool:
         return self.refs.latest is not None
+
+    @property
+    def parts(self) -> tuple[str, ...]:
+        """The measurement parts this loop waits for."""
+        return self.assembler.parts
 
     def add_reference(self, k: int, value: float, channel: str | None = None) -> list[Answer]:
         """A reference sample r(t_k) (of ``channel``, if given: it must be this loop's); answers
@@ -183,6 +192,8 @@ class ControlLoop:
         return [] if parts is None else self._on_set(stamp_ns, parts, now)
 
     def _on_set(self, stamp_ns: int, parts: dict, now: float) -> list[Answer]:
+        if self.fin_estimate is not None:
+            parts = {**parts, "fins": self.fin_estimate.part()}
         meas = to_measurements(parts)
         ts = parts.get("true_state")
         if not all(all(map(math.isfinite, values[USED_VALUES[name]])) for name, values in parts.items()):
@@ -262,6 +273,8 @@ class ControlLoop:
         return [v - self.datum for v in shaped], meas, true_state
 
     def _answer(self, stamp_ns: int | None) -> Answer:
+        if self.fin_estimate is not None:
+            self.fin_estimate.advance(self.last_cmd)
         if stamp_ns is not None:
             self.counts["answered"] += 1
         answer = Answer(stamp_ns, self.last_cmd, self.status())
@@ -410,15 +423,28 @@ def make_governor(scn: Scenario) -> Governor | None:
     return Governor(rate, accel, scn.control_dt, angular=scn.channel == "yaw")
 
 
-def make_loop(scn: Scenario, strict: bool, timeout: float, controller: Controller | None = None
-              ) -> ControlLoop | VehicleLoop:
-    """The scenario's control loop: one channel's, or a vehicle's (one loop per channel)."""
+def make_fin_estimate(scn: Scenario, fin_feedback: bool) -> FinEstimate | None:
+    """Without fin feedback: the fin estimate a kind that reads ``state/fins`` then uses (None
+    with feedback, or for a kind that reads no fin); the rudder channel cannot do without it."""
+    kind = str(scn.controller.get("kind", ""))
+    if fin_feedback or "fins" not in measurement_parts(scn.channel, kind):
+        return None
+    if scn.channel == "rudder":
+        raise ScenarioError("fin_feedback: the rudder channel's output is the measured rudder; it needs state/fins")
+    return FinEstimate(scn.design_params().fins, scn.plant_dt, scn.substeps)
+
+
+def make_loop(scn: Scenario, strict: bool, timeout: float, controller: Controller | None = None,
+              fin_feedback: bool = True) -> ControlLoop | VehicleLoop:
+    """The scenario's control loop: one channel's, or a vehicle's (one loop per channel).
+    ``fin_feedback`` False: a driver without ``state/fins`` (see :func:`make_fin_estimate`)."""
     def one(sub: Scenario, ctrl: Controller | None) -> ControlLoop:
         ctrl = ctrl or make_scenario_controller(sub)
         ctrl.reset()
         dt_ns = step_ns(sub.control_dt)
         return ControlLoop(ctrl, sub.channel, sub.control_dt, dt_ns, sub.preview_steps, strict=strict,
-                           kind=str(sub.controller.get("kind", "")), timeout=timeout, governor=make_governor(sub))
+                           kind=str(sub.controller.get("kind", "")), timeout=timeout, governor=make_governor(sub),
+                           fin_estimate=make_fin_estimate(sub, fin_feedback))
 
     if not scn.vehicle_mode:
         return one(scn, controller)

@@ -46,6 +46,7 @@ from auv_graph.contract import (
 from auv_graph.ros_io import (
     GraphNode,
     Param,
+    ParameterError,
     joint_positions,
     point_values,
     reference_qos,
@@ -55,12 +56,15 @@ from auv_graph.ros_io import (
     vector3,
     vector_values,
 )
+from auv_graph.scenario import ScenarioError
 from auv_rnf_controller.control_loop import Answer, make_loop
 from auv_rnf_controller.settings import SECTIONS
 
 PARAMS = (
     Param("measurement_timeout", 0.5, "wall seconds without a valid measurement before the fins are held "
           "neutral (also the longest a measurement waits for its reference window)", lo=0.01, hi=60.0),
+    Param("fin_feedback", True, "false: the driver publishes no state/fins; kinds that read the fin angle "
+          "estimate it from their own commands through the design model's servo"),
 )
 EXIT_GRACE_S = 1.0
 """Realtime: wall seconds past the scenario's duration (from the loop's first command) before
@@ -77,7 +81,11 @@ class ControllerNode(GraphNode):
         self.scn = scn
         self.kind = "+".join(dict.fromkeys(scn.kinds().values()))
         self.dt_ns = step_ns(scn.control_dt)
-        self.loop = make_loop(scn, strict=self.lockstep, timeout=self.p["measurement_timeout"])
+        try:
+            self.loop = make_loop(scn, strict=self.lockstep, timeout=self.p["measurement_timeout"],
+                                  fin_feedback=self.p["fin_feedback"])
+        except ScenarioError as exc:
+            raise ParameterError(f"parameter 'fin_feedback': {exc}") from None
         self.pub_cmd = self.step_publisher(Vector3Stamped, COMMAND, on_incompatible=self.on_incompatible)
         self.pub_status = self.step_publisher(DiagnosticArray, STATUS, on_incompatible=self.on_incompatible)
         # Measurements only once a recorder (if asked for) takes every command and status.
@@ -92,14 +100,14 @@ class ControllerNode(GraphNode):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(min(self.p["measurement_timeout"] / 2, 0.1), self.watchdog, clock=steady)
         self.create_timer(scn.control_dt, self.heartbeat, clock=steady)
-        needs = [reference_topic(ch) for ch in scn.channels] + [PART_TOPICS[p] for p in scn.measurement_parts()]
+        needs = [reference_topic(ch) for ch in scn.channels] + [PART_TOPICS[p] for p in self.loop.parts]
         self.get_logger().info(f"{self.kind} on {scn.channel} at {scn.control_dt:g} s, preview "
                                f"{scn.preview_steps} steps, {self.p['mode']}; needs {', '.join(needs)}")
 
     def _subscribe_measurements(self) -> None:
         """Listen to the measurements once a reference sample is in: a plant starts when the
         controller listens, so the loop never runs with a controller that has no reference."""
-        for part in self.scn.measurement_parts():
+        for part in self.loop.parts:
             msg_type, values = TOPICS[part]
             self.step_subscription(msg_type, PART_TOPICS[part], self._part(part, values),
                                    on_incompatible=self.on_incompatible)

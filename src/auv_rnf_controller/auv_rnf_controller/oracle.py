@@ -39,6 +39,7 @@ from scipy.linalg import solve_discrete_are
 
 from auv_graph.contract import KIND_PREVIEW
 from auv_rnf_controller.base import ControlOutput, Observation, channel_state, wrap_angle
+from auv_rnf_controller.fin_model import servo_path
 from auv_vehicles.models import discretize, dive_model, steering_model
 from auv_vehicles.params import VehicleParams
 
@@ -272,14 +273,7 @@ class Oracle:
 
     def _fin_path(self, delta: float, cmd: float) -> np.ndarray:
         """The servo's fin angles after each plant step of the last control step (exact, nonlinear)."""
-        amax, dmax, alpha = self._servo
-        cmd = min(max(cmd, -amax), amax)
-        out = np.empty(self.substeps)
-        for j in range(self.substeps):
-            change = min(max(alpha * (cmd - delta), -dmax), dmax)
-            delta = min(max(delta + change, -amax), amax)
-            out[j] = delta
-        return out
+        return servo_path(delta, cmd, self.substeps, *self._servo)
 
     def _update_disturbance(self, z: np.ndarray) -> None:
         """Low-passed least-squares disturbance from the residual of the last one-step prediction."""
