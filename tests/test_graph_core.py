@@ -101,7 +101,7 @@ def test_the_answer_comes_once_the_parts_the_channel_reads_are_in(channel: str):
     for k in range(20):
         loop.add_reference(k, 0.1)
     needed = measurement_parts(channel, "pid-tuned")
-    order = publish_order(channel, "pid-tuned")
+    order = publish_order(needed)
     assert order[:len(needed)] == needed and sorted(order) == ["attitude", "depth", "fins"]
     answered_after = []
     for part in order:
@@ -119,10 +119,10 @@ def test_the_answer_comes_once_the_parts_the_channel_reads_are_in(channel: str):
 
 def test_a_kind_adds_the_parts_it_reads_and_they_go_out_first():
     assert measurement_parts("yaw", "rnf") == ("attitude", "fins")  # the fin-rate guard
-    assert publish_order("yaw", "rnf") == ("attitude", "fins", "depth")
+    assert publish_order(measurement_parts("yaw", "rnf")) == ("attitude", "fins", "depth")
     assert measurement_parts("rudder", "rnf") == ("fins",)
     assert measurement_parts("pitch", "lqi") == ("attitude", "true_state")
-    assert publish_order("pitch", "lqi") == ("attitude", "depth", "fins")
+    assert publish_order(measurement_parts("pitch", "lqi")) == ("attitude", "depth", "fins")
 
 
 def test_lockstep_plant_resends_an_unanswered_set():

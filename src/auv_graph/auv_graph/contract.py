@@ -13,7 +13,7 @@ lockstep (sim time starts at 0); any stamp maps back to the nearest grid index
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import NamedTuple
 
 CHANNELS = ("rudder", "yaw", "pitch", "depth")
@@ -91,9 +91,9 @@ def default_preview(controller: Mapping | None) -> int:
     return horizon if isinstance(horizon, int) and not isinstance(horizon, bool) and horizon > 0 else KIND_PREVIEW[kind]
 
 
-def publish_order(channel: str, kind: str = "") -> tuple[str, ...]:
+def publish_order(parts_read: Sequence[str]) -> tuple[str, ...]:
     """The state parts in the order a plant publishes them: those the controller reads first."""
-    first = tuple(p for p in measurement_parts(channel, kind) if p in STATE_PARTS)
+    first = tuple(p for p in parts_read if p in STATE_PARTS)
     return first + tuple(p for p in STATE_PARTS if p not in first)
 
 

@@ -202,7 +202,8 @@ def status_array(ns: int, name: str, hardware_id: str, status: dict[str, Any]) -
     mode = str(status.get("mode", ""))
     values = [KeyValue(key=k, value=v if isinstance(v, str) else repr(float(v)))
               for k, v in status.items() if k != "mode"]
-    st = DiagnosticStatus(level=LEVELS.get(mode, DiagnosticStatus.WARN), name=name, message=mode,
+    level = DiagnosticStatus.WARN if status.get("state") == "degraded" else LEVELS.get(mode, DiagnosticStatus.WARN)
+    st = DiagnosticStatus(level=level, name=name, message=mode,
                           hardware_id=hardware_id, values=values)
     msg = DiagnosticArray(status=[st])
     msg.header.stamp = to_time(ns)

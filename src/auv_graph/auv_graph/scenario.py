@@ -19,17 +19,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from auv_graph.contract import (
     CHANNELS,
     DEFAULT_PREVIEW,
-    STATE_PARTS,
     STEERING_CHANNELS,
     default_preview,
     measurement_parts,
+    publish_order,
 )
-from auv_graph.schema import ConfigError, Field, Section, integer, nested, number, table, text
+from auv_graph.schema import ConfigError, Field, Section, integer, nested, number, read_config_file, table, text
 from auv_vehicles.params import COEFFICIENTS, FIN_KEYS, VehicleParams, available_sets, load_params
 
 MAX_STEPS = 20_000_000
@@ -135,8 +133,7 @@ class Scenario:
 
     def publish_order(self) -> tuple[str, ...]:
         """The state parts in the order a plant publishes them: those the controller reads first."""
-        first = tuple(p for p in self.measurement_parts() if p in STATE_PARTS)
-        return first + tuple(p for p in STATE_PARTS if p not in first)
+        return publish_order(self.measurement_parts())
 
     @property
     def steps(self) -> int:
@@ -265,13 +262,7 @@ def scenario_from_dict(doc: Any, source: str = "scenario",
 
 def load_scenario(path: str | Path, sections: Mapping[str, SectionCheck] | None = None) -> Scenario:
     """Read and check a scenario YAML file."""
-    path = Path(path)
-    if not path.is_file():
-        raise ScenarioError(f"scenario file not found: {path}")
-    try:
-        doc = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ScenarioError(f"{path}: not valid YAML: {exc}") from None
+    doc = read_config_file(Path(path), "scenario", ScenarioError)
     return scenario_from_dict(doc, str(path), sections)
 
 

@@ -23,7 +23,10 @@ import numbers
 import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
+
+import yaml
 
 
 class ConfigError(ValueError):
@@ -231,3 +234,14 @@ def nested(section: Section, doc: str = "", **kw: Any) -> Field:
 
 def table(values: Field | None, keys: tuple[str, ...] | None = None, doc: str = "", **kw: Any) -> Field:
     return Field("table", kw.pop("default", None), doc, keys=keys, values=values, **kw)
+
+
+def read_config_file(path: Path, what: str, error: type[ConfigError] = ConfigError) -> Any:
+    """The parsed YAML document of a config file (a scenario, a mission); ``error`` (a
+    ConfigError) names a missing file or invalid YAML with ``what`` and the path."""
+    if not path.is_file():
+        raise error(f"{what} file not found: {path}")
+    try:
+        return yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise error(f"{path}: not valid YAML: {exc}") from None

@@ -20,11 +20,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from numpy.typing import ArrayLike
 from scipy.signal import cont2discrete, lfilter, ss2tf
 
-from auv_graph.schema import ConfigError
+from auv_graph.schema import ConfigError, read_config_file
 from auv_reference.spec import Param, mission_legs, parse_spec, signal_kinds
 
 __all__ = [
@@ -397,12 +396,7 @@ class Mission(Signal):
 def load_mission(path: str | Path, field: str) -> list[tuple[float, float]]:
     """A mission file's legs as (duration, setpoint of ``field``): YAML ``legs: [{duration, heading, depth}]``."""
     path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"mission file not found: {path}")
-    try:
-        doc = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: not valid YAML: {exc}") from None
+    doc = read_config_file(path, "mission")
     legs = doc.get("legs") if isinstance(doc, dict) else None
     if not isinstance(legs, list) or not legs:
         raise ConfigError(f"{path}: legs: must be a non-empty list of {{duration, heading, depth}}")

@@ -352,6 +352,7 @@ class VehicleLoop:
         self.channels = tuple(loops)
         self.parts = tuple(dict.fromkeys(p for lp in loops.values() for p in lp.assembler.parts))
         self.answered: dict[int, dict[str, Answer]] = {}
+        """Channel answers by stamp until every channel has answered (older stamps then dropped)."""
 
     @property
     def has_reference(self) -> bool:
@@ -375,9 +376,7 @@ class VehicleLoop:
             got = self.answered.setdefault(a.stamp_ns, {})
             got[channel] = a
             if len(got) == len(self.loops):
-                del self.answered[a.stamp_ns]
-                for s in [s for s in self.answered if s is not None and a.stamp_ns is not None and s < a.stamp_ns]:
-                    del self.answered[s]
+                self.answered = {s: v for s, v in self.answered.items() if s > a.stamp_ns}
                 out.append(self._joined(a.stamp_ns, got))
         return out
 
