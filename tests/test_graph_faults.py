@@ -78,7 +78,8 @@ def test_controller_rejects_non_finite_inputs_and_holds_neutral_when_measurement
 
 
 @pytest.mark.timeout(120)
-def test_plant_holds_fins_neutral_when_the_controller_dies(tmp_path):
+def test_plant_holds_fins_neutral_when_the_controller_dies_then_ends_the_run(tmp_path):
+    """Without a launcher: neutral after command_timeout, exit 1 after peer_timeout (not 12 s)."""
     domain = 22
     scn = scenario(tmp_path, "kill", duration=12.0)
     out = tmp_path / "out"
@@ -86,16 +87,20 @@ def test_plant_holds_fins_neutral_when_the_controller_dies(tmp_path):
         procs.node("reference", "reference", *node_args(scn, "realtime"))
         ctrl = procs.node("controller", "controller", *node_args(scn, "realtime"))
         plant = procs.node("plant", "plant_sim", *node_args(scn, "realtime", command_timeout=0.3,
-                                                            output_dir=out))
+                                                            peer_timeout=3.0, output_dir=out))
         procs.wait_for_line("plant", "graph ready", 60)
         time.sleep(3.0)
         os.killpg(ctrl.pid, signal.SIGKILL)
-        assert plant.wait(timeout=60) == 0, procs.log("plant")
-    assert "no valid command for 0.3 s: fins neutral" in procs.log("plant")
+        killed = time.monotonic()
+        assert plant.wait(timeout=60) == 1, procs.log("plant")
+        assert time.monotonic() - killed < 7.0
+    log = procs.log("plant")
+    assert "no valid command for 0.3 s: fins neutral" in log and "the controller is gone" in log
     graph = json.loads((out / "graph.json").read_text())
-    assert graph["neutral_holds"] == 1
+    assert graph["neutral_holds"] == 1 and "controller is gone" in graph["aborted"]
+    assert graph["steps"] < 0.8 * 12.0 / 0.05
     fin = np.load(out / "series.npz")["fin"]
-    assert np.max(np.abs(fin[-40:])) < 1e-3, fin[-40:]
+    assert np.max(np.abs(fin[-20:])) < 1e-3, fin[-20:]  # neutral 0.3 s after the kill, the run ends 3 s after
     assert np.max(np.abs(fin[:40])) > 1e-3
 
 
@@ -112,7 +117,7 @@ def test_lockstep_plant_counts_missing_commands_and_goes_on(tmp_path):
     with Procs(tmp_path, ros_env(domain)) as procs, ros_node(domain) as (node, ex):
         procs.node("reference", "reference", *node_args(scn, "lockstep", use_sim_time="true"))
         plant = procs.node("plant", "plant_sim", *node_args(scn, "lockstep", command_timeout=0.05,
-                                                            output_dir=out))
+                                                            controller_node="graph_test", output_dir=out))
         cmd = node.create_publisher(Vector3Stamped, "cmd/fins", STATE_QOS)
         answered = []
 
@@ -129,8 +134,9 @@ def test_lockstep_plant_counts_missing_commands_and_goes_on(tmp_path):
     graph = json.loads((out / "graph.json").read_text())
     assert graph["missed_commands"] == 40 and graph["steps"] == 80
     u = np.load(out / "series.npz")["u"]
-    np.testing.assert_array_equal(u, 0.05)
-    assert procs.log("plant").count("fault, holding the last valid command") == 40
+    np.testing.assert_array_equal(u[:40], 0.05)
+    np.testing.assert_array_equal(u[40:], 0.0)
+    assert procs.log("plant").count("fault, fins neutral (0.0, 0.0) for the step") == 40
 
 
 @pytest.mark.timeout(90)

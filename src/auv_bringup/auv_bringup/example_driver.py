@@ -4,8 +4,10 @@ It shows the whole contract of docs/interfaces.md in code: every control period 
 scenario's ``sample_times.control``, parameter ``control_period``) it publishes attitude,
 depth and measured fin angles with one shared stamp, on the contract's topics and QoS
 (:mod:`auv_graph.contract`, ``auv_graph.ros_io.STATE_QOS``); it applies each finite
-``cmd/fins`` it gets; with no valid command for ``command_timeout`` it puts the fins
-amidships itself. A sign map (parameters ``sign_*``, ±1) turns the vehicle's own
+``cmd/fins`` it gets from the controller (``controller_node``, by its publisher GID:
+:mod:`auv_graph.command_owner`; every other publisher's commands are rejected, counted and
+logged) that is plausible (finite, within twice ``max_fin_angle``); with no valid command
+for ``command_timeout`` it puts the fins amidships itself. A sign map (parameters ``sign_*``, ±1) turns the vehicle's own
 conventions into the contract's (NED, FRD, yaw clockwise from north, pitch nose up,
 depth down, fin signs as in ``auv_vehicles.models``) and back for the fins.
 
@@ -31,8 +33,11 @@ from geometry_msgs.msg import PointStamped, Vector3Stamped
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
+from auv_graph.command_owner import CommandOwner
 from auv_graph.contract import ATTITUDE, COMMAND, DEPTH, FINS, FRAME_BODY, FRAME_NED, NEUTRAL
-from auv_graph.ros_io import STATE_QOS
+from auv_graph.plausibility import command_problem
+from auv_graph.ros_io import STATE_QOS, fq_name, publishers_of, with_gid
+from auv_graph.step_executor import StepExecutor
 
 SIGNS = ("roll", "pitch", "yaw", "depth", "rudder", "stern")
 """The quantities the sign map covers: +1 where the vehicle's convention is the contract's."""
@@ -88,12 +93,17 @@ class ExampleDriver(Node):
         self.timeout = self.declare_parameter("command_timeout", 0.5).value
         self.sign = {k: float(self.declare_parameter(f"sign_{k}", 1.0).value) for k in SIGNS}
         self.publish_fins = bool(self.declare_parameter("publish_fins", True).value)
+        self.max_fin = float(self.declare_parameter("max_fin_angle", math.radians(25.0)).value)
+        controller = str(self.declare_parameter("controller_node", "controller").value)
+        self.owner = CommandOwner(controller if controller.startswith("/") else
+                                  fq_name(self.get_namespace(), controller))
         if not (0.0 < self.dt <= 10.0) or any(s not in (-1.0, 1.0) for s in self.sign.values()):
             raise ValueError(f"control_period must be in (0, 10] s and every sign_* ±1, got {self.dt}, {self.sign}")
         self.pub_attitude = self.create_publisher(Vector3Stamped, ATTITUDE, STATE_QOS)
         self.pub_depth = self.create_publisher(PointStamped, DEPTH, STATE_QOS)
         self.pub_fins = self.create_publisher(Vector3Stamped, FINS, STATE_QOS)
-        self.create_subscription(Vector3Stamped, COMMAND, self.on_command, STATE_QOS)
+        with_gid(self.create_subscription(Vector3Stamped, COMMAND, self.on_command, STATE_QOS))
+        self.rejected = 0
         self.last_command = -math.inf
         self.neutral = True
         self.commands = 0
@@ -122,11 +132,19 @@ class ExampleDriver(Node):
         if self.publish_fins:  # false: a vehicle without fin feedback (the controller's fin_feedback:=false)
             self.pub_fins.publish(fins)
 
-    def on_command(self, msg: Vector3Stamped) -> None:
-        """Apply a command (header.stamp = the measurement it answers); never a non-finite one."""
+    def on_command(self, msg: Vector3Stamped, gid: bytes) -> None:
+        """Apply a command (header.stamp = the measurement it answers): the controller's, and plausible."""
+        if not self.owner.knows(gid):
+            self.owner.update(publishers_of(self, COMMAND))
+        accepted = self.owner.accepts(gid)
+        for event in self.owner.take_events():
+            self.get_logger().warning(event)
         rudder, stern = msg.vector.x, msg.vector.y
-        if not (math.isfinite(rudder) and math.isfinite(stern)):
-            self.get_logger().error("non-finite fin command ignored")
+        why = command_problem(self.max_fin, (rudder, stern)) if accepted else "not the controller's"
+        if why is not None:
+            self.rejected += 1
+            if self.rejected == 1 or self.rejected % 100 == 0:
+                self.get_logger().error(f"fin command rejected ({self.rejected} so far): {why}")
             return
         self.vehicle.set_fins(self.sign["rudder"] * rudder, self.sign["stern"] * stern)
         self.last_command, self.neutral = time.monotonic(), False
@@ -138,7 +156,7 @@ class ExampleDriver(Node):
 def main(args: list[str] | None = None) -> int:
     rclpy.init(args=args)
     try:
-        rclpy.spin(ExampleDriver())
+        rclpy.spin(ExampleDriver(), StepExecutor())
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ValueError as exc:

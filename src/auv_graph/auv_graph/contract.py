@@ -46,6 +46,8 @@ def true_output(channel: str, true_state) -> float:
     return float(true_state[TRUE_STATE_NAMES.index(TRUE_OUTPUT[channel])])
 PART_TOPICS = {"attitude": ATTITUDE, "depth": DEPTH, "fins": FINS, "true_state": TRUE_STATE}
 """The topic of each measurement part."""
+PART_FRAMES = {"attitude": FRAME_NED, "depth": FRAME_NED, "fins": FRAME_BODY, "true_state": ""}
+"""The header.frame_id each measurement part must carry (the true state: any)."""
 STATUS_STATES = ("waiting", "running", "degraded", "fault")
 """controller/status ``state``: waiting (for its first complete measurement set or its
 reference), running, degraded (running, with a warning: a measurement rate off the control

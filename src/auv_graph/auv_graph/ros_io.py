@@ -31,6 +31,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSPolicyKind, QoSProfile
 from rclpy.task import Future
 
 from auv_graph.contract import MODES, split_ns
+from auv_graph.publisher_gid import GidTake, endpoint_gid
 from auv_graph.scenario import Scenario, ScenarioError, SectionCheck, graph_scenario
 from auv_graph.schema import ConfigError, Field
 from auv_graph.step_executor import StepExecutor, freeze_heap
@@ -117,10 +118,36 @@ COMMON = (
     Param("wait_for_subscriber_nodes", (), "names of nodes (e.g. [recorder]) that must subscribe to every "
           "per-run topic this node publishes before it publishes anything, so a recording holds every "
           "message; empty (the default): no wait"),
+    Param("peer_timeout", 5.0, "wall seconds a peer the node needs may be gone once the run is under way "
+          "(the plant: the controller's commands; the controller: the measurements; the lockstep reference: "
+          "/clock) before the node gives up with a message and exit code 1", lo=0.1, hi=3600.0),
     Param("start_timeout", 30.0, "wall seconds to wait at start for what the node needs (the subscriber "
           "nodes above; the plant: also the controller and, in lockstep, the reference) before giving up "
           "with exit code 1", lo=0.0, hi=3600.0),
 )
+
+
+def fq_name(namespace: str, name: str) -> str:
+    """A node's fully qualified name from its namespace and name."""
+    return f"{namespace.rstrip('/')}/{name}"
+
+
+def with_gid(sub: Any) -> Any:
+    """Make a subscription's callback get ``(msg, publisher GID)`` (:mod:`auv_graph.publisher_gid`;
+    it needs the :class:`~auv_graph.step_executor.StepExecutor`, which :func:`run_node` spins)."""
+    sub.gid_take = GidTake(sub)
+    return sub
+
+
+UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"
+"""The name the graph gives an endpoint whose node discovery has not named yet."""
+
+
+def publishers_of(node: Node, topic: str) -> list[tuple[str, bytes]]:
+    """(fully qualified node name, endpoint GID) of every publisher of ``topic`` whose node
+    the graph has named (an endpoint is listed a moment before its node's name arrives)."""
+    infos = node.get_publishers_info_by_topic(node.resolve_topic_name(topic))
+    return [(fq_name(i.node_namespace, i.node_name), endpoint_gid(i)) for i in infos if i.node_name != UNKNOWN_NODE]
 
 
 def declare(node: Node, params: tuple[Param, ...]) -> dict[str, Any]:
@@ -264,6 +291,14 @@ class GraphNode(Node):
         cb = None if on_incompatible is None else _incompatible(self.resolve_topic_name(topic), on_incompatible)
         events = SubscriptionEventCallbacks(incompatible_qos=cb, use_default_callbacks=False)
         return self.create_subscription(msg_type, topic, callback, qos, event_callbacks=events)
+
+    def owned_subscription(self, msg_type: Any, topic: str, callback: Callable[[Any, bytes], None],
+                           qos: QoSProfile = STATE_QOS) -> Any:
+        """A per-step subscription whose callback gets ``(msg, publisher GID)``."""
+        return with_gid(self.step_subscription(msg_type, topic, callback, qos))
+
+    def publishers_of(self, topic: str) -> list[tuple[str, bytes]]:
+        return publishers_of(self, topic)
 
     def missing_subscribers(self, publishers: Sequence[Any]) -> list[str]:
         """Topics of ``publishers`` that some node of ``wait_for_subscriber_nodes`` does not subscribe yet.

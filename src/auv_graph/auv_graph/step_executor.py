@@ -16,7 +16,9 @@ the guard against entities destroyed from another thread during a wait (the grap
 nodes destroy nothing while spinning).
 
 Per wait it takes every queued message of a ready subscription (up to ``TAKE_BURST``), so
-a burst of samples costs one wake-up, not one each.
+a burst of samples costs one wake-up, not one each. A subscription with a ``gid_take``
+(:mod:`auv_graph.publisher_gid`) is taken through it, and its callback gets the publisher's
+GID with each message.
 
 :func:`freeze_heap` sits here too: it is the other half of what a node's loop needs to
 keep its wake-ups short (the recorder uses both without the graph nodes' ros_io).
@@ -150,11 +152,25 @@ class StepExecutor(Executor):
         return ws
 
     def _take_all(self, sub: Any) -> None:
+        gid_take = getattr(sub, "gid_take", None)
+        if gid_take is not None:
+            self._take_with_gid(sub, gid_take)
+            return
         for _ in range(TAKE_BURST):
             execute = self._take_subscription(sub)
             if execute is None:
                 return
             self._execute(execute)
+
+    @staticmethod
+    def _take_with_gid(sub: Any, gid_take: Any) -> None:
+        """A subscription that needs each sample's publisher (:mod:`auv_graph.publisher_gid`):
+        its callback gets ``(msg, gid)``."""
+        for _ in range(TAKE_BURST):
+            got = gid_take.take()
+            if got is None:
+                return
+            sub.callback(*got)
 
     def _execute(self, execute: Callable[[], Coroutine] | None) -> None:
         """Run a take function's coroutine; one that awaits continues as a Task."""

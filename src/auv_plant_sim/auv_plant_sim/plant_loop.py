@@ -4,12 +4,18 @@ Lockstep (:class:`LockstepPlant`): step k measures, then waits for the command s
 t_k and integrates ``substeps`` plant steps with it, exactly the offline loop's order
 (the offline loop, ``auv_experiments.closed_loop``, runs this very class). An unanswered set is sent again every
 ``RESEND_S``; no command within ``command_timeout`` (wall seconds) is a fault: counted,
-logged, and the last valid command is integrated.
+logged, and the step is integrated with the fins neutral.
 
 Realtime (:class:`RealtimePlant`): every tick of a wall-clock timer integrates one plant
 step with the command in force, then every ``substeps`` ticks measures. A command
 integrates from the tick after it arrives; with no valid command for ``command_timeout``
 the fins go neutral until commands return.
+
+Both take only plausible commands (:meth:`PlantLoop.command_problem`: finite, within
+``COMMAND_FACTOR`` times the fin limit, the body frame, a realtime stamp neither in the
+future nor older than ``command_timeout``); the node takes only the controller's
+(:mod:`auv_graph.command_owner`). Without a valid command for ``peer_timeout`` wall seconds
+(the controller is gone) :meth:`PlantLoop.peer_lost` says so, and the node ends the run.
 
 Both log the series the offline loop records (t, ref, y, u, fin, …) through
 :class:`RunLog`: y (measured), y_true (noise-free, what the metrics score) and fin
@@ -27,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from auv_graph.contract import (
+    FRAME_BODY,
     NEUTRAL,
     absolute_reference,
     fin_index,
@@ -36,6 +43,7 @@ from auv_graph.contract import (
     true_output,
 )
 from auv_graph.metrics import in_linear_range
+from auv_graph.plausibility import command_problem, stamp_problem
 from auv_graph.reference_buffer import ReferenceBuffer
 from auv_graph.run_record import SERIES, TRACK, RunResult, VehicleResult, run_metrics
 from auv_graph.scenario import Scenario
@@ -43,6 +51,10 @@ from auv_plant_sim.disturbance import DisturbanceConfig
 from auv_plant_sim.vehicle import Vehicle
 
 COUNTED_STATUS = ("fallback", "saturated", "guard")
+STATUS_KEYS = ("ref", "nn_pred_err") + COUNTED_STATUS
+"""The controller/status values a run log keeps per step (as one tuple: a long run's log
+stays small; the whole status is ~2.6 kB a step as a dict)."""
+NO_STATUS = (math.nan, math.nan) + (0.0,) * len(COUNTED_STATUS)
 RESEND_S = 0.25
 """Lockstep: wall seconds after which an unanswered measurement set is sent again.
 
@@ -95,7 +107,7 @@ class RunLog:
         self.rec = {k: np.full(n, np.nan) for k in SERIES + (("ref_cmd",) if self.shaped else ())}
         self.grid = np.zeros(n, dtype=np.int64)
         self.refs = ReferenceBuffer(keep=n + scn.preview_steps + 1)
-        self.status: dict[int, dict[str, float]] = {}
+        self.status: dict[int, tuple[float, ...]] = {}
         self.steps = 0
 
     def record(self, k: int, grid: int, meas: dict[str, float], true_state: list[float],
@@ -113,7 +125,7 @@ class RunLog:
         self.steps = k + 1
 
     def add_status(self, grid: int, status: dict[str, float]) -> None:
-        self.status[grid] = status
+        self.status[grid] = tuple(_number(status.get(k, d)) for k, d in zip(STATUS_KEYS, NO_STATUS, strict=True))
 
     def add_reference(self, channel: str, k: int, value: float) -> None:
         self.refs.add(k, value)
@@ -127,15 +139,15 @@ class RunLog:
         series = {key: v[:last].copy() for key, v in self.rec.items()}
         counts = dict.fromkeys(COUNTED_STATUS, 0.0)
         for i, g in enumerate(self.grid[:last].tolist()):
-            st = self.status.get(g, {})
+            ref, nn_pred_err, *counted = self.status.get(g, NO_STATUS)
             if self.shaped:
                 series["ref_cmd"][i] = self._reference(g)
-                series["ref"][i] = st.get("ref", math.nan)
+                series["ref"][i] = ref
             else:
                 series["ref"][i] = self._reference(g)
-            series["nn_pred_err"][i] = st.get("nn_pred_err", math.nan)
-            for key in COUNTED_STATUS:
-                counts[key] += st.get(key, 0.0)
+            series["nn_pred_err"][i] = nn_pred_err
+            for key, v in zip(COUNTED_STATUS, counted, strict=True):
+                counts[key] += v
         return RunResult(self.scn, series, run_metrics(self.scn, series, vehicle, counts), counts)
 
     def _reference(self, g: int) -> float:
@@ -143,6 +155,11 @@ class RunLog:
             return self.refs.values.get(g, math.nan)
         window = self.refs.window_hold(g, 0)
         return math.nan if window is None else window[0]
+
+
+def _number(v: float | str) -> float:
+    """A status value as a float (a text value, which no kept key should be: NaN)."""
+    return float(v) if isinstance(v, float | int) else math.nan
 
 
 class VehicleLog:
@@ -188,14 +205,17 @@ class PlantLoop:
     """What both modes share: the vehicle, the log, the fault counters and the events to log."""
 
     def __init__(self, scn: Scenario, vehicle: Vehicle, dt_ns: int, command_timeout: float,
-                 hold_reference: bool) -> None:
+                 hold_reference: bool, peer_timeout: float = math.inf) -> None:
         self.scn, self.vehicle, self.dt_ns, self.timeout = scn, vehicle, dt_ns, command_timeout
+        self.peer_timeout = peer_timeout
+        self.last_command = math.nan
         self.log = make_log(scn, hold_reference)
         self.k = 0
         self.done = False
-        self.last_valid = NEUTRAL
         self.pending: tuple[int, dict[str, float], list[float], tuple[float, float]] | None = None
-        self.counts = {"missed_commands": 0, "stale_commands": 0, "neutral_holds": 0}
+        self.counts = {"missed_commands": 0, "stale_commands": 0, "neutral_holds": 0,
+                       "implausible_commands": 0, "foreign_commands": 0, "late_commands": 0}
+        self.rejection_said = ""
         self.latencies: list[float] = []
         self.events: list[str] = []
         self.wall = [math.nan, math.nan]
@@ -220,7 +240,36 @@ class PlantLoop:
             self.done = True
 
     def note_latency(self, stamp_ns: int, now_ns: int) -> None:
-        self.latencies.append((now_ns - stamp_ns) * 1e-9)
+        """A command's latency from its measurement; over a control period it is a late command
+        (a deadline overrun: it integrates a step later than the loop was designed for)."""
+        latency = (now_ns - stamp_ns) * 1e-9
+        self.latencies.append(latency)
+        if latency > self.scn.control_dt:
+            self.counts["late_commands"] += 1
+
+    def command_problem(self, fins: tuple[float, float], frame: str, stamp_ns: int,
+                        clock_ns: int | None) -> str | None:
+        """Why a command from the controller is implausible (counted and logged), or None.
+        ``clock_ns``: the plant's clock (realtime; None: lockstep, whose stamps are the grid's)."""
+        why = command_problem(self.vehicle.params.fins.max_angle, fins)
+        if why is None and frame != FRAME_BODY:
+            why = f"frame_id {frame!r}, the contract's is {FRAME_BODY!r}"
+        if why is None and clock_ns is not None:
+            why = stamp_problem(stamp_ns, clock_ns, self.timeout, None, self.dt_ns)
+        if why is not None:
+            self.counts["implausible_commands"] += 1
+            kind = why.split(" ", 1)[0]
+            if kind != self.rejection_said:
+                self.rejection_said = kind
+                self.events.append(f"rejected a command: {why} (fins: the last valid command, then neutral)")
+        return why
+
+    def peer_lost(self, now: float) -> bool:
+        """No valid command for ``peer_timeout`` since the run started: the controller is gone."""
+        if math.isnan(self.wall[0]):
+            return False
+        since = self.wall[0] if math.isnan(self.last_command) else self.last_command
+        return now - since > self.peer_timeout
 
     def take_events(self) -> list[str]:
         events, self.events = self.events, []
@@ -243,8 +292,9 @@ class PlantLoop:
 class LockstepPlant(PlantLoop):
     """Measure k, wait for the command stamped t_k, integrate, measure k+1."""
 
-    def __init__(self, scn: Scenario, vehicle: Vehicle, dt_ns: int, command_timeout: float) -> None:
-        super().__init__(scn, vehicle, dt_ns, command_timeout, hold_reference=False)
+    def __init__(self, scn: Scenario, vehicle: Vehicle, dt_ns: int, command_timeout: float,
+                 peer_timeout: float = math.inf) -> None:
+        super().__init__(scn, vehicle, dt_ns, command_timeout, hold_reference=False, peer_timeout=peer_timeout)
         self.deadline = math.inf
         self.sample: Sample | None = None
         self.sent_at = math.inf
@@ -263,11 +313,12 @@ class LockstepPlant(PlantLoop):
         self.counts["resent"] += 1
         return self.sample
 
-    def command(self, stamp_ns: int, fins: tuple[float, float]) -> bool:
-        """A command arrived; True when it was step k's and the step is integrated."""
+    def command(self, stamp_ns: int, fins: tuple[float, float], now: float = math.nan) -> bool:
+        """A (plausible) command arrived; True when it was step k's and the step is integrated."""
         if self.pending is None or grid_index(stamp_ns, self.dt_ns) != self.k:
             self.counts["stale_commands"] += 1
             return False
+        self.last_command = now
         self._integrate(fins)
         return True
 
@@ -277,13 +328,11 @@ class LockstepPlant(PlantLoop):
             return False
         self.counts["missed_commands"] += 1
         self.events.append(f"no command for step {self.k} (t = {self.k * self.scn.control_dt:.2f} s) within "
-                           f"{self.timeout:g} s: fault, holding the last valid command {self.last_valid}")
-        self._integrate(self.last_valid)
+                           f"{self.timeout:g} s: fault, fins neutral {NEUTRAL} for the step")
+        self._integrate(NEUTRAL)
         return True
 
     def _integrate(self, fins: tuple[float, float]) -> None:
-        if finite(*fins):
-            self.last_valid = fins
         for _ in range(self.scn.substeps):
             self.vehicle.step(fins)
         self._close_step(fins)
@@ -292,8 +341,9 @@ class LockstepPlant(PlantLoop):
 class RealtimePlant(PlantLoop):
     """One plant step per timer tick with the command in force; a measurement every substeps ticks."""
 
-    def __init__(self, scn: Scenario, vehicle: Vehicle, dt_ns: int, command_timeout: float) -> None:
-        super().__init__(scn, vehicle, dt_ns, command_timeout, hold_reference=True)
+    def __init__(self, scn: Scenario, vehicle: Vehicle, dt_ns: int, command_timeout: float,
+                 peer_timeout: float = math.inf) -> None:
+        super().__init__(scn, vehicle, dt_ns, command_timeout, hold_reference=True, peer_timeout=peer_timeout)
         self.ticks = 0
         self.cmd = NEUTRAL
         self.cmd_time = -math.inf
@@ -303,7 +353,7 @@ class RealtimePlant(PlantLoop):
         """The newest command; only a finite one counts as a sign of life."""
         self.cmd = fins
         if finite(*fins):
-            self.cmd_time = now
+            self.cmd_time = self.last_command = now
             if self.neutral:
                 self.neutral = False
                 self.events.append("commands back: following them again")

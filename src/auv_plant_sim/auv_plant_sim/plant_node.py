@@ -7,6 +7,12 @@ subscribes ``cmd/fins``, and for the run log ``reference/<channel>`` (each chann
 mode) and, for the RNF
 (the one controller that reports an NN prediction error and fallbacks),
 ``controller/status``. At the end of the scenario it writes the run (``output_dir``) and exits 0.
+
+Only the controller steers: commands from any publisher but the ``controller_node``'s (by
+its GID, :mod:`auv_graph.command_owner`) are rejected, counted and logged, and so is an
+implausible command (:meth:`~auv_plant_sim.plant_loop.PlantLoop.command_problem`). Without
+a valid command for ``peer_timeout`` the controller is gone: the run is written as aborted
+and the node exits 1.
 """
 
 from __future__ import annotations
@@ -22,6 +28,7 @@ from rclpy.clock import Clock, ClockType
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 
+from auv_graph.command_owner import CommandOwner
 from auv_graph.contract import (
     ATTITUDE,
     CLOCK,
@@ -44,6 +51,7 @@ from auv_graph.ros_io import (
     LOG_QOS,
     GraphNode,
     Param,
+    fq_name,
     parse_status,
     point,
     reference_qos,
@@ -64,7 +72,10 @@ PARAMS = (
           lo=0.001, hi=60.0),
     Param("output_dir", "", "directory for series.npz/.csv, metrics.json, graph.json and scenario.yaml at "
           "the end of the run ('' writes nothing)"),
+    Param("controller_node", "controller", "the node whose cmd/fins steer (a relative name is in this "
+          "node's namespace); every other publisher's commands are rejected"),
 )
+EXIT_PEER_LOST = 1
 DRAIN_S = 0.3
 """Wall seconds to keep taking late status messages after the last step, before writing."""
 
@@ -78,11 +89,13 @@ class PlantNode(GraphNode):
         self.scn, self.dt_ns = scn, step_ns(scn.control_dt)
         self.vehicle = make_vehicle(scn)
         plant = LockstepPlant if self.lockstep else RealtimePlant
-        self.loop = plant(scn, self.vehicle, self.dt_ns, self.p["command_timeout"])
+        self.loop = plant(scn, self.vehicle, self.dt_ns, self.p["command_timeout"], self.p["peer_timeout"])
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.owner = CommandOwner(self._controller_name())
         self._state_publishers()
         self.await_subscriber_nodes(self.run_publishers())
-        self.cmd_sub = self.step_subscription(Vector3Stamped, COMMAND, self.on_command)
+        self.cmd_sub = self.owned_subscription(Vector3Stamped, COMMAND, self.on_command)
+        self.aborted = ""
         self.ref_subs = [self.create_subscription(PointStamped, reference_topic(ch), self._on_reference(ch),
                                                   reference_qos(reference_depth(scn.preview_steps)))
                          for ch in scn.channels]
@@ -94,6 +107,10 @@ class PlantNode(GraphNode):
         self.get_logger().info(f"{self.p['mode']} run of '{scn.name}' ({scn.channel}, {scn.steps} steps of "
                                f"{scn.control_dt:g} s, plant dt {scn.plant_dt:g} s, seed {scn.seed}); "
                                "waiting for the controller")
+
+    def _controller_name(self) -> str:
+        name = self.p["controller_node"]
+        return name if name.startswith("/") else fq_name(self.get_namespace(), name)
 
     def _state_publishers(self) -> None:
         self.pub_attitude = self.step_publisher(Vector3Stamped, ATTITUDE)
@@ -114,7 +131,9 @@ class PlantNode(GraphNode):
         """Start once the controller listens and answers (and reports status for the log; lockstep: and
         the reference is there)."""
         listening = all(self.listened(p) for p in self.controller_reads)
-        ready = listening and self.cmd_sub.get_publisher_count() > 0
+        self.owner.update(self.publishers_of(COMMAND))
+        self.log_events()
+        ready = listening and self.owner.present
         if self.status_sub is not None:
             ready = ready and self.status_sub.get_publisher_count() > 0
         if self.lockstep:
@@ -124,8 +143,8 @@ class PlantNode(GraphNode):
             self.start()
         elif time.monotonic() > self.start_deadline:
             self.get_logger().error(f"no controller (or reference) after {self.p['start_timeout']:g} s: "
-                                    f"state topics listened to: {listening}, {COMMAND} publishers: "
-                                    f"{self.cmd_sub.get_publisher_count()}")
+                                    f"state topics listened to: {listening}, {self.owner.expected} "
+                                    f"publishes {COMMAND}: {self.owner.present}")
             self.timer.cancel()
             self.finish(1)
 
@@ -162,18 +181,41 @@ class PlantNode(GraphNode):
         if self.pub_clock is not None:
             self.pub_clock.publish(ClockMsg(clock=to_time(s.stamp_ns)))
 
-    def on_command(self, msg: Vector3Stamped) -> None:
-        fins = (msg.vector.x, msg.vector.y)
+    def on_command(self, msg: Vector3Stamped, gid: bytes) -> None:
+        """A cmd/fins sample: the controller's (by GID) and plausible, or rejected and counted."""
         if self.loop.done:
             return
+        if not self.owner.knows(gid):
+            self.owner.update(self.publishers_of(COMMAND))
+        accepted = self.owner.accepts(gid)
+        self.log_events()
+        if not accepted:
+            return
+        fins, stamp = (msg.vector.x, msg.vector.y), stamp_ns(msg)
+        clock_ns = None if self.lockstep else self.get_clock().now().nanoseconds
+        if self.loop.command_problem(fins, msg.header.frame_id, stamp, clock_ns) is not None:
+            self.log_events()
+            return
         if not self.lockstep:
-            self.loop.note_latency(stamp_ns(msg), self.get_clock().now().nanoseconds)
+            self.loop.note_latency(stamp, clock_ns)
             self.loop.command(fins, time.monotonic())
-        elif self.loop.command(stamp_ns(msg), fins):
+        elif self.loop.command(stamp, fins, time.monotonic()):
             self.after_step()
+
+    def peer_lost(self, now: float) -> bool:
+        """The controller gone for ``peer_timeout``: say so and end the run as aborted."""
+        if not self.loop.peer_lost(now):
+            return False
+        self.aborted = (f"no valid command from {self.owner.expected} for {self.p['peer_timeout']:g} s: "
+                        "the controller is gone")
+        self.get_logger().error(f"{self.aborted}; fins neutral, run aborted at step {self.loop.k}")
+        self.end()
+        return True
 
     def check_timeout(self) -> None:
         now = time.monotonic()
+        if self.peer_lost(now):
+            return
         if self.loop.check_timeout(now):
             self.after_step()
         elif (again := self.loop.resend_due(now)) is not None:
@@ -187,6 +229,8 @@ class PlantNode(GraphNode):
             self.publish(self.loop.next_sample(time.monotonic()))
 
     def tick(self) -> None:
+        if self.peer_lost(time.monotonic()):
+            return
         sample = self.loop.tick(self.get_clock().now().nanoseconds, time.monotonic())
         self.log_events()
         if sample is not None:
@@ -195,7 +239,7 @@ class PlantNode(GraphNode):
             self.end()
 
     def log_events(self) -> None:
-        for event in self.loop.take_events():
+        for event in self.owner.take_events() + self.loop.take_events():
             self.get_logger().warning(event)
 
     def _on_reference(self, channel: str):
@@ -209,6 +253,7 @@ class PlantNode(GraphNode):
     def end(self) -> None:
         """Stop stepping; write the run once late status messages are in."""
         self.timer.cancel()
+        self.loop.counts["foreign_commands"] = self.owner.foreign_commands
         self.summary = self.loop.summary(time.monotonic())
         self.timer = self.create_timer(DRAIN_S, self.write, clock=self.steady)
 
@@ -216,7 +261,8 @@ class PlantNode(GraphNode):
         self.timer.cancel()
         result = self.loop.log.result(self.vehicle)
         m, s = result.metrics, self.summary
-        faults = ", ".join(f"{k}={s[k]}" for k in ("missed_commands", "neutral_holds", "rejected_commands"))
+        faults = ", ".join(f"{k}={s[k]}" for k in ("missed_commands", "neutral_holds", "rejected_commands",
+                                                    "implausible_commands", "foreign_commands"))
         blocks = m.get("channels", {self.scn.channel: m})
         rmse = ", ".join(f"{ch} rmse={b['rmse']}" for ch, b in blocks.items())
         self.get_logger().info(f"finished {s['steps']} steps in {s['wall_s']:.2f} s: {rmse} "
@@ -224,11 +270,12 @@ class PlantNode(GraphNode):
         if self.p["output_dir"]:
             out = Path(self.p["output_dir"])
             result.save(out)
-            graph = {"mode": self.p["mode"], "command_timeout": self.p["command_timeout"], **s}
+            graph = {"mode": self.p["mode"], "command_timeout": self.p["command_timeout"], **s,
+                     **({"aborted": self.aborted} if self.aborted else {})}
             (out / "graph.json").write_text(json.dumps(graph, indent=2, default=float))
             self.get_logger().info(f"run written to {out}")
         self.await_acks(self.run_publishers())
-        self.finish(0)
+        self.finish(EXIT_PEER_LOST if self.aborted else 0)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -10,14 +10,19 @@ transient-local: a late subscriber gets the samples ahead of now.
 
 Realtime: r(0) is held until the loop is ready (the controller's first ``cmd/fins``), so
 the reference's t = 0 is the loop's, whatever the order and gaps of the nodes' starts; the
-node exits 0 once the run's time has passed.
+node exits 0 once the run's time has passed. Lockstep: once /clock has stopped for
+``peer_timeout``, the node exits 0 if it had reached the run's last step, else 1 (the
+plant is gone).
 """
 
 from __future__ import annotations
 
+import math
 import sys
+import time
 
 from geometry_msgs.msg import PointStamped, Vector3Stamped
+from rclpy.clock import Clock, ClockType
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from auv_graph.contract import (
@@ -82,9 +87,11 @@ class ReferenceNode(GraphNode):
         self.started = self.lockstep
         self.end_grace = int(round(END_GRACE_S / scn.control_dt))
         self.await_subscriber_nodes(self.pubs)
+        self.steps, self.clock_k, self.clock_at = scn.steps, -1, math.nan
         if self.lockstep:
             self.publish_due(0)
             self.clock_sub = self.step_subscription(ClockMsg, CLOCK, self.on_clock, CLOCK_QOS)
+            self.create_timer(0.5, self.watch_clock, clock=Clock(clock_type=ClockType.STEADY_TIME))
         else:
             self.publish([sch.hold(self._now_index()) for sch in self.schedules])
             self.start_sub = self.step_subscription(Vector3Stamped, COMMAND, self.on_command)
@@ -107,7 +114,20 @@ class ReferenceNode(GraphNode):
 
     def on_clock(self, msg: ClockMsg) -> None:
         """Lockstep: each step's /clock (one wake-up, where a sim-time timer would take two)."""
-        self.publish_due(grid_index(time_ns(msg.clock), self.dt_ns))
+        self.clock_k, self.clock_at = grid_index(time_ns(msg.clock), self.dt_ns), time.monotonic()
+        self.publish_due(self.clock_k)
+
+    def watch_clock(self) -> None:
+        """Lockstep: /clock gone for ``peer_timeout`` ends the node (0 at the run's end, else 1)."""
+        if math.isnan(self.clock_at) or time.monotonic() - self.clock_at <= self.p["peer_timeout"]:
+            return
+        if self.clock_k >= self.steps - 1:
+            self.get_logger().info(f"run complete (/clock reached step {self.clock_k}, then stopped): exiting")
+            self.finish(0)
+            return
+        self.get_logger().error(f"no /clock for {self.p['peer_timeout']:g} s after step {self.clock_k} of "
+                                f"{self.steps}: the plant is gone; exiting")
+        self.finish(1)
 
     def on_timer(self) -> None:
         if self.started:

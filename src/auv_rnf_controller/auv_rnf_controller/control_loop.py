@@ -12,9 +12,15 @@ Rules (docs/interfaces.md says the same to driver authors):
 * The reference window r(t_k) … r(t_k+P) comes from samples keyed by grid index. In
   lockstep the window must be complete (the answer waits for it, exactly as offline);
   in realtime a missing sample takes the latest earlier one.
-* Non-finite measurements, true states and references are rejected and counted, and so
-  is a non-finite controller output; the answer to a rejected set is the last valid
-  command, so nothing non-finite ever reaches the fins.
+* Every input passes the gates of :mod:`auv_graph.plausibility` first: a part whose stamp
+  lies in the future (or is stale) or whose frame id is not the contract's is dropped and
+  counted; a set whose values are out of range or moved faster than the vehicle can (or a
+  non-finite true state) is rejected and counted, and answered with the last valid
+  command; a reference out of its channel's range or too far ahead is dropped and counted.
+  A rejection makes the status ``degraded`` (WARN) for ``REJECT_HOLD_S``, with the reason.
+* A non-finite controller output is rejected and counted, and the controller is reset to
+  its safe start (its state would stay non-finite); so nothing non-finite or implausible
+  ever reaches the fins.
 * No valid measurement for ``timeout`` seconds: the safe command (fins neutral) is held
   until measurements return. A measurement left waiting for its reference window that
   long is answered with the last valid command and counted.
@@ -38,6 +44,7 @@ import numpy as np
 
 from auv_graph.contract import (
     NEUTRAL,
+    PART_FRAMES,
     PART_TOPICS,
     RATE_TOLERANCE,
     Measurements,
@@ -45,9 +52,11 @@ from auv_graph.contract import (
     fin_command,
     grid_index,
     measurement_parts,
+    reference_depth,
     reference_topic,
     step_ns,
 )
+from auv_graph.plausibility import Bound, Gate, bounds, stamp_problem
 from auv_graph.reference_buffer import ReferenceBuffer
 from auv_graph.scenario import Scenario, ScenarioError
 from auv_rnf_controller.base import Controller, Observation
@@ -80,6 +89,16 @@ PENDING_LIMIT = 64
 WAITING, RUNNING, TIMEOUT = "waiting", "running", "measurement-timeout"
 RATE_WINDOW = 40
 """Complete measurement sets whose median interval is compared with the control period (realtime)."""
+REJECT_HOLD_S = 1.0
+"""Wall seconds the status stays degraded after a rejected input."""
+PART_QUANTITIES = {"attitude": ("roll", "pitch", "yaw"), "depth": ("depth",), "fins": ("rudder", "stern")}
+"""The quantities of each measurement part, in the order of its used values (depth: z, the third)."""
+GATED = {"rudder": ("rudder",), "yaw": ("yaw", "rudder"), "pitch": ("pitch", "stern"),
+         "depth": ("depth", "pitch", "stern")}
+"""The quantities a channel's controllers use, which its gate checks (a quantity it does not
+use, e.g. the yaw of a depth run, may do what it likes)."""
+OUTPUT_QUANTITY = {"rudder": "rudder", "yaw": "yaw", "pitch": "pitch", "depth": "depth"}
+"""The measured quantity that is each channel's output (its reference's range)."""
 
 
 @dataclass
@@ -133,6 +152,14 @@ def to_true_state(values: tuple[float, ...]) -> dict[str, np.ndarray]:
     return {"steer": x[0:3], "dive": x[3:6], "fins": x[6:8]}
 
 
+def gated_values(channel: str, parts: dict[str, tuple[float, ...]]) -> dict[str, float]:
+    """The quantities of a measurement set that a channel's plausibility gate checks."""
+    out = {}
+    for name, values in parts.items():
+        out.update(zip(PART_QUANTITIES.get(name, ()), values[USED_VALUES[name]], strict=False))
+    return {q: out[q] for q in GATED[channel] if q in out}
+
+
 class ControlLoop:
     """One controller core behind the graph's guards; times ``now`` are wall seconds.
 
@@ -142,7 +169,7 @@ class ControlLoop:
 
     def __init__(self, controller: Controller, channel: str, dt: float, dt_ns: int, preview: int,
                  strict: bool, kind: str, timeout: float, governor: Governor | None = None,
-                 fin_estimate: FinEstimate | None = None) -> None:
+                 fin_estimate: FinEstimate | None = None, limits: dict[str, Bound] | None = None) -> None:
         self.ctrl, self.channel, self.dt, self.dt_ns = controller, channel, dt, dt_ns
         self.governor = governor
         self.datum = 0.0
@@ -151,18 +178,23 @@ class ControlLoop:
         parts = measurement_parts(channel, kind)
         self.assembler = MeasurementAssembler([p for p in parts if not (fin_estimate and p == "fins")])
         self.refs = ReferenceBuffer()
+        self.gate = Gate(limits or {})
+        self.ref_lead = reference_depth(preview)
         self.state = WAITING
         self.last_cmd = NEUTRAL
         self.last_valid = -math.inf
         self.waiting: list[tuple[int, Measurements, dict | None, float]] = []
         self.counts = {"answered": 0, "rejected_measurements": 0, "rejected_references": 0,
                        "rejected_commands": 0, "missing_reference": 0, "measurement_timeouts": 0,
-                       "repeated": 0}
+                       "repeated": 0, "rejected_stamps": 0, "rejected_frames": 0, "controller_resets": 0,
+                       "deadline_overruns": 0, "foreign_publishers": 0}
         self.core_status: dict[str, float] = {}
         self.events: list[str] = []
         self.last_answer: Answer | None = None
         self.warnings: dict[str, str] = {}
         self.set_times: list[float] = []
+        self.rejection: tuple[float, str] | None = None
+        self.now = 0.0
 
     @property
     def has_reference(self) -> bool:
@@ -173,32 +205,75 @@ class ControlLoop:
         """The measurement parts this loop waits for."""
         return self.assembler.parts
 
-    def add_reference(self, k: int, value: float, channel: str | None = None) -> list[Answer]:
+    def add_reference(self, k: int, value: float, channel: str | None = None,
+                      clock_k: int | None = None) -> list[Answer]:
         """A reference sample r(t_k) (of ``channel``, if given: it must be this loop's); answers
-        any measurement that was waiting for it."""
+        any measurement that was waiting for it. ``clock_k``: the receiver's clock as a grid
+        index (realtime; None: lockstep, where the newest answered step stands for now)."""
         if channel not in (None, self.channel):
             raise ValueError(f"a {channel} reference for the {self.channel} loop")
-        if not self.refs.add(k, value):
+        why = self._reference_problem(k, value, clock_k)
+        if why is not None or not self.refs.add(k, value):
             self.counts["rejected_references"] += 1
+            self._rejected(f"{reference_topic(self.channel)}: {why or 'not finite'}")
             return []
         return self._retry_waiting()
 
-    def add_part(self, stamp_ns: int, part: str, values: tuple[float, ...], now: float) -> list[Answer]:
-        """One part of a measurement set; the answer once the set is complete."""
+    def _reference_problem(self, k: int, value: float, clock_k: int | None) -> str | None:
+        """Out of the channel's output range, or further ahead than a reference publishes."""
+        b = self.gate.limits.get(OUTPUT_QUANTITY[self.channel])
+        if b is not None and math.isfinite(value) and not b.lo <= value <= b.hi:
+            return f"{value:.6g} outside the {self.channel} range [{b.lo:.6g}, {b.hi:.6g}]"
+        now_k = clock_k if clock_k is not None else grid_index(max(self.assembler.done, 0), self.dt_ns)
+        if k - now_k > self.ref_lead:
+            return f"sample {k - now_k} steps ahead (at most {self.ref_lead})"
+        return None
+
+    def add_part(self, stamp_ns: int, part: str, values: tuple[float, ...], now: float,
+                 clock_ns: int | None = None, frame: str | None = None) -> list[Answer]:
+        """One part of a measurement set; the answer once the set is complete.
+
+        ``clock_ns``: the receiver's clock (realtime; None: lockstep, see
+        :func:`~auv_graph.plausibility.stamp_problem`); ``frame``: the header's frame id
+        (None: not checked, offline)."""
+        self.now = now
         if part == self.assembler.parts[0] and self.last_answer is not None and stamp_ns == self.last_answer.stamp_ns:
             self.counts["repeated"] += 1
             return [self.last_answer]
+        if frame is not None and PART_FRAMES[part] and frame != PART_FRAMES[part]:
+            self.counts["rejected_frames"] += 1
+            self._rejected(f"{PART_TOPICS[part]}: frame_id {frame!r}, the contract's is {PART_FRAMES[part]!r}")
+            return []
+        newest = self.assembler.done if self.assembler.done >= 0 else None
+        why = stamp_problem(stamp_ns, clock_ns, self.timeout, newest, self.dt_ns)
+        if why is not None:
+            self.counts["rejected_stamps"] += 1
+            self._rejected(f"{PART_TOPICS[part]}: {why}")
+            return []
         parts = self.assembler.add(stamp_ns, part, values)
         return [] if parts is None else self._on_set(stamp_ns, parts, now)
 
+    def _rejected(self, reason: str) -> None:
+        """A rejected input: degraded for REJECT_HOLD_S, and said in the log (once per reason kind)."""
+        first = self.rejection is None or self.now - self.rejection[0] > REJECT_HOLD_S
+        self.rejection = (self.now, reason)
+        if first:
+            self.events.append(f"rejected input: {reason}")
+
     def _on_set(self, stamp_ns: int, parts: dict, now: float) -> list[Answer]:
+        gated = gated_values(self.channel, parts)
         if self.fin_estimate is not None:
             parts = {**parts, "fins": self.fin_estimate.part()}
         meas = to_measurements(parts)
         ts = parts.get("true_state")
-        if not all(all(map(math.isfinite, values[USED_VALUES[name]])) for name, values in parts.items()):
+        why = self.gate.problem(stamp_ns, gated) if self.gate.limits else None
+        if why is None and not all(all(map(math.isfinite, values[USED_VALUES[name]])) for name, values in parts.items()):
+            why = "a value is not finite"
+        if why is not None:
             self.counts["rejected_measurements"] += 1
+            self._rejected(f"measurement at {stamp_ns * 1e-9:.3f} s: {why}")
             return [self._answer(stamp_ns)]
+        self.gate.accept(stamp_ns, gated)
         self._valid_measurement(now)
         true_state = to_true_state(ts) if ts is not None else None
         window = self._window(stamp_ns)
@@ -253,7 +328,33 @@ class ControlLoop:
             self.last_cmd = fin_command(self.channel, out.u)
         else:
             self.counts["rejected_commands"] += 1
+            self.counts["controller_resets"] += 1
+            self.ctrl.reset()
+            self._rejected(f"controller output {out.u} at {k * self.dt:.2f} s: controller reset to its start")
         return self._answer(stamp_ns)
+
+    @property
+    def newest_ns(self) -> int:
+        """The stamp of the newest complete measurement set (−1: none yet)."""
+        return self.assembler.done
+
+    def peer_lost(self, now: float, timeout: float) -> bool:
+        """Measurements came and have been gone for ``timeout`` wall seconds: the driver is gone."""
+        return math.isfinite(self.last_valid) and now - self.last_valid > timeout
+
+    def note_compute(self, seconds: float) -> None:
+        """The wall time one answer took: longer than the control period is a deadline overrun."""
+        if seconds > self.dt:
+            self.counts["deadline_overruns"] += 1
+
+    def note_publishers(self, others: Sequence[str]) -> None:
+        """Other publishers on the command topic than this controller (node names)."""
+        self.counts["foreign_publishers"] = len(others)
+        if not others:
+            self.warnings.pop("publishers", None)
+        else:
+            self.warn("publishers", f"another publisher on cmd/fins ({', '.join(others)}): only the "
+                      "controller may steer; the plant rejects its commands")
 
     def _shaped(self, k: int, commanded: list[float], meas: Measurements, true_state: dict | None
                 ) -> tuple[list[float], Measurements, dict | None]:
@@ -302,8 +403,10 @@ class ControlLoop:
             self.events.append(f"no reference window for the measurement at {stamp_ns * 1e-9:.3f} s "
                                f"within {self.timeout:g} s; last command held")
             out.append(self._answer(stamp_ns))
+        self.now = now
         if self.state == RUNNING and now - self.last_valid > self.timeout:
             self.state = TIMEOUT
+            self.gate.reset()
             self.counts["measurement_timeouts"] += 1
             self.events.append(f"no valid measurement for {self.timeout:g} s: holding fins neutral")
         if self.state == TIMEOUT:
@@ -327,11 +430,15 @@ class ControlLoop:
             return "fault", f"no valid measurement for {self.timeout:g} s: fins neutral"
         if self.state == WAITING:
             if not self.has_reference:
-                return "waiting", f"waiting for {reference_topic(self.channel)}"
-            return "waiting", "waiting for a complete measurement set: " + ", ".join(
-                PART_TOPICS[p] for p in self.assembler.parts)
-        if self.warnings:
-            return "degraded", "; ".join(self.warnings.values())
+                why = f"waiting for {reference_topic(self.channel)}"
+            else:
+                why = "waiting for a complete measurement set: " + ", ".join(PART_TOPICS[p] for p in self.assembler.parts)
+            return "waiting", "; ".join([why, *self.warnings.values()])
+        reasons = list(self.warnings.values())
+        if self.rejection is not None and self.now - self.rejection[0] <= REJECT_HOLD_S:
+            reasons.insert(0, f"rejected input: {self.rejection[1]}")
+        if reasons:
+            return "degraded", "; ".join(reasons)
         return "running", ""
 
 
@@ -358,17 +465,32 @@ class VehicleLoop:
     def has_reference(self) -> bool:
         return all(lp.has_reference for lp in self.loops.values())
 
-    def add_reference(self, k: int, value: float, channel: str | None = None) -> list[Answer]:
+    def add_reference(self, k: int, value: float, channel: str | None = None,
+                      clock_k: int | None = None) -> list[Answer]:
         if channel not in self.loops:
             raise ValueError(f"a reference for {channel!r}: vehicle mode takes {', '.join(self.channels)}")
-        return self._combine(channel, self.loops[channel].add_reference(k, value))
+        return self._combine(channel, self.loops[channel].add_reference(k, value, clock_k=clock_k))
 
-    def add_part(self, stamp_ns: int, part: str, values: tuple[float, ...], now: float) -> list[Answer]:
+    def add_part(self, stamp_ns: int, part: str, values: tuple[float, ...], now: float,
+                 clock_ns: int | None = None, frame: str | None = None) -> list[Answer]:
         out = []
         for ch, lp in self.loops.items():
             if part in lp.assembler.parts:
-                out += self._combine(ch, lp.add_part(stamp_ns, part, values, now))
+                out += self._combine(ch, lp.add_part(stamp_ns, part, values, now, clock_ns, frame))
         return out
+
+    @property
+    def newest_ns(self) -> int:
+        return min(lp.newest_ns for lp in self.loops.values())
+
+    def peer_lost(self, now: float, timeout: float) -> bool:
+        return any(lp.peer_lost(now, timeout) for lp in self.loops.values())
+
+    def note_compute(self, seconds: float) -> None:
+        next(iter(self.loops.values())).note_compute(seconds)
+
+    def note_publishers(self, others: Sequence[str]) -> None:
+        next(iter(self.loops.values())).note_publishers(others)
 
     def _combine(self, channel: str, answers: list[Answer]) -> list[Answer]:
         out = []
@@ -443,7 +565,8 @@ def make_loop(scn: Scenario, strict: bool, timeout: float, controller: Controlle
         dt_ns = step_ns(sub.control_dt)
         return ControlLoop(ctrl, sub.channel, sub.control_dt, dt_ns, sub.preview_steps, strict=strict,
                            kind=str(sub.controller.get("kind", "")), timeout=timeout, governor=make_governor(sub),
-                           fin_estimate=make_fin_estimate(sub, fin_feedback))
+                           fin_estimate=make_fin_estimate(sub, fin_feedback),
+                           limits=bounds(sub.design_params(), sub.disturbance))
 
     if not scn.vehicle_mode:
         return one(scn, controller)

@@ -13,7 +13,10 @@ the fins neutral, says so on the status and in the log, and recovers when measur
 return. It publishes ``controller/status`` at the control rate from its start (state waiting,
 running, degraded or fault, with the reason), warns once of a measurement rate off the
 control rate or a QoS mismatch on any of its topics, and in realtime ends the run
-``duration`` after its first command (fins neutral, exit 0).
+``duration`` after its first command (fins neutral, exit 0). Every input passes the
+plausibility gates of the loop (stamps against this node's clock in realtime, frame ids);
+another publisher on ``cmd/fins`` is reported (degraded); measurements gone for
+``peer_timeout`` once they came end the node (fins neutral, exit 1).
 
 It needs no clock (the step comes from the stamps, the watchdog runs on wall time), so
 it does not follow /clock: a neutral hold sent in lockstep carries a wall-clock stamp,
@@ -114,14 +117,26 @@ class ControllerNode(GraphNode):
         self.measuring = True
         self.get_logger().info("reference in: listening to the measurements")
 
+    def _clock_ns(self) -> int | None:
+        """This node's clock for the stamp gates (realtime; lockstep stamps are sim time: None)."""
+        return None if self.lockstep else self.get_clock().now().nanoseconds
+
     def _part(self, name: str, values: Callable[[Any], tuple[float, ...]]) -> Callable[[Any], None]:
         def callback(msg: Any) -> None:
-            self.publish(self.loop.add_part(stamp_ns(msg), name, values(msg), time.monotonic()))
+            start = time.monotonic()
+            answers = self.loop.add_part(stamp_ns(msg), name, values(msg), start, self._clock_ns(),
+                                         msg.header.frame_id)
+            self.publish(answers)
+            if answers:
+                self.loop.note_compute(time.monotonic() - start)
         return callback
 
     def _on_reference(self, channel: str) -> Callable[[PointStamped], None]:
         def callback(msg: PointStamped) -> None:
-            self.publish(self.loop.add_reference(grid_index(stamp_ns(msg), self.dt_ns), msg.point.x, channel))
+            clock = self._clock_ns()
+            clock_k = None if clock is None else grid_index(clock, self.dt_ns)
+            self.publish(self.loop.add_reference(grid_index(stamp_ns(msg), self.dt_ns), msg.point.x, channel,
+                                                 clock_k))
             if not self.measuring and self.loop.has_reference:
                 self._subscribe_measurements()
         return callback
@@ -134,12 +149,31 @@ class ControllerNode(GraphNode):
 
     def watchdog(self) -> None:
         now = time.monotonic()
+        me = self.get_fully_qualified_name()
+        self.loop.note_publishers([node for node, _ in self.publishers_of(COMMAND) if node != me])
         self.publish(self.loop.poll(now))
+        if self.loop.peer_lost(now, self.p["peer_timeout"]):
+            self.measurements_gone()
+            return
         if not self.lockstep and now - self.run_started > self.scn.duration + EXIT_GRACE_S:
             self.pub_cmd.publish(vector3(self.get_clock().now().nanoseconds, FRAME_BODY, 0.0, 0.0))
             self.get_logger().info(f"run complete ({self.scn.duration:g} s from the first command): fins "
                                    "neutral, exiting")
             self.finish(0)
+
+    def measurements_gone(self) -> None:
+        """No measurement for ``peer_timeout``: a lockstep run that reached its last step is
+        complete (exit 0); otherwise the driver or plant is gone (fins neutral, exit 1)."""
+        self.pub_cmd.publish(vector3(self.get_clock().now().nanoseconds, FRAME_BODY, 0.0, 0.0))
+        last = grid_index(self.loop.newest_ns, self.dt_ns)
+        if self.lockstep and last >= self.scn.steps - 1:
+            self.get_logger().info(f"run complete (step {last} answered, no measurement since): exiting")
+            self.finish(0)
+            return
+        self.get_logger().error(f"no valid measurement for {self.p['peer_timeout']:g} s after step {last} "
+                                f"of {self.scn.steps}: the vehicle's driver (or plant) is gone; fins neutral, "
+                                "exiting")
+        self.finish(1)
 
     def heartbeat(self) -> None:
         """controller/status at the control rate from the start: on each tick of the control-rate

@@ -1,0 +1,202 @@
+"""Safe on a network where anyone can publish (issue 15), over DDS with real node processes.
+
+A rogue on the command topic, garbage on the state topics, and peers that die: each test
+asserts what the vehicle sees (the plant's own record), the counters the nodes report,
+and that every process ends by itself with the documented exit code.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import time
+
+import numpy as np
+import pytest
+from graph_util import (
+    SLOW_TIMEOUTS,
+    VENV,
+    Procs,
+    node_args,
+    params_file,
+    ros_env,
+    ros_node,
+    scenario,
+    spin_until,
+)
+
+from auv_experiments.closed_loop import run
+from auv_experiments.scenario import load_scenario
+
+pytestmark = [pytest.mark.ros]
+FULL_RUDDER = math.radians(25.0)
+SMALL_SINE = {"kind": "sine", "amplitude": 0.1, "period": 30.0}
+
+
+@pytest.mark.timeout(60)
+def test_each_sample_carries_its_publishers_gid():
+    """publisher_gid's ctypes take against the graph's endpoint GIDs: two publishers, two GIDs."""
+    import rclpy
+    from std_msgs.msg import Float64
+
+    from auv_graph.publisher_gid import GidTake, endpoint_gid
+
+    with ros_node(31) as (node, ex):
+        got: list[tuple[float, bytes]] = []
+        sub = node.create_subscription(Float64, "gid_probe", lambda m: None, 10)
+        take = GidTake(sub)
+        other = rclpy.create_node("gid_other", namespace="/auv", context=node.context)
+        pubs = [node.create_publisher(Float64, "gid_probe", 10), other.create_publisher(Float64, "gid_probe", 10)]
+        assert spin_until(ex, lambda: sub.get_publisher_count() == 2, 10)
+        for i, pub in enumerate(pubs):
+            pub.publish(Float64(data=float(i)))
+        deadline = time.monotonic() + 5
+        while len(got) < 2 and time.monotonic() < deadline:
+            sample = take.take()
+            if sample is None:
+                time.sleep(0.01)
+                continue
+            got.append((sample[0].data, sample[1]))
+        gids = {endpoint_gid(i) for i in node.get_publishers_info_by_topic("/auv/gid_probe")}
+    assert sorted(v for v, _ in got) == [0.0, 1.0]
+    assert {g for _, g in got} == gids and len(gids) == 2
+
+
+def listen_to_everything(node) -> None:
+    """Subscriptions to every per-run topic of the graph but state/attitude (the caller's)."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import PointStamped, Vector3Stamped
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import JointState
+
+    from auv_graph.ros_io import CLOCK_QOS, STATE_QOS, reference_qos
+
+    for msg_type, topic, qos in ((PointStamped, "state/depth", STATE_QOS), (Vector3Stamped, "state/fins", STATE_QOS),
+                                 (JointState, "sim/true_state", STATE_QOS), (Clock, "/clock", CLOCK_QOS),
+                                 (Vector3Stamped, "cmd/fins", STATE_QOS),
+                                 (DiagnosticArray, "controller/status", STATE_QOS),
+                                 (PointStamped, "reference/yaw", reference_qos(150))):
+        node.create_subscription(msg_type, topic, lambda m: None, qos)
+
+
+@pytest.mark.timeout(150)
+def test_a_rogue_on_cmd_fins_never_steers_a_lockstep_run(tmp_path):
+    """The tester's rogue answered every step with full rudder; the run must equal offline bit for bit."""
+    from geometry_msgs.msg import Vector3Stamped
+
+    from auv_graph.ros_io import STATE_QOS, stamp_ns, vector3
+
+    domain = 32
+    scn = scenario(tmp_path, "rogue-lockstep", duration=20.0, reference=SMALL_SINE)
+    out = tmp_path / "out"
+    # Every node waits until the rogue listens to all it publishes (as it would for a recorder),
+    # so the rogue is in from the first step.
+    params = {"/**": {"ros__parameters": {**SLOW_TIMEOUTS["/**"]["ros__parameters"],
+                                          "wait_for_subscriber_nodes": ["rogue"]}}}
+    with Procs(tmp_path, ros_env(domain)) as procs, ros_node(domain, "rogue") as (node, ex):
+        rogue = node.create_publisher(Vector3Stamped, "cmd/fins", STATE_QOS)
+        node.create_subscription(Vector3Stamped, "state/attitude",
+                                 lambda m: rogue.publish(vector3(stamp_ns(m), "base_link_frd", FULL_RUDDER, 0.0)),
+                                 STATE_QOS)
+        listen_to_everything(node)
+        launcher = procs.start("launch", [str(VENV / "bin" / "auv"), "launch", str(scn), "--mode", "lockstep",
+                                          "--out", str(out), "--domain-id", str(domain),
+                                          "--params-file", str(params_file(tmp_path, params))])
+        assert spin_until(ex, lambda: launcher.poll() is not None, 120), procs.log("launch")
+        assert launcher.returncode == 0, procs.log("launch")
+    graph = json.loads((out / "graph.json").read_text())
+    offline = run(load_scenario(scn))
+    assert json.loads((out / "metrics.json").read_text())["rmse"] == offline.metrics["rmse"]
+    np.testing.assert_array_equal(np.load(out / "series.npz")["u"], offline.series["u"])
+    assert graph["foreign_commands"] > 0.5 * graph["steps"] and graph["missed_commands"] == 0
+    log = procs.log("launch")
+    assert "another publisher on the command topic: /auv/rogue" in log
+    assert "another publisher on cmd/fins (/auv/rogue)" in log
+
+
+@pytest.mark.timeout(120)
+def test_garbage_and_a_rogue_never_reach_the_fins_of_a_realtime_run(tmp_path):
+    """A rogue at 80 Hz on cmd/fins with full rudder, and complete measurement sets with a yaw
+    of 1e30, a stamp an hour ahead and an ENU frame on the state topics: the fins stay small,
+    the vehicle stable, every fault counted in controller/status."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import Vector3Stamped
+
+    from auv_graph.ros_io import STATE_QOS, parse_status, vector3
+
+    domain = 33
+    scn = scenario(tmp_path, "rogue-realtime", duration=15.0, reference=SMALL_SINE)
+    out = tmp_path / "out"
+    with Procs(tmp_path, ros_env(domain)) as procs, ros_node(domain, "rogue") as (node, ex):
+        procs.node("reference", "reference", *node_args(scn, "realtime"))
+        procs.node("controller", "controller", *node_args(scn, "realtime"))
+        plant = procs.node("plant", "plant_sim", *node_args(scn, "realtime", output_dir=out))
+        cmd = node.create_publisher(Vector3Stamped, "cmd/fins", STATE_QOS)
+        att = node.create_publisher(Vector3Stamped, "state/attitude", STATE_QOS)
+        fins = node.create_publisher(Vector3Stamped, "state/fins", STATE_QOS)
+        status = []
+        node.create_subscription(DiagnosticArray, "controller/status", lambda m: status.append(parse_status(m)),
+                                 STATE_QOS)
+        procs.wait_for_line("plant", "graph ready", 60)
+        garbage = [(0, "ned", 1e30), (3600 * 10**9, "ned", 0.0), (0, "enu", 0.0)]
+        t_end, i = time.monotonic() + 8.0, 0
+        while time.monotonic() < t_end and plant.poll() is None:
+            now = node.get_clock().now().nanoseconds
+            cmd.publish(vector3(now, "base_link_frd", FULL_RUDDER, FULL_RUDDER))
+            if i % 8 == 0:
+                ahead, frame, yaw = garbage[(i // 8) % 3]
+                att.publish(vector3(now + ahead, frame, 0.0, 0.0, yaw))
+                fins.publish(vector3(now + ahead, "base_link_frd", 0.0, 0.0))
+            spin_until(ex, lambda: False, 0.0125)
+            i += 1
+        assert plant.wait(timeout=40) == 0, procs.log("plant")
+    graph = json.loads((out / "graph.json").read_text())
+    metrics = json.loads((out / "metrics.json").read_text())
+    series = np.load(out / "series.npz")
+    # The rogue's stern command never moved the stern planes (a yaw run leaves them at 0, and
+    # this scenario has no fin noise), and its full rudder was never the command in force.
+    assert metrics["stable"] and np.all(series["stern"] == 0.0)
+    assert not np.any(series["u"][: int(8.0 / 0.05)] == FULL_RUDDER)
+    assert graph["foreign_commands"] > 300
+    worst = max(status, key=lambda s: s.get("rejected_measurements", 0.0))
+    assert worst["rejected_measurements"] >= 3 and worst["rejected_stamps"] >= 3 and worst["rejected_frames"] >= 3
+    assert worst["foreign_publishers"] >= 1
+    assert any(s.get("state") == "degraded" and "rejected input" in str(s.get("reason")) for s in status)
+    assert "rejected input" in procs.log("controller")
+
+
+@pytest.mark.timeout(90)
+def test_lockstep_nodes_end_by_themselves_when_the_plant_dies(tmp_path):
+    """No launcher: the plant is killed mid-run; the controller and the reference exit 1 within
+    their peer_timeout, with a message, instead of waiting forever."""
+    domain = 34
+    scn = scenario(tmp_path, "orphans", duration=600.0)
+    with Procs(tmp_path, ros_env(domain)) as procs:
+        ref = procs.node("reference", "reference", *node_args(scn, "lockstep", use_sim_time="true", peer_timeout=2.0))
+        ctrl = procs.node("controller", "controller", *node_args(scn, "lockstep", peer_timeout=2.0))
+        plant = procs.node("plant", "plant_sim", *node_args(scn, "lockstep"))
+        procs.wait_for_line("plant", "graph ready", 60)
+        time.sleep(1.0)
+        os.killpg(plant.pid, signal.SIGKILL)
+        killed = time.monotonic()
+        assert ctrl.wait(timeout=20) == 1 and ref.wait(timeout=20) == 1
+        assert time.monotonic() - killed < 8.0
+    assert "the vehicle's driver (or plant) is gone" in procs.log("controller")
+    assert "the plant is gone" in procs.log("reference")
+
+
+@pytest.mark.timeout(90)
+def test_launcher_is_not_needed_to_end_a_finished_lockstep_run(tmp_path):
+    """The reference and controller of a lockstep run that completed exit 0 by themselves."""
+    domain = 35
+    scn = scenario(tmp_path, "done", duration=3.0)
+    with Procs(tmp_path, ros_env(domain)) as procs:
+        ref = procs.node("reference", "reference", *node_args(scn, "lockstep", use_sim_time="true", peer_timeout=1.0))
+        ctrl = procs.node("controller", "controller", *node_args(scn, "lockstep", peer_timeout=1.0))
+        plant = procs.node("plant", "plant_sim", *node_args(scn, "lockstep"))
+        assert plant.wait(timeout=60) == 0, procs.log("plant")
+        assert ctrl.wait(timeout=20) == 0, procs.log("controller")
+        assert ref.wait(timeout=20) == 0, procs.log("reference")
+    assert "run complete" in procs.log("controller") and "run complete" in procs.log("reference")
