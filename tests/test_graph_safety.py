@@ -200,3 +200,27 @@ def test_launcher_is_not_needed_to_end_a_finished_lockstep_run(tmp_path):
         assert ctrl.wait(timeout=20) == 0, procs.log("controller")
         assert ref.wait(timeout=20) == 0, procs.log("reference")
     assert "run complete" in procs.log("controller") and "run complete" in procs.log("reference")
+
+
+@pytest.mark.timeout(90)
+def test_after_a_plant_stall_the_fins_follow_the_controller_at_once(tmp_path):
+    """The tester's 2 s plant stall (SIGSTOP) used to hold the fins neutral for ~1.8 s while
+    commands flowed (a reliable reader waits for the gap's repair); now only the stalled step."""
+    domain = 36
+    scn = scenario(tmp_path, "stall", duration=16.0, reference=SMALL_SINE)
+    out = tmp_path / "out"
+    with Procs(tmp_path, ros_env(domain)) as procs:
+        procs.node("reference", "reference", *node_args(scn, "realtime"))
+        procs.node("controller", "controller", *node_args(scn, "realtime"))
+        plant = procs.node("plant", "plant_sim", *node_args(scn, "realtime", output_dir=out))
+        procs.wait_for_line("plant", "graph ready", 60)
+        # Three stalls at different phases of the writer's heartbeat (the repair's wait depends on it).
+        for before in (3.0, 1.3, 1.7):
+            time.sleep(before)
+            os.kill(plant.pid, signal.SIGSTOP)
+            time.sleep(2.0)
+            os.kill(plant.pid, signal.SIGCONT)
+        assert plant.wait(timeout=60) == 0, procs.log("plant")
+    u = np.load(out / "series.npz")["u"]
+    assert np.count_nonzero(u == 0.0) <= 3 * 2, np.flatnonzero(u == 0.0)
+    assert "commands back" in procs.log("plant")

@@ -36,7 +36,7 @@ from rclpy.node import Node
 from auv_graph.command_owner import CommandOwner
 from auv_graph.contract import ATTITUDE, COMMAND, DEPTH, FINS, FRAME_BODY, FRAME_NED, NEUTRAL
 from auv_graph.plausibility import command_problem
-from auv_graph.ros_io import STATE_QOS, fq_name, publishers_of, with_gid
+from auv_graph.ros_io import NEWEST_QOS, STATE_QOS, fq_name, publishers_of, with_gid
 from auv_graph.step_executor import StepExecutor
 
 SIGNS = ("roll", "pitch", "yaw", "depth", "rudder", "stern")
@@ -102,7 +102,7 @@ class ExampleDriver(Node):
         self.pub_attitude = self.create_publisher(Vector3Stamped, ATTITUDE, STATE_QOS)
         self.pub_depth = self.create_publisher(PointStamped, DEPTH, STATE_QOS)
         self.pub_fins = self.create_publisher(Vector3Stamped, FINS, STATE_QOS)
-        with_gid(self.create_subscription(Vector3Stamped, COMMAND, self.on_command, STATE_QOS))
+        with_gid(self.create_subscription(Vector3Stamped, COMMAND, self.on_command, NEWEST_QOS))
         self.rejected = 0
         self.last_command = -math.inf
         self.neutral = True

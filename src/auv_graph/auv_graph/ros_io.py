@@ -51,6 +51,13 @@ PUBLISH_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000, reliabilit
 reader has not acknowledged once ``depth`` newer ones are out, and a lockstep run outruns a
 recorder that stalls for 20 ms by 10 steps; 5000 steps are ~10 s of lockstep. Compatible
 with every STATE_QOS subscriber (depth does not take part in matching)."""
+NEWEST_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.BEST_EFFORT,
+                        durability=DurabilityPolicy.VOLATILE)
+"""A realtime plant's (or driver's) ``cmd/fins`` reader: only the newest command matters, and a
+reliable reader that missed samples (the plant stalled 2 s) holds every newer one back until
+the writer's next heartbeat repairs the gap, which kept the fins neutral for ~2 s while
+commands flowed. A best-effort reader matches the controller's reliable writer and takes
+what comes; a recorder still reads reliably."""
 CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 """/clock as rclpy's time source subscribes to it."""
 INT_MAX = 2**31 - 1

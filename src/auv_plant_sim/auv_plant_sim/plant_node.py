@@ -49,6 +49,8 @@ from auv_graph.contract import (
 from auv_graph.ros_io import (
     CLOCK_QOS,
     LOG_QOS,
+    NEWEST_QOS,
+    STATE_QOS,
     GraphNode,
     Param,
     fq_name,
@@ -94,7 +96,8 @@ class PlantNode(GraphNode):
         self.owner = CommandOwner(self._controller_name())
         self._state_publishers()
         self.await_subscriber_nodes(self.run_publishers())
-        self.cmd_sub = self.owned_subscription(Vector3Stamped, COMMAND, self.on_command)
+        self.cmd_sub = self.owned_subscription(Vector3Stamped, COMMAND, self.on_command,
+                                               STATE_QOS if self.lockstep else NEWEST_QOS)
         self.aborted = ""
         self.ref_subs = [self.create_subscription(PointStamped, reference_topic(ch), self._on_reference(ch),
                                                   reference_qos(reference_depth(scn.preview_steps)))

@@ -195,6 +195,9 @@ class ControlLoop:
         self.set_times: list[float] = []
         self.rejection: tuple[float, str] | None = None
         self.now = 0.0
+        self.gap_s = 0.0
+        """Wall seconds the measurements stopped for (gaps over two periods, less one period):
+        a realtime plant that stalled runs that much later than the wall clock says."""
 
     @property
     def has_reference(self) -> bool:
@@ -288,6 +291,8 @@ class ControlLoop:
     def _valid_measurement(self, now: float) -> None:
         if self.state == TIMEOUT:
             self.events.append(f"measurements back after {now - self.last_valid:.2f} s; control resumed")
+        if math.isfinite(self.last_valid) and now - self.last_valid > 2 * self.dt:
+            self.gap_s += now - self.last_valid - self.dt
         self.last_valid, self.state = now, RUNNING
         if not self.strict:
             self._check_rate(now)
@@ -482,6 +487,10 @@ class VehicleLoop:
     @property
     def newest_ns(self) -> int:
         return min(lp.newest_ns for lp in self.loops.values())
+
+    @property
+    def gap_s(self) -> float:
+        return max(lp.gap_s for lp in self.loops.values())
 
     def peer_lost(self, now: float, timeout: float) -> bool:
         return any(lp.peer_lost(now, timeout) for lp in self.loops.values())

@@ -13,7 +13,8 @@ the fins neutral, says so on the status and in the log, and recovers when measur
 return. It publishes ``controller/status`` at the control rate from its start (state waiting,
 running, degraded or fault, with the reason), warns once of a measurement rate off the
 control rate or a QoS mismatch on any of its topics, and in realtime ends the run
-``duration`` after its first command (fins neutral, exit 0). Every input passes the
+``duration`` after its first command, plus the time the measurements stopped for (a stalled
+plant runs that much later; fins neutral, exit 0). Every input passes the
 plausibility gates of the loop (stamps against this node's clock in realtime, frame ids);
 another publisher on ``cmd/fins`` is reported (degraded); measurements gone for
 ``peer_timeout`` once they came end the node (fins neutral, exit 1).
@@ -155,7 +156,7 @@ class ControllerNode(GraphNode):
         if self.loop.peer_lost(now, self.p["peer_timeout"]):
             self.measurements_gone()
             return
-        if not self.lockstep and now - self.run_started > self.scn.duration + EXIT_GRACE_S:
+        if not self.lockstep and now - self.run_started > self.scn.duration + EXIT_GRACE_S + self.loop.gap_s:
             self.pub_cmd.publish(vector3(self.get_clock().now().nanoseconds, FRAME_BODY, 0.0, 0.0))
             self.get_logger().info(f"run complete ({self.scn.duration:g} s from the first command): fins "
                                    "neutral, exiting")
