@@ -144,7 +144,7 @@ def _yaw_set(loop, k: int, yaw: float, **kw):
 
 def _lockstep_loop(channel: str = "yaw"):
     loop = make_loop(_scn(channel), strict=True, timeout=0.5)
-    for k in range(0, 700):
+    for k in range(0, 110):  # within the lead a reference may have before the first answer
         loop.add_reference(k, 0.1)
     return loop
 
@@ -267,3 +267,31 @@ def test_plant_core_rejects_implausible_commands_and_says_when_the_controller_is
     lock = LockstepPlant(scn, make_vehicle(scn), DT_NS, command_timeout=0.5, peer_timeout=2.0)
     lock.next_sample(0.0)
     assert not lock.peer_lost(1.9) and lock.peer_lost(2.1)  # never answered at all
+
+
+def test_status_level_escalates_ok_warn_error_with_the_counters():
+    """controller/status: running OK, a rejection WARN (degraded, with the reason), no valid
+    measurement for the timeout ERROR (fault); the counters ride along."""
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    from auv_graph.ros_io import status_array
+
+    loop = _lockstep_loop()
+    levels = []
+    for k, yaw in ((0, 0.0), (1, 0.0)):
+        levels.append(status_array(0, "c", "pid", _yaw_set(loop, k, yaw)[-1].status).status[0].level)
+    levels.append(status_array(0, "c", "pid", _yaw_set(loop, 2, 1e30)[-1].status).status[0])
+    timeout = loop.poll(200.0)[-1].status
+    fault = status_array(0, "c", "pid", timeout).status[0]
+    assert levels[:2] == [DiagnosticStatus.OK, DiagnosticStatus.OK]
+    assert levels[2].level == DiagnosticStatus.WARN and "outside its range" in dict(
+        (kv.key, kv.value) for kv in levels[2].values)["reason"]
+    assert fault.level == DiagnosticStatus.ERROR and timeout["state"] == "fault"
+    assert timeout["rejected_measurements"] == 1.0 and timeout["measurement_timeouts"] == 1.0
+
+
+def test_deadline_overruns_are_counted():
+    loop = _lockstep_loop()
+    loop.note_compute(0.01)
+    loop.note_compute(0.051)
+    assert loop.status()["deadline_overruns"] == 1.0
