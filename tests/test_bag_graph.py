@@ -33,8 +33,8 @@ CASES = {
                          "controller": {"kind": "none"}}),
 }
 STEP_TOPICS = ("/auv/state/attitude", "/auv/state/depth", "/auv/state/fins", "/auv/cmd/fins",
-               "/auv/controller/status", "/auv/sim/true_state")
-"""Per-step topics that must be complete (/clock is best effort, so not among them)."""
+               "/auv/controller/status", "/auv/sim/true_state", "/clock")
+"""Per-step topics that must be complete (the plant's /clock writer is reliable, so /clock too)."""
 
 
 def launch_recorded(tmp: Path, domain: int, scn_path: Path) -> Path:

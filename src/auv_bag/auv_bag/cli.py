@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 from typing import Any
 
 from . import info as bag_info
+from . import metadata as meta_mod
 from . import options, reindex
 
 
@@ -69,14 +71,38 @@ def run_info(args: argparse.Namespace) -> int:
 
 
 def run_reindex(args: argparse.Namespace) -> int:
+    """Repair the bag; 0 when nothing is lost but a torn tail, 1 when chunks are corrupt."""
+    before = reindex.previous_metadata(args.bag)
     try:
         meta, reports = reindex.reindex_bag(args.bag)
     except (OSError, ValueError) as err:
         print(f"bag reindex: {err}", file=sys.stderr)
         return 1
     for report in reports:
-        state = "repaired" if report.repaired else "intact"
-        detail = f", cut {report.dropped_bytes} B ({report.stop_reason})" if report.repaired else ""
-        print(f"{report.path.name}: {state}, {report.message_count} messages{detail}")
+        print(file_line(report))
     print(f"{meta.message_count} messages in {len(reports)} file(s)")
-    return 0
+    if Path(args.bag).is_dir():
+        print(metadata_line(meta, before, reports))
+    return 1 if any(r.corrupt for r in reports) else 0
+
+
+def file_line(report: reindex.FileReport) -> str:
+    """One line per file: intact; repaired and what was cut; or corrupt and what is lost."""
+    line = f"{report.path.name}: {report.state}, {report.message_count} messages"
+    if report.dropped_bytes:
+        line += f", cut {report.dropped_bytes} B ({report.stop_reason})"
+    if report.corrupt:
+        lost = ", ".join(f"{topic} {entry.describe()}" for topic, entry in report.lost.items())
+        line += (f"; {'; '.join(report.corrupt)}; lost: {lost or 'nothing'}; the new summary indexes "
+                 "the readable chunks only")
+    return line
+
+
+def metadata_line(meta: meta_mod.BagMetadata, before: meta_mod.BagMetadata | None,
+                  reports: list[reindex.FileReport]) -> str:
+    """What became of metadata.yaml: rebuilt from what the files hold, and against what it said."""
+    said = f" (it said {before.message_count})" if before is not None and before.message_count != \
+        meta.message_count else ""
+    where = f"; the lost messages are listed under custom_data {reindex.LOST_KEY}" \
+        if any(r.lost for r in reports) else ""
+    return f"metadata.yaml rewritten from the files: {meta.message_count} readable messages{said}{where}"

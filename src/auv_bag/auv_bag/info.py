@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import json
 import os
 from dataclasses import dataclass
 from datetime import datetime
 from pathlib import Path
 
+from . import losses, reader, reindex
 from . import metadata as meta_mod
-from . import reader
 
 
 @dataclass
@@ -74,4 +75,21 @@ def format_info(info: BagInfo) -> str:
     ] or [""]
     lines.append(f"Topic information: {topics[0]}")
     lines += [pad + text for text in topics[1:]]
-    return "\n".join(lines)
+    return "\n".join(lines + lost_lines(meta))
+
+
+def lost_lines(meta: meta_mod.BagMetadata) -> list[str]:
+    """What the bag lacks, by its metadata: messages the recorder did not get, and messages
+    reindex found in corrupt chunks (nothing when neither lost any)."""
+    counted = {t: n for t, n in (losses.recorded_losses(meta) or {}).items() if n}
+    try:
+        corrupt = json.loads(meta.custom_data.get(reindex.LOST_KEY, "{}"))
+    except ValueError:
+        corrupt = {}
+    lines = []
+    if counted:
+        lines.append("Lost (recorder):   " + ", ".join(f"{t} {n}" for t, n in sorted(counted.items())))
+    if corrupt:
+        lines.append("Lost (corrupt):    " + ", ".join(
+            f"{t} {entry.get('count') if entry.get('count') is not None else '?'}" for t, entry in sorted(corrupt.items())))
+    return lines

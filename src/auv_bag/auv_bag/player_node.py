@@ -110,7 +110,7 @@ def build_parser() -> argparse.ArgumentParser:
 def play(args: argparse.Namespace, ros_args: Sequence[str] = ()) -> int:
     """Replay a bag until it ends (or forever with ``--loop``); returns the exit code."""
     try:
-        meta = reader.bag_metadata(args.bag)
+        meta = reader.readable_metadata(args.bag)
         remaps = parse_remaps(args.remap)
     except (OSError, ValueError) as err:
         print(f"player: {err}", file=sys.stderr)
@@ -142,10 +142,14 @@ def _run(node: Node, args: argparse.Namespace, meta: meta_mod.BagMetadata,
         logger.warning(f"nothing to play in {args.bag}")
         return 0
     logger.info(f"playing {args.bag}: {len(player.topics)} topics, rate {args.rate:g}")
-    while not stop[0]:
-        player.play_once(args.start_offset, args.rate, stop)
-        if not args.loop:
-            break
+    try:
+        while not stop[0]:
+            player.play_once(args.start_offset, args.rate, stop)
+            if not args.loop:
+                break
+    except reader.BagError as err:
+        print(f"player: {err} (after {player.published} messages)", file=sys.stderr)
+        return 1
     player.wait_for_acks()
     logger.info(f"published {player.published} messages")
     return 0

@@ -11,6 +11,12 @@ Log time is when the recorder takes a message (system clock, or /clock with
 ``use_sim_time``), as in rosbag2, so files are in log-time order; the publish time is
 the DDS source timestamp.
 
+Every message's ``publication_sequence_number`` is checked per topic
+(:class:`auv_bag.losses.SequenceGaps`): whatever never arrived (a best-effort sample
+dropped, a reliable one its writer's keep-last history overwrote before the recorder had
+it) is counted, logged at the end per topic, and written into metadata.yaml's
+``custom_data`` (``recorder_lost_messages``), so a bag says what it lacks.
+
 Ctrl-C and SIGTERM finish the files and metadata.yaml. A write error (a full disk) stops
 recording with a clear message and leaves the bag valid up to its last complete chunk.
 """
@@ -43,7 +49,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from auv_graph.step_executor import StepExecutor, freeze_heap
 
-from . import options
+from . import losses, options
 from . import qos as bag_qos
 from .topics import TopicSelection
 from .writer import BagWriter
@@ -109,6 +115,8 @@ class Recorder:
         self.qos_depth = qos_depth
         self.error: OSError | None = None
         self._subscriptions: dict[str, tuple[Any, int]] = {}
+        self.gaps: dict[str, losses.SequenceGaps] = {}
+        self._gaps_by_channel: dict[int, losses.SequenceGaps] = {}
         self._skipped: set[str] = set()
         self._clock = node.get_clock()
         self._use_sim_time = use_sim_time
@@ -126,6 +134,8 @@ class Recorder:
             if name not in self._subscriptions and name not in self._skipped \
                     and self.selection.wants(name):
                 self._try_subscribe(name, types)
+            elif name in self.gaps and self.node.count_publishers(name) > 1:
+                self.gaps[name].checked = False
 
     def _try_subscribe(self, name: str, types: Sequence[str]) -> None:
         infos = self.node.get_publishers_info_by_topic(name)
@@ -155,6 +165,7 @@ class Recorder:
             msg_type, name, self._callback(channel_id, holder), request, raw=True)
         holder.append(subscription)
         self._subscriptions[name] = (subscription, channel_id)
+        self.gaps[name] = self._gaps_by_channel[channel_id] = losses.SequenceGaps(checked=len(infos) == 1)
         self.node.get_logger().info(f"recording {name} [{type_name}]")
 
     def _callback(self, channel_id: int, holder: list[Any]) -> Callable[[bytes, dict], None]:
@@ -189,11 +200,25 @@ class Recorder:
         if self.error is not None:
             return
         log_time = self._clock.now().nanoseconds if self._use_sim_time else time.time_ns()
+        sequence = info.get("publication_sequence_number") or 0
+        self._gaps_by_channel[channel_id].note(sequence)
         try:
             self.writer.write(channel_id, log_time, data, info.get("source_timestamp") or log_time,
-                              (info.get("publication_sequence_number") or 0) & 0xFFFFFFFF)
+                              sequence & 0xFFFFFFFF)
         except OSError as err:
             self._fail(err)
+
+    def report_losses(self) -> None:
+        """Log what each topic lost and put the counts into the bag's metadata."""
+        logger = self.node.get_logger()
+        for topic, gaps in sorted(self.gaps.items()):
+            if gaps.lost:
+                logger.warning(f"{topic}: {gaps.describe()}: the bag lacks them")
+        lost = sum(g.lost for g in self.gaps.values())
+        if not lost:
+            logger.info(f"no message lost on the {sum(g.checked for g in self.gaps.values())} topics with "
+                        "one publisher")
+        self.writer.custom_data.update(losses.custom_data(self.gaps))
 
     def flush(self) -> None:
         """Put the open chunk on disk (runs on a wall-clock timer)."""
@@ -276,6 +301,8 @@ def _finish(node: Node, writer: BagWriter, recorder: Recorder | None) -> int:
     """Close the bag: normally, or after a write error at its last complete chunk."""
     logger = node.get_logger()
     error = recorder.error if recorder else None
+    if recorder is not None:
+        recorder.report_losses()
     if error is None:
         try:
             meta = writer.close()

@@ -16,6 +16,16 @@ def is_hidden(name: str) -> bool:
     return any(part.startswith("_") for part in name.split("/"))
 
 
+def _compile(option: str, pattern: str | None) -> re.Pattern | None:
+    """A command-line regular expression; ValueError naming the option if it does not compile."""
+    if not pattern:
+        return None
+    try:
+        return re.compile(pattern)
+    except re.error as err:
+        raise ValueError(f"{option} {pattern!r} is not a regular expression: {err}") from None
+
+
 @dataclass
 class TopicSelection:
     """Listed topics are always recorded; ``regex`` and ``all`` add discovered ones."""
@@ -28,8 +38,8 @@ class TopicSelection:
 
     def __post_init__(self) -> None:
         self.topics = [absolute(t) for t in self.topics]
-        self._regex = re.compile(self.regex) if self.regex else None
-        self._exclude = re.compile(self.exclude) if self.exclude else None
+        self._regex = _compile("--regex", self.regex)
+        self._exclude = _compile("--exclude", self.exclude)
         if not (self.topics or self._regex or self.all):
             raise ValueError("nothing to record: give --topics, --regex or --all")
 

@@ -1,6 +1,7 @@
 """Write rosbag2-layout MCAP bags: ``<dir>/<name>_0.mcap``, ``<name>_1.mcap``... and metadata.yaml.
 
-Each file: profile ``ros2``, schemas ``ros2msg`` (see :mod:`.schema`), message encoding
+Each file: profile ``ros2``, schemas ``ros2msg`` (see :mod:`.schema`; rosbag2's empty
+schema for a type without an installed definition), message encoding
 ``cdr``, channel metadata ``offered_qos_profiles`` (rosbag2's text) and ``topic_type_hash``,
 chunks compressed with zstd, lz4 or not at all, message indexes after each chunk, and a
 summary (schemas, channels, statistics, chunk and metadata indexes) with summary offsets.
@@ -407,6 +408,8 @@ class BagWriter:
         self._counts: dict[int, int] = {}
         self._file_first = -1
         self._metadata_room = 0
+        self.custom_data: dict[str, str] = {}
+        """metadata.yaml's ``custom_data`` (the recorder's loss counts), written at close."""
         self.closed = False
         self._space = SpaceReserve(reserve_path(self.dir))
         self._file: McapFile | None = None
@@ -468,12 +471,16 @@ class BagWriter:
         return channel_id
 
     def _schema_for(self, type_name: str) -> int:
+        """The type's schema id, adding its schema once. A type without an installed
+        definition gets rosbag2's empty schema (the type's name, no encoding, no data), as
+        rosbag2_storage_mcap writes one: readers need a schema for the type's name, and
+        rosbag2's reader rejects a channel of schema id 0."""
         if type_name in self._schemas:
             return self._schemas[type_name][0]
         try:
             encoding, text = schema_mod.message_definition(type_name)
         except schema_mod.DefinitionNotFoundError:
-            return 0
+            encoding, text = "", ""
         schema_id = len(self._schemas) + 1
         self._schemas[type_name] = (schema_id, encoding, text)
         self._live_file().add_schema(schema_id, type_name, encoding, text.encode())
@@ -523,7 +530,8 @@ class BagWriter:
                   for i, t in enumerate(self._topics, start=1)]
         start, duration, count = meta_mod.summarize_files(files)
         return meta_mod.BagMetadata(topics=topics, files=files, starting_time=start,
-                                    duration=duration, message_count=count)
+                                    duration=duration, message_count=count,
+                                    custom_data=dict(self.custom_data))
 
     def _finish_file(self) -> None:
         """Close the current file with rosbag2's metadata record and account for it."""

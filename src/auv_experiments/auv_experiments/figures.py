@@ -43,6 +43,14 @@ def _instability(m: dict, t_end: float) -> str:
     return "not stable: error past its bound"
 
 
+def _verdict(m: dict, k: float, unit: str) -> str:
+    """The panel's title after the controller: what the bag lacks, the RMSE, or diverged."""
+    if m.get("record", "complete") != "complete":
+        return str(m["record"])
+    rmse = m.get("rmse", math.nan)
+    return f"RMSE {rmse * k:.3g} {unit}" if rmse is not None and math.isfinite(rmse) else "diverged"
+
+
 def _panel(axes, run: dict, u_max: float) -> None:
     s, m, ch = run["series"], run["metrics"], run["channel"]
     k, unit = display_unit(ch)
@@ -51,13 +59,12 @@ def _panel(axes, run: dict, u_max: float) -> None:
     ax.plot(t, np.asarray(s["ref"]) * k, **STYLE["ref"])
     y = np.asarray(s.get("y_true", s["y"]))  # the output the metrics score
     ax.plot(t, y * k, **STYLE["y"])
-    ref_span = max(float(np.nanmax(np.abs(np.asarray(s["ref"]) * k))), 1e-6)
+    ref_span = max(float(np.nanmax(np.abs(np.asarray(s["ref"]) * k), initial=0.0)), 1e-6)
     lim = 1.8 * ref_span
     ax.set_ylim(-lim, lim)
     title = KIND_TITLES.get(run["controller"], run["controller"])
-    rmse = m.get("rmse", math.nan)
-    verdict = f"RMSE {rmse * k:.3g} {unit}" if rmse is not None and math.isfinite(rmse) else "diverged"
-    if m.get("diverged") or not m.get("stable", True):
+    verdict = _verdict(m, k, unit)
+    if m.get("record", "complete") == "complete" and (m.get("diverged") or not m.get("stable", True)):
         t_end = float(t[-1]) if t.size else 0.0
         ax.axvline(t_end, color="tab:red", lw=0.8)
         ax.annotate(_instability(m, t_end), xy=(0.03, 0.06), xycoords="axes fraction", color="tab:red",

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from auv_experiments.bag_series import metrics_from_series, series_from_bag, track_from_bag
+from auv_experiments.bag_series import metrics_from_series, read_run, track_from_bag
 from auv_experiments.scenario import Scenario, ScenarioError, graph_scenario
 from auv_graph.contract import absolute_reference
 
@@ -50,9 +50,8 @@ def load_run(path: Path, ns: str = "/auv") -> list[dict]:
     for ch in scn.channels:
         sub = scn.sub(ch)
         prefix = f"{ch}." if scn.vehicle_mode else ""
-        series = series_from_bag(bag, ch, ns, prefix, shaped=absolute_reference(sub.reference))
-        metrics = metrics_from_series(series, sub)
-        metrics["diverged"] = bool(series["t"].size < scn.steps)
+        series, record = read_run(bag, sub, ns, prefix, shaped=absolute_reference(sub.reference))
+        metrics = metrics_from_series(series, sub, record)
         runs.append({**identity(sub, "graph"), "metrics": metrics, "series": series, "u_max": fin_limit(sub),
                      "path": str(path)})
     if scn.vehicle_mode and {"yaw", "depth"} == set(scn.channels) and all("ref_cmd" in r["series"] for r in runs):
@@ -122,25 +121,49 @@ def draw_figures(runs: Sequence[dict], out: Path) -> list[Path]:
     return figs + [mission_figure(series, out / f"mission-{name}.png", name) for name, series in missions.items()]
 
 
+def complete(row: dict) -> bool:
+    """A row whose numbers are a run's result: an offline run, or a graph run with a complete bag."""
+    return row.get("record", "complete") == "complete"
+
+
 def summarise(rows: Iterable[dict]) -> list[dict]:
     """Per source, channel, reference, controller: runs, stable and tracking n/N, mean and worst RMSE
-    of the true output, mean RMSE of the measured one, fin rate, saturation."""
+    of the true output, mean RMSE of the measured one, fin rate, saturation, over the runs with a
+    complete record; those without one are counted apart, with what their bags lack."""
     cells: dict[tuple, list[dict]] = defaultdict(list)
     for r in rows:
         cells[(r.get("source", ""), r["channel"], r["reference"], r["controller"])].append(r)
     out = []
     for (src, ch, ref, kind), rs in cells.items():
-        rmse = [_num(r.get("rmse")) for r in rs]
-        out.append({"source": src, "channel": ch, "reference": ref, "controller": kind, "runs": len(rs),
-                    "stable": sum(bool(r.get("stable")) for r in rs),
-                    "tracking": sum(bool(r.get("tracking")) for r in rs),
-                    "rmse_mean": sum(rmse) / len(rmse), "rmse_worst": max(rmse),
-                    "rmse_measured_mean": sum(_num(r.get("rmse_measured")) for r in rs) / len(rs),
-                    "scored_output": "/".join(sorted({str(r.get("scored_output", "true")) for r in rs})),
-                    "fin_rate_rms": sum(_num(r.get("fin_rate_rms")) for r in rs) / len(rs),
-                    "saturation": sum(_num(r.get("saturation_fraction")) for r in rs) / len(rs)})
+        done = [r for r in rs if complete(r)]
+        out.append({"source": src, "channel": ch, "reference": ref, "controller": kind, "runs": len(done),
+                    "record": record_note([r for r in rs if not complete(r)]), **_stats(done)})
     return sorted(out, key=lambda c: (c["source"], _channel_rank(c["channel"]), c["reference"],
                                       panel_key(c["controller"])))
+
+
+def record_note(incomplete: Sequence[dict]) -> str:
+    """``complete``, the one incomplete run's record (``incomplete record (21 samples missing)``),
+    or how many are incomplete and what they lack."""
+    if not incomplete:
+        return "complete"
+    if len(incomplete) == 1:
+        return str(incomplete[0]["record"])
+    missing = sum(int(r.get("missing_samples") or 0) for r in incomplete)
+    return f"{len(incomplete)} incomplete records" + (f" ({missing} samples missing)" if missing else "")
+
+
+def _stats(rs: Sequence[dict]) -> dict:
+    """The table's numbers over runs with a result (NaN, shown as n/a, when there is none)."""
+    def mean(key: str) -> float:
+        return sum(_num(r.get(key)) for r in rs) / len(rs) if rs else math.nan
+
+    rmse = [_num(r.get("rmse")) for r in rs]
+    return {"stable": sum(bool(r.get("stable")) for r in rs), "tracking": sum(bool(r.get("tracking")) for r in rs),
+            "rmse_mean": mean("rmse"), "rmse_worst": max(rmse, default=math.nan),
+            "rmse_measured_mean": mean("rmse_measured"),
+            "scored_output": "/".join(sorted({str(r.get("scored_output", "true")) for r in rs})),
+            "fin_rate_rms": mean("fin_rate_rms"), "saturation": mean("saturation_fraction")}
 
 
 def _num(v: object) -> float:
@@ -148,8 +171,8 @@ def _num(v: object) -> float:
     return math.nan if v is None else float(v)
 
 
-TABLE_HEAD = ("source", "channel", "reference", "controller", "stable", "tracking", "scored", "RMSE mean",
-              "RMSE worst", "RMSE measured", "unit", "fin rate [deg/s]", "saturation [%]")
+TABLE_HEAD = ("source", "channel", "reference", "controller", "record", "stable", "tracking", "scored",
+              "RMSE mean", "RMSE worst", "RMSE measured", "unit", "fin rate [deg/s]", "saturation [%]")
 
 
 def table_cells(cells: Iterable[dict]) -> list[list[str]]:
@@ -157,24 +180,28 @@ def table_cells(cells: Iterable[dict]) -> list[list[str]]:
     out = []
     for c in cells:
         scale, unit = (1.0, "m") if c["channel"] == "depth" else (180.0 / math.pi, "deg")
-        out.append([c["source"], c["channel"], c["reference"], c["controller"], f"{c['stable']}/{c['runs']}",
-                    f"{c['tracking']}/{c['runs']}", c["scored_output"], _fmt(c["rmse_mean"] * scale),
-                    _fmt(c["rmse_worst"] * scale), _fmt(c["rmse_measured_mean"] * scale), unit,
-                    f"{math.degrees(c['fin_rate_rms']):.2f}", f"{100 * c['saturation']:.1f}"])
+        out.append([c["source"], c["channel"], c["reference"], c["controller"], c["record"],
+                    f"{c['stable']}/{c['runs']}", f"{c['tracking']}/{c['runs']}", c["scored_output"] or "n/a",
+                    _fmt(c["rmse_mean"] * scale), _fmt(c["rmse_worst"] * scale),
+                    _fmt(c["rmse_measured_mean"] * scale), unit, _fmt(math.degrees(c["fin_rate_rms"]), 2),
+                    _fmt(100 * c["saturation"], 1)])
     return out
 
 
-def _fmt(v: float) -> str:
+def _fmt(v: float, digits: int = 3) -> str:
     if math.isinf(v):
         return "diverged"
-    return "n/a" if math.isnan(v) else f"{v:.3f}"
+    return "n/a" if math.isnan(v) else f"{v:.{digits}f}"
 
 
 LEGEND = ("RMSE after the settling time, of the output named under *scored*: *true* is the noise-free "
           "output (sim/true_state), *measured* what the sensors said (a bag without the true state); "
           "*RMSE measured* beside it. *diverged*: the run left the linear model's range (RMSE infinite). "
           "*Stable*: bounded error, inside the linear range, no saturation-driven growth; *tracking*: stable "
-          "with an RMSE under a fifth of the reference's own spread (docs/metrics.md).")
+          "with an RMSE under a fifth of the reference's own spread (docs/metrics.md). *record*: *complete*, "
+          "or *incomplete record (N samples missing)* for a run whose bag lacks samples of the steps it ran "
+          "(a recorder that lost messages, a corrupt chunk): such a run is no result, neither stable nor "
+          "diverged, and stays out of the numbers (n/N count the complete runs only).")
 
 
 def markdown(title: str, rows: list[list[str]], figures: Sequence[Path]) -> str:

@@ -51,7 +51,10 @@ reader has not acknowledged once ``depth`` newer ones are out, and a lockstep ru
 recorder that stalls for 20 ms by 10 steps; 5000 steps are ~10 s of lockstep. Compatible
 with every STATE_QOS subscriber (depth does not take part in matching)."""
 CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
-"""/clock as rclpy's time source subscribes to it."""
+"""/clock as rclpy's time source subscribes to it. The lockstep plant's /clock *writer* is
+PUBLISH_QOS (reliable, deep history), which matches these best-effort readers too: a
+best-effort writer's samples are gone when a busy recorder's transport drops them (102 of
+2,400 at load 8), a reliable one repairs them."""
 INT_MAX = 2**31 - 1
 WAIT_POLL_S = 0.02
 
@@ -60,6 +63,13 @@ def reference_qos(depth: int) -> QoSProfile:
     """Reliable and transient-local, so a late joiner gets the samples ahead of now."""
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def reference_publish_qos(depth: int) -> QoSProfile:
+    """The reference writer: :func:`reference_qos` with at least PUBLISH_QOS's history. Its readers
+    keep ``depth``, but a keep-last writer overwrites a sample a slow reader (a recorder on a loaded
+    machine) has not acknowledged yet, and the reference runs ahead; 120 samples lost 21 of 2,411."""
+    return reference_qos(max(depth, PUBLISH_QOS.depth))
 
 
 class ParameterError(ValueError):

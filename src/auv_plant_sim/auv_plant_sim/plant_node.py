@@ -40,7 +40,6 @@ from auv_graph.contract import (
     step_ns,
 )
 from auv_graph.ros_io import (
-    CLOCK_QOS,
     LOG_QOS,
     GraphNode,
     Param,
@@ -100,7 +99,8 @@ class PlantNode(GraphNode):
         self.pub_depth = self.step_publisher(PointStamped, DEPTH)
         self.pub_fins = self.step_publisher(Vector3Stamped, FINS)
         self.pub_true = self.step_publisher(JointState, TRUE_STATE)
-        self.pub_clock = self.step_publisher(ClockMsg, CLOCK, CLOCK_QOS) if self.lockstep else None
+        # Reliable (PUBLISH_QOS), unlike the time sources' best-effort CLOCK_QOS readers: a recorder gets every tick.
+        self.pub_clock = self.step_publisher(ClockMsg, CLOCK) if self.lockstep else None
         by_part = {"attitude": (self.pub_attitude, self._attitude), "depth": (self.pub_depth, self._depth),
                    "fins": (self.pub_fins, self._fins)}
         self.state_out = [by_part[p] for p in self.scn.publish_order()]

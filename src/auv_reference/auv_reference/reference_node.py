@@ -35,7 +35,7 @@ from auv_graph.ros_io import (
     GraphNode,
     Param,
     point,
-    reference_qos,
+    reference_publish_qos,
     run_node,
     stamp_ns,
     time_ns,
@@ -72,7 +72,7 @@ class ReferenceNode(GraphNode):
             values = reference_window(make_reference(sub), 0, scn.steps + scn.preview_steps, scn.control_dt)
             self.schedules.append(ReferenceSchedule(values, ahead, keep=scn.preview_steps + 1, epoch=0))
             self.pubs.append(self.create_publisher(PointStamped, reference_topic(ch),
-                                                   reference_qos(reference_depth(scn.preview_steps))))
+                                                   reference_publish_qos(reference_depth(scn.preview_steps))))
             self.get_logger().info(f"{sub.reference['kind']} reference for {ch}: {values.size} samples, "
                                    f"{ahead} steps ahead on {self.pubs[-1].topic_name}")
         self.schedule = self.schedules[0]
