@@ -59,7 +59,10 @@ the writer's next heartbeat repairs the gap, which kept the fins neutral for ~2 
 commands flowed. A best-effort reader matches the controller's reliable writer and takes
 what comes; a recorder still reads reliably."""
 CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
-"""/clock as rclpy's time source subscribes to it."""
+"""/clock as rclpy's time source subscribes to it. The lockstep plant's /clock *writer* is
+PUBLISH_QOS (reliable, deep history), which matches these best-effort readers too: a
+best-effort writer's samples are gone when a busy recorder's transport drops them (102 of
+2,400 at load 8), a reliable one repairs them."""
 INT_MAX = 2**31 - 1
 WAIT_POLL_S = 0.02
 
@@ -68,6 +71,13 @@ def reference_qos(depth: int) -> QoSProfile:
     """Reliable and transient-local, so a late joiner gets the samples ahead of now."""
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def reference_publish_qos(depth: int) -> QoSProfile:
+    """The reference writer: :func:`reference_qos` with at least PUBLISH_QOS's history. Its readers
+    keep ``depth``, but a keep-last writer overwrites a sample a slow reader (a recorder on a loaded
+    machine) has not acknowledged yet, and the reference runs ahead; 120 samples lost 21 of 2,411."""
+    return reference_qos(max(depth, PUBLISH_QOS.depth))
 
 
 class ParameterError(ValueError):
