@@ -196,7 +196,7 @@ class ControlLoop:
         self.rejection: tuple[float, str] | None = None
         self.now = 0.0
         self.gap_s = 0.0
-        """Wall seconds the measurements stopped for (gaps over two periods, less one period):
+        """Wall seconds the measurements stopped for (each measurement timeout, less one period):
         a realtime plant that stalled runs that much later than the wall clock says."""
 
     @property
@@ -291,7 +291,6 @@ class ControlLoop:
     def _valid_measurement(self, now: float) -> None:
         if self.state == TIMEOUT:
             self.events.append(f"measurements back after {now - self.last_valid:.2f} s; control resumed")
-        if math.isfinite(self.last_valid) and now - self.last_valid > 2 * self.dt:
             self.gap_s += now - self.last_valid - self.dt
         self.last_valid, self.state = now, RUNNING
         if not self.strict:
