@@ -18,7 +18,11 @@ def add_launch_commands(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--duration", type=float, help="override the scenario's duration [s]")
     p.add_argument("--seed", type=int, help="override the scenario's seed")
     p.add_argument("--out", help="the plant writes metrics.json, series and graph.json here")
-    p.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID for the nodes")
+    p.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID for the nodes (default: ROS_DOMAIN_ID, else a "
+                   "domain free on this host, printed)")
+    p.add_argument("--network", action="store_true",
+                   help="discovery range SUBNET: the nodes are seen, and can be published to, from the network "
+                   "(default: localhost only, unless ROS_AUTOMATIC_DISCOVERY_RANGE says otherwise)")
     p.add_argument("--namespace", default="/auv", help="namespace of the nodes and topics (default /auv)")
     p.add_argument("--params-file", action="append", default=[], metavar="FILE",
                    help="extra ROS params file for every node, after the mode's defaults (repeatable)")
@@ -39,9 +43,14 @@ def graph_options(args: argparse.Namespace):
 
     return GraphOptions(
         scenario=resolve_scenario(args.scenario), mode=args.mode, duration=args.duration, seed=args.seed,
-        out=Path(args.out) if args.out else None, namespace=args.namespace,
+        out=Path(args.out) if args.out else None, namespace=_absolute(args.namespace),
         params_files=[Path(f) for f in args.params_file], record=Path(args.record) if args.record else None,
-        sim=not args.no_sim)
+        sim=not args.no_sim, network=args.network)
+
+
+def _absolute(namespace: str) -> str:
+    """``auv`` means ``/auv``, as in a launch file."""
+    return namespace if namespace.startswith("/") or not namespace else f"/{namespace}"
 
 
 def _launch(args: argparse.Namespace) -> int:

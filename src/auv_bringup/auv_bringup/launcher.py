@@ -3,14 +3,20 @@
 Each node (reference, controller, plant_sim, and a recorder if asked) is its own process,
 started with ``--ros-args`` (namespace, the mode's params file from ``config/``, any extra
 params files, then ``-p`` overrides). Their log lines come out prefixed with the node's
-name. Ctrl-C (SIGINT) or SIGTERM is passed on to every node. The run ends when the plant
-has finished the scenario (exit 0); with ``--no-sim`` (a vehicle's driver instead of the
+name. The graph is private unless asked (:mod:`auv_bringup.discovery`): localhost
+discovery, and a domain of its own (given, or picked free and printed). In lockstep every
+node has ``/clock`` remapped to ``<namespace>/clock``, so lockstep graphs in different
+namespaces on one domain each follow their own plant. The run ends when the plant has
+finished the scenario (exit 0); with ``--no-sim`` (a vehicle's driver instead of the
 simulator, realtime only) when the controller has run the scenario's duration. If any node
 dies before that, the whole graph is torn down with a message naming it and a non-zero exit.
+SIGINT, SIGTERM and SIGHUP stop the graph alike: SIGINT to every node, one message, exit
+128 + the signal.
 
 Children get their own session (so a terminal's Ctrl-C reaches them once, through the
-launcher) and the parent-death signal SIGTERM (so a launcher that is killed outright
-does not leave nodes behind).
+launcher) and the parent-death signal SIGTERM (so a launcher that is killed outright does
+not leave nodes behind); a graph node starts with SIGINT blocked until its main handles it
+(a node stopped while it imports stops then, without a KeyboardInterrupt traceback).
 """
 
 from __future__ import annotations
@@ -28,6 +34,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TextIO
 
+from auv_bringup.discovery import RANGE_VAR, DiscoveryError, resolve
+from auv_graph.startup import block_sigint, namespace_error, params_file_error
+
 CONFIG_DIR = Path(__file__).parent / "config"
 NODES = (("auv_reference", "reference"), ("auv_rnf_controller", "controller"), ("auv_plant_sim", "plant_sim"))
 PLANT = "plant_sim"
@@ -41,6 +50,7 @@ CHILD_ENV = {
     "RMW_FASTRTPS_PUBLICATION_MODE": "SYNCHRONOUS",
 }
 EXIT_NODE_DIED, EXIT_USAGE, EXIT_INTERRUPTED = 1, 2, 130
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 POLL_S = 0.05
 PR_SET_PDEATHSIG = 1
 
@@ -53,6 +63,8 @@ class LaunchError(RuntimeError):
 class NodeSpec:
     name: str
     argv: list[str]
+    graph_node: bool = True
+    """A node of this graph (its main is :func:`auv_graph.ros_io.run_node`), not the recorder."""
 
 
 @dataclass
@@ -70,6 +82,8 @@ class GraphOptions:
     sim: bool = True
     """False (``--no-sim``): no plant_sim; a vehicle's driver serves the state topics, and
     the run ends when the controller has run the scenario's duration (realtime only)."""
+    network: bool = False
+    """True (``--network``): discovery range SUBNET, the nodes visible on the network."""
 
     @property
     def last(self) -> str:
@@ -107,8 +121,14 @@ def node_specs(opts: GraphOptions) -> list[NodeSpec]:
     return specs
 
 
+def clock_remap(opts: GraphOptions) -> list[str]:
+    """Lockstep: ``/clock`` is the graph's own, ``<namespace>/clock``."""
+    return ["-r", f"/clock:={opts.namespace.rstrip('/')}/clock"] if opts.mode == "lockstep" else []
+
+
 def _ros_args(opts: GraphOptions, exe: str) -> list[str]:
-    args = ["-r", f"__ns:={opts.namespace}", "--params-file", str(CONFIG_DIR / f"{opts.mode}.yaml")]
+    args = ["-r", f"__ns:={opts.namespace}", *clock_remap(opts),
+            "--params-file", str(CONFIG_DIR / f"{opts.mode}.yaml")]
     for f in opts.params_files:
         args += ["--params-file", str(f)]
     args += _param("scenario", opts.scenario.resolve()) + _param("mode", opts.mode)
@@ -129,8 +149,10 @@ def _recorder(opts: GraphOptions) -> list[NodeSpec]:
     if path is None:
         print("[launch] --record: no 'recorder' executable installed; not recording", flush=True)
         return []
-    argv = [path, "-o", str(opts.record), "--all"] + (["--use-sim-time"] if opts.mode == "lockstep" else [])
-    return [NodeSpec("recorder", argv)]
+    argv = [path, "-o", str(opts.record), "--all"]
+    if opts.mode == "lockstep":
+        argv += ["--use-sim-time", "--ros-args", *clock_remap(opts)]
+    return [NodeSpec("recorder", argv, graph_node=False)]
 
 
 def _die_with_parent() -> None:
@@ -139,6 +161,12 @@ def _die_with_parent() -> None:
         ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
     except (OSError, AttributeError):
         pass
+
+
+def _prepare_node() -> None:
+    """A graph node also starts with SIGINT blocked, until its main handles it."""
+    _die_with_parent()
+    block_sigint()
 
 
 class Graph:
@@ -152,15 +180,18 @@ class Graph:
 
     def say(self, name: str, line: str) -> None:
         with self._lock:
-            self.out.write(f"[{name}] {line.rstrip()}\n")
-            self.out.flush()
+            try:
+                self.out.write(f"[{name}] {line.rstrip()}\n")
+                self.out.flush()
+            except (OSError, ValueError):
+                pass  # the terminal is gone (SIGHUP): the teardown goes on
 
     def start(self) -> None:
         for spec in self.specs:
             self.procs[spec.name] = subprocess.Popen(
                 spec.argv, env=self.env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
                 stderr=subprocess.STDOUT, text=True, errors="replace", bufsize=1,
-                start_new_session=True, preexec_fn=_die_with_parent)
+                start_new_session=True, preexec_fn=_prepare_node if spec.graph_node else _die_with_parent)
         for name, proc in self.procs.items():
             self.say("launch", f"started {name} (pid {proc.pid})")
             thread = threading.Thread(target=self._pump, args=(name, proc), daemon=True)
@@ -189,22 +220,34 @@ class Graph:
 
 
 def child_env(domain_id: int | None) -> dict[str, str]:
+    """The nodes' environment: CHILD_ENV, localhost discovery unless the environment sets a range."""
     env = dict(os.environ)
-    for key, value in CHILD_ENV.items():
+    for key, value in (CHILD_ENV | {RANGE_VAR: "LOCALHOST"}).items():
         env.setdefault(key, value)
     if domain_id is not None:
         env["ROS_DOMAIN_ID"] = str(domain_id)
     return env
 
 
-def supervise(graph: Graph, stop_requested: Callable[[], bool], shutdown_timeout: float,
-              last: str = PLANT) -> int:
+StopRequest = Callable[[], bool | signal.Signals | None]
+"""What ends a run early: true, or the signal that asked (exit 128 + signal)."""
+
+
+def _interrupted(stop_requested: StopRequest) -> tuple[str, int] | None:
+    """The message and exit code of a stop request, or None."""
+    why = stop_requested()
+    if isinstance(why, signal.Signals):
+        return why.name, 128 + why
+    return ("interrupted", EXIT_INTERRUPTED) if why else None
+
+
+def supervise(graph: Graph, stop_requested: StopRequest, shutdown_timeout: float, last: str = PLANT) -> int:
     """Wait for ``last`` to finish or a node to die; tear down; the launcher's exit code."""
     while True:
-        if stop_requested():
-            graph.say("launch", "interrupted: stopping the graph")
+        if stopped := _interrupted(stop_requested):
+            graph.say("launch", f"{stopped[0]}: stopping the graph (exit {stopped[1]})")
             graph.stop(shutdown_timeout)
-            return EXIT_INTERRUPTED
+            return stopped[1]
         ended = graph.exited()
         if ended.get(last) == 0:
             graph.say("launch", f"{last} finished the scenario: stopping the graph")
@@ -218,39 +261,64 @@ def supervise(graph: Graph, stop_requested: Callable[[], bool], shutdown_timeout
         time.sleep(POLL_S)
 
 
+def usage_error(opts: GraphOptions) -> str | None:
+    """Why the graph cannot be started with these options (before any node is)."""
+    if not (CONFIG_DIR / f"{opts.mode}.yaml").is_file():
+        return f"unknown mode '{opts.mode}'; allowed: lockstep, realtime"
+    if not opts.sim and opts.mode != "realtime":
+        return "--no-sim needs --mode realtime (lockstep time comes from the simulator's /clock)"
+    errors = [namespace_error(opts.namespace)] + [params_file_error(str(f)) for f in opts.params_files]
+    return next((e for e in errors if e), None)
+
+
 def run_graph(opts: GraphOptions, domain_id: int | None = None, shutdown_timeout: float = 5.0,
-              stop_requested: Callable[[], bool] = lambda: False, out: TextIO = sys.stdout) -> int:
+              stop_requested: StopRequest = lambda: False, out: TextIO = sys.stdout) -> int:
     """Run the graph until the plant finishes, without touching signal handlers (any thread).
 
-    0, or 1 (a node died), 2 (cannot start), 130 (``stop_requested``). Log lines go to ``out``.
+    0, or 1 (a node died), 2 (cannot start), 130 or 128 + the signal (``stop_requested``).
+    Log lines go to ``out``. ``domain_id`` None: ROS_DOMAIN_ID, else a free domain.
     """
-    if not (CONFIG_DIR / f"{opts.mode}.yaml").is_file():
-        print(f"auv launch: unknown mode '{opts.mode}'; allowed: lockstep, realtime", file=sys.stderr)
-        return EXIT_USAGE
-    if not opts.sim and opts.mode != "realtime":
-        print("auv launch: --no-sim needs --mode realtime (lockstep time comes from the simulator's /clock)",
-              file=sys.stderr)
-        return EXIT_USAGE
     try:
-        specs = node_specs(opts)
-    except LaunchError as exc:
-        print(f"auv launch: {exc}", file=sys.stderr)
+        error = usage_error(opts)
+        specs = [] if error else node_specs(opts)
+        discovery = None if error else resolve(domain_id, opts.network)
+    except (LaunchError, DiscoveryError) as exc:
+        error = str(exc)
+    if error:
+        print(f"auv launch: {error}", file=sys.stderr)
         return EXIT_USAGE
-    graph = Graph(specs, child_env(domain_id), out)
+    graph = Graph(specs, child_env(None) | discovery.env(), out)
+    graph.say("launch", discovery.describe())
     try:
         graph.start()
         return supervise(graph, stop_requested, shutdown_timeout, opts.last)
     finally:
         graph.stop(shutdown_timeout)
+        discovery.release()
+
+
+class SignalStop:
+    """Handlers for STOP_SIGNALS that record the first signal (a :data:`StopRequest`)."""
+
+    def __init__(self) -> None:
+        self.signum: signal.Signals | None = None
+        self.previous = {sig: signal.signal(sig, self._handle) for sig in STOP_SIGNALS}
+
+    def _handle(self, signum: int, frame: object) -> None:
+        self.signum = self.signum or signal.Signals(signum)
+
+    def __call__(self) -> signal.Signals | None:
+        return self.signum
+
+    def restore(self) -> None:
+        for sig, handler in self.previous.items():
+            signal.signal(sig, handler)
 
 
 def launch_graph(opts: GraphOptions, domain_id: int | None = None, shutdown_timeout: float = 5.0) -> int:
-    """:func:`run_graph` with Ctrl-C and SIGTERM stopping the graph (main thread only)."""
-    requested = threading.Event()
-    stop_signals = (signal.SIGINT, signal.SIGTERM)
-    previous = {sig: signal.signal(sig, lambda *_: requested.set()) for sig in stop_signals}
+    """:func:`run_graph` with SIGINT, SIGTERM and SIGHUP stopping the graph (main thread only)."""
+    stop = SignalStop()
     try:
-        return run_graph(opts, domain_id, shutdown_timeout, requested.is_set)
+        return run_graph(opts, domain_id, shutdown_timeout, stop)
     finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
+        stop.restore()

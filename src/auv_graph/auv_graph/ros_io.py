@@ -124,7 +124,14 @@ COMMON = (
 
 
 def declare(node: Node, params: tuple[Param, ...]) -> dict[str, Any]:
-    """Declare parameters and return their values; ParameterError names the first bad one."""
+    """Declare parameters and return their values; ParameterError names the first bad one, or
+    a given name that no graph node declares (a misspelling: :mod:`auv_graph.startup`)."""
+    from auv_graph.startup import unknown_parameter_error
+
+    declared = set(node._parameters) | {p.name for p in params}
+    unknown = unknown_parameter_error(node._parameter_overrides, declared, node.get_name())
+    if unknown:
+        raise ParameterError(unknown)
     values = {}
     for p in params:
         default = Parameter.Type.STRING_ARRAY if isinstance(p.default, tuple) else p.default
@@ -329,25 +336,52 @@ class GraphNode(Node):
 
 
 def run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None = None) -> int:
-    """main() of a graph node: spin until it finishes or Ctrl-C; 2 for a bad parameter or scenario."""
-    rclpy.init(args=args)
+    """main() of a graph node: spin until it finishes. 2 for a bad command line, parameter or
+    scenario (one error line), 1 for a start timeout, 0 on SIGINT, 143 on SIGTERM."""
+    import sys
+
+    from rclpy._rclpy_pybind11 import RCLError
+
+    from auv_graph.startup import Interrupted, StopSignals, argument_error, rcl_error_text
+
+    log, stop = rclpy.logging.get_logger(name), StopSignals()
     try:
-        node = make()
-        freeze_heap()
-        executor = StepExecutor()
-        executor.add_node(node)
-        executor.spin_until_future_complete(node.finished)
-        return int(node.finished.result()) if node.finished.done() else 0
-    except ParameterError as exc:
-        rclpy.logging.get_logger(name).error(f"cannot start: {exc}")
-        return 2
-    except ScenarioError as exc:
-        rclpy.logging.get_logger(name).error(f"cannot start: parameter 'scenario': {exc}")
-        return 2
-    except StartTimeoutError as exc:
-        rclpy.logging.get_logger(name).error(f"start timeout (fault): {exc}")
-        return 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        return 0
+        try:
+            stop.arm()
+            error = argument_error(sys.argv if args is None else args)
+            if error:
+                raise ParameterError(error)
+            try:
+                rclpy.init(args=args)
+            except RCLError as exc:
+                raise ParameterError(rcl_error_text(exc)) from None
+            executor = StepExecutor()  # before the node's long start: rclpy's Executor cannot be half made
+            node = make()
+            freeze_heap()
+            executor.add_node(node)
+            executor.spin_until_future_complete(node.finished)
+            return int(node.finished.result()) if node.finished.done() else stop.settle()
+        except ParameterError as exc:
+            log.error(f"cannot start: {exc}")
+            return 2
+        except ScenarioError as exc:
+            log.error(f"cannot start: parameter 'scenario': {exc}")
+            return 2
+        except StartTimeoutError as exc:
+            log.error(f"start timeout (fault): {exc}")
+            return 1
+        except ExternalShutdownException:
+            return stop.settle()
+        except RCLError:
+            if rclpy.ok():
+                raise
+            return stop.settle()  # rclpy's signal thread shut the context down under a call
+    except Interrupted:
+        return stop.exit_code
     finally:
-        rclpy.try_shutdown()
+        stop.armed = False  # an attribute store: no signal handler can run before it
+        try:
+            rclpy.try_shutdown()
+        except RCLError:
+            pass  # rclpy's signal thread shut the context down first
+        stop.restore()

@@ -1,0 +1,195 @@
+"""How a graph node starts and stops: its command line, its parameter names, its signals.
+
+- A bad command line is one error line and exit code 2, not rcl's traceback:
+  :func:`argument_error` checks what rcl would refuse with an unreadable message (a
+  params file missing or not YAML, an invalid namespace, ``-p name:=`` without a value),
+  and :func:`rcl_error_text` shortens what rcl still refuses.
+- A parameter name that no node of the graph declares (a misspelling) stops the node,
+  naming the closest known name (:func:`unknown_parameter_error`). Names another graph node
+  declares pass, so one ``/**`` section of a params file can hold them all.
+- SIGINT is the graceful stop (exit 0, what ``ros2 launch`` and ``auv launch`` send at
+  the end of a run); SIGTERM exits 143 (128 + 15). :class:`StopSignals` turns either into
+  one :class:`Interrupted` in the main thread, after rclpy's own handler (installed on
+  top of it by ``rclpy.init``) has shut the context down and woken the executor.
+  A launcher may start a node with SIGINT blocked (:func:`block_sigint`,
+  :data:`BLOCK_SIGINT_PREFIX`): a SIGINT that comes while the node still imports then
+  waits, and :class:`StopSignals` takes it, instead of a KeyboardInterrupt traceback.
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+import shlex
+import signal
+import sys
+from collections.abc import Iterable, Iterator, Sequence
+from pathlib import Path
+from types import FrameType
+
+import yaml
+
+GRAPH_PARAMETERS = ("rate_hz", "command_timeout", "output_dir", "lead_steps", "measurement_timeout",
+                    "fin_feedback")
+"""Parameters the graph's nodes declare beyond the common ones (plant_sim, reference,
+controller; tests/test_startup.py checks the list against the nodes)."""
+EXIT_CODES = {signal.SIGINT: 0, signal.SIGTERM: 128 + signal.SIGTERM}
+"""A node's exit code when a signal stopped it."""
+RCL_LOCATION = re.compile(r",? at /\S+:\d+")
+BLOCK_SIGINT_PREFIX = shlex.join([sys.executable, "-c", "import os, signal, sys; "
+                                   "signal.pthread_sigmask(signal.SIG_BLOCK, [signal.SIGINT]); "
+                                   "os.execvp(sys.argv[1], sys.argv[1:])"])
+"""A launch prefix that starts the command with SIGINT blocked (for ``ros2 launch``)."""
+ROS_FLAGS_WITH_VALUE = {"--params-file", "-r", "--remap", "-p", "--param", "--log-level", "-e", "--enclave",
+                        "--log-config-file"}
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM reached a node: it stops, with :data:`EXIT_CODES` of the signal."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+class StopSignals:
+    """Handlers for SIGINT and SIGTERM that raise :class:`Interrupted` once, then only record.
+
+    Installed before ``rclpy.init``, so rclpy's handler runs first (it shuts the context
+    down from its own thread) and chains to these. Until :meth:`arm`, after the first raise,
+    and once ``armed`` is reset for the shutdown, a signal is only recorded: no traceback from
+    a race.
+    """
+
+    def __init__(self) -> None:
+        self.signum = 0
+        self.armed = False
+        self.previous = {sig: signal.signal(sig, self._handle) for sig in EXIT_CODES}
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, EXIT_CODES)
+
+    def _handle(self, signum: int, frame: FrameType | None) -> None:
+        if not self.signum:
+            self.signum = signum
+        if self.armed:
+            self.armed = False
+            raise Interrupted(signum)
+
+    def arm(self) -> None:
+        """From now on the first signal raises :class:`Interrupted` (at once if one came already)."""
+        self.armed = True
+        if self.signum:
+            self._handle(self.signum, None)
+
+    def settle(self) -> int:
+        """The exit code once every signal that has come is handled: a signal reaches its Python
+        handler only at a Python call, and rclpy's thread may shut the context down (an
+        ExternalShutdownException, an RCLError) before the main thread makes one."""
+        return self.exit_code
+
+    @property
+    def exit_code(self) -> int:
+        return EXIT_CODES.get(signal.Signals(self.signum), 128 + self.signum) if self.signum else 0
+
+    def restore(self) -> None:
+        """SIGTERM as it was; SIGINT ignored, since the node is done: a second Ctrl-C that comes
+        while the interpreter exits must not turn its exit code into a kill by SIGINT."""
+        signal.signal(signal.SIGTERM, self.previous[signal.SIGTERM])
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def block_sigint() -> None:
+    """Before exec of a node (a launcher's preexec_fn): SIGINT waits until its main handles it."""
+    signal.pthread_sigmask(signal.SIG_BLOCK, [signal.SIGINT])
+
+
+def ros_arguments(argv: Sequence[str]) -> Iterator[tuple[str, str]]:
+    """(flag, value) of every ``--ros-args`` item that takes a value."""
+    inside, items = False, iter(argv)
+    for arg in items:
+        if arg == "--ros-args":
+            inside = True
+        elif arg == "--":
+            inside = False
+        elif inside and arg in ROS_FLAGS_WITH_VALUE:
+            yield arg, next(items, "")
+
+
+def argument_error(argv: Sequence[str]) -> str | None:
+    """Why rcl would refuse these ROS arguments, in words; None if it would not (as far as checked)."""
+    checks = {"--params-file": params_file_error, "-r": remap_error, "--remap": remap_error,
+              "-p": param_error, "--param": param_error}
+    for flag, value in ros_arguments(argv):
+        check = checks.get(flag)
+        error = check(value) if check else None
+        if error:
+            return error
+    return None
+
+
+def params_file_error(path: str) -> str | None:
+    file = Path(path)
+    if not file.is_file():
+        return f"--params-file {path}: no such file"
+    try:
+        doc = yaml.safe_load(file.read_text())
+    except (OSError, UnicodeDecodeError) as exc:
+        return f"--params-file {path}: cannot read it ({exc})"
+    except yaml.YAMLError as exc:
+        return f"--params-file {path}: not valid YAML ({_yaml_problem(exc)})"
+    if doc is not None and not isinstance(doc, dict):
+        return f"--params-file {path}: must map node names to {{ros__parameters: {{...}}}}"
+    return None
+
+
+def _yaml_problem(exc: yaml.YAMLError) -> str:
+    mark = getattr(exc, "problem_mark", None)
+    where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+    return f"{getattr(exc, 'problem', None) or exc}{where}"
+
+
+def remap_error(rule: str) -> str | None:
+    """An invalid namespace in ``__ns:=`` (rcl's lexer says only 'Expected lexeme type 19')."""
+    name, sep, value = rule.partition(":=")
+    if sep and name.split(":")[-1] == "__ns":
+        return namespace_error(value)
+    return None
+
+
+def namespace_error(namespace: str) -> str | None:
+    """What is wrong with a node namespace (rclpy's rules: absolute, tokens of [A-Za-z0-9_]), or None."""
+    from rclpy.exceptions import InvalidNamespaceException
+    from rclpy.validate_namespace import validate_namespace
+
+    if not namespace:
+        return "invalid namespace '': it must not be empty"
+    reasons = [] if namespace.startswith("/") else ["it must start with '/'"]
+    try:
+        validate_namespace(namespace if reasons == [] else f"/{namespace}")
+    except InvalidNamespaceException as exc:
+        reasons.append(str(exc).splitlines()[0].removeprefix("Invalid namespace: ").rstrip(":"))
+    return f"invalid namespace {namespace!r}: {'; '.join(reasons)}" if reasons else None
+
+
+def param_error(rule: str) -> str | None:
+    name, sep, value = rule.partition(":=")
+    if sep and name and not value:
+        return f"-p {rule}: no value after ':=' (an empty string is -p \"{name}:=''\")"
+    return None
+
+
+def rcl_error_text(exc: Exception) -> str:
+    """rcl's message without its source locations and boilerplate."""
+    text = RCL_LOCATION.sub("", " ".join(str(exc).split()))
+    return text.removeprefix("failed to initialize rcl: ").replace(" Error: error not set", "")
+
+
+def unknown_parameter_error(given: Iterable[str], declared: Iterable[str], node: str) -> str | None:
+    """The first given name that neither this node nor any other graph node declares, with the
+    closest known name; None if every name is known."""
+    own = sorted(declared)
+    known = sorted(set(own) | set(GRAPH_PARAMETERS))
+    unknown = sorted(set(given) - set(known))
+    if not unknown:
+        return None
+    closest = difflib.get_close_matches(unknown[0], known, n=1, cutoff=0.0)[0]
+    return f"unknown parameter '{unknown[0]}' (did you mean '{closest}'? {node} has: {', '.join(own)})"
