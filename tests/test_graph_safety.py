@@ -65,7 +65,8 @@ def test_each_sample_carries_its_publishers_gid():
 
 
 def listen_to_everything(node) -> None:
-    """Subscriptions to every per-run topic of the graph but state/attitude (the caller's)."""
+    """Subscriptions to every per-run topic of the graph but state/attitude (the caller's; the
+    launcher remaps a lockstep graph's /clock into its namespace)."""
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PointStamped, Vector3Stamped
     from rosgraph_msgs.msg import Clock
@@ -74,7 +75,7 @@ def listen_to_everything(node) -> None:
     from auv_graph.ros_io import CLOCK_QOS, STATE_QOS, reference_qos
 
     for msg_type, topic, qos in ((PointStamped, "state/depth", STATE_QOS), (Vector3Stamped, "state/fins", STATE_QOS),
-                                 (JointState, "sim/true_state", STATE_QOS), (Clock, "/clock", CLOCK_QOS),
+                                 (JointState, "sim/true_state", STATE_QOS), (Clock, "clock", CLOCK_QOS),
                                  (Vector3Stamped, "cmd/fins", STATE_QOS),
                                  (DiagnosticArray, "controller/status", STATE_QOS),
                                  (PointStamped, "reference/yaw", reference_qos(150))):

@@ -29,8 +29,8 @@ from types import FrameType
 
 import yaml
 
-GRAPH_PARAMETERS = ("rate_hz", "command_timeout", "output_dir", "lead_steps", "measurement_timeout",
-                    "fin_feedback")
+GRAPH_PARAMETERS = ("rate_hz", "command_timeout", "output_dir", "controller_node", "lead_steps",
+                    "measurement_timeout", "fin_feedback")
 """Parameters the graph's nodes declare beyond the common ones (plant_sim, reference,
 controller; tests/test_startup.py checks the list against the nodes)."""
 EXIT_CODES = {signal.SIGINT: 0, signal.SIGTERM: 128 + signal.SIGTERM}
