@@ -33,8 +33,9 @@ CASES = {
                          "controller": {"kind": "none"}}),
 }
 STEP_TOPICS = ("/auv/state/attitude", "/auv/state/depth", "/auv/state/fins", "/auv/cmd/fins",
-               "/auv/controller/status", "/auv/sim/true_state", "/clock")
-"""Per-step topics that must be complete (the plant's /clock writer is reliable, so /clock too)."""
+               "/auv/controller/status", "/auv/sim/true_state", "/auv/clock")
+"""Per-step topics that must be complete (the plant's /clock writer is reliable, so the clock too;
+the launcher remaps a lockstep graph's /clock to <namespace>/clock)."""
 
 
 def launch_recorded(tmp: Path, domain: int, scn_path: Path) -> Path:

@@ -78,7 +78,7 @@ def test_a_loaded_recorded_graph_loses_nothing_and_its_report_row_is_the_plants(
     meta = metadata.read(out / "bag")
     counted = losses.recorded_losses(meta)
     gaps = losses.bag_sequence_gaps(out / "bag")
-    step_topics = {t.name for t in meta.topics if t.name.startswith("/auv/")} | {"/clock"}
+    step_topics = {t.name for t in meta.topics if t.name.startswith("/auv/")}  # /auv/clock among them
     assert step_topics <= set(counted), counted
     assert all(counted[t] == gaps[t].lost == 0 for t in step_topics), (counted, log)
     assert "no message lost" in log

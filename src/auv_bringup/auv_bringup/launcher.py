@@ -9,7 +9,8 @@ node has ``/clock`` remapped to ``<namespace>/clock``, so lockstep graphs in dif
 namespaces on one domain each follow their own plant. The run ends when the plant has
 finished the scenario (exit 0); with ``--no-sim`` (a vehicle's driver instead of the
 simulator, realtime only) when the controller has run the scenario's duration. If any node
-dies before that, the whole graph is torn down with a message naming it and a non-zero exit.
+dies (a non-zero exit) before that, the whole graph is torn down with a message naming it and a
+non-zero exit; another node's exit 0 is its own end of the run.
 SIGINT, SIGTERM and SIGHUP stop the graph alike: SIGINT to every node, one message, exit
 128 + the signal.
 
@@ -242,7 +243,12 @@ def _interrupted(stop_requested: StopRequest) -> tuple[str, int] | None:
 
 
 def supervise(graph: Graph, stop_requested: StopRequest, shutdown_timeout: float, last: str = PLANT) -> int:
-    """Wait for ``last`` to finish or a node to die; tear down; the launcher's exit code."""
+    """Wait for ``last`` to finish or a node to die; tear down; the launcher's exit code.
+
+    Another node's exit 0 is its own end of the run (a lockstep controller that answered the
+    last step and heard nothing for its ``peer_timeout``), not a death; ``last`` still has to
+    finish (each node ends by itself if its peers are gone: docs/interfaces.md)."""
+    finished: set[str] = set()
     while True:
         if stopped := _interrupted(stop_requested):
             graph.say("launch", f"{stopped[0]}: stopping the graph (exit {stopped[1]})")
@@ -253,8 +259,11 @@ def supervise(graph: Graph, stop_requested: StopRequest, shutdown_timeout: float
             graph.say("launch", f"{last} finished the scenario: stopping the graph")
             graph.stop(shutdown_timeout)
             return 0
-        if ended:
-            name, code = next(iter(ended.items()))
+        for name in [n for n, code in ended.items() if code == 0 and n not in finished]:
+            finished.add(name)
+            graph.say("launch", f"{name} finished its part of the run (exit 0); waiting for {last}")
+        if failed := {n: c for n, c in ended.items() if c != 0}:
+            name, code = next(iter(failed.items()))
             graph.say("launch", f"ERROR: node '{name}' died (exit code {code}): tearing the graph down")
             graph.stop(shutdown_timeout)
             return EXIT_NODE_DIED

@@ -356,8 +356,9 @@ class GraphNode(Node):
             time.sleep(WAIT_POLL_S)
         self.get_logger().info(f"{', '.join(wanted)} subscribed to all {len(publishers)} topics")
 
-    def await_acks(self, publishers: Sequence[Any], timeout_s: float = 5.0) -> None:
-        """With subscriber nodes to wait for (a recorder): let them acknowledge everything sent."""
+    def await_acks(self, publishers: Sequence[Any], timeout_s: float = 30.0) -> None:
+        """With subscriber nodes to wait for (a recorder): let them acknowledge everything sent (a
+        recorder a stall left behind catches up on the writers' heartbeats: seconds, not 5)."""
         if self.p["wait_for_subscriber_nodes"]:
             for pub in publishers:
                 pub.wait_for_all_acked(Duration(seconds=timeout_s))

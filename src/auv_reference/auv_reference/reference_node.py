@@ -123,6 +123,7 @@ class ReferenceNode(GraphNode):
             return
         if self.clock_k >= self.steps - 1:
             self.get_logger().info(f"run complete (/clock reached step {self.clock_k}, then stopped): exiting")
+            self.await_acks(self.pubs)
             self.finish(0)
             return
         self.get_logger().error(f"no /clock for {self.p['peer_timeout']:g} s after step {self.clock_k} of "
@@ -135,6 +136,7 @@ class ReferenceNode(GraphNode):
             self.publish_due(now)
             if now > self.schedule.epoch + self.schedule.values.size + self.end_grace:
                 self.get_logger().info("run complete: every sample published and its time passed; exiting")
+                self.await_acks(self.pubs)
                 self.finish(0)
         else:
             self.publish([sch.hold(self._now_index()) for sch in self.schedules])

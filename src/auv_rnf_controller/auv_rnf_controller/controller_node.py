@@ -160,6 +160,7 @@ class ControllerNode(GraphNode):
             self.pub_cmd.publish(vector3(self.get_clock().now().nanoseconds, FRAME_BODY, 0.0, 0.0))
             self.get_logger().info(f"run complete ({self.scn.duration:g} s from the first command): fins "
                                    "neutral, exiting")
+            self.await_acks([self.pub_cmd, self.pub_status])
             self.finish(0)
 
     def measurements_gone(self) -> None:
@@ -169,6 +170,7 @@ class ControllerNode(GraphNode):
         last = grid_index(self.loop.newest_ns, self.dt_ns)
         if self.lockstep and last >= self.scn.steps - 1:
             self.get_logger().info(f"run complete (step {last} answered, no measurement since): exiting")
+            self.await_acks([self.pub_cmd, self.pub_status])
             self.finish(0)
             return
         self.get_logger().error(f"no valid measurement for {self.p['peer_timeout']:g} s after step {last} "
