@@ -91,9 +91,11 @@ class StopSignals:
         return EXIT_CODES.get(signal.Signals(self.signum), 128 + self.signum) if self.signum else 0
 
     def restore(self) -> None:
-        """SIGTERM as it was; SIGINT ignored, since the node is done: a second Ctrl-C that comes
-        while the interpreter exits must not turn its exit code into a kill by SIGINT."""
-        signal.signal(signal.SIGTERM, self.previous[signal.SIGTERM])
+        """SIGINT ignored, since the node is done: a second Ctrl-C that comes while the
+        interpreter exits must not turn its exit code into a kill by SIGINT. SIGTERM as it was,
+        unless a signal already decided the exit code (then ignored too: SIGINT and a SIGTERM
+        right after it must still exit 0, not be killed by the second one)."""
+        signal.signal(signal.SIGTERM, signal.SIG_IGN if self.signum else self.previous[signal.SIGTERM])
         signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
