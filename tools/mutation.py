@@ -36,6 +36,8 @@ CORE = {
     "auv_rnf_controller/rprop.py": ["test_rprop.py"],
     "auv_rnf_controller/narma_l2.py": ["test_narma_l2.py"],
     "auv_rnf_controller/rnf.py": ["test_rnf.py"],
+    "auv_graph/plausibility.py": ["test_plausibility.py"],
+    "auv_graph/command_owner.py": ["test_plausibility.py"],
 }
 """Module (package/file) -> the fast test files run against its mutants (mutmut runs, of
 these, the tests that reach the mutated function)."""
