@@ -25,6 +25,7 @@ from auv_graph.plausibility import (
     NOISE_SIGMAS,
     RATE_MARGIN,
     STAMP_SKEW_S,
+    Bound,
     Gate,
     bounds,
     command_problem,
@@ -232,8 +233,9 @@ def test_another_publisher_on_the_command_topic_degrades_the_status():
 def test_command_owner_locks_onto_the_controller_by_gid():
     owner = CommandOwner("/auv/controller")
     ctrl, rogue, twin = b"c" * 16, b"r" * 16, b"t" * 16
+    assert not owner.present and not owner.knows(rogue)
     owner.update([("/auv/rogue", rogue)])
-    assert not owner.present and not owner.accepts(rogue)
+    assert not owner.present and not owner.accepts(rogue) and owner.knows(rogue) and not owner.knows(ctrl)
     owner.update([("/auv/rogue", rogue), ("/auv/controller", ctrl)])
     assert owner.present and owner.accepts(ctrl) and not owner.accepts(rogue)
     owner.update([("/auv/rogue", rogue), ("/auv/controller", ctrl), ("/auv/controller", twin)])
@@ -241,8 +243,10 @@ def test_command_owner_locks_onto_the_controller_by_gid():
     assert owner.foreign_commands == 3
     owner.update([("/auv/controller", twin)])  # the locked one left: the remaining one is locked
     assert owner.accepts(twin)
-    events = " ".join(owner.take_events())
-    assert "/auv/rogue" in events and "left the graph" in events
+    events = owner.take_events()
+    assert any("/auv/rogue" in e and e.endswith("; its commands are rejected") for e in events)
+    assert not any("another publisher" in e and "/auv/controller" in e and ctrl.hex() in e for e in events)
+    assert any("left the graph" in e for e in events)
 
 
 def test_command_owner_locks_neither_of_two_namesakes():
@@ -295,3 +299,51 @@ def test_deadline_overruns_are_counted():
     loop.note_compute(0.01)
     loop.note_compute(0.051)
     assert loop.status()["deadline_overruns"] == 1.0
+
+
+def test_every_bound_is_the_documented_one():
+    """docs/interfaces.md's table, number by number (paper set, scenario noise 0.003/0.002/0.02/0.001)."""
+    p = load_params("paper")
+    noise = {"noise_yaw": 0.003, "noise_pitch": 0.002, "noise_depth": 0.02, "noise_fins": 0.001}
+    b, r = bounds(p, noise), rate_bounds(p)
+    fin = math.radians(25.0)
+    want = {"roll": (-math.pi, math.pi, math.inf, 0.0), "pitch": (-math.pi / 2, math.pi / 2, r["pitch"], 0.002),
+            "yaw": (-200 * math.pi, 200 * math.pi, r["yaw"], 0.003), "depth": (-100.0, 6000.0, r["depth"], 0.02),
+            "rudder": (-1.2 * fin - 0.006, 1.2 * fin + 0.006, r["rudder"], 0.001),
+            "stern": (-1.2 * fin - 0.006, 1.2 * fin + 0.006, r["stern"], 0.001)}
+    assert set(b) == set(want)
+    for name, (lo, hi, rate, sigma) in want.items():
+        got = b[name]
+        assert (got.lo, got.hi, got.rate, got.noise) == pytest.approx((lo, hi, rate, sigma), rel=1e-12), name
+        assert got.angular == (name == "yaw")
+
+
+def test_gate_edges_are_inclusive_and_use_the_time_between_the_stamps():
+    """A value on its range's edge and a change of exactly the allowance pass; the allowance
+    comes from the difference of the stamps (a previous stamp far from 0), not their sum."""
+    gate = Gate({"q": Bound(-1.0, 1.0, rate=0.25, noise=0.0), "r": Bound(-1.0, 1.0)})
+    assert gate.problem(0, {"q": 1.0}) is None and gate.problem(0, {"q": -1.0}) is None
+    t0 = 1_000 * 10**9
+    gate.accept(t0, {"q": 0.0})
+    assert gate.problem(t0 + 10**9, {"q": 1.0}) is None  # 4 x 0.25 x 1 s = 1.0 exactly
+    assert gate.problem(t0 + 10**8, {"q": 0.2}) is not None  # 0.1 s allows 0.1
+    # A quantity without a rate (r) before one with a rate: the second is still checked.
+    assert gate.problem(t0 + 10**8, {"r": 0.0, "q": 0.2}) is not None
+
+
+def test_only_headings_wrap():
+    gate = Gate(bounds(load_params("paper")))
+    gate.accept(0, {"depth": 0.0})
+    assert "moved" in gate.problem(DT_NS, {"depth": 2 * math.pi + 0.05})
+
+
+def test_command_and_stamp_gates_at_their_edges():
+    limit = math.radians(25.0)
+    assert command_problem(limit, (2.0 * limit, -2.0 * limit)) is None
+    assert "rudder command" in command_problem(limit, (2.5 * limit, 0.0))
+    assert "stern command" in command_problem(limit, (0.0, -2.5 * limit))
+    now = 10**12
+    assert stamp_problem(now + int(STAMP_SKEW_S * 1e9), now, 0.5, None, DT_NS) is None
+    assert stamp_problem(now - 5 * 10**8, now, 0.5, None, DT_NS) is None
+    assert stamp_problem(now - 10**9, now, 0.5, None, DT_NS).startswith("stamp 1.000 s old")
+    assert stamp_problem(LOCKSTEP_LEAD_STEPS * DT_NS + 1, None, 0.5, None, DT_NS) is not None

@@ -24,7 +24,7 @@ class CommandOwner:
     def __init__(self, expected_node: str) -> None:
         self.expected = expected_node
         self.gid: bytes | None = None
-        self.others: dict[bytes, str] = {}
+        self.others: set[bytes] = set()
         self.foreign_commands = 0
         self.events: list[str] = []
 
@@ -43,12 +43,12 @@ class CommandOwner:
             if len(mine) == 1:
                 self.gid = mine[0]
                 self.events.append(f"commands from {self.expected} (GID {mine[0].hex()}) steer the fins")
-            elif len(mine) > 1:
+            elif mine:
                 self.events.append(f"{len(mine)} publishers on the command topic call themselves "
                                    f"{self.expected}: none steers until only one is left")
         for node, g in pubs:
             if g != self.gid and g not in self.others:
-                self.others[g] = node
+                self.others.add(g)
                 self.events.append(f"another publisher on the command topic: {node} (GID {g.hex()}); "
                                    "its commands are rejected")
 
