@@ -51,6 +51,9 @@ CHILD_ENV = {
     "RMW_FASTRTPS_PUBLICATION_MODE": "SYNCHRONOUS",
 }
 EXIT_NODE_DIED, EXIT_USAGE, EXIT_INTERRUPTED = 1, 2, 130
+SETTLE_S = 10.0
+"""Wall seconds the other nodes get to end by themselves once the run's last node has
+(each ends when its run is complete: docs/interfaces.md), before they are stopped."""
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 POLL_S = 0.05
 PR_SET_PDEATHSIG = 1
@@ -207,6 +210,15 @@ class Graph:
         """Nodes that have ended, with their exit codes."""
         return {n: p.returncode for n, p in self.procs.items() if p.poll() is not None}
 
+    def settle(self, timeout: float, keep: str) -> None:
+        """Let the nodes but ``keep`` (the recorder) end by themselves, ``timeout`` s at most: a
+        node that ends its run waits until a recorder has every sample it sent, which a SIGINT
+        would cut short (a reference's last third was lost that way)."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline and any(
+                p.poll() is None for name, p in self.procs.items() if name != keep):
+            time.sleep(POLL_S)
+
     def stop(self, timeout: float) -> None:
         """SIGINT every node still running; SIGTERM, then SIGKILL, whatever outlives ``timeout``."""
         for sig, wait in ((signal.SIGINT, timeout), (signal.SIGTERM, 2.0), (signal.SIGKILL, 2.0)):
@@ -257,6 +269,7 @@ def supervise(graph: Graph, stop_requested: StopRequest, shutdown_timeout: float
         ended = graph.exited()
         if ended.get(last) == 0:
             graph.say("launch", f"{last} finished the scenario: stopping the graph")
+            graph.settle(SETTLE_S, keep=RECORDER[1])
             graph.stop(shutdown_timeout)
             return 0
         for name in [n for n, code in ended.items() if code == 0 and n not in finished]:

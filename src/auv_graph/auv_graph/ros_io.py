@@ -363,6 +363,14 @@ class GraphNode(Node):
             for pub in publishers:
                 pub.wait_for_all_acked(Duration(seconds=timeout_s))
 
+    def finish_acked(self, publishers: Sequence[Any], code: int = 0) -> None:
+        """End with ``code`` once the readers have what was sent: a recorder everything
+        (:meth:`await_acks`), any other reader at least the last samples (1 s at most)."""
+        self.await_acks(publishers)
+        for pub in publishers:
+            pub.wait_for_all_acked(Duration(seconds=1.0))
+        self.finish(code)
+
     def listened(self, pub: Any) -> bool:
         """Someone besides the nodes of ``wait_for_subscriber_nodes`` (a recorder) subscribes."""
         if pub.get_subscription_count() == 0:

@@ -10,9 +10,9 @@ transient-local: a late subscriber gets the samples ahead of now.
 
 Realtime: r(0) is held until the loop is ready (the controller's first ``cmd/fins``), so
 the reference's t = 0 is the loop's, whatever the order and gaps of the nodes' starts; the
-node exits 0 once the run's time has passed. Lockstep: once /clock has stopped for
-``peer_timeout``, the node exits 0 if it had reached the run's last step, else 1 (the
-plant is gone).
+node exits 0 once the run's time has passed. Lockstep: it exits 0 when /clock reaches the
+run's last step; once /clock has stopped for ``peer_timeout`` before that, it exits 1 (the
+plant is gone). Either way a recorder has acknowledged every sample first.
 """
 
 from __future__ import annotations
@@ -116,6 +116,9 @@ class ReferenceNode(GraphNode):
         """Lockstep: each step's /clock (one wake-up, where a sim-time timer would take two)."""
         self.clock_k, self.clock_at = grid_index(time_ns(msg.clock), self.dt_ns), time.monotonic()
         self.publish_due(self.clock_k)
+        if self.clock_k >= self.steps - 1 and self.done:
+            self.get_logger().info(f"run complete (/clock reached the last step, {self.clock_k}): exiting")
+            self.finish_acked(self.pubs)
 
     def watch_clock(self) -> None:
         """Lockstep: /clock gone for ``peer_timeout`` ends the node (0 at the run's end, else 1)."""
@@ -123,8 +126,7 @@ class ReferenceNode(GraphNode):
             return
         if self.clock_k >= self.steps - 1:
             self.get_logger().info(f"run complete (/clock reached step {self.clock_k}, then stopped): exiting")
-            self.await_acks(self.pubs)
-            self.finish(0)
+            self.finish_acked(self.pubs)
             return
         self.get_logger().error(f"no /clock for {self.p['peer_timeout']:g} s after step {self.clock_k} of "
                                 f"{self.steps}: the plant is gone; exiting")
@@ -136,8 +138,7 @@ class ReferenceNode(GraphNode):
             self.publish_due(now)
             if now > self.schedule.epoch + self.schedule.values.size + self.end_grace:
                 self.get_logger().info("run complete: every sample published and its time passed; exiting")
-                self.await_acks(self.pubs)
-                self.finish(0)
+                self.finish_acked(self.pubs)
         else:
             self.publish([sch.hold(self._now_index()) for sch in self.schedules])
 

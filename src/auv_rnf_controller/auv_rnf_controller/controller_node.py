@@ -14,7 +14,8 @@ return. It publishes ``controller/status`` at the control rate from its start (s
 running, degraded or fault, with the reason), warns once of a measurement rate off the
 control rate or a QoS mismatch on any of its topics, and in realtime ends the run
 ``duration`` after its first command, plus the time the measurements stopped for (a stalled
-plant runs that much later; fins neutral, exit 0). Every input passes the
+plant runs that much later; fins neutral, exit 0); in lockstep it exits 0 once it has answered
+the run's last step (after a recorder has acknowledged everything). Every input passes the
 plausibility gates of the loop (stamps against this node's clock in realtime, frame ids);
 another publisher on ``cmd/fins`` is reported (degraded); measurements gone for
 ``peer_timeout`` once they came end the node (fins neutral, exit 1).
@@ -160,8 +161,7 @@ class ControllerNode(GraphNode):
             self.pub_cmd.publish(vector3(self.get_clock().now().nanoseconds, FRAME_BODY, 0.0, 0.0))
             self.get_logger().info(f"run complete ({self.scn.duration:g} s from the first command): fins "
                                    "neutral, exiting")
-            self.await_acks([self.pub_cmd, self.pub_status])
-            self.finish(0)
+            self.finish_acked([self.pub_cmd, self.pub_status])
 
     def measurements_gone(self) -> None:
         """No measurement for ``peer_timeout``: a lockstep run that reached its last step is
@@ -170,8 +170,7 @@ class ControllerNode(GraphNode):
         last = grid_index(self.loop.newest_ns, self.dt_ns)
         if self.lockstep and last >= self.scn.steps - 1:
             self.get_logger().info(f"run complete (step {last} answered, no measurement since): exiting")
-            self.await_acks([self.pub_cmd, self.pub_status])
-            self.finish(0)
+            self.finish_acked([self.pub_cmd, self.pub_status])
             return
         self.get_logger().error(f"no valid measurement for {self.p['peer_timeout']:g} s after step {last} "
                                 f"of {self.scn.steps}: the vehicle's driver (or plant) is gone; fins neutral, "
@@ -197,6 +196,10 @@ class ControllerNode(GraphNode):
         if answers:
             self.status_sent = True
         self.log_events()
+        last = answers[-1].stamp_ns if answers else None
+        if self.lockstep and last is not None and grid_index(last, self.dt_ns) >= self.scn.steps - 1:
+            self.get_logger().info(f"run complete (the last step, {self.scn.steps - 1}, answered): exiting")
+            self.finish_acked([self.pub_cmd, self.pub_status])
 
     def log_events(self) -> None:
         for event in self.loop.take_events():
