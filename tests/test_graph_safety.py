@@ -160,7 +160,9 @@ def test_garbage_and_a_rogue_never_reach_the_fins_of_a_realtime_run(tmp_path):
     # this scenario has no fin noise), and its full rudder was never the command in force.
     assert metrics["stable"] and np.all(series["stern"] == 0.0)
     assert not np.any(series["u"][: int(8.0 / 0.05)] == FULL_RUDDER)
-    assert graph["foreign_commands"] > 300
+    # The plant reads cmd/fins best effort (only the newest matters): not every rogue sample is
+    # taken, but each one taken is counted.
+    assert graph["foreign_commands"] > 0.2 * i, (graph["foreign_commands"], i)
     worst = max(status, key=lambda s: s.get("rejected_measurements", 0.0))
     assert worst["rejected_measurements"] >= 3 and worst["rejected_stamps"] >= 3 and worst["rejected_frames"] >= 3
     assert worst["foreign_publishers"] >= 1
