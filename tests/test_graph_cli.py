@@ -8,6 +8,7 @@ import json
 import os
 import re
 import signal
+import time
 
 import pytest
 from graph_util import VENV, Procs, node_args, params_file, ros_env, scenario
@@ -68,7 +69,9 @@ def test_the_launcher_stops_the_graph_alike_on_sigterm_and_sighup(tmp_path):
 
 @pytest.mark.timeout(90)
 def test_every_node_exits_0_on_sigint_and_143_on_sigterm_without_a_traceback(tmp_path):
-    """SIGINT, then SIGTERM at once: the first signal decides, the second is only recorded."""
+    """SIGINT, then SIGTERM 0.2 s later (a launcher's stop, then its escalation): the first
+    signal decides, the second is only recorded. (Sent within microseconds of each other, which
+    one rclpy's handlers pass on first is a race: CI saw 143 once.)"""
     scn = scenario(tmp_path, "sig")
     cases = [(exe, line, sigs) for exe, line in NODES
              for sigs in ((signal.SIGTERM,), (signal.SIGINT, signal.SIGTERM))]
@@ -77,7 +80,9 @@ def test_every_node_exits_0_on_sigint_and_143_on_sigterm_without_a_traceback(tmp
             procs.node(f"n{i}", exe, *node_args(scn, "realtime"))
         for i, (_, line, sigs) in enumerate(cases):
             procs.wait_for_line(f"n{i}", line, 60)
-            for sig in sigs:
+            for j, sig in enumerate(sigs):
+                if j:
+                    time.sleep(0.2)
                 procs.procs[f"n{i}"].send_signal(sig)
         codes = [procs.procs[f"n{i}"].wait(timeout=30) for i in range(len(cases))]
     for i, ((exe, _, sigs), code) in enumerate(zip(cases, codes, strict=True)):
