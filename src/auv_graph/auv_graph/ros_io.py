@@ -396,16 +396,60 @@ class GraphNode(Node):
             self.finished.set_result(code)
 
 
+EXIT_GRACE_S = 10.0
+"""Wall seconds a node's shutdown may take once its exit code is known (rclpy's and Fast DDS's
+teardown): past that it exits with the code anyway, after a dump of where every thread was."""
+
+
+def exit_watchdog(code: int) -> None:
+    """Make sure the process ends with ``code`` within EXIT_GRACE_S, whatever its teardown does:
+    a daemon thread ends it with ``code``, and faulthandler (a C thread, for a teardown that
+    hangs holding the GIL) dumps the stacks and ends it with 1 a second later."""
+    import faulthandler
+    import os
+    import threading
+
+    faulthandler.dump_traceback_later(EXIT_GRACE_S + 1.0, exit=True)
+
+    def force() -> None:
+        rclpy.logging.get_logger("shutdown").error(f"teardown took over {EXIT_GRACE_S:g} s: exiting {code}")
+        os._exit(code)
+
+    timer = threading.Timer(EXIT_GRACE_S, force)
+    timer.daemon = True
+    timer.start()
+
+
 def run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None = None) -> int:
     """main() of a graph node: spin until it finishes. 2 for a bad command line, parameter or
-    scenario (one error line), 1 for a start timeout, 0 on SIGINT, 143 on SIGTERM."""
+    scenario (one error line), 1 for a start timeout, 0 on SIGINT, 143 on SIGTERM; the exit
+    never takes more than EXIT_GRACE_S (:func:`exit_watchdog`)."""
+    from rclpy._rclpy_pybind11 import RCLError
+
+    from auv_graph.startup import StopSignals
+
+    stop, code = StopSignals(), 1
+    try:
+        code = _run_node(make, name, args, stop)
+        return code
+    finally:
+        stop.armed = False  # an attribute store: no signal handler can run before it
+        exit_watchdog(code)
+        try:
+            rclpy.try_shutdown()
+        except RCLError:
+            pass  # rclpy's signal thread shut the context down first
+        stop.restore()
+
+
+def _run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None, stop: Any) -> int:
     import sys
 
     from rclpy._rclpy_pybind11 import RCLError
 
-    from auv_graph.startup import Interrupted, StopSignals, argument_error, rcl_error_text
+    from auv_graph.startup import Interrupted, argument_error, rcl_error_text
 
-    log, stop = rclpy.logging.get_logger(name), StopSignals()
+    log = rclpy.logging.get_logger(name)
     try:
         try:
             stop.arm()
@@ -439,10 +483,3 @@ def run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None = 
             return stop.settle()  # rclpy's signal thread shut the context down under a call
     except Interrupted:
         return stop.exit_code
-    finally:
-        stop.armed = False  # an attribute store: no signal handler can run before it
-        try:
-            rclpy.try_shutdown()
-        except RCLError:
-            pass  # rclpy's signal thread shut the context down first
-        stop.restore()
