@@ -129,7 +129,7 @@ class ReferenceNode(GraphNode):
             self.finish_acked(self.pubs)
             return
         self.get_logger().error(f"no /clock for {self.p['peer_timeout']:g} s after step {self.clock_k} of "
-                                f"{self.steps}: the plant is gone; exiting")
+                                f"{self.steps}: the plant is gone (or its run diverged and ended early); exiting")
         self.finish(1)
 
     def on_timer(self) -> None:

@@ -173,8 +173,8 @@ class ControllerNode(GraphNode):
             self.finish_acked([self.pub_cmd, self.pub_status])
             return
         self.get_logger().error(f"no valid measurement for {self.p['peer_timeout']:g} s after step {last} "
-                                f"of {self.scn.steps}: the vehicle's driver (or plant) is gone; fins neutral, "
-                                "exiting")
+                                f"of {self.scn.steps}: the vehicle's driver (or plant) is gone, or a simulated "
+                                "run diverged and ended early; fins neutral, exiting")
         self.finish(1)
 
     def heartbeat(self) -> None:
