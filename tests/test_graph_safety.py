@@ -170,6 +170,14 @@ def test_garbage_and_a_rogue_never_reach_the_fins_of_a_realtime_run(tmp_path):
     assert "rejected input" in procs.log("controller")
 
 
+def start_lockstep_graph(procs: Procs, scn, peer_timeout: float) -> tuple:
+    """The three nodes of a lockstep graph without a launcher; reference and controller with ``peer_timeout``."""
+    return (procs.node("reference", "reference", *node_args(scn, "lockstep", use_sim_time="true",
+                                                            peer_timeout=peer_timeout)),
+            procs.node("controller", "controller", *node_args(scn, "lockstep", peer_timeout=peer_timeout)),
+            procs.node("plant", "plant_sim", *node_args(scn, "lockstep")))
+
+
 @pytest.mark.timeout(90)
 def test_lockstep_nodes_end_by_themselves_when_the_plant_dies(tmp_path):
     """No launcher: the plant is killed mid-run; the controller and the reference exit 1 within
@@ -177,9 +185,7 @@ def test_lockstep_nodes_end_by_themselves_when_the_plant_dies(tmp_path):
     domain = 34
     scn = scenario(tmp_path, "orphans", duration=600.0)
     with Procs(tmp_path, ros_env(domain)) as procs:
-        ref = procs.node("reference", "reference", *node_args(scn, "lockstep", use_sim_time="true", peer_timeout=2.0))
-        ctrl = procs.node("controller", "controller", *node_args(scn, "lockstep", peer_timeout=2.0))
-        plant = procs.node("plant", "plant_sim", *node_args(scn, "lockstep"))
+        ref, ctrl, plant = start_lockstep_graph(procs, scn, peer_timeout=2.0)
         procs.wait_for_line("plant", "graph ready", 60)
         time.sleep(1.0)
         os.killpg(plant.pid, signal.SIGKILL)
@@ -196,9 +202,7 @@ def test_launcher_is_not_needed_to_end_a_finished_lockstep_run(tmp_path):
     domain = 35
     scn = scenario(tmp_path, "done", duration=3.0)
     with Procs(tmp_path, ros_env(domain)) as procs:
-        ref = procs.node("reference", "reference", *node_args(scn, "lockstep", use_sim_time="true", peer_timeout=1.0))
-        ctrl = procs.node("controller", "controller", *node_args(scn, "lockstep", peer_timeout=1.0))
-        plant = procs.node("plant", "plant_sim", *node_args(scn, "lockstep"))
+        ref, ctrl, plant = start_lockstep_graph(procs, scn, peer_timeout=1.0)
         assert plant.wait(timeout=60) == 0, procs.log("plant")
         assert ctrl.wait(timeout=20) == 0, procs.log("controller")
         assert ref.wait(timeout=20) == 0, procs.log("reference")
