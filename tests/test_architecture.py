@@ -18,14 +18,14 @@ LEVEL = {pkg: i for i, layer in enumerate(LAYERS) for pkg in ((layer,) if isinst
 PURE = ("auv_vehicles",)
 """Packages with no ROS import at all."""
 PURE_MODULES = {
-    "auv_vehicles": ("params", "models", "capacity"),
+    "auv_vehicles": ("params", "models", "capacity", "folder"),
     "auv_graph": ("contract", "scenario", "schema", "metrics", "run_record", "reference_buffer"),
     "auv_plant_sim": ("vehicle", "servo", "disturbance", "plant_loop", "sections"),
     "auv_reference": ("signals", "spec", "schedule"),
     "auv_rnf_controller": ("base", "pid", "cascade", "lqi", "oracle", "rprop", "narma_l2", "rnf", "rnf_factory",
-                           "factory", "tuned_gains", "settings", "control_loop", "governor", "fin_model"),
+                           "factory", "designs", "settings", "control_loop", "governor", "fin_model"),
     "auv_experiments": ("closed_loop", "suite", "study", "tuning", "training", "factor_study", "scenario",
-                        "vehicle_study"),
+                        "vehicle_study", "loop_shaping"),
 }
 """The functional cores: modules that must not import rclpy or any ROS message package."""
 ROS_MODULES = ("rclpy", "builtin_interfaces", "rcl_interfaces", "std_msgs", "geometry_msgs", "sensor_msgs",

@@ -18,7 +18,8 @@ EXPECTED = ["auv_plant_sim/lib/auv_plant_sim/plant_sim", "auv_reference/lib/auv_
             "auv_bringup/share/auv_bringup/launch/sim.launch.py",
             "auv_bringup/share/auv_bringup/scenarios/yaw-random-rnf.yaml",
             "auv_vehicles/share/auv_vehicles/vehicles/remus100/params.yaml",
-            "auv_rnf_controller/share/auv_rnf_controller/config/rnf_yaw.npz"]
+            "auv_vehicles/share/auv_vehicles/vehicles/paper/designs/rnf_yaw.npz",
+            "auv_vehicles/share/auv_vehicles/vehicles/paper/designs/tuned_gains.yaml"]
 
 
 @pytest.mark.timeout(300)

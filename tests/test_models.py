@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 from scipy.signal import cont2discrete
 
+from auv_vehicles.folder import available_sets
 from auv_vehicles.models import channel_sign, discretize, dive_model, steering_model
-from auv_vehicles.params import available_sets, load_params
+from auv_vehicles.params import load_params
 
 SETS = ["paper", "paper-literal", "remus100"]
 
@@ -123,7 +124,7 @@ def test_overrides_scale_and_set_and_reject_unknown():
     assert p["N_r"] == pytest.approx(-210.0) and p["u0"] == 1.5
     with pytest.raises(ValueError, match="N_rr"):
         load_params("paper", {"scale": {"N_rr": 0.7}})
-    with pytest.raises(ValueError, match="unknown parameter set 'nope'"):
+    with pytest.raises(ValueError, match="unknown vehicle 'nope'"):
         load_params("nope")
 
 

@@ -34,7 +34,8 @@ from auv_graph.plausibility import (
 )
 from auv_plant_sim.plant_loop import LockstepPlant, RealtimePlant, make_vehicle
 from auv_rnf_controller.control_loop import make_loop
-from auv_vehicles.params import VEHICLES_DIR, load_params
+from auv_vehicles.folder import VEHICLES_DIR
+from auv_vehicles.params import load_params
 
 DT_NS = step_ns(0.05)
 PID = {"kind": "pid-tuned", "gains": {"yaw": {"kp": 3.0, "ki": 0.3, "kd": 3.0},

@@ -5,7 +5,10 @@ from __future__ import annotations
 from auv_experiments import tuning
 from auv_experiments.suite import scenario_for
 from auv_rnf_controller.control_loop import make_scenario_controller
-from auv_rnf_controller.tuned_gains import load_tuned_gains
+from auv_rnf_controller.designs import load_tuned_gains
+from auv_vehicles.params import load_params
+
+PAPER = load_params("paper")
 
 
 def test_each_variant_scores_its_own_controller():
@@ -16,8 +19,7 @@ def test_each_variant_scores_its_own_controller():
 
 
 def test_the_rnf_cascade_uses_the_outer_gains_tuned_around_it():
-    gains = load_tuned_gains()["gains"]
-    want = gains["rnf"]["depth_outer"] if "depth_outer" in gains.get("rnf", {}) else gains["ff"]["depth_outer"]
+    want = load_tuned_gains(PAPER)["gains"]["rnf"]["depth_outer"]
     ctrl = make_scenario_controller(scenario_for("depth", "sine", {"kind": "rnf"}, 1, duration=5.0))
     got = ctrl.outer.gains
     assert (got.kp, got.ki, got.kd) == (want["kp"], want["ki"], want["kd"])
@@ -49,16 +51,12 @@ def test_the_objective_penalises_instability_and_fin_chatter():
     assert tuning.objective("yaw", [ok, lost]) == (0.01 + 10 * amp) / 2
 
 
-def test_lqi_weights_come_from_the_tuned_file_when_it_has_them():
+def test_lqi_weights_come_from_the_vehicles_tuned_file():
     from auv_rnf_controller.factory import lqi_weights
-    from auv_rnf_controller.lqi import DEFAULT_WEIGHTS
 
-    doc = load_tuned_gains()["gains"].get("lqi", {})
+    doc = load_tuned_gains(PAPER)["gains"]["lqi"]
     for ch in ("rudder", "yaw", "pitch", "depth"):
-        w = lqi_weights(ch)
-        if ch in doc:
-            assert all(getattr(w, k) == v for k, v in doc[ch].items())
-        else:
-            assert w == DEFAULT_WEIGHTS[ch]
+        w = lqi_weights(ch, PAPER)
+        assert all(getattr(w, k) == v for k, v in doc[ch].items())
     assert tuning._controller({"yaw": {"q_output": 5.0}}, "lqi", "yaw") == {"kind": "lqi",
                                                                            "weights": {"q_output": 5.0}}

@@ -1,7 +1,5 @@
 """ament_python package auv_rnf_controller: installs under lib/auv_rnf_controller for ros2 run, and on PATH for the venv."""
 
-from glob import glob
-
 from setuptools import find_packages, setup
 
 package_name = "auv_rnf_controller"
@@ -13,9 +11,7 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
-        ("share/" + package_name + "/config", glob(package_name + "/config/*.yaml") + glob(package_name + "/config/*.npz")),
     ],
-    package_data={package_name: ['config/*.yaml', 'config/*.npz']},
     include_package_data=True,
     install_requires=["setuptools"],
     zip_safe=True,

@@ -7,9 +7,10 @@ from setuptools import find_packages, setup
 
 package_name = "auv_vehicles"
 
-# One share folder per vehicle, as in the source tree.
+# One share folder per vehicle (its parameters and its designs), as in the source tree.
 VEHICLE_FILES = [("share/" + package_name + "/" + str(Path(p).parent.relative_to(package_name)), [p])
-                 for p in sorted(glob(package_name + "/vehicles/*/*.yaml"))]
+                 for pattern in ("/vehicles/*/*.yaml", "/vehicles/*/designs/*.yaml", "/vehicles/*/designs/*.npz")
+                 for p in sorted(glob(package_name + pattern))]
 
 setup(
     name=package_name,
@@ -20,7 +21,7 @@ setup(
         ("share/" + package_name, ["package.xml"]),
         *VEHICLE_FILES,
     ],
-    package_data={package_name: ['vehicles/*/*.yaml']},
+    package_data={package_name: ['vehicles/*/*.yaml', 'vehicles/*/designs/*.yaml', 'vehicles/*/designs/*.npz']},
     include_package_data=True,
     install_requires=["setuptools"],
     zip_safe=True,

@@ -68,11 +68,18 @@ def _suite(args: argparse.Namespace, out: Path) -> int:
     seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else suite.EVAL_SEEDS
     perturb = suite.parse_perturb(args.perturb)
     if args.suite == "adaptivity":
+        if args.vehicle != suite.PAPER:
+            print("auv simulate: --suite adaptivity runs on the paper set only; use --suite paper --vehicle",
+                  file=sys.stderr)
+            return 2
         kinds = args.controllers.split(",") if args.controllers else list(study.STUDY_KINDS)
         scns = study.adaptivity_scenarios(kinds, seeds, duration)
     else:
-        kinds = args.controllers.split(",") if args.controllers else list(suite.BASELINE_KINDS) + _rnf_kinds()
-        scns = suite.build_suite(kinds, seeds, perturb, duration=duration)
+        kinds = args.controllers.split(",") if args.controllers else list(suite.BASELINE_KINDS) + ["rnf"]
+        kinds = _designed_kinds(kinds, args.vehicle, explicit=bool(args.controllers))
+        if kinds is None:
+            return 2
+        scns = suite.build_suite(kinds, seeds, perturb, duration=duration, vehicle=args.vehicle)
     t0 = time.perf_counter()
     rows = study.tag(suite.run_many(scns, jobs=args.jobs, progress=not args.quiet), scns)
     wall = time.perf_counter() - t0
@@ -85,7 +92,8 @@ def _suite(args: argparse.Namespace, out: Path) -> int:
     (out / "suite_table.txt").write_text("\n\n".join((source, table, ratios, oracle)) + "\n")
     if args.suite == "paper":
         (out / "suite_table.md").write_text("\n\n".join((source, suite.markdown_table(rows), ratios, oracle)) + "\n")
-    print(f"{args.suite} suite, perturb={perturb or 'none'}, seeds={list(seeds)}, {len(rows)} runs, {wall:.1f} s")
+    print(f"{args.suite} suite, vehicle {args.vehicle}, perturb={perturb or 'none'}, seeds={list(seeds)}, "
+          f"{len(rows)} runs, {wall:.1f} s")
     print(source)
     print(table)
     print(ratios)
@@ -93,36 +101,57 @@ def _suite(args: argparse.Namespace, out: Path) -> int:
     return 0
 
 
-def _rnf_kinds() -> list[str]:
-    """["rnf"] when the RNF can be built for every channel (its factory and weights are there)."""
-    from auv_bringup.paper import rnf_missing
+def _designed_kinds(kinds: list[str], vehicle: str, explicit: bool) -> list[str] | None:
+    """The kinds the vehicle has designs for on every channel. A kind asked for by name that lacks
+    one stops the suite (None); from the default list it is left out, and the note names the command."""
+    from auv_experiments import suite
 
-    return [] if rnf_missing() else ["rnf"]
+    missing = suite.missing_designs(kinds, vehicle=vehicle)
+    lacking = sorted({k for k, _ in missing}, key=kinds.index)
+    for kind in lacking:
+        why = next(v for (k, _), v in missing.items() if k == kind)
+        print(f"auv simulate: {'' if explicit else 'left out '}{kind}: {why}", file=sys.stderr)
+    if explicit and lacking:
+        return None
+    return [k for k in kinds if k not in lacking]
 
 
 def _tune(args: argparse.Namespace) -> int:
     from auv_experiments import tuning
 
-    doc = tuning.tune_all(max_evals=args.max_evals, jobs=args.jobs,
-                          channels=tuple(args.channels.split(",")), variants=tuple(args.variants.split(",")))
-    path = Path(args.out) if args.out else tuning.TUNED_GAINS_FILE
+    doc = tuning.tune_all(max_evals=args.max_evals, jobs=args.jobs, channels=tuple(args.channels.split(",")),
+                          variants=tuple(args.variants.split(",")), vehicle=args.vehicle)
+    path = Path(args.out) if args.out else tuning.gains_path(args.vehicle)
     tuning.write_gains(doc, path)
-    print(f"tuned gains written to {path}")
+    print(f"tuned gains for {args.vehicle} written to {path}")
     return 0
 
 
 def _train(args: argparse.Namespace) -> int:
     from auv_experiments import training
 
-    if args.defaults:
-        training.train_defaults()
+    if args.defaults or args.vehicle:
+        if args.scenario or args.out:
+            print("auv train: --vehicle (or --defaults) trains the vehicle's own networks into its folder; "
+                  "give no SCENARIO.yaml or --out", file=sys.stderr)
+            return 2
+        channels = tuple(args.channels.split(",")) if args.channels else training.NETWORK_CHANNELS
+        try:
+            training.train_defaults(channels, vehicle=args.vehicle or "paper")
+        except training.TrainingError as exc:
+            print(exc, file=sys.stderr)
+            return 1
         return 0
     if not (args.scenario and args.out):
-        print("auv train: give SCENARIO.yaml --out weights.npz, or --defaults", file=sys.stderr)
+        print("auv train: give SCENARIO.yaml --out weights.npz, or --vehicle NAME", file=sys.stderr)
         return 2
     from auv_experiments.scenario import load_scenario
 
-    training.train(load_scenario(args.scenario), Path(args.out), loop=args.loop)
+    try:
+        training.train(load_scenario(args.scenario), Path(args.out), loop=args.loop)
+    except training.TrainingError as exc:
+        print(exc, file=sys.stderr)
+        return 1
     return 0
 
 
@@ -205,7 +234,7 @@ GRAPH_DURATION = 120.0
 
 
 def _run_paper(args: argparse.Namespace) -> int:
-    from auv_bringup.paper import run_paper
+    from auv_bringup.paper import rnf_missing, run_paper
     from auv_experiments import suite
 
     stamp = time.strftime("%Y%m%d-%H%M%S")
@@ -213,7 +242,7 @@ def _run_paper(args: argparse.Namespace) -> int:
     seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else (
         list(suite.EVAL_SEEDS) if args.full else [1])
     duration = args.duration or (suite.DURATION if args.full else GRAPH_DURATION)
-    rc = run_paper(out, args.full, seeds, duration, args.jobs, rnf=bool(_rnf_kinds()))
+    rc = run_paper(out, args.full, seeds, duration, args.jobs, rnf=rnf_missing() is None)
     latest = Path(args.runs) / "latest"
     if latest.is_symlink() or latest.exists():
         latest.unlink()
@@ -245,14 +274,18 @@ def build_parser() -> argparse.ArgumentParser:
                    "replaces its duration)")
     s.add_argument("--jobs", type=int, help="parallel processes (default: all cores)")
     s.add_argument("--quiet", action="store_true", help="no progress bar")
+    s.add_argument("--vehicle", default="paper", help="the suite's vehicle: a shipped name or a vehicle folder "
+                   "(default paper); its designs fly it, its disturbances scale to its fins")
     s.set_defaults(func=_simulate)
     t = sub.add_parser("tune", help="tune the baselines (PIDs, LQI weights, the RNF outer depth loop) on the "
                        "tuning seeds and tuning plants with one objective (docs/tuning.md)")
     t.add_argument("--max-evals", type=int, default=60)
     t.add_argument("--jobs", type=int)
     t.add_argument("--channels", default="rudder,yaw,pitch,depth")
-    t.add_argument("--variants", default="plain,ff,lqi,rnf", help="of plain, ff, lqi, rnf")
-    t.add_argument("--out", help="gains file (default: the package's tuned_gains.yaml)")
+    t.add_argument("--variants", default="plain,ff,lqi", help="of plain, ff, lqi, rnf-pd (the RNF's PD, by "
+                   "loop shaping), rnf (the RNF's outer depth loop: after `auv train`)")
+    t.add_argument("--vehicle", default="paper", help="a shipped vehicle or a vehicle folder (default paper)")
+    t.add_argument("--out", help="gains file (default: the vehicle's designs/tuned_gains.yaml)")
     t.set_defaults(func=_tune)
     fa = sub.add_parser("factors", help="why the RNF misses its goal: one RNF setting changed at a time, "
                         "on the tuning seeds (docs/results.md)")
@@ -281,8 +314,10 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--out", help="weights file (.npz)")
     tr.add_argument("--loop", choices=("own", "cascade"), default="own",
                     help="depth: excite the pitch network in its own pitch loop (default) or inside the cascade")
-    tr.add_argument("--defaults", action="store_true",
-                    help="remake the shipped networks (rudder, yaw, pitch) on tuning seed 101")
+    tr.add_argument("--vehicle", help="train the vehicle's networks (rudder, yaw, pitch) on tuning seed 101 into "
+                    "its designs folder")
+    tr.add_argument("--channels", help="with --vehicle: comma list of rudder, yaw, pitch (default all three)")
+    tr.add_argument("--defaults", action="store_true", help="the same as --vehicle paper")
     tr.set_defaults(func=_train)
     r = sub.add_parser("run-paper", help="the main job: the paper matrix through the node graph, the "
                        "offline suite and the report, into runs/<timestamp>")

@@ -7,9 +7,12 @@ disturbances. Tuning (``auv tune``) uses :data:`TUNING_SEEDS`, disjoint from
 
 Disturbance levels: Gauss–Markov yaw and pitch moments σ = 10 N·m (τ = 5 s), a 0.3 m/s
 current varying by σ = 0.1 m/s and 0.3 rad in direction, a vertical current σ = 0.05 m/s,
-and navigation-grade sensor noise. The LQI (tuned weights) stays stable on every evaluation and tuning seed
-at these levels (tests/test_suite_levels.py checks it); much larger moments saturate
-the fins and the open-loop unstable yaw runs away for every controller, the oracle too.
+and navigation-grade sensor noise. On another vehicle (``vehicle``) the moments scale to
+its fin authority (:func:`disturbance_for`): the same fraction of the moment its full fin
+makes, so the suite asks every vehicle the same; currents and sensor noise stay as they
+are. The LQI (tuned weights) stays stable on every evaluation and tuning seed at these
+levels (tests/test_suite_levels.py checks it); much larger moments saturate the fins and
+the open-loop unstable yaw runs away for every controller, the oracle too.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from multiprocessing import get_context
 
 from auv_experiments.report import summarise
 from auv_experiments.scenario import Scenario, scenario_from_dict
+from auv_vehicles.params import VehicleParams, load_params
 
 EVAL_SEEDS = (1, 2, 3, 4, 5)
 TUNING_SEEDS = (101, 102, 103)
@@ -40,6 +44,28 @@ DISTURBANCE = {
     # 30°/s rate limit on noise and the PD loses the unstable yaw.
     "noise_yaw": 0.00035, "noise_pitch": 0.00017, "noise_depth": 0.02, "noise_fins": 0.001,
 }
+
+MOMENT_AXES = {"yaw_moment_sigma": "N_delta", "pitch_moment_sigma": "M_delta"}
+"""The suite's disturbance moments and the control derivative of the fin that opposes each."""
+PAPER = "paper"
+
+
+def fin_authority(p: VehicleParams, derivative: str) -> float:
+    """The moment a full fin deflection makes [N·m]: |N_δ| or |M_δ| times the fin angle limit."""
+    return abs(p[derivative]) * p.fins.max_angle
+
+
+def disturbance_for(vehicle: str = PAPER) -> dict:
+    """The suite's disturbance on ``vehicle``: each moment the same fraction of the vehicle's fin
+    authority as on the ``paper`` set (10 N·m of 33.2 N·m: 30 %); the rest unchanged."""
+    if vehicle == PAPER:
+        return dict(DISTURBANCE)
+    p, ref = load_params(vehicle), load_params(PAPER)
+    out = dict(DISTURBANCE)
+    for key, derivative in MOMENT_AXES.items():
+        out[key] = DISTURBANCE[key] * fin_authority(p, derivative) / fin_authority(ref, derivative)
+    return out
+
 
 _DEG = math.pi / 180.0
 REFERENCES = {
@@ -78,13 +104,14 @@ def parse_perturb(text: str | None) -> dict[str, float]:
 
 
 def scenario_for(channel: str, reference: str, controller: dict, seed: int, perturb: dict | None = None,
-                 duration: float = DURATION) -> Scenario:
+                 duration: float = DURATION, vehicle: str = PAPER) -> Scenario:
     """One cell run of the suite; the controller designs on the nominal set whatever the perturbation."""
+    prefix = "" if vehicle == PAPER else f"{load_params(vehicle).name}-"
     doc = {
-        "name": f"{channel}-{reference}-{controller['kind']}-s{seed}",
-        "vehicle": {"set": "paper", "overrides": {"scale": dict(perturb or {})}, "design_overrides": {}},
+        "name": f"{prefix}{channel}-{reference}-{controller['kind']}-s{seed}",
+        "vehicle": {"set": str(vehicle), "overrides": {"scale": dict(perturb or {})}, "design_overrides": {}},
         "channel": channel, "reference": REFERENCES[channel][reference], "controller": controller,
-        "disturbance": DISTURBANCE, "duration": duration, "seed": seed,
+        "disturbance": disturbance_for(vehicle), "duration": duration, "seed": seed,
         "sample_times": {"plant": 0.01, "control": 0.05}, "metrics": {"settle_time": 30.0},
     }
     return scenario_from_dict(doc, "suite")
@@ -92,9 +119,25 @@ def scenario_for(channel: str, reference: str, controller: dict, seed: int, pert
 
 def build_suite(kinds: Iterable[str] = BASELINE_KINDS, seeds: Iterable[int] = EVAL_SEEDS,
                 perturb: dict | None = None, channels: Iterable[str] = CHANNELS,
-                references: Iterable[str] = REFERENCE_KINDS, duration: float = DURATION) -> list[Scenario]:
-    return [scenario_for(ch, ref, {"kind": k}, s, perturb, duration)
+                references: Iterable[str] = REFERENCE_KINDS, duration: float = DURATION,
+                vehicle: str = PAPER) -> list[Scenario]:
+    return [scenario_for(ch, ref, {"kind": k}, s, perturb, duration, vehicle)
             for ch in channels for ref in references for k in kinds for s in seeds]
+
+
+def missing_designs(kinds: Iterable[str], channels: Iterable[str] = CHANNELS, vehicle: str = PAPER) -> dict:
+    """``{(kind, channel): why}`` for each cell the vehicle has no design for (the message names the command)."""
+    from auv_experiments.scenario import ScenarioError
+    from auv_rnf_controller.control_loop import make_scenario_controller
+
+    out = {}
+    for kind in kinds:
+        for ch in channels:
+            try:
+                make_scenario_controller(scenario_for(ch, "sine", {"kind": kind}, 1, duration=1.0, vehicle=vehicle))
+            except ScenarioError as exc:
+                out[(kind, ch)] = str(exc)
+    return out
 
 
 def _run_one(scn: Scenario) -> dict:
@@ -193,7 +236,12 @@ def markdown_table(rows: list[dict]) -> str:
 
 
 def provenance() -> str:
-    """Where a table came from: the commit (and whether the tree had changes), the machine's cores."""
+    """Where a table came from: :func:`source`, and what its RMSE is."""
+    return f"{source()}; RMSE of the true output after the settling time (docs/metrics.md)"
+
+
+def source() -> str:
+    """Where a result came from: the commit (and whether the tree had changes), the machine's cores."""
     import subprocess
     from pathlib import Path
 
@@ -206,4 +254,4 @@ def provenance() -> str:
     except (OSError, subprocess.SubprocessError):
         commit, dirty = "", ""
     where = f"commit {commit}" + (" with uncommitted changes" if dirty else "") if commit else "no git checkout"
-    return f"{where}, {os.cpu_count()} cores; RMSE of the true output after the settling time (docs/metrics.md)"
+    return f"{where}, {os.cpu_count()} cores"

@@ -4,20 +4,38 @@ The yaw plant is open-loop unstable and g cannot be learned while u_NN is zero, 
 data come from the loop the network will sit in: the RNF in ``excite`` mode (the PD
 u_r plus a held random dither of ``dither_amplitude`` on u_NN), run offline on the
 nominal plant with the suite's disturbances, on a tuning seed, never an evaluation seed.
+
+A network is saved only from an excitation run that stayed stable and left the fins
+unsaturated most of the time (:data:`MAX_EXCITATION_SATURATION`): data from a loop that
+diverged or sat on its fin limit describe neither the loop the network will sit in nor
+any useful g. ``auv train --vehicle V`` writes the vehicle's own networks
+(``designs/rnf_<channel>.npz``) with their provenance beside them (``rnf_<channel>.yaml``).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import datetime
 from pathlib import Path
+
+import yaml
 
 from auv_experiments.closed_loop import run
 from auv_experiments.scenario import Scenario
-from auv_experiments.suite import TUNING_SEEDS, scenario_for
+from auv_experiments.suite import PAPER, TUNING_SEEDS, scenario_for, source
+from auv_rnf_controller.designs import network_file
 from auv_rnf_controller.rnf import Recorder, pretrain
-from auv_rnf_controller.rnf_factory import default_weights, inner_channel, make_inner, rnf_cascade
+from auv_rnf_controller.rnf_factory import inner_channel, make_inner, rnf_cascade
+from auv_vehicles.params import load_params
 
 TRAIN_DURATION = 600.0
+MAX_EXCITATION_SATURATION = 0.5
+"""A network is not saved from an excitation run whose fins saturated more often than this."""
+NETWORK_CHANNELS = ("rudder", "yaw", "pitch")
+
+
+class TrainingError(ValueError):
+    """The excitation run cannot give a network (it diverged or saturated); nothing was saved."""
 
 
 TRAIN_LOOPS = ("own", "cascade")
@@ -51,21 +69,62 @@ def train(scn: Scenario, out: Path, log=print, loop: str = "own") -> dict:
     ctrl = rnf_cascade(rec, spec, params, exc.control_dt) if exc.channel == "depth" else rec
     res = run(exc, controller=ctrl)
     y, u_r, u = rec.record()
+    check_excitation(res.metrics, exc, int(y.size))
     net = pretrain(inner.config, y, u_r, u, inner.sign, seed=exc.seed)
     out.parent.mkdir(parents=True, exist_ok=True)
     net.save(out)
     summary = {"channel": exc.channel, "loop": loop, "seed": exc.seed, "samples": int(y.size),
-               "weights": str(out), "excitation_rmse": res.metrics["rmse"], "stable": res.metrics["stable"]}
+               "weights": str(out), "excitation_rmse": res.metrics["rmse"], "stable": res.metrics["stable"],
+               "saturation_fraction": res.metrics["saturation_fraction"]}
     log(f"trained {inner.channel} ({exc.channel} loop) on seed {exc.seed}: {y.size} samples, excitation rmse "
         f"{res.metrics['rmse']:.4g}, weights -> {out}")
     return summary
 
 
-def train_defaults(channels=("rudder", "yaw", "pitch"), seed: int = TUNING_SEEDS[0], log=print) -> list[dict]:
-    """The shipped networks: a random-reference excitation run per channel on a tuning seed."""
+def check_excitation(metrics: dict, scn: Scenario, samples: int) -> None:
+    """Refuse an excitation run that diverged or saturated most of the time (TrainingError says what to change)."""
+    vehicle = scn.vehicle_set
+    if not metrics["stable"]:
+        raise TrainingError(
+            f"auv train: the {scn.channel} excitation run on '{vehicle}' diverged after {samples} samples, so no "
+            f"network was saved. The RNF's PD must hold the loop alone: design it for this vehicle "
+            f"(`auv tune --vehicle {vehicle} --variants rnf-pd --channels {inner_channel(scn.channel)}`), or lower "
+            f"`dither_amplitude` (now {scn.controller.get('dither_amplitude', 'the default')})")
+    sat = float(metrics["saturation_fraction"])
+    if sat > MAX_EXCITATION_SATURATION:
+        raise TrainingError(
+            f"auv train: the {scn.channel} excitation run on '{vehicle}' saturated the fins {sat:.0%} of the time "
+            f"(at most {MAX_EXCITATION_SATURATION:.0%}), so no network was saved: lower `dither_amplitude` or the "
+            f"PD gains (`auv tune --vehicle {vehicle} --variants rnf-pd`)")
+
+
+def train_defaults(channels=NETWORK_CHANNELS, seed: int = TUNING_SEEDS[0], log=print,
+                   vehicle: str = PAPER) -> list[dict]:
+    """A vehicle's networks: a random-reference excitation run per channel on a tuning seed, each saved
+    to the vehicle's designs folder with its provenance."""
+    unknown = [c for c in channels if c not in NETWORK_CHANNELS]
+    if unknown:
+        raise ValueError(f"--channels: '{unknown[0]}' has no network of its own; networks are for "
+                         f"{', '.join(NETWORK_CHANNELS)} (depth uses pitch's)")
+    p = load_params(vehicle)
     out = []
     for ch in channels:
-        scn = scenario_for(ch, "random", {"kind": "rnf"}, seed, duration=TRAIN_DURATION)
-        out.append(train(scn, default_weights(ch), log))
+        scn = scenario_for(ch, "random", {"kind": "rnf"}, seed, duration=TRAIN_DURATION, vehicle=vehicle)
+        path = network_file(p, ch)
+        summary = train(scn, path, log)
+        write_provenance(path, summary, vehicle, seed)
+        out.append(summary)
     return out
+
+
+def write_provenance(weights: Path, summary: dict, vehicle: str, seed: int) -> Path:
+    """``rnf_<channel>.yaml`` beside a network: how it was made and what its excitation run measured."""
+    doc = {"made_by": "auv train", "vehicle": str(vehicle), "date": datetime.date.today().isoformat(),
+           "command": f"auv train --vehicle {vehicle} --channels {summary['channel']}",
+           "source": source(), "seed": seed, "duration_s": TRAIN_DURATION, "reference": "random",
+           "excitation": {k: summary[k] for k in ("samples", "excitation_rmse", "stable", "saturation_fraction")}}
+    path = weights.with_suffix(".yaml")
+    path.write_text("# Made by `auv train` (auv_experiments/training.py); do not edit by hand.\n"
+                    + yaml.safe_dump(doc, sort_keys=False))
+    return path
 

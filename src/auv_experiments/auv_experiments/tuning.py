@@ -1,8 +1,9 @@
 """Tune every baseline on the tuning seeds and tuning plants, never on the evaluation ones.
 
-Procedure (``auv tune``), per channel and variant (``plain`` PID; ``ff`` PID with the same
-0.3 s reference preview the RNF has, plus a tuned reference-rate feedforward; ``rnf``, the
-RNF's own outer depth loop; ``lqi``, the LQI's cost weights):
+Procedure (``auv tune --vehicle V``), per channel and variant (``plain`` PID; ``ff`` PID
+with the same 0.3 s reference preview the RNF has, plus a tuned reference-rate feedforward;
+``rnf``, the RNF's own outer depth loop; ``lqi``, the LQI's cost weights; ``rnf-pd``, the
+RNF's PD part, designed from the model by loop shaping alone, :mod:`loop_shaping`):
 
 1. one objective for all of them (:func:`objective`): the mean over
    :data:`~auv_experiments.suite.TUNING_SEEDS` × {sine, random} × :data:`TUNING_PLANTS`
@@ -14,14 +15,17 @@ RNF's own outer depth loop; ``lqi``, the LQI's cost weights):
    rate limit. So every design is given the same chance to be robust;
 2. Nelder–Mead over the logarithms of the parameters (Kp, Ki, Kd [and Kff]; the LQI's
    output, rate and integral weights), from the previous tuning's result where the
-   gains file has one, else from a hand start that stabilises the loop, at most
+   vehicle's gains file has one, else from the model's loop-shaping design
+   (:func:`auv_experiments.loop_shaping.design_loop`; the LQI from a hand start), at most
    ``max_evals`` evaluations;
 3. depth: the inner pitch PID is tuned first, then the outer depth PID around it;
    variant ``rnf`` tunes only the outer depth PID of the RNF's cascade, around the RNF's
    own pitch loop (an outer loop tuned for one inner loop is not tuned for another).
 
-The result, with its provenance (seeds, plants, duration, objective values), goes to
-``auv_rnf_controller/config/tuned_gains.yaml``.
+The tuning plants are the vehicle's own set scaled, and the disturbance is the suite's
+scaled to its fin authority (:func:`auv_experiments.suite.disturbance_for`). The result,
+with its provenance (vehicle, command, commit, seeds, plants, duration, objective values),
+goes to the vehicle's ``designs/tuned_gains.yaml`` (:mod:`auv_rnf_controller.designs`).
 """
 
 from __future__ import annotations
@@ -33,9 +37,20 @@ import numpy as np
 import yaml
 from scipy.optimize import minimize
 
+from auv_experiments import loop_shaping
 from auv_experiments.closed_loop import run
-from auv_experiments.suite import REFERENCE_KINDS, REFERENCES, TUNING_SEEDS, run_many, scenario_for
-from auv_rnf_controller.tuned_gains import TUNED_GAINS_FILE, load_tuned_gains
+from auv_experiments.suite import (
+    DISTURBANCE,
+    PAPER,
+    REFERENCE_KINDS,
+    REFERENCES,
+    TUNING_SEEDS,
+    run_many,
+    scenario_for,
+    source,
+)
+from auv_rnf_controller.designs import design, gains_file, load_tuned_gains
+from auv_vehicles.params import VehicleParams, load_params
 
 TUNING_DURATION = 300.0
 FIN_RATE_SOFT_MAX = math.radians(20.0)
@@ -50,16 +65,13 @@ TUNING_PLANTS = {
 factors of the true plant; designs see the nominal model, the LQI the true one). None is
 a plant of the robustness study (one coefficient × 0.7 or × 1.3); the rudder channel is
 the servo alone, which no hull coefficient changes."""
-VARIANTS = ("plain", "ff", "rnf", "lqi")
+VARIANTS = ("plain", "ff", "rnf", "lqi", "rnf-pd")
+CONTROL_DT = 0.05
+NOISE = {"rudder": "noise_fins", "yaw": "noise_yaw", "pitch": "noise_pitch", "depth": "noise_depth"}
+"""The suite's sensor noise each loop's design bounds the fin rate for."""
 LQI_START = {"rudder": {"q_output": 1000.0, "q_integral": 100.0}, "yaw": {"q_output": 100.0, "q_rate": 1.0,
              "q_integral": 10.0}, "pitch": {"q_output": 1000.0, "q_rate": 1.0, "q_integral": 100.0},
              "depth": {"q_output": 10.0, "q_rate": 1.0, "q_integral": 1.0}}
-START = {
-    "rudder": {"kp": 1.0, "ki": 5.0, "kd": 0.01},
-    "yaw": {"kp": 3.0, "ki": 0.3, "kd": 3.0},
-    "pitch": {"kp": 3.0, "ki": 1.0, "kd": 1.0},
-    "depth_outer": {"kp": 0.1, "ki": 0.005, "kd": 0.2},
-}
 
 
 def _amplitude(channel: str) -> float:
@@ -75,9 +87,9 @@ def _controller(gains_doc: dict, variant: str, channel: str = "") -> dict:
     return {"kind": "pid-tuned-ff" if variant == "ff" else "pid-tuned", "gains": gains_doc}
 
 
-def tuning_scenarios(channel: str, spec: dict, duration: float = TUNING_DURATION) -> list:
+def tuning_scenarios(channel: str, spec: dict, duration: float = TUNING_DURATION, vehicle: str = PAPER) -> list:
     """The runs of one evaluation of the objective: seeds × references × tuning plants."""
-    return [scenario_for(channel, ref, spec, s, plant, duration=duration)
+    return [scenario_for(channel, ref, spec, s, plant, duration=duration, vehicle=vehicle)
             for plant in TUNING_PLANTS[channel] for ref in REFERENCE_KINDS for s in TUNING_SEEDS]
 
 
@@ -87,8 +99,8 @@ def objective(channel: str, rows: list[dict]) -> float:
     return float(np.mean([_penalised(r) if r["stable"] else bad for r in rows]))
 
 
-def _score(channel: str, gains_doc: dict, variant: str, jobs: int) -> float:
-    scns = tuning_scenarios(channel, _controller(gains_doc, variant, channel))
+def _score(channel: str, gains_doc: dict, variant: str, jobs: int, vehicle: str) -> float:
+    scns = tuning_scenarios(channel, _controller(gains_doc, variant, channel), vehicle=vehicle)
     return objective(channel, run_many(scns, jobs=jobs, progress=False, runner=_metrics_of))
 
 
@@ -108,36 +120,56 @@ def _names(key: str, variant: str) -> list[str]:
     return ["kp", "ki", "kd"] + (["kff_rate"] if variant in ("ff", "rnf") else [])
 
 
-def _start(key: str, variant: str) -> dict:
-    """The previous tuning's result where the gains file has one (a warm start), else a hand start."""
-    hand = LQI_START[key] if variant == "lqi" else START[key] | {"kff_rate": 0.3}
-    try:
-        previous = load_tuned_gains().get("gains", {}).get(variant, {}).get(key, {})
-    except ValueError:
-        previous = {}
+def _start(key: str, variant: str, p: VehicleParams, fixed: dict) -> dict:
+    """The previous tuning's result where the vehicle's gains file has one (a warm start), else the
+    model's loop-shaping design (the LQI: a hand start)."""
+    previous = load_tuned_gains(p).get("gains", {}).get(variant, {}).get(key, {})
     names = _names(key, variant)
-    if not all(isinstance(previous.get(n), (int, float)) and previous[n] > 0 for n in names):
-        return hand
-    return {n: float(previous[n]) for n in names}
+    if all(isinstance(previous.get(n), (int, float)) and previous[n] > 0 for n in names):
+        return {n: float(previous[n]) for n in names} | _extras(previous, names)
+    if variant == "lqi":
+        return LQI_START[key]
+    start = model_design(p, key, variant, fixed).gains()
+    # Nelder–Mead works on logarithms: a zero gain starts at a small one instead.
+    return {n: max(float(start.get(n, 0.3)), 1e-3) for n in names} | _extras(start, names)
 
 
-def _decode(x: np.ndarray, names: list[str], variant: str) -> dict:
-    g = {n: float(math.exp(v)) for n, v in zip(names, x, strict=True)}
+def _extras(doc: dict, names: list[str]) -> dict:
+    """Settings a design fixes and the tuner keeps (the derivative filter of a loop-shaped start)."""
+    return {k: doc[k] for k in ("derivative_filter",) if k in doc and k not in names}
+
+
+def _sigma(key: str) -> float:
+    return float(DISTURBANCE[NOISE["depth" if key == "depth_outer" else key]])
+
+
+def model_design(p: VehicleParams, key: str, variant: str, fixed: dict) -> loop_shaping.Design:
+    """The loop-shaping design of a loop (``depth_outer``: around the pitch loop in ``fixed``, or
+    around the vehicle's RNF pitch PD for variant ``rnf``)."""
+    if key != "depth_outer":
+        return loop_shaping.design_loop(p, key, CONTROL_DT, _sigma(key), integral=variant != "rnf-pd")
+    inner = design(p, "rnf", "pitch", "RNF design (its PD) for pitch") if variant == "rnf" else fixed["pitch"]
+    return loop_shaping.design_depth_outer(p, CONTROL_DT, loop_shaping.as_design(inner), _sigma(key))
+
+
+def _decode(x: np.ndarray, names: list[str], variant: str, extras: dict | None = None) -> dict:
+    g = {n: float(math.exp(v)) for n, v in zip(names, x, strict=True)} | dict(extras or {})
     if variant in ("ff", "rnf"):
         g["preview_steps"] = PREVIEW_STEPS
     return g
 
 
 def tune_one(channel: str, key: str, variant: str, fixed: dict, max_evals: int, jobs: int,
-             log=print) -> tuple[dict, float]:
+             log=print, vehicle: str = PAPER) -> tuple[dict, float]:
     """Tune the settings under ``key`` (a channel or ``depth_outer``) with the others in ``fixed``."""
-    names, start = _names(key, variant), _start(key, variant)
+    names, start = _names(key, variant), _start(key, variant, load_params(vehicle), fixed)
+    extras = _extras(start, names)
     x0 = np.array([math.log(start[n]) for n in names])
 
     def evaluate(x: np.ndarray) -> float:
         doc = dict(fixed)
-        doc[key] = _decode(x, names, variant)
-        val = _score(channel, doc, variant, jobs)
+        doc[key] = _decode(x, names, variant, extras)
+        val = _score(channel, doc, variant, jobs, vehicle)
         log(f"  {key:11s} {variant:5s} {doc[key]} -> {val:.5g}")
         return val
 
@@ -146,47 +178,70 @@ def tune_one(channel: str, key: str, variant: str, fixed: dict, max_evals: int, 
     simplex = np.vstack([x0] + [x0 + math.log(2.0) * np.eye(x0.size)[i] for i in range(x0.size)])
     res = minimize(evaluate, x0, method="Nelder-Mead",
                    options={"maxfev": max_evals, "xatol": 0.02, "fatol": 1e-5, "initial_simplex": simplex})
-    return _decode(res.x, names, variant), float(res.fun)
+    return _decode(res.x, names, variant, extras), float(res.fun)
 
 
 def tune_all(max_evals: int = 60, jobs: int | None = None, channels=("rudder", "yaw", "pitch", "depth"),
-             variants=("plain", "ff"), log=print) -> dict:
-    """Tune every channel and variant; returns the tuned_gains document."""
-    gains: dict = {v: {} for v in variants}
+             variants=("plain", "ff"), log=print, vehicle: str = PAPER) -> dict:
+    """Tune every channel and variant for ``vehicle``; returns the tuned_gains document."""
+    unknown = [v for v in variants if v not in VARIANTS]
+    if unknown:
+        raise ValueError(f"--variants: '{unknown[0]}' is not one of {', '.join(VARIANTS)}")
+    if "rnf-pd" in variants and "rnf" in variants:
+        raise ValueError("--variants: tune rnf (the RNF's outer depth loop) after `auv train`, since the "
+                         "network sits in that loop: run --variants rnf-pd, then auv train, then --variants rnf")
+    p = load_params(vehicle)
+    gains: dict = {v: {} for v in variants if v != "rnf-pd"}
     scores: dict = {v: {} for v in variants}
     for variant in variants:
-        if variant not in VARIANTS:
-            raise ValueError(f"--variants: '{variant}' is not one of {', '.join(VARIANTS)}")
         for ch in channels:
-            if variant == "lqi":
-                gains[variant][ch], scores[variant][ch] = tune_one(ch, ch, variant, {}, max_evals, jobs, log)
+            if variant == "rnf-pd":
+                loop = "pitch" if ch == "depth" else ch  # depth: the RNF runs on the pitch loop
+                d = model_design(p, loop, variant, {})
+                gains.setdefault("rnf", {})[loop] = d.rnf_pd()
+                scores[variant][loop] = {"ms": d.ms, "fin_rate_noise": d.fin_rate_noise}
+                log(f"  {loop:11s} rnf-pd {d.rnf_pd()} (M_s {d.ms:.2f}, fin-rate noise {d.fin_rate_noise:.3g} rad/s)")
+            elif variant == "lqi":
+                gains[variant][ch], scores[variant][ch] = tune_one(ch, ch, variant, {}, max_evals, jobs, log,
+                                                                   vehicle)
             elif variant == "rnf":
                 if ch == "depth":
                     gains[variant]["depth_outer"], scores[variant]["depth_outer"] = tune_one(
-                        "depth", "depth_outer", variant, {}, max_evals, jobs, log)
+                        "depth", "depth_outer", variant, {}, max_evals, jobs, log, vehicle)
             elif ch == "depth":
                 if "pitch" not in gains[variant]:
                     gains[variant]["pitch"], scores[variant]["pitch"] = tune_one(
-                        "pitch", "pitch", variant, {}, max_evals, jobs, log)
+                        "pitch", "pitch", variant, {}, max_evals, jobs, log, vehicle)
                 fixed = {"pitch": gains[variant]["pitch"]}
-                g, s = tune_one("depth", "depth_outer", variant, fixed, max_evals, jobs, log)
+                g, s = tune_one("depth", "depth_outer", variant, fixed, max_evals, jobs, log, vehicle)
                 gains[variant]["depth_outer"], scores[variant]["depth_outer"] = g, s
             elif ch not in gains[variant]:
-                gains[variant][ch], scores[variant][ch] = tune_one(ch, ch, variant, {}, max_evals, jobs, log)
+                gains[variant][ch], scores[variant][ch] = tune_one(ch, ch, variant, {}, max_evals, jobs, log,
+                                                                   vehicle)
     return {
         "provenance": {
-            "made_by": "auv tune", "date": dt.date.today().isoformat(), "seeds": list(TUNING_SEEDS),
+            "made_by": "auv tune", "vehicle": str(vehicle), "date": dt.date.today().isoformat(),
+            "command": f"auv tune --vehicle {vehicle} --channels {','.join(channels)} --variants "
+                       f"{','.join(variants)} --max-evals {max_evals}",
+            "source": source(), "seeds": list(TUNING_SEEDS),
             "references": list(REFERENCE_KINDS), "duration_s": TUNING_DURATION, "max_evals": max_evals,
             "plants": {ch: [dict(p) for p in TUNING_PLANTS[ch]] for ch in channels},
             "objective": "mean RMSE of the true output (rad or m) over seeds x references x tuning plants, "
-                         "x (1 + fin-rate excess over 20 deg/s); not stable = 10 x amplitude",
+                         "x (1 + fin-rate excess over 20 deg/s); not stable = 10 x amplitude; rnf-pd: "
+                         f"loop shaping (MIGO, M_s <= {loop_shaping.MS_MAX}, fin-rate noise <= "
+                         f"{loop_shaping.NOISE_SHARE:.0%} of the rate limit)",
             "objective_values": scores,
         },
         "gains": gains,
     }
 
 
-def write_gains(doc: dict, path=TUNED_GAINS_FILE) -> None:
+def gains_path(vehicle: str = PAPER):
+    """Where ``auv tune --vehicle`` writes: the vehicle's own designs folder."""
+    return gains_file(load_params(vehicle))
+
+
+def write_gains(doc: dict, path) -> None:
     """Write the gains; channels tuned before and not now are kept, with their provenance."""
     path.parent.mkdir(parents=True, exist_ok=True)
     if path.is_file():
@@ -198,6 +253,6 @@ def write_gains(doc: dict, path=TUNED_GAINS_FILE) -> None:
         history = old.get("provenance", {})
         doc["provenance"]["earlier"] = [history] if "earlier" not in history else \
             history.pop("earlier") + [history]
-    path.write_text("# Made by `auv tune` (auv_bringup/tuning.py); do not edit by hand.\n"
+    path.write_text("# Made by `auv tune` (auv_experiments/tuning.py); do not edit by hand.\n"
                     + yaml.safe_dump(doc, sort_keys=False))
 

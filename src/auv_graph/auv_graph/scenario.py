@@ -28,7 +28,8 @@ from auv_graph.contract import (
     publish_order,
 )
 from auv_graph.schema import ConfigError, Field, Section, integer, nested, number, read_config_file, table, text
-from auv_vehicles.params import COEFFICIENTS, FIN_KEYS, VehicleParams, available_sets, load_params
+from auv_vehicles.folder import available_sets, is_path
+from auv_vehicles.params import COEFFICIENTS, FIN_KEYS, VehicleParams, load_params
 
 MAX_STEPS = 20_000_000
 """Most control steps a run may have (the series of one run then take ~2 GB)."""
@@ -197,9 +198,9 @@ def _per_channel(doc: dict, key: str, channels: tuple[str, ...]) -> dict:
 
 def _vehicle_set(v: dict) -> str:
     name = str(v.get("set", "paper"))
-    if not (name.endswith((".yaml", ".yml")) or name in available_sets()):
+    if not (is_path(name) or name in available_sets()):
         raise ScenarioError(f"vehicle.set: '{name}' is not one of {', '.join(available_sets())} "
-                            "(or a path to a .yaml parameter file)")
+                            "(or the path of a vehicle folder or of its params.yaml)")
     return name
 
 

@@ -3,7 +3,8 @@
 Kinds: ``none`` (fins neutral: the open-loop response), ``pid-table3`` (the paper's
 Table 3 gains as printed, read as SI: rad/rad for angles and rad/m for depth, one loop
 per channel, so depth is a single loop), ``pid-tuned`` and ``pid-tuned-ff`` (gains from
-``tuned_gains.yaml``, made by ``auv tune`` on seeds disjoint from the evaluation seeds;
+the vehicle's ``designs/tuned_gains.yaml``, made by ``auv tune --vehicle`` on seeds disjoint
+from the evaluation seeds;
 depth through the cascade; ``-ff`` adds reference preview and feedforward), ``lqi`` (the
 model-based baseline on the true state), ``oracle`` (constrained MPC on the true plant:
 the best-achievable reference) and ``rnf`` (the robust neural feedback controller).
@@ -16,13 +17,13 @@ from dataclasses import replace
 from auv_graph.contract import CHANNELS
 from auv_rnf_controller.base import Controller, ControlOutput, Observation
 from auv_rnf_controller.cascade import depth_cascade
+from auv_rnf_controller.designs import design, tuned
 from auv_rnf_controller.lqi import DEFAULT_WEIGHTS, Lqi, LqiWeights
 from auv_rnf_controller.oracle import DEFAULT_SETTINGS as ORACLE_DEFAULTS
 from auv_rnf_controller.oracle import Oracle
 from auv_rnf_controller.pid import Pid, PidGains
 from auv_rnf_controller.rnf_factory import make_rnf
 from auv_rnf_controller.settings import KINDS, LQI_WEIGHTS, ORACLE
-from auv_rnf_controller.tuned_gains import load_tuned_gains, tuned
 from auv_vehicles.models import channel_sign
 from auv_vehicles.params import VehicleParams
 
@@ -58,16 +59,14 @@ def _pid_controller(kind: str, channel: str, spec: dict, p: VehicleParams, dt: f
         return _pid(channel, PidGains.from_dict(base, "controller.gains"), p, dt)
     variant = "ff" if kind == "pid-tuned-ff" else "plain"
     if channel != "depth":
-        return _pid(channel, tuned(variant, channel, gains_over), p, dt)
-    inner = _pid("pitch", tuned(variant, "pitch", gains_over), p, dt)
-    return depth_cascade(tuned(variant, "depth_outer", gains_over), inner, p, dt, feedforward=variant == "ff")
+        return _pid(channel, tuned(variant, channel, gains_over, p), p, dt)
+    inner = _pid("pitch", tuned(variant, "pitch", gains_over, p), p, dt)
+    return depth_cascade(tuned(variant, "depth_outer", gains_over, p), inner, p, dt, feedforward=variant == "ff")
 
 
-def lqi_weights(channel: str) -> LqiWeights:
-    """The LQI weights ``auv tune --variants lqi`` made for a channel, else the hand-set defaults."""
-    tuned_doc = load_tuned_gains().get("gains", {}).get("lqi", {}).get(channel)
-    if tuned_doc is None:
-        return DEFAULT_WEIGHTS[channel]
+def lqi_weights(channel: str, p: VehicleParams) -> LqiWeights:
+    """The LQI weights ``auv tune --vehicle V --variants lqi`` made for the vehicle's channel."""
+    tuned_doc = design(p, "lqi", channel, f"LQI weights for {channel}")
     return replace(DEFAULT_WEIGHTS[channel], **LQI_WEIGHTS.check(tuned_doc, f"tuned_gains.lqi.{channel}"))
 
 
@@ -93,15 +92,15 @@ def make_controller(spec: dict, channel: str, params: VehicleParams, dt: float,
     kind = spec.get("kind")
     if kind not in KINDS:
         raise ValueError(f"controller.kind: '{kind}' is not one of {', '.join(KINDS)}")
-    design = design_params or params
+    model = design_params or params
     if kind == "none":
         return Neutral(channel, dt)
     if kind.startswith("pid"):
-        return _pid_controller(kind, channel, spec, design, dt)
+        return _pid_controller(kind, channel, spec, model, dt)
     if kind == "lqi":
         given = LQI_WEIGHTS.check(spec.get("weights"), "controller.weights")
-        w = replace(lqi_weights(channel), **given)
+        w = replace(lqi_weights(channel, model), **given)
         return Lqi(channel, params, dt, params.fins.max_angle, w)
     if kind == "oracle":
         return _oracle(spec, channel, params, dt, plant_dt)
-    return make_rnf(spec, channel, design, dt)
+    return make_rnf(spec, channel, model, dt)

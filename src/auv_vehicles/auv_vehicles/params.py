@@ -1,8 +1,10 @@
 """Vehicle parameter sets: YAML files with the unit and source of every value.
 
-A set is loaded by name (``paper``, ``paper-literal``, ``remus100``: the folder
-``auv_vehicles/vehicles/<name>/``, whose ``params.yaml`` it reads) or by path, converted to SI (degrees become radians once,
-here), and may be overridden: ``{"scale": {"N_r": 0.7}, "set": {"u0": 1.5}}``.
+A set is loaded by a shipped vehicle's name (``paper``, ``paper-literal``, ``remus100``), a
+vehicle folder's path or a ``params.yaml`` path (:mod:`auv_vehicles.folder`), converted to SI
+(degrees become radians once, here), and may be overridden:
+``{"scale": {"N_r": 0.7}, "set": {"u0": 1.5}}``. It remembers its folder, where the designs
+made for the vehicle are.
 """
 
 from __future__ import annotations
@@ -12,11 +14,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from auv_vehicles.folder import params_file
 from auv_vehicles.yaml_files import read_yaml
-
-VEHICLES_DIR = Path(__file__).parent / "vehicles"
-"""One folder per shipped vehicle: ``<name>/params.yaml`` (and, from later issues on, the
-controller designs made for it)."""
 
 COEFFICIENTS = (
     "m", "g", "u0", "x_G", "z_G", "z_B", "I_z", "I_y", "W",
@@ -44,14 +43,11 @@ class VehicleParams:
     values: dict[str, float]
     fins: FinLimits
     sources: dict[str, str] = field(default_factory=dict)
+    folder: Path | None = None
+    """The vehicle's folder (its designs are in ``folder/designs``); None for a set made in code."""
 
     def __getitem__(self, key: str) -> float:
         return self.values[key]
-
-
-def available_sets() -> list[str]:
-    """Names of the shipped parameter sets."""
-    return sorted(p.parent.name for p in VEHICLES_DIR.glob("*/params.yaml"))
 
 
 def _si(entry: Any, key: str, where: str) -> float:
@@ -63,21 +59,9 @@ def _si(entry: Any, key: str, where: str) -> float:
     return value * _TO_SI.get(str(entry["unit"]), 1.0)
 
 
-def _resolve(name_or_path: str | Path) -> Path:
-    path = Path(name_or_path)
-    if path.suffix in (".yaml", ".yml"):
-        if not path.is_file():
-            raise ValueError(f"parameter file not found: {path}")
-        return path
-    path = VEHICLES_DIR / str(name_or_path) / "params.yaml"
-    if not path.is_file():
-        raise ValueError(f"unknown parameter set '{name_or_path}'; available: {', '.join(available_sets())}")
-    return path
-
-
 def load_params(name_or_path: str | Path = "paper", overrides: dict | None = None) -> VehicleParams:
-    """Load a parameter set by name or YAML path and apply overrides."""
-    path = _resolve(name_or_path)
+    """Load a vehicle's parameter set (shipped name, folder or YAML path) and apply overrides."""
+    path = params_file(name_or_path)
     doc = read_yaml(path)
     where = str(path)
     params = doc.get("parameters", {})
@@ -91,7 +75,8 @@ def load_params(name_or_path: str | Path = "paper", overrides: dict | None = Non
     fins_doc = doc.get("fins", {})
     fins = FinLimits(**{k: _si(fins_doc.get(k), k, where) for k in FIN_KEYS})
     sources = {k: str(params[k].get("source", "")) for k in COEFFICIENTS}
-    vp = VehicleParams(name=str(doc.get("name", path.stem)), values=values, fins=fins, sources=sources)
+    vp = VehicleParams(name=str(doc.get("name", path.stem)), values=values, fins=fins, sources=sources,
+                       folder=path.parent)
     return apply_overrides(vp, overrides or {})
 
 
@@ -115,4 +100,4 @@ def apply_overrides(vp: VehicleParams, overrides: dict) -> VehicleParams:
                          f"(fins: {', '.join(FIN_KEYS)})")
     fins = replace(vp.fins, **{k: float(v) for k, v in fin_over.items()}) if fin_over else vp.fins
     suffix = "" if not (overrides.get("scale") or overrides.get("set")) else "*"
-    return VehicleParams(name=vp.name + suffix, values=values, fins=fins, sources=vp.sources)
+    return VehicleParams(name=vp.name + suffix, values=values, fins=fins, sources=vp.sources, folder=vp.folder)

@@ -232,6 +232,18 @@ gains:
       q_rate: 10.404004339507866
       q_integral: 8.412571953625903
   rnf:
+    rudder:
+      kp: 1.0
+      kd: 0.0
+    yaw:
+      kp: 7.0
+      kd: 7.0
+      rho: 0.7
+      u_nn_max: 0.17453292519943295
+      rate_sat_max: 0.4
+    pitch:
+      kp: 15.0
+      kd: 7.0
     depth_outer:
       kp: 0.2289936854654574
       ki: 0.10252449136816526

@@ -1,0 +1,87 @@
+"""The designs a vehicle's folder holds for its controllers (``<vehicle>/designs/``).
+
+* ``tuned_gains.yaml`` (``auv tune --vehicle V``, on seeds disjoint from the evaluation
+  seeds): ``gains.<variant>.<loop>`` for the PIDs (variants ``plain``, ``ff``), the LQI's
+  cost weights (``lqi.<channel>``), the RNF's PD and network settings per channel
+  (``rnf.<rudder|yaw|pitch>``) and its depth cascade's outer PID (``rnf.depth_outer``),
+  with their provenance.
+* ``rnf_<channel>.npz`` (``auv train --vehicle V``): the RNF's pre-trained network, with its
+  provenance in ``rnf_<channel>.yaml``.
+
+A design the vehicle lacks is an error that names the command that makes it: a scenario
+never flies one vehicle with another's gains.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from auv_rnf_controller.pid import PidGains
+from auv_vehicles.folder import VEHICLES_DIR, designs_dir
+from auv_vehicles.params import VehicleParams
+from auv_vehicles.yaml_files import read_yaml
+
+GAINS_FILE = "tuned_gains.yaml"
+VARIANT_OF_KIND = {"pid-tuned": "plain", "pid-tuned-ff": "ff", "lqi": "lqi", "rnf": "rnf"}
+
+
+def vehicle_arg(p: VehicleParams) -> str:
+    """How the design commands name this vehicle: its shipped name, else its folder."""
+    if p.folder is None:
+        return p.name
+    return p.folder.name if p.folder.parent == VEHICLES_DIR else str(p.folder)
+
+
+def gains_file(p: VehicleParams) -> Path:
+    """The tuned gains file of ``p``'s vehicle."""
+    if p.folder is None:
+        raise ValueError(f"vehicle '{p.name}' was made in code and has no folder, so no designs; "
+                         "load it from a vehicle folder")
+    return designs_dir(p.folder) / GAINS_FILE
+
+
+def load_tuned_gains(p: VehicleParams) -> dict:
+    """The vehicle's tuned gains document: ``{"gains": {variant: {loop: settings}}, "provenance": ...}``."""
+    path = gains_file(p)
+    if not path.is_file():
+        return {"gains": {}}
+    return read_yaml(path)
+
+
+def _missing(p: VehicleParams, what: str, variant: str, channel: str) -> ValueError:
+    channel = "depth" if channel == "depth_outer" else channel
+    return ValueError(f"vehicle '{vehicle_arg(p)}' has no {what} (designs/{GAINS_FILE}: {variant}.{channel}); "
+                      f"make it with `auv tune --vehicle {vehicle_arg(p)} --variants {variant} "
+                      f"--channels {channel}`")
+
+
+def design(p: VehicleParams, variant: str, key: str, what: str) -> dict:
+    """One design entry of the vehicle (``gains.<variant>.<key>``); an error naming the command if absent."""
+    doc = load_tuned_gains(p).get("gains", {}).get(variant, {}).get(key)
+    if not isinstance(doc, dict):
+        raise _missing(p, what, variant, key)
+    return dict(doc)
+
+
+def has_design(p: VehicleParams, variant: str, key: str) -> bool:
+    return isinstance(load_tuned_gains(p).get("gains", {}).get(variant, {}).get(key), dict)
+
+
+def tuned(variant: str, key: str, overrides: dict, p: VehicleParams) -> PidGains:
+    """Tuned gains for ``key``; a full set (with kp) in ``controller.gains.<key>`` replaces them."""
+    over = overrides.get(key) if isinstance(overrides.get(key), dict) else {}
+    if "kp" in over:
+        return PidGains.from_dict(dict(over), where=f"controller.gains.{key}")
+    gains = design(p, variant, key, f"tuned {variant} PID gains for {key}") | over
+    return PidGains.from_dict(gains, where=f"{gains_file(p)}: {variant}.{key}")
+
+
+def network_file(p: VehicleParams, channel: str) -> Path:
+    """The RNF network of ``channel`` (rudder, yaw or pitch) in the vehicle's folder."""
+    return gains_file(p).parent / f"rnf_{channel}.npz"
+
+
+def missing_network(p: VehicleParams, channel: str) -> ValueError:
+    return ValueError(f"vehicle '{vehicle_arg(p)}' has no pre-trained RNF network for {channel} "
+                      f"({network_file(p, channel)}); make it with `auv train --vehicle {vehicle_arg(p)} "
+                      f"--channels {channel}`")

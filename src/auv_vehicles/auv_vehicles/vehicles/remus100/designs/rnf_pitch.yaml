@@ -1,0 +1,14 @@
+# Made by `auv train` (auv_experiments/training.py); do not edit by hand.
+made_by: auv train
+vehicle: remus100
+date: '2026-12-15'
+command: auv train --vehicle remus100 --channels pitch
+source: commit 1a1fdb0 with uncommitted changes, 2 cores
+seed: 101
+duration_s: 600.0
+reference: random
+excitation:
+  samples: 12000
+  excitation_rmse: 0.04687920922330382
+  stable: true
+  saturation_fraction: 0.00017543859649122806
