@@ -9,6 +9,8 @@ import sys
 import time
 from pathlib import Path
 
+import yaml
+
 from auv_experiments.scenario import ScenarioError
 from auv_graph.schema import ConfigError
 
@@ -23,7 +25,8 @@ def _simulate(args: argparse.Namespace) -> int:
         print("auv simulate: give a SCENARIO.yaml or --suite paper", file=sys.stderr)
         return 2
     suite_only = [flag for flag, value in (("--perturb", args.perturb), ("--seeds", args.seeds),
-                                           ("--controllers", args.controllers)) if value]
+                                           ("--controllers", args.controllers), ("--channels", args.channels))
+                  if value]
     if suite_only:
         print(f"auv simulate: {', '.join(suite_only)} apply to a suite (--suite), not to a scenario file; "
               "put the setting in the file (vehicle.overrides, seed, controller) or use --seed", file=sys.stderr)
@@ -76,10 +79,15 @@ def _suite(args: argparse.Namespace, out: Path) -> int:
         scns = study.adaptivity_scenarios(kinds, seeds, duration)
     else:
         kinds = args.controllers.split(",") if args.controllers else list(suite.BASELINE_KINDS) + ["rnf"]
-        kinds = _designed_kinds(kinds, args.vehicle, explicit=bool(args.controllers))
+        channels = args.channels.split(",") if args.channels else list(suite.CHANNELS)
+        bad = [c for c in channels if c not in suite.CHANNELS]
+        if bad:
+            print(f"auv simulate: --channels: '{bad[0]}' is not one of {', '.join(suite.CHANNELS)}", file=sys.stderr)
+            return 2
+        kinds = _designed_kinds(kinds, args.vehicle, channels, explicit=bool(args.controllers))
         if kinds is None:
             return 2
-        scns = suite.build_suite(kinds, seeds, perturb, duration=duration, vehicle=args.vehicle)
+        scns = suite.build_suite(kinds, seeds, perturb, channels=channels, duration=duration, vehicle=args.vehicle)
     t0 = time.perf_counter()
     rows = study.tag(suite.run_many(scns, jobs=args.jobs, progress=not args.quiet), scns)
     wall = time.perf_counter() - t0
@@ -101,12 +109,12 @@ def _suite(args: argparse.Namespace, out: Path) -> int:
     return 0
 
 
-def _designed_kinds(kinds: list[str], vehicle: str, explicit: bool) -> list[str] | None:
+def _designed_kinds(kinds: list[str], vehicle: str, channels: list[str], explicit: bool) -> list[str] | None:
     """The kinds the vehicle has designs for on every channel. A kind asked for by name that lacks
     one stops the suite (None); from the default list it is left out, and the note names the command."""
     from auv_experiments import suite
 
-    missing = suite.missing_designs(kinds, vehicle=vehicle)
+    missing = suite.missing_designs(kinds, channels, vehicle=vehicle)
     lacking = sorted({k for k, _ in missing}, key=kinds.index)
     for kind in lacking:
         why = next(v for (k, _), v in missing.items() if k == kind)
@@ -119,11 +127,19 @@ def _designed_kinds(kinds: list[str], vehicle: str, explicit: bool) -> list[str]
 def _tune(args: argparse.Namespace) -> int:
     from auv_experiments import tuning
 
-    doc = tuning.tune_all(max_evals=args.max_evals, jobs=args.jobs, channels=tuple(args.channels.split(",")),
-                          variants=tuple(args.variants.split(",")), vehicle=args.vehicle)
     path = Path(args.out) if args.out else tuning.gains_path(args.vehicle)
+    partial = path.with_name(path.stem + ".partial.yaml")
+
+    def save(doc: dict) -> None:
+        partial.parent.mkdir(parents=True, exist_ok=True)
+        partial.write_text(yaml.safe_dump(doc, sort_keys=False))
+
+    doc = tuning.tune_all(max_evals=args.max_evals, jobs=args.jobs, channels=tuple(args.channels.split(",")),
+                          variants=tuple(args.variants.split(",")), vehicle=args.vehicle, save=save)
     tuning.write_gains(doc, path)
-    print(f"tuned gains for {args.vehicle} written to {path}")
+    partial.unlink(missing_ok=True)
+    print(f"tuned gains for {args.vehicle} written to {path} (loops done so far are kept in {partial.name} while "
+          "a tune runs)")
     return 0
 
 
@@ -268,6 +284,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--suite", help="run a suite instead: paper, or adaptivity (plant coefficients x0.7, x1.3)")
     s.add_argument("--controllers", help="comma list of controller kinds (suite)")
     s.add_argument("--perturb", help="scale coefficients, e.g. N_r=0.7,M_q=0.7 (suite)")
+    s.add_argument("--channels", help="comma list of channels (suite; default rudder,yaw,pitch,depth)")
     s.add_argument("--seeds", help="comma list of seeds (suite; default the evaluation seeds)")
     s.add_argument("--seed", type=int, help="override the scenario's seed")
     s.add_argument("--duration", type=float, help="run length [s] (suite default 600; with a scenario file: "

@@ -26,10 +26,11 @@ the nonlinear simulation from here.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import ss2tf
+from scipy.signal import BadCoefficients, ss2tf
 
 from auv_vehicles.models import channel_sign, discretize, dive_model, steering_model
 from auv_vehicles.params import VehicleParams
@@ -91,7 +92,11 @@ def _tf(A: np.ndarray, B: np.ndarray, rows: list[int], h: float, time_constant: 
     for i, r in enumerate(rows):
         C[i, r] = 1.0
     C[-1, n] = 1.0
-    num, den = ss2tf(Ad, Bd.reshape(-1, 1), C, np.zeros((len(rows) + 1, 1)))
+    with warnings.catch_warnings():  # leading numerator terms of ~1e-17 are zeros (relative degree)
+        warnings.simplefilter("ignore", BadCoefficients)
+        num, den = ss2tf(Ad, Bd.reshape(-1, 1), C, np.zeros((len(rows) + 1, 1)))
+    tiny = 1e-12 * np.max(np.abs(num), axis=1, keepdims=True)
+    num = np.where(np.abs(num) < tiny, 0.0, num)
     return [np.trim_zeros(r, "f") if np.any(r) else np.zeros(1) for r in num], den
 
 

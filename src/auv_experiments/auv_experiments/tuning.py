@@ -128,10 +128,29 @@ def _start(key: str, variant: str, p: VehicleParams, fixed: dict) -> dict:
     if all(isinstance(previous.get(n), (int, float)) and previous[n] > 0 for n in names):
         return {n: float(previous[n]) for n in names} | _extras(previous, names)
     if variant == "lqi":
-        return LQI_START[key]
+        return dict(LQI_START[key])
     start = model_design(p, key, variant, fixed).gains()
     # Nelder–Mead works on logarithms: a zero gain starts at a small one instead.
     return {n: max(float(start.get(n, 0.3)), 1e-3) for n in names} | _extras(start, names)
+
+
+LQI_SOFTEN = 10.0 ** 0.5
+"""Factor the output and integral weights of the LQI's hand start are divided by, per try."""
+
+
+def _stabilising_lqi_start(channel: str, start: dict, jobs: int | None, log, vehicle: str) -> dict:
+    """The hand start, softened (output and integral weights / √10 per try, at most 4) until every
+    tuning run is stable: a search that starts among diverged runs sees a flat objective."""
+    w = dict(start)
+    for _ in range(4):
+        rows = run_many(tuning_scenarios(channel, {"kind": "lqi", "weights": w}, vehicle=vehicle), jobs=jobs,
+                        progress=False, runner=_metrics_of)
+        lost = sum(not r["stable"] for r in rows)
+        if lost == 0:
+            return w
+        log(f"  lqi start {w}: {lost} of {len(rows)} tuning runs diverge; softening")
+        w = {k: v / LQI_SOFTEN if k in ("q_output", "q_integral") else v for k, v in w.items()}
+    return w
 
 
 def _extras(doc: dict, names: list[str]) -> dict:
@@ -162,7 +181,10 @@ def _decode(x: np.ndarray, names: list[str], variant: str, extras: dict | None =
 def tune_one(channel: str, key: str, variant: str, fixed: dict, max_evals: int, jobs: int,
              log=print, vehicle: str = PAPER) -> tuple[dict, float]:
     """Tune the settings under ``key`` (a channel or ``depth_outer``) with the others in ``fixed``."""
-    names, start = _names(key, variant), _start(key, variant, load_params(vehicle), fixed)
+    p = load_params(vehicle)
+    names, start = _names(key, variant), _start(key, variant, p, fixed)
+    if variant == "lqi" and not load_tuned_gains(p).get("gains", {}).get("lqi", {}).get(key):
+        start = _stabilising_lqi_start(channel, start, jobs, log, vehicle)
     extras = _extras(start, names)
     x0 = np.array([math.log(start[n]) for n in names])
 
@@ -182,8 +204,11 @@ def tune_one(channel: str, key: str, variant: str, fixed: dict, max_evals: int, 
 
 
 def tune_all(max_evals: int = 60, jobs: int | None = None, channels=("rudder", "yaw", "pitch", "depth"),
-             variants=("plain", "ff"), log=print, vehicle: str = PAPER) -> dict:
-    """Tune every channel and variant for ``vehicle``; returns the tuned_gains document."""
+             variants=("plain", "ff"), log=print, vehicle: str = PAPER, save=None) -> dict:
+    """Tune every channel and variant for ``vehicle``; returns the tuned_gains document.
+
+    ``save(doc)``, if given, is called with the document so far after every loop, so an
+    interrupted tune loses at most the loop it was in."""
     unknown = [v for v in variants if v not in VARIANTS]
     if unknown:
         raise ValueError(f"--variants: '{unknown[0]}' is not one of {', '.join(VARIANTS)}")
@@ -218,6 +243,13 @@ def tune_all(max_evals: int = 60, jobs: int | None = None, channels=("rudder", "
             elif ch not in gains[variant]:
                 gains[variant][ch], scores[variant][ch] = tune_one(ch, ch, variant, {}, max_evals, jobs, log,
                                                                    vehicle)
+            if save is not None:
+                save(_document(gains, scores, channels, variants, max_evals, vehicle))
+    return _document(gains, scores, channels, variants, max_evals, vehicle)
+
+
+def _document(gains: dict, scores: dict, channels, variants, max_evals: int, vehicle: str) -> dict:
+    """The tuned_gains document with its provenance."""
     return {
         "provenance": {
             "made_by": "auv tune", "vehicle": str(vehicle), "date": dt.date.today().isoformat(),

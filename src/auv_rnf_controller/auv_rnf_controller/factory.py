@@ -17,7 +17,7 @@ from dataclasses import replace
 from auv_graph.contract import CHANNELS
 from auv_rnf_controller.base import Controller, ControlOutput, Observation
 from auv_rnf_controller.cascade import depth_cascade
-from auv_rnf_controller.designs import design, tuned
+from auv_rnf_controller.designs import design, has_design, tuned
 from auv_rnf_controller.lqi import DEFAULT_WEIGHTS, Lqi, LqiWeights
 from auv_rnf_controller.oracle import DEFAULT_SETTINGS as ORACLE_DEFAULTS
 from auv_rnf_controller.oracle import Oracle
@@ -99,7 +99,11 @@ def make_controller(spec: dict, channel: str, params: VehicleParams, dt: float,
         return _pid_controller(kind, channel, spec, model, dt)
     if kind == "lqi":
         given = LQI_WEIGHTS.check(spec.get("weights"), "controller.weights")
-        w = replace(lqi_weights(channel, model), **given)
+        # Weights given in the scenario stand on the hand-set defaults where the vehicle has no
+        # tuned ones (how `auv tune --variants lqi` scores its candidates); none at all is an error.
+        base = lqi_weights(channel, model) if given == {} or has_design(model, "lqi", channel) \
+            else DEFAULT_WEIGHTS[channel]
+        w = replace(base, **given)
         return Lqi(channel, params, dt, params.fins.max_angle, w)
     if kind == "oracle":
         return _oracle(spec, channel, params, dt, plant_dt)
