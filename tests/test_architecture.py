@@ -25,7 +25,7 @@ PURE_MODULES = {
     "auv_rnf_controller": ("base", "pid", "cascade", "lqi", "oracle", "rprop", "narma_l2", "rnf", "rnf_factory",
                            "factory", "designs", "settings", "control_loop", "governor", "fin_model"),
     "auv_experiments": ("closed_loop", "suite", "study", "tuning", "training", "factor_study", "scenario",
-                        "vehicle_study", "loop_shaping"),
+                        "vehicle_study", "loop_shaping", "vehicle_check"),
 }
 """The functional cores: modules that must not import rclpy or any ROS message package."""
 ROS_MODULES = ("rclpy", "builtin_interfaces", "rcl_interfaces", "std_msgs", "geometry_msgs", "sensor_msgs",

@@ -47,16 +47,17 @@ def test_the_scenarios_own_vehicle_designs_are_read(tmp_path):
     doc = yaml.safe_load(path.read_text())
     doc["gains"]["plain"]["yaw"]["kp"] = 3.0
     path.write_text(yaml.safe_dump(doc))
-    ctrl = make_scenario_controller(suite.scenario_for("yaw", "sine", {"kind": "pid-tuned"}, 1, duration=5.0, vehicle=str(copy)))
+    pid = {"kind": "pid-tuned"}
+    ctrl = make_scenario_controller(suite.scenario_for("yaw", "sine", pid, 1, duration=5.0, vehicle=str(copy)))
     assert ctrl.gains.kp == 3.0
-    assert make_scenario_controller(suite.scenario_for("yaw", "sine", {"kind": "pid-tuned"}, 1, duration=5.0)).gains.kp != 3.0
+    assert make_scenario_controller(suite.scenario_for("yaw", "sine", pid, 1, duration=5.0)).gains.kp != 3.0
 
 
 @pytest.mark.parametrize("kind, needle", [
     ("pid-tuned", "auv tune --vehicle paper-literal --variants plain --channels yaw"),
     ("pid-tuned-ff", "auv tune --vehicle paper-literal --variants ff --channels yaw"),
     ("lqi", "auv tune --vehicle paper-literal --variants lqi --channels yaw"),
-    ("rnf", "auv tune --vehicle paper-literal --variants rnf --channels yaw"),
+    ("rnf", "auv tune --vehicle paper-literal --variants rnf-pd --channels yaw"),
 ])
 def test_a_missing_design_stops_with_the_command_that_makes_it(kind, needle):
     """paper-literal ships no designs: nothing falls back to the paper set's."""

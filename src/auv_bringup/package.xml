@@ -7,6 +7,7 @@
   <maintainer email="maintainers@auv-rnf.org">AUV RNF maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>auv_vehicles</exec_depend>
   <exec_depend>auv_graph</exec_depend>
   <exec_depend>auv_plant_sim</exec_depend>
   <exec_depend>auv_reference</exec_depend>

@@ -8,11 +8,15 @@ import json
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import yaml
 
 from auv_experiments.scenario import ScenarioError
 from auv_graph.schema import ConfigError
+
+if TYPE_CHECKING:
+    from auv_experiments.vehicle_check import VehicleCheck
 
 
 def _simulate(args: argparse.Namespace) -> int:
@@ -244,6 +248,54 @@ def _write_study(stem: Path, doc: dict, text: list[str]) -> None:
     print("\n".join(text))
 
 
+def _vehicle_new(args: argparse.Namespace) -> int:
+    from auv_vehicles.folder import copy_vehicle, is_path
+
+    try:
+        written = copy_vehicle(args.source, args.dest, name=args.name, designs=not args.no_designs)
+    except (FileExistsError, ValueError) as exc:
+        print(f"auv vehicle new: {exc}", file=sys.stderr)
+        return 2
+    dest = Path(args.dest)
+    arg = args.dest if is_path(args.dest) else f"./{args.dest}"  # a folder named like a shipped vehicle
+    print(f"copied {args.source} to {dest}/: " + ", ".join(str(p.relative_to(dest)) for p in written))
+    print(f"name: {args.name or dest.resolve().name} (in {dest / 'params.yaml'})")
+    if len(written) > 1:
+        print(f"the designs are {args.source}'s, made on its parameters: re-make them once you change "
+              "params.yaml (or start with --no-designs)")
+    print(f"next: edit {dest / 'params.yaml'} (docs/vehicles.md), then")
+    for command in (f"auv vehicle check {arg}",
+                    f"auv tune --vehicle {arg} --variants rnf-pd --channels yaw,depth",
+                    f"auv train --vehicle {arg} --channels yaw,pitch",
+                    f"auv tune --vehicle {arg} --channels yaw,depth --variants plain,ff,lqi",
+                    f"auv tune --vehicle {arg} --channels depth --variants rnf",
+                    f"auv simulate --suite paper --vehicle {arg} --out runs/{dest.resolve().name}"):
+        print(f"  {command}")
+    return 0
+
+
+def _vehicle_check(args: argparse.Namespace) -> int:
+    from auv_experiments.vehicle_check import check_vehicle
+
+    check = check_vehicle(args.vehicle)
+    print(format_check(check))
+    return 1 if check.errors else 0
+
+
+def format_check(check: VehicleCheck) -> str:
+    """``auv vehicle check``'s report: the findings by topic, the commands for the missing designs, the counts."""
+    where = f" ({check.params_path})" if check.params_path else ""
+    lines = [f"vehicle {check.vehicle}{where}"]
+    for topic in dict.fromkeys(f.topic for f in check.findings):
+        lines.append(topic)
+        lines += [f"  {f.level:5s} {f.message}" for f in check.topic(topic)]
+    if check.commands:
+        lines.append("to make the missing designs, in this order:")
+        lines += [f"  {c}" for c in check.commands]
+    lines.append(f"{check.vehicle}: {len(check.errors)} error(s), {len(check.warnings)} warning(s)")
+    return "\n".join(lines)
+
+
 # The default `make run` fits in 10 minutes on 2 cores: 32 recorded lockstep graphs of
 # 120 s (a 600 s one costs ~44 CPU-seconds), then the full offline suite at 600 s.
 GRAPH_DURATION = 120.0
@@ -326,6 +378,20 @@ def build_parser() -> argparse.ArgumentParser:
     vs.add_argument("--jobs", type=int, help="worker processes (default: the cores)")
     vs.add_argument("--quiet", action="store_true", help="no progress bar")
     vs.set_defaults(func=_vehicle_study)
+    ve = sub.add_parser("vehicle", help="make a vehicle folder from another, or check one (docs/vehicles.md)")
+    vsub = ve.add_subparsers(dest="vehicle_command", required=True)
+    vn = vsub.add_parser("new", help="copy a vehicle folder (params.yaml and designs/) to a new folder")
+    vn.add_argument("dest", metavar="DEST", help="the new vehicle folder (must not exist)")
+    vn.add_argument("--from", dest="source", required=True, metavar="NAME_OR_PATH",
+                    help="a shipped vehicle or a vehicle folder to start from")
+    vn.add_argument("--name", help="the copy's name in params.yaml (default: DEST's basename)")
+    vn.add_argument("--no-designs", action="store_true",
+                    help="copy params.yaml only: a different hull starts without another's designs")
+    vn.set_defaults(func=_vehicle_new)
+    vc = vsub.add_parser("check", help="validate a vehicle: parameters, signs, open-loop stability, fin "
+                         "authority, designs (exit 1 on an error)")
+    vc.add_argument("vehicle", metavar="NAME_OR_PATH", help="a shipped vehicle or a vehicle folder")
+    vc.set_defaults(func=_vehicle_check)
     tr = sub.add_parser("train", help="pre-train the RNF network from closed-loop excitation")
     tr.add_argument("scenario", nargs="?", help="an rnf scenario (its settings, channel, seed, disturbance)")
     tr.add_argument("--out", help="weights file (.npz)")

@@ -17,7 +17,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from auv_rnf_controller.pid import PidGains
-from auv_vehicles.folder import VEHICLES_DIR, designs_dir
+from auv_vehicles.folder import VEHICLES_DIR, designs_dir, is_path
 from auv_vehicles.params import VehicleParams
 from auv_vehicles.yaml_files import read_yaml
 
@@ -29,7 +29,10 @@ def vehicle_arg(p: VehicleParams) -> str:
     """How the design commands name this vehicle: its shipped name, else its folder."""
     if p.folder is None:
         return p.name
-    return p.folder.name if p.folder.parent == VEHICLES_DIR else str(p.folder)
+    if p.folder.parent == VEHICLES_DIR:
+        return p.folder.name
+    text = str(p.folder)
+    return text if is_path(text) else f"./{text}"  # a folder here named like a shipped vehicle
 
 
 def gains_file(p: VehicleParams) -> Path:
@@ -48,10 +51,16 @@ def load_tuned_gains(p: VehicleParams) -> dict:
     return read_yaml(path)
 
 
-def _missing(p: VehicleParams, what: str, variant: str, channel: str) -> ValueError:
-    channel = "depth" if channel == "depth_outer" else channel
-    return ValueError(f"vehicle '{vehicle_arg(p)}' has no {what} (designs/{GAINS_FILE}: {variant}.{channel}); "
-                      f"make it with `auv tune --vehicle {vehicle_arg(p)} --variants {variant} "
+def tune_variant(variant: str, key: str) -> str:
+    """The ``auv tune --variants`` that makes ``gains.<variant>.<key>``: the RNF's PD per channel
+    comes from ``rnf-pd`` (loop shaping), only its outer depth loop from ``rnf``."""
+    return "rnf-pd" if variant == "rnf" and key != "depth_outer" else variant
+
+
+def _missing(p: VehicleParams, what: str, variant: str, key: str) -> ValueError:
+    channel = "depth" if key == "depth_outer" else key
+    return ValueError(f"vehicle '{vehicle_arg(p)}' has no {what} (designs/{GAINS_FILE}: {variant}.{key}); "
+                      f"make it with `auv tune --vehicle {vehicle_arg(p)} --variants {tune_variant(variant, key)} "
                       f"--channels {channel}`")
 
 

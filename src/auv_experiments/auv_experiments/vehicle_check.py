@@ -1,0 +1,391 @@
+"""``auv vehicle check``: is a vehicle folder ready to fly, and what does it still lack?
+
+Pure (no rclpy): :func:`check_vehicle` returns findings, each ``ok``, ``warn`` or ``error``
+with a topic and a one-line message; the CLI only formats them. An error makes the vehicle
+unusable (its parameters do not load, a fin cannot steer its channel, a mass matrix is not
+positive definite, a design file cannot be read); everything a controller can live with is
+a warning: an open-loop unstable yaw (many AUVs have one), an unusual sign, a design not
+made yet. The checks, in order:
+
+* **parameters**: ``params.yaml`` loads (load_params' error, on one line);
+* **signs**: each channel's control effect (:func:`auv_vehicles.models.channel_sign`), the
+  damping derivatives Y_v, N_r, M_q and the added-mass terms Y_v̇, N_ṙ, M_q̇ (negative);
+* **stability**: the open-loop eigenvalues of each plane without its kinematic integrator
+  (ψ̇ = r, ż = −u₀ θ), with the time constant of the unstable ones;
+* **fin authority**: the moment a full fin makes against the suite's disturbance moment
+  for this vehicle, and the turn and depth rates held on half the fins;
+* **designs**: which controller kind can be built on which channel, the provenance of the
+  design files, and the commands that make the missing designs, in the order to run them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from auv_experiments.suite import CHANNELS, MOMENT_AXES, disturbance_for, fin_authority, missing_designs
+from auv_rnf_controller.designs import GAINS_FILE, has_design, network_file, vehicle_arg
+from auv_vehicles.capacity import capacity
+from auv_vehicles.folder import designs_dir, params_file
+from auv_vehicles.models import channel_sign, dive_model, steering_mass_damping, steering_model
+from auv_vehicles.params import VehicleParams, load_params
+from auv_vehicles.yaml_files import read_yaml
+
+OK, WARN, ERROR = "ok", "warn", "error"
+KINDS = ("pid-tuned", "pid-tuned-ff", "lqi", "oracle", "rnf")
+"""The controller kinds whose designs are checked (``none`` and ``pid-table3`` need none)."""
+PID_VARIANTS = {"pid-tuned": "plain", "pid-tuned-ff": "ff", "lqi": "lqi"}
+"""The ``auv tune --variants`` of each tuned kind."""
+RNF_LOOPS = ("rudder", "yaw", "pitch")
+"""The loops an RNF runs on (depth: pitch, inside its cascade), each with its PD and network."""
+DAMPING = ("Y_v", "N_r", "M_q")
+ADDED_MASS = ("Y_vdot", "N_rdot", "M_qdot")
+LOAD_ERRORS = (ValueError, TypeError, AttributeError, KeyError, OSError, yaml.YAMLError)
+"""What a malformed parameter or design file raises while it is read."""
+MARGINAL = 1e-9
+"""|Re λ| [1/s] below which a mode is neither stable nor unstable."""
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One line of the report; ``data`` holds its numbers for callers and tests."""
+
+    level: str
+    topic: str
+    message: str
+    data: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class VehicleCheck:
+    """The findings on one vehicle, and the commands that make its missing designs."""
+
+    vehicle: str
+    params_path: Path | None
+    findings: tuple[Finding, ...]
+    commands: tuple[str, ...] = ()
+
+    @property
+    def errors(self) -> list[Finding]:
+        return [f for f in self.findings if f.level == ERROR]
+
+    @property
+    def warnings(self) -> list[Finding]:
+        return [f for f in self.findings if f.level == WARN]
+
+    def topic(self, name: str) -> list[Finding]:
+        return [f for f in self.findings if f.topic == name]
+
+
+def one_line(exc: BaseException) -> str:
+    """An exception's message on one line (YAML errors span several)."""
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+def check_vehicle(name_or_path: str | Path) -> VehicleCheck:
+    """Check the vehicle named by a shipped name, a folder or a ``params.yaml`` path."""
+    vehicle = str(name_or_path)
+    try:
+        path = params_file(vehicle)
+    except ValueError as exc:
+        return VehicleCheck(vehicle, None, (Finding(ERROR, "parameters", one_line(exc)),))
+    try:
+        p = load_params(vehicle)
+    except LOAD_ERRORS as exc:
+        return VehicleCheck(vehicle, path, (Finding(ERROR, "parameters", _load_error(path, exc)),))
+    findings = [_loaded(p, path)] + _physical(p)
+    if any(f.level == ERROR for f in findings):
+        return VehicleCheck(vehicle, path, tuple(findings))
+    findings += signs(p) + stability(p) + authority(p, vehicle)
+    found, commands = designs(p, vehicle)
+    return VehicleCheck(vehicle, path, tuple(findings + found), tuple(commands))
+
+
+# --- parameters ---------------------------------------------------------------------------
+
+def _load_error(path: Path, exc: BaseException) -> str:
+    """load_params' error on one line, naming the file (its own messages do; a YAML parser's does not)."""
+    why = one_line(exc)
+    if str(path) in why:
+        return why
+    return f"{path}: {'not valid YAML: ' if isinstance(exc, yaml.YAMLError) else ''}{why}"
+
+
+def _loaded(p: VehicleParams, path: Path) -> Finding:
+    fins = p.fins
+    return Finding(OK, "parameters", f"{path.name} loads: name '{p.name}', {len(p.values)} coefficients, fins "
+                   f"±{math.degrees(fins.max_angle):.4g}°, {math.degrees(fins.max_rate):.4g}°/s, lag "
+                   f"{fins.time_constant:.3g} s")
+
+
+def _physical(p: VehicleParams) -> list[Finding]:
+    """What no model survives: a mass matrix that is not positive definite, a fin limit ≤ 0."""
+    out = []
+    M, _, _ = steering_mass_damping(p)
+    if not np.all(np.linalg.eigvalsh((M + M.T) / 2.0) > 0.0):
+        out.append(Finding(ERROR, "parameters", f"the sway-yaw mass matrix M = [[m − Y_vdot, m x_G − Y_rdot], "
+                           f"[m x_G − N_vdot, I_z − N_rdot]] = {np.round(M, 4).tolist()} is not positive definite: "
+                           "check m, I_z and the added-mass signs"))
+    Jy = p["I_y"] - p["M_qdot"]
+    if Jy <= 0.0:
+        out.append(Finding(ERROR, "parameters", f"I_y − M_qdot = {Jy:.4g} kg·m² is not positive: check I_y and "
+                           "M_qdot's sign"))
+    bad = [k for k in ("max_angle", "max_rate", "time_constant") if not getattr(p.fins, k) > 0.0]
+    if bad:
+        out.append(Finding(ERROR, "parameters", f"fins: {', '.join(bad)} must be positive"))
+    return out
+
+
+# --- signs ----------------------------------------------------------------------------------
+
+_EFFECT = {
+    "yaw": ("a positive rudder turns the bow to port", "a positive rudder turns the bow to starboard"),
+    "pitch": ("positive stern planes pitch the nose down", "positive stern planes pitch the nose up"),
+    "depth": ("positive stern planes take it shallower", "positive stern planes take it deeper"),
+}
+
+
+def signs(p: VehicleParams) -> list[Finding]:
+    """The control effect of each channel's fin, and the signs of damping and added mass."""
+    out = []
+    for channel, (negative, positive) in _EFFECT.items():
+        try:
+            sign = channel_sign(p, channel)
+        except ValueError as exc:
+            out.append(Finding(ERROR, "signs", one_line(exc)))
+            continue
+        out.append(Finding(OK, "signs", f"{channel}: {sign:+.0f}, {positive if sign > 0 else negative}",
+                           {"channel": channel, "sign": sign}))
+        if channel == "yaw" and p["N_delta"] != 0.0 and sign != math.copysign(1.0, p["N_delta"]):
+            out.append(Finding(WARN, "signs", f"the rudder's yaw effect ({sign:+.0f}) has the opposite sign of "
+                               f"N_delta = {p['N_delta']:.4g} N·m/rad: its sway force Y_delta = "
+                               f"{p['Y_delta']:.4g} N/rad outweighs its moment; check Y_delta's units "
+                               "(paper-literal shows such a lost decimal point)"))
+    out += _negative(p, DAMPING, "damping derivatives", "positive, it feeds the motion instead of damping it")
+    out += _negative(p, ADDED_MASS, "added-mass terms", "the water's inertia adds to the hull's, so it is "
+                     "negative in Fossen's convention")
+    return out
+
+
+def _negative(p: VehicleParams, keys: tuple[str, ...], what: str, why: str) -> list[Finding]:
+    wrong = [k for k in keys if not p[k] < 0.0]
+    if not wrong:
+        listed = ", ".join(f"{k} = {p[k]:.4g}" for k in keys)
+        return [Finding(OK, "signs", f"{what} negative: {listed}")]
+    return [Finding(WARN, "signs", f"{k} = {p[k]:.4g} is not negative ({what[:-1]}; {why}): a table printing "
+                    "magnitudes needs the sign put back", {"coefficient": k}) for k in wrong]
+
+
+# --- stability ------------------------------------------------------------------------------
+
+PLANES: dict[str, tuple[str, Callable]] = {
+    "steering": ("sway-yaw (v, r)", steering_model),
+    "dive": ("dive plane (q, θ)", dive_model),
+}
+"""Each plane's label and model; its first two states are the dynamics, the third the integrator."""
+
+
+def open_loop_eigenvalues(p: VehicleParams, plane: str) -> np.ndarray:
+    """Eigenvalues of a plane's A without its kinematic integrator (ψ or z), sorted by real part.
+
+    A is block lower triangular (ψ̇ = r, ż = −u₀ θ feed nothing back), so the 2×2 block of the
+    dynamics has every eigenvalue but the integrator's zero.
+    """
+    A = PLANES[plane][1](p).A[:2, :2]
+    return np.array(sorted(np.linalg.eigvals(A), key=lambda z: (z.real, z.imag)))
+
+
+def _fmt_eigs(eigs: np.ndarray) -> str:
+    parts = []
+    for z in eigs:
+        if abs(z.imag) < 1e-12:
+            parts.append(f"{z.real:+.4g}")
+        elif z.imag > 0:
+            parts.append(f"{z.real:+.4g} ± {z.imag:.4g}j")
+    return ", ".join(parts) + " 1/s"
+
+
+def stability(p: VehicleParams) -> list[Finding]:
+    """One finding per plane: stable (ok) or its unstable modes with their time constants (warn)."""
+    out = []
+    for plane, (label, _) in PLANES.items():
+        eigs = open_loop_eigenvalues(p, plane)
+        unstable = [z for z in eigs if z.real > MARGINAL]
+        marginal = [z for z in eigs if abs(z.real) <= MARGINAL]
+        taus = sorted({round(1.0 / z.real, 12) for z in unstable})
+        data = {"plane": plane, "eigenvalues": eigs.tolist(), "unstable_time_constants": taus}
+        if unstable:
+            grows = ", ".join(f"{t:.3g} s" for t in taus)
+            note = " (many AUVs are; a controller designed for it stabilises it)" if plane == "steering" else \
+                " (unusual: check z_G − z_B, W and M_q)"
+            out.append(Finding(WARN, "stability", f"{label}: open-loop unstable, eigenvalues {_fmt_eigs(eigs)}; "
+                               f"an error grows by e in {grows}{note}", data))
+        elif marginal:
+            out.append(Finding(WARN, "stability", f"{label}: marginally stable, eigenvalues {_fmt_eigs(eigs)} "
+                               "(no damping or no restoring: check the damping derivatives and z_G − z_B)", data))
+        else:
+            slowest = 1.0 / min(abs(z.real) for z in eigs)
+            out.append(Finding(OK, "stability", f"{label}: stable, eigenvalues {_fmt_eigs(eigs)}; slowest time "
+                               f"constant {slowest:.3g} s", data))
+    return out
+
+
+# --- fin authority --------------------------------------------------------------------------
+
+_AXES = {"yaw_moment_sigma": ("yaw", "rudder"), "pitch_moment_sigma": ("pitch", "stern planes")}
+
+
+def authority(p: VehicleParams, vehicle: str) -> list[Finding]:
+    """Full-fin moments against the suite's disturbance moments, and the half-fin rates."""
+    dist = disturbance_for(vehicle)
+    out = []
+    for key, derivative in MOMENT_AXES.items():
+        axis, fin = _AXES[key]
+        full, sigma = fin_authority(p, derivative), float(dist[key])
+        if full <= 0.0:
+            out.append(Finding(ERROR, "fin authority", f"{axis}: {derivative} = 0: the {fin} make no moment"))
+            continue
+        out.append(Finding(OK, "fin authority", f"{axis}: full {fin} |{derivative}|·δmax = {full:.4g} N·m; the "
+                           f"suite's {axis} moment σ = {sigma:.4g} N·m is {sigma / full:.0%} of it",
+                           {"axis": axis, "full_moment": full, "sigma": sigma, "ratio": sigma / full}))
+    try:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cap = capacity(p)
+    except (ValueError, ZeroDivisionError, np.linalg.LinAlgError) as exc:
+        return out + [Finding(WARN, "fin authority", f"no turn or depth rate on half the fins: {one_line(exc)}")]
+    out.append(Finding(OK, "fin authority", f"on half the fins: a steady turn of {math.degrees(cap.turn_rate):.3g}°/s "
+                       f"and a depth rate of {cap.depth_rate:.3g} m/s (the limits shaped references keep to)",
+                       {"turn_rate": cap.turn_rate, "depth_rate": cap.depth_rate}))
+    return out
+
+
+# --- designs --------------------------------------------------------------------------------
+
+def designs(p: VehicleParams, vehicle: str) -> tuple[list[Finding], list[str]]:
+    """The design files' provenance, what each kind can fly, and the commands for what is missing."""
+    files = _gains_file(p) + _networks(p)
+    if any(f.level == ERROR for f in files):
+        return files, []
+    cells = _cells(vehicle)
+    return files + _made_for_other(p, files) + _kinds(cells), next_commands(p, cells)
+
+
+def _provenance(path: Path) -> tuple[dict, str | None]:
+    """A design file's document, or the one-line error reading it."""
+    try:
+        doc = read_yaml(path)
+    except LOAD_ERRORS as exc:
+        return {}, f"{path.name}: {one_line(exc)}"
+    if not isinstance(doc, dict):
+        return {}, f"{path.name}: not a mapping"
+    return doc, None
+
+
+def _made_for_other(p: VehicleParams, files: list[Finding]) -> list[Finding]:
+    """One warning for the design files made for another vehicle (a copy's): they fit that one's parameters."""
+    others = {f.data["file"]: str(f.data["made_for"]) for f in files
+              if f.data.get("made_for") is not None and Path(str(f.data["made_for"])).name != p.folder.name}
+    if not others:
+        return []
+    names = sorted(set(others.values()))
+    return [Finding(WARN, "designs", f"{', '.join(others)} made for vehicle {', '.join(map(repr, names))}, not "
+                    "this one: designs fit the parameters they were made on; re-make them once params.yaml differs",
+                    {"made_for": names, "files": list(others)})]
+
+
+def _gains_file(p: VehicleParams) -> list[Finding]:
+    path = designs_dir(p.folder) / GAINS_FILE
+    if not path.is_file():
+        return [Finding(WARN, "designs", f"no designs/{GAINS_FILE} yet: no tuned PID, LQI or RNF design")]
+    doc, err = _provenance(path)
+    gains = doc.get("gains")
+    if err is None and not (isinstance(gains, dict) and all(isinstance(g, dict) for g in gains.values())):
+        err = f"{GAINS_FILE}: 'gains' must map each variant to its loops"
+    if err:
+        return [Finding(ERROR, "designs", err)]
+    prov = doc.get("provenance") or {}
+    if not prov:
+        return [Finding(WARN, "designs", f"{GAINS_FILE}: no provenance (made by hand?)")]
+    made_by = prov.get("command") or prov.get("made_by") or "?"
+    earlier = f" (and {len(prov['earlier'])} earlier runs)" if isinstance(prov.get("earlier"), list) else ""
+    return [Finding(OK, "designs", f"{GAINS_FILE}: made {prov.get('date', '?')} by `{made_by}`{earlier}",
+                    {"file": GAINS_FILE, "date": prov.get("date"), "command": prov.get("command"),
+                     "made_for": prov.get("vehicle")})]
+
+
+def _networks(p: VehicleParams) -> list[Finding]:
+    out = []
+    for npz in sorted(designs_dir(p.folder).glob("rnf_*.npz")):
+        sidecar = npz.with_suffix(".yaml")
+        if not sidecar.is_file():
+            out.append(Finding(WARN, "designs", f"{npz.name}: no provenance ({sidecar.name} is missing)"))
+            continue
+        prov, err = _provenance(sidecar)
+        if err:
+            out.append(Finding(WARN, "designs", f"{npz.name}: its provenance does not read: {err}"))
+            continue
+        rmse = (prov.get("excitation") or {}).get("excitation_rmse")
+        rmse_text = f"{rmse:.4g}" if isinstance(rmse, float | int) else "?"
+        out.append(Finding(OK, "designs", f"{npz.name}: made {prov.get('date', '?')}, seed {prov.get('seed', '?')}, "
+                           f"excitation rmse {rmse_text} (`{prov.get('command', '?')}`)",
+                           {"file": npz.name, "date": prov.get("date"), "seed": prov.get("seed"),
+                            "excitation_rmse": rmse, "made_for": prov.get("vehicle")}))
+    return out
+
+
+def _cells(vehicle: str) -> dict[tuple[str, str], tuple[str, str] | None]:
+    """``{(kind, channel): None if it builds, else (level, why)}``; why names the command."""
+    cells: dict[tuple[str, str], tuple[str, str] | None] = {}
+    for kind in KINDS:
+        for ch in CHANNELS:
+            try:
+                why = missing_designs([kind], [ch], vehicle).get((kind, ch))
+            except Exception as exc:  # a design file that is there but broken: report it, do not crash
+                cells[(kind, ch)] = (ERROR, f"{kind} {ch}: cannot be built: {one_line(exc)}")
+                continue
+            cells[(kind, ch)] = None if why is None else (WARN, f"{kind} {ch}: {why.removeprefix('controller: ')}")
+    return cells
+
+
+def _kinds(cells: dict) -> list[Finding]:
+    """Per kind: the channels it flies (ok), then each channel it cannot, with the command."""
+    out = []
+    for kind in KINDS:
+        ready = [ch for ch in CHANNELS if cells[(kind, ch)] is None]
+        if ready:
+            out.append(Finding(OK, "designs", f"{kind}: flies {', '.join(ready)}", {"kind": kind, "channels": ready}))
+        for ch in CHANNELS:
+            if cells[(kind, ch)] is not None:
+                level, why = cells[(kind, ch)]
+                out.append(Finding(level, "designs", why, {"kind": kind, "channel": ch, "missing": True}))
+    return out
+
+
+def next_commands(p: VehicleParams, cells: dict) -> list[str]:
+    """The commands that make the missing designs, in the order they depend on each other: the
+    RNF's PD (loop shaping), its networks (trained in the PD's loop), the PIDs and LQI weights,
+    and last the RNF's outer depth loop (tuned around the trained pitch loop)."""
+    v = vehicle_arg(p)
+    out = []
+    pd = [ch for ch in RNF_LOOPS if not has_design(p, "rnf", ch)]
+    if pd:
+        out.append(f"auv tune --vehicle {v} --variants rnf-pd --channels {','.join(pd)}")
+    nets = [ch for ch in RNF_LOOPS if not network_file(p, ch).is_file()]
+    if nets:
+        out.append(f"auv train --vehicle {v} --channels {','.join(nets)}")
+    by_channels: dict[tuple[str, ...], list[str]] = {}
+    for kind, variant in PID_VARIANTS.items():
+        lacking = tuple(ch for ch in CHANNELS if cells.get((kind, ch)))
+        if lacking:
+            by_channels.setdefault(lacking, []).append(variant)
+    out += [f"auv tune --vehicle {v} --variants {','.join(variants)} --channels {','.join(chs)}"
+            for chs, variants in by_channels.items()]
+    if not has_design(p, "rnf", "depth_outer"):
+        out.append(f"auv tune --vehicle {v} --variants rnf --channels depth")
+    return out
