@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import math
 import sys
 import time
 from pathlib import Path
@@ -242,6 +243,40 @@ def _vehicle_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def _adaptation_study(args: argparse.Namespace) -> int:
+    from auv_experiments import adaptation as ad
+    from auv_experiments.suite import source
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    seeds = tuple(int(s) for s in args.seeds.split(",")) if args.seeds else (1, 2, 3)
+    t0 = time.perf_counter()
+    rows = ad.run_study(seeds=seeds, duration=args.duration, jobs=args.jobs, progress=not args.quiet)
+    summ = ad.summary(rows)
+    text = [f"## Adaptation on {ad.VEHICLE} ({args.duration / 3600:g} h, random reference, seeds "
+            f"{', '.join(map(str, seeds))}; {source()})", "",
+            f"RMSE of the true output per {ad.WINDOW / 60:g}-minute window (yaw in °, depth in m), mean over seeds", "",
+            ad.markdown(summ), ""]
+    _write_study(out / "adaptation", {"rows": rows, "summary": summ}, text)
+    print(f"adaptation study: {time.perf_counter() - t0:.0f} s -> {out}")
+    return 0
+
+
+def _bandwidth_study(args: argparse.Namespace) -> int:
+    from auv_experiments import bandwidth as bw
+    from auv_experiments.suite import source
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    rows = bw.run_study(jobs=args.jobs, progress=not args.quiet)
+    text = [f"## RMSE / amplitude across reference period (sine; yaw {math.degrees(bw.AMPLITUDE['yaw']):g}°, depth "
+            f"{bw.AMPLITUDE['depth']:g} m; seeds {', '.join(map(str, bw.SEEDS))}; {source()})", "", bw.markdown(rows), ""]
+    _write_study(out / "bandwidth", {"rows": rows}, text)
+    print(f"bandwidth study: {time.perf_counter() - t0:.0f} s -> {out}")
+    return 0
+
+
 def _write_study(stem: Path, doc: dict, text: list[str]) -> None:
     stem.with_suffix(".json").write_text(json.dumps(doc, indent=1, default=float))
     stem.with_suffix(".md").write_text("\n".join(text))
@@ -378,6 +413,20 @@ def build_parser() -> argparse.ArgumentParser:
     vs.add_argument("--jobs", type=int, help="worker processes (default: the cores)")
     vs.add_argument("--quiet", action="store_true", help="no progress bar")
     vs.set_defaults(func=_vehicle_study)
+    ad = sub.add_parser("adaptation-study", help="the RNF on remus100 from its own design, the paper's ported "
+                        "design and an untrained network, against ported fixed-gain PIDs (docs/results.md)")
+    ad.add_argument("--out", required=True, help="directory for adaptation.json and adaptation.md")
+    ad.add_argument("--seeds", help="comma-separated evaluation seeds (default 1,2,3)")
+    ad.add_argument("--duration", type=float, default=3600.0, help="run length [s] (default 3600)")
+    ad.add_argument("--jobs", type=int, help="worker processes (default: the cores)")
+    ad.add_argument("--quiet", action="store_true", help="no progress bar")
+    ad.set_defaults(func=_adaptation_study)
+    bw = sub.add_parser("bandwidth-study", help="each kind's error across reference period on yaw and depth, "
+                        "paper and remus100 (docs/results.md)")
+    bw.add_argument("--out", required=True, help="directory for bandwidth.json and bandwidth.md")
+    bw.add_argument("--jobs", type=int, help="worker processes (default: the cores)")
+    bw.add_argument("--quiet", action="store_true", help="no progress bar")
+    bw.set_defaults(func=_bandwidth_study)
     ve = sub.add_parser("vehicle", help="make a vehicle folder from another, or check one (docs/vehicles.md)")
     vsub = ve.add_subparsers(dest="vehicle_command", required=True)
     vn = vsub.add_parser("new", help="copy a vehicle folder (params.yaml and designs/) to a new folder")
