@@ -31,10 +31,16 @@ CASES = {
                                    "depth": {"kind": "mission", "legs": [[15.0, 3.0], [15.0, 6.0]]}},
                      "controller": {"yaw": {"kind": "rnf"}, "depth": {"kind": "lqi"}},
                      "initial": {"psi": 0.1, "z": 1.0}}),
+    "remus100": (15, {"channel": ["yaw", "depth"], "vehicle": {"set": "remus100"},
+                      "reference": {"yaw": {"kind": "mission", "legs": [[10.0, 0.0], [20.0, 0.5]]},
+                                    "depth": {"kind": "mission", "legs": [[15.0, 3.0], [15.0, 6.0]]}},
+                      "controller": {"yaw": {"kind": "rnf"}, "depth": {"kind": "pid-tuned-ff"}},
+                      "initial": {"psi": 0.1, "z": 1.0}}),
 }
 """Each case's ROS_DOMAIN_ID and scenario; ``vehicle`` flies a heading and depth mission (shaped
 by the controller's governor from where the vehicle starts) with the RNF on yaw and the LQI on
-depth, together."""
+depth, together; ``remus100`` the same on another vehicle, each node reading its designs from
+the vehicle's folder."""
 
 
 def assert_metrics_equal(graph: dict, offline: dict) -> None:

@@ -13,6 +13,7 @@ import pytest
 
 from auv_experiments.closed_loop import run
 from auv_experiments.scenario import load_scenario, scenario_from_dict
+from auv_experiments.suite import disturbance_for
 from auv_graph.scenario import ScenarioError
 from auv_rnf_controller.base import wrap_angle as wrap
 from auv_rnf_controller.control_loop import VehicleLoop, make_loop
@@ -32,9 +33,16 @@ def mission(**changes) -> dict:
     return doc
 
 
+@pytest.mark.parametrize("vehicle", ["paper", "remus100"])
 @pytest.mark.parametrize("kind", KINDS)
-def test_every_designed_kind_flies_the_shipped_mission(kind):
+def test_every_designed_kind_flies_the_shipped_mission(kind, vehicle):
+    """On the paper set as shipped; on remus100 with its own designs and the suite's disturbance
+    moments scaled to its fins."""
     doc = mission(controller={"yaw": {"kind": kind}, "depth": {"kind": kind}})
+    if vehicle != "paper":
+        doc["vehicle"] = {"set": vehicle}
+        doc["disturbance"] = doc["disturbance"] | {k: v for k, v in disturbance_for(vehicle).items()
+                                                   if k.endswith("moment_sigma")}
     r = run(scenario_from_dict(doc))
     m, s = r.metrics, r.series
     assert m["stable"] and set(m["channels"]) == {"yaw", "depth"}, m["channels"]
