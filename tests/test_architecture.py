@@ -43,13 +43,14 @@ def imports(path: Path) -> set[str]:
     return out
 
 
-def package_imports(pkg: str) -> dict[Path, set[str]]:
-    return {p: imports(p) for p in sorted((SRC / pkg).rglob("*.py")) if "build" not in p.parts}
+def package_imports(pkg: str, src: Path = SRC) -> dict[Path, set[str]]:
+    return {p: imports(p) for p in sorted((src / pkg).rglob("*.py")) if "build" not in p.parts}
 
 
-def declared(pkg: str) -> set[str]:
-    xml = ElementTree.parse(SRC / pkg / "package.xml").getroot()
-    return {e.text for tag in ("depend", "exec_depend", "build_depend") for e in xml.iter(tag)}
+def declared(pkg: str, tags: tuple[str, ...] = ("depend", "exec_depend", "build_depend"), src: Path = SRC) -> set[str]:
+    """The keys of ``pkg``'s package.xml under the given dependency tags."""
+    xml = ElementTree.parse(src / pkg / "package.xml").getroot()
+    return {e.text.strip() for tag in tags for e in xml.iter(tag)}
 
 
 def test_every_package_of_src_is_on_the_layer_list():

@@ -7,12 +7,18 @@
   <maintainer email="maintainers@auv-rnf.org">AUV RNF maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <buildtool_depend>python3-setuptools</buildtool_depend>
+
   <exec_depend>auv_graph</exec_depend>
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <!-- mcap, mcap_ros2 (mcap-ros2-support), zstandard and lz4 have no rosdep key: pip install them (README) -->
+  <!-- no apt rosdep key for mcap, mcap_ros2 (mcap-ros2-support), zstandard, lz4:
+       pip install mcap mcap-ros2-support zstandard lz4 "osqp>=1.0" (README, "On a ROS 2 Jazzy install (colcon)") -->
+  <!-- rosdistro's mcap-ros2-support key is a pip one, which rosdep install cannot run on Ubuntu 24.04
+       (its Python is externally managed): not declared, the pip line above installs it -->
 
   <test_depend>python3-pytest</test_depend>
 

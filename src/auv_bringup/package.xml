@@ -7,6 +7,8 @@
   <maintainer email="maintainers@auv-rnf.org">AUV RNF maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <buildtool_depend>python3-setuptools</buildtool_depend>
+
   <exec_depend>auv_vehicles</exec_depend>
   <exec_depend>auv_graph</exec_depend>
   <exec_depend>auv_plant_sim</exec_depend>
@@ -18,6 +20,7 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
 

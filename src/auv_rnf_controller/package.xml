@@ -7,6 +7,8 @@
   <maintainer email="maintainers@auv-rnf.org">AUV RNF maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <buildtool_depend>python3-setuptools</buildtool_depend>
+
   <exec_depend>auv_vehicles</exec_depend>
   <exec_depend>auv_graph</exec_depend>
   <exec_depend>rclpy</exec_depend>
@@ -15,7 +17,8 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
-  <!-- osqp (>= 1.0, the MPC oracle's QP solver) has no rosdep key: pip install it (requirements.txt) -->
+  <!-- no apt rosdep key for osqp (>= 1.0, the MPC oracle's QP solver):
+       pip install mcap mcap-ros2-support zstandard lz4 "osqp>=1.0" (README, "On a ROS 2 Jazzy install (colcon)") -->
 
   <test_depend>python3-pytest</test_depend>
 
