@@ -9,6 +9,7 @@ disturbances, on the random reference and the evaluation seeds:
   the same fraction of the fin's travel (:func:`ported_gains`);
 * **untrained**: remus100's PD with a generic untrained network (seeded random weights,
   no normalisation fitted) that learns online from the first sample;
+* **frozen**: designed, with online learning off: what online learning adds or costs;
 
 and fixed-gain baselines: the paper set's tuned PIDs ported the same way (designed on
 the wrong model), and remus100's own tuned PID for reference. The error's evolution is
@@ -34,7 +35,7 @@ WINDOW = 600.0
 GOAL = 1.2
 VEHICLE, ORIGIN = "remus100", "paper"
 CHANNELS = ("yaw", "depth")
-STARTS = ("designed", "ported", "untrained", "pid-ported", "pid-ff-ported", "pid-designed")
+STARTS = ("designed", "frozen", "ported", "untrained", "pid-ported", "pid-ff-ported", "pid-designed")
 FIN_OUTPUT_KEYS = ("kp", "ki", "kd", "kff_rate")
 """Gains whose output is a fin angle: scaled when a design is ported to other fins."""
 
@@ -81,6 +82,8 @@ def controller_spec(start: str, channel: str) -> dict:
         return _pid_ported(channel, "ff")
     if start == "pid-designed":
         return {"kind": "pid-tuned"}
+    if start == "frozen":
+        return {"kind": "rnf", "online": False}
     return {"kind": "rnf"}
 
 
