@@ -111,3 +111,14 @@ def test_the_cascade_outer_design_is_stable_around_its_inner_loop():
     outer = ls.design_depth_outer(p, H, inner, DISTURBANCE["noise_depth"])
     assert outer.poles_max < 1.0 and outer.ms <= ls.MS_MAX and outer.ki > 0
     assert ls.as_design(inner.gains()).filter_tau == pytest.approx(inner.filter_tau)
+
+
+def test_the_tuners_sensitivity_bound_reads_the_same_loop():
+    from auv_experiments import tuning
+
+    p = load_params("remus100")
+    d = ls.design_loop(p, "pitch", H, DISTURBANCE["noise_pitch"], integral=True)
+    assert ls.peak_sensitivity(p, "pitch", H, d.gains()) == pytest.approx(d.ms, rel=1e-9)
+    assert ls.peak_sensitivity(p, "yaw", H, {"kp": 0.01}) == math.inf  # too weak to hold the unstable yaw
+    assert tuning.sensitivity_penalty(1.9) == 1.0 and tuning.sensitivity_penalty(2.5) == pytest.approx(1.5)
+    assert tuning.sensitivity_penalty(math.inf) == 2.0

@@ -232,3 +232,14 @@ def as_design(gains: dict) -> Design:
     else:
         tau = kd / kp / float(gains.get("derivative_filter", 10.0)) if kp > 0 and kd > 0 else 0.0
     return Design(kp, ki, kd, tau, math.nan, math.nan, math.nan)
+
+
+def peak_sensitivity(p: VehicleParams, channel: str, h: float, gains: dict) -> float:
+    """M_s of a PID (PidGains keys) on a channel's loop; inf if that loop is unstable."""
+    d = as_design(gains)
+    pl = plant(p, channel, h)
+    c = controller_tf(d.kp, d.ki, d.kd, h, d.filter_tau)
+    if np.abs(closed_loop_poles(pl.num, pl.den, c[0], c[2])).max() >= 1.0:
+        return math.inf
+    loop = _freq(pl.num, _THETA) / _freq(pl.den, _THETA) * _freq(c[0], _THETA) / _freq(c[2], _THETA)
+    return float(np.max(1.0 / np.abs(1.0 + loop)))

@@ -54,6 +54,13 @@ from auv_vehicles.params import VehicleParams, load_params
 
 TUNING_DURATION = 300.0
 FIN_RATE_SOFT_MAX = math.radians(20.0)
+MS_TUNE_MAX = 2.0
+"""Peak sensitivity of the linear loop a tuned PID may reach before its objective is penalised
+(gain margin ≥ 2, phase margin ≥ 29°); the loop-shaping designs start at 1.6."""
+MS_PENALTY = 1.0
+"""Objective factor per unit of peak sensitivity above :data:`MS_TUNE_MAX`."""
+MS_LOOPS = ("rudder", "yaw", "pitch")
+"""Loops whose model the tuner bounds (the cascade's outer loop is scored by simulation alone)."""
 PREVIEW_STEPS = 6  # 0.3 s at 0.05 s: the RNF's y_r(k+d) horizon (d = 3 at 0.1 s)
 TUNING_PLANTS = {
     "rudder": ({},),
@@ -99,9 +106,24 @@ def objective(channel: str, rows: list[dict]) -> float:
     return float(np.mean([_penalised(r) if r["stable"] else bad for r in rows]))
 
 
-def _score(channel: str, gains_doc: dict, variant: str, jobs: int, vehicle: str) -> float:
+def _score(channel: str, gains_doc: dict, variant: str, jobs: int, vehicle: str, key: str = "") -> float:
     scns = tuning_scenarios(channel, _controller(gains_doc, variant, channel), vehicle=vehicle)
-    return objective(channel, run_many(scns, jobs=jobs, progress=False, runner=_metrics_of))
+    value = objective(channel, run_many(scns, jobs=jobs, progress=False, runner=_metrics_of))
+    if key in MS_LOOPS and variant in ("plain", "ff"):
+        value *= sensitivity_penalty(loop_shaping.peak_sensitivity(load_params(vehicle), key, CONTROL_DT,
+                                                                   gains_doc[key]))
+    return value
+
+
+def sensitivity_penalty(ms: float) -> float:
+    """Factor on the objective of a PID whose linear loop's peak sensitivity passes :data:`MS_TUNE_MAX`.
+
+    The tuning seeds and plants are few: a PID tuned on them alone went to the edge of the
+    loop's robustness (remus100's yaw at M_s 2.3 and pitch at 3.6) and diverged on 1–2 of
+    5 evaluation seeds. Unstable closed loops (M_s = inf) are left to the simulation's score."""
+    if not math.isfinite(ms):
+        return 1.0 + MS_PENALTY
+    return 1.0 + MS_PENALTY * max(0.0, ms - MS_TUNE_MAX)
 
 
 def _penalised(row: dict) -> float:
@@ -191,7 +213,7 @@ def tune_one(channel: str, key: str, variant: str, fixed: dict, max_evals: int, 
     def evaluate(x: np.ndarray) -> float:
         doc = dict(fixed)
         doc[key] = _decode(x, names, variant, extras)
-        val = _score(channel, doc, variant, jobs, vehicle)
+        val = _score(channel, doc, variant, jobs, vehicle, key)
         log(f"  {key:11s} {variant:5s} {doc[key]} -> {val:.5g}")
         return val
 
