@@ -4,8 +4,8 @@ provenance:
   vehicle: remus100
   date: '2026-12-15'
   command: auv tune --vehicle remus100 --channels depth --variants
-    rnf --max-evals 20
-  source: commit 95ac580, 2 cores
+    rnf --max-evals 15
+  source: commit 4e3fa95 with uncommitted changes, 2 cores
   seeds:
   - 101
   - 102
@@ -14,7 +14,7 @@ provenance:
   - sine
   - random
   duration_s: 300.0
-  max_evals: 20
+  max_evals: 15
   plants:
     depth:
     - {}
@@ -34,7 +34,7 @@ provenance:
     date: '2026-12-15'
     command: auv tune --vehicle remus100 --channels yaw,depth
       --variants rnf-pd --max-evals 60
-    source: commit 98eec09, 2 cores
+    source: commit 4e3fa95, 2 cores
     seeds:
     - 101
     - 102
@@ -71,8 +71,8 @@ provenance:
     vehicle: remus100
     date: '2026-12-15'
     command: auv tune --vehicle remus100 --channels yaw,depth
-      --variants plain,ff,lqi --max-evals 20
-    source: commit a98045c, 2 cores
+      --variants plain,ff,lqi --max-evals 15
+    source: commit 4e3fa95 with uncommitted changes, 2 cores
     seeds:
     - 101
     - 102
@@ -81,7 +81,7 @@ provenance:
     - sine
     - random
     duration_s: 300.0
-    max_evals: 20
+    max_evals: 15
     plants:
       yaw:
       - {}
@@ -99,16 +99,16 @@ provenance:
       rnf-pd: loop shaping (MIGO, M_s <= 1.6, fin-rate noise <= 25% of the rate limit)'
     objective_values:
       plain:
-        yaw: 0.013402283337457336
-        pitch: 0.01076743065690086
-        depth_outer: 0.5501534944435341
+        yaw: 0.018058616110600258
+        pitch: 0.01371636602484769
+        depth_outer: 0.05839779120475105
       ff:
-        yaw: 0.012457069842907075
-        pitch: 0.008853379121435455
-        depth_outer: 0.14440106603612443
+        yaw: 0.015587170748078022
+        pitch: 0.01515002597127521
+        depth_outer: 0.08433002399091674
       lqi:
         yaw: 0.00990287084136468
-        depth: 0.07607997616582735
+        depth: 0.08607174009311275
 gains:
   rnf:
     depth_outer:
@@ -128,40 +128,40 @@ gains:
       d_filter_tau: 0.02
   plain:
     yaw:
-      kp: 4.649631214006529
-      ki: 0.16736988320926133
-      kd: 2.5530834158057494
+      kp: 5.495161437908806
+      ki: 0.14322693887105317
+      kd: 2.8177054665783317
       derivative_filter: 99.76311574844394
     pitch:
-      kp: 8.100147935353247
-      ki: 3.285127446723152
-      kd: 2.0202399901354138
+      kp: 5.590467112405546
+      ki: 3.2571353274404506
+      kd: 2.8367492258849007
       derivative_filter: 99.76311574844394
     depth_outer:
-      kp: 0.02844655218773273
-      ki: 0.025592900202095266
-      kd: 0.0007101387510821403
+      kp: 0.36690401349131724
+      ki: 0.2638327799773285
+      kd: 0.00013970870565340672
       derivative_filter: 10.0
   ff:
     yaw:
-      kp: 4.101446507639612
-      ki: 0.16355684881870933
-      kd: 2.5822859040422146
-      kff_rate: 0.5595924753571342
+      kp: 4.076535984310952
+      ki: 0.1325978880779695
+      kd: 2.3472205848825656
+      kff_rate: 0.5141916743789774
       derivative_filter: 99.76311574844394
       preview_steps: 6
     pitch:
-      kp: 7.2335058125066025
-      ki: 11.376372113476178
-      kd: 4.691924231906762
-      kff_rate: 0.07238762759341626
+      kp: 4.841558091443989
+      ki: 2.6773587273258577
+      kd: 1.903032015942001
+      kff_rate: 0.3529190974950843
       derivative_filter: 99.76311574844394
       preview_steps: 6
     depth_outer:
-      kp: 0.06928535505881507
-      ki: 0.0403921733396841
-      kd: 0.006085892075635312
-      kff_rate: 0.014148416508688325
+      kp: 0.23246914021610499
+      ki: 0.07635331322210058
+      kd: 0.0017093377631004604
+      kff_rate: 0.07299654065922127
       derivative_filter: 10.0
       preview_steps: 6
   lqi:
@@ -170,6 +170,6 @@ gains:
       q_rate: 0.06750373368076913
       q_integral: 29.511109774313802
     depth:
-      q_output: 0.4221134250744316
-      q_rate: 4.23785237743718
-      q_integral: 0.2387834122400083
+      q_output: 0.8606391635463914
+      q_rate: 1.4697344922755988
+      q_integral: 0.10843373985160148
