@@ -120,5 +120,5 @@ def test_the_tuners_sensitivity_bound_reads_the_same_loop():
     d = ls.design_loop(p, "pitch", H, DISTURBANCE["noise_pitch"], integral=True)
     assert ls.peak_sensitivity(p, "pitch", H, d.gains()) == pytest.approx(d.ms, rel=1e-9)
     assert ls.peak_sensitivity(p, "yaw", H, {"kp": 0.01}) == math.inf  # too weak to hold the unstable yaw
-    assert tuning.sensitivity_penalty(1.9) == 1.0 and tuning.sensitivity_penalty(2.5) == pytest.approx(1.5)
-    assert tuning.sensitivity_penalty(math.inf) == 2.0
+    assert tuning.sensitivity_penalty(1.9) == 1.0 and tuning.sensitivity_penalty(2.5) == pytest.approx(6.0)
+    assert tuning.sensitivity_penalty(math.inf) == 11.0

@@ -57,7 +57,7 @@ FIN_RATE_SOFT_MAX = math.radians(20.0)
 MS_TUNE_MAX = 2.0
 """Peak sensitivity of the linear loop a tuned PID may reach before its objective is penalised
 (gain margin ≥ 2, phase margin ≥ 29°); the loop-shaping designs start at 1.6."""
-MS_PENALTY = 1.0
+MS_PENALTY = 10.0
 """Objective factor per unit of peak sensitivity above :data:`MS_TUNE_MAX`."""
 MS_LOOPS = ("rudder", "yaw", "pitch")
 """Loops whose model the tuner bounds (the cascade's outer loop is scored by simulation alone)."""
