@@ -3,7 +3,7 @@ made_by: auv train
 vehicle: remus100
 date: '2026-12-15'
 command: auv train --vehicle remus100 --channels yaw
-source: commit 4e3fa95, 2 cores
+source: commit c5b3d69, 2 cores
 seed: 101
 duration_s: 600.0
 reference: random

@@ -5,7 +5,7 @@ provenance:
   date: '2026-12-15'
   command: auv tune --vehicle remus100 --channels depth --variants
     rnf --max-evals 15
-  source: commit 4e3fa95 with uncommitted changes, 2 cores
+  source: commit c5b3d69, 2 cores
   seeds:
   - 101
   - 102
@@ -34,7 +34,7 @@ provenance:
     date: '2026-12-15'
     command: auv tune --vehicle remus100 --channels yaw,depth
       --variants rnf-pd --max-evals 60
-    source: commit 4e3fa95, 2 cores
+    source: commit c5b3d69, 2 cores
     seeds:
     - 101
     - 102
@@ -72,7 +72,7 @@ provenance:
     date: '2026-12-15'
     command: auv tune --vehicle remus100 --channels yaw,depth
       --variants plain,ff,lqi --max-evals 15
-    source: commit 4e3fa95 with uncommitted changes, 2 cores
+    source: commit c5b3d69, 2 cores
     seeds:
     - 101
     - 102
@@ -99,13 +99,13 @@ provenance:
       rnf-pd: loop shaping (MIGO, M_s <= 1.6, fin-rate noise <= 25% of the rate limit)'
     objective_values:
       plain:
-        yaw: 0.018058616110600258
-        pitch: 0.01371636602484769
-        depth_outer: 0.05839779120475105
+        yaw: 0.017332158085039337
+        pitch: 0.014422376468908695
+        depth_outer: 0.0581627269365533
       ff:
-        yaw: 0.015587170748078022
-        pitch: 0.01515002597127521
-        depth_outer: 0.08433002399091674
+        yaw: 0.01842892938819553
+        pitch: 0.01730321580462028
+        depth_outer: 0.0787462557650364
       lqi:
         yaw: 0.00990287084136468
         depth: 0.08607174009311275
@@ -128,40 +128,40 @@ gains:
       d_filter_tau: 0.02
   plain:
     yaw:
-      kp: 5.495161437908806
-      ki: 0.14322693887105317
-      kd: 2.8177054665783317
+      kp: 2.8649669941652576
+      ki: 0.4194129637708824
+      kd: 2.3275314319830644
       derivative_filter: 99.76311574844394
     pitch:
-      kp: 5.590467112405546
-      ki: 3.2571353274404506
-      kd: 2.8367492258849007
+      kp: 4.1392919669347235
+      ki: 3.1066495211156164
+      kd: 2.468868436813161
       derivative_filter: 99.76311574844394
     depth_outer:
-      kp: 0.36690401349131724
-      ki: 0.2638327799773285
-      kd: 0.00013970870565340672
+      kp: 0.46190478627348874
+      ki: 0.3321457911777588
+      kd: 0.0001397087056534072
       derivative_filter: 10.0
   ff:
     yaw:
-      kp: 4.076535984310952
-      ki: 0.1325978880779695
-      kd: 2.3472205848825656
-      kff_rate: 0.5141916743789774
+      kp: 2.404313462905406
+      ki: 0.2072811676276019
+      kd: 2.9466555547538125
+      kff_rate: 0.7212940388716215
       derivative_filter: 99.76311574844394
       preview_steps: 6
     pitch:
-      kp: 4.841558091443989
-      ki: 2.6773587273258577
-      kd: 1.903032015942001
-      kff_rate: 0.3529190974950843
+      kp: 3.6139997458439193
+      ki: 1.6268265625517087
+      kd: 1.9658794180420096
+      kff_rate: 0.3416365904270075
       derivative_filter: 99.76311574844394
       preview_steps: 6
     depth_outer:
-      kp: 0.23246914021610499
-      ki: 0.07635331322210058
-      kd: 0.0017093377631004604
-      kff_rate: 0.07299654065922127
+      kp: 0.3261561434963963
+      ki: 0.12043306741215037
+      kd: 0.0014325194105065304
+      kff_rate: 0.04511140307525423
       derivative_filter: 10.0
       preview_steps: 6
   lqi:
