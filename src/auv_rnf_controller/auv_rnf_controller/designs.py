@@ -22,7 +22,6 @@ from auv_vehicles.params import VehicleParams
 from auv_vehicles.yaml_files import read_yaml
 
 GAINS_FILE = "tuned_gains.yaml"
-VARIANT_OF_KIND = {"pid-tuned": "plain", "pid-tuned-ff": "ff", "lqi": "lqi", "rnf": "rnf"}
 
 
 def vehicle_arg(p: VehicleParams) -> str:
