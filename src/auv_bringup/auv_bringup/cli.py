@@ -362,6 +362,16 @@ def _report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _study_parser(sub, name: str, stem: str, func, help_text: str) -> argparse.ArgumentParser:
+    """A study command: --out (its <stem>.json and .md), --jobs, --quiet."""
+    p = sub.add_parser(name, help=help_text)
+    p.add_argument("--out", required=True, help=f"directory for {stem}.json and {stem}.md")
+    p.add_argument("--jobs", type=int, help="worker processes (default: the cores)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=func)
+    return p
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="auv", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -405,28 +415,17 @@ def build_parser() -> argparse.ArgumentParser:
     fa.add_argument("--quiet", action="store_true", help="no progress bar")
     fa.set_defaults(func=_factors)
 
-    vs = sub.add_parser("vehicle-study", help="heading and depth together: shaped steps per controller, and "
-                        "each channel's RMSE together against alone")
-    vs.add_argument("--out", required=True, help="directory for vehicle.json and vehicle.md")
+    vs = _study_parser(sub, "vehicle-study", "vehicle", _vehicle_study, "heading and depth together: shaped "
+                       "steps per controller, and each channel's RMSE together against alone")
     vs.add_argument("--part", choices=("steps", "combined", "all"), default="all")
     vs.add_argument("--seeds", help="comma-separated seeds (default 1,2,3,4,5)")
-    vs.add_argument("--jobs", type=int, help="worker processes (default: the cores)")
-    vs.add_argument("--quiet", action="store_true", help="no progress bar")
-    vs.set_defaults(func=_vehicle_study)
-    ad = sub.add_parser("adaptation-study", help="the RNF on remus100 from its own design, the paper's ported "
-                        "design and an untrained network, against ported fixed-gain PIDs (docs/results.md)")
-    ad.add_argument("--out", required=True, help="directory for adaptation.json and adaptation.md")
+    ad = _study_parser(sub, "adaptation-study", "adaptation", _adaptation_study, "the RNF on remus100 from its "
+                       "own design, the paper's ported design and an untrained network, against ported fixed-gain "
+                       "PIDs (docs/results.md)")
     ad.add_argument("--seeds", help="comma-separated evaluation seeds (default 1,2,3)")
     ad.add_argument("--duration", type=float, default=3600.0, help="run length [s] (default 3600)")
-    ad.add_argument("--jobs", type=int, help="worker processes (default: the cores)")
-    ad.add_argument("--quiet", action="store_true", help="no progress bar")
-    ad.set_defaults(func=_adaptation_study)
-    bw = sub.add_parser("bandwidth-study", help="each kind's error across reference period on yaw and depth, "
-                        "paper and remus100 (docs/results.md)")
-    bw.add_argument("--out", required=True, help="directory for bandwidth.json and bandwidth.md")
-    bw.add_argument("--jobs", type=int, help="worker processes (default: the cores)")
-    bw.add_argument("--quiet", action="store_true", help="no progress bar")
-    bw.set_defaults(func=_bandwidth_study)
+    _study_parser(sub, "bandwidth-study", "bandwidth", _bandwidth_study, "each kind's error across reference "
+                  "period on yaw and depth, paper and remus100 (docs/results.md)")
     ve = sub.add_parser("vehicle", help="make a vehicle folder from another, or check one (docs/vehicles.md)")
     vsub = ve.add_subparsers(dest="vehicle_command", required=True)
     vn = vsub.add_parser("new", help="copy a vehicle folder (params.yaml and designs/) to a new folder")
