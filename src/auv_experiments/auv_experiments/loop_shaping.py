@@ -1,12 +1,9 @@
 """Designs from a vehicle's model by loop shaping: the RNF's PD part, and where `auv tune` starts.
 
-The loop is the linear one the controllers fly. The plant is the channel's model
-(:mod:`auv_vehicles.models`) behind the first-order fin servo. It is discretised exactly
-(zero-order hold) at the control step, because the command computed from y(k) is held over
-[k, k+1). The controller is the discrete PID of :mod:`auv_rnf_controller.pid`, or the PD
-of :mod:`auv_rnf_controller.rnf`: P and I on the error, D on the measurement through a
-first-order filter, I(k) the sum of h·Ki·e before step k. Depth is the cascade: an outer
-PID on the inner pitch loop closed by its own controller.
+The loop is the linear one the controllers fly (:mod:`auv_rnf_controller.linear_loop`: the
+channel's model behind the fin servo, discretised exactly at the control step, and the
+discrete PID or the RNF's PD). Depth is the cascade: an outer PID on the inner pitch loop
+closed by its own controller.
 
 The rule is MIGO (M-constrained integral gain optimisation, Åström & Hägglund, *Advanced
 PID Control*, 2006). Take the largest integral gain Ki (a PD: the largest Kp) such that:
@@ -26,14 +23,17 @@ the nonlinear simulation from here.
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import BadCoefficients, ss2tf
 
-from auv_vehicles.models import channel_sign, discretize, dive_model, steering_model
+from auv_rnf_controller.linear_loop import THETA as _THETA
+from auv_rnf_controller.linear_loop import closed_loop_poles, controller_tf, outer_plant, peak_sensitivity, pid_terms, plant
+from auv_rnf_controller.linear_loop import freq as _freq
 from auv_vehicles.params import VehicleParams
+
+__all__ = ["MS_MAX", "NOISE_SHARE", "Design", "as_design", "controller_tf", "design_depth_outer", "design_loop",
+           "migo", "peak_sensitivity"]
 
 MS_MAX = 1.6
 """Peak sensitivity bound: gain margin ≥ M_s/(M_s − 1) = 2.7, phase margin ≥ 2·asin(1/(2 M_s)) = 36°."""
@@ -44,17 +44,7 @@ TD_GRID = np.concatenate(([0.0], np.logspace(-1.5, 1.5, 21)))
 TI_GRID = np.logspace(-0.5, 2.5, 16)
 FILTER_GRID = (0.02, 0.05, 0.1)
 """Derivative filter time constants tried [s] (the RNF's default is 0.1 s)."""
-_THETA = np.logspace(-5.0, 0.0, 600) * math.pi  # frequency grid (rad/sample), for M_s
 _THETA_UNIFORM = (np.arange(1024) + 0.5) * math.pi / 1024  # for the noise integral
-
-
-@dataclass(frozen=True)
-class Plant:
-    """Fin command to output (and to fin angle) in z, positive-gain sign folded in: ``num/den``."""
-
-    num: np.ndarray
-    fin_num: np.ndarray
-    den: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -77,76 +67,6 @@ class Design:
     def rnf_pd(self) -> dict:
         """As the RNF's PD settings."""
         return {"kp": self.kp, "kd": self.kd, "d_filter_tau": self.filter_tau}
-
-
-def _tf(A: np.ndarray, B: np.ndarray, rows: list[int], h: float, time_constant: float) -> tuple:
-    """Discrete transfer functions from the fin command to ``rows`` of [x; fin] (servo in front)."""
-    n = A.shape[0]
-    Aa = np.zeros((n + 1, n + 1))
-    Aa[:n, :n], Aa[:n, n] = A, B
-    Aa[n, n] = -1.0 / time_constant
-    Ba = np.zeros(n + 1)
-    Ba[n] = 1.0 / time_constant
-    Ad, Bd = discretize(Aa, Ba, h)
-    C = np.zeros((len(rows) + 1, n + 1))
-    for i, r in enumerate(rows):
-        C[i, r] = 1.0
-    C[-1, n] = 1.0
-    with warnings.catch_warnings():  # leading numerator terms of ~1e-17 are zeros (relative degree)
-        warnings.simplefilter("ignore", BadCoefficients)
-        num, den = ss2tf(Ad, Bd.reshape(-1, 1), C, np.zeros((len(rows) + 1, 1)))
-    tiny = 1e-12 * np.max(np.abs(num), axis=1, keepdims=True)
-    num = np.where(np.abs(num) < tiny, 0.0, num)
-    return [np.trim_zeros(r, "f") if np.any(r) else np.zeros(1) for r in num], den
-
-
-def plant(p: VehicleParams, channel: str, h: float) -> Plant:
-    """The loop's plant for ``channel`` (rudder, yaw, pitch) at control step ``h``."""
-    tc = p.fins.time_constant
-    if channel == "rudder":
-        a = math.exp(-h / tc)
-        return Plant(np.array([1.0 - a]), np.array([1.0 - a]), np.array([1.0, -a]))
-    if channel == "yaw":
-        model = steering_model(p)
-        (num, fin), den = _tf(model.A, model.B, [2], h, tc)
-    else:  # pitch: [q, θ] only (depth does not act back on pitch)
-        model = dive_model(p)
-        (num, fin), den = _tf(model.A[:2, :2], model.B[:2], [1], h, tc)
-    return Plant(channel_sign(p, channel) * num, fin, den)
-
-
-def depth_plant(p: VehicleParams, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(pitch num, depth num, den) from the stern-plane command, positive-gain for pitch."""
-    model = dive_model(p)
-    (theta, z, _), den = _tf(model.A, model.B, [1, 2], h, p.fins.time_constant)
-    return channel_sign(p, "pitch") * theta, channel_sign(p, "pitch") * z, den
-
-
-def controller_tf(kp: float, ki: float, kd: float, h: float, filter_tau: float) -> tuple:
-    """(feedback numerator, reference-path numerator, common denominator) of the discrete PID.
-
-    Feedback: Kp + h·Ki/(z − 1) + (Kd·a/h)(z − 1)/(z − b), a = h/(τ + h), b = 1 − a; the
-    reference path has no derivative (it acts on the measurement)."""
-    a = h / (filter_tau + h)
-    b = 1.0 - a
-    zb = np.array([1.0, -b])
-    z1 = np.array([1.0, -1.0])
-    d = kd * a / h
-    if ki > 0:
-        den = np.polymul(z1, zb)
-        ref = kp * den + h * ki * np.pad(zb, (1, 0))
-        fb = np.polyadd(ref, d * np.polymul(z1, z1))
-        return fb, ref, den
-    return np.polyadd(kp * zb, d * z1), kp * zb, zb
-
-
-def _freq(poly: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    return np.polyval(poly, np.exp(1j * theta))
-
-
-def closed_loop_poles(num: np.ndarray, den: np.ndarray, c_num: np.ndarray, c_den: np.ndarray) -> np.ndarray:
-    """Roots of den·c_den + num·c_num: the poles of the loop closed by the controller."""
-    return np.roots(np.polyadd(np.polymul(den, c_den), np.polymul(num, c_num)))
 
 
 def _noise_rms(transfer: np.ndarray, sigma: float, h: float) -> np.ndarray:
@@ -213,33 +133,11 @@ def design_depth_outer(p: VehicleParams, h: float, inner: Design, sigma: float, 
 
     Its plant is pitch reference to depth; its fin path is pitch reference to fin angle, so
     the noise bound holds for the depth sensor's noise at the fin."""
-    n_th, n_z, den = depth_plant(p, h)
-    fb, ref, c_den = controller_tf(inner.kp, inner.ki, inner.kd, h, inner.filter_tau)
-    closed_den = np.polyadd(np.polymul(den, c_den), np.polymul(n_th, fb))
-    a = math.exp(-h / p.fins.time_constant)
-    fin_num = np.polymul(ref, np.polymul(den, [1.0 - a]))  # fin per pitch ref: C_r·S·servo
-    fin_den = np.polymul(closed_den, [1.0, -a])
-    num = -np.polymul(n_z, ref)  # deeper needs the nose down: the outer plant sign is −1
-    return migo(num, closed_den, lambda th: _freq(fin_num, th) / _freq(fin_den, th), h, sigma,
+    op = outer_plant(p, h, inner.rnf_pd() | {"ki": inner.ki})
+    return migo(op.num, op.den, lambda th: _freq(op.fin_num, th) / _freq(op.fin_den, th), h, sigma,
                 p.fins.max_rate, integral=True, kp_grid=np.logspace(-4.0, 1.0, 101), ms_max=ms_max)
 
 
 def as_design(gains: dict) -> Design:
     """A PID's gains (PidGains keys) or an RNF's PD settings as a Design, for the cascade's inner loop."""
-    kp, ki, kd = float(gains["kp"]), float(gains.get("ki", 0.0)), float(gains.get("kd", 0.0))
-    if "d_filter_tau" in gains:
-        tau = float(gains["d_filter_tau"])
-    else:
-        tau = kd / kp / float(gains.get("derivative_filter", 10.0)) if kp > 0 and kd > 0 else 0.0
-    return Design(kp, ki, kd, tau, math.nan, math.nan, math.nan)
-
-
-def peak_sensitivity(p: VehicleParams, channel: str, h: float, gains: dict) -> float:
-    """M_s of a PID (PidGains keys) on a channel's loop; inf if that loop is unstable."""
-    d = as_design(gains)
-    pl = plant(p, channel, h)
-    c = controller_tf(d.kp, d.ki, d.kd, h, d.filter_tau)
-    if np.abs(closed_loop_poles(pl.num, pl.den, c[0], c[2])).max() >= 1.0:
-        return math.inf
-    loop = _freq(pl.num, _THETA) / _freq(pl.den, _THETA) * _freq(c[0], _THETA) / _freq(c[2], _THETA)
-    return float(np.max(1.0 / np.abs(1.0 + loop)))
+    return Design(*pid_terms(gains), math.nan, math.nan, math.nan)

@@ -16,7 +16,13 @@ import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped, Vector3Stamped
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
 from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.exceptions import (
@@ -114,8 +120,11 @@ class Param:
     def allowed(self) -> str:
         return "a string array, e.g. [recorder]" if isinstance(self.default, tuple) else self.field.allowed()
 
-    def descriptor(self) -> ParameterDescriptor:
-        d = ParameterDescriptor(description=self.description, read_only=self.read_only)
+    def descriptor(self, writable: bool = False) -> ParameterDescriptor:
+        """Its descriptor (``writable``: not read-only yet, while a string array gets its default)."""
+        d = ParameterDescriptor(description=self.description, read_only=self.read_only and not writable)
+        if isinstance(self.default, tuple):
+            d.type = ParameterType.PARAMETER_STRING_ARRAY
         if self.choices:
             d.additional_constraints = self.allowed()
         if self.lo is not None and isinstance(self.default, float):
@@ -167,20 +176,27 @@ def publishers_of(node: Node, topic: str) -> list[tuple[str, bytes]]:
     return [(fq_name(i.node_namespace, i.node_name), endpoint_gid(i)) for i in infos if i.node_name != UNKNOWN_NODE]
 
 
-def declare(node: Node, params: tuple[Param, ...]) -> dict[str, Any]:
-    """Declare parameters and return their values; ParameterError names the first bad one, or
-    a given name that no graph node declares (a misspelling: :mod:`auv_graph.startup`)."""
+def check_given(node: Node, declared: set[str] | None = None, settings_known: bool = True) -> None:
+    """ParameterError for a given parameter name that no graph node declares (a misspelling:
+    :mod:`auv_graph.startup`); ``settings_known``: controller settings (``yaw.kp``, …) count as
+    known, which every node but the controller, once it has declared its own, may take on trust."""
     from auv_graph.startup import unknown_parameter_error
 
-    declared = set(node._parameters) | {p.name for p in params}
-    unknown = unknown_parameter_error(node._parameter_overrides, declared, node.get_name())
+    declared = set(node._parameters) if declared is None else declared
+    unknown = unknown_parameter_error(node._parameter_overrides, declared, node.get_name(), settings_known)
     if unknown:
         raise ParameterError(unknown)
+
+
+def declare(node: Node, params: tuple[Param, ...]) -> dict[str, Any]:
+    """Declare parameters and return their values; ParameterError names the first bad one, or
+    a given name that no graph node declares (:func:`check_given`)."""
+    check_given(node, set(node._parameters) | {p.name for p in params})
     values = {}
     for p in params:
         default = Parameter.Type.STRING_ARRAY if isinstance(p.default, tuple) else p.default
         try:
-            value = node.declare_parameter(p.name, default, p.descriptor()).value
+            value = node.declare_parameter(p.name, default, p.descriptor(writable=isinstance(p.default, tuple))).value
         except InvalidParameterValueException as exc:
             raise ParameterError(f"parameter '{p.name}' must be {p.allowed()} ({p.description}): "
                                  f"{exc}") from None
@@ -190,12 +206,22 @@ def declare(node: Node, params: tuple[Param, ...]) -> dict[str, Any]:
                                  f"(e.g. {p.name}:={p.default!r}): {exc}") from None
         if isinstance(p.default, tuple):
             values[p.name] = tuple(value or ())
+            _set_string_array(node, p, value)
             continue
         try:
             values[p.name] = p.field.check(value, f"parameter '{p.name}'")
         except ConfigError as exc:
             raise ParameterError(str(exc)) from None
     return values
+
+
+def _set_string_array(node: Node, p: Param, value: list[str] | None) -> None:
+    """A string-array parameter given no value gets its (empty) default, then its read-only
+    descriptor: declared by type alone it would stay unset, and one unset parameter makes the
+    node's get_parameters service answer nothing (so ``ros2 param dump`` could not dump it)."""
+    if value is None:
+        node.set_parameters([Parameter(p.name, Parameter.Type.STRING_ARRAY, list(p.default))])
+    node.set_descriptor(p.name, p.descriptor())
 
 
 def use_sim_time(node: Node) -> None:
@@ -286,13 +312,49 @@ def _incompatible(topic: str, report: Callable[[str, str], None]) -> Callable[[A
 
 
 class GraphNode(Node):
-    """A graph node: declares its parameters, and ``finished`` carries its exit code."""
+    """A graph node: declares its parameters, and ``finished`` carries its exit code.
+
+    Its time source is fixed by its mode: ``use_sim_time`` is true only for a node that follows
+    the lockstep plant's /clock (``follows_clock``: the reference), given otherwise it stops the
+    node at start, and a change at runtime is refused with the reason (it would be ignored).
+    """
+
+    follows_clock = False
+    """True for a node that follows /clock in lockstep."""
+    time_sources = {"realtime": "it runs on wall time", "lockstep": "it runs on wall time"}
+    """What the node's time is in each mode (said when ``use_sim_time`` is refused)."""
 
     def __init__(self, name: str, params: tuple[Param, ...], sections: Mapping[str, SectionCheck]) -> None:
         super().__init__(name)
         self.finished = Future()
         self.sections = sections
         self.p = declare(self, COMMON + params)
+        if self.get_parameter("use_sim_time").value and not self.sim_time:
+            raise ParameterError(f"parameter 'use_sim_time': {self.time_source()}; it must be false")
+
+    @property
+    def sim_time(self) -> bool:
+        """Whether this node follows /clock."""
+        return self.follows_clock and self.lockstep
+
+    def time_source(self) -> str:
+        return f"in {self.p['mode']} {self.time_sources[self.p['mode']]}"
+
+    def accept_changes(self) -> None:
+        """From now on (the node is built), parameter changes go through :meth:`on_set`."""
+        self.add_on_set_parameters_callback(self._on_set)
+
+    def _on_set(self, params: list[Parameter]) -> SetParametersResult:
+        for p in params:
+            if p.name == "use_sim_time" and bool(p.value) != self.sim_time:
+                return SetParametersResult(successful=False, reason=f"use_sim_time is fixed by the mode: "
+                                           f"{self.time_source()}")
+        return self.on_set([p for p in params if p.name != "use_sim_time"])
+
+    def on_set(self, params: list[Parameter]) -> SetParametersResult:
+        """A change of writable parameters (rclpy has checked type, range and read-only); a node
+        with live settings overrides this."""
+        return SetParametersResult(successful=True)
 
     def step_publisher(self, msg_type: Any, topic: str, qos: QoSProfile = PUBLISH_QOS,
                        on_incompatible: Callable[[str, str], None] | None = None) -> Any:
@@ -462,6 +524,7 @@ def _run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None, 
                 raise ParameterError(rcl_error_text(exc)) from None
             executor = StepExecutor()  # before the node's long start: rclpy's Executor cannot be half made
             node = make()
+            node.accept_changes()
             freeze_heap()
             executor.add_node(node)
             executor.spin_until_future_complete(node.finished)

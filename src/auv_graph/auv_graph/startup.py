@@ -29,6 +29,8 @@ from types import FrameType
 
 import yaml
 
+from auv_graph.contract import CHANNELS
+
 GRAPH_PARAMETERS = ("rate_hz", "command_timeout", "output_dir", "controller_node", "lead_steps",
                     "measurement_timeout", "fin_feedback")
 """Parameters the graph's nodes declare beyond the common ones (plant_sim, reference,
@@ -185,12 +187,19 @@ def rcl_error_text(exc: Exception) -> str:
     return text.removeprefix("failed to initialize rcl: ").replace(" Error: error not set", "")
 
 
-def unknown_parameter_error(given: Iterable[str], declared: Iterable[str], node: str) -> str | None:
+def is_controller_setting(name: str) -> bool:
+    """A controller setting's name (``<channel>.…``: :mod:`auv_rnf_controller.live_settings`)."""
+    return name.split(".", 1)[0] in CHANNELS and "." in name
+
+
+def unknown_parameter_error(given: Iterable[str], declared: Iterable[str], node: str,
+                            settings_known: bool = True) -> str | None:
     """The first given name that neither this node nor any other graph node declares, with the
-    closest known name; None if every name is known."""
+    closest known name; None if every name is known. ``settings_known``: take any controller
+    setting's name as known (the controller checks its own once it has declared them)."""
     own = sorted(declared)
     known = sorted(set(own) | set(GRAPH_PARAMETERS))
-    unknown = sorted(set(given) - set(known))
+    unknown = sorted(n for n in set(given) - set(known) if not (settings_known and is_controller_setting(n)))
     if not unknown:
         return None
     closest = difflib.get_close_matches(unknown[0], known, n=1, cutoff=0.0)[0]

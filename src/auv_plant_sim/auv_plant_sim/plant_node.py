@@ -82,6 +82,9 @@ DRAIN_S = 0.3
 
 
 class PlantNode(GraphNode):
+    time_sources = {"realtime": "the plant integrates on a wall-clock timer",
+                    "lockstep": "the plant is the clock (it publishes /clock)"}
+
     def __init__(self) -> None:
         super().__init__("plant_sim", PARAMS, SECTIONS)
         scn = self.scenario()

@@ -61,6 +61,10 @@ controller ends the run a second after its duration; this outlives it)."""
 
 
 class ReferenceNode(GraphNode):
+    follows_clock = True
+    time_sources = {"realtime": "the reference publishes on ROS wall time",
+                    "lockstep": "the reference follows the plant's /clock"}
+
     def __init__(self) -> None:
         super().__init__("reference", PARAMS, SECTIONS)
         if self.lockstep:

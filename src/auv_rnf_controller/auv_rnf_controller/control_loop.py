@@ -187,7 +187,10 @@ class ControlLoop:
         self.counts = {"answered": 0, "rejected_measurements": 0, "rejected_references": 0,
                        "rejected_commands": 0, "missing_reference": 0, "measurement_timeouts": 0,
                        "repeated": 0, "rejected_stamps": 0, "rejected_frames": 0, "controller_resets": 0,
-                       "deadline_overruns": 0, "foreign_publishers": 0}
+                       "deadline_overruns": 0, "foreign_publishers": 0, "setting_changes": 0,
+                       "rejected_settings": 0}
+        self.setting = ""
+        """The last change of a live setting (:mod:`auv_rnf_controller.live_settings`), or its refusal."""
         self.core_status: dict[str, float] = {}
         self.events: list[str] = []
         self.last_answer: Answer | None = None
@@ -351,6 +354,15 @@ class ControlLoop:
         if seconds > self.dt:
             self.counts["deadline_overruns"] += 1
 
+    def note_setting(self, refused: str | None, changed: Sequence[str]) -> None:
+        """A live setting changed (``changed``: "name old -> new" each) or a change ``refused`` (why)."""
+        if refused:
+            self.counts["rejected_settings"] += 1
+            self.setting = f"refused: {refused}"
+        else:
+            self.counts["setting_changes"] += len(changed)
+            self.setting = "; ".join(changed)
+
     def note_publishers(self, others: Sequence[str]) -> None:
         """Other publishers on the command topic than this controller (node names)."""
         self.counts["foreign_publishers"] = len(others)
@@ -425,8 +437,9 @@ class ControlLoop:
     def status(self) -> dict[str, float | str]:
         """The controller/status record: mode, state and reason, the core's status and the guard counters."""
         state, reason = self.state_reason()
+        setting = {"setting": self.setting} if self.setting else {}
         return {"mode": self.state, "state": state, "reason": reason, **self.core_status,
-                **{k: float(v) for k, v in self.counts.items()}}
+                **{k: float(v) for k, v in self.counts.items()}, **setting}
 
     def state_reason(self) -> tuple[str, str]:
         """:data:`auv_graph.contract.STATUS_STATES` state, and why."""

@@ -20,6 +20,10 @@ plausibility gates of the loop (stamps against this node's clock in realtime, fr
 another publisher on ``cmd/fins`` is reported (degraded); measurements gone for
 ``peer_timeout`` once they came end the node (fins neutral, exit 1).
 
+The controller's settings are parameters too (:mod:`auv_rnf_controller.live_settings`: ``yaw.kp``,
+``depth.outer.ki``, ``yaw.rnf.u_nn_max``, …): the live ones change in flight with ``ros2 param
+set``, checked on the design model, from the next control step; the others are read-only.
+
 It needs no clock (the step comes from the stamps, the watchdog runs on wall time), so
 it does not follow /clock: a neutral hold sent in lockstep carries a wall-clock stamp,
 which a lockstep plant never takes for the answer to one of its steps.
@@ -35,7 +39,10 @@ from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, Vector3Stamped
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
 from auv_graph.contract import (
@@ -52,6 +59,7 @@ from auv_graph.ros_io import (
     GraphNode,
     Param,
     ParameterError,
+    check_given,
     joint_positions,
     point_values,
     reference_qos,
@@ -63,6 +71,7 @@ from auv_graph.ros_io import (
 )
 from auv_graph.scenario import ScenarioError
 from auv_rnf_controller.control_loop import Answer, make_loop
+from auv_rnf_controller.live_settings import Setting, for_loop
 from auv_rnf_controller.settings import SECTIONS
 
 PARAMS = (
@@ -79,7 +88,18 @@ TOPICS = {"attitude": (Vector3Stamped, vector_values), "depth": (PointStamped, p
 """Message type and value reader of each measurement part (topics: contract.PART_TOPICS)."""
 
 
+def setting_descriptor(s: Setting) -> ParameterDescriptor:
+    """A controller setting's descriptor: its text, range, and read-only when fixed in flight."""
+    d = ParameterDescriptor(description=s.text(), read_only=bool(s.fixed))
+    if s.lo is not None and isinstance(s.value, float):
+        d.floating_point_range = [FloatingPointRange(from_value=float(s.lo), to_value=float(s.hi))]
+    return d
+
+
 class ControllerNode(GraphNode):
+    time_sources = dict.fromkeys(("realtime", "lockstep"), "the controller keeps no clock: its steps come "
+                                 "from the measurement stamps, its watchdog runs on wall time")
+
     def __init__(self) -> None:
         super().__init__("controller", PARAMS, SECTIONS)
         scn = self.scenario()
@@ -91,6 +111,8 @@ class ControllerNode(GraphNode):
                                   fin_feedback=self.p["fin_feedback"])
         except ScenarioError as exc:
             raise ParameterError(f"parameter 'fin_feedback': {exc}") from None
+        self.live = for_loop(self.loop, scn)
+        self._declare_settings()
         self.pub_cmd = self.step_publisher(Vector3Stamped, COMMAND, on_incompatible=self.on_incompatible)
         self.pub_status = self.step_publisher(DiagnosticArray, STATUS, on_incompatible=self.on_incompatible)
         # Measurements only once a recorder (if asked for) takes every command and status.
@@ -108,6 +130,34 @@ class ControllerNode(GraphNode):
         needs = [reference_topic(ch) for ch in scn.channels] + [PART_TOPICS[p] for p in self.loop.parts]
         self.get_logger().info(f"{self.kind} on {scn.channel} at {scn.control_dt:g} s, preview "
                                f"{scn.preview_steps} steps, {self.p['mode']}; needs {', '.join(needs)}")
+
+    def _declare_settings(self) -> None:
+        """Each controller setting as a parameter (live ones writable); values given at start (a
+        params file, e.g. one ``ros2 param dump`` wrote) are checked and applied like a change."""
+        given = {}
+        for s in self.live.settings.values():
+            try:
+                value = self.declare_parameter(s.name, s.value, setting_descriptor(s)).value
+            except (InvalidParameterValueException, InvalidParameterTypeException) as exc:
+                raise ParameterError(f"parameter '{s.name}': {exc}") from None
+            if value != s.value:
+                given[s.name] = value
+        check_given(self, settings_known=False)
+        why, changed = self.live.change(given)
+        if why:
+            raise ParameterError(f"parameter '{next(iter(given))}': {why}")
+        if changed:
+            self.get_logger().info(f"settings from the parameters: {'; '.join(changed)}")
+
+    def on_set(self, params: list[Parameter]) -> SetParametersResult:
+        """A live setting changed (``ros2 param set``): checked, then in effect from the next step."""
+        why, changed = self.live.change({p.name: p.value for p in params if p.name in self.live.settings})
+        if why:
+            self.get_logger().warning(f"setting refused: {why}")
+            return SetParametersResult(successful=False, reason=why)
+        if changed:
+            self.get_logger().info(f"setting changed: {'; '.join(changed)} (from the next control step)")
+        return SetParametersResult(successful=True)
 
     def _subscribe_measurements(self) -> None:
         """Listen to the measurements once a reference sample is in: a plant starts when the

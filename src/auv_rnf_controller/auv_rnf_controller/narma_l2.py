@@ -372,6 +372,8 @@ class NarmaL2:
         u_n = (g_n * (t_n - f_n) + lam * up_n) / (g_n * g_n + lam)
         u_raw = u_n * self.u_scale
         lo, hi = max(u_min, u_prev - du_max), min(u_max, u_prev + du_max)
+        if lo > hi:  # the bounds moved past u_prev (a live u_nn_max cut): back toward them at du_max
+            lo = hi = u_prev - du_max if u_prev > u_max else u_prev + du_max
         u = min(max(u_raw, lo), hi) if math.isfinite(u_raw) else min(max(u_prev, lo), hi)
         f = self.t_mean + self.t_scale * f_n
         g = g_n * self.t_scale / self.u_scale

@@ -67,26 +67,51 @@ class Pid:
         """``max_rate`` [rad/s]: the fin's rate limit when the output drives a fin (None: it does not)."""
         if not dt > 0:
             raise ValueError(f"pid: dt must be > 0 s, got {dt}")
-        self.channel, self.gains, self.dt, self.u_max, self.sign = channel, gains, dt, u_max, plant_sign
+        self.channel, self.dt, self.u_max, self.sign = channel, dt, u_max, plant_sign
         self.max_step = max_rate * dt if max_rate is not None else math.inf
-        g = gains
+        self._set_gains(gains)
+        self.reset()
+
+    def _set_gains(self, g: PidGains) -> None:
+        """The gains, and the tracking time and derivative filter constant they imply."""
+        self.gains = g
         ti = g.kp / g.ki if g.ki > 0 else math.inf
         td = g.kd / g.kp if g.kp > 0 else 0.0
         if g.tracking_time is not None:
             self.tt = g.tracking_time
         elif ti == 0.0:
-            self.tt = dt  # Kp = 0: no Ti to scale by; saturated, I stays one step's integration past the reach
+            self.tt = self.dt  # Kp = 0: no Ti to scale by; saturated, I stays one step's integration past the reach
         elif math.isfinite(ti):
             self.tt = math.sqrt(ti * td) if td > 0 else ti / 2.0
         else:
             self.tt = math.inf
         self.tf = td / g.derivative_filter if td > 0 else 0.0
-        self.reset()
 
     def reset(self) -> None:
         self.i_term = 0.0
         self.d_term = 0.0
         self.y_prev: float | None = None
+        self.e_last = 0.0
+        self.rate_last = 0.0
+
+    def retune(self, gains: PidGains) -> None:
+        """New gains from the next step on, bumpless: the integrator takes up the jump the new
+        proportional, derivative and feedforward terms would make on the last step's error,
+        measured rate and reference rate, so the output goes on from where it was.
+
+        The derivative filter's state is rescaled to the new Kd (it is linear in Kd). Without an
+        integral term (Ki = 0 before or after) there is nothing to take the jump up: the output
+        steps by ΔKp·e (and the derivative's change); I, if any, is then held as it is.
+        """
+        old = self.gains
+        if gains.preview_steps != old.preview_steps:
+            raise ValueError("pid: preview_steps cannot change in flight (the reference window is fixed at start)")
+        d_new = self.d_term * gains.kd / old.kd if old.kd > 0 else 0.0
+        if old.ki > 0 and gains.ki > 0:
+            self.i_term += ((old.kp - gains.kp) * self.e_last + (self.d_term - d_new)
+                            + (old.kff_rate - gains.kff_rate) * self.rate_last)
+        self.d_term = d_new
+        self._set_gains(gains)
 
     def _reference(self, obs: Observation) -> tuple[float, float]:
         """Reference used in the error (possibly previewed) and its rate."""
@@ -94,6 +119,7 @@ class Pid:
         seq = (obs.ref,) + tuple(obs.ref_preview)
         r = seq[min(n, len(seq) - 1)]
         rate = (seq[1] - seq[0]) / self.dt if len(seq) > 1 else 0.0
+        self.rate_last = rate
         return r, rate
 
     def _derivative(self, y: float) -> float:
@@ -125,6 +151,7 @@ class Pid:
         y = obs.meas.output(self.channel)
         r, rate = self._reference(obs)
         e = channel_error(self.channel, r, y)
+        self.e_last = e
         d = self._derivative(y)
         v = g.kp * e + self.i_term + d + g.kff_rate * rate + bias
         v_sat = min(max(v, -self.u_max), self.u_max)

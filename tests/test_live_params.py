@@ -1,0 +1,141 @@
+"""Controller gains as live ROS parameters (issue 17), over DDS with real node processes: list,
+describe, set (accepted, refused with the reason), the status, and a params file in the layout
+``ros2 param dump`` writes loaded back at start."""
+
+from __future__ import annotations
+
+import json
+import time
+
+import pytest
+import yaml
+from graph_util import YAW_GAINS, Procs, node_args, ros_env, ros_node, scenario, spin_until
+
+pytestmark = [pytest.mark.ros]
+SINE = {"kind": "sine", "amplitude": 0.1, "period": 30.0}
+
+
+def _wait(ex, future, timeout: float = 10.0):
+    assert spin_until(ex, future.done, timeout), "no answer from the controller's parameter services"
+    return future.result()
+
+
+def _dump(tmp_path, doc: dict, name: str = "params-dump") -> str:
+    """A params file as ``ros2 param dump /auv/controller`` writes it: nested by the dots."""
+    nested: dict = {}
+    for key, value in doc.items():
+        *head, last = key.split(".")
+        d = nested
+        for h in head:
+            d = d.setdefault(h, {})
+        d[last] = value
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump({"/auv/controller": {"ros__parameters": nested}}))
+    return str(path)
+
+
+@pytest.mark.timeout(120)
+def test_gains_are_live_parameters_of_a_running_controller(tmp_path):
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+
+    from auv_graph.ros_io import STATE_QOS, parse_status
+
+    domain = 93
+    scn = scenario(tmp_path, "live", duration=25.0, reference=SINE)
+    out = tmp_path / "out"
+    with Procs(tmp_path, ros_env(domain)) as procs, ros_node(domain, "tuner") as (node, ex):
+        procs.node("reference", "reference", *node_args(scn, "realtime"))
+        procs.node("controller", "controller", *node_args(scn, "realtime"))
+        plant = procs.node("plant", "plant_sim", *node_args(scn, "realtime", output_dir=out))
+        status: list[dict] = []
+        node.create_subscription(DiagnosticArray, "controller/status", lambda m: status.append(parse_status(m)),
+                                 STATE_QOS)
+        client = AsyncParameterClient(node, "/auv/controller")
+        assert client.wait_for_services(timeout_sec=30.0)
+        assert spin_until(ex, lambda: any(s.get("state") == "running" for s in status), 60), procs.log("controller")
+
+        names = _wait(ex, client.list_parameters()).result.names
+        assert {"yaw.kp", "yaw.ki", "yaw.kd", "yaw.derivative_filter", "yaw.preview_steps", "yaw.kind"} <= set(names)
+        kp, fixed = _wait(ex, client.describe_parameters(["yaw.kp", "yaw.preview_steps"])).descriptors
+        assert not kp.read_only and kp.floating_point_range[0].from_value == 0.0 and "rad/rad" in kp.description
+        assert fixed.read_only and "read-only in flight" in fixed.description
+
+        def set_one(name: str, value) -> tuple[bool, str]:
+            res = _wait(ex, client.set_parameters([Parameter(name, value=value)])).results[0]
+            return res.successful, res.reason
+
+        start = YAW_GAINS["yaw"]["kp"]
+        assert set_one("yaw.kp", start + 1.0) == (True, "")
+        ok, why = set_one("yaw.kp", 900.0)
+        assert not ok and "unstable" in why
+        ok, why = set_one("yaw.kp", -1.0)
+        assert not ok  # rclpy's range check, from the descriptor
+        ok, why = set_one("yaw.preview_steps", 3)
+        assert not ok and "read-only" in why
+        ok, why = set_one("use_sim_time", True)
+        assert not ok and "fixed by the mode" in why
+        got = _wait(ex, client.get_parameters(["yaw.kp"])).values[0].double_value
+        assert got == start + 1.0
+
+        def changed() -> bool:
+            return any(s.get("setting_changes") == 1.0 and s.get("rejected_settings") == 1.0 for s in status)
+        assert spin_until(ex, changed, 10), status[-1]
+        assert plant.wait(timeout=60) == 0, procs.log("plant")
+    log = procs.log("controller")
+    assert f"setting changed: yaw.kp {start!r} -> {start + 1.0!r}" in log
+    assert "setting refused: the yaw loop would be unstable" in log
+    assert json.loads((out / "metrics.json").read_text())["stable"]
+
+
+def _value(v):
+    """A ParameterValue as a Python value (what ``ros2 param dump`` writes)."""
+    from rclpy.parameter import parameter_value_to_python
+
+    return parameter_value_to_python(v)
+
+
+@pytest.mark.timeout(120)
+def test_a_dump_of_a_running_controller_loads_back_and_a_bad_one_stops_the_node(tmp_path):
+    """Every parameter of a controller whose yaw.kp was set at runtime, written as ``ros2 param
+    dump`` writes them, starts a new controller with that gain."""
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+
+    domain = 94
+    scn = scenario(tmp_path, "loaded", duration=20.0, reference=SINE)
+    with Procs(tmp_path, ros_env(domain)) as procs, ros_node(domain, "loader") as (node, ex):
+        procs.node("first", "controller", *node_args(scn, "realtime"))
+        client = AsyncParameterClient(node, "/auv/controller")
+        assert client.wait_for_services(timeout_sec=30.0), procs.log("first")
+        res = _wait(ex, client.set_parameters([Parameter("yaw.kp", value=5.0)])).results[0]
+        assert res.successful, res.reason
+        names = sorted(_wait(ex, client.list_parameters()).result.names)
+        values = _wait(ex, client.get_parameters(names)).values
+        assert len(values) == len(names), (names, values)
+        dump = _dump(tmp_path, {n: _value(v) for n, v in zip(names, values, strict=True)})
+        procs.kill_all()
+        procs.procs.clear()
+        ctrl = procs.node("second", "controller", "--params-file", dump)
+        client = AsyncParameterClient(node, "/auv/controller")
+        assert spin_until(ex, lambda: "settings from the parameters" in procs.log("second") or ctrl.poll() is not None,
+                          30), procs.log("second")
+        assert ctrl.poll() is None, procs.log("second")
+        got = _wait(ex, client.get_parameters(["yaw.kp", "yaw.ki"])).values
+        assert [v.double_value for v in got] == [5.0, YAW_GAINS["yaw"]["ki"]]
+        assert "settings from the parameters: yaw.kp 3.0 -> 5.0" in procs.log("second")
+    cases = [({"yaw.kp": 900.0}, "cannot start: parameter 'yaw.kp': the yaw loop would be unstable"),
+             ({"yaw.kpp": 1.0}, "unknown parameter 'yaw.kpp' (did you mean 'yaw.kp'?"),
+             ({"yaw.preview_steps": 4}, "read-only in flight"),
+             ({"use_sim_time": True}, "parameter 'use_sim_time': in realtime the controller keeps no clock")]
+    for i, (doc, line) in enumerate(cases):
+        with Procs(tmp_path, ros_env(domain)) as procs:
+            proc = procs.node(f"bad{i}", "controller", *node_args(scn, "realtime"), "--params-file",
+                              _dump(tmp_path, doc, f"bad{i}"))
+            deadline = time.monotonic() + 30
+            while proc.poll() is None and time.monotonic() < deadline:
+                time.sleep(0.05)
+            assert proc.poll() == 2, procs.log(f"bad{i}")
+            log = procs.log(f"bad{i}")
+            assert line in log and "Traceback" not in log, log
