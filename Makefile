@@ -14,8 +14,12 @@ export AMENT_PREFIX_PATH := $(abspath $(VENV))
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 export PYTHONDONTWRITEBYTECODE := 1
 RUN_ARGS ?=
+# The report test renders report.html in Debian's Chromium (a system package, not a PyPI one).
+CHROMIUM ?= /usr/bin/chromium
+export AUV_CHROMIUM := $(CHROMIUM)
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: setup test lint run bench mutation clean
+.PHONY: setup test lint browser run bench mutation clean
 
 setup: $(STAMP)
 
@@ -31,6 +35,12 @@ $(STAMP): requirements.txt $(foreach p,$(PKGS),src/$(p)/setup.py) tools/ament_pr
 	$(PY) tools/ament_prefix.py --prefix $(VENV) $(foreach p,$(PKGS),src/$(p))
 	touch $(STAMP)
 
+# Chromium for tests/test_report_html.py, installed with apt when it is missing (as root, else sudo).
+browser:
+	@test -x $(CHROMIUM) || { echo "installing chromium with apt (the report test renders report.html in it)"; \
+	  $(SUDO) apt-get update -qq && $(SUDO) apt-get install -y -qq chromium; }
+	@test -x $(CHROMIUM) || { echo "no Chromium at $(CHROMIUM): apt-get install -y chromium"; exit 1; }
+
 lint: setup
 	$(VENV)/bin/ruff check src tests benchmarks tools
 
@@ -38,7 +48,7 @@ lint: setup
 # `ros`: real nodes as processes, each on its own ROS_DOMAIN_ID, with wall-clock deadlines):
 # the lockstep ones (marker `lockstep`: their numbers cannot depend on timing) two files at
 # a time (a module's recorded run is one fixture), the others one at a time, so no other test's load stretches their deadlines.
-test: setup lint $(COLCON_STAMP)
+test: setup lint browser $(COLCON_STAMP)
 	$(PY) -m pytest -q -n auto -m "not ros" tests
 	$(PY) -m pytest -q -n 2 --dist loadfile -m "ros and lockstep" tests
 	$(PY) -m pytest -q -m "ros and not lockstep" tests

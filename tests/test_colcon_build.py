@@ -14,7 +14,8 @@ ROOT = Path(__file__).resolve().parents[1]
 COLCON = Path(sys.executable).parent.parent / "colcon" / "bin" / "colcon"
 EXPECTED = ["auv_plant_sim/lib/auv_plant_sim/plant_sim", "auv_reference/lib/auv_reference/reference",
             "auv_rnf_controller/lib/auv_rnf_controller/controller", "auv_bag/lib/auv_bag/recorder",
-            "auv_bag/lib/auv_bag/player", "auv_bringup/lib/auv_bringup/auv",
+            "auv_bag/lib/auv_bag/player", "auv_bag/lib/auv_bag/viewer",
+            "auv_bag/share/auv_bag/config/auv.foxglove-layout.json", "auv_bringup/lib/auv_bringup/auv",
             "auv_bringup/share/auv_bringup/launch/sim.launch.py",
             "auv_bringup/share/auv_bringup/scenarios/yaw-random-rnf.yaml",
             "auv_vehicles/share/auv_vehicles/vehicles/remus100/params.yaml",

@@ -38,5 +38,7 @@ def test_a_figure_per_channel_and_reference_and_pages_that_name_them(tmp_path):
     assert [r["controller"] for r in rows] == ["pid-tuned", "none", "pid-tuned"]
     assert [r["rmse"] for r in rows] == [r["metrics"]["rmse"] for r in runs]
     html, md = paths["html"].read_text(), paths["markdown"].read_text()
-    assert "<figcaption>yaw-sine</figcaption>" in html and html.count("data:image/png;base64,") == 2
+    assert "<figcaption>yaw-sine</figcaption>" in html
+    assert html.count("data:image/png;base64,") == 3  # the two figures and the comparison
+    assert_drawn(tmp_path / "comparison.png", min_side=250)
     assert "depth-sine.png" in md and "diverged" in html

@@ -3,7 +3,7 @@
 <package format="3">
   <name>auv_bag</name>
   <version>0.1.0</version>
-  <description>rosbag2-layout MCAP bags: writer, reader, reindex, info, and the recorder and player nodes (any ROS 2 topics)</description>
+  <description>rosbag2-layout MCAP bags: writer, reader, reindex, info, and the recorder and player nodes (any ROS 2 topics); the viewer node, which serves topics live to Foxglove, and its layout</description>
   <maintainer email="maintainers@auv-rnf.org">AUV RNF maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -15,8 +15,8 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <!-- no apt rosdep key for mcap, mcap_ros2 (mcap-ros2-support), zstandard, lz4:
-       pip install mcap mcap-ros2-support zstandard lz4 "osqp>=1.0" (README, "On a ROS 2 Jazzy install (colcon)") -->
+  <!-- no apt rosdep key for mcap, mcap_ros2 (mcap-ros2-support), zstandard, lz4, foxglove (foxglove-sdk, the viewer's server):
+       pip install mcap mcap-ros2-support zstandard lz4 "osqp>=1.0" foxglove-sdk (README, "On a ROS 2 Jazzy install (colcon)") -->
   <!-- rosdistro's mcap-ros2-support key is a pip one, which rosdep install cannot run on Ubuntu 24.04
        (its Python is externally managed): not declared, the pip line above installs it -->
 

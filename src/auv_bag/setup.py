@@ -11,6 +11,7 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
+        ("share/" + package_name + "/config", ["config/auv.foxglove-layout.json"]),
     ],
     package_data={package_name: []},
     include_package_data=True,
@@ -23,6 +24,7 @@ setup(
         "console_scripts": [
             'recorder=auv_bag.recorder_node:main',
             'player=auv_bag.player_node:main',
+            'viewer=auv_bag.viewer_node:main',
         ],
     },
 )

@@ -104,7 +104,14 @@ def default_bag_name() -> str:
 
 
 class Recorder:
-    """Discovers the selected topics, subscribes raw, and writes what arrives."""
+    """Discovers the selected topics, subscribes raw, and writes what arrives.
+
+    ``writer`` is a :class:`BagWriter`, or anything with its ``add_topic``, ``write`` and
+    ``flush`` (the viewer's Foxglove channels).
+    """
+
+    ACTION = "recording"
+    """What the log says the node does with a topic it subscribes."""
 
     def __init__(self, node: Node, writer: BagWriter, selection: TopicSelection, *,
                  qos_depth: int = 10000, polling_interval: float = 0.1,
@@ -144,7 +151,7 @@ class Recorder:
         type_name = types[0]
         if len(types) > 1:
             self.node.get_logger().warning(f"{name} has several types {list(types)}; "
-                                           f"recording {type_name}")
+                                           f"{self.ACTION} {type_name}")
         try:
             msg_type = message_class(type_name)
         except (ImportError, AttributeError) as err:
@@ -166,7 +173,7 @@ class Recorder:
         holder.append(subscription)
         self._subscriptions[name] = (subscription, channel_id)
         self.gaps[name] = self._gaps_by_channel[channel_id] = losses.SequenceGaps(checked=len(infos) == 1)
-        self.node.get_logger().info(f"recording {name} [{type_name}]")
+        self.node.get_logger().info(f"{self.ACTION} {name} [{type_name}]")
 
     def _callback(self, channel_id: int, holder: list[Any]) -> Callable[[bytes, dict], None]:
         write = self._write

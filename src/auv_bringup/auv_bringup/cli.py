@@ -355,11 +355,64 @@ def _run_paper(args: argparse.Namespace) -> int:
 
 
 def _report(args: argparse.Namespace) -> int:
-    from auv_experiments.report import report
+    from auv_experiments.report import regenerate_docs, report
 
+    if args.docs:
+        if args.runs or args.out:
+            print("auv report: --docs RUN takes no BAG_OR_RUN_DIR and no --out", file=sys.stderr)
+            return 2
+        try:
+            done = regenerate_docs(Path(args.docs), Path(args.root))
+        except (OSError, ValueError) as exc:
+            print(f"auv report --docs: {exc}", file=sys.stderr)
+            return 2
+        print("\n".join(done))
+        return 0
+    if not args.runs or not args.out:
+        print("auv report: give BAG_OR_RUN_DIR... and --out (or --docs RUN)", file=sys.stderr)
+        return 2
     files = report([Path(p) for p in args.runs], Path(args.out), ns=args.namespace)
     print(f"report: {files['markdown']}, {files['html']}, {files['metrics']}")
     return 0
+
+
+def _view(args: argparse.Namespace) -> int:
+    """Serve the graph's topics to Foxglove, or (``--write-layout``) write the layout that plots them."""
+    from auv_bag.view import absolute_namespace
+
+    if args.write_layout:
+        from auv_bag.foxglove_layout import write_layout
+        from auv_graph.startup import namespace_error
+        from auv_vehicles.params import load_params
+
+        namespace = absolute_namespace(args.namespace)
+        try:
+            if error := namespace_error(namespace):
+                raise ValueError(error)
+            limit = math.degrees(load_params(args.vehicle).fins.max_angle)
+            path = write_layout(Path(args.write_layout), limit, namespace)
+        except (ValueError, OSError) as err:
+            print(f"auv view: {err}", file=sys.stderr)
+            return 2
+        print(f"layout: {path} (namespace {namespace}, fins ±{limit:g}°); in Foxglove: Layouts, Import from file")
+        return 0
+    from auv_bag.viewer_node import serve
+
+    return serve(args, ["--ros-args", *args.ros_args] if args.ros_args is not None else [])
+
+
+def _view_parser(sub) -> None:
+    from auv_bag.view import add_view_arguments
+
+    v = sub.add_parser("view", help="serve the graph's topics live to Foxglove (WebSocket, ws://127.0.0.1:8765)")
+    add_view_arguments(v)
+    v.add_argument("--write-layout", metavar="FILE", help="write the Foxglove layout for this namespace and "
+                   "--vehicle's fin limits to FILE instead of serving")
+    v.add_argument("--vehicle", default="paper", help="with --write-layout: a shipped vehicle or a vehicle folder "
+                   "(default paper), for the fins' limit lines")
+    v.add_argument("--ros-args", dest="ros_args", nargs=argparse.REMAINDER, default=None,
+                   help="ROS arguments for the node")
+    v.set_defaults(func=_view)
 
 
 def _study_parser(sub, name: str, stem: str, func, help_text: str) -> argparse.ArgumentParser:
@@ -461,10 +514,14 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--jobs", type=int, default=2, help="graphs run at a time (default 2)")
     r.set_defaults(func=_run_paper)
     rp = sub.add_parser("report", help="figures, metrics table and HTML from recorded runs")
-    rp.add_argument("runs", nargs="+", metavar="BAG_OR_RUN_DIR",
+    rp.add_argument("runs", nargs="*", metavar="BAG_OR_RUN_DIR",
                     help="run directories (scenario.yaml + bag/, as `auv launch --out RUN --record RUN/bag` "
                     "writes), or their bags")
-    rp.add_argument("--out", required=True, help="output directory")
+    rp.add_argument("--out", help="output directory")
+    rp.add_argument("--docs", metavar="RUN", help="instead: regenerate docs/results.md's generated tables and the "
+                    "README's figure from RUN (runs/latest of `auv run-paper`, or a `auv simulate --suite paper` "
+                    "folder)")
+    rp.add_argument("--root", default=".", help="with --docs: the checkout holding docs/ (default .)")
     rp.add_argument("--namespace", default="/auv", help="namespace of the recorded topics (default /auv)")
     rp.set_defaults(func=_report)
     from auv_bag.cli import add_bag_commands
@@ -472,6 +529,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_launch_commands(sub)
     add_bag_commands(sub)
+    _view_parser(sub)
     return p
 
 

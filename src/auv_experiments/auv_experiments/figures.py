@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from auv_experiments.suite import display_unit  # noqa: E402
+from auv_experiments.report import display_unit  # noqa: E402
 from auv_graph.metrics import tracking_error  # noqa: E402
 
 LABELS = {"rudder": "rudder angle δr", "yaw": "yaw ψ", "pitch": "pitch θ", "depth": "depth z"}
@@ -172,5 +172,62 @@ def mission_figure(series: dict, path: Path, title: str = "") -> Path:
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _ratio_text(v: float) -> str:
+    return f"{v:.2f}" if v < 10 else (f"{v:.0f}" if v < 1000 else f"{v:.0e}")
+
+
+MARKS = {"diverged": ("black", "white", None), "incomplete": ("lightgrey", "black", "//"), "empty": ("white", "black", None)}
+"""Cell status → (face colour, text colour, hatch) of a square with no ratio in the comparison."""
+
+
+def comparison_figure(entries: list[dict], path: Path, label=str) -> Path:
+    """The report's comparison: per source, a heatmap of each controller's mean RMSE over the best one
+    in its channel × reference column (log colour scale, the number written in), diverged and
+    incomplete squares marked (:func:`auv_experiments.report.comparison` makes the entries)."""
+    from matplotlib.colors import LogNorm
+    from matplotlib.patches import Rectangle
+
+    from auv_experiments.report import kind_key
+
+    sources = list(dict.fromkeys(e["source"] for e in entries))
+    finite = [e["ratio"] for e in entries if math.isfinite(e["ratio"])]
+    norm = LogNorm(1.0, min(max(max(finite, default=10.0), 10.0), 1e3))
+    cmap = plt.get_cmap("YlOrRd")
+    per = [[e for e in entries if e["source"] == s] for s in sources]
+    ncols = [len({(e["channel"], e["reference"]) for e in es}) for es in per]
+    nkinds = max(len({e["controller"] for e in es}) for es in per)
+    fig, axes = plt.subplots(1, len(sources), figsize=(1.15 * sum(ncols) + 2.5 * len(sources) + 1.5,
+                                                       0.5 * nkinds + 2.2),
+                             squeeze=False, layout="constrained", width_ratios=ncols)
+    for ax, src, es in zip(axes[0], sources, per, strict=True):
+        cols = list(dict.fromkeys((e["channel"], e["reference"]) for e in es))
+        kinds = sorted({e["controller"] for e in es}, key=kind_key)
+        grid = np.full((len(kinds), len(cols)), np.nan)
+        for e in es:
+            grid[kinds.index(e["controller"]), cols.index((e["channel"], e["reference"]))] = e["ratio"]
+        image = ax.imshow(np.ma.masked_invalid(grid), cmap=cmap, norm=norm, aspect="auto")
+        for e in es:
+            i, j = kinds.index(e["controller"]), cols.index((e["channel"], e["reference"]))
+            v = e["ratio"]
+            if math.isfinite(v):
+                dark = norm(min(v, norm.vmax)) > 0.6
+                ax.text(j, i, _ratio_text(v), ha="center", va="center", fontsize=8,
+                        color="white" if dark else "black")
+                continue
+            face, ink, hatch = MARKS.get(e["status"], MARKS["empty"])
+            ax.add_patch(Rectangle((j - 0.5, i - 0.5), 1, 1, facecolor=face, hatch=hatch, edgecolor="grey", lw=0.3))
+            ax.text(j, i, "n/a" if e["status"] in ("ok", "empty") else e["status"], ha="center", va="center",
+                    fontsize=7, color=ink, bbox=dict(facecolor=face, edgecolor="none", pad=1) if hatch else None)
+        ax.set_xticks(range(len(cols)), [f"{ch}\n{ref}" for ch, ref in cols], fontsize=8)
+        ax.set_yticks(range(len(kinds)), kinds, fontsize=8)
+        ax.set_title(label(src), fontsize=10)
+    fig.colorbar(image, ax=axes[0].tolist(), label="mean RMSE / best in the column (log)")
+    fig.suptitle("Every controller against the best one per channel and reference", fontsize=11)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
     plt.close(fig)
     return path

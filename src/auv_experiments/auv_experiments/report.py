@@ -1,11 +1,19 @@
-"""``auv report``: figures, a metrics table and a self-contained HTML page from recorded runs.
+"""``auv report``: a test report of recorded runs, read top-down, as markdown and one self-contained HTML page.
 
 A run directory is what ``auv launch SCN --out RUN --record RUN/bag`` writes: the series
 and metrics are rebuilt from the bag (:mod:`auv_experiments.bag_series`), never taken from
-the plant's own files, so the report shows what went over the wire. One figure per
-channel × reference, a panel per controller (uncontrolled, the PIDs, the RNF, then the
-others), the lowest seed of each. Rows from elsewhere (the offline suite) can join the
-table and metrics.json, marked by their ``source``.
+the plant's own files, so the report shows what went over the wire. Rows from elsewhere
+(the offline suite) join the tables and metrics.json, marked by their ``source``.
+
+The page reads as an engineer reads a test report: what was asked and what was found (the
+paper's claims beside what these rows measured), one picture of every controller's RMSE
+against the best one per cell (:func:`comparison`), the figures (one per channel ×
+reference, a panel per controller, the lowest seed of each; one per vehicle-mode mission),
+then the raw data: a table per source, sortable in the browser by an inline script. Every
+number comes from the rows; a cell with an incomplete record says so, never "diverged".
+:func:`table_cells` is the one formatter of every summary table (the report's, the suite's
+text and markdown tables, docs/results.md's); :func:`regenerate_docs` rewrites the
+generated tables of docs/results.md and the README's figure from a run.
 """
 
 from __future__ import annotations
@@ -14,8 +22,11 @@ import base64
 import html
 import json
 import math
+import re
+import shutil
 from collections import defaultdict
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +37,8 @@ from auv_graph.contract import absolute_reference
 
 PANEL_ORDER = ("none", "pid-table3", "pid-tuned", "rnf")
 """Panels first in this order (the paper's comparison), then any other controller by name."""
+KIND_ORDER = ("none", "pid-table3", "pid-tuned", "pid-tuned-ff", "lqi", "rnf", "oracle")
+"""Rows of the comparison picture and the summary: the paper's, the other designed ones, the oracle."""
 CHANNEL_ORDER = ("rudder", "yaw", "pitch", "depth")
 ROW_KEYS = ("source", "name", "channel", "reference", "controller", "seed")
 
@@ -88,8 +101,12 @@ def metrics_row(run: dict) -> dict:
     return {**{k: run[k] for k in ROW_KEYS if k in run}, **run["metrics"]}
 
 
-def panel_key(kind: str) -> tuple[int, str]:
-    return (PANEL_ORDER.index(kind), "") if kind in PANEL_ORDER else (len(PANEL_ORDER), kind)
+def panel_key(kind: str, order: Sequence[str] = PANEL_ORDER) -> tuple[int, str]:
+    return (order.index(kind), "") if kind in order else (len(order), kind)
+
+
+def kind_key(kind: str) -> tuple[int, str]:
+    return panel_key(kind, KIND_ORDER)
 
 
 def figure_groups(runs: Iterable[dict]) -> dict[tuple[str, str], list[dict]]:
@@ -160,6 +177,7 @@ def _stats(rs: Sequence[dict]) -> dict:
 
     rmse = [_num(r.get("rmse")) for r in rs]
     return {"stable": sum(bool(r.get("stable")) for r in rs), "tracking": sum(bool(r.get("tracking")) for r in rs),
+            "diverged": sum(math.isinf(v) for v in rmse),
             "rmse_mean": mean("rmse"), "rmse_worst": max(rmse, default=math.nan),
             "rmse_measured_mean": mean("rmse_measured"),
             "scored_output": "/".join(sorted({str(r.get("scored_output", "true")) for r in rs})),
@@ -171,21 +189,69 @@ def _num(v: object) -> float:
     return math.nan if v is None else float(v)
 
 
+def display_unit(channel: str) -> tuple[float, str]:
+    """(scale from SI, unit name) a channel's values are shown in: metres for depth, degrees else."""
+    return (1.0, "m") if channel == "depth" else (180.0 / math.pi, "deg")
+
+
+def table_unit(channel: str) -> tuple[float, str]:
+    """:func:`display_unit` as the tables write it (° for degrees)."""
+    scale, unit = display_unit(channel)
+    return scale, "°" if unit == "deg" else unit
+
+
 TABLE_HEAD = ("source", "channel", "reference", "controller", "record", "stable", "tracking", "scored",
-              "RMSE mean", "RMSE worst", "RMSE measured", "unit", "fin rate [deg/s]", "saturation [%]")
+              "RMSE mean", "RMSE worst", "RMSE measured", "unit", "fin rate °/s", "sat %")
+SUITE_HEAD = ("channel", "reference", "controller", "stable", "tracking", "RMSE mean", "RMSE worst",
+              "RMSE measured", "unit", "fin rate °/s", "sat %")
+"""The suite's columns (docs/results.md); *record* joins them where a run's record is incomplete."""
+TEXT_COLUMNS = {"source", "channel", "reference", "controller", "record", "scored", "unit"}
 
 
-def table_cells(cells: Iterable[dict]) -> list[list[str]]:
-    """The table's text: RMSE in deg (angles) or m (depth), fin rate in deg/s, saturation in %."""
+def table_cells(cells: Iterable[dict], head: Sequence[str] = TABLE_HEAD) -> list[list[str]]:
+    """The one formatter of every summary table (report, suite, docs): the columns of ``head``,
+    RMSE in ° (angles) or m (depth), fin rate in °/s, saturation in %."""
     out = []
     for c in cells:
-        scale, unit = (1.0, "m") if c["channel"] == "depth" else (180.0 / math.pi, "deg")
-        out.append([c["source"], c["channel"], c["reference"], c["controller"], c["record"],
-                    f"{c['stable']}/{c['runs']}", f"{c['tracking']}/{c['runs']}", c["scored_output"] or "n/a",
-                    _fmt(c["rmse_mean"] * scale), _fmt(c["rmse_worst"] * scale),
-                    _fmt(c["rmse_measured_mean"] * scale), unit, _fmt(math.degrees(c["fin_rate_rms"]), 2),
-                    _fmt(100 * c["saturation"], 1)])
+        scale, unit = table_unit(c["channel"])
+        text = {"source": c["source"], "channel": c["channel"], "reference": c["reference"],
+                "controller": c["controller"], "record": c["record"], "stable": f"{c['stable']}/{c['runs']}",
+                "tracking": f"{c['tracking']}/{c['runs']}", "scored": c["scored_output"] or "n/a",
+                "RMSE mean": _fmt(c["rmse_mean"] * scale), "RMSE worst": _fmt(c["rmse_worst"] * scale),
+                "RMSE measured": _fmt(c["rmse_measured_mean"] * scale), "unit": unit,
+                "fin rate °/s": _fmt(math.degrees(c["fin_rate_rms"]), 1), "sat %": _fmt(100 * c["saturation"], 1)}
+        out.append([text[h] for h in head])
     return out
+
+
+def suite_head(cells: Sequence[dict]) -> tuple[str, ...]:
+    """:data:`SUITE_HEAD`, with *record* after the controller when some cell's record is incomplete."""
+    if all(c["record"] == "complete" for c in cells):
+        return SUITE_HEAD
+    return SUITE_HEAD[:3] + ("record",) + SUITE_HEAD[3:]
+
+
+def md_table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in rows])
+
+
+def text_table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    """Fixed-width columns for a terminal: names left-aligned, numbers right-aligned."""
+    widths = [max(len(x) for x in col) for col in zip(head, *rows, strict=True)]
+
+    def line(cells: Sequence[str]) -> str:
+        return "  ".join(c.ljust(w) if h in TEXT_COLUMNS else c.rjust(w)
+                         for c, w, h in zip(cells, widths, head, strict=True)).rstrip()
+
+    return "\n".join([line(head)] + [line(r) for r in rows])
+
+
+def md_rows(table: str) -> tuple[list[str], list[list[str]]]:
+    """(head, rows) of a markdown table as :func:`md_table` and :mod:`auv_experiments.study` write them."""
+    lines = [[c.strip() for c in line.strip().strip("|").split("|")] for line in table.splitlines()
+             if line.startswith("|")]
+    return lines[0], lines[2:]
 
 
 def _fmt(v: float, digits: int = 3) -> str:
@@ -203,45 +269,474 @@ LEGEND = ("RMSE after the settling time, of the output named under *scored*: *tr
           "(a recorder that lost messages, a corrupt chunk): such a run is no result, neither stable nor "
           "diverged, and stays out of the numbers (n/N count the complete runs only).")
 
+# ---- the summary: what was asked, what was found ----------------------------------------------------
 
-def markdown(title: str, rows: list[list[str]], figures: Sequence[Path]) -> str:
-    lines = [f"# {title}", "", LEGEND, "",
-             "| " + " | ".join(TABLE_HEAD) + " |", "|" + "---|" * len(TABLE_HEAD)]
-    lines += ["| " + " | ".join(r) + " |" for r in rows]
-    lines += ["", "## Figures", ""] + [f"![{p.stem}](figures/{p.name})" for p in figures]
+SOURCE_LABELS = {"graph": "graph runs (from the bags)", "offline": "offline suite"}
+ASKED = ("The paper (Figures 6–12) compares, per channel (rudder, yaw, pitch, depth) and reference (sine, "
+         "random), the uncontrolled vehicle, a Ziegler–Nichols PID (Table 3) and its RNF under random currents "
+         "and moments. This run asks the same of each controller it ran, beside baselines tuned on seeds "
+         "disjoint from the evaluation seeds and the MPC oracle (the best achievable). Every number below is "
+         "computed from this run's rows (metrics.json); a cell with an incomplete record says so.")
+CLAIMS = (("none", "uncontrolled: the vehicle is unstable"),
+          ("pid-table3", "the Ziegler–Nichols PID (Table 3) is stable but \"does not follow\" the references"),
+          ("rnf", "the RNF follows the references \"exactly\" and beats the PID on every channel"),
+          ("robust", "\"superior performance in adapting to large random disturbances such as underwater flow\""))
+COMPARISON_LEGEND = ("Each column is one channel and reference of one source; each square is a controller's "
+                     "mean RMSE over the best mean RMSE in its column (1 is the best; log colour scale). "
+                     "*diverged*: a run of that controller left the linear model's range; *incomplete*: a run's "
+                     "record is incomplete, so the cell has no result.")
+NO_FIGURES = "No figures: the figures are drawn from recorded runs (their series), and this report has none."
+RUDDER_NOTE = " On the rudder the oracle's error is at the level of rounding, so the ratios there are huge; read the tables."
+
+
+def source_label(source: str) -> str:
+    return SOURCE_LABELS.get(source, source or "runs")
+
+
+def by_source(cells: Iterable[dict]) -> dict[str, dict[tuple[str, str], dict[str, dict]]]:
+    """source → (channel, reference) → controller → cell, in the tables' order."""
+    out: dict[str, dict[tuple[str, str], dict[str, dict]]] = {}
+    for c in cells:
+        out.setdefault(c["source"], {}).setdefault((c["channel"], c["reference"]), {})[c["controller"]] = c
+    return out
+
+
+def cell_status(cell: dict) -> str:
+    """``ok``, ``diverged`` (a run left the model's range), ``incomplete`` (a run's record is), ``empty``."""
+    if cell["record"] != "complete":
+        return "incomplete"
+    if not cell["runs"] or math.isnan(cell["rmse_mean"]):
+        return "empty"
+    return "diverged" if math.isinf(cell["rmse_mean"]) else "ok"
+
+
+def comparison(cells: Iterable[dict]) -> list[dict]:
+    """Every cell's mean RMSE over the best (lowest) complete, finite one of its source, channel and
+    reference; ``status`` says why a cell has no ratio (``ratio`` NaN then)."""
+    out = []
+    for src, groups in by_source(cells).items():
+        for (ch, ref), kinds in groups.items():
+            best = min((c["rmse_mean"] for c in kinds.values() if cell_status(c) == "ok"), default=math.nan)
+            for kind, c in kinds.items():
+                status = cell_status(c)
+                ratio = math.nan
+                if status == "ok":
+                    ratio = c["rmse_mean"] / best if best > 0 else (1.0 if c["rmse_mean"] == 0 else math.nan)
+                out.append({"source": src, "channel": ch, "reference": ref, "controller": kind, "status": status,
+                            "ratio": ratio, "note": c["record"] if status == "incomplete" else status})
+    return out
+
+
+def _span(values: Sequence[float], fmt: str = ".3g") -> str:
+    lo, hi = min(values), max(values)
+    return f"{lo:{fmt}}" if f"{lo:{fmt}}" == f"{hi:{fmt}}" else f"{lo:{fmt}}–{hi:{fmt}}"
+
+
+def _channels(groups: dict) -> list[str]:
+    return sorted({ch for ch, _ in groups}, key=_channel_rank)
+
+
+def _kind_cells(groups: dict, channel: str, kind: str) -> list[dict]:
+    return [kinds[kind] for (ch, _), kinds in groups.items() if ch == channel and kind in kinds]
+
+
+def _kind_on_channel(cs: Sequence[dict]) -> str:
+    """Stable, tracking, diverged n/N, the RMSE range over the references, and what is incomplete."""
+    scale, unit = table_unit(cs[0]["channel"])
+    n = sum(c["runs"] for c in cs)
+    parts = [f"stable {sum(c['stable'] for c in cs)}/{n}", f"tracking {sum(c['tracking'] for c in cs)}/{n}"]
+    diverged = sum(c["diverged"] for c in cs)
+    if diverged:
+        parts.append(f"diverged {diverged}/{n}")
+    finite = [c["rmse_mean"] * scale for c in cs if cell_status(c) == "ok"]
+    if finite:
+        parts.append(f"mean RMSE {_span(finite)} {unit}")
+    parts += [f"{c['reference']}: {c['record']}" for c in cs if c["record"] != "complete"]
+    return f"{cs[0]['channel']}: " + ", ".join(parts)
+
+
+def _verdict(states: dict[str, str], what: str = "") -> str:
+    """From channel → state: ``holds on yaw, depth; not on rudder; incomplete record on pitch``, or with
+    ``what``: ``beats the Table 3 PID: on yaw, depth; not on rudder``."""
+    first = f"{what}: on" if what else "holds on"
+    out = [f"{label} {', '.join(ch for ch, s in states.items() if s == state)}"
+           for state, label in (("holds", first), ("not", "not on"), ("incomplete", "incomplete record on"))
+           if state in states.values()]
+    if what and out and not out[0].startswith(what):
+        out[0] = f"{what}: {out[0]}"
+    return "; ".join(out)
+
+
+def _claim_kind(groups: dict, kind: str, holds: Callable[[int, int, int], bool]) -> tuple[str, str]:
+    """(verdict, details) of a claim about one controller: per channel, ``holds(stable, tracking, n)``."""
+    states, details = {}, []
+    for ch in _channels(groups):
+        cs = _kind_cells(groups, ch, kind)
+        if not cs:
+            continue
+        details.append(_kind_on_channel(cs))
+        n = sum(c["runs"] for c in cs)
+        if any(c["record"] != "complete" for c in cs):
+            states[ch] = "incomplete"
+        else:
+            states[ch] = "holds" if n and holds(sum(c["stable"] for c in cs), sum(c["tracking"] for c in cs), n) \
+                else "not"
+    if not states:
+        return f"not run (no {kind} runs)", ""
+    return _verdict(states), "; ".join(details)
+
+
+def rnf_ratio(rnf: dict, base: dict) -> float | str:
+    """The RNF's mean RMSE over a baseline's in one cell; a word where either has no finite result."""
+    for c, who in ((rnf, "RNF "), (base, "")):
+        if c["record"] != "complete":
+            return f"{who}{c['record']}"
+    a, b = rnf["rmse_mean"], base["rmse_mean"]
+    if math.isinf(a):
+        return "both diverged" if math.isinf(b) else "RNF diverged"
+    if math.isinf(b):
+        return "baseline diverged"
+    return a / b if b > 0 else "n/a"
+
+
+def _rnf_against(groups: dict, channel: str, base: str) -> tuple[str, str] | None:
+    """(details, state) of the RNF against one baseline on a channel over its references."""
+    pairs = [kinds for (ch, _), kinds in groups.items() if ch == channel and "rnf" in kinds and base in kinds]
+    if not pairs:
+        return None
+    ratios = [rnf_ratio(k["rnf"], k[base]) for k in pairs]
+    numbers = [r for r in ratios if isinstance(r, float)]
+    words = sorted({r for r in ratios if isinstance(r, str)})
+    text = ", ".join(([_span(numbers)] if numbers else []) + words)
+    if any("incomplete record" in w for w in words):
+        state = "incomplete"
+    else:
+        state = "holds" if all(isinstance(r, float) and r < 1 or r == "baseline diverged" for r in ratios) else "not"
+    return f"rnf/{base} {text}", state
+
+
+def _claim_rnf(groups: dict) -> tuple[str, str]:
+    """The RNF against the paper's PID and every other controller, per channel."""
+    kinds = sorted({k for g in groups.values() for k in g} - {"rnf", "none"}, key=kind_key)
+    paper_pid, every, details = {}, {}, []
+    for ch in _channels(groups):
+        cs = _kind_cells(groups, ch, "rnf")
+        if not cs:
+            continue
+        n = sum(c["runs"] for c in cs)
+        parts = [f"tracking {sum(c['tracking'] for c in cs)}/{n}"]
+        states = []
+        for base in kinds:
+            got = _rnf_against(groups, ch, base)
+            if got:
+                parts.append(got[0])
+                states.append(got[1])
+                if base == "pid-table3":
+                    paper_pid[ch] = got[1]
+        if states:
+            every[ch] = "incomplete" if "incomplete" in states else ("holds" if set(states) == {"holds"} else "not")
+        details.append(f"{ch}: RNF " + ", ".join(parts))
+    if not details:
+        return "not run (no rnf runs)", ""
+    verdict = [v for v in (_verdict(paper_pid, "beats the Table 3 PID"),
+                           _verdict(every, "beats every other controller of this run")) if v]
+    return "; ".join(verdict) or "no baseline to compare with", "; ".join(details)
+
+
+def _claim_robust(groups: dict, rows: Sequence[dict], source: str) -> tuple[str, str]:
+    """Stable runs per controller over every cell of the source (its plants and disturbances)."""
+    per: dict[str, list[dict]] = defaultdict(list)
+    for kinds in groups.values():
+        for kind, c in kinds.items():
+            per[kind].append(c)
+    counts = {k: (sum(c["stable"] for c in cs), sum(c["runs"] for c in cs),
+                  sum(c["record"] != "complete" for c in cs)) for k, cs in per.items()}
+    order = sorted(counts, key=kind_key)
+    details = ", ".join(f"{k} {s}/{n}" + (f" (incomplete record in {i} of {len(per[k])} cells)" if i else "")
+                        for k, (s, n, i) in ((k, counts[k]) for k in order))
+    plants = sorted({str(r.get("perturbation", "nominal")) for r in rows if r.get("source", "") == source})
+    details = f"stable runs: {details}; plants: {', '.join(plants)}"
+    if plants == ["nominal"]:
+        details += " (plant error is the adaptivity study's: auv simulate --suite adaptivity)"
+    if "rnf" not in counts:
+        return "not run (no rnf runs)", details
+    s, n, incomplete = counts["rnf"]
+    if incomplete:
+        return "incomplete record on some RNF cells", details
+    better = [k for k in order if k != "rnf" and counts[k][1] and counts[k][0] / counts[k][1] > s / max(n, 1)]
+    head = "the RNF is stable on every run" if s == n else f"the RNF is not stable on {n - s} of {n} runs"
+    return head + (f"; more often stable: {', '.join(better)}" if better else "; no controller is stable more often"), \
+        details
+
+
+def _never_stable(stable: int, tracking: int, n: int) -> bool:
+    return stable == 0
+
+
+def _stable_not_tracking(stable: int, tracking: int, n: int) -> bool:
+    return stable == n and tracking == 0
+
+
+def claims(cells: Sequence[dict], rows: Sequence[dict]) -> list[dict]:
+    """One entry per paper claim: its text and, per source, (verdict, details) from this run's cells."""
+    sources = by_source(cells)
+    out = []
+    for key, text in CLAIMS:
+        found = {}
+        for src, groups in sources.items():
+            if key == "rnf":
+                found[src] = _claim_rnf(groups)
+            elif key == "robust":
+                found[src] = _claim_robust(groups, rows, src)
+            else:
+                found[src] = _claim_kind(groups, key, _never_stable if key == "none" else _stable_not_tracking)
+        out.append({"claim": text, "found": found})
+    return out
+
+
+def _names(rows: Sequence[dict], key: str, order: Callable = str) -> str:
+    """The distinct values of ``key`` in ``rows``, sorted by ``order``, as a comma list."""
+    return ", ".join(str(v) for v in sorted({r[key] for r in rows if key in r}, key=order))
+
+
+def what_was_run(rows: Sequence[dict]) -> list[str]:
+    """One line per source: how many runs of which channels, references, controllers, seeds, lengths."""
+    per: dict[str, list[dict]] = defaultdict(list)
+    for r in rows:
+        per[r.get("source", "")].append(r)
+    out = []
+    for src in sorted(per):
+        rs = per[src]
+        names = partial(_names, rs)
+        incomplete = sum(not complete(r) for r in rs)
+        longest = max((_num(r.get("duration")) for r in rs if complete(r)), default=math.nan)
+        runs = f"{len(rs)} run{'' if len(rs) == 1 else 's'}"
+        out.append(f"{source_label(src)}: {runs}; channels {names('channel', _channel_rank)}; references "
+                   f"{names('reference')}; controllers {names('controller', kind_key)}; seeds {names('seed', int)}"
+                   + (f"; up to {longest:g} s each" if math.isfinite(longest) else "")
+                   + (f"; {incomplete} with an incomplete record" if incomplete else ""))
+    return out
+
+
+# ---- the pages --------------------------------------------------------------------------------------
+
+def full_tables(rows: Sequence[dict], cells: Sequence[dict]) -> list[tuple[str, str]]:
+    """(title, markdown table) of the raw data: a table per source, then the offline suite's RNF ratio
+    and oracle distance tables (:mod:`auv_experiments.study`) where every one of its records is complete."""
+    from auv_experiments import study
+
+    out = []
+    for src in sorted({c["source"] for c in cells}):
+        mine = [c for c in cells if c["source"] == src]
+        out.append((f"{source_label(src)}: every cell", md_table(TABLE_HEAD, table_cells(mine))))
+    for src in sorted({r.get("source", "") for r in rows}):
+        mine = [r for r in rows if r.get("source", "") == src]
+        if not all(complete(r) for r in mine):
+            continue
+        ratio, oracle = study.ratio_rows(mine), study.oracle_rows(mine)
+        if any(k.startswith("rnf/") for r in ratio for k in r):
+            out.append((f"{source_label(src)}: the RNF against each baseline (mean RMSE ratio; < 1: the RNF is "
+                        "better)", study.format_ratios(ratio)))
+        if oracle:
+            out.append((f"{source_label(src)}: distance from the oracle (mean RMSE over the oracle's)",
+                        study.format_oracle(oracle)))
+    return out
+
+
+def claims_table(found: Sequence[dict], sources: Sequence[str]) -> tuple[list[str], list[list[tuple[str, str]]]]:
+    """(head, rows of (verdict, details) cells) of the claims table; the first cell is the claim."""
+    head = ["the paper claims"] + [f"measured: {source_label(s)}" for s in sources]
+    rows = [[(c["claim"], "")] + [c["found"].get(s, ("not run", "")) for s in sources] for c in found]
+    return head, rows
+
+
+class Page:
+    """What both pages show, in the order a reader needs it: what was asked and found, the comparison
+    picture, the figures, then the full tables."""
+
+    def __init__(self, title: str, rows: Sequence[dict], figures: Sequence[Path], comparison_png: Path | None):
+        self.title, self.rows, self.figures, self.comparison_png = title, list(rows), list(figures), comparison_png
+        self.cells = summarise(rows)
+        self.sources = sorted({c["source"] for c in self.cells})
+        self.claims = claims_table(claims(self.cells, self.rows), self.sources)
+        self.run = what_was_run(self.rows)
+        self.tables = full_tables(self.rows, self.cells)
+        rudder_oracle = any((c["channel"], c["controller"]) == ("rudder", "oracle") for c in self.cells)
+        self.legend = COMPARISON_LEGEND + (RUDDER_NOTE if rudder_oracle else "")
+
+
+def markdown(page: Page) -> str:
+    head, rows = page.claims
+    lines = [f"# {page.title}", "", "## Summary", "", f"**What was asked.** {ASKED}", "", "**What was run.**", ""]
+    lines += [f"- {line}" for line in page.run] + ["", "**What was found.**", ""]
+    lines.append(md_table(head, [[f"**{v}**" + (f": {d}" if d else "") for v, d in r] for r in rows]))
+    lines += ["", "## Every controller against the best in each cell", ""]
+    lines += ([f"![comparison]({page.comparison_png.name})", ""] if page.comparison_png else []) + \
+        [page.legend, "", "## Figures per channel and reference", ""]
+    lines += [f"![{p.stem}](figures/{p.name})" for p in page.figures] or [NO_FIGURES]
+    lines += ["", "## Full tables", "", LEGEND]
+    for title, table in page.tables:
+        lines += ["", f"### {title}", "", table]
     return "\n".join(lines) + "\n"
 
 
-def html_page(title: str, rows: list[list[str]], figures: Sequence[Path]) -> str:
-    """One file with everything in it: the table and the PNGs as base64 data URIs."""
+SORT_SCRIPT = """
+function sortKey(s) {
+  s = s.trim();
+  if (s === 'diverged') return [0, Infinity];
+  var m = /^[\\u00d7]?(-?[0-9.]+(?:e[-+]?[0-9]+)?)(?:\\/([0-9]+))?/.exec(s);
+  if (m) return [0, m[2] ? parseFloat(m[1]) / Math.max(parseFloat(m[2]), 1) : parseFloat(m[1])];
+  return [1, s];
+}
+function compareKeys(a, b) {
+  if (a[0] !== b[0]) return a[0] - b[0];
+  if (a[0] === 1) return a[1].localeCompare(b[1]);
+  return a[1] === b[1] ? 0 : (a[1] < b[1] ? -1 : 1);
+}
+document.querySelectorAll('table.sortable').forEach(function (table) {
+  var heads = table.tHead.rows[0].cells;
+  Array.prototype.forEach.call(heads, function (th, i) {
+    th.title = 'click to sort';
+    th.addEventListener('click', function () {
+      var up = th.getAttribute('aria-sort') !== 'ascending';
+      Array.prototype.forEach.call(heads, function (h) { h.removeAttribute('aria-sort'); });
+      th.setAttribute('aria-sort', up ? 'ascending' : 'descending');
+      var body = table.tBodies[0], rows = Array.prototype.slice.call(body.rows);
+      rows.sort(function (a, b) {
+        return compareKeys(sortKey(a.cells[i].textContent), sortKey(b.cells[i].textContent)) * (up ? 1 : -1);
+      });
+      rows.forEach(function (r) { body.appendChild(r); });
+    });
+  });
+});
+"""
+STYLE = ("body{font-family:sans-serif;margin:2em;max-width:110em}table{border-collapse:collapse;margin:1em 0}"
+         "td,th{border:1px solid #bbb;padding:2px 8px;text-align:right;vertical-align:top}th{background:#eee}"
+         "table.claims td,table.claims th{text-align:left}table.sortable th{cursor:pointer}"
+         "th[aria-sort=ascending]::after{content:' \\25B2'}th[aria-sort=descending]::after{content:' \\25BC'}"
+         "img{max-width:100%}figure{margin:1.5em 0}")
+
+
+def _prose(text: str) -> str:
+    """Markdown prose as HTML: escaped, *emphasis* in italics."""
+    return re.sub(r"\*([^*]+)\*", r"<i>\1</i>", html.escape(text))
+
+
+def _img(path: Path, alt: str) -> str:
+    return (f'<img alt="{html.escape(alt)}" src="data:image/png;base64,'
+            f'{base64.b64encode(path.read_bytes()).decode()}">')
+
+
+def _html_table(head: Sequence[str], rows: Sequence[Sequence[str]], cls: str) -> str:
     esc = html.escape
-    head = "".join(f"<th>{esc(h)}</th>" for h in TABLE_HEAD)
-    body = "\n".join("<tr>" + "".join(f"<td>{esc(c)}</td>" for c in r) + "</tr>" for r in rows)
-    imgs = "\n".join(f'<figure><img alt="{esc(p.stem)}" src="data:image/png;base64,'
-                     f'{base64.b64encode(p.read_bytes()).decode()}"><figcaption>{esc(p.stem)}</figcaption>'
-                     "</figure>" for p in figures)
-    style = ("body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
-             "td,th{border:1px solid #bbb;padding:2px 8px;text-align:right}th{background:#eee}"
-             "img{max-width:100%}figure{margin:1.5em 0}")
-    return (f"<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>{esc(title)}</title>"
-            f"<style>{style}</style></head><body><h1>{esc(title)}</h1>\n"
-            f"<p>{esc(LEGEND)}</p>\n"
-            f"<table><tr>{head}</tr>\n{body}</table>\n<h2>Figures</h2>\n{imgs}\n</body></html>\n")
+    return (f"<table class='{cls}'><thead><tr>" + "".join(f"<th>{esc(h)}</th>" for h in head) + "</tr></thead>\n"
+            "<tbody>" + "\n".join("<tr>" + "".join(f"<td>{esc(c)}</td>" for c in r) + "</tr>" for r in rows)
+            + "</tbody></table>")
+
+
+def html_page(page: Page) -> str:
+    """One file with everything in it: the PNGs as base64 data URIs, the sorting script inline."""
+    esc = html.escape
+    head, rows = page.claims
+    claims_html = ("<table class='claims'><thead><tr>" + "".join(f"<th>{esc(h)}</th>" for h in head)
+                   + "</tr></thead><tbody>" + "".join(
+                       "<tr>" + "".join(f"<td><b>{esc(v)}</b>" + (f"<br>{esc(d)}" if d else "") + "</td>"
+                                        for v, d in r) + "</tr>" for r in rows) + "</tbody></table>")
+    picture = (f"<figure id='comparison'>{_img(page.comparison_png, 'comparison')}"
+               f"<figcaption>{_prose(page.legend)}</figcaption></figure>" if page.comparison_png
+               else f"<p id='comparison'>{_prose(page.legend)} (no runs)</p>")
+    figs = "\n".join(f"<figure>{_img(p, p.stem)}<figcaption>{esc(p.stem)}</figcaption></figure>"
+                     for p in page.figures) or f"<p>{esc(NO_FIGURES)}</p>"
+    tables = "\n".join(f"<h3>{esc(t)}</h3>\n" + _html_table(*md_rows(table), "full sortable")
+                       for t, table in page.tables)
+    run = "".join(f"<li>{esc(line)}</li>" for line in page.run)
+    return (f"<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>{esc(page.title)}</title>"
+            f"<style>{STYLE}</style></head><body><h1>{esc(page.title)}</h1>\n"
+            f"<section id='summary'><h2>Summary</h2><p><b>What was asked.</b> {esc(ASKED)}</p>"
+            f"<p><b>What was run.</b></p><ul>{run}</ul><p><b>What was found.</b></p>{claims_html}</section>\n"
+            f"<section id='comparison-section'><h2>Every controller against the best in each cell</h2>{picture}"
+            f"</section>\n<section id='figures'><h2>Figures per channel and reference</h2>\n{figs}</section>\n"
+            f"<section id='tables'><h2>Full tables</h2><p>{_prose(LEGEND)}</p>\n{tables}</section>\n"
+            f"<script>{SORT_SCRIPT}</script></body></html>\n")
 
 
 def write_report(out: Path, runs: Sequence[dict], extra_rows: Sequence[dict] = (),
                  title: str = "AUV control: recorded runs") -> dict[str, Path]:
-    """metrics.json, report.md, report.html and figures/*.png of ``runs`` (+ ``extra_rows``) into ``out``."""
+    """metrics.json, report.md, report.html, comparison.png and figures/*.png of ``runs`` (+ ``extra_rows``)
+    into ``out``."""
+    from auv_experiments.figures import comparison_figure
+
     out.mkdir(parents=True, exist_ok=True)
     rows = [metrics_row(r) for r in runs] + list(extra_rows)
     (out / "metrics.json").write_text(json.dumps(rows, indent=1, default=float))
     figures = draw_figures(runs, out / "figures")
-    table = table_cells(summarise(rows))
-    (out / "report.md").write_text(markdown(title, table, figures))
-    (out / "report.html").write_text(html_page(title, table, figures))
+    entries = comparison(summarise(rows))
+    picture = comparison_figure(entries, out / "comparison.png", source_label) if entries else None
+    page = Page(title, rows, figures, picture)
+    (out / "report.md").write_text(markdown(page))
+    (out / "report.html").write_text(html_page(page))
     return {"metrics": out / "metrics.json", "markdown": out / "report.md", "html": out / "report.html"}
 
 
 def report(paths: Sequence[Path], out: Path, ns: str = "/auv") -> dict[str, Path]:
     """``auv report``: load every run, then write the report."""
     return write_report(out, [run for p in paths for run in load_run(Path(p), ns)])
+
+
+# ---- docs/results.md and the README's figure from a run ---------------------------------------------
+
+DOCS_BLOCKS = ("suite-table", "oracle-table", "ratio-table")
+README_FIGURE = "yaw-random.png"
+
+
+def run_rows(run: Path) -> list[dict]:
+    """The offline suite's rows of a run: ``metrics.json`` of ``auv run-paper`` (its offline rows) or
+    ``suite.json`` of ``auv simulate --suite paper``."""
+    if (run / "metrics.json").is_file():
+        rows = [r for r in json.loads((run / "metrics.json").read_text()) if r.get("source") == "offline"]
+    elif (run / "suite.json").is_file():
+        rows = json.loads((run / "suite.json").read_text())
+    else:
+        raise ValueError(f"{run}: no metrics.json (auv run-paper) or suite.json (auv simulate --suite paper)")
+    if not rows:
+        raise ValueError(f"{run}: no offline suite rows")
+    return [r for r in rows if r.get("perturbation", "nominal") == "nominal"]
+
+
+def docs_blocks(rows: Sequence[dict]) -> dict[str, str]:
+    """docs/results.md's generated tables from the suite's rows."""
+    from auv_experiments import study, suite
+
+    return {"suite-table": suite.markdown_table(list(rows)),
+            "oracle-table": study.format_oracle(study.oracle_rows(list(rows))),
+            "ratio-table": study.format_ratios(study.ratio_rows(list(rows)))}
+
+
+def replace_blocks(text: str, blocks: dict[str, str], origin: str) -> str:
+    """``text`` with each ``<!-- generated: NAME ... -->`` … ``<!-- end generated: NAME -->`` block's
+    body replaced; a block that is missing is an error."""
+    for name, body in blocks.items():
+        pattern = re.compile(rf"<!-- generated: {re.escape(name)} .*?-->\n.*?<!-- end generated: {re.escape(name)} -->",
+                             re.S)
+        if not pattern.search(text):
+            raise ValueError(f"no generated block '{name}' (<!-- generated: {name} ... -->) to replace")
+        marker = f"<!-- generated: {name} by `auv report --docs {origin}` -->"
+        text = pattern.sub(lambda _m, b=body, mk=marker, n=name: f"{mk}\n{b}\n<!-- end generated: {n} -->", text)
+    return text
+
+
+def regenerate_docs(run: Path, root: Path) -> list[str]:
+    """docs/results.md's generated tables and the README's figure (docs/img/) from ``run``; what was done."""
+    results = root / "docs" / "results.md"
+    if not results.is_file():
+        raise ValueError(f"{results}: not found (--root is the checkout's top)")
+    rows = run_rows(run)
+    results.write_text(replace_blocks(results.read_text(), docs_blocks(rows), str(run)))
+    done = [f"{results}: {', '.join(DOCS_BLOCKS)} from {len(rows)} offline runs"]
+    figure = run / "figures" / README_FIGURE
+    if figure.is_file():
+        shutil.copyfile(figure, root / "docs" / "img" / README_FIGURE)
+        done.append(f"{root / 'docs' / 'img' / README_FIGURE}: from {figure}")
+    else:
+        done.append(f"README figure left as it is: {figure} not found (a suite folder has no figures)")
+    return done

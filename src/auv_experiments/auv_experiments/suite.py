@@ -22,7 +22,8 @@ import os
 from collections.abc import Callable, Iterable
 from multiprocessing import get_context
 
-from auv_experiments.report import summarise
+from auv_experiments.report import display_unit as display_unit  # re-exported (factor_study)
+from auv_experiments.report import md_table, suite_head, summarise, table_cells, text_table
 from auv_experiments.scenario import Scenario, scenario_from_dict
 from auv_vehicles.params import VehicleParams, load_params
 
@@ -192,47 +193,18 @@ def run_many(scenarios: list[Scenario], jobs: int | None = None, progress: bool 
     return rows
 
 
-def display_unit(channel: str) -> tuple[float, str]:
-    """(scale from SI, unit name) a channel's values are shown in: metres for depth, degrees else."""
-    return (1.0, "m") if channel == "depth" else (180.0 / math.pi, "deg")
-
-
 def format_table(rows: list[dict]) -> str:
-    """The suite table: RMSE of the true output (and of the measured one) in deg (angles) or
-    m (depth), fin rate in deg/s."""
-    lines = [f"{'channel':7s} {'reference':9s} {'controller':13s} {'stable':>6s} {'tracking':>8s} "
-             f"{'RMSE mean':>10s} {'RMSE worst':>10s} {'measured':>10s} {'unit':>4s} {'fin rate':>9s} "
-             f"{'sat %':>6s}"]
-    for c in summarise(rows):
-        scale, unit = display_unit(c["channel"])
-
-        def fmt(v: float, scale: float = scale) -> str:
-            return f"{v * scale:10.3f}" if math.isfinite(v) else f"{'diverged':>10s}"
-
-        lines.append(f"{c['channel']:7s} {c['reference']:9s} {c['controller']:13s} "
-                     f"{c['stable']:>3d}/{c['runs']:<2d} {c['tracking']:>5d}/{c['runs']:<2d} "
-                     f"{fmt(c['rmse_mean'])} {fmt(c['rmse_worst'])} {fmt(c['rmse_measured_mean'])} "
-                     f"{unit:>4s} {math.degrees(c['fin_rate_rms']):9.2f} {100 * c['saturation']:6.1f}")
-    return "\n".join(lines)
+    """The suite table as fixed-width text: :func:`auv_experiments.report.table_cells`, the one formatter."""
+    cells = summarise(rows)
+    head = suite_head(cells)
+    return text_table(head, table_cells(cells, head))
 
 
 def markdown_table(rows: list[dict]) -> str:
     """:func:`format_table` as markdown, for docs/results.md."""
-    head = ("| channel | reference | controller | stable | tracking | RMSE mean | RMSE worst | RMSE measured "
-            "| unit | fin rate °/s | sat % |")
-    lines = [head, "|" + "---|" * (head.count("|") - 1)]
-    for c in summarise(rows):
-        scale, unit = display_unit(c["channel"])
-        unit = "°" if unit == "deg" else unit
-
-        def fmt(v: float, scale: float = scale) -> str:
-            return f"{v * scale:.3f}" if math.isfinite(v) else "diverged"
-
-        lines.append(f"| {c['channel']} | {c['reference']} | {c['controller']} | {c['stable']}/{c['runs']} | "
-                     f"{c['tracking']}/{c['runs']} | {fmt(c['rmse_mean'])} | {fmt(c['rmse_worst'])} | "
-                     f"{fmt(c['rmse_measured_mean'])} | {unit} | {math.degrees(c['fin_rate_rms']):.1f} | "
-                     f"{100 * c['saturation']:.1f} |")
-    return "\n".join(lines)
+    cells = summarise(rows)
+    head = suite_head(cells)
+    return md_table(head, table_cells(cells, head))
 
 
 def provenance() -> str:
