@@ -197,6 +197,24 @@ def test_lockstep_nodes_end_by_themselves_when_the_plant_dies(tmp_path):
 
 
 @pytest.mark.timeout(90)
+def test_a_diverged_lockstep_run_ends_every_node_at_once_and_says_why(tmp_path):
+    """The plant of a run that diverged says so on sim/status: the controller and the reference
+    exit 0 at once with its reason, not after their peer_timeout (30 s here) with exit 1."""
+    domain = 95
+    scn = scenario(tmp_path, "diverges", duration=120.0, controller={"kind": "none"})
+    with Procs(tmp_path, ros_env(domain)) as procs:
+        ref, ctrl, plant = start_lockstep_graph(procs, scn, peer_timeout=30.0)
+        assert plant.wait(timeout=60) == 0, procs.log("plant")
+        ended = time.monotonic()
+        assert ctrl.wait(timeout=20) == 0, procs.log("controller")
+        assert ref.wait(timeout=20) == 0, procs.log("reference")
+        assert time.monotonic() - ended < 10.0
+    for name in ("controller", "reference"):
+        line = "the plant ended the run (diverged at step"
+        assert line in procs.log(name) and "the yaw plane left the model's range" in procs.log(name), procs.log(name)
+
+
+@pytest.mark.timeout(90)
 def test_launcher_is_not_needed_to_end_a_finished_lockstep_run(tmp_path):
     """The reference and controller of a lockstep run that completed exit 0 by themselves."""
     domain = 35

@@ -31,6 +31,10 @@ FINS = "state/fins"
 COMMAND = "cmd/fins"
 STATUS = "controller/status"
 TRUE_STATE = "sim/true_state"
+PLANT_STATUS = "sim/status"
+"""The plant's end of the run, once (diagnostic_msgs/DiagnosticArray, reliable, volatile): its
+outcome (:data:`RUN_OUTCOMES`), the last step and why, so the other nodes end with it."""
+RUN_OUTCOMES = ("complete", "diverged", "aborted")
 CLOCK = "/clock"
 FRAME_NED = "ned"
 """Earth frame (north, east, down); attitude is the Euler ZYX angles of the body in it."""

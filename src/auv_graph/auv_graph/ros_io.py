@@ -36,7 +36,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSPolicyKind, QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 
-from auv_graph.contract import MODES, split_ns
+from auv_graph.contract import MODES, PLANT_STATUS, split_ns
 from auv_graph.publisher_gid import GidTake, endpoint_gid
 from auv_graph.scenario import Scenario, ScenarioError, SectionCheck, graph_scenario
 from auv_graph.schema import ConfigError, Field
@@ -287,6 +287,20 @@ def status_array(ns: int, name: str, hardware_id: str, status: dict[str, Any]) -
     return msg
 
 
+OUTCOME_LEVELS = {"complete": DiagnosticStatus.OK, "diverged": DiagnosticStatus.WARN,
+                  "aborted": DiagnosticStatus.ERROR}
+
+
+def run_end_array(ns: int, name: str, outcome: str, step: int, steps: int, reason: str) -> DiagnosticArray:
+    """sim/status: the plant's end of the run (message = outcome)."""
+    values = [KeyValue(key="step", value=str(step)), KeyValue(key="steps", value=str(steps)),
+              KeyValue(key="reason", value=reason)]
+    msg = DiagnosticArray(status=[DiagnosticStatus(level=OUTCOME_LEVELS[outcome], name=name, message=outcome,
+                                                   hardware_id="plant_sim", values=values)])
+    msg.header.stamp = to_time(ns)
+    return msg
+
+
 def parse_status(msg: DiagnosticArray) -> dict[str, float | str]:
     """The numbers of a controller/status message back (text values stay text)."""
     out: dict[str, float | str] = {}
@@ -350,6 +364,30 @@ class GraphNode(Node):
                 return SetParametersResult(successful=False, reason=f"use_sim_time is fixed by the mode: "
                                            f"{self.time_source()}")
         return self.on_set([p for p in params if p.name != "use_sim_time"])
+
+    def run_publishers(self) -> list:
+        """The publishers whose samples readers must have before this node ends (:meth:`finish_acked`)."""
+        return []
+
+    def follow_plant(self) -> None:
+        """End with the plant's run: its sim/status says the run is over (complete or diverged:
+        exit 0 once the readers have everything) or aborted (exit 1), and why."""
+        self.create_subscription(DiagnosticArray, PLANT_STATUS, self._on_plant_end, STATE_QOS)
+
+    def _on_plant_end(self, msg: DiagnosticArray) -> None:
+        if self.finished.done():
+            return
+        st = parse_status(msg)
+        outcome = st.get("mode")
+        where = f"at step {int(st.get('step', -1))} of {int(st.get('steps', -1))}"
+        reason = f": {st['reason']}" if st.get("reason") else ""
+        if outcome == "aborted":
+            self.get_logger().error(f"the plant aborted the run {where}{reason}; exiting")
+            self.finish(1)
+            return
+        said = "run complete (the plant ended the run" if outcome == "complete" else "the plant ended the run ("
+        self.get_logger().info(f"{said}{outcome if outcome != 'complete' else ''} {where}{reason}): exiting")
+        self.finish_acked(self.run_publishers())
 
     def on_set(self, params: list[Parameter]) -> SetParametersResult:
         """A change of writable parameters (rclpy has checked type, range and read-only); a node

@@ -37,6 +37,7 @@ from auv_graph.contract import (
     FINS,
     FRAME_BODY,
     FRAME_NED,
+    PLANT_STATUS,
     STATUS,
     TRUE_STATE,
     TRUE_STATE_NAMES,
@@ -56,6 +57,7 @@ from auv_graph.ros_io import (
     parse_status,
     point,
     reference_qos,
+    run_end_array,
     run_node,
     stamp_ns,
     to_time,
@@ -124,13 +126,14 @@ class PlantNode(GraphNode):
         self.pub_true = self.step_publisher(JointState, TRUE_STATE)
         # Reliable (PUBLISH_QOS), unlike the time sources' best-effort CLOCK_QOS readers: a recorder gets every tick.
         self.pub_clock = self.step_publisher(ClockMsg, CLOCK) if self.lockstep else None
+        self.pub_end = self.create_publisher(DiagnosticArray, PLANT_STATUS, STATE_QOS)
         by_part = {"attitude": (self.pub_attitude, self._attitude), "depth": (self.pub_depth, self._depth),
                    "fins": (self.pub_fins, self._fins)}
         self.state_out = [by_part[p] for p in self.scn.publish_order()]
         self.controller_reads = [by_part[p][0] for p in self.scn.measurement_parts() if p in by_part]
 
     def run_publishers(self) -> list:
-        pubs = [self.pub_attitude, self.pub_depth, self.pub_fins, self.pub_true]
+        pubs = [self.pub_attitude, self.pub_depth, self.pub_fins, self.pub_true, self.pub_end]
         return pubs + ([self.pub_clock] if self.pub_clock is not None else [])
 
     def wait_for_graph(self) -> None:
@@ -257,11 +260,23 @@ class PlantNode(GraphNode):
         self.loop.log.add_status(grid_index(stamp_ns(msg), self.dt_ns), parse_status(msg))
 
     def end(self) -> None:
-        """Stop stepping; write the run once late status messages are in."""
+        """Stop stepping, say why on sim/status; write the run once late status messages are in."""
         self.timer.cancel()
+        self.pub_end.publish(run_end_array(self.get_clock().now().nanoseconds, self.get_fully_qualified_name(),
+                                           *self.outcome()))
         self.loop.counts["foreign_commands"] = self.owner.foreign_commands
         self.summary = self.loop.summary(time.monotonic())
         self.timer = self.create_timer(DRAIN_S, self.write, clock=self.steady)
+
+    def outcome(self) -> tuple[str, int, int, str]:
+        """(outcome, last step, steps, why) of the run: aborted, diverged or complete."""
+        steps = self.scn.steps
+        if self.aborted:
+            return "aborted", self.loop.k, steps, self.aborted
+        gone = [ch for ch in self.scn.channels if self.vehicle.diverged(ch)]
+        if gone:
+            return "diverged", self.loop.k, steps, f"the {' and '.join(gone)} plane left the model's range"
+        return "complete", self.loop.k, steps, ""
 
     def write(self) -> None:
         self.timer.cancel()

@@ -91,6 +91,7 @@ class ReferenceNode(GraphNode):
         self.started = self.lockstep
         self.end_grace = int(round(END_GRACE_S / scn.control_dt))
         self.await_subscriber_nodes(self.pubs)
+        self.follow_plant()
         self.steps, self.clock_k, self.clock_at = scn.steps, -1, math.nan
         if self.lockstep:
             self.publish_due(0)
@@ -100,6 +101,9 @@ class ReferenceNode(GraphNode):
             self.publish([sch.hold(self._now_index()) for sch in self.schedules])
             self.start_sub = self.step_subscription(Vector3Stamped, COMMAND, self.on_command)
             self.timer = self.create_timer(scn.control_dt, self.on_timer)
+
+    def run_publishers(self) -> list:
+        return self.pubs
 
     def on_command(self, msg: Vector3Stamped) -> None:
         """Realtime: the loop is ready (a measurement came and the controller answered it); the
@@ -133,7 +137,7 @@ class ReferenceNode(GraphNode):
             self.finish_acked(self.pubs)
             return
         self.get_logger().error(f"no /clock for {self.p['peer_timeout']:g} s after step {self.clock_k} of "
-                                f"{self.steps}: the plant is gone (or its run diverged and ended early); exiting")
+                                f"{self.steps}: the plant is gone (it ended no run on sim/status); exiting")
         self.finish(1)
 
     def on_timer(self) -> None:

@@ -116,7 +116,8 @@ class ControllerNode(GraphNode):
         self.pub_cmd = self.step_publisher(Vector3Stamped, COMMAND, on_incompatible=self.on_incompatible)
         self.pub_status = self.step_publisher(DiagnosticArray, STATUS, on_incompatible=self.on_incompatible)
         # Measurements only once a recorder (if asked for) takes every command and status.
-        self.await_subscriber_nodes([self.pub_cmd, self.pub_status])
+        self.await_subscriber_nodes(self.run_publishers())
+        self.follow_plant()
         self.channel = scn.channel
         self.measuring = False
         self.status_sent = False
@@ -130,6 +131,9 @@ class ControllerNode(GraphNode):
         needs = [reference_topic(ch) for ch in scn.channels] + [PART_TOPICS[p] for p in self.loop.parts]
         self.get_logger().info(f"{self.kind} on {scn.channel} at {scn.control_dt:g} s, preview "
                                f"{scn.preview_steps} steps, {self.p['mode']}; needs {', '.join(needs)}")
+
+    def run_publishers(self) -> list:
+        return [self.pub_cmd, self.pub_status]
 
     def _declare_settings(self) -> None:
         """Each controller setting as a parameter (live ones writable); values given at start (a
@@ -223,8 +227,7 @@ class ControllerNode(GraphNode):
             self.finish_acked([self.pub_cmd, self.pub_status])
             return
         self.get_logger().error(f"no valid measurement for {self.p['peer_timeout']:g} s after step {last} "
-                                f"of {self.scn.steps}: the vehicle's driver (or plant) is gone, or a simulated "
-                                "run diverged and ended early; fins neutral, exiting")
+                                f"of {self.scn.steps}: the vehicle's driver (or plant) is gone; fins neutral, exiting")
         self.finish(1)
 
     def heartbeat(self) -> None:
