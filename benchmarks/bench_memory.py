@@ -2,9 +2,10 @@
 
 Prints its figures; not a test. Runs the real graph (through :mod:`auv_bringup.launcher`) on
 ROS_DOMAIN_ID 38, localhost discovery: a one-hour yaw run at 0.05 s (72,000 steps), each
-node's VmRSS sampled every second from /proc. Target (issue 15): bounded memory, i.e. the
-plant's growth over the run a few MB (the run log's arrays are allocated at the start; before
-issue 15 the plant kept each step's whole status, 2.6 kB a step: 175 → 365 MB).
+node's VmRSS sampled every second from /proc. Target (issue 15): bounded memory, no growth once
+the run is under way: the plant's run log goes to disk as it runs (``series.spool``; before, it
+grew with the run: 146.5 → 158.3 MB, and before issue 15's first part, with each step's whole
+status, 175 → 365 MB).
 
     python benchmarks/bench_memory.py [--duration 3600] [--kind pid-tuned]
 """

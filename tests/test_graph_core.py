@@ -171,11 +171,11 @@ def test_lockstep_plant_core_goes_neutral_on_timeout_not_hold_last():
     plant = LockstepPlant(scn, make_vehicle(scn), step_ns(0.05), command_timeout=0.1)
     plant.next_sample(0.0)
     assert plant.command(0, (0.02, 0.0))
-    assert plant.log.rec["u"][0] == 0.02
     plant.next_sample(1.0)
     assert not plant.command(5 * step_ns(0.05), (0.5, 0.0)) and plant.counts["stale_commands"] == 1
     assert not plant.check_timeout(1.05) and plant.check_timeout(1.2)
-    assert plant.counts["missed_commands"] == 1 and plant.log.rec["u"][1] == 0.0
+    assert plant.counts["missed_commands"] == 1
+    assert plant.log.result(plant.vehicle).series["u"].tolist() == [0.02, 0.0]
     assert "fins neutral" in plant.take_events()[0]
 
 

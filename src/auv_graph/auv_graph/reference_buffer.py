@@ -25,6 +25,12 @@ class ReferenceBuffer:
     def _prune(self, below: int) -> None:
         self.values = {k: v for k, v in self.values.items() if k >= below}
 
+    def drop_before(self, k: int) -> None:
+        """Forget the samples before ``k`` but the newest of them (a held window may still take it)."""
+        older = [j for j in self.values if j < k]
+        if older:
+            self._prune(max(older))
+
     def window(self, k: int, n: int) -> list[float] | None:
         """r(k) … r(k+n), or None while any is missing."""
         values = self.values

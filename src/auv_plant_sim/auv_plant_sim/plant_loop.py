@@ -27,8 +27,14 @@ function on the same numbers as offline.
 
 from __future__ import annotations
 
+import io
+import json
 import math
+from array import array
+from collections import deque
 from dataclasses import dataclass
+from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 
@@ -92,39 +98,89 @@ class Sample:
         return tuple(self.true_state)
 
 
+LAG_STEPS = 2000
+"""Steps a logged row waits for its reference sample and its controller/status before it is
+written out. A status arrives a step or two after its command; in lockstep 2000 steps are about
+1.4 s of wall time at full speed, in realtime 100 s. Anything later is counted (``late_status``)."""
+
+
+class RowSpool:
+    """Rows of float64 appended to a file (or to memory), read back once at the end: the run's
+    series is on disk as it runs, so a long run's memory stays flat (a killed plant leaves its
+    rows in ``series.spool``, column names in ``series.spool.json``)."""
+
+    def __init__(self, columns: tuple[str, ...], path: Path | None = None) -> None:
+        self.columns = columns
+        self.path = path
+        if path is None:
+            self.file: BinaryIO = io.BytesIO()
+        else:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.with_name(path.name + ".json").write_text(json.dumps({"columns": list(columns),
+                                                                        "dtype": "float64"}))
+            self.file = open(path, "wb")  # noqa: SIM115 - closed by read()
+        self.rows = 0
+
+    def append(self, row: np.ndarray) -> None:
+        self.file.write(row.tobytes())
+        self.rows += 1
+
+    def read(self) -> dict[str, np.ndarray]:
+        """Every row as one array per column (the spool file is removed: the run's files replace it)."""
+        if isinstance(self.file, io.BytesIO):
+            raw = np.frombuffer(self.file.getvalue(), dtype=np.float64)
+        else:
+            self.file.close()
+            raw = np.fromfile(self.path, dtype=np.float64)
+            self.path.unlink()
+            self.path.with_name(self.path.name + ".json").unlink()
+        table = raw.reshape(-1, len(self.columns))
+        return {c: table[:, i].copy() for i, c in enumerate(self.columns)}
+
+
 class RunLog:
-    """The offline loop's series, filled step by step from the graph.
+    """The offline loop's series, filled step by step from the graph and spooled out
+    (:class:`RowSpool`) once its reference and status are in (:data:`LAG_STEPS`).
 
     An absolute (shaped) reference's ``ref`` is the governor's, from controller/status (what
     the controller was asked to track, and what the metrics score against); ``ref_cmd`` is
     the commanded setpoint from the reference topic.
     """
 
-    def __init__(self, scn: Scenario, hold_reference: bool) -> None:
+    def __init__(self, scn: Scenario, hold_reference: bool, spool: Path | None = None) -> None:
         self.scn, self.hold = scn, hold_reference
         self.shaped = absolute_reference(scn.reference)
-        n = scn.steps
-        self.rec = {k: np.full(n, np.nan) for k in SERIES + (("ref_cmd",) if self.shaped else ())}
-        self.grid = np.zeros(n, dtype=np.int64)
-        self.refs = ReferenceBuffer(keep=n + scn.preview_steps + 1)
+        self.columns = SERIES + (("ref_cmd",) if self.shaped else ())
+        self.spool = RowSpool(self.columns, spool)
+        self.col = {c: i for i, c in enumerate(self.columns)}
+        self.waiting: deque[tuple[int, np.ndarray]] = deque()
+        self.refs = ReferenceBuffer(keep=2**62)  # pruned as rows are written, not by count
         self.status: dict[int, tuple[float, ...]] = {}
+        self.counts = dict.fromkeys(COUNTED_STATUS, 0.0)
+        self.written_grid = -(2**62)
+        self.late_status = 0
         self.steps = 0
 
     def record(self, k: int, grid: int, meas: dict[str, float], true_state: list[float],
                applied: tuple[float, float], fins: tuple[float, float]) -> None:
         """Step k: its measurement, true state, the command integrated over it and the fins at its start."""
         m = measurements(meas)
-        r, ch = self.rec, self.scn.channel
-        u, fin = applied[fin_index(ch)], fins[fin_index(ch)]
-        r["t"][k], r["y"][k] = k * self.scn.control_dt, m.output(ch)
-        r["y_true"][k], r["in_range"][k] = true_output(ch, true_state), float(in_linear_range(ch, true_state))
-        r["u"][k], r["fin"][k] = u, fin
-        r["yaw"][k], r["pitch"][k], r["depth"][k] = m.yaw, m.pitch, m.depth
-        r["rudder"][k], r["stern"][k] = m.rudder, m.stern
-        self.grid[k] = grid
+        ch, c = self.scn.channel, self.col
+        row = np.full(len(self.columns), np.nan)
+        row[c["t"]], row[c["y"]] = k * self.scn.control_dt, m.output(ch)
+        row[c["y_true"]], row[c["in_range"]] = true_output(ch, true_state), float(in_linear_range(ch, true_state))
+        row[c["u"]], row[c["fin"]] = applied[fin_index(ch)], fins[fin_index(ch)]
+        row[c["yaw"]], row[c["pitch"]], row[c["depth"]] = m.yaw, m.pitch, m.depth
+        row[c["rudder"]], row[c["stern"]] = m.rudder, m.stern
+        self.waiting.append((grid, row))
         self.steps = k + 1
+        while len(self.waiting) > LAG_STEPS:
+            self._write(*self.waiting.popleft())
 
     def add_status(self, grid: int, status: dict[str, float]) -> None:
+        if grid <= self.written_grid:
+            self.late_status += 1
+            return
         self.status[grid] = tuple(_number(status.get(k, d)) for k, d in zip(STATUS_KEYS, NO_STATUS, strict=True))
 
     def add_reference(self, channel: str, k: int, value: float) -> None:
@@ -134,21 +190,28 @@ class RunLog:
     def has_reference(self) -> bool:
         return self.refs.latest is not None
 
+    def _write(self, g: int, row: np.ndarray) -> None:
+        """Step row ``row`` (grid ``g``) with its reference and status, out to the spool."""
+        c = self.col
+        ref, nn_pred_err, *counted = self.status.get(g, NO_STATUS)
+        if self.shaped:
+            row[c["ref_cmd"]], row[c["ref"]] = self._reference(g), ref
+        else:
+            row[c["ref"]] = self._reference(g)
+        row[c["nn_pred_err"]] = nn_pred_err
+        for key, v in zip(COUNTED_STATUS, counted, strict=True):
+            self.counts[key] += v
+        self.spool.append(row)
+        self.written_grid = g
+        if self.spool.rows % LAG_STEPS == 0:
+            self.refs.drop_before(g)
+            self.status = {s: v for s, v in self.status.items() if s > g}
+
     def result(self, vehicle: Vehicle) -> RunResult:
-        last = self.steps
-        series = {key: v[:last].copy() for key, v in self.rec.items()}
-        counts = dict.fromkeys(COUNTED_STATUS, 0.0)
-        for i, g in enumerate(self.grid[:last].tolist()):
-            ref, nn_pred_err, *counted = self.status.get(g, NO_STATUS)
-            if self.shaped:
-                series["ref_cmd"][i] = self._reference(g)
-                series["ref"][i] = ref
-            else:
-                series["ref"][i] = self._reference(g)
-            series["nn_pred_err"][i] = nn_pred_err
-            for key, v in zip(COUNTED_STATUS, counted, strict=True):
-                counts[key] += v
-        return RunResult(self.scn, series, run_metrics(self.scn, series, vehicle, counts), counts)
+        while self.waiting:
+            self._write(*self.waiting.popleft())
+        series = self.spool.read()
+        return RunResult(self.scn, series, run_metrics(self.scn, series, vehicle, self.counts), self.counts)
 
     def _reference(self, g: int) -> float:
         if not self.hold:
@@ -165,16 +228,16 @@ def _number(v: float | str) -> float:
 class VehicleLog:
     """Vehicle mode's log: one :class:`RunLog` per channel over the same steps, and the track."""
 
-    def __init__(self, scn: Scenario, hold_reference: bool) -> None:
+    def __init__(self, scn: Scenario, hold_reference: bool, spool: Path | None = None) -> None:
         self.scn = scn
-        self.logs = {ch: RunLog(scn.sub(ch), hold_reference) for ch in scn.channels}
-        self.track = {k: np.full(scn.steps, np.nan) for k in TRACK}
+        self.logs = {ch: RunLog(scn.sub(ch), hold_reference, _beside(spool, ch)) for ch in scn.channels}
+        self.track = RowSpool(TRACK, _beside(spool, "track"))
 
     def record(self, k: int, grid: int, meas: dict[str, float], true_state: list[float],
                applied: tuple[float, float], fins: tuple[float, float]) -> None:
         for log in self.logs.values():
             log.record(k, grid, meas, true_state, applied, fins)
-        self.track["north"][k], self.track["east"][k] = meas["north"], meas["east"]
+        self.track.append(np.array([meas["north"], meas["east"]]))
 
     def add_status(self, grid: int, status: dict[str, float]) -> None:
         for ch, log in self.logs.items():
@@ -193,30 +256,40 @@ class VehicleLog:
         return min(log.steps for log in self.logs.values())
 
     def result(self, vehicle: Vehicle) -> VehicleResult:
-        track = {k: v[:self.steps].copy() for k, v in self.track.items()}
+        track = {k: v[:self.steps] for k, v in self.track.read().items()}
         return VehicleResult(self.scn, {ch: log.result(vehicle) for ch, log in self.logs.items()}, track)
 
+    @property
+    def late_status(self) -> int:
+        return sum(log.late_status for log in self.logs.values())
 
-def make_log(scn: Scenario, hold_reference: bool) -> RunLog | VehicleLog:
-    return VehicleLog(scn, hold_reference) if scn.vehicle_mode else RunLog(scn, hold_reference)
+
+def _beside(spool: Path | None, part: str) -> Path | None:
+    """A vehicle-mode log's spool for one of its parts (a channel, the track), beside ``spool``."""
+    return None if spool is None else spool.with_name(f"{spool.stem}-{part}{spool.suffix}")
+
+
+def make_log(scn: Scenario, hold_reference: bool, spool: Path | None = None) -> RunLog | VehicleLog:
+    """The run log; ``spool``: the file its rows go to as the run goes (None: memory, offline)."""
+    return VehicleLog(scn, hold_reference, spool) if scn.vehicle_mode else RunLog(scn, hold_reference, spool)
 
 
 class PlantLoop:
     """What both modes share: the vehicle, the log, the fault counters and the events to log."""
 
     def __init__(self, scn: Scenario, vehicle: Vehicle, dt_ns: int, command_timeout: float,
-                 hold_reference: bool, peer_timeout: float = math.inf) -> None:
+                 hold_reference: bool, peer_timeout: float = math.inf, spool: Path | None = None) -> None:
         self.scn, self.vehicle, self.dt_ns, self.timeout = scn, vehicle, dt_ns, command_timeout
         self.peer_timeout = peer_timeout
         self.last_command = math.nan
-        self.log = make_log(scn, hold_reference)
+        self.log = make_log(scn, hold_reference, spool)
         self.k = 0
         self.done = False
         self.pending: tuple[int, dict[str, float], list[float], tuple[float, float]] | None = None
         self.counts = {"missed_commands": 0, "stale_commands": 0, "neutral_holds": 0,
                        "implausible_commands": 0, "foreign_commands": 0, "late_commands": 0}
         self.rejection_said = ""
-        self.latencies: list[float] = []
+        self.latencies = array("d")  # 8 B a realtime step
         self.events: list[str] = []
         self.wall = [math.nan, math.nan]
 
@@ -280,7 +353,8 @@ class PlantLoop:
         wall = now - self.wall[0] if math.isfinite(self.wall[0]) else math.nan
         lat = np.asarray(self.latencies) * 1e3
         out = {"steps": self.k, "wall_s": wall, "steps_per_s": self.k / wall if wall > 0 else math.nan,
-               "rejected_commands": self.vehicle.rejected_commands, **self.counts}
+               "rejected_commands": self.vehicle.rejected_commands, **self.counts,
+               "late_status": self.log.late_status}
         if lat.size:
             out.update({"latency_ms_p50": float(np.percentile(lat, 50)),
                         "latency_ms_p90": float(np.percentile(lat, 90)),
@@ -293,8 +367,9 @@ class LockstepPlant(PlantLoop):
     """Measure k, wait for the command stamped t_k, integrate, measure k+1."""
 
     def __init__(self, scn: Scenario, vehicle: Vehicle, dt_ns: int, command_timeout: float,
-                 peer_timeout: float = math.inf) -> None:
-        super().__init__(scn, vehicle, dt_ns, command_timeout, hold_reference=False, peer_timeout=peer_timeout)
+                 peer_timeout: float = math.inf, spool: Path | None = None) -> None:
+        super().__init__(scn, vehicle, dt_ns, command_timeout, hold_reference=False, peer_timeout=peer_timeout,
+                         spool=spool)
         self.deadline = math.inf
         self.sample: Sample | None = None
         self.sent_at = math.inf
@@ -342,8 +417,9 @@ class RealtimePlant(PlantLoop):
     """One plant step per timer tick with the command in force; a measurement every substeps ticks."""
 
     def __init__(self, scn: Scenario, vehicle: Vehicle, dt_ns: int, command_timeout: float,
-                 peer_timeout: float = math.inf) -> None:
-        super().__init__(scn, vehicle, dt_ns, command_timeout, hold_reference=True, peer_timeout=peer_timeout)
+                 peer_timeout: float = math.inf, spool: Path | None = None) -> None:
+        super().__init__(scn, vehicle, dt_ns, command_timeout, hold_reference=True, peer_timeout=peer_timeout,
+                         spool=spool)
         self.ticks = 0
         self.cmd = NEUTRAL
         self.cmd_time = -math.inf

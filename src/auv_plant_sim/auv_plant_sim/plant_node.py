@@ -6,7 +6,9 @@ A thin shell over :class:`auv_plant_sim.vehicle.Vehicle` and the stepping rules 
 subscribes ``cmd/fins``, and for the run log ``reference/<channel>`` (each channel's, in vehicle
 mode) and, for the RNF
 (the one controller that reports an NN prediction error and fallbacks),
-``controller/status``. At the end of the scenario it writes the run (``output_dir``) and exits 0.
+``controller/status``. The run log goes to disk as the run goes (``series.spool``,
+:class:`~auv_plant_sim.plant_loop.RowSpool`). At the end (the scenario's, or a divergence) it
+says why on ``sim/status``, writes the run (``output_dir``) and exits 0.
 
 Only the controller steers: commands from any publisher but the ``controller_node``'s (by
 its GID, :mod:`auv_graph.command_owner`) are rejected, counted and logged, and so is an
@@ -19,6 +21,7 @@ from __future__ import annotations
 
 import json
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -95,7 +98,9 @@ class PlantNode(GraphNode):
         self.scn, self.dt_ns = scn, step_ns(scn.control_dt)
         self.vehicle = make_vehicle(scn)
         plant = LockstepPlant if self.lockstep else RealtimePlant
-        self.loop = plant(scn, self.vehicle, self.dt_ns, self.p["command_timeout"], self.p["peer_timeout"])
+        self.spool_dir = Path(self.p["output_dir"]) if self.p["output_dir"] else Path(tempfile.mkdtemp(prefix="plant-"))
+        self.loop = plant(scn, self.vehicle, self.dt_ns, self.p["command_timeout"], self.p["peer_timeout"],
+                          spool=self.spool_dir / "series.spool")
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.owner = CommandOwner(self._controller_name())
         self._state_publishers()
@@ -281,7 +286,9 @@ class PlantNode(GraphNode):
     def write(self) -> None:
         self.timer.cancel()
         result = self.loop.log.result(self.vehicle)
-        m, s = result.metrics, self.summary
+        if not self.p["output_dir"]:
+            self.spool_dir.rmdir()
+        m, s = result.metrics, {**self.summary, "late_status": self.loop.log.late_status}
         faults = ", ".join(f"{k}={s[k]}" for k in ("missed_commands", "neutral_holds", "rejected_commands",
                                                     "implausible_commands", "foreign_commands"))
         blocks = m.get("channels", {self.scn.channel: m})

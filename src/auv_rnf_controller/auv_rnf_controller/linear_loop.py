@@ -21,7 +21,6 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import BadCoefficients, ss2tf
 
 from auv_vehicles.models import channel_sign, discretize, dive_model, steering_model
 from auv_vehicles.params import VehicleParams
@@ -41,6 +40,8 @@ class Plant:
 
 def _tf(A: np.ndarray, B: np.ndarray, rows: list[int], h: float, time_constant: float) -> tuple:
     """Discrete transfer functions from the fin command to ``rows`` of [x; fin] (servo in front)."""
+    from scipy.signal import BadCoefficients, ss2tf  # here: scipy.signal is ~45 MB a controller needs only on a change
+
     n = A.shape[0]
     Aa = np.zeros((n + 1, n + 1))
     Aa[:n, :n], Aa[:n, n] = A, B
