@@ -26,9 +26,9 @@ ROSDEP = {
 """Module -> rosdep key: rosdistro's rosdep/python.yaml (apt packages on Ubuntu 24.04), and ROS 2
 Jazzy packages (jazzy/distribution.yaml), whose key is the package's name."""
 PIP_ONLY = {"mcap": "mcap", "mcap_ros2": "mcap-ros2-support", "zstandard": "zstandard", "lz4": "lz4",
-            "osqp": "osqp", "foxglove": "foxglove-sdk"}
+            "osqp": "osqp", "foxglove": "foxglove-sdk", "distributed": "distributed"}
 """Module -> PyPI distribution, for the modules with no apt rosdep key (none in rosdistro for mcap,
-zstandard, lz4, osqp). rosdistro's ``mcap-ros2-support`` key is a pip one: rosdep runs it as
+zstandard, lz4, osqp, distributed). rosdistro's ``mcap-ros2-support`` key is a pip one: rosdep runs it as
 ``sudo pip3 install``, which Ubuntu 24.04's externally managed Python refuses unless pip is
 configured to break system packages, and ``rosdep install`` fails; so it is not declared and the
 README's pip line installs it with the rest."""

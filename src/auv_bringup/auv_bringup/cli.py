@@ -25,7 +25,7 @@ def _simulate(args: argparse.Namespace) -> int:
 
     out = Path(args.out)
     if args.suite:
-        return _suite(args, out)
+        return _on_executor(_suite)(args, out)
     if not args.scenario:
         print("auv simulate: give a SCENARIO.yaml or --suite paper", file=sys.stderr)
         return 2
@@ -94,7 +94,7 @@ def _suite(args: argparse.Namespace, out: Path) -> int:
             return 2
         scns = suite.build_suite(kinds, seeds, perturb, channels=channels, duration=duration, vehicle=args.vehicle)
     t0 = time.perf_counter()
-    rows = study.tag(suite.run_many(scns, jobs=args.jobs, progress=not args.quiet), scns)
+    rows = study.tag(suite.run_many(scns, jobs=args.jobs, progress=not args.quiet, executor=args.executor), scns)
     wall = time.perf_counter() - t0
     out.mkdir(parents=True, exist_ok=True)
     (out / "suite.json").write_text(json.dumps(rows, indent=1, default=float))
@@ -140,7 +140,8 @@ def _tune(args: argparse.Namespace) -> int:
         partial.write_text(yaml.safe_dump(doc, sort_keys=False))
 
     doc = tuning.tune_all(max_evals=args.max_evals, jobs=args.jobs, channels=tuple(args.channels.split(",")),
-                          variants=tuple(args.variants.split(",")), vehicle=args.vehicle, save=save)
+                          variants=tuple(args.variants.split(",")), vehicle=args.vehicle, save=save,
+                          executor=args.executor, batch=args.batch)
     tuning.write_gains(doc, path)
     partial.unlink(missing_ok=True)
     print(f"tuned gains for {args.vehicle} written to {path} (loops done so far are kept in {partial.name} while "
@@ -158,7 +159,7 @@ def _train(args: argparse.Namespace) -> int:
             return 2
         channels = tuple(args.channels.split(",")) if args.channels else training.NETWORK_CHANNELS
         try:
-            training.train_defaults(channels, vehicle=args.vehicle or "paper")
+            training.train_defaults(channels, vehicle=args.vehicle or "paper", executor=args.executor)
         except training.TrainingError as exc:
             print(exc, file=sys.stderr)
             return 1
@@ -200,13 +201,13 @@ def _factors(args: argparse.Namespace) -> int:
     n_settings = 0
     if args.part in ("sources", "all"):
         sources = fs.run_sources(channels, duration=args.duration, jobs=args.jobs, progress=not args.quiet,
-                                 plants=plants)
+                                 plants=plants, executor=args.executor)
         text = [s for ch, rows in sources.items()
                 for s in (f"## {ch}: where the error comes from", "", fs.format_sources(ch, rows), "")]
         _write_study(out / "sources", sources, text)
     if args.part in ("settings", "all"):
         result = fs.run_study(out, channels, factors, duration=args.duration, jobs=args.jobs,
-                              progress=not args.quiet, plants=plants)
+                              progress=not args.quiet, plants=plants, executor=args.executor)
         doc, text = {}, []
         for ch, r in result.items():
             doc[ch] = {"baselines": r["baselines"],
@@ -233,10 +234,11 @@ def _vehicle_study(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     doc, text = {}, []
     if args.part in ("steps", "all"):
-        doc["steps"] = vs.run_steps(seeds=seeds, jobs=args.jobs, progress=not args.quiet)
+        doc["steps"] = vs.run_steps(seeds=seeds, jobs=args.jobs, progress=not args.quiet, executor=args.executor)
         text += ["## Shaped steps (paper set, suite disturbances)", "", vs.format_steps(doc["steps"]), ""]
     if args.part in ("combined", "all"):
-        doc["combined"] = vs.run_combined(seeds=seeds, jobs=args.jobs, progress=not args.quiet)
+        doc["combined"] = vs.run_combined(seeds=seeds, jobs=args.jobs, progress=not args.quiet,
+                                           executor=args.executor)
         text += ["## Yaw and depth together against each alone", "", vs.format_combined(doc["combined"]), ""]
     _write_study(out / "vehicle", doc, text)
     print(f"vehicle study: {time.perf_counter() - t0:.0f} s -> {out}")
@@ -251,7 +253,8 @@ def _adaptation_study(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     seeds = tuple(int(s) for s in args.seeds.split(",")) if args.seeds else (1, 2, 3)
     t0 = time.perf_counter()
-    rows = ad.run_study(seeds=seeds, duration=args.duration, jobs=args.jobs, progress=not args.quiet)
+    rows = ad.run_study(seeds=seeds, duration=args.duration, jobs=args.jobs, progress=not args.quiet,
+                        executor=args.executor)
     summ = ad.summary(rows)
     text = [f"## Adaptation on {ad.VEHICLE} ({args.duration / 3600:g} h, random reference, seeds "
             f"{', '.join(map(str, seeds))}; {source()})", "",
@@ -269,7 +272,7 @@ def _bandwidth_study(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    rows = bw.run_study(jobs=args.jobs, progress=not args.quiet)
+    rows = bw.run_study(jobs=args.jobs, progress=not args.quiet, executor=args.executor)
     text = [f"## RMSE / amplitude across reference period (sine; yaw {math.degrees(bw.AMPLITUDE['yaw']):g}°, depth "
             f"{bw.AMPLITUDE['depth']:g} m; seeds {', '.join(map(str, bw.SEEDS))}; {source()})", "", bw.markdown(rows), ""]
     _write_study(out / "bandwidth", {"rows": rows}, text)
@@ -345,7 +348,7 @@ def _run_paper(args: argparse.Namespace) -> int:
     seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else (
         list(suite.EVAL_SEEDS) if args.full else [1])
     duration = args.duration or (suite.DURATION if args.full else GRAPH_DURATION)
-    rc = run_paper(out, args.full, seeds, duration, args.jobs, rnf=rnf_missing() is None)
+    rc = run_paper(out, args.full, seeds, duration, args.jobs, rnf=rnf_missing() is None, executor=args.executor)
     latest = Path(args.runs) / "latest"
     if latest.is_symlink() or latest.exists():
         latest.unlink()
@@ -421,8 +424,33 @@ def _study_parser(sub, name: str, stem: str, func, help_text: str) -> argparse.A
     p.add_argument("--out", required=True, help=f"directory for {stem}.json and {stem}.md")
     p.add_argument("--jobs", type=int, help="worker processes (default: the cores)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=func)
+    _add_cluster(p)
+    p.set_defaults(func=_on_executor(func))
     return p
+
+
+def _add_cluster(p: argparse.ArgumentParser) -> None:
+    """A sweep command's --cluster (its runs on a Dask cluster; README, "Sweeps on a cluster")."""
+    p.add_argument("--cluster", metavar="ADDRESS", help="run the sweep on the Dask cluster at ADDRESS "
+                   "(tcp://HOST:8786), or 'local' to start one here and print its dashboard; default "
+                   "$AUV_CLUSTER, else a process pool on this machine")
+
+
+def _on_executor(func, pool_jobs: bool = True):
+    """``func(args, ...)`` with ``args.executor``: the cluster of --cluster or AUV_CLUSTER, else a local pool
+    of --jobs processes (``pool_jobs=False``: of every core). An unreachable cluster or a failed task is one
+    line and exit 1."""
+    def run(args: argparse.Namespace, *rest) -> int:
+        from auv_experiments.executor import ClusterError, TaskError, make_executor
+
+        try:
+            with make_executor(args.cluster, args.jobs if pool_jobs else None) as executor:
+                args.executor = executor
+                return func(args, *rest)
+        except (ClusterError, TaskError) as exc:
+            print(f"auv {args.command}: {exc}", file=sys.stderr)
+            return 1
+    return run
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -441,6 +469,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "replaces its duration)")
     s.add_argument("--jobs", type=int, help="parallel processes (default: all cores)")
     s.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_cluster(s)
     s.add_argument("--vehicle", default="paper", help="the suite's vehicle: a shipped name or a vehicle folder "
                    "(default paper); its designs fly it, its disturbances scale to its fins")
     s.set_defaults(func=_simulate)
@@ -453,7 +482,10 @@ def build_parser() -> argparse.ArgumentParser:
                    "loop shaping), rnf (the RNF's outer depth loop: after `auv train`)")
     t.add_argument("--vehicle", default="paper", help="a shipped vehicle or a vehicle folder (default paper)")
     t.add_argument("--out", help="gains file (default: the vehicle's designs/tuned_gains.yaml)")
-    t.set_defaults(func=_tune)
+    t.add_argument("--batch", action="store_true", help="evaluate each Nelder-Mead step's candidates "
+                   "together: scipy's path and result, less wall time for more runs (docs/tuning.md)")
+    _add_cluster(t)
+    t.set_defaults(func=_on_executor(_tune))
     fa = sub.add_parser("factors", help="why the RNF misses its goal: one RNF setting changed at a time, "
                         "on the tuning seeds (docs/results.md)")
     fa.add_argument("--out", required=True, help="output directory (tables, rows, trained networks)")
@@ -466,7 +498,8 @@ def build_parser() -> argparse.ArgumentParser:
     fa.add_argument("--duration", type=float, default=300.0, help="run length [s]")
     fa.add_argument("--jobs", type=int)
     fa.add_argument("--quiet", action="store_true", help="no progress bar")
-    fa.set_defaults(func=_factors)
+    _add_cluster(fa)
+    fa.set_defaults(func=_on_executor(_factors))
 
     vs = _study_parser(sub, "vehicle-study", "vehicle", _vehicle_study, "heading and depth together: shaped "
                        "steps per controller, and each channel's RMSE together against alone")
@@ -502,7 +535,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "its designs folder")
     tr.add_argument("--channels", help="with --vehicle: comma list of rudder, yaw, pitch (default all three)")
     tr.add_argument("--defaults", action="store_true", help="the same as --vehicle paper")
-    tr.set_defaults(func=_train)
+    tr.add_argument("--jobs", type=int, help="with --vehicle: processes training channels at once (default: the cores)")
+    _add_cluster(tr)
+    tr.set_defaults(func=_on_executor(_train))
     r = sub.add_parser("run-paper", help="the main job: the paper matrix through the node graph, the "
                        "offline suite and the report, into runs/<timestamp>")
     r.add_argument("--runs", default="runs", help="parent directory of the run (default runs)")
@@ -512,7 +547,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--duration", type=float,
                    help=f"graph run length [s] (default {GRAPH_DURATION:g}; --full: 600); the offline suite is 600 s")
     r.add_argument("--jobs", type=int, default=2, help="graphs run at a time (default 2)")
-    r.set_defaults(func=_run_paper)
+    _add_cluster(r)
+    r.set_defaults(func=_on_executor(_run_paper, pool_jobs=False))
     rp = sub.add_parser("report", help="figures, metrics table and HTML from recorded runs")
     rp.add_argument("runs", nargs="*", metavar="BAG_OR_RUN_DIR",
                     help="run directories (scenario.yaml + bag/, as `auv launch --out RUN --record RUN/bag` "

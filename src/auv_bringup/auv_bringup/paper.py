@@ -20,6 +20,7 @@ from pathlib import Path
 import yaml
 
 from auv_experiments import suite
+from auv_experiments.executor import Executor
 from auv_experiments.scenario import Scenario
 
 DOMAIN_BASE = 80
@@ -108,7 +109,7 @@ class GraphRunner:
 
 
 def run_paper(out: Path, full: bool, seeds: Sequence[int], duration: float, jobs: int,
-              rnf: bool) -> int:
+              rnf: bool, executor: Executor | None = None) -> int:
     """The whole job into ``out``; 0 when every graph run finished, 1 otherwise."""
     from auv_experiments.report import load_run, write_report
 
@@ -129,7 +130,7 @@ def run_paper(out: Path, full: bool, seeds: Sequence[int], duration: float, jobs
     t_graph = time.perf_counter() - t0
     offline = suite.build_suite(list(suite.BASELINE_KINDS) + (["rnf"] if rnf else []), suite.EVAL_SEEDS,
                                 duration=suite.DURATION)
-    rows = [{"source": "offline", **r} for r in suite.run_many(offline, jobs=None, progress=True)]
+    rows = [{"source": "offline", **r} for r in suite.run_many(offline, jobs=None, progress=True, executor=executor)]
     t_offline = time.perf_counter() - t0 - t_graph
     graph_runs = [run for s in scns if s.name not in failed for run in load_run(out / "runs" / s.name)]
     write_report(out, graph_runs, rows, title=f"AUV paper matrix ({out.name})")

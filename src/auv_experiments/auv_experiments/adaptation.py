@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auv_experiments.executor import Executor
 from auv_experiments.suite import EVAL_SEEDS, run_many, scenario_for
 from auv_graph.metrics import tracking_error
 from auv_rnf_controller.designs import design, network_file
@@ -130,9 +131,9 @@ def cases(seeds=EVAL_SEEDS, starts=STARTS, channels=CHANNELS, duration: float = 
 
 
 def run_study(seeds=EVAL_SEEDS, starts=STARTS, channels=CHANNELS, duration: float = DURATION,
-              jobs: int | None = None, progress: bool = True) -> list[dict]:
+              jobs: int | None = None, progress: bool = True, executor: Executor | None = None) -> list[dict]:
     todo = cases(seeds, starts, channels, duration)
-    return run_many(todo, jobs=jobs, progress=progress, runner=_run)
+    return run_many(todo, jobs=jobs, progress=progress, runner=_run, executor=executor)
 
 
 def summary(rows: list[dict]) -> list[dict]:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
+from auv_experiments.executor import Executor
 from auv_experiments.suite import run_many, scenario_for
 
 PERIODS = {"yaw": (120.0, 60.0, 30.0, 20.0, 15.0, 10.0), "depth": (240.0, 120.0, 60.0, 40.0, 30.0, 20.0)}
@@ -57,8 +58,9 @@ def cells(vehicles=VEHICLES, kinds=KINDS, seeds=SEEDS, duration: float = DURATIO
 
 
 def run_study(vehicles=VEHICLES, kinds=KINDS, seeds=SEEDS, duration: float = DURATION, jobs: int | None = None,
-              progress: bool = True) -> list[dict]:
-    return run_many(cells(vehicles, kinds, seeds, duration), jobs=jobs, progress=progress, runner=_run)
+              progress: bool = True, executor: Executor | None = None) -> list[dict]:
+    return run_many(cells(vehicles, kinds, seeds, duration), jobs=jobs, progress=progress, runner=_run,
+                    executor=executor)
 
 
 def markdown(rows: list[dict]) -> str:

@@ -24,10 +24,11 @@ from pathlib import Path
 import numpy as np
 
 from auv_experiments.closed_loop import run
+from auv_experiments.executor import Executor, LocalPool
 from auv_experiments.scenario import Scenario
 from auv_experiments.study import tag
 from auv_experiments.suite import REFERENCE_KINDS, TUNING_SEEDS, display_unit, run_many, scenario_for
-from auv_experiments.training import TRAIN_DURATION, train
+from auv_experiments.training import TRAIN_DURATION, TrainJob, train_many
 from auv_experiments.tuning import TUNING_PLANTS, objective
 
 DURATION = 300.0
@@ -99,16 +100,23 @@ def settings_for(channel: str, factors: list[str] | None = None) -> list[Setting
             and (factors is None or s.factor in factors or s.label == SHIPPED)]
 
 
-def weights_for(setting: Setting, channel: str, out: Path, log=print) -> str | None:
-    """The network of a setting: None (the shipped one) or a file trained for it, reused if present."""
-    if not setting.retrain:
-        return None
-    path = out / "weights" / f"{channel}-{setting.slug}.npz"
-    if not path.is_file():
-        spec = {"kind": "rnf", **setting.overrides}
-        scn = scenario_for(channel, "random", spec, setting.train_seed, duration=TRAIN_DURATION)
-        train(scn, path, log=log, loop=setting.train_loop)
-    return str(path)
+def weights_path(setting: Setting, channel: str, out: Path) -> Path | None:
+    """Where a setting's own network is kept under ``out`` (None: the setting flies the shipped one)."""
+    return out / "weights" / f"{channel}-{setting.slug}.npz" if setting.retrain else None
+
+
+def train_job(setting: Setting, channel: str) -> TrainJob:
+    """The excitation that makes a setting's network, as ``auv train`` makes the shipped one."""
+    spec = {"kind": "rnf", **setting.overrides}
+    return TrainJob(scenario_for(channel, "random", spec, setting.train_seed, duration=TRAIN_DURATION),
+                    setting.train_loop)
+
+
+def train_missing(pairs: list[tuple[str, Setting]], out: Path, log=print, executor: Executor | None = None) -> None:
+    """Make the networks of the (channel, setting) pairs that need their own and have none under ``out`` yet,
+    all at once on the executor."""
+    todo = [(ch, s) for ch, s in pairs if (p := weights_path(s, ch, out)) is not None and not p.is_file()]
+    train_many([train_job(s, ch) for ch, s in todo], [weights_path(s, ch, out) for ch, s in todo], log, executor)
 
 
 def scenarios(channel: str, controller: dict, seeds=TUNING_SEEDS, duration: float = DURATION,
@@ -264,7 +272,8 @@ def format_sources(channel: str, rows: list[dict]) -> str:
 
 
 def run_sources(channels=CHANNELS, seeds=TUNING_SEEDS, duration: float = DURATION, jobs: int | None = None,
-                progress: bool = True, plants: list[dict] | None = None) -> dict[str, list[dict]]:
+                progress: bool = True, plants: list[dict] | None = None,
+                executor: Executor | None = None) -> dict[str, list[dict]]:
     """Every controller of :data:`SOURCE_KINDS` under every error source, on each of ``plants``
     (default the nominal one); rows tagged ``kind``, ``source`` and ``perturbation``."""
     scns, tags = [], []
@@ -274,7 +283,7 @@ def run_sources(channels=CHANNELS, seeds=TUNING_SEEDS, duration: float = DURATIO
                 for src, scn in source_scenarios(ch, kind, seeds, duration, plant):
                     scns.append(scn)
                     tags.append((ch, kind, src))
-    rows = run_many(scns, jobs=jobs, progress=progress, runner=measure)
+    rows = run_many(scns, jobs=jobs, progress=progress, runner=measure, executor=executor)
     out: dict[str, list[dict]] = {ch: [] for ch in channels}
     for r, (ch, kind, src) in zip(rows, tags, strict=True):
         out[ch].append(r | {"kind": kind, "source": src})
@@ -316,23 +325,25 @@ def goal_marks(baselines: list[dict]) -> dict[str, float]:
 
 def run_study(out: Path, channels=CHANNELS, factors: list[str] | None = None, seeds=TUNING_SEEDS,
               duration: float = DURATION, jobs: int | None = None, progress: bool = True, log=print,
-              plants: list[dict] | None = None) -> dict:
+              plants: list[dict] | None = None, executor: Executor | None = None) -> dict:
     """Train what the settings need, run every cell (on ``plants``, default each channel's
     :data:`PLANTS`), and return {channel: {baselines, settings}}."""
     scns: list[Scenario] = []
     tags: list[tuple[str, Setting | None]] = []
+    executor = executor or LocalPool(jobs)
+    train_missing([(ch, s) for ch in channels for s in settings_for(ch, factors)], out, log, executor)
     for ch in channels:
         for kind in BASELINES:
             batch = scenarios(ch, {"kind": kind}, seeds, duration, plants)
             scns += batch
             tags += [(ch, None)] * len(batch)
         for s in settings_for(ch, factors):
-            w = weights_for(s, ch, out, log)
-            spec = {"kind": "rnf", **s.overrides} | ({"weights": w} if w else {})
+            w = weights_path(s, ch, out)
+            spec = {"kind": "rnf", **s.overrides} | ({"weights": str(w)} if w else {})
             batch = scenarios(ch, spec, seeds, duration, plants)
             scns += batch
             tags += [(ch, s)] * len(batch)
-    rows = run_many(scns, jobs=jobs, progress=progress, runner=measure)
+    rows = run_many(scns, jobs=jobs, progress=progress, runner=measure, executor=executor)
     result: dict = {}
     for ch in channels:
         base = [r for r, (c, s) in zip(rows, tags, strict=True) if c == ch and s is None]

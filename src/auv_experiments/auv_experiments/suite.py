@@ -20,8 +20,8 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Callable, Iterable
-from multiprocessing import get_context
 
+from auv_experiments.executor import Executor, LocalPool
 from auv_experiments.report import display_unit as display_unit  # re-exported (factor_study)
 from auv_experiments.report import md_table, suite_head, summarise, table_cells, text_table
 from auv_experiments.scenario import Scenario, scenario_from_dict
@@ -162,35 +162,18 @@ def costliest_first(scenarios: list[Scenario]) -> list[int]:
     return sorted(range(len(scenarios)), key=lambda i: -run_cost(scenarios[i]))
 
 
-def run_many(scenarios: list[Scenario], jobs: int | None = None, progress: bool = True,
-             runner: Callable[[Scenario], dict] = _run_one) -> list[dict]:
-    """Run scenarios on ``jobs`` processes (default: every core) with a progress bar; the rows
-    come back in the order of ``scenarios``.
+def run_many(scenarios: list, jobs: int | None = None, progress: bool = True,
+             runner: Callable[[Scenario], dict] = _run_one, executor: Executor | None = None) -> list[dict]:
+    """Run scenarios (or a study's tasks) with a progress bar on ``executor`` (default: a local
+    pool of ``jobs`` processes, every core); the rows come back in the order of ``scenarios``.
 
     In parallel the costliest runs start first (longest-processing-time order), so no
     long run is left alone on one core at the end while the others idle.
     """
-    jobs = jobs or os.cpu_count() or 1
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(scenarios), unit="run", desc="suite", dynamic_ncols=True)
-    rows: list[dict] = [{} for _ in scenarios]
-    if jobs == 1:
-        for i, scn in enumerate(scenarios):
-            rows[i] = runner(scn)
-            bar and bar.update()
-    else:
-        order = costliest_first(scenarios)
-        with get_context("fork").Pool(jobs) as pool:
-            ordered = [scenarios[i] for i in order]
-            for i, row in zip(order, pool.imap(runner, ordered, chunksize=1), strict=True):
-                rows[i] = row
-                bar and bar.update()
-    if bar:
-        bar.close()
-    return rows
+    if not scenarios:
+        return []
+    executor = executor or LocalPool(jobs)
+    return executor.map(runner, scenarios, costliest_first(scenarios), progress=progress)
 
 
 def format_table(rows: list[dict]) -> str:

@@ -16,13 +16,15 @@ from __future__ import annotations
 
 import dataclasses
 import datetime
+import tempfile
 from pathlib import Path
 
 import yaml
 
 from auv_experiments.closed_loop import run
+from auv_experiments.executor import Executor
 from auv_experiments.scenario import Scenario
-from auv_experiments.suite import PAPER, TUNING_SEEDS, scenario_for, source
+from auv_experiments.suite import PAPER, TUNING_SEEDS, run_many, scenario_for, source
 from auv_rnf_controller.designs import network_file
 from auv_rnf_controller.rnf import Recorder, pretrain
 from auv_rnf_controller.rnf_factory import inner_channel, make_inner, rnf_cascade
@@ -98,20 +100,70 @@ def check_excitation(metrics: dict, scn: Scenario, samples: int) -> None:
             f"PD gains (`auv tune --vehicle {vehicle} --variants rnf-pd`)")
 
 
+@dataclasses.dataclass(frozen=True)
+class TrainJob:
+    """One network to make, as a sweep's task: the excitation scenario and the loop it runs in."""
+
+    scenario: Scenario
+    loop: str = "own"
+
+    @property
+    def name(self) -> str:
+        return f"train-{self.scenario.name}-{self.loop}"
+
+    @property
+    def controller(self) -> dict:
+        return self.scenario.controller
+
+    @property
+    def duration(self) -> float:
+        return self.scenario.duration
+
+
+def fit(job: TrainJob) -> tuple[dict, bytes | None, str]:
+    """On any worker: :func:`train` into a scratch file; (summary, the .npz's bytes, '') or, when
+    the excitation cannot give a network, ({}, None, the TrainingError's message)."""
+    with tempfile.TemporaryDirectory() as scratch:
+        path = Path(scratch) / "network.npz"
+        try:
+            summary = train(job.scenario, path, log=lambda *_: None, loop=job.loop)
+        except TrainingError as exc:
+            return {}, None, str(exc)
+        return summary, path.read_bytes(), ""
+
+
+def train_many(jobs: list[TrainJob], outs: list[Path], log=print, executor: Executor | None = None,
+               progress: bool = False) -> list[dict]:
+    """Make the networks of ``jobs`` on the executor (all at once) and save each to its ``outs`` path,
+    in order; the first that cannot be made stops with its TrainingError (those after it are not saved)."""
+    results = run_many(jobs, progress=progress, runner=fit, executor=executor)
+    summaries = []
+    for (summary, data, error), out in zip(results, outs, strict=True):
+        if data is None:
+            raise TrainingError(error)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_bytes(data)
+        summary["weights"] = str(out)
+        log(f"trained {summary['channel']} ({summary['loop']} loop) on seed {summary['seed']}: {summary['samples']} "
+            f"samples, excitation rmse {summary['excitation_rmse']:.4g}, weights -> {out}")
+        summaries.append(summary)
+    return summaries
+
+
 def train_defaults(channels=NETWORK_CHANNELS, seed: int = TUNING_SEEDS[0], log=print,
-                   vehicle: str = PAPER) -> list[dict]:
-    """A vehicle's networks: a random-reference excitation run per channel on a tuning seed, each saved
-    to the vehicle's designs folder with its provenance."""
+                   vehicle: str = PAPER, executor: Executor | None = None) -> list[dict]:
+    """A vehicle's networks: a random-reference excitation run per channel on a tuning seed (the
+    channels in parallel on ``executor``), each saved to the vehicle's designs folder with its provenance."""
     unknown = [c for c in channels if c not in NETWORK_CHANNELS]
     if unknown:
         raise ValueError(f"--channels: '{unknown[0]}' has no network of its own; networks are for "
                          f"{', '.join(NETWORK_CHANNELS)} (depth uses pitch's)")
     p = load_params(vehicle)
+    jobs = [TrainJob(scenario_for(ch, "random", {"kind": "rnf"}, seed, duration=TRAIN_DURATION, vehicle=vehicle))
+            for ch in channels]
+    paths = [network_file(p, ch) for ch in channels]
     out = []
-    for ch in channels:
-        scn = scenario_for(ch, "random", {"kind": "rnf"}, seed, duration=TRAIN_DURATION, vehicle=vehicle)
-        path = network_file(p, ch)
-        summary = train(scn, path, log)
+    for summary, path in zip(train_many(jobs, paths, log, executor), paths, strict=True):
         write_provenance(path, summary, vehicle, seed)
         out.append(summary)
     return out

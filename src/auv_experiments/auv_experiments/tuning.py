@@ -39,6 +39,7 @@ from scipy.optimize import minimize
 
 from auv_experiments import loop_shaping
 from auv_experiments.closed_loop import run
+from auv_experiments.executor import Executor
 from auv_experiments.suite import (
     DISTURBANCE,
     PAPER,
@@ -106,13 +107,26 @@ def objective(channel: str, rows: list[dict]) -> float:
     return float(np.mean([_penalised(r) if r["stable"] else bad for r in rows]))
 
 
-def _score(channel: str, gains_doc: dict, variant: str, jobs: int, vehicle: str, key: str = "") -> float:
-    scns = tuning_scenarios(channel, _controller(gains_doc, variant, channel), vehicle=vehicle)
-    value = objective(channel, run_many(scns, jobs=jobs, progress=False, runner=_metrics_of))
-    if key in MS_LOOPS and variant in ("plain", "ff"):
-        value *= sensitivity_penalty(loop_shaping.peak_sensitivity(load_params(vehicle), key, CONTROL_DT,
-                                                                   gains_doc[key]))
-    return value
+def _score(channel: str, gains_doc: dict, variant: str, jobs: int, vehicle: str, key: str = "",
+           executor: Executor | None = None) -> float:
+    return _scores(channel, [gains_doc], variant, jobs, vehicle, key, executor)[0]
+
+
+def _scores(channel: str, docs: list[dict], variant: str, jobs: int | None, vehicle: str, key: str = "",
+            executor: Executor | None = None) -> list[float]:
+    """The objective of each gains document; all their runs go to the executor as one batch."""
+    batches = [tuning_scenarios(channel, _controller(doc, variant, channel), vehicle=vehicle) for doc in docs]
+    rows = run_many([s for b in batches for s in b], jobs=jobs, progress=False, runner=_metrics_of,
+                    executor=executor)
+    values, at = [], 0
+    for doc, batch in zip(docs, batches, strict=True):
+        value = objective(channel, rows[at:at + len(batch)])
+        at += len(batch)
+        if key in MS_LOOPS and variant in ("plain", "ff"):
+            value *= sensitivity_penalty(loop_shaping.peak_sensitivity(load_params(vehicle), key, CONTROL_DT,
+                                                                       doc[key]))
+        values.append(value)
+    return values
 
 
 def sensitivity_penalty(ms: float) -> float:
@@ -160,13 +174,14 @@ LQI_SOFTEN = 10.0 ** 0.5
 """Factor the output and integral weights of the LQI's hand start are divided by, per try."""
 
 
-def _stabilising_lqi_start(channel: str, start: dict, jobs: int | None, log, vehicle: str) -> dict:
+def _stabilising_lqi_start(channel: str, start: dict, jobs: int | None, log, vehicle: str,
+                           executor: Executor | None = None) -> dict:
     """The hand start, softened (output and integral weights / √10 per try, at most 4) until every
     tuning run is stable: a search that starts among diverged runs sees a flat objective."""
     w = dict(start)
     for _ in range(4):
         rows = run_many(tuning_scenarios(channel, {"kind": "lqi", "weights": w}, vehicle=vehicle), jobs=jobs,
-                        progress=False, runner=_metrics_of)
+                        progress=False, runner=_metrics_of, executor=executor)
         lost = sum(not r["stable"] for r in rows)
         if lost == 0:
             return w
@@ -200,37 +215,130 @@ def _decode(x: np.ndarray, names: list[str], variant: str, extras: dict | None =
     return g
 
 
-def tune_one(channel: str, key: str, variant: str, fixed: dict, max_evals: int, jobs: int,
-             log=print, vehicle: str = PAPER) -> tuple[dict, float]:
-    """Tune the settings under ``key`` (a channel or ``depth_outer``) with the others in ``fixed``."""
+def tune_one(channel: str, key: str, variant: str, fixed: dict, max_evals: int, jobs: int | None,
+             log=print, vehicle: str = PAPER, executor: Executor | None = None,
+             batch: bool = False) -> tuple[dict, float]:
+    """Tune the settings under ``key`` (a channel or ``depth_outer``) with the others in ``fixed``.
+
+    ``batch``: :func:`nelder_mead_batched` (scipy's path, each step's candidates run as one batch)."""
     p = load_params(vehicle)
     names, start = _names(key, variant), _start(key, variant, p, fixed)
     if variant == "lqi" and not load_tuned_gains(p).get("gains", {}).get("lqi", {}).get(key):
-        start = _stabilising_lqi_start(channel, start, jobs, log, vehicle)
+        start = _stabilising_lqi_start(channel, start, jobs, log, vehicle, executor)
     extras = _extras(start, names)
     x0 = np.array([math.log(start[n]) for n in names])
 
-    def evaluate(x: np.ndarray) -> float:
-        doc = dict(fixed)
-        doc[key] = _decode(x, names, variant, extras)
-        val = _score(channel, doc, variant, jobs, vehicle, key)
-        log(f"  {key:11s} {variant:5s} {doc[key]} -> {val:.5g}")
-        return val
+    def evaluate_all(xs: list[np.ndarray]) -> list[float]:
+        docs = [dict(fixed) | {key: _decode(x, names, variant, extras)} for x in xs]
+        values = _scores(channel, docs, variant, jobs, vehicle, key, executor)
+        for doc, val in zip(docs, values, strict=True):
+            log(f"  {key:11s} {variant:5s} {doc[key]} -> {val:.5g}")
+        return values
 
     # Start with a simplex that spans a factor of two in each gain (scipy's default 5 % of
     # x0 is nothing in log space near log 1 = 0).
     simplex = np.vstack([x0] + [x0 + math.log(2.0) * np.eye(x0.size)[i] for i in range(x0.size)])
-    res = minimize(evaluate, x0, method="Nelder-Mead",
-                   options={"maxfev": max_evals, "xatol": 0.02, "fatol": 1e-5, "initial_simplex": simplex})
-    return _decode(res.x, names, variant, extras), float(res.fun)
+    if batch:
+        x, fun, _ = nelder_mead_batched(evaluate_all, simplex, max_evals, xatol=0.02, fatol=1e-5)
+    else:
+        res = minimize(lambda x: evaluate_all([x])[0], x0, method="Nelder-Mead",
+                       options={"maxfev": max_evals, "xatol": 0.02, "fatol": 1e-5, "initial_simplex": simplex})
+        x, fun = res.x, res.fun
+    return _decode(x, names, variant, extras), float(fun)
+
+
+class _BudgetError(Exception):
+    """The evaluation budget ran out in the middle of a step (scipy's _MaxFuncCallError)."""
+
+
+def nelder_mead_batched(evaluate_all, simplex: np.ndarray, maxfev: int, xatol: float = 1e-4,
+                        fatol: float = 1e-4) -> tuple[np.ndarray, float, int]:
+    """scipy's Nelder–Mead (``minimize(method="Nelder-Mead")`` with ``initial_simplex``, no bounds,
+    not adaptive) on the same path, point for point, with each step's candidates evaluated as
+    one batch: the initial simplex; the reflection, expansion and both contractions of a step
+    (before knowing which of them scipy will need); a shrink's points. ``evaluate_all(xs)``
+    returns the objective of each point. Returns (x, f(x), the evaluations scipy counts);
+    the wall time per step is one batch's, the CPU up to 4 evaluations' where scipy spends 1–2."""
+    rho, chi, psi, sigma = 1.0, 2.0, 0.5, 0.5
+    sim = np.asarray(simplex, dtype=float).copy()
+    n = sim.shape[1]
+    fsim = np.full((n + 1,), np.inf, dtype=float)
+    calls = [0]
+
+    def take(values: list[float], i: int) -> float:
+        """The i-th value of a batch, counted as one of scipy's calls (scipy would stop first)."""
+        if calls[0] >= maxfev:
+            raise _BudgetError
+        calls[0] += 1
+        return values[i]
+
+    first = evaluate_all([np.copy(x) for x in sim[:min(n + 1, maxfev)]])
+    try:
+        for k in range(n + 1):
+            fsim[k] = take(first, k)
+    except _BudgetError:
+        pass
+    ind = np.argsort(fsim)
+    sim, fsim = np.take(sim, ind, 0), np.take(fsim, ind, 0)
+    while calls[0] < maxfev:
+        if np.max(np.ravel(np.abs(sim[1:] - sim[0]))) <= xatol and np.max(np.abs(fsim[0] - fsim[1:])) <= fatol:
+            break
+        try:
+            _step(evaluate_all, sim, fsim, take, (rho, chi, psi, sigma))
+        except _BudgetError:
+            pass
+        ind = np.argsort(fsim)
+        sim, fsim = np.take(sim, ind, 0), np.take(fsim, ind, 0)
+    return sim[0], float(np.min(fsim)), calls[0]
+
+
+def _step(evaluate_all, sim: np.ndarray, fsim: np.ndarray, take, coefficients: tuple) -> None:
+    """One step of scipy's Nelder–Mead on ``sim``/``fsim`` in place, its four candidates as one batch."""
+    rho, chi, psi, sigma = coefficients
+    n = sim.shape[1]
+    xbar = np.add.reduce(sim[:-1], 0) / n
+    xr = (1 + rho) * xbar - rho * sim[-1]
+    xe = (1 + rho * chi) * xbar - rho * chi * sim[-1]
+    xc = (1 + psi * rho) * xbar - psi * rho * sim[-1]
+    xcc = (1 - psi) * xbar + psi * sim[-1]
+    values = evaluate_all([np.copy(xr), np.copy(xe), np.copy(xc), np.copy(xcc)])
+    fxr = take(values, 0)
+    if fxr < fsim[0]:
+        fxe = take(values, 1)
+        sim[-1], fsim[-1] = (xe, fxe) if fxe < fxr else (xr, fxr)
+        return
+    if fxr < fsim[-2]:
+        sim[-1], fsim[-1] = xr, fxr
+        return
+    if fxr < fsim[-1]:
+        fxc = take(values, 2)
+        if fxc <= fxr:
+            sim[-1], fsim[-1] = xc, fxc
+            return
+    else:
+        fxcc = take(values, 3)
+        if fxcc < fsim[-1]:
+            sim[-1], fsim[-1] = xcc, fxcc
+            return
+    shrunk = [sim[0] + sigma * (sim[j] - sim[0]) for j in range(1, n + 1)]
+    values = evaluate_all([np.copy(x) for x in shrunk])
+    for j in range(1, n + 1):
+        sim[j] = shrunk[j - 1]
+        fsim[j] = take(values, j - 1)
 
 
 def tune_all(max_evals: int = 60, jobs: int | None = None, channels=("rudder", "yaw", "pitch", "depth"),
-             variants=("plain", "ff"), log=print, vehicle: str = PAPER, save=None) -> dict:
+             variants=("plain", "ff"), log=print, vehicle: str = PAPER, save=None,
+             executor: Executor | None = None, batch: bool = False) -> dict:
     """Tune every channel and variant for ``vehicle``; returns the tuned_gains document.
 
     ``save(doc)``, if given, is called with the document so far after every loop, so an
-    interrupted tune loses at most the loop it was in."""
+    interrupted tune loses at most the loop it was in. ``executor`` runs every evaluation's
+    runs; ``batch`` evaluates each Nelder–Mead step's candidates together (:func:`tune_one`)."""
+
+    def one(channel: str, key: str, variant: str, fixed: dict) -> tuple[dict, float]:
+        return tune_one(channel, key, variant, fixed, max_evals, jobs, log, vehicle, executor, batch)
+
     unknown = [v for v in variants if v not in VARIANTS]
     if unknown:
         raise ValueError(f"--variants: '{unknown[0]}' is not one of {', '.join(VARIANTS)}")
@@ -249,22 +357,20 @@ def tune_all(max_evals: int = 60, jobs: int | None = None, channels=("rudder", "
                 scores[variant][loop] = {"ms": d.ms, "fin_rate_noise": d.fin_rate_noise}
                 log(f"  {loop:11s} rnf-pd {d.rnf_pd()} (M_s {d.ms:.2f}, fin-rate noise {d.fin_rate_noise:.3g} rad/s)")
             elif variant == "lqi":
-                gains[variant][ch], scores[variant][ch] = tune_one(ch, ch, variant, {}, max_evals, jobs, log,
-                                                                   vehicle)
+                gains[variant][ch], scores[variant][ch] = one(ch, ch, variant, {})
             elif variant == "rnf":
                 if ch == "depth":
-                    gains[variant]["depth_outer"], scores[variant]["depth_outer"] = tune_one(
-                        "depth", "depth_outer", variant, {}, max_evals, jobs, log, vehicle)
+                    gains[variant]["depth_outer"], scores[variant]["depth_outer"] = one(
+                        "depth", "depth_outer", variant, {})
             elif ch == "depth":
                 if "pitch" not in gains[variant]:
-                    gains[variant]["pitch"], scores[variant]["pitch"] = tune_one(
-                        "pitch", "pitch", variant, {}, max_evals, jobs, log, vehicle)
+                    gains[variant]["pitch"], scores[variant]["pitch"] = one(
+                        "pitch", "pitch", variant, {})
                 fixed = {"pitch": gains[variant]["pitch"]}
-                g, s = tune_one("depth", "depth_outer", variant, fixed, max_evals, jobs, log, vehicle)
+                g, s = one("depth", "depth_outer", variant, fixed)
                 gains[variant]["depth_outer"], scores[variant]["depth_outer"] = g, s
             elif ch not in gains[variant]:
-                gains[variant][ch], scores[variant][ch] = tune_one(ch, ch, variant, {}, max_evals, jobs, log,
-                                                                   vehicle)
+                gains[variant][ch], scores[variant][ch] = one(ch, ch, variant, {})
             if save is not None:
                 save(_document(gains, scores, channels, variants, max_evals, vehicle))
     return _document(gains, scores, channels, variants, max_evals, vehicle)

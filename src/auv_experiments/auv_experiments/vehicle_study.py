@@ -18,6 +18,7 @@ from collections import defaultdict
 import numpy as np
 
 from auv_experiments.closed_loop import run
+from auv_experiments.executor import Executor
 from auv_experiments.scenario import Scenario, scenario_from_dict
 from auv_experiments.suite import DISTURBANCE, REFERENCE_KINDS, run_many, scenario_for
 from auv_graph.metrics import step_response
@@ -51,9 +52,10 @@ def measure_step(scn: Scenario) -> dict:
             "stable": bool(r.metrics["stable"]), **step}
 
 
-def run_steps(kinds=KINDS, seeds=SEEDS, jobs: int | None = None, progress: bool = True) -> list[dict]:
+def run_steps(kinds=KINDS, seeds=SEEDS, jobs: int | None = None, progress: bool = True,
+              executor: Executor | None = None) -> list[dict]:
     scns = [step_scenario(ch, size, kind, seed) for ch, size in STEPS for kind in kinds for seed in seeds]
-    return run_many(scns, jobs=jobs, progress=progress, runner=measure_step)
+    return run_many(scns, jobs=jobs, progress=progress, runner=measure_step, executor=executor)
 
 
 def format_steps(rows: list[dict]) -> str:
@@ -96,13 +98,13 @@ def _channel_row(scn: Scenario) -> dict:
 
 
 def run_combined(kinds=KINDS, seeds=SEEDS, duration: float = COMBINED_DURATION, jobs: int | None = None,
-                 progress: bool = True) -> list[dict]:
+                 progress: bool = True, executor: Executor | None = None) -> list[dict]:
     """Per (kind, reference): mean RMSE of each channel together and alone, and their ratio."""
     together = run_many([combined_scenario(ref, k, s, duration) for k in kinds for ref in REFERENCE_KINDS
-                         for s in seeds], jobs=jobs, progress=progress, runner=_vehicle_row)
+                         for s in seeds], jobs=jobs, progress=progress, runner=_vehicle_row, executor=executor)
     alone = run_many([scenario_for(ch, ref, {"kind": k}, s, duration=duration) for ch in ("yaw", "depth")
                       for k in kinds for ref in REFERENCE_KINDS for s in seeds], jobs=jobs, progress=progress,
-                     runner=_channel_row)
+                     runner=_channel_row, executor=executor)
     out = []
     for k in kinds:
         for ref in REFERENCE_KINDS:

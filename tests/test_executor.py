@@ -1,0 +1,191 @@
+"""The sweep executor: a suite on a Dask LocalCluster (2 worker processes) equals the local pool's run
+row for row, bit for bit, with a user's vehicle folder that exists only on the client travelling as
+data; a network trained on the cluster equals one trained here; `auv simulate --suite --cluster local`
+writes the local rows; a failed task is retried once and then named; the batched Nelder–Mead takes
+scipy's path."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import psutil
+import pytest
+from scipy.optimize import minimize
+
+from auv_experiments import executor as ex
+from auv_experiments import suite, training
+from auv_experiments.closed_loop import run
+from auv_experiments.tuning import nelder_mead_batched
+from auv_vehicles.folder import copy_vehicle
+
+ATTEMPTS_ENV = "AUV_TEST_ATTEMPTS"
+
+
+def _row_and_folder(scn) -> dict:
+    """A suite row and the folder the vehicle was read from, where the task ran."""
+    return run(scn).metrics | {"folder": str(scn.vehicle_params().folder)}
+
+
+def _fails_on_seed_2(scn) -> dict:
+    """Counts its attempts (a line per try in ``$AUV_TEST_ATTEMPTS/<name>``) and raises on seed 2."""
+    with open(Path(os.environ[ATTEMPTS_ENV]) / scn.name, "a") as f:
+        f.write(f"{os.getpid()}\n")
+    if scn.seed == 2:
+        raise RuntimeError("boom")
+    return {"name": scn.name}
+
+
+def _same(a: dict, b: dict) -> bool:
+    """Equal, bit for bit (floats by their repr, NaN equal to NaN)."""
+    return json.dumps(a, sort_keys=True, default=repr) == json.dumps(b, sort_keys=True, default=repr)
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    """A LocalCluster of 2 single-threaded worker processes, started here (not in the tests' folders),
+    writing what tasks carry into a cache of its own; no process of it is left when it closes."""
+    mp = pytest.MonkeyPatch()
+    cache, attempts = tmp_path_factory.mktemp("cache"), tmp_path_factory.mktemp("attempts")
+    mp.setenv(ex.CACHE_ENV, str(cache))
+    mp.setenv(ATTEMPTS_ENV, str(attempts))
+    with ex.DaskExecutor(ex.LOCAL, workers=2, log=lambda *_: None) as dask:
+        pids = list(dask.client.run(os.getpid).values())
+        cwd = next(iter(dask.client.run(os.getcwd).values()))
+        yield dask, cache, attempts, cwd
+    mp.undo()
+    assert len(pids) == 2
+    assert not [p for p in pids if psutil.pid_exists(p) and psutil.Process(p).status() != psutil.STATUS_ZOMBIE]
+
+
+@pytest.mark.timeout(120)
+def test_a_suite_on_a_local_cluster_equals_the_local_run_with_a_vehicle_only_the_client_has(cluster, tmp_path,
+                                                                                              monkeypatch):
+    dask, cache, _, worker_cwd = cluster
+    copy_vehicle("paper", tmp_path / "myauv")
+    monkeypatch.chdir(tmp_path)
+    vehicle = "./myauv"  # relative to the client's folder: the workers run elsewhere
+    assert not (Path(worker_cwd) / vehicle).exists()
+    scns = suite.build_suite(kinds=("pid-tuned", "lqi", "rnf"), seeds=(1, 2), channels=("yaw", "depth"),
+                             references=("random",), duration=60.0, vehicle=vehicle)
+    local = suite.run_many(scns, jobs=2, progress=False, runner=_row_and_folder)
+    remote = suite.run_many(scns, progress=False, runner=_row_and_folder, executor=dask)
+    assert {r["folder"] for r in local} == {str(Path(vehicle))}
+    (copy,) = {r["folder"] for r in remote}
+    assert Path(copy).parent.parent == cache  # the worker flew its materialised copy: <cache>/<hash>/myauv
+    assert sorted(p.relative_to(copy).as_posix() for p in Path(copy).rglob("*") if p.is_file()) == \
+        sorted(p.relative_to(tmp_path / "myauv").as_posix() for p in (tmp_path / "myauv").rglob("*") if p.is_file())
+    assert all(np.isfinite(r["rmse"]) for r in local)
+    for scn, a, b in zip(scns, local, remote, strict=True):
+        assert _same({k: v for k, v in a.items() if k != "folder"}, {k: v for k, v in b.items() if k != "folder"}), \
+            scn.name
+
+
+@pytest.mark.timeout(120)
+def test_a_network_trained_on_the_cluster_equals_one_trained_here(cluster, tmp_path):
+    dask = cluster[0]
+    scn = suite.scenario_for("yaw", "random", {"kind": "rnf"}, 101, duration=60.0)
+    here = training.train(scn, tmp_path / "here.npz", log=lambda *_: None)
+    (there,) = training.train_many([training.TrainJob(scn)], [tmp_path / "there.npz"], log=lambda *_: None,
+                                   executor=dask)
+    assert there["weights"] == str(tmp_path / "there.npz") and there | {"weights": ""} == here | {"weights": ""}
+    with np.load(tmp_path / "here.npz") as a, np.load(tmp_path / "there.npz") as b:
+        assert sorted(a.files) == sorted(b.files)
+        assert all(a[k].tobytes() == b[k].tobytes() for k in a.files)
+
+
+@pytest.mark.timeout(120)
+def test_a_failed_task_is_retried_once_then_named(cluster):
+    dask, _, attempts, _ = cluster
+    scns = suite.build_suite(kinds=("pid-tuned",), seeds=(1, 2), channels=("yaw",), references=("sine",),
+                             duration=5.0)
+    bad = scns[1].name
+    with pytest.raises(ex.TaskError, match=rf"task '{bad}' failed: RuntimeError: boom \(on the cluster, also when "
+                                           "retried\\)"):
+        suite.run_many(scns, progress=False, runner=_fails_on_seed_2, executor=dask)
+    assert len((attempts / bad).read_text().splitlines()) == 2
+
+
+def test_a_failed_task_in_the_local_pool_is_named(tmp_path, monkeypatch):
+    monkeypatch.setenv(ATTEMPTS_ENV, str(tmp_path))
+    scns = suite.build_suite(kinds=("pid-tuned",), seeds=(1, 2), channels=("yaw",), references=("sine",),
+                             duration=5.0)
+    with pytest.raises(ex.TaskError, match=rf"task '{scns[1].name}' failed: RuntimeError: boom"):
+        suite.run_many(scns, jobs=2, progress=False, runner=_fails_on_seed_2)
+
+
+def test_a_task_names_its_client_files_and_is_rebased_onto_a_workers_copies(tmp_path, monkeypatch):
+    monkeypatch.setenv(ex.CACHE_ENV, str(tmp_path / "cache"))
+    copy_vehicle("paper", tmp_path / "myauv")
+    weights = tmp_path / "net.npz"
+    weights.write_bytes(b"not really a network")
+    scn = suite.scenario_for("yaw", "sine", {"kind": "rnf", "weights": str(weights)}, 1, duration=5.0,
+                             vehicle=str(tmp_path / "myauv"))
+    assert sorted(ex.local_paths(scn)) == sorted([str(tmp_path / "myauv"), str(weights)])
+    assert ex.local_paths(suite.scenario_for("yaw", "sine", {"kind": "pid-tuned"}, 1, duration=5.0)) == []
+    assert ex.local_paths({"here": ".", "a folder that is no vehicle": str(tmp_path), "gone": str(tmp_path / "x")}) == []
+    where = {p: ex.materialise(ex.bundle(p)) for p in ex.local_paths(scn)}
+    moved = ex.rebased(scn, where)
+    assert moved.vehicle_set == where[str(tmp_path / "myauv")] and moved.controller["weights"] == where[str(weights)]
+    assert Path(moved.controller["weights"]).read_bytes() == weights.read_bytes()
+    assert (Path(moved.vehicle_set) / "params.yaml").read_text() == (tmp_path / "myauv" / "params.yaml").read_text()
+    assert moved.name == scn.name and moved.controller["kind"] == "rnf" and scn.vehicle_set == str(tmp_path / "myauv")
+
+
+def test_a_bundle_is_written_once_and_its_hash_follows_its_content(tmp_path, monkeypatch):
+    monkeypatch.setenv(ex.CACHE_ENV, str(tmp_path / "cache"))
+    copy_vehicle("paper", tmp_path / "a")
+    b = ex.bundle(tmp_path / "a")
+    first = ex.materialise(b)
+    stamp = (Path(first) / "params.yaml").stat().st_mtime_ns
+    assert ex.materialise(b) == first and (Path(first) / "params.yaml").stat().st_mtime_ns == stamp
+    assert ex.bundle(tmp_path / "a").digest == b.digest
+    (tmp_path / "a" / "params.yaml").write_text((tmp_path / "a" / "params.yaml").read_text() + "\n")
+    changed = ex.bundle(tmp_path / "a")
+    assert changed.digest != b.digest and ex.materialise(changed) != first
+    assert len(list((tmp_path / "cache").iterdir())) == 2  # no partial folder left
+
+
+def _rosenbrock(x: np.ndarray) -> float:
+    return float(np.sum(100.0 * (x[1:] - x[:-1] ** 2) ** 2 + (1.0 - x[:-1]) ** 2))
+
+
+def _plateaus(x: np.ndarray) -> float:
+    """Rounded, so that reflections tie and the simplex shrinks."""
+    return float(np.round(np.sum((x - 0.3) ** 2), 1))
+
+
+@pytest.mark.parametrize("f", [_rosenbrock, _plateaus])
+@pytest.mark.parametrize("n,maxfev", [(3, 60), (3, 7), (4, 200), (4, 33), (2, 1000)])
+def test_the_batched_nelder_mead_takes_scipys_path(f, n, maxfev):
+    x0 = np.linspace(-1.2, 0.8, n)
+    simplex = np.vstack([x0] + [x0 + np.log(2.0) * np.eye(n)[i] for i in range(n)])
+    opts = {"maxfev": maxfev, "xatol": 0.02, "fatol": 1e-5, "initial_simplex": simplex}
+    seen: list[bytes] = []
+    ref = minimize(lambda x: seen.append(x.tobytes()) or f(x), x0, method="Nelder-Mead", options=opts)
+    batches: list[int] = []
+    evaluated: set[bytes] = set()
+
+    def evaluate_all(xs):
+        batches.append(len(xs))
+        evaluated.update(x.tobytes() for x in xs)
+        return [f(x) for x in xs]
+
+    x, fun, nfev = nelder_mead_batched(evaluate_all, simplex, maxfev, xatol=0.02, fatol=1e-5)
+    assert x.tobytes() == ref.x.tobytes() and fun == ref.fun and nfev == ref.nfev
+    assert set(seen) <= evaluated  # every point scipy evaluated was in a batch
+    assert len(batches) < ref.nfev  # in fewer rounds than scipy's one-by-one calls
+
+
+@pytest.mark.timeout(120)
+def test_auv_simulate_suite_on_a_local_cluster_writes_the_local_rows(tmp_path, capsys):
+    from auv_bringup.cli import main
+
+    common = ["simulate", "--suite", "paper", "--controllers", "pid-tuned,lqi", "--channels", "pitch", "--seeds", "1,2",
+              "--duration", "60", "--quiet"]
+    assert main(common + ["--out", str(tmp_path / "local")]) == 0
+    assert main(common + ["--out", str(tmp_path / "cluster"), "--cluster", "local", "--jobs", "2"]) == 0
+    assert "dashboard http://127.0.0.1:" in capsys.readouterr().err
+    assert (tmp_path / "cluster" / "suite.json").read_text() == (tmp_path / "local" / "suite.json").read_text()
