@@ -143,3 +143,50 @@ def test_the_outer_sign_follows_the_surge_speed(u0, nose):
     cascade = depth_cascade(PidGains(kp=0.1), inner, p, DT, feedforward=False)
     cascade.step(Observation(0, 0.0, 12.0, Measurements(depth=10.0), ()))
     assert inner.seen[0].ref == pytest.approx(nose * 0.2)
+
+
+def test_a_rate_limited_feedforward_ramps_from_zero_at_its_rate():
+    """A depth ramp from rest at ż_r = 0.2 m/s asks θ_ff = −0.1 rad at once (u₀ = 2); with a limit
+    of 0.1 rad/s the feedforward (no feedback: Kp = 0) is −0.005·(k + 1), the preview each step
+    further, until it reaches −0.1; without one it is −0.1 from the first step."""
+    rate, slope, u0 = 0.1, 0.2, load_params("paper")["u0"]
+    inner = Inner()
+    cascade = depth_cascade(PidGains(kp=0.0), inner, load_params("paper"), DT, True, ff_rate_max=rate)
+    for k in range(30):
+        refs = [slope * (k + i) * DT for i in range(4)]
+        cascade.step(Observation(k=k, t=k * DT, ref=refs[0], meas=Measurements(depth=refs[0]),
+                                 ref_preview=tuple(refs[1:])))
+    full = -slope / u0
+    for k, obs in enumerate(inner.seen):
+        assert obs.ref == pytest.approx(max(full, -rate * DT * (k + 1)), abs=1e-12)
+        assert obs.ref_preview == pytest.approx([max(full, -rate * DT * (k + 2 + i)) for i in range(3)], abs=1e-12)
+    free, inner_free = _cascade(PidGains(kp=0.0), True)
+    free.step(Observation(k=0, t=0.0, ref=0.0, meas=Measurements(depth=0.0), ref_preview=(slope * DT,)))
+    assert inner_free.seen[0].ref == pytest.approx(full)
+    cascade.reset()
+    assert cascade.ff_prev is None
+
+
+def test_remus100s_feedforward_limit_keeps_its_sine_start_in_the_linear_range(tmp_path):
+    """remus100's designs limit the feedforward (`auv tune --variants cascade-ff`); a copy of its
+    folder without that entry leaves the linear range in the first seconds of a depth sine (the
+    feedforward's first pitch step), the shipped designs do not."""
+    import yaml
+
+    from auv_experiments.closed_loop import run
+    from auv_experiments.suite import scenario_for
+    from auv_vehicles.folder import copy_vehicle
+
+    dest = tmp_path / "nolimit"
+    copy_vehicle("remus100", dest)
+    gains_path = dest / "designs" / "tuned_gains.yaml"
+    doc = yaml.safe_load(gains_path.read_text())
+    assert doc["gains"]["ff"]["cascade"]["ff_rate_max"] == pytest.approx(math.radians(1.3505), rel=1e-3)
+    for variant in ("ff", "rnf"):
+        del doc["gains"][variant]["cascade"]
+    gains_path.write_text(yaml.safe_dump(doc))
+    for kind in ("pid-tuned-ff", "rnf"):
+        with_limit = run(scenario_for("depth", "sine", {"kind": kind}, 1, duration=20.0, vehicle="remus100"))
+        without = run(scenario_for("depth", "sine", {"kind": kind}, 1, duration=20.0, vehicle=str(dest)))
+        assert with_limit.series["in_range"].min() == 1.0, kind
+        assert without.series["in_range"].min() == 0.0, kind

@@ -303,7 +303,7 @@ def _vehicle_new(args: argparse.Namespace) -> int:
               "params.yaml (or start with --no-designs)")
     print(f"next: edit {dest / 'params.yaml'} (docs/vehicles.md), then")
     for command in (f"auv vehicle check {arg}",
-                    f"auv tune --vehicle {arg} --variants rnf-pd --channels yaw,depth",
+                    f"auv tune --vehicle {arg} --variants rnf-pd,cascade-ff --channels yaw,depth",
                     f"auv train --vehicle {arg} --channels yaw,pitch",
                     f"auv tune --vehicle {arg} --channels yaw,depth --variants plain,ff,lqi",
                     f"auv tune --vehicle {arg} --channels depth --variants rnf",
@@ -479,7 +479,8 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--jobs", type=int)
     t.add_argument("--channels", default="rudder,yaw,pitch,depth")
     t.add_argument("--variants", default="plain,ff,lqi", help="of plain, ff, lqi, rnf-pd (the RNF's PD, by "
-                   "loop shaping), rnf (the RNF's outer depth loop: after `auv train`)")
+                   "loop shaping), cascade-ff (the depth cascades' feedforward rate limit, from the vehicle's "
+                   "capacity), rnf (the RNF's outer depth loop: after `auv train`)")
     t.add_argument("--vehicle", default="paper", help="a shipped vehicle or a vehicle folder (default paper)")
     t.add_argument("--out", help="gains file (default: the vehicle's designs/tuned_gains.yaml)")
     t.add_argument("--batch", action="store_true", help="evaluate each Nelder-Mead step's candidates "

@@ -30,10 +30,11 @@ import numpy as np
 from auv_rnf_controller.linear_loop import THETA as _THETA
 from auv_rnf_controller.linear_loop import closed_loop_poles, controller_tf, outer_plant, peak_sensitivity, pid_terms, plant
 from auv_rnf_controller.linear_loop import freq as _freq
+from auv_vehicles.capacity import capacity
 from auv_vehicles.params import VehicleParams
 
 __all__ = ["MS_MAX", "NOISE_SHARE", "Design", "as_design", "controller_tf", "design_depth_outer", "design_loop",
-           "migo", "peak_sensitivity"]
+           "feedforward_rate", "migo", "peak_sensitivity"]
 
 MS_MAX = 1.6
 """Peak sensitivity bound: gain margin ≥ M_s/(M_s − 1) = 2.7, phase margin ≥ 2·asin(1/(2 M_s)) = 36°."""
@@ -141,3 +142,11 @@ def design_depth_outer(p: VehicleParams, h: float, inner: Design, sigma: float, 
 def as_design(gains: dict) -> Design:
     """A PID's gains (PidGains keys) or an RNF's PD settings as a Design, for the cascade's inner loop."""
     return Design(*pid_terms(gains), math.nan, math.nan, math.nan)
+
+
+def feedforward_rate(p: VehicleParams) -> float:
+    """The depth cascade's feedforward rate limit [rad/s]: the pitch rate at which the vehicle's
+    capacity builds its depth rate, θ̇ = ẅ_max/u₀ (:func:`auv_vehicles.capacity.capacity`: the
+    depth acceleration a shaped mission may ask for, on half the fins), so an unshaped reference's
+    feedforward asks the inner pitch loop no more than a shaped one would."""
+    return capacity(p).depth_accel / abs(p["u0"])

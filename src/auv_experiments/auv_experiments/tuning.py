@@ -73,7 +73,10 @@ TUNING_PLANTS = {
 factors of the true plant; designs see the nominal model, the LQI the true one). None is
 a plant of the robustness study (one coefficient × 0.7 or × 1.3); the rudder channel is
 the servo alone, which no hull coefficient changes."""
-VARIANTS = ("plain", "ff", "rnf", "lqi", "rnf-pd")
+VARIANTS = ("plain", "ff", "rnf", "lqi", "rnf-pd", "cascade-ff")
+MODEL_VARIANTS = ("rnf-pd", "cascade-ff")
+"""Variants designed from the model alone (no simulation): the RNF's PD (loop shaping) and the
+depth cascades' feedforward rate limit (:func:`auv_experiments.loop_shaping.feedforward_rate`)."""
 CONTROL_DT = 0.05
 NOISE = {"rudder": "noise_fins", "yaw": "noise_yaw", "pitch": "noise_pitch", "depth": "noise_depth"}
 """The suite's sensor noise each loop's design bounds the fin rate for."""
@@ -346,11 +349,18 @@ def tune_all(max_evals: int = 60, jobs: int | None = None, channels=("rudder", "
         raise ValueError("--variants: tune rnf (the RNF's outer depth loop) after `auv train`, since the "
                          "network sits in that loop: run --variants rnf-pd, then auv train, then --variants rnf")
     p = load_params(vehicle)
-    gains: dict = {v: {} for v in variants if v != "rnf-pd"}
+    gains: dict = {v: {} for v in variants if v not in MODEL_VARIANTS}
     scores: dict = {v: {} for v in variants}
     for variant in variants:
         for ch in channels:
-            if variant == "rnf-pd":
+            if variant == "cascade-ff":
+                if ch == "depth":
+                    rate = loop_shaping.feedforward_rate(p)
+                    for v in ("ff", "rnf"):
+                        gains.setdefault(v, {})["cascade"] = {"ff_rate_max": rate}
+                    scores[variant]["depth"] = {"ff_rate_max_deg_s": math.degrees(rate)}
+                    log(f"  depth       cascade-ff feedforward at most {math.degrees(rate):.2f} deg/s")
+            elif variant == "rnf-pd":
                 loop = "pitch" if ch == "depth" else ch  # depth: the RNF runs on the pitch loop
                 d = model_design(p, loop, variant, {})
                 gains.setdefault("rnf", {})[loop] = d.rnf_pd()
@@ -389,7 +399,8 @@ def _document(gains: dict, scores: dict, channels, variants, max_evals: int, veh
             "objective": "mean RMSE of the true output (rad or m) over seeds x references x tuning plants, "
                          "x (1 + fin-rate excess over 20 deg/s); not stable = 10 x amplitude; rnf-pd: "
                          f"loop shaping (MIGO, M_s <= {loop_shaping.MS_MAX}, fin-rate noise <= "
-                         f"{loop_shaping.NOISE_SHARE:.0%} of the rate limit)",
+                         f"{loop_shaping.NOISE_SHARE:.0%} of the rate limit); cascade-ff: the capacity's depth "
+                         "acceleration over u0",
             "objective_values": scores,
         },
         "gains": gains,

@@ -4,7 +4,8 @@
   seeds): ``gains.<variant>.<loop>`` for the PIDs (variants ``plain``, ``ff``), the LQI's
   cost weights (``lqi.<channel>``), the RNF's PD and network settings per channel
   (``rnf.<rudder|yaw|pitch>``) and its depth cascade's outer PID (``rnf.depth_outer``),
-  with their provenance.
+  with their provenance; ``<variant>.cascade.ff_rate_max`` (variants ``ff``, ``rnf``) the depth
+  cascade's feedforward rate limit (:mod:`auv_rnf_controller.cascade`).
 * ``rnf_<channel>.npz`` (``auv train --vehicle V``): the RNF's pre-trained network, with its
   provenance in ``rnf_<channel>.yaml``.
 
@@ -14,8 +15,10 @@ never flies one vehicle with another's gains.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
+from auv_graph.schema import Section, number
 from auv_rnf_controller.pid import PidGains
 from auv_vehicles.folder import VEHICLES_DIR, designs_dir, is_path
 from auv_vehicles.params import VehicleParams
@@ -73,6 +76,19 @@ def design(p: VehicleParams, variant: str, key: str, what: str) -> dict:
 
 def has_design(p: VehicleParams, variant: str, key: str) -> bool:
     return isinstance(load_tuned_gains(p).get("gains", {}).get(variant, {}).get(key), dict)
+
+
+CASCADE = Section({"ff_rate_max": number(math.inf, "the depth cascade's feedforward rate limit", "rad/s", lo=0.0,
+                                          lo_open=True)}, "the depth cascade's settings")
+
+
+def cascade_ff_rate(p: VehicleParams, variant: str) -> float:
+    """The depth cascade's feedforward rate limit of a variant (``gains.<variant>.cascade``, made by
+    ``auv tune --variants cascade-ff``); none in the designs: no limit (the paper set's designs)."""
+    doc = load_tuned_gains(p).get("gains", {}).get(variant, {}).get("cascade")
+    if doc is None:
+        return math.inf
+    return float(CASCADE.check(doc, f"{gains_file(p)}: {variant}.cascade").get("ff_rate_max", math.inf))
 
 
 def tuned(variant: str, key: str, overrides: dict, p: VehicleParams) -> PidGains:

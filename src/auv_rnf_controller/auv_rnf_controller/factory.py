@@ -12,12 +12,13 @@ the best-achievable reference) and ``rnf`` (the robust neural feedback controlle
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 from auv_graph.contract import CHANNELS
 from auv_rnf_controller.base import Controller, ControlOutput, Observation
 from auv_rnf_controller.cascade import depth_cascade
-from auv_rnf_controller.designs import design, has_design, tuned
+from auv_rnf_controller.designs import cascade_ff_rate, design, has_design, tuned
 from auv_rnf_controller.lqi import DEFAULT_WEIGHTS, Lqi, LqiWeights
 from auv_rnf_controller.oracle import DEFAULT_SETTINGS as ORACLE_DEFAULTS
 from auv_rnf_controller.oracle import Oracle
@@ -61,7 +62,9 @@ def _pid_controller(kind: str, channel: str, spec: dict, p: VehicleParams, dt: f
     if channel != "depth":
         return _pid(channel, tuned(variant, channel, gains_over, p), p, dt)
     inner = _pid("pitch", tuned(variant, "pitch", gains_over, p), p, dt)
-    return depth_cascade(tuned(variant, "depth_outer", gains_over, p), inner, p, dt, feedforward=variant == "ff")
+    ff = variant == "ff"
+    return depth_cascade(tuned(variant, "depth_outer", gains_over, p), inner, p, dt, feedforward=ff,
+                         ff_rate_max=cascade_ff_rate(p, variant) if ff else math.inf)
 
 
 def lqi_weights(channel: str, p: VehicleParams) -> LqiWeights:

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from auv_rnf_controller.base import Controller
 from auv_rnf_controller.cascade import depth_cascade
-from auv_rnf_controller.designs import design, missing_network, network_file, tuned
+from auv_rnf_controller.designs import cascade_ff_rate, design, missing_network, network_file, tuned
 from auv_rnf_controller.rnf import RnfConfig, RnfController
 from auv_vehicles.models import channel_sign
 from auv_vehicles.params import VehicleParams
@@ -71,4 +71,4 @@ def make_rnf(spec: dict, channel: str, params: VehicleParams, dt: float) -> Cont
 def rnf_cascade(inner: Controller, spec: dict, params: VehicleParams, dt: float) -> Controller:
     """The depth cascade of the RNF: its outer PID (``outer``, else the tuned one) around ``inner``."""
     outer = tuned("rnf", "depth_outer", {"depth_outer": spec.get("outer") or {}}, params)
-    return depth_cascade(outer, inner, params, dt, feedforward=True)
+    return depth_cascade(outer, inner, params, dt, feedforward=True, ff_rate_max=cascade_ff_rate(params, "rnf"))
