@@ -78,6 +78,7 @@ def listen_to_everything(node) -> None:
                                  (JointState, "sim/true_state", STATE_QOS), (Clock, "clock", CLOCK_QOS),
                                  (Vector3Stamped, "cmd/fins", STATE_QOS),
                                  (DiagnosticArray, "controller/status", STATE_QOS),
+                                 (DiagnosticArray, "sim/status", STATE_QOS),
                                  (PointStamped, "reference/yaw", reference_qos(150))):
         node.create_subscription(msg_type, topic, lambda m: None, qos)
 

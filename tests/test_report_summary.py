@@ -161,3 +161,18 @@ def test_docs_regeneration_refuses_with_one_line_and_exit_2(tmp_path, capsys, se
     assert auv(["report", "--docs", str(run), "--root", str(root)]) == 2
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_second_vehicles_runs_are_a_source_of_their_own():
+    """remus100's yaw rows beside the paper set's: their cells, ratios and labels never mix."""
+    remus = [{**row("pid-tuned", 0.5), "vehicle_set": "remus100"}, {**row("oracle", 0.25), "vehicle_set": "remus100"}]
+    paper = [{**row("pid-tuned", 0.02), "vehicle_set": "paper"}, row("oracle", 0.005)]
+    cells = report.summarise(remus + paper)
+    sources = {c["source"] for c in cells}
+    assert sources == {"offline", "offline · remus100"}
+    entries = report.comparison(cells)
+    assert entry(entries, "offline · remus100", "yaw", "pid-tuned")["ratio"] == pytest.approx(2.0)
+    assert entry(entries, "offline", "yaw", "pid-tuned")["ratio"] == pytest.approx(4.0)
+    assert report.source_label("offline · remus100") == "offline suite, remus100"
+    assert report.figure_name("remus100", "yaw", "sine") == "remus100-yaw-sine.png"
+    assert report.figure_name("paper", "yaw", "sine") == "yaw-sine.png"

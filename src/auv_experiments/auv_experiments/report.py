@@ -40,7 +40,7 @@ PANEL_ORDER = ("none", "pid-table3", "pid-tuned", "rnf")
 KIND_ORDER = ("none", "pid-table3", "pid-tuned", "pid-tuned-ff", "lqi", "rnf", "oracle")
 """Rows of the comparison picture and the summary: the paper's, the other designed ones, the oracle."""
 CHANNEL_ORDER = ("rudder", "yaw", "pitch", "depth")
-ROW_KEYS = ("source", "name", "channel", "reference", "controller", "seed")
+ROW_KEYS = ("source", "vehicle_set", "name", "channel", "reference", "controller", "seed")
 
 
 def find_run(path: Path) -> tuple[Path, Path]:
@@ -89,7 +89,18 @@ def mission_series(runs: Sequence[dict], track: dict[float, tuple[float, float]]
 
 def identity(scn: Scenario, source: str) -> dict:
     return {"source": source, "name": scn.name, "channel": scn.channel, "reference": scn.reference["kind"],
-            "controller": scn.controller["kind"], "seed": scn.seed}
+            "controller": scn.controller["kind"], "seed": scn.seed, "vehicle_set": scn.vehicle_params().name}
+
+
+VEHICLE_SEP = " · "
+"""Between a row's source and its vehicle (another vehicle's runs are a source of their own)."""
+
+
+def row_source(r: dict) -> str:
+    """A row's source, with its vehicle unless that is the paper set: one vehicle's cells never
+    mix with another's."""
+    src, vehicle = r.get("source", ""), r.get("vehicle_set")
+    return src if not vehicle or vehicle == "paper" else f"{src}{VEHICLE_SEP}{vehicle}"
 
 
 def fin_limit(scn: Scenario) -> float:
@@ -109,18 +120,24 @@ def kind_key(kind: str) -> tuple[int, str]:
     return panel_key(kind, KIND_ORDER)
 
 
-def figure_groups(runs: Iterable[dict]) -> dict[tuple[str, str], list[dict]]:
-    """(channel, reference) → one run per controller (its lowest seed), in panel order."""
-    best: dict[tuple[str, str, str], dict] = {}
+def figure_groups(runs: Iterable[dict]) -> dict[tuple[str, str, str], list[dict]]:
+    """(vehicle, channel, reference) → one run per controller (its lowest seed), in panel order."""
+    best: dict[tuple[str, str, str, str], dict] = {}
     for r in runs:
-        key = (r["channel"], r["reference"], r["controller"])
+        key = (r.get("vehicle_set", "paper"), r["channel"], r["reference"], r["controller"])
         if key not in best or r["seed"] < best[key]["seed"]:
             best[key] = r
-    groups: dict[tuple[str, str], list[dict]] = defaultdict(list)
-    for (ch, ref, _), r in best.items():
-        groups[(ch, ref)].append(r)
+    groups: dict[tuple[str, str, str], list[dict]] = defaultdict(list)
+    for (vehicle, ch, ref, _), r in best.items():
+        groups[(vehicle, ch, ref)].append(r)
     return {k: sorted(v, key=lambda r: panel_key(r["controller"]))
-            for k, v in sorted(groups.items(), key=lambda kv: (_channel_rank(kv[0][0]), kv[0][1]))}
+            for k, v in sorted(groups.items(), key=lambda kv: (kv[0][0] != "paper", kv[0][0],
+                                                               _channel_rank(kv[0][1]), kv[0][2]))}
+
+
+def figure_name(vehicle: str, channel: str, reference: str) -> str:
+    """``<channel>-<reference>.png``, prefixed by the vehicle unless it is the paper set."""
+    return f"{'' if vehicle == 'paper' else vehicle + '-'}{channel}-{reference}.png"
 
 
 def _channel_rank(channel: str) -> int:
@@ -132,8 +149,8 @@ def draw_figures(runs: Sequence[dict], out: Path) -> list[Path]:
     depth and the track over ground)."""
     from auv_experiments.figures import channel_figure, mission_figure
 
-    figs = [channel_figure(group, out / f"{ch}-{ref}.png", group[0]["u_max"])
-            for (ch, ref), group in figure_groups(runs).items()]
+    figs = [channel_figure(group, out / figure_name(vehicle, ch, ref), group[0]["u_max"])
+            for (vehicle, ch, ref), group in figure_groups(runs).items()]
     missions = {r["vehicle"]["name"]: r["vehicle"]["series"] for r in runs if "vehicle" in r}
     return figs + [mission_figure(series, out / f"mission-{name}.png", name) for name, series in missions.items()]
 
@@ -149,7 +166,7 @@ def summarise(rows: Iterable[dict]) -> list[dict]:
     complete record; those without one are counted apart, with what their bags lack."""
     cells: dict[tuple, list[dict]] = defaultdict(list)
     for r in rows:
-        cells[(r.get("source", ""), r["channel"], r["reference"], r["controller"])].append(r)
+        cells[(row_source(r), r["channel"], r["reference"], r["controller"])].append(r)
     out = []
     for (src, ch, ref, kind), rs in cells.items():
         done = [r for r in rs if complete(r)]
@@ -290,7 +307,9 @@ RUDDER_NOTE = " On the rudder the oracle's error is at the level of rounding, so
 
 
 def source_label(source: str) -> str:
-    return SOURCE_LABELS.get(source, source or "runs")
+    base, _, vehicle = source.partition(VEHICLE_SEP)
+    label = SOURCE_LABELS.get(base, base or "runs")
+    return f"{label}, {vehicle}" if vehicle else label
 
 
 def by_source(cells: Iterable[dict]) -> dict[str, dict[tuple[str, str], dict[str, dict]]]:
@@ -454,7 +473,7 @@ def _claim_robust(groups: dict, rows: Sequence[dict], source: str) -> tuple[str,
     order = sorted(counts, key=kind_key)
     details = ", ".join(f"{k} {s}/{n}" + (f" (incomplete record in {i} of {len(per[k])} cells)" if i else "")
                         for k, (s, n, i) in ((k, counts[k]) for k in order))
-    plants = sorted({str(r.get("perturbation", "nominal")) for r in rows if r.get("source", "") == source})
+    plants = sorted({str(r.get("perturbation", "nominal")) for r in rows if row_source(r) == source})
     details = f"stable runs: {details}; plants: {', '.join(plants)}"
     if plants == ["nominal"]:
         details += " (plant error is the adaptivity study's: auv simulate --suite adaptivity)"
@@ -503,7 +522,7 @@ def what_was_run(rows: Sequence[dict]) -> list[str]:
     """One line per source: how many runs of which channels, references, controllers, seeds, lengths."""
     per: dict[str, list[dict]] = defaultdict(list)
     for r in rows:
-        per[r.get("source", "")].append(r)
+        per[row_source(r)].append(r)
     out = []
     for src in sorted(per):
         rs = per[src]
@@ -529,8 +548,8 @@ def full_tables(rows: Sequence[dict], cells: Sequence[dict]) -> list[tuple[str, 
     for src in sorted({c["source"] for c in cells}):
         mine = [c for c in cells if c["source"] == src]
         out.append((f"{source_label(src)}: every cell", md_table(TABLE_HEAD, table_cells(mine))))
-    for src in sorted({r.get("source", "") for r in rows}):
-        mine = [r for r in rows if r.get("source", "") == src]
+    for src in sorted({row_source(r) for r in rows}):
+        mine = [r for r in rows if row_source(r) == src]
         if not all(complete(r) for r in mine):
             continue
         ratio, oracle = study.ratio_rows(mine), study.oracle_rows(mine)

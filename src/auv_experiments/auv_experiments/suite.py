@@ -142,9 +142,10 @@ def missing_designs(kinds: Iterable[str], channels: Iterable[str] = CHANNELS, ve
 
 
 def _run_one(scn: Scenario) -> dict:
+    """A suite row: the run's metrics and the vehicle it flew (the report keeps vehicles apart)."""
     from auv_experiments.closed_loop import run
 
-    return run(scn).metrics
+    return run(scn).metrics | {"vehicle_set": scn.vehicle_params().name}
 
 
 RELATIVE_COST = {"rnf": 3.5, "oracle": 1.5}
