@@ -25,6 +25,7 @@ from graph_util import (
     ros_node,
     scenario,
     spin_until,
+    start_realtime_graph,
 )
 
 from auv_experiments.closed_loop import run
@@ -132,9 +133,7 @@ def test_garbage_and_a_rogue_never_reach_the_fins_of_a_realtime_run(tmp_path):
     scn = scenario(tmp_path, "rogue-realtime", duration=15.0, reference=SMALL_SINE)
     out = tmp_path / "out"
     with Procs(tmp_path, ros_env(domain)) as procs, ros_node(domain, "rogue") as (node, ex):
-        procs.node("reference", "reference", *node_args(scn, "realtime"))
-        procs.node("controller", "controller", *node_args(scn, "realtime"))
-        plant = procs.node("plant", "plant_sim", *node_args(scn, "realtime", output_dir=out))
+        plant = start_realtime_graph(procs, scn, out)
         cmd = node.create_publisher(Vector3Stamped, "cmd/fins", STATE_QOS)
         att = node.create_publisher(Vector3Stamped, "state/attitude", STATE_QOS)
         fins = node.create_publisher(Vector3Stamped, "state/fins", STATE_QOS)

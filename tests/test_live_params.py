@@ -9,7 +9,16 @@ import time
 
 import pytest
 import yaml
-from graph_util import YAW_GAINS, Procs, node_args, ros_env, ros_node, scenario, spin_until
+from graph_util import (
+    YAW_GAINS,
+    Procs,
+    node_args,
+    ros_env,
+    ros_node,
+    scenario,
+    spin_until,
+    start_realtime_graph,
+)
 
 pytestmark = [pytest.mark.ros]
 SINE = {"kind": "sine", "amplitude": 0.1, "period": 30.0}
@@ -46,9 +55,7 @@ def test_gains_are_live_parameters_of_a_running_controller(tmp_path):
     scn = scenario(tmp_path, "live", duration=25.0, reference=SINE)
     out = tmp_path / "out"
     with Procs(tmp_path, ros_env(domain)) as procs, ros_node(domain, "tuner") as (node, ex):
-        procs.node("reference", "reference", *node_args(scn, "realtime"))
-        procs.node("controller", "controller", *node_args(scn, "realtime"))
-        plant = procs.node("plant", "plant_sim", *node_args(scn, "realtime", output_dir=out))
+        plant = start_realtime_graph(procs, scn, out)
         status: list[dict] = []
         node.create_subscription(DiagnosticArray, "controller/status", lambda m: status.append(parse_status(m)),
                                  STATE_QOS)
