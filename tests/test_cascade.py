@@ -190,3 +190,9 @@ def test_remus100s_feedforward_limit_keeps_its_sine_start_in_the_linear_range(tm
         without = run(scenario_for("depth", "sine", {"kind": kind}, 1, duration=20.0, vehicle=str(dest)))
         assert with_limit.series["in_range"].min() == 1.0, kind
         assert without.series["in_range"].min() == 0.0, kind
+
+
+@pytest.mark.parametrize("rate", [0.0, -1.0, math.nan])
+def test_a_feedforward_rate_limit_must_be_positive(rate):
+    with pytest.raises(ValueError, match="ff_rate_max must be > 0 rad/s"):
+        depth_cascade(PidGains(kp=1.0), Inner(), load_params("paper"), DT, True, ff_rate_max=rate)

@@ -184,3 +184,149 @@ def test_the_paper_table3_rudder_is_unstable_in_the_linear_loop_so_it_only_takes
     assert why is not None and "unstable" in why
     why, _ = live.change({"rudder.kp": 1.0, "rudder.kd": 0.0, "rudder.ki": 0.5})
     assert why is None and math.isfinite(live.channels["rudder"].margin({}))
+
+
+def _table(live) -> dict:
+    return {n: (s.lo, s.hi, s.unit, bool(s.fixed)) for n, s in live.settings.items()}
+
+
+def test_a_pid_channel_declares_its_gains_with_units_and_ranges():
+    _, loop, live = _live("yaw-random-pid-tuned")
+    g = loop.ctrl.gains
+    assert _table(live) == {
+        "yaw.kind": (None, None, "", True),
+        "yaw.kp": (0.0, 1000.0, "rad/rad", False), "yaw.ki": (0.0, 1000.0, "rad/(rad·s)", False),
+        "yaw.kd": (0.0, 1000.0, "rad·s/rad", False), "yaw.derivative_filter": (0.1, 1000.0, "", False),
+        "yaw.kff_rate": (0.0, 1000.0, "rad·s/rad", False), "yaw.preview_steps": (None, None, "steps", True)}
+    values = {n: s.value for n, s in live.settings.items()}
+    assert values == {"yaw.kind": "pid-tuned", "yaw.kp": g.kp, "yaw.ki": g.ki, "yaw.kd": g.kd,
+                      "yaw.derivative_filter": g.derivative_filter, "yaw.kff_rate": g.kff_rate,
+                      "yaw.preview_steps": g.preview_steps}
+    kp, steps = live.settings["yaw.kp"], live.settings["yaw.preview_steps"]
+    assert kp.text() == "the yaw loop: proportional gain [rad/rad]; live: takes effect at the next step"
+    assert steps.text().endswith("[steps]; read-only in flight: the reference window is fixed at start")
+
+
+def test_an_rnf_channel_declares_its_pd_and_network_settings():
+    _, loop, live = _live("yaw-random-rnf")
+    c, u_max = loop.ctrl.config, math.radians(25.0)
+    table = _table(live)
+    assert {n: table[n] for n in ("yaw.kp", "yaw.kd", "yaw.d_filter_tau", "yaw.r_decay")} == {
+        "yaw.kp": (0.0, 1000.0, "rad/rad", False), "yaw.kd": (0.0, 1000.0, "rad·s/rad", False),
+        "yaw.d_filter_tau": (0.0, 10.0, "s", False), "yaw.r_decay": (0.0, 1.0, "1/s", False)}
+    assert table["yaw.rnf.u_nn_max"] == (0.0, pytest.approx(u_max), "rad", False)
+    assert table["yaw.rnf.du_nn_max"] == (1e-6, pytest.approx(u_max), "rad", False)
+    assert table["yaw.rnf.rho"] == (0.0, 1.0, "", False)
+    assert table["yaw.rnf.pred_err_max"] == (1e-6, 10.0, "rad", False)
+    assert table["yaw.rnf.learning"] == (None, None, "", False) and live.current("yaw.rnf.learning") is True
+    for k in ("nn_period", "d", "n_hidden", "window"):
+        s = live.settings[f"yaw.rnf.{k}"]
+        assert s.value == getattr(c, k) and "the trained network's structure and sampling" in s.fixed
+    assert set(table) == {"yaw.kind", "yaw.kp", "yaw.kd", "yaw.d_filter_tau", "yaw.r_decay", "yaw.rnf.u_nn_max",
+                          "yaw.rnf.du_nn_max", "yaw.rnf.rho", "yaw.rnf.pred_err_max", "yaw.rnf.learning",
+                          "yaw.rnf.nn_period", "yaw.rnf.d", "yaw.rnf.n_hidden", "yaw.rnf.window"}
+    assert live.current("yaw.rnf.u_nn_max") == c.u_nn_max and live.current("yaw.kd") == c.kd
+
+
+def test_the_depth_cascade_names_its_inner_and_outer_loops():
+    _, _, live = _live("depth-random-pid-tuned")
+    s = live.settings
+    assert s["depth.kp"].unit == "rad/rad" and "the depth cascade's inner pitch loop" in s["depth.kp"].description
+    assert s["depth.outer.kp"].unit == "rad/m" and s["depth.outer.ki"].unit == "rad/(m·s)"
+    assert "the depth cascade's outer depth loop" in s["depth.outer.kd"].description
+    _, _, lqi = _live("pitch-sine-lqi")
+    assert list(lqi.settings) == ["pitch.kind"] and "LQI gain and the MPC are solved at start" in \
+        lqi.settings["pitch.kind"].description
+
+
+def _python_control_pd_ms(p, kp: float, kd: float, tau: float) -> float:
+    """The paper's yaw loop closed by the RNF's PD (D on the measurement through τ), by python-control."""
+    m = steering_model(p)
+    plant = control.ss(m.A, m.B.reshape(-1, 1), [[0.0, 0.0, 1.0]], 0.0)
+    servo = control.tf([1.0], [p.fins.time_constant, 1.0])
+    g = control.c2d(control.ss2tf(channel_sign(p, "yaw") * plant * servo), H, "zoh")
+    z = control.tf([1.0, 0.0], [1.0], H)
+    a = H / (tau + H)
+    loop = g * (kp + kd * a / H * (z - 1) / (z - (1 - a)))
+    if np.max(np.abs(control.feedback(loop, 1).poles())) >= 1.0:
+        return math.inf
+    w = np.logspace(-5, 0, 4000) * math.pi / H
+    return float(np.max(np.abs(1.0 / (1.0 + loop(np.exp(1j * w * H))))))
+
+
+@pytest.mark.parametrize("change", [{"yaw.kp": 4.0}, {"yaw.kd": 3.0}, {"yaw.d_filter_tau": 0.02},
+                                    {"yaw.kp": 25.0, "yaw.kd": 12.0}])
+def test_the_rnf_pd_margin_is_python_controls_for_each_of_its_settings(change):
+    scn, loop, live = _live("yaw-random-rnf")
+    c = loop.ctrl.config
+    kp, kd, tau = (change.get(f"yaw.{k}", getattr(c, k)) for k in ("kp", "kd", "d_filter_tau"))
+    expected = _python_control_pd_ms(scn.design_params(), kp, kd, tau)
+    got = live.channels["yaw"].margin(change)
+    assert (math.isinf(got) and math.isinf(expected)) or got == pytest.approx(expected, rel=0.02)
+
+
+def test_a_range_is_inclusive_and_types_are_strict():
+    _, loop, live = _live("yaw-random-rnf")
+    u_max = live.settings["yaw.rnf.u_nn_max"].hi
+    assert live.change({"yaw.rnf.u_nn_max": u_max})[0] is None
+    assert live.change({"yaw.rnf.u_nn_max": 0.0})[0] is None
+    assert live.change({"yaw.rnf.rho": 1.0})[0] is None and live.change({"yaw.rnf.rho": 0.0})[0] is None
+    assert "must be a bool" in live.change({"yaw.rnf.learning": 1})[0]
+    assert "finite number" in live.change({"yaw.kp": True})[0]
+    assert "finite number" in live.change({"yaw.kp": "5"})[0]
+    assert live.change({"yaw.kind": "rnf"}) == (None, [])  # its own value: nothing to change, nothing refused
+
+
+def test_each_setting_says_what_it_is_and_whether_it_may_change():
+    _, _, live = _live("yaw-random-rnf")
+    text = {n: s.text() for n, s in live.settings.items()}
+    assert text["yaw.kp"] == "the yaw loop: the PD's proportional gain K_P (eq. 6) [rad/rad]; live: takes effect at " \
+                             "the next step"
+    assert text["yaw.rnf.learning"] == "the yaw loop: online RPROP identification on; live: takes effect at the next step"
+    assert text["yaw.rnf.rho"] == "the yaw loop: reference model e(k+d) = rho·e(k); live: takes effect at the next step"
+    assert text["yaw.rnf.u_nn_max"].startswith("the yaw loop: largest network command |u_NN| [rad]; live")
+    assert text["yaw.rnf.window"] == "the yaw loop: RNF setting window (docs/rnf.md); read-only in flight: the " \
+                                     "trained network's structure and sampling"
+    assert text["yaw.kind"] == "the yaw controller's kind; read-only in flight: a controller is built at start; " \
+                               "restart with another scenario to change it"
+    _, _, pid = _live("yaw-random-pid-tuned")
+    assert pid.settings["yaw.preview_steps"].text() == "the yaw loop: reference samples the error looks ahead " \
+        "[steps]; read-only in flight: the reference window is fixed at start"
+    _, _, lqi = _live("pitch-sine-lqi")
+    assert lqi.settings["pitch.kind"].description == "the pitch controller's kind (no live settings: the LQI gain " \
+        "and the MPC are solved at start from the scenario's weights)"
+
+
+def test_a_single_depth_loop_has_depth_units():
+    from auv_experiments.suite import scenario_for
+
+    scn = scenario_for("depth", "sine", {"kind": "pid-table3"}, 1, duration=5.0)
+    live = for_loop(make_loop(scn, strict=True, timeout=0.5), scn)
+    assert live.settings["depth.kp"].unit == "rad/m" and live.settings["depth.ki"].unit == "rad/(m·s)"
+    assert "the depth loop" in live.settings["depth.kp"].description
+
+
+def test_changes_reach_the_controller_and_only_their_own_channel():
+    _, loop, live = _live("yaw-random-rnf")
+    assert live.change({"yaw.kp": 4.0, "yaw.kd": 3.0})[0] is None
+    assert (loop.ctrl.config.kp, loop.ctrl.config.kd) == (4.0, 3.0)
+    assert live.change({}) == (None, [])
+    _, vloop, vlive = _live("vehicle-lawnmower-rnf")
+    assert vlive.current("yaw.kind") == "rnf" and vlive.current("depth.kind") == "rnf"
+    why, _ = vlive.change({"depth.kp": 1e-4, "depth.kd": 0.0})
+    assert why is not None
+    st = vloop.status()
+    assert st["depth.rejected_settings"] == 1.0 and st["yaw.rejected_settings"] == 0.0
+    assert "yaw.setting" not in st
+
+
+def test_a_change_that_leaves_the_margin_as_it_is_is_taken_even_past_the_bound():
+    _, loop, live = _live("depth-random-pid-tuned")  # M_s 3.5, over the bound
+    assert live.channels["depth"].margin({}) > LIVE_MS_MAX
+    assert live.change({"depth.outer.kff_rate": 0.1})[0] is None  # the feedforward is not in the loop
+    assert loop.ctrl.outer.gains.kff_rate == 0.1
+
+
+def test_a_table3_rudder_with_nothing_to_change_starts():
+    _, _, live = _live("rudder-sine-pid-table3")  # unstable in the linear loop: a params file without changes
+    assert live.change({}) == (None, [])

@@ -31,6 +31,8 @@ CORE = {
     "auv_graph/metrics.py": ["test_metrics.py"],
     "auv_rnf_controller/pid.py": ["test_pid.py"],
     "auv_rnf_controller/cascade.py": ["test_cascade.py"],
+    "auv_rnf_controller/live_settings.py": ["test_live_settings.py"],
+    "auv_rnf_controller/linear_loop.py": ["test_loop_shaping.py", "test_live_settings.py"],
     "auv_rnf_controller/lqi.py": ["test_lqi.py"],
     "auv_rnf_controller/oracle.py": ["test_oracle.py"],
     "auv_rnf_controller/rprop.py": ["test_rprop.py"],
