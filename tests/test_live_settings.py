@@ -83,21 +83,17 @@ def _live(name: str):
     return scn, loop, for_loop(loop, scn)
 
 
-def _python_control_ms(p, kp: float, ki: float, kd: float, n: float) -> float:
-    """Peak sensitivity of the paper's yaw loop closed by a PID, built with python-control (inf: unstable)."""
+def _yaw_plant(p):
+    """The paper's yaw plant behind the fin servo, ZOH at the control step, by python-control."""
     m = steering_model(p)
     plant = control.ss(m.A, m.B.reshape(-1, 1), [[0.0, 0.0, 1.0]], 0.0)
     servo = control.tf([1.0], [p.fins.time_constant, 1.0])
-    g = control.c2d(control.ss2tf(channel_sign(p, "yaw") * plant * servo), H, "zoh")
-    z = control.tf([1.0, 0.0], [1.0], H)
-    tau = kd / kp / n
-    a = H / (tau + H)
-    loop = g * (kp + ki * H / (z - 1) + kd * a / H * (z - 1) / (z - (1 - a)))
-    if np.max(np.abs(control.feedback(loop, 1).poles())) >= 1.0:
-        return math.inf
-    w = np.logspace(-5, 0, 4000) * math.pi / H
-    mag = np.abs(1.0 / (1.0 + loop(np.exp(1j * w * H))))
-    return float(mag.max())
+    return control.c2d(control.ss2tf(channel_sign(p, "yaw") * plant * servo), H, "zoh")
+
+
+def _python_control_ms(p, kp: float, ki: float, kd: float, n: float) -> float:
+    """Peak sensitivity of the paper's yaw loop closed by a PID, built with python-control (inf: unstable)."""
+    return _closed_ms(_yaw_plant(p), kp, ki, kd, kd / kp / n)
 
 
 def test_the_margin_check_refuses_what_python_control_calls_unsafe():
@@ -241,17 +237,7 @@ def test_the_depth_cascade_names_its_inner_and_outer_loops():
 
 def _python_control_pd_ms(p, kp: float, kd: float, tau: float) -> float:
     """The paper's yaw loop closed by the RNF's PD (D on the measurement through τ), by python-control."""
-    m = steering_model(p)
-    plant = control.ss(m.A, m.B.reshape(-1, 1), [[0.0, 0.0, 1.0]], 0.0)
-    servo = control.tf([1.0], [p.fins.time_constant, 1.0])
-    g = control.c2d(control.ss2tf(channel_sign(p, "yaw") * plant * servo), H, "zoh")
-    z = control.tf([1.0, 0.0], [1.0], H)
-    a = H / (tau + H)
-    loop = g * (kp + kd * a / H * (z - 1) / (z - (1 - a)))
-    if np.max(np.abs(control.feedback(loop, 1).poles())) >= 1.0:
-        return math.inf
-    w = np.logspace(-5, 0, 4000) * math.pi / H
-    return float(np.max(np.abs(1.0 / (1.0 + loop(np.exp(1j * w * H))))))
+    return _closed_ms(_yaw_plant(p), kp, 0.0, kd, tau)
 
 
 @pytest.mark.parametrize("change", [{"yaw.kp": 4.0}, {"yaw.kd": 3.0}, {"yaw.d_filter_tau": 0.02},
@@ -330,3 +316,74 @@ def test_a_change_that_leaves_the_margin_as_it_is_is_taken_even_past_the_bound()
 def test_a_table3_rudder_with_nothing_to_change_starts():
     _, _, live = _live("rudder-sine-pid-table3")  # unstable in the linear loop: a params file without changes
     assert live.change({}) == (None, [])
+
+
+def _closed_ms(plant_tf, kp: float, ki: float, kd: float, tau: float) -> float:
+    """M_s of a discrete plant closed by the documented PID, by python-control (inf: unstable)."""
+    z = control.tf([1.0, 0.0], [1.0], H)
+    c = kp + (ki * H / (z - 1) if ki else 0)
+    if kd:
+        a = H / (tau + H)
+        c = c + kd * a / H * (z - 1) / (z - (1 - a))
+    loop = plant_tf * c
+    if np.max(np.abs(control.feedback(loop, 1).poles())) >= 1.0:
+        return math.inf
+    w = np.logspace(-5, 0, 4000) * math.pi / H
+    return float(np.max(np.abs(1.0 / (1.0 + loop(np.exp(1j * w * H))))))
+
+
+@pytest.mark.parametrize("gains", [{"kp": 0.1, "kd": 0.1}, {"kp": 0.3, "kd": 0.5}, {"kp": 0.03, "ki": 0.002}])
+def test_the_single_depth_loop_is_python_controls(gains):
+    """Table 3's one depth loop (stern planes to depth, positive gain: deeper on −δs·sign) against
+    python-control's dive model behind the servo."""
+    from auv_rnf_controller.linear_loop import peak_sensitivity
+    from auv_vehicles.models import dive_model
+    from auv_vehicles.params import load_params
+
+    p = load_params("paper")
+    m = dive_model(p)
+    plant = control.ss(m.A, m.B.reshape(-1, 1), [[0.0, 0.0, 1.0]], 0.0)
+    servo = control.tf([1.0], [p.fins.time_constant, 1.0])
+    g = control.c2d(control.ss2tf(channel_sign(p, "depth") * plant * servo), H, "zoh")
+    kp, ki, kd = gains["kp"], gains.get("ki", 0.0), gains.get("kd", 0.0)
+    expected = _closed_ms(g, kp, ki, kd, kd / kp / 10.0)
+    got = peak_sensitivity(p, "depth", H, gains)
+    assert math.isfinite(expected) and got == pytest.approx(expected, rel=0.02)
+
+
+@pytest.mark.parametrize("gains", [{"kp": 1.0, "ki": 0.5}, {"kp": 3.0, "ki": 2.0, "kd": 0.05}])
+def test_the_rudder_loop_is_the_servo_in_python_control(gains):
+    from auv_rnf_controller.linear_loop import peak_sensitivity
+    from auv_vehicles.params import load_params
+
+    p = load_params("paper")
+    servo = control.c2d(control.tf([1.0], [p.fins.time_constant, 1.0]), H, "zoh")
+    kp, ki, kd = gains["kp"], gains.get("ki", 0.0), gains.get("kd", 0.0)
+    expected = _closed_ms(servo, kp, ki, kd, kd / kp / 10.0)
+    assert peak_sensitivity(p, "rudder", H, gains) == pytest.approx(expected, rel=0.02)
+
+
+def test_pid_terms_read_a_pid_and_a_pd_by_hand():
+    from auv_rnf_controller.linear_loop import pid_terms
+
+    assert pid_terms({"kp": 2.0, "kd": 1.0}) == (2.0, 0.0, 1.0, 0.05)  # τ = Kd/Kp/N, N = 10 by default
+    assert pid_terms({"kp": 2.0, "kd": 1.0, "derivative_filter": 5.0}) == (2.0, 0.0, 1.0, 0.1)
+    assert pid_terms({"kp": 2.0, "ki": 0.3}) == (2.0, 0.3, 0.0, 0.0)
+    assert pid_terms({"kp": 0.0, "kd": 1.0}) == (0.0, 0.0, 1.0, 0.0)  # no Kp: no Td to filter
+    assert pid_terms({"kp": 2.0, "kd": 1.0, "d_filter_tau": 0.02}) == (2.0, 0.0, 1.0, 0.02)
+
+
+def test_the_outer_loops_fin_path_holds_the_restoring_moment_at_steady_state():
+    """With an integrating inner pitch loop the pitch settles at its reference, and the stern planes
+    then hold the hydrostatic restoring moment: |δs/θ_ref| = W (z_G − z_B) / |M_δ| at z = 1."""
+    from auv_rnf_controller.designs import load_tuned_gains
+    from auv_rnf_controller.linear_loop import outer_plant
+    from auv_vehicles.params import load_params
+
+    p = load_params("paper")
+    inner = load_tuned_gains(p)["gains"]["plain"]["pitch"]
+    op = outer_plant(p, H, inner)
+    near_dc = np.exp(1j * 1e-5)  # at z = 1 itself the depth integrator's pole and zero cancel as 0/0
+    dc = np.polyval(op.fin_num, near_dc) / np.polyval(op.fin_den, near_dc)
+    restoring = p["W"] * (p["z_G"] - p["z_B"]) / abs(p["M_delta"])
+    assert abs(dc) == pytest.approx(restoring, rel=1e-4)
