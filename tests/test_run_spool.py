@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 
 from auv_experiments.closed_loop import run
 from auv_experiments.scenario import scenario_from_dict
@@ -91,3 +92,39 @@ def test_dropping_old_reference_samples_keeps_the_newest_for_a_held_window():
     buf.drop_before(8)
     assert sorted(buf.values) == [3, 8, 9]
     assert buf.window_hold(7, 2) == [2.0, 3.0, 4.0]
+
+
+def test_a_full_disk_keeps_every_row_in_memory_and_says_so(tmp_path):
+    """/dev/full answers every write with ENOSPC: the rows from then on stay in memory, and the
+    spool reads back every row, in order."""
+    from auv_plant_sim.plant_loop import RowSpool
+
+    spool = RowSpool(("a", "b"), tmp_path / "series.spool")
+    rows = [np.array([float(i), -float(i)]) for i in range(5)]
+    for r in rows[:3]:
+        spool.append(r)
+    spool.file.close()
+    spool.file = open("/dev/full", "wb", buffering=0)  # noqa: SIM115 - the spool closes it
+    for r in rows[3:]:
+        spool.append(r)
+    assert "No space left on device" in spool.error and "from step 3" in spool.error
+    got = spool.read()
+    assert got["a"].tolist() == [0.0, 1.0, 2.0, 3.0, 4.0] and got["b"].tolist() == [-0.0, -1.0, -2.0, -3.0, -4.0]
+
+
+@pytest.mark.ros
+def test_a_plant_that_cannot_write_its_run_log_says_so_in_one_line():
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from graph_util import ros_env
+
+    exe = Path(sys.executable).parent / "plant_sim"
+    proc = subprocess.run([str(exe), "--ros-args", "-p", "scenario:=yaw-random-pid-tuned", "-p",
+                           "output_dir:=/proc/no-such-dir/run"], env=ros_env(96), capture_output=True, text=True,
+                          timeout=60)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 2, out
+    assert "cannot start: parameter 'output_dir' ('/proc/no-such-dir/run'): cannot write the run log there" in out
+    assert "Traceback" not in out

@@ -107,34 +107,51 @@ written out. A status arrives a step or two after its command; in lockstep 2000 
 class RowSpool:
     """Rows of float64 appended to a file (or to memory), read back once at the end: the run's
     series is on disk as it runs, so a long run's memory stays flat (a killed plant leaves its
-    rows in ``series.spool``, column names in ``series.spool.json``)."""
+    rows in ``series.spool``, column names in ``series.spool.json``).
+
+    Each row is one unbuffered write, so a write that fails (a full disk) loses nothing: the
+    rows from there on are kept in memory, ``error`` says so, and :meth:`read` joins both."""
 
     def __init__(self, columns: tuple[str, ...], path: Path | None = None) -> None:
-        self.columns = columns
-        self.path = path
+        self.columns, self.path = columns, path
+        self.rows = self.on_disk = 0
+        self.error = ""
+        self.memory: io.BytesIO | None = None
+        self.file: BinaryIO | None = None
         if path is None:
-            self.file: BinaryIO = io.BytesIO()
-        else:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.with_name(path.name + ".json").write_text(json.dumps({"columns": list(columns),
-                                                                        "dtype": "float64"}))
-            self.file = open(path, "wb")  # noqa: SIM115 - closed by read()
-        self.rows = 0
+            self.memory = io.BytesIO()
+            return
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.with_name(path.name + ".json").write_text(json.dumps({"columns": list(columns), "dtype": "float64"}))
+        self.file = open(path, "wb", buffering=0)  # noqa: SIM115 - closed by read()
 
     def append(self, row: np.ndarray) -> None:
-        self.file.write(row.tobytes())
+        data = row.tobytes()
         self.rows += 1
+        if self.memory is None:
+            try:
+                written = self.file.write(data)
+                if written == len(data):
+                    self.on_disk += 1
+                    return
+                raise OSError(f"short write ({written} of {len(data)} bytes)")
+            except OSError as exc:
+                self.error = (f"cannot write {self.path} ({exc.strerror or exc}): rows from step {self.on_disk} "
+                              "on are kept in memory")
+                self.memory = io.BytesIO()
+        self.memory.write(data)
 
     def read(self) -> dict[str, np.ndarray]:
         """Every row as one array per column (the spool file is removed: the run's files replace it)."""
-        if isinstance(self.file, io.BytesIO):
-            raw = np.frombuffer(self.file.getvalue(), dtype=np.float64)
-        else:
+        parts = []
+        if self.file is not None:
             self.file.close()
-            raw = np.fromfile(self.path, dtype=np.float64)
+            parts.append(np.fromfile(self.path, dtype=np.float64, count=self.on_disk * len(self.columns)))
             self.path.unlink()
             self.path.with_name(self.path.name + ".json").unlink()
-        table = raw.reshape(-1, len(self.columns))
+        if self.memory is not None:
+            parts.append(np.frombuffer(self.memory.getvalue(), dtype=np.float64))
+        table = np.concatenate(parts).reshape(-1, len(self.columns))
         return {c: table[:, i].copy() for i, c in enumerate(self.columns)}
 
 
@@ -189,6 +206,10 @@ class RunLog:
     @property
     def has_reference(self) -> bool:
         return self.refs.latest is not None
+
+    @property
+    def spool_error(self) -> str:
+        return self.spool.error
 
     def _write(self, g: int, row: np.ndarray) -> None:
         """Step row ``row`` (grid ``g``) with its reference and status, out to the spool."""
@@ -263,6 +284,10 @@ class VehicleLog:
     def late_status(self) -> int:
         return sum(log.late_status for log in self.logs.values())
 
+    @property
+    def spool_error(self) -> str:
+        return next((e for e in [*(log.spool_error for log in self.logs.values()), self.track.error] if e), "")
+
 
 def _beside(spool: Path | None, part: str) -> Path | None:
     """A vehicle-mode log's spool for one of its parts (a channel, the track), beside ``spool``."""
@@ -289,6 +314,7 @@ class PlantLoop:
         self.counts = {"missed_commands": 0, "stale_commands": 0, "neutral_holds": 0,
                        "implausible_commands": 0, "foreign_commands": 0, "late_commands": 0}
         self.rejection_said = ""
+        self.spool_said = False
         self.latencies = array("d")  # 8 B a realtime step
         self.events: list[str] = []
         self.wall = [math.nan, math.nan]
@@ -307,6 +333,9 @@ class PlantLoop:
         """Log step k with the command integrated over it; finish on divergence or at the end."""
         stamp_ns, m, true_state, fins = self.pending
         self.log.record(self.k, grid_index(stamp_ns, self.dt_ns), m, true_state, applied, fins)
+        if self.log.spool_error and not self.spool_said:
+            self.spool_said = True
+            self.events.append(f"run log: {self.log.spool_error}")
         self.pending = None
         self.k += 1
         if self.k >= self.scn.steps or any(self.vehicle.diverged(ch) for ch in self.scn.channels):

@@ -56,6 +56,7 @@ from auv_graph.ros_io import (
     STATE_QOS,
     GraphNode,
     Param,
+    ParameterError,
     fq_name,
     parse_status,
     point,
@@ -99,8 +100,12 @@ class PlantNode(GraphNode):
         self.vehicle = make_vehicle(scn)
         plant = LockstepPlant if self.lockstep else RealtimePlant
         self.spool_dir = Path(self.p["output_dir"]) if self.p["output_dir"] else Path(tempfile.mkdtemp(prefix="plant-"))
-        self.loop = plant(scn, self.vehicle, self.dt_ns, self.p["command_timeout"], self.p["peer_timeout"],
-                          spool=self.spool_dir / "series.spool")
+        try:
+            self.loop = plant(scn, self.vehicle, self.dt_ns, self.p["command_timeout"], self.p["peer_timeout"],
+                              spool=self.spool_dir / "series.spool")
+        except OSError as exc:
+            raise ParameterError(f"parameter 'output_dir' ({self.p['output_dir']!r}): cannot write the run log "
+                                 f"there: {exc.strerror or exc}") from None
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.owner = CommandOwner(self._controller_name())
         self._state_publishers()
@@ -295,15 +300,21 @@ class PlantNode(GraphNode):
         rmse = ", ".join(f"{ch} rmse={b['rmse']}" for ch, b in blocks.items())
         self.get_logger().info(f"finished {s['steps']} steps in {s['wall_s']:.2f} s: {rmse} "
                                f"stable={m['stable']}, {faults}")
+        written = True
         if self.p["output_dir"]:
             out = Path(self.p["output_dir"])
-            result.save(out)
             graph = {"mode": self.p["mode"], "command_timeout": self.p["command_timeout"], **s,
                      **({"aborted": self.aborted} if self.aborted else {})}
-            (out / "graph.json").write_text(json.dumps(graph, indent=2, default=float))
-            self.get_logger().info(f"run written to {out}")
+            try:
+                result.save(out)
+                (out / "graph.json").write_text(json.dumps(graph, indent=2, default=float))
+                self.get_logger().info(f"run written to {out}")
+            except OSError as exc:
+                written = False
+                self.get_logger().error(f"cannot write the run to {out} ({exc.strerror or exc}): its result is "
+                                        "only in the lines above; exiting 1")
         self.await_acks(self.run_publishers())
-        self.finish(EXIT_PEER_LOST if self.aborted else 0)
+        self.finish(EXIT_PEER_LOST if self.aborted or not written else 0)
 
 
 def main(args: list[str] | None = None) -> int:
