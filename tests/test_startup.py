@@ -128,3 +128,33 @@ def test_a_graph_is_private_unless_told():
     for domain, env in ((300, {}), (None, {"ROS_DOMAIN_ID": "x"}), (1, {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LAN"})):
         with pytest.raises(DiscoveryError):
             resolve(domain, environ=env)
+
+
+def test_a_node_stuck_after_a_signal_is_ended_by_the_backstop(tmp_path):
+    """A process that never gets to its exit after SIGTERM (here: a main thread in C sleeps, over and
+    over, before the handler is armed) exits 143 EXIT_BACKSTOP_S later, with every thread's stack."""
+    import subprocess
+    import sys
+    import textwrap
+    import time
+
+    from auv_graph.startup import EXIT_BACKSTOP_S
+
+    code = textwrap.dedent("""
+        import ctypes, sys
+        from auv_graph import startup
+        startup.EXIT_BACKSTOP_S = 1.0
+        stop = startup.StopSignals()
+        print("ready", flush=True)
+        while True:
+            ctypes.CDLL(None).sleep(30)  # C; the handler, not armed yet, only records the signal
+    """)
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().strip() == "ready"
+    start = time.monotonic()
+    proc.send_signal(signal.SIGTERM)
+    out, err = proc.communicate(timeout=20)
+    assert proc.returncode == 143, err
+    assert time.monotonic() - start < 10 and "[exit-backstop] still running 1 s after signal 15" in err
+    assert "Thread" in err  # faulthandler's dump
+    assert EXIT_BACKSTOP_S == 20.0

@@ -19,10 +19,13 @@
 from __future__ import annotations
 
 import difflib
+import faulthandler
+import os
 import re
 import shlex
 import signal
 import sys
+import threading
 from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 from types import FrameType
@@ -36,6 +39,9 @@ GRAPH_PARAMETERS = ("rate_hz", "command_timeout", "output_dir", "controller_node
 """Parameters the graph's nodes declare beyond the common ones (plant_sim, reference,
 controller; tests/test_startup.py checks the list against the nodes)."""
 EXIT_CODES = {signal.SIGINT: 0, signal.SIGTERM: 128 + signal.SIGTERM}
+EXIT_BACKSTOP_S = 20.0
+"""Seconds after the first SIGINT or SIGTERM by which a node has exited, whatever its main thread
+is doing (:meth:`StopSignals._start_backstop`); a normal stop takes well under one."""
 """A node's exit code when a signal stopped it."""
 RCL_LOCATION = re.compile(r",? at /\S+:\d+")
 BLOCK_SIGINT_PREFIX = shlex.join([sys.executable, "-c", "import os, signal, sys; "
@@ -67,7 +73,31 @@ class StopSignals:
         self.signum = 0
         self.armed = False
         self.previous = {sig: signal.signal(sig, self._handle) for sig in EXIT_CODES}
+        self._start_backstop()
         signal.pthread_sigmask(signal.SIG_UNBLOCK, EXIT_CODES)
+
+    def _start_backstop(self) -> None:
+        """A thread that ends the process :data:`EXIT_BACKSTOP_S` after the first signal unless
+        :meth:`restore` came first (the exit under way), whatever the main thread is doing.
+
+        A signal reaches its Python handler only when the main thread runs Python again; once in a
+        CI run a reference stuck in a C call never did, and ignored SIGTERM for 30 s. Python's
+        C-level handler writes the signal to the wakeup fd even then."""
+        self.done = threading.Event()
+        read_fd, write_fd = os.pipe()
+        os.set_blocking(write_fd, False)
+        signal.set_wakeup_fd(write_fd, warn_on_full_buffer=False)
+        threading.Thread(target=self._backstop, args=(read_fd,), name="exit-backstop", daemon=True).start()
+
+    def _backstop(self, read_fd: int) -> None:
+        signum = os.read(read_fd, 1)[0]
+        if self.done.wait(EXIT_BACKSTOP_S):
+            return
+        code = EXIT_CODES.get(signal.Signals(self.signum or signum), 128 + signum)
+        sys.stderr.write(f"[exit-backstop] still running {EXIT_BACKSTOP_S:g} s after signal {signum}: "
+                         f"where every thread was, then exit {code}\n")
+        faulthandler.dump_traceback(all_threads=True)
+        os._exit(code)
 
     def _handle(self, signum: int, frame: FrameType | None) -> None:
         if not self.signum:
@@ -99,6 +129,8 @@ class StopSignals:
         right after it must still exit 0, not be killed by the second one)."""
         signal.signal(signal.SIGTERM, signal.SIG_IGN if self.signum else self.previous[signal.SIGTERM])
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+        self.done.set()  # the exit is under way (its own watchdog bounds it): no backstop
+        signal.set_wakeup_fd(-1)
 
 
 def block_sigint() -> None:
