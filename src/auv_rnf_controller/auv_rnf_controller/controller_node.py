@@ -39,7 +39,7 @@ from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, Vector3Stamped
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.parameter import Parameter
@@ -89,11 +89,9 @@ TOPICS = {"attitude": (Vector3Stamped, vector_values), "depth": (PointStamped, p
 
 
 def setting_descriptor(s: Setting) -> ParameterDescriptor:
-    """A controller setting's descriptor: its text, range, and read-only when fixed in flight."""
-    d = ParameterDescriptor(description=s.text(), read_only=bool(s.fixed))
-    if s.lo is not None and isinstance(s.value, float):
-        d.floating_point_range = [FloatingPointRange(from_value=float(s.lo), to_value=float(s.hi))]
-    return d
+    """A controller setting's descriptor, as every node parameter's: its text, range, and read-only
+    when fixed in flight."""
+    return Param(s.name, s.value, s.text(), lo=s.lo, hi=s.hi, read_only=bool(s.fixed)).descriptor()
 
 
 class ControllerNode(GraphNode):
