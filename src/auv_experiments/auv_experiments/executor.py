@@ -106,13 +106,15 @@ class _Call:
 
 @dataclasses.dataclass
 class LocalPool:
-    """A fork pool over ``jobs`` processes (default every core); ``jobs=1`` runs in this process."""
+    """A fork pool over ``jobs`` processes (default every core, at most one per task); one process
+    runs in this one, with no fork (a single task never forks a process that may hold other threads'
+    locks: in a test worker after a Dask cluster, such a child once hung for 300 s)."""
 
     jobs: int | None = None
 
     def map(self, runner: Runner, tasks: Sequence, order: Sequence[int], progress: bool = True,
             desc: str = "suite") -> list:
-        jobs = self.jobs or os.cpu_count() or 1
+        jobs = min(self.jobs or os.cpu_count() or 1, max(len(tasks), 1))
         bar = _bar(len(tasks), progress, desc)
         rows: list = [None] * len(tasks)
         try:
