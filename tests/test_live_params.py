@@ -29,6 +29,17 @@ def _wait(ex, future, timeout: float = 10.0):
     return future.result()
 
 
+def _ask_again(ex, request, tries: int = 4, timeout: float = 5.0):
+    """The answer to a request sent again until one comes. The killed first controller's service
+    stays discovered until its lease ends, so a client may call the server ready before the new
+    one has matched it, and a request sent then is lost (DDS does not queue it for a late server)."""
+    for _ in range(tries):
+        future = request()
+        if spin_until(ex, future.done, timeout):
+            return future.result()
+    raise AssertionError(f"no answer from the controller's parameter services in {tries} tries")
+
+
 def _dump(tmp_path, doc: dict, name: str = "params-dump") -> str:
     """A params file as ``ros2 param dump /auv/controller`` writes it: nested by the dots."""
     nested: dict = {}
@@ -129,7 +140,7 @@ def test_a_dump_of_a_running_controller_loads_back_and_a_bad_one_stops_the_node(
         assert spin_until(ex, lambda: "settings from the parameters" in procs.log("second") or ctrl.poll() is not None,
                           30), procs.log("second")
         assert ctrl.poll() is None, procs.log("second")
-        got = _wait(ex, client.get_parameters(["yaw.kp", "yaw.ki"])).values
+        got = _ask_again(ex, lambda: client.get_parameters(["yaw.kp", "yaw.ki"])).values
         assert [v.double_value for v in got] == [5.0, YAW_GAINS["yaw"]["ki"]]
         assert "settings from the parameters: yaw.kp 3.0 -> 5.0" in procs.log("second")
     cases = [({"yaw.kp": 900.0}, "cannot start: parameter 'yaw.kp': the yaw loop would be unstable"),
