@@ -28,7 +28,7 @@ def steps(folder: str, max_evals: int) -> list[tuple[str, list[str]]]:
     v = ["--vehicle", folder]
     evals = ["--max-evals", str(max_evals)]
     return [
-        ("rnf-pd (loop shaping)", ["tune", *v, "--channels", "yaw,depth", "--variants", "rnf-pd"]),
+        ("rnf-pd, cascade-ff", ["tune", *v, "--channels", "yaw,depth", "--variants", "rnf-pd,cascade-ff"]),
         ("train yaw, pitch", ["train", *v, "--channels", "yaw,pitch"]),
         ("tune plain, ff, lqi", ["tune", *v, "--channels", "yaw,depth", "--variants", "plain,ff,lqi", *evals]),
         ("tune rnf outer depth", ["tune", *v, "--channels", "depth", "--variants", "rnf", *evals]),

@@ -73,11 +73,17 @@ def test_a_missing_network_names_auv_train(tmp_path):
         make_scenario_controller(suite.scenario_for("yaw", "sine", {"kind": "rnf"}, 1, duration=5.0, vehicle=str(copy)))
 
 
-def test_suite_moments_scale_to_the_vehicles_fin_authority():
-    """σ_N = 10 N·m × (|N_δ| δmax)_remus / (|N_δ| δmax)_paper = 10 × (13.84 × 20°) / (76 × 25°)."""
+def test_suite_moments_scale_to_what_the_vehicle_can_carry():
+    """Yaw: σ_N = 10 N·m × (|N_δ| δmax)_remus / (|N_δ| δmax)_paper = 10 × (13.84 × 20°) / (76 × 25°).
+    Pitch: the full stern planes plus W (z_G − z_B) × 30° of restoring moment, the numbers of
+    the two params.yaml files written out by hand."""
     dist = suite.disturbance_for("remus100")
     assert dist["yaw_moment_sigma"] == pytest.approx(10.0 * 13.84 * 20.0 / (76.0 * 25.0), rel=1e-12)
-    assert dist["pitch_moment_sigma"] == pytest.approx(10.0 * 13.84 * 20.0 / (76.0 * 25.0), rel=1e-12)
+    rad = math.pi / 180.0
+    remus = 13.84 * 20.0 * rad + 299.0 * 0.0196 * 30.0 * rad
+    paper = 76.0 * 25.0 * rad + 2452.5 * 0.03 * 30.0 * rad
+    assert dist["pitch_moment_sigma"] == pytest.approx(10.0 * remus / paper, rel=1e-12)
+    assert dist["pitch_moment_sigma"] == pytest.approx(1.102, abs=5e-4)
     assert {k: v for k, v in dist.items() if "moment_sigma" not in k} == \
         {k: v for k, v in suite.DISTURBANCE.items() if "moment_sigma" not in k}
     assert suite.disturbance_for("paper") == suite.DISTURBANCE

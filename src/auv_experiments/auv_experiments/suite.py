@@ -8,9 +8,10 @@ disturbances. Tuning (``auv tune``) uses :data:`TUNING_SEEDS`, disjoint from
 Disturbance levels: Gauss–Markov yaw and pitch moments σ = 10 N·m (τ = 5 s), a 0.3 m/s
 current varying by σ = 0.1 m/s and 0.3 rad in direction, a vertical current σ = 0.05 m/s,
 and navigation-grade sensor noise. On another vehicle (``vehicle``) the moments scale to
-its fin authority (:func:`disturbance_for`): the same fraction of the moment its full fin
-makes, so the suite asks every vehicle the same; currents and sensor noise stay as they
-are. The LQI (tuned weights) stays stable on every evaluation and tuning seed at these
+what it can carry (:func:`disturbance_for`): the same fraction of the moment its full fin
+makes, plus in pitch its restoring moment at the linear range's limit
+(:func:`moment_capacity`), so the suite asks every vehicle the same; currents and sensor
+noise stay as they are. The LQI (tuned weights) stays stable on every evaluation and tuning seed at these
 levels (tests/test_suite_levels.py checks it); much larger moments saturate the fins and
 the open-loop unstable yaw runs away for every controller, the oracle too.
 """
@@ -25,6 +26,7 @@ from auv_experiments.executor import Executor, LocalPool
 from auv_experiments.report import display_unit as display_unit  # re-exported (factor_study)
 from auv_experiments.report import md_table, suite_head, summarise, table_cells, text_table
 from auv_experiments.scenario import Scenario, scenario_from_dict
+from auv_graph.metrics import LINEAR_RANGE
 from auv_vehicles.params import VehicleParams, load_params
 
 EVAL_SEEDS = (1, 2, 3, 4, 5)
@@ -56,15 +58,32 @@ def fin_authority(p: VehicleParams, derivative: str) -> float:
     return abs(p[derivative]) * p.fins.max_angle
 
 
+def moment_capacity(p: VehicleParams, derivative: str) -> float:
+    """The moment the vehicle carries inside its linear range [N·m]: the full fin's
+    (:func:`fin_authority`) plus, in pitch, the hydrostatic restoring moment W (z_G − z_B) θ
+    at the range's pitch limit (:data:`auv_graph.metrics.LINEAR_RANGE`); yaw has no restoring moment.
+
+    A moment beyond the fins is taken up by pitching the hull: the paper set's restoring
+    moment at 30° (38.5 N·m) is more than its full stern planes' (33.2 N·m), remus100's
+    (3.07 N·m) less than its fins' 4.83 N·m. Scaled by the fins alone, the suite's pitch
+    moment on remus100 passed its full fins on evaluation seed 4 (a 4.1σ excursion) and
+    pitched the hull to 42° under every controller, the MPC oracle too."""
+    full = fin_authority(p, derivative)
+    if derivative != "M_delta":
+        return full
+    return full + max(p["W"] * (p["z_G"] - p["z_B"]), 0.0) * LINEAR_RANGE["theta"]
+
+
 def disturbance_for(vehicle: str = PAPER) -> dict:
-    """The suite's disturbance on ``vehicle``: each moment the same fraction of the vehicle's fin
-    authority as on the ``paper`` set (10 N·m of 33.2 N·m: 30 %); the rest unchanged."""
+    """The suite's disturbance on ``vehicle``: each moment the same fraction of the vehicle's
+    :func:`moment_capacity` as on the ``paper`` set (yaw 10 N·m of 33.2 N·m, 30 %; pitch
+    10 N·m of 71.7 N·m, 14 %); the rest unchanged."""
     if vehicle == PAPER:
         return dict(DISTURBANCE)
     p, ref = load_params(vehicle), load_params(PAPER)
     out = dict(DISTURBANCE)
     for key, derivative in MOMENT_AXES.items():
-        out[key] = DISTURBANCE[key] * fin_authority(p, derivative) / fin_authority(ref, derivative)
+        out[key] = DISTURBANCE[key] * moment_capacity(p, derivative) / moment_capacity(ref, derivative)
     return out
 
 

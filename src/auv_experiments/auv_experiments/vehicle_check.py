@@ -12,8 +12,9 @@ made yet. The checks, in order:
   damping derivatives Y_v, N_r, M_q and the added-mass terms Y_v̇, N_ṙ, M_q̇ (negative);
 * **stability**: the open-loop eigenvalues of each plane without its kinematic integrator
   (ψ̇ = r, ż = −u₀ θ), with the time constant of the unstable ones;
-* **fin authority**: the moment a full fin makes against the suite's disturbance moment
-  for this vehicle, and the turn and depth rates held on half the fins;
+* **fin authority**: the moment a full fin makes (in pitch with the restoring moment at the
+  linear range's limit) against the suite's disturbance moment for this vehicle, and the
+  turn and depth rates held on half the fins;
 * **designs**: which controller kind can be built on which channel, the provenance of the
   design files, and the commands that make the missing designs, in the order to run them.
 """
@@ -29,7 +30,8 @@ from typing import Any
 import numpy as np
 import yaml
 
-from auv_experiments.suite import CHANNELS, MOMENT_AXES, disturbance_for, fin_authority, missing_designs
+from auv_experiments.suite import CHANNELS, MOMENT_AXES, disturbance_for, fin_authority, missing_designs, moment_capacity
+from auv_graph.metrics import LINEAR_RANGE
 from auv_rnf_controller.designs import GAINS_FILE, has_design, network_file, vehicle_arg
 from auv_vehicles.capacity import capacity
 from auv_vehicles.folder import designs_dir, params_file
@@ -251,9 +253,13 @@ def authority(p: VehicleParams, vehicle: str) -> list[Finding]:
         if full <= 0.0:
             out.append(Finding(ERROR, "fin authority", f"{axis}: {derivative} = 0: the {fin} make no moment"))
             continue
-        out.append(Finding(OK, "fin authority", f"{axis}: full {fin} |{derivative}|·δmax = {full:.4g} N·m; the "
-                           f"suite's {axis} moment σ = {sigma:.4g} N·m is {sigma / full:.0%} of it",
-                           {"axis": axis, "full_moment": full, "sigma": sigma, "ratio": sigma / full}))
+        carried = moment_capacity(p, derivative)
+        pitch = math.degrees(LINEAR_RANGE["theta"])
+        hull = f", {carried:.4g} N·m with the restoring moment at {pitch:.0f}° pitch" if carried != full else ""
+        out.append(Finding(OK, "fin authority", f"{axis}: full {fin} |{derivative}|·δmax = {full:.4g} N·m{hull}; "
+                           f"the suite's {axis} moment σ = {sigma:.4g} N·m is {sigma / full:.0%} of the fins",
+                           {"axis": axis, "full_moment": full, "capacity": carried, "sigma": sigma,
+                            "ratio": sigma / full}))
     try:
         with np.errstate(divide="ignore", invalid="ignore"):
             cap = capacity(p)
