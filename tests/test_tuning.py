@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from auv_experiments import tuning
 from auv_experiments.suite import scenario_for
 from auv_rnf_controller.control_loop import make_scenario_controller
@@ -60,3 +62,16 @@ def test_lqi_weights_come_from_the_vehicles_tuned_file():
         assert all(getattr(w, k) == v for k, v in doc[ch].items())
     assert tuning._controller({"yaw": {"q_output": 5.0}}, "lqi", "yaw") == {"kind": "lqi",
                                                                            "weights": {"q_output": 5.0}}
+
+
+def test_the_tuning_runs_carry_the_suite_moments_times_the_margin():
+    """10 N·m × 1.15 on the paper set; remus100's 1.457 and 1.102 N·m × 1.15; the rest as the suite's."""
+    from auv_experiments.suite import disturbance_for
+
+    for vehicle, (yaw, pitch) in {"paper": (11.5, 11.5), "remus100": (1.6754, 1.2673)}.items():
+        scn = tuning.tuning_scenarios("depth", {"kind": "pid-tuned"}, duration=5.0, vehicle=vehicle)[0]
+        got, suite = scn.disturbance, disturbance_for(vehicle)
+        assert got["yaw_moment_sigma"] == pytest.approx(yaw, abs=5e-4)
+        assert got["pitch_moment_sigma"] == pytest.approx(pitch, abs=5e-4)
+        assert {k: v for k, v in got.items() if "moment_sigma" not in k} == \
+            {k: v for k, v in suite.items() if "moment_sigma" not in k}

@@ -124,14 +124,16 @@ def parse_perturb(text: str | None) -> dict[str, float]:
 
 
 def scenario_for(channel: str, reference: str, controller: dict, seed: int, perturb: dict | None = None,
-                 duration: float = DURATION, vehicle: str = PAPER) -> Scenario:
-    """One cell run of the suite; the controller designs on the nominal set whatever the perturbation."""
+                 duration: float = DURATION, vehicle: str = PAPER, disturbance: dict | None = None) -> Scenario:
+    """One cell run of the suite; the controller designs on the nominal set whatever the perturbation.
+    ``disturbance``: in place of the suite's (:func:`disturbance_for`), e.g. the tuner's harsher one."""
     prefix = "" if vehicle == PAPER else f"{load_params(vehicle).name}-"
     doc = {
         "name": f"{prefix}{channel}-{reference}-{controller['kind']}-s{seed}",
         "vehicle": {"set": str(vehicle), "overrides": {"scale": dict(perturb or {})}, "design_overrides": {}},
         "channel": channel, "reference": REFERENCES[channel][reference], "controller": controller,
-        "disturbance": disturbance_for(vehicle), "duration": duration, "seed": seed,
+        "disturbance": disturbance_for(vehicle) if disturbance is None else disturbance,
+        "duration": duration, "seed": seed,
         "sample_times": {"plant": 0.01, "control": 0.05}, "metrics": {"settle_time": 30.0},
     }
     return scenario_from_dict(doc, "suite")

@@ -8,7 +8,8 @@ RNF's PD part, designed from the model by loop shaping alone, :mod:`loop_shaping
 1. one objective for all of them (:func:`objective`): the mean over
    :data:`~auv_experiments.suite.TUNING_SEEDS` × {sine, random} × :data:`TUNING_PLANTS`
    (the nominal ``paper`` set and two perturbed tuning plants per channel, unlike any
-   plant of the robustness study) at the suite's disturbance, 300 s runs, of the RMSE of
+   plant of the robustness study) at the suite's disturbance with its moments ×
+   :data:`MOMENT_MARGIN`, 300 s runs, of the RMSE of
    the true output; a run that is not stable scores 10 × the reference amplitude; a run
    whose fin rate (RMS) exceeds :data:`FIN_RATE_SOFT_MAX` has its RMSE scaled up by the
    excess fraction, so the tuner does not buy RMSE with fins chattering at the servo's
@@ -23,7 +24,8 @@ RNF's PD part, designed from the model by loop shaping alone, :mod:`loop_shaping
    own pitch loop (an outer loop tuned for one inner loop is not tuned for another).
 
 The tuning plants are the vehicle's own set scaled, and the disturbance is the suite's
-scaled to its fin authority (:func:`auv_experiments.suite.disturbance_for`). The result,
+scaled to what the vehicle carries (:func:`auv_experiments.suite.disturbance_for`), its
+moments × :data:`MOMENT_MARGIN`. The result,
 with its provenance (vehicle, command, commit, seeds, plants, duration, objective values),
 goes to the vehicle's ``designs/tuned_gains.yaml`` (:mod:`auv_rnf_controller.designs`).
 """
@@ -42,10 +44,12 @@ from auv_experiments.closed_loop import run
 from auv_experiments.executor import Executor
 from auv_experiments.suite import (
     DISTURBANCE,
+    MOMENT_AXES,
     PAPER,
     REFERENCE_KINDS,
     REFERENCES,
     TUNING_SEEDS,
+    disturbance_for,
     run_many,
     scenario_for,
     source,
@@ -62,6 +66,13 @@ MS_PENALTY = 10.0
 """Objective factor per unit of peak sensitivity above :data:`MS_TUNE_MAX`."""
 MS_LOOPS = ("rudder", "yaw", "pitch")
 """Loops whose model the tuner bounds (the cascade's outer loop is scored by simulation alone)."""
+MOMENT_MARGIN = 1.15
+"""Factor on the suite's disturbance moments in every tuning run. Three tuning seeds are few:
+at the suite's own moments the optimiser took remus100's designs to the edge of what those
+seeds survive, and the yaw LQI lost evaluation seed 1 (its sea starts with a 2.2σ moment
+step, the tuning seeds' at most 1.0σ); the depth LQI tuned so lost 2 of 5 sine seeds.
+Tuned at 1.15 × the moments, both held every evaluation seed (docs/tuning.md). The
+``paper`` set's shipped designs were tuned before the margin (factor 1)."""
 PREVIEW_STEPS = 6  # 0.3 s at 0.05 s: the RNF's y_r(k+d) horizon (d = 3 at 0.1 s)
 TUNING_PLANTS = {
     "rudder": ({},),
@@ -100,8 +111,14 @@ def _controller(gains_doc: dict, variant: str, channel: str = "") -> dict:
 
 def tuning_scenarios(channel: str, spec: dict, duration: float = TUNING_DURATION, vehicle: str = PAPER) -> list:
     """The runs of one evaluation of the objective: seeds × references × tuning plants."""
-    return [scenario_for(channel, ref, spec, s, plant, duration=duration, vehicle=vehicle)
+    dist = tuning_disturbance(vehicle)
+    return [scenario_for(channel, ref, spec, s, plant, duration=duration, vehicle=vehicle, disturbance=dist)
             for plant in TUNING_PLANTS[channel] for ref in REFERENCE_KINDS for s in TUNING_SEEDS]
+
+
+def tuning_disturbance(vehicle: str = PAPER) -> dict:
+    """The suite's disturbance on ``vehicle`` with its moments × :data:`MOMENT_MARGIN`."""
+    return {k: v * MOMENT_MARGIN if k in MOMENT_AXES else v for k, v in disturbance_for(vehicle).items()}
 
 
 def objective(channel: str, rows: list[dict]) -> float:
@@ -356,7 +373,7 @@ def tune_all(max_evals: int = 60, jobs: int | None = None, channels=("rudder", "
             if variant == "cascade-ff":
                 if ch == "depth":
                     rate = loop_shaping.feedforward_rate(p)
-                    for v in ("ff", "rnf"):
+                    for v in ("ff", "rnf", "lqi"):
                         gains.setdefault(v, {})["cascade"] = {"ff_rate_max": rate}
                     scores[variant]["depth"] = {"ff_rate_max_deg_s": math.degrees(rate)}
                     log(f"  depth       cascade-ff feedforward at most {math.degrees(rate):.2f} deg/s")
@@ -395,6 +412,7 @@ def _document(gains: dict, scores: dict, channels, variants, max_evals: int, veh
                        f"{','.join(variants)} --max-evals {max_evals}",
             "source": source(), "seeds": list(TUNING_SEEDS),
             "references": list(REFERENCE_KINDS), "duration_s": TUNING_DURATION, "max_evals": max_evals,
+            "moment_margin": MOMENT_MARGIN,
             "plants": {ch: [dict(p) for p in TUNING_PLANTS[ch]] for ch in channels},
             "objective": "mean RMSE of the true output (rad or m) over seeds x references x tuning plants, "
                          "x (1 + fin-rate excess over 20 deg/s); not stable = 10 x amplitude; rnf-pd: "

@@ -107,7 +107,8 @@ def make_controller(spec: dict, channel: str, params: VehicleParams, dt: float,
         base = lqi_weights(channel, model) if given == {} or has_design(model, "lqi", channel) \
             else DEFAULT_WEIGHTS[channel]
         w = replace(base, **given)
-        return Lqi(channel, params, dt, params.fins.max_angle, w)
+        ff_rate = cascade_ff_rate(model, "lqi") if channel == "depth" else math.inf
+        return Lqi(channel, params, dt, params.fins.max_angle, w, ff_rate)
     if kind == "oracle":
         return _oracle(spec, channel, params, dt, plant_dt)
     return make_rnf(spec, channel, model, dt)

@@ -8,10 +8,16 @@ linear and are left out). Reference tracking: the state is driven towards the
 reference trajectory's steady state x_r(r, ṙ, r̈) with the feedforward fin u_r that holds
 it, and the integrator removes what the feedforward misses. Anti-windup: the integrator
 is frozen while the command is saturated and the error would drive it further.
+
+Depth with a ``ff_rate_max`` (a vehicle's design, as the depth cascades'): the reference
+pitch θ_r = −ż_r/u₀ moves at most that fast, from 0 at the start, and its rate q_r is the
+limited one's while the limit acts. A sine's θ_r(0) is otherwise a pitch step (10° on
+remus100) that the LQI overshoots past the linear range.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -88,8 +94,11 @@ class Lqi:
     """Controller protocol; needs ``obs.true_state``."""
 
     def __init__(self, channel: str, params: VehicleParams, dt: float, u_max: float,
-                 weights: LqiWeights | None = None) -> None:
+                 weights: LqiWeights | None = None, ff_rate_max: float = math.inf) -> None:
+        if not ff_rate_max > 0:
+            raise ValueError(f"LQI: ff_rate_max must be > 0 rad/s, got {ff_rate_max}")
         self.channel, self.dt, self.u_max, self.p = channel, dt, u_max, params
+        self.max_step = ff_rate_max * dt
         self.A, self.B, self.out, self.idx = _channel_model(params, channel)
         rate = {"yaw": 1, "pitch": 0, "depth": 1}.get(channel)
         self.K = lqi_gain(self.A, self.B, self.out, dt, weights or DEFAULT_WEIGHTS[channel], rate)
@@ -101,6 +110,7 @@ class Lqi:
 
     def reset(self) -> None:
         self.integral = 0.0
+        self.theta_prev = 0.0
 
     def _state(self, obs: Observation) -> np.ndarray:
         return channel_state(obs, self.channel, self.idx, "LQI")
@@ -126,6 +136,11 @@ class Lqi:
         elif self.channel == "depth":
             u0 = self.p["u0"]
             theta_r, q_r = -r1 / u0, -r2 / u0
+            if math.isfinite(self.max_step):
+                limited = min(max(theta_r, self.theta_prev - self.max_step), self.theta_prev + self.max_step)
+                if limited != theta_r:
+                    theta_r, q_r = limited, (limited - self.theta_prev) / self.dt
+                self.theta_prev = theta_r
             xr[0], xr[1] = q_r, theta_r
             xr[3] = -(self.A[0, 0] * q_r + self.A[0, 1] * theta_r) / self.A[0, 3]
         return xr
