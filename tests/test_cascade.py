@@ -168,9 +168,9 @@ def test_a_rate_limited_feedforward_ramps_from_zero_at_its_rate():
 
 
 def test_remus100s_feedforward_limit_keeps_its_sine_start_in_the_linear_range(tmp_path):
-    """remus100's designs limit the feedforward (`auv tune --variants cascade-ff`); a copy of its
-    folder without that entry leaves the linear range in the first seconds of a depth sine (the
-    feedforward's first pitch step), the shipped designs do not."""
+    """remus100's designs limit the feedforward (`auv tune --variants cascade-ff`), the LQI's
+    reference pitch too; a copy of its folder without that entry leaves the linear range in the
+    first seconds of a depth sine (the feedforward's first pitch step), the shipped designs do not."""
     import yaml
 
     from auv_experiments.closed_loop import run
@@ -182,10 +182,10 @@ def test_remus100s_feedforward_limit_keeps_its_sine_start_in_the_linear_range(tm
     gains_path = dest / "designs" / "tuned_gains.yaml"
     doc = yaml.safe_load(gains_path.read_text())
     assert doc["gains"]["ff"]["cascade"]["ff_rate_max"] == pytest.approx(math.radians(1.3505), rel=1e-3)
-    for variant in ("ff", "rnf"):
+    for variant in ("ff", "rnf", "lqi"):
         del doc["gains"][variant]["cascade"]
     gains_path.write_text(yaml.safe_dump(doc))
-    for kind in ("pid-tuned-ff", "rnf"):
+    for kind in ("pid-tuned-ff", "rnf", "lqi"):
         with_limit = run(scenario_for("depth", "sine", {"kind": kind}, 1, duration=20.0, vehicle="remus100"))
         without = run(scenario_for("depth", "sine", {"kind": kind}, 1, duration=20.0, vehicle=str(dest)))
         assert with_limit.series["in_range"].min() == 1.0, kind

@@ -251,3 +251,36 @@ def test_a_command_exactly_at_the_limit_is_not_saturated_and_integrates(side):
     lqi, at = _saturating("pitch", side, -side * 1.0, u_max=abs(out.u))
     assert at.u == out.u and at.status["saturated"] == 0.0
     assert lqi.integral == pytest.approx(DT * at.status["error"], rel=1e-12)
+
+
+def test_a_limited_reference_pitch_ramps_from_zero_at_its_rate():
+    """A depth ramp at ż_r = 0.2 m/s asks θ_r = −0.1 rad at once (u₀ = 2). With a limit of
+    0.1 rad/s the reference pitch is −0.005·(k + 1), its rate −0.1 rad/s and the fin the one that
+    holds both, until θ_r reaches −0.1; then q_r = 0 (the ramp's own). Without a limit θ_r is
+    −0.1 from the first step; reset starts the ramp again."""
+    p = load_params("paper")
+    rate, zdot = 0.1, 0.2
+    lqi = Lqi("depth", p, DT, p.fins.max_angle, ff_rate_max=rate)
+
+    def obs(k):
+        return Observation(k, k * DT, zdot * k * DT, Measurements(depth=0.0),
+                           (zdot * (k + 1) * DT, zdot * (k + 2) * DT))
+
+    for k in range(30):
+        xr = lqi._reference_state(obs(k))
+        theta = max(-zdot / p["u0"], -rate * DT * (k + 1))
+        assert xr[1] == pytest.approx(theta, abs=1e-12), k
+        if k != 19:  # the step that lands on −0.1: limited or not by a rounding
+            q = -rate if k < 19 else 0.0
+            assert xr[0] == pytest.approx(q, abs=1e-9), k
+            assert xr[3] == pytest.approx(_moment_balance_fin(p, theta, q), rel=1e-6, abs=1e-12), k
+    free = Lqi("depth", p, DT, p.fins.max_angle)
+    assert free._reference_state(obs(0))[1] == pytest.approx(-zdot / p["u0"], rel=1e-12)
+    lqi.reset()
+    assert lqi._reference_state(obs(0))[1] == pytest.approx(-rate * DT, abs=1e-12)
+
+
+@pytest.mark.parametrize("rate", [0.0, -1.0, math.nan])
+def test_a_reference_pitch_rate_limit_must_be_positive(rate):
+    with pytest.raises(ValueError, match="ff_rate_max must be > 0 rad/s"):
+        Lqi("depth", load_params("paper"), DT, 0.4, ff_rate_max=rate)

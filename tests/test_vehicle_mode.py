@@ -37,7 +37,7 @@ def mission(**changes) -> dict:
 @pytest.mark.parametrize("kind", KINDS)
 def test_every_designed_kind_flies_the_shipped_mission(kind, vehicle):
     """On the paper set as shipped; on remus100 with its own designs and the suite's disturbance
-    moments scaled to its fins."""
+    moments scaled to what it carries (suite.disturbance_for)."""
     doc = mission(controller={"yaw": {"kind": kind}, "depth": {"kind": kind}})
     if vehicle != "paper":
         doc["vehicle"] = {"set": vehicle}

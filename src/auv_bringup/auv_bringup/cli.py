@@ -479,8 +479,8 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--jobs", type=int)
     t.add_argument("--channels", default="rudder,yaw,pitch,depth")
     t.add_argument("--variants", default="plain,ff,lqi", help="of plain, ff, lqi, rnf-pd (the RNF's PD, by "
-                   "loop shaping), cascade-ff (the depth cascades' feedforward rate limit, from the vehicle's "
-                   "capacity), rnf (the RNF's outer depth loop: after `auv train`)")
+                   "loop shaping), cascade-ff (the depth feedforward's rate limit for the cascades and the LQI, from the "
+                   "vehicle's capacity), rnf (the RNF's outer depth loop: after `auv train`)")
     t.add_argument("--vehicle", default="paper", help="a shipped vehicle or a vehicle folder (default paper)")
     t.add_argument("--out", help="gains file (default: the vehicle's designs/tuned_gains.yaml)")
     t.add_argument("--batch", action="store_true", help="evaluate each Nelder-Mead step's candidates "

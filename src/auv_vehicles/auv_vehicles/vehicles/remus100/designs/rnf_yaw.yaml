@@ -3,7 +3,7 @@ made_by: auv train
 vehicle: remus100
 date: '2026-12-15'
 command: auv train --vehicle remus100 --channels yaw
-source: commit c5b3d69, 2 cores
+source: commit 7d350fe with uncommitted changes, 2 cores
 seed: 101
 duration_s: 600.0
 reference: random

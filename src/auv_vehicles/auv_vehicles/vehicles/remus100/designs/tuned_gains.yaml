@@ -3,9 +3,9 @@ provenance:
   made_by: auv tune
   vehicle: remus100
   date: '2026-12-15'
-  command: auv tune --vehicle remus100 --channels depth --variants cascade-ff --max-evals
-    60
-  source: commit 017f290 with uncommitted changes, 2 cores
+  command: auv tune --vehicle remus100 --channels depth --variants
+    rnf --max-evals 13
+  source: commit 7d350fe with uncommitted changes, 2 cores
   seeds:
   - 101
   - 102
@@ -14,7 +14,8 @@ provenance:
   - sine
   - random
   duration_s: 300.0
-  max_evals: 60
+  max_evals: 13
+  moment_margin: 1.15
   plants:
     depth:
     - {}
@@ -27,16 +28,15 @@ provenance:
     loop shaping (MIGO, M_s <= 1.6, fin-rate noise <= 25% of the rate limit); cascade-ff:
     the capacity''s depth acceleration over u0'
   objective_values:
-    cascade-ff:
-      depth:
-        ff_rate_max_deg_s: 1.350540216086435
+    rnf:
+      depth_outer: 0.06344962784076309
   earlier:
   - made_by: auv tune
     vehicle: remus100
     date: '2026-12-15'
-    command: auv tune --vehicle remus100 --channels yaw,depth --variants rnf-pd --max-evals
-      60
-    source: commit c5b3d69, 2 cores
+    command: auv tune --vehicle remus100 --channels yaw,depth
+      --variants rnf-pd,cascade-ff --max-evals 60
+    source: commit 7d350fe with uncommitted changes, 2 cores
     seeds:
     - 101
     - 102
@@ -46,6 +46,7 @@ provenance:
     - random
     duration_s: 300.0
     max_evals: 60
+    moment_margin: 1.15
     plants:
       yaw:
       - {}
@@ -60,7 +61,8 @@ provenance:
         M_delta: 1.15
     objective: 'mean RMSE of the true output (rad or m) over seeds x references x
       tuning plants, x (1 + fin-rate excess over 20 deg/s); not stable = 10 x amplitude;
-      rnf-pd: loop shaping (MIGO, M_s <= 1.6, fin-rate noise <= 25% of the rate limit)'
+      rnf-pd: loop shaping (MIGO, M_s <= 1.6, fin-rate noise <= 25% of the rate limit);
+      cascade-ff: the capacity''s depth acceleration over u0'
     objective_values:
       rnf-pd:
         yaw:
@@ -69,12 +71,15 @@ provenance:
         pitch:
           ms: 1.5979825528793425
           fin_rate_noise: 0.04886062224918518
+      cascade-ff:
+        depth:
+          ff_rate_max_deg_s: 1.350540216086435
   - made_by: auv tune
     vehicle: remus100
     date: '2026-12-15'
-    command: auv tune --vehicle remus100 --channels yaw,depth --variants plain,ff,lqi
-      --max-evals 15
-    source: commit c5b3d69, 2 cores
+    command: auv tune --vehicle remus100 --channels yaw,depth
+      --variants plain,ff,lqi --max-evals 13
+    source: commit 7d350fe with uncommitted changes, 2 cores
     seeds:
     - 101
     - 102
@@ -83,7 +88,8 @@ provenance:
     - sine
     - random
     duration_s: 300.0
-    max_evals: 15
+    max_evals: 13
+    moment_margin: 1.15
     plants:
       yaw:
       - {}
@@ -98,51 +104,56 @@ provenance:
         M_delta: 1.15
     objective: 'mean RMSE of the true output (rad or m) over seeds x references x
       tuning plants, x (1 + fin-rate excess over 20 deg/s); not stable = 10 x amplitude;
-      rnf-pd: loop shaping (MIGO, M_s <= 1.6, fin-rate noise <= 25% of the rate limit)'
+      rnf-pd: loop shaping (MIGO, M_s <= 1.6, fin-rate noise <= 25% of the rate limit);
+      cascade-ff: the capacity''s depth acceleration over u0'
     objective_values:
       plain:
-        yaw: 0.017332158085039337
-        pitch: 0.014422376468908695
-        depth_outer: 0.0581627269365533
+        yaw: 0.019940828942336626
+        pitch: 0.014118273371446591
+        depth_outer: 0.05852726568721914
       ff:
-        yaw: 0.01842892938819553
-        pitch: 0.01730321580462028
-        depth_outer: 0.0787462557650364
+        yaw: 0.020911384390451235
+        pitch: 0.01457920550660876
+        depth_outer: 0.05970387817347121
       lqi:
-        yaw: 0.00990287084136468
-        depth: 0.08607174009311275
-  - made_by: auv tune
-    vehicle: remus100
-    date: '2026-12-15'
-    command: auv tune --vehicle remus100 --channels depth --variants rnf --max-evals
-      15
-    source: commit c5b3d69, 2 cores
-    seeds:
-    - 101
-    - 102
-    - 103
-    references:
-    - sine
-    - random
-    duration_s: 300.0
-    max_evals: 15
-    plants:
-      depth:
-      - {}
-      - M_q: 0.8
-        M_delta: 0.85
-      - M_q: 1.2
-        M_delta: 1.15
-    objective: 'mean RMSE of the true output (rad or m) over seeds x references x
-      tuning plants, x (1 + fin-rate excess over 20 deg/s); not stable = 10 x amplitude;
-      rnf-pd: loop shaping (MIGO, M_s <= 1.6, fin-rate noise <= 25% of the rate limit)'
-    objective_values:
-      rnf:
-        depth_outer: 0.07780567739809971
+        yaw: 0.01571086510472262
+        depth: 0.0342162791322704
 gains:
-  ff:
+  rnf:
+    depth_outer:
+      kp: 0.7854198432451125
+      ki: 0.15671186146557348
+      kd: 0.00036920653648487526
+      kff_rate: 0.10606601717798217
+      derivative_filter: 10.0
+      preview_steps: 6
+    yaw:
+      kp: 1.2589254117941675
+      kd: 1.7782794100389228
+      d_filter_tau: 0.02
+    pitch:
+      kp: 2.23872113856834
+      kd: 1.5848931924611132
+      d_filter_tau: 0.02
     cascade:
       ff_rate_max: 0.023571373451303976
+  plain:
+    yaw:
+      kp: 2.5252386772319437
+      ki: 0.7023541242900312
+      kd: 2.4344830661542933
+      derivative_filter: 99.76311574844394
+    pitch:
+      kp: 4.084880674248457
+      ki: 1.965925431144049
+      kd: 1.9356234062283082
+      derivative_filter: 99.76311574844394
+    depth_outer:
+      kp: 0.43134136152910546
+      ki: 0.17185589612390276
+      kd: 0.00014581612994701436
+      derivative_filter: 10.0
+  ff:
     yaw:
       kp: 2.404313462905406
       ki: 0.2072811676276019
@@ -158,52 +169,22 @@ gains:
       derivative_filter: 99.76311574844394
       preview_steps: 6
     depth_outer:
-      kp: 0.3261561434963963
-      ki: 0.12043306741215037
-      kd: 0.0014325194105065304
-      kff_rate: 0.04511140307525423
-      derivative_filter: 10.0
-      preview_steps: 6
-  rnf:
-    cascade:
-      ff_rate_max: 0.023571373451303976
-    depth_outer:
-      kp: 0.9140125961615253
-      ki: 0.1823694888527958
+      kp: 0.5767029604955234
+      ki: 0.18236948885279627
       kd: 0.0007879904225539443
       kff_rate: 0.08919053362520411
       derivative_filter: 10.0
       preview_steps: 6
-    yaw:
-      kp: 1.2589254117941675
-      kd: 1.7782794100389228
-      d_filter_tau: 0.02
-    pitch:
-      kp: 2.23872113856834
-      kd: 1.5848931924611132
-      d_filter_tau: 0.02
-  plain:
-    yaw:
-      kp: 2.8649669941652576
-      ki: 0.4194129637708824
-      kd: 2.3275314319830644
-      derivative_filter: 99.76311574844394
-    pitch:
-      kp: 4.1392919669347235
-      ki: 3.1066495211156164
-      kd: 2.468868436813161
-      derivative_filter: 99.76311574844394
-    depth_outer:
-      kp: 0.46190478627348874
-      ki: 0.3321457911777588
-      kd: 0.0001397087056534072
-      derivative_filter: 10.0
+    cascade:
+      ff_rate_max: 0.023571373451303976
   lqi:
     yaw:
-      q_output: 58.55745837561857
-      q_rate: 0.06750373368076913
-      q_integral: 29.511109774313802
+      q_output: 44.72135954999583
+      q_rate: 0.2806155120773433
+      q_integral: 7.099073319511138
     depth:
-      q_output: 0.8606391635463914
-      q_rate: 1.4697344922755988
-      q_integral: 0.10843373985160148
+      q_output: 8.408964152537147
+      q_rate: 1.3348398541700344
+      q_integral: 1.3348398541700344
+    cascade:
+      ff_rate_max: 0.023571373451303976
