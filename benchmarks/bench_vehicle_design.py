@@ -7,7 +7,7 @@ made into the shipped vehicle's folder, their provenance naming the vehicle (tha
 remus100's designs were made). It prints
 one line per step and the total.
 
-    python benchmarks/bench_vehicle_design.py --vehicle remus100 [--max-evals 20] [--install]
+    python benchmarks/bench_vehicle_design.py --vehicle remus100 [--max-evals 13] [--install]
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ def steps(folder: str, max_evals: int) -> list[tuple[str, list[str]]]:
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--vehicle", default="remus100")
-    p.add_argument("--max-evals", type=int, default=20)
+    p.add_argument("--max-evals", type=int, default=13)
     p.add_argument("--install", action="store_true", help="copy the designs into the vehicle's own folder")
     args = p.parse_args(argv)
     source = vehicle_folder(args.vehicle)

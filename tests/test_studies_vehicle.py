@@ -38,6 +38,15 @@ def test_an_untrained_start_is_not_the_pretrained_network():
     assert len(rows[0]["windows"]) == 1 and rows[0]["rmse"] > 0
 
 
+def test_the_pd_only_start_is_remus100s_rnf_with_no_network_output():
+    ctrl = make_scenario_controller(scenario_for("yaw", "random", ad.controller_spec("pd-only", "yaw"), 1,
+                                                 duration=5.0, vehicle="remus100"))
+    assert ctrl.config.mode == "pd" and ctrl.config.kp == design(load_params("remus100"), "rnf", "yaw", "")["kp"]
+    row = ad._run(ad.Case("pd-only", "yaw", 1, duration=60.0))
+    designed = ad._run(ad.Case("designed", "yaw", 1, duration=60.0))
+    assert row["windows"] != designed["windows"] and row["stable"]
+
+
 def test_the_summary_scores_the_last_window_against_designed():
     rows = [{"channel": "yaw", "start": "designed", "stable": True, "windows": [2.0, 1.0]},
             {"channel": "yaw", "start": "ported", "stable": True, "windows": [4.0, 1.5]},

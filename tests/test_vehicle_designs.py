@@ -155,3 +155,18 @@ def test_suite_cli_leaves_out_or_refuses_kinds_without_designs(tmp_path, capsys)
     rows = json.loads((tmp_path / "suite.json").read_text())
     assert {r["controller"] for r in rows} == {"none", "pid-table3", "oracle"}
     assert all(math.isfinite(r["rmse"]) or not r["stable"] for r in rows)
+
+
+def test_a_loop_shaped_rnf_pd_does_not_decay_and_the_papers_does():
+    """The loop-shaped PD holds an unstable hull alone, so remus100's carries r_decay 0; the paper
+    set keeps the paper's e^{−Rt}, R = 1e−4 1/s (its designs leave the default)."""
+    from auv_experiments.loop_shaping import design_loop
+    from auv_rnf_controller.designs import design
+    from auv_rnf_controller.rnf import RnfConfig
+
+    remus = load_params("remus100")
+    assert design_loop(remus, "yaw", 0.05, 0.00035, integral=False).rnf_pd()["r_decay"] == 0.0
+    for loop in ("yaw", "pitch"):
+        assert design(remus, "rnf", loop, "")["r_decay"] == 0.0
+        assert "r_decay" not in design(load_params("paper"), "rnf", loop, "")
+    assert RnfConfig().r_decay == 1e-4

@@ -305,8 +305,8 @@ def _vehicle_new(args: argparse.Namespace) -> int:
     for command in (f"auv vehicle check {arg}",
                     f"auv tune --vehicle {arg} --variants rnf-pd,cascade-ff --channels yaw,depth",
                     f"auv train --vehicle {arg} --channels yaw,pitch",
-                    f"auv tune --vehicle {arg} --channels yaw,depth --variants plain,ff,lqi",
-                    f"auv tune --vehicle {arg} --channels depth --variants rnf",
+                    f"auv tune --vehicle {arg} --channels yaw,depth --variants plain,ff,lqi --max-evals 13",
+                    f"auv tune --vehicle {arg} --channels depth --variants rnf --max-evals 13",
                     f"auv simulate --suite paper --vehicle {arg} --out runs/{dest.resolve().name}"):
         print(f"  {command}")
     return 0

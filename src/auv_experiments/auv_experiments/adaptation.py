@@ -10,6 +10,8 @@ disturbances, on the random reference and the evaluation seeds:
 * **untrained**: remus100's PD with a generic untrained network (seeded random weights,
   no normalisation fitted) that learns online from the first sample;
 * **frozen**: designed, with online learning off: what online learning adds or costs;
+* **pd-only**: remus100's RNF with u_NN = 0 (mode ``pd``): the PD every network start sits
+  on, alone, so the table shows what a network adds to it;
 
 and fixed-gain baselines: the paper set's tuned PIDs ported the same way (designed on
 the wrong model), and remus100's own tuned PID for reference. The error's evolution is
@@ -36,7 +38,7 @@ WINDOW = 600.0
 GOAL = 1.2
 VEHICLE, ORIGIN = "remus100", "paper"
 CHANNELS = ("yaw", "depth")
-STARTS = ("designed", "frozen", "ported", "untrained", "pid-ported", "pid-ff-ported", "pid-designed")
+STARTS = ("designed", "frozen", "pd-only", "ported", "untrained", "pid-ported", "pid-ff-ported", "pid-designed")
 FIN_OUTPUT_KEYS = ("kp", "ki", "kd", "kff_rate")
 """Gains whose output is a fin angle: scaled when a design is ported to other fins."""
 
@@ -85,6 +87,8 @@ def controller_spec(start: str, channel: str) -> dict:
         return {"kind": "pid-tuned"}
     if start == "frozen":
         return {"kind": "rnf", "online": False}
+    if start == "pd-only":
+        return {"kind": "rnf", "mode": "pd"}
     return {"kind": "rnf"}
 
 

@@ -66,8 +66,14 @@ class Design:
         return {"kp": self.kp, "ki": self.ki, "kd": self.kd, "derivative_filter": n}
 
     def rnf_pd(self) -> dict:
-        """As the RNF's PD settings."""
-        return {"kp": self.kp, "kd": self.kd, "d_filter_tau": self.filter_tau}
+        """As the RNF's PD settings, with no decay (``r_decay`` 0).
+
+        The paper's robust term decays, u_r = PD·e^{−Rt} (R = 1e−4 1/s), for the network to
+        take over. The loop-shaped PD is the loop's only stabiliser and its margins hold at
+        full gain: decayed, an open-loop unstable hull loses the margin on a long mission
+        (after 1 h the PD is at 0.70 ×; remus100's PD alone then tracked yaw 1.5 × worse than
+        at the start, and the network does not take the PD's place: docs/results.md)."""
+        return {"kp": self.kp, "kd": self.kd, "d_filter_tau": self.filter_tau, "r_decay": 0.0}
 
 
 def _noise_rms(transfer: np.ndarray, sigma: float, h: float) -> np.ndarray:
