@@ -5,7 +5,7 @@ provenance:
   date: '2026-12-15'
   command: auv tune --vehicle remus100 --channels depth --variants
     rnf --max-evals 13
-  source: commit 7d350fe with uncommitted changes, 2 cores
+  source: commit f405c54 with uncommitted changes, 2 cores
   seeds:
   - 101
   - 102
@@ -29,14 +29,14 @@ provenance:
     the capacity''s depth acceleration over u0'
   objective_values:
     rnf:
-      depth_outer: 0.06344962784076309
+      depth_outer: 0.0651940267207497
   earlier:
   - made_by: auv tune
     vehicle: remus100
     date: '2026-12-15'
     command: auv tune --vehicle remus100 --channels yaw,depth
       --variants rnf-pd,cascade-ff --max-evals 60
-    source: commit 7d350fe with uncommitted changes, 2 cores
+    source: commit f405c54, 2 cores
     seeds:
     - 101
     - 102
@@ -79,7 +79,7 @@ provenance:
     date: '2026-12-15'
     command: auv tune --vehicle remus100 --channels yaw,depth
       --variants plain,ff,lqi --max-evals 13
-    source: commit 7d350fe with uncommitted changes, 2 cores
+    source: commit f405c54 with uncommitted changes, 2 cores
     seeds:
     - 101
     - 102
@@ -123,7 +123,7 @@ gains:
     depth_outer:
       kp: 0.7854198432451125
       ki: 0.15671186146557348
-      kd: 0.00036920653648487526
+      kd: 0.0024837156241469746
       kff_rate: 0.10606601717798217
       derivative_filter: 10.0
       preview_steps: 6
@@ -131,10 +131,12 @@ gains:
       kp: 1.2589254117941675
       kd: 1.7782794100389228
       d_filter_tau: 0.02
+      r_decay: 0.0
     pitch:
       kp: 2.23872113856834
       kd: 1.5848931924611132
       d_filter_tau: 0.02
+      r_decay: 0.0
     cascade:
       ff_rate_max: 0.023571373451303976
   plain:
