@@ -1,23 +1,32 @@
-"""The Foxglove viewer: a WebSocket client of the Foxglove protocol against a running graph,
-and the shipped layout against the contract's topics and the vehicle's fin limits.
+"""The Foxglove viewer: clients of the Foxglove protocol against a running graph, and the
+shipped layout against the contract's topics and the vehicle's fin limits.
 
-The DDS test runs real processes (a realtime graph through ``auv launch`` and the viewer) on
-ROS_DOMAIN_ID 90, and reads the server with the ``websockets`` library: the advertised channels,
-then binary messageData frames, whose CDR payloads are decoded by ``rosbags`` (not the viewer's
-code) and checked against the scenario and the fins' limits.
+The DDS tests run real processes (a realtime graph through ``auv launch`` and the viewer), each
+on its own ROS_DOMAIN_ID (90, 92), and read the server with two clients: the ``websockets``
+library (offering ``foxglove.sdk.v1`` as the Foxglove app does) and the official npm client,
+``@foxglove/ws-protocol`` on ``ws`` (offering its own name, ``foxglove.websocket.v1``), which the
+test installs with npm. Both check the advertised channels, then binary messageData frames, whose
+CDR payloads are decoded by ``rosbags`` (not the viewer's code) against the scenario and the
+fins' limits.
 """
 
 from __future__ import annotations
 
+import base64
 import json
 import math
+import os
 import re
+import shutil
 import signal
 import socket
 import struct
 import subprocess
 import sys
+import tempfile
 import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -35,7 +44,10 @@ VEHICLES = ROOT / "src" / "auv_vehicles" / "auv_vehicles" / "vehicles"
 SUBPROTOCOL = "foxglove.sdk.v1"
 """The Foxglove WebSocket protocol as the SDK's server names it (docs/interfaces.md)."""
 OLD_SUBPROTOCOL = "foxglove.websocket.v1"
-"""Its older name, which Foxglove offers too; the server refuses a client that offers only this one."""
+"""Its older name, the spec's and ``@foxglove/ws-protocol``'s; the viewer accepts it too."""
+WS_PROTOCOL = {"@foxglove/ws-protocol": "0.8.0", "ws": "8.23.4"}
+"""The npm packages of the official client's test, pinned (0.8.0: the newest on npm)."""
+NODE_CLIENT = Path(__file__).with_name("foxglove_ws_client.cjs")
 MESSAGE_DATA = 0x01
 """Opcode of a server's binary messageData frame: u32 subscription id, u64 log time [ns], payload."""
 TYPES = {"/auv/state/attitude": "geometry_msgs/msg/Vector3Stamped", "/auv/state/fins": "geometry_msgs/msg/Vector3Stamped",
@@ -212,30 +224,44 @@ def decode(payload: bytes, type_name: str):
     return get_typestore(Stores.ROS2_JAZZY).deserialize_cdr(payload, type_name)
 
 
-@pytest.mark.ros
-@pytest.mark.timeout(150)
-def test_foxglove_client_gets_the_graphs_channels_and_decodes_their_messages(tmp_path):
-    domain, port = 90, free_port()
+@contextmanager
+def viewed_graph(tmp_path: Path, domain: int, viewer: list[str]) -> Iterator[tuple[str, Procs]]:
+    """A realtime graph (a yaw sine, pid-tuned) and ``viewer`` serving it on a free port; its URL.
+
+    Both are stopped with SIGINT at the end: the launcher exits 130, the viewer 0.
+    """
+    port = free_port()
     scn = scenario(tmp_path, "view", duration=600.0)
-    amplitude, limit = 0.349, math.radians(fin_limit_deg("paper"))
-    env = ros_env(domain)
-    with Procs(tmp_path, env) as procs:
-        viewer = procs.start("viewer", [*VIEWER, "--port", str(port)])
+    with Procs(tmp_path, ros_env(domain)) as procs:
+        served = procs.start("viewer", [*viewer, "--port", str(port)])
         launcher = procs.start("launch", [str(VENV / "bin" / "auv"), "launch", str(scn), "--mode", "realtime",
                                           "--domain-id", str(domain)])
         procs.wait_for_line("viewer", f"open connection ws://127.0.0.1:{port}", 30)
-        url = f"ws://127.0.0.1:{port}"
-        with pytest.raises(InvalidStatus, match="HTTP 400"), connect(url, subprotocols=[OLD_SUBPROTOCOL]):
+        yield f"ws://127.0.0.1:{port}", procs
+        launcher.send_signal(signal.SIGINT)
+        assert launcher.wait(timeout=30) == 128 + signal.SIGINT, procs.log("launch")
+        served.send_signal(signal.SIGINT)
+        assert served.wait(timeout=20) == 0, procs.log("viewer")
+
+
+AMPLITUDE = 0.349
+"""The yaw sine's amplitude [rad] in :func:`viewed_graph`'s scenario."""
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(150)
+def test_foxglove_client_gets_the_graphs_channels_and_decodes_their_messages(tmp_path):
+    with viewed_graph(tmp_path, 90, VIEWER) as (url, _):
+        with connect(url, subprotocols=[OLD_SUBPROTOCOL], open_timeout=10) as old:
+            assert old.subprotocol == OLD_SUBPROTOCOL
+            assert json.loads(old.recv(timeout=10))["op"] == "serverInfo"
+        with pytest.raises(InvalidStatus, match="HTTP 400"), connect(url, subprotocols=["foxglove.websocket.v2"]):
             pass
         with connect(url, subprotocols=[OLD_SUBPROTOCOL, SUBPROTOCOL], open_timeout=10) as ws:
             assert ws.subprotocol == SUBPROTOCOL
             client = FoxgloveClient(ws, time.monotonic() + 90)
             client.wait_for_channels(set(TYPES))
             received = collect(client, list(TYPES), per_topic=40)
-        launcher.send_signal(signal.SIGINT)
-        assert launcher.wait(timeout=30) == 128 + signal.SIGINT, procs.log("launch")
-        viewer.send_signal(signal.SIGINT)
-        assert viewer.wait(timeout=20) == 0, procs.log("viewer")
     assert client.info is not None and client.info["name"] == "auv viewer"
     served = set(client.channels)
     assert served <= contract_topics(), served  # the graph's topics only: no /rosout, no /parameter_events
@@ -244,7 +270,75 @@ def test_foxglove_client_gets_the_graphs_channels_and_decodes_their_messages(tmp
         definition = (VENV / "share" / Path(type_name).parts[0] / "msg" / f"{Path(type_name).name}.msg").read_text()
         assert (channel["encoding"], channel["schemaName"], channel["schemaEncoding"]) == ("cdr", type_name, "ros2msg")
         assert channel["schema"].startswith(definition), topic
-    check_messages(received, amplitude, limit)
+    check_messages(received, AMPLITUDE, math.radians(fin_limit_deg("paper")))
+
+
+def ws_protocol_modules() -> Path:
+    """node_modules with :data:`WS_PROTOCOL`, installed by npm once into a cache folder.
+
+    The folder is ``$AUV_NPM_CACHE`` or, by default, one in the system's temp directory named
+    by the versions; npm's own cache makes a second install cheap. Skips only if npm or node
+    is missing; a failing install fails the test.
+    """
+    npm, node = shutil.which("npm"), shutil.which("node")
+    if npm is None or node is None:
+        pytest.skip(f"the official client's test needs npm and node (npm: {npm}, node: {node})")
+    tag = "-".join(f"{name.strip('@').replace('/', '-')}-{v}" for name, v in WS_PROTOCOL.items())
+    folder = Path(os.environ.get("AUV_NPM_CACHE", Path(tempfile.gettempdir()) / "auv-npm")) / tag
+    modules = folder / "node_modules"
+    if all(installed_version(modules, name) == version for name, version in WS_PROTOCOL.items()):
+        return modules
+    folder.mkdir(parents=True, exist_ok=True)
+    specs = [f"{name}@{version}" for name, version in WS_PROTOCOL.items()]
+    proc = subprocess.run([npm, "install", "--no-audit", "--no-fund", "--no-save", "--prefix", str(folder), *specs],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, f"npm install {' '.join(specs)} failed:\n{proc.stderr[-2000:]}"
+    for name, version in WS_PROTOCOL.items():
+        assert installed_version(modules, name) == version, name
+    return modules
+
+
+def installed_version(modules: Path, name: str) -> str | None:
+    manifest = modules / name / "package.json"
+    return json.loads(manifest.read_text())["version"] if manifest.exists() else None
+
+
+def run_node_client(modules: Path, url: str, offer: str, topics: list[str], count: int, timeout: float,
+                    context: Callable[[], str]) -> list[dict]:
+    """The events :data:`NODE_CLIENT` printed; asserts it got ``count`` messages of each topic
+    (else says why, with ``context()``: the graph's log)."""
+    proc = subprocess.run(["node", str(NODE_CLIENT), url, offer, ",".join(topics), str(count), str(int(timeout * 1000))],
+                          env={**os.environ, "NODE_PATH": str(modules)}, capture_output=True, text=True,
+                          timeout=timeout + 15)
+    assert proc.returncode == 0, f"{proc.stderr}{proc.stdout[-1500:]}\nthe graph:\n{context()}"
+    return [json.loads(line) for line in proc.stdout.splitlines()]
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(480)
+def test_the_official_npm_client_connects_with_its_own_subprotocol_and_decodes_the_graphs_messages(tmp_path):
+    modules = ws_protocol_modules()
+    runs: dict[str, list[dict]] = {}
+    with viewed_graph(tmp_path, 92, AUV_VIEW) as (url, procs):
+        for offer in ("default", SUBPROTOCOL):
+            runs[offer] = run_node_client(modules, url, offer, list(TYPES), count=20, timeout=60,
+                                          context=lambda: procs.log("launch")[-1500:])
+    for offer, events in runs.items():
+        opened = next(e for e in events if e["event"] == "open")
+        assert opened["protocol"] == opened["offered"] == (OLD_SUBPROTOCOL if offer == "default" else offer)
+        assert [e["name"] for e in events if e["event"] == "serverInfo"] == ["auv viewer"]
+        channels = {c["topic"]: c for e in events if e["event"] == "advertise" for c in e["channels"]}
+        assert set(channels) <= contract_topics() and set(TYPES) <= set(channels), sorted(channels)
+        for topic, type_name in TYPES.items():
+            assert channels[topic] == {"topic": topic, "encoding": "cdr", "schemaName": type_name,
+                                       "schemaEncoding": "ros2msg"}
+        received: dict[str, list[tuple[int, int, bytes]]] = {t: [] for t in TYPES}
+        for e in events:  # Date.now() counts whole milliseconds: the receipt was before the next one
+            if e["event"] == "message":
+                received[e["topic"]].append((int(e["logTime"]), e["wallTimeMs"] * 10**6 + 10**6,
+                                             base64.b64decode(e["data"])))
+        assert min(len(v) for v in received.values()) >= 20, {t: len(v) for t, v in received.items()}
+        check_messages(received, AMPLITUDE, math.radians(fin_limit_deg("paper")))
 
 
 def check_messages(received: dict[str, list[tuple[int, int, bytes]]], amplitude: float, limit: float) -> None:

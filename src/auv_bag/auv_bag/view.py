@@ -20,10 +20,6 @@ NETWORK_HOST = "0.0.0.0"
 DEFAULT_PORT = 8765
 """The port foxglove_bridge and the Foxglove app use by default."""
 DEFAULT_NAMESPACE = "/auv"
-SUBPROTOCOL = "foxglove.sdk.v1"
-"""The WebSocket subprotocol the SDK's server speaks: the Foxglove WebSocket protocol under its
-current name (foxglove-sdk 0.30). A client that offers only the older name,
-``foxglove.websocket.v1``, is refused with HTTP 400 (tests/test_viewer.py)."""
 
 
 def graph_topics(namespace: str = DEFAULT_NAMESPACE) -> list[str]:

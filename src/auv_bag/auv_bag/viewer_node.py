@@ -8,9 +8,11 @@ encoding ``cdr`` and the schema a bag gets (``ros2msg``, the full definition tex
 unchanged, with the receive time as log time; so Foxglove decodes them as it decodes a
 bag, and one layout serves both (:mod:`auv_bag.foxglove_layout`).
 
-The server is the Foxglove SDK's (``foxglove-sdk``; the Foxglove WebSocket protocol under
-its subprotocol ``foxglove.sdk.v1``, :data:`auv_bag.view.SUBPROTOCOL`), on 127.0.0.1 unless
-``--host``/``--network`` say otherwise. Ctrl-C and SIGTERM stop it.
+The server is the Foxglove SDK's (``foxglove-sdk``), on 127.0.0.1 at a free port, behind
+:class:`auv_bag.foxglove_front.Front`, which listens where asked (127.0.0.1 unless
+``--host``/``--network`` say otherwise) and accepts the protocol under both its names,
+``foxglove.sdk.v1`` (and ``v1.1``) as the Foxglove app offers it and ``foxglove.websocket.v1`` as
+``@foxglove/ws-protocol`` does. Ctrl-C and SIGTERM stop it.
 """
 
 from __future__ import annotations
@@ -29,8 +31,11 @@ from auv_graph.step_executor import freeze_heap
 
 from . import options, view
 from . import schema as schema_mod
+from .foxglove_front import SUBPROTOCOLS, Front
 from .recorder_node import Recorder, _spin, install_stop_handlers
 
+SDK_HOST = "127.0.0.1"
+"""Where the SDK's own server listens: only the front, on this host, connects to it."""
 QOS_DEPTH = 1000
 """Keep-last depth of the viewer's subscriptions: a live view needs no deep queue."""
 
@@ -80,13 +85,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def start_server(host: str, port: int, context: foxglove.Context) -> foxglove.WebSocketServer:
-    """The SDK's server; a port that cannot be bound is a ValueError saying why, in one line."""
+def start_server(host: str, port: int, context: foxglove.Context) -> tuple[foxglove.WebSocketServer, Front]:
+    """The SDK's server on 127.0.0.1 and the front on ``host:port`` before it; a port that cannot be
+    bound is a ValueError saying why, in one line."""
     try:
-        return foxglove.start_server(name="auv viewer", host=host, port=port, context=context)
+        sdk = foxglove.start_server(name="auv viewer", host=SDK_HOST, port=0, context=context)
     except RuntimeError as err:
         reason = str(err).removeprefix("FoxgloveError: ")
-        raise ValueError(f"cannot serve on {host}:{port}: {reason} (--port to choose another)") from None
+        raise ValueError(f"cannot start the Foxglove SDK's server on {SDK_HOST}: {reason}") from None
+    front = Front(host, port, f"ws://{SDK_HOST}:{sdk.port}")
+    try:
+        front.start()
+    except ValueError as err:
+        sdk.stop()
+        raise ValueError(f"{err} (--port to choose another)") from None
+    return sdk, front
 
 
 def serve(args: argparse.Namespace, ros_args: Sequence[str] = ()) -> int:
@@ -97,24 +110,25 @@ def serve(args: argparse.Namespace, ros_args: Sequence[str] = ()) -> int:
         if error:
             raise ValueError(error)
         selection = view.selection(args)
-        server = start_server(args.host, args.port, context)
+        sdk, front = start_server(args.host, args.port, context)
     except ValueError as err:
         print(f"viewer: {err}", file=sys.stderr)
         return 2
     stop = install_stop_handlers()
-    channels = FoxgloveChannels(context, f"ws://{args.host}:{server.port}")
+    channels = FoxgloveChannels(context, f"ws://{args.host}:{front.port}")
     rclpy.init(args=["viewer", *ros_args], signal_handler_options=SignalHandlerOptions.NO)
     node = Node("viewer")
     try:
         viewer = Viewer(node, channels, selection, qos_depth=QOS_DEPTH,
                         polling_interval=args.topic_polling_interval, chunk_interval=0)
         node.get_logger().info(f"Foxglove: open connection {channels.dir} (Foxglove WebSocket, "
-                               f"{view.SUBPROTOCOL})")
+                               f"subprotocol {' or '.join(SUBPROTOCOLS)})")
         freeze_heap()
         _spin(node, viewer, stop)
     finally:
         channels.close()
-        server.stop()
+        front.stop()
+        sdk.stop()
         node.destroy_node()
         rclpy.try_shutdown()
     return 0
