@@ -120,3 +120,55 @@ def test_capacity_numbers_for_the_paper_vehicle_are_what_docs_say():
     cap = capacity(load_params("paper"))
     assert math.degrees(cap.turn_rate) == pytest.approx(4.07, abs=0.01)
     assert cap.depth_rate == pytest.approx(0.451, abs=0.001)
+
+
+# A hand-worked profile (accel 1, dt 2: one step changes the speed by s = accel·dt = 2). From
+# speed v, braking by s a step stops within v·dt + (v − s)·dt + … = v(v + s)/(2·accel); so from
+# rest to 24: speed 2 (x 4), 4 (x 12), hold 4, since from 6 the brakes need 24 more (x 20),
+# 2 (x 24), stop. Distance 4 + 8 + 8 + 4 = 24, and from 4 at x 12 braking needs 4·6/2 = 12.
+HAND_PATH = [4.0, 12.0, 20.0, 24.0, 24.0, 24.0]
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_a_hand_worked_profile_from_rest(sign):
+    gov = Governor(10.0, 1.0, 2.0, angular=False)
+    gov.start(0, 0.0)
+    s = [gov.window(k, [sign * 24.0])[0] for k in range(6)]
+    assert s == [sign * x for x in HAND_PATH]
+    assert gov.v == 0.0
+
+
+def test_the_hand_worked_profile_down_and_with_a_preview():
+    gov = Governor(10.0, 1.0, 2.0, angular=False)
+    gov.start(3, 24.0)
+    assert gov.window(3, [0.0, 0.0, 0.0]) == [24.0 - x for x in HAND_PATH[:3]]
+    assert gov.window(4, [0.0, 0.0, 0.0]) == [24.0 - x for x in HAND_PATH[1:4]]
+    assert sorted(gov.values) == [4, 5, 6]  # only the window asked for is kept
+
+
+def test_the_rate_limit_caps_the_hand_worked_profile():
+    gov = Governor(3.0, 1.0, 2.0, angular=False)  # speed 2, then 3 (not 4), ...
+    gov.start(0, 0.0)
+    assert [gov.window(k, [24.0])[0] for k in range(2)] == [4.0, 10.0]
+
+
+def test_the_last_sample_of_a_window_is_the_one_commanded_there():
+    gov = Governor(10.0, 1.0, 2.0, angular=False)
+    gov.start(0, 0.0)
+    assert gov.window(0, [0.0, 24.0]) == [0.0, 4.0]
+
+
+def test_skipped_steps_hold_the_first_command_of_the_next_window():
+    a, b = Governor(10.0, 1.0, 2.0, angular=False), Governor(10.0, 1.0, 2.0, angular=False)
+    a.start(0, 0.0)
+    b.start(0, 0.0)
+    assert a.window(0, [0.0]) == [0.0]
+    late = a.window(3, [24.0, -24.0])  # steps 1 and 2 were never asked for: they track 24
+    assert b.window(0, [0.0]) == [0.0]
+    assert [b.window(k, [24.0])[0] for k in (1, 2, 3)] == HAND_PATH[:3]
+    assert late == [20.0, 24.0]  # then −24 commanded: from speed 4 the most it can do is slow to 2
+
+
+def test_a_zero_acceleration_is_refused():
+    with pytest.raises(ValueError, match="governor limits"):
+        Governor(1.0, 0.0, DT, angular=False)
