@@ -136,6 +136,8 @@ def test_stopping_the_front_closes_its_clients_as_going_away_and_frees_the_port(
         with pytest.raises(ConnectionClosed):
             ws.recv(timeout=5)
         assert ws.close_code == 1001
+    with pytest.raises(RuntimeError, match="not listening"):
+        assert front.port is None
     again = Front("127.0.0.1", port, front.upstream)  # the listening socket is closed: the port binds again
     again.start()
     again.stop()

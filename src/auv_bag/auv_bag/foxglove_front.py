@@ -103,6 +103,7 @@ class Front:
             return
         if self.server is not None:
             asyncio.run_coroutine_threadsafe(self._close(), self.loop).result(OPEN_TIMEOUT)
+            self.server = None
         self._end_loop()
 
     async def _listen(self) -> Server:
