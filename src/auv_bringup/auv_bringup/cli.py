@@ -407,7 +407,8 @@ def _view(args: argparse.Namespace) -> int:
 def _view_parser(sub) -> None:
     from auv_bag.view import add_view_arguments
 
-    v = sub.add_parser("view", help="serve the graph's topics live to Foxglove (WebSocket, ws://127.0.0.1:8765)")
+    v = sub.add_parser("view", help="serve the graph's topics live to Foxglove (WebSocket, ws://127.0.0.1:8765; "
+                       "subprotocol foxglove.sdk.v1 or foxglove.websocket.v1)")
     add_view_arguments(v)
     v.add_argument("--write-layout", metavar="FILE", help="write the Foxglove layout for this namespace and "
                    "--vehicle's fin limits to FILE instead of serving")
