@@ -7,6 +7,7 @@ Clients here are the ``websockets`` library's; the official npm client is in tes
 
 from __future__ import annotations
 
+import errno
 import json
 import socket
 import struct
@@ -19,7 +20,7 @@ from websockets.exceptions import ConnectionClosed, InvalidStatus
 from websockets.sync.client import ClientConnection, connect
 
 from auv_bag import foxglove_front
-from auv_bag.foxglove_front import LEGACY, SDK_V1, SDK_V1_1, Front
+from auv_bag.foxglove_front import LEGACY, SDK_V1, SDK_V1_1, BindError, Front
 
 MESSAGE_DATA = 0x01
 
@@ -167,14 +168,15 @@ def test_with_no_sdk_behind_it_a_client_is_closed_with_1011():
         front.stop()
 
 
-def test_a_port_in_use_or_a_bad_host_is_a_one_line_value_error():
+def test_a_port_in_use_or_a_bad_host_is_one_line_with_the_oses_errno():
     with socket.socket() as busy:
         busy.bind(("127.0.0.1", 0))
         busy.listen()
         port = busy.getsockname()[1]
-        with pytest.raises(ValueError, match=rf"^cannot serve on 127\.0\.0\.1:{port}: Address already in use$"):
+        with pytest.raises(BindError, match=rf"^cannot serve on 127\.0\.0\.1:{port}: Address already in use$") as used:
             Front("127.0.0.1", port, "ws://127.0.0.1:1").start()
-    with pytest.raises(ValueError, match=r"^cannot serve on no-such-host\.invalid:0: \S") as bad:
+        assert used.value.errno == errno.EADDRINUSE
+    with pytest.raises(BindError, match=r"^cannot serve on no-such-host\.invalid:0: \S") as bad:
         Front("no-such-host.invalid", 0, "ws://127.0.0.1:1").start()
     assert "\n" not in str(bad.value)
 

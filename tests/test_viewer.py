@@ -157,6 +157,14 @@ def test_a_port_in_use_is_one_line_and_exit_2(command):
     assert len(lines) == 1 and f"cannot serve on 127.0.0.1:{port}" in lines[0] and "in use" in lines[0], lines
 
 
+def test_an_address_not_of_this_machine_is_one_line_and_exit_2():
+    proc = subprocess.run([*AUV_VIEW, "--host", "no-such-host.invalid"], env=ros_env(91), capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 2, proc.stdout + proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "cannot serve on no-such-host.invalid:8765" in lines[0] and "--host" in lines[0], lines
+
+
 class FoxgloveClient:
     """The client side of the Foxglove WebSocket protocol, on an open connection."""
 

@@ -70,6 +70,14 @@ def bind_reason(err: OSError) -> str:
     return err.strerror or str(err)
 
 
+class BindError(ValueError):
+    """The front's address cannot be bound: one line naming it and why; ``errno`` as the OS gave it."""
+
+    def __init__(self, message: str, errno: int | None) -> None:
+        super().__init__(message)
+        self.errno = errno
+
+
 class Front:
     """Listens on ``host:port`` and relays each client to ``upstream`` (the SDK's ``ws://`` URL)."""
 
@@ -87,7 +95,7 @@ class Front:
         return self.server.sockets[0].getsockname()[1]
 
     def start(self) -> None:
-        """Listen; an address that cannot be bound is a ValueError naming it and why, in one line."""
+        """Listen; an address that cannot be bound is a :class:`BindError` naming it and why, in one line."""
         self.loop = asyncio.new_event_loop()
         self.thread = threading.Thread(target=self.loop.run_forever, name="foxglove-front", daemon=True)
         self.thread.start()
@@ -95,7 +103,7 @@ class Front:
             self.server = asyncio.run_coroutine_threadsafe(self._listen(), self.loop).result(OPEN_TIMEOUT)
         except OSError as err:
             self._end_loop()
-            raise ValueError(f"cannot serve on {self.host}:{self.requested_port}: {bind_reason(err)}") from None
+            raise BindError(f"cannot serve on {self.host}:{self.requested_port}: {bind_reason(err)}", err.errno) from None
 
     def stop(self) -> None:
         """Close every connection (code 1001, going away) and stop listening."""

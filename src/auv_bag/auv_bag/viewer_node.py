@@ -18,6 +18,7 @@ The server is the Foxglove SDK's (``foxglove-sdk``), on 127.0.0.1 at a free port
 from __future__ import annotations
 
 import argparse
+import errno
 import sys
 from collections.abc import Sequence
 
@@ -31,7 +32,7 @@ from auv_graph.step_executor import freeze_heap
 
 from . import options, view
 from . import schema as schema_mod
-from .foxglove_front import SUBPROTOCOLS, Front
+from .foxglove_front import SUBPROTOCOLS, BindError, Front
 from .recorder_node import Recorder, _spin, install_stop_handlers
 
 SDK_HOST = "127.0.0.1"
@@ -96,9 +97,11 @@ def start_server(host: str, port: int, context: foxglove.Context) -> tuple[foxgl
     front = Front(host, port, f"ws://{SDK_HOST}:{sdk.port}")
     try:
         front.start()
-    except ValueError as err:
+    except BindError as err:
         sdk.stop()
-        raise ValueError(f"{err} (--port to choose another)") from None
+        taken = err.errno in (errno.EADDRINUSE, errno.EACCES)
+        hint = "--port to choose another" if taken else "--host: an address of this machine"
+        raise ValueError(f"{err} ({hint})") from None
     return sdk, front
 
 
