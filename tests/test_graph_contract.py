@@ -64,11 +64,11 @@ def test_status_from_start_rate_and_qos_warnings_and_the_end_of_a_realtime_run(t
         assert states, [s.get("state") for _, s in status[-5:]]
         reason = states[-1]["reason"]
         assert "QoS mismatch on /auv/state/attitude" in reason and "reliability" in reason
-        assert "measurement sets arrive every 0.1" in reason and "the control period is 0.05 s" in reason
+        assert "measurement sets are stamped every 0.1" in reason and "the control period is 0.05 s" in reason
         assert ctrl.poll() == 0, "the controller did not end the realtime run"
         elapsed = time.monotonic() - started
         assert 6.0 < elapsed < 10.0, elapsed
         assert (cmds[-1].vector.x, cmds[-1].vector.y) == (0.0, 0.0)
     log = procs.log("controller")
-    assert log.count("degraded: QoS mismatch") == 1 and log.count("degraded: measurement sets arrive") == 1
+    assert log.count("degraded: QoS mismatch") == 1 and log.count("degraded: measurement sets are stamped") == 1
     assert "needs reference/yaw, state/attitude, state/fins" in log and "run complete" in log

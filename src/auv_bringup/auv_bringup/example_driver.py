@@ -6,8 +6,12 @@ depth and measured fin angles with one shared stamp, on the contract's topics an
 (:mod:`auv_graph.contract`, ``auv_graph.ros_io.STATE_QOS``); it applies each finite
 ``cmd/fins`` it gets from the controller (``controller_node``, by its publisher GID:
 :mod:`auv_graph.command_owner`; every other publisher's commands are rejected, counted and
-logged) that is plausible (finite, within twice ``max_fin_angle``); with no valid command
-for ``command_timeout`` it puts the fins amidships itself. A sign map (parameters ``sign_*``, ±1) turns the vehicle's own
+logged) that is plausible (finite, within twice ``max_fin_angle``), saturated at
+``max_fin_angle``; with no valid command for ``command_timeout`` it puts the fins amidships itself.
+It declares its fin limit once, on ``vehicle/status`` (transient local), and the controller keeps
+its commands within it. It starts measuring once the controller publishes ``cmd/fins`` and
+listens to a state topic (so the controller's first command is already known as its), and gives
+up after ``start_timeout`` with an error and exit code 1. A sign map (parameters ``sign_*``, ±1) turns the vehicle's own
 conventions into the contract's (NED, FRD, yaw clockwise from north, pitch nose up,
 depth down, fin signs as in ``auv_vehicles.models``) and back for the fins.
 
@@ -29,14 +33,26 @@ import time
 from dataclasses import dataclass
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped, Vector3Stamped
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.task import Future
 
 from auv_graph.command_owner import CommandOwner
-from auv_graph.contract import ATTITUDE, COMMAND, DEPTH, FINS, FRAME_BODY, FRAME_NED, NEUTRAL
+from auv_graph.contract import (
+    ATTITUDE,
+    COMMAND,
+    DEPTH,
+    FINS,
+    FRAME_BODY,
+    FRAME_NED,
+    MAX_FIN_ANGLE,
+    NEUTRAL,
+    VEHICLE_STATUS,
+)
 from auv_graph.plausibility import command_problem
-from auv_graph.ros_io import NEWEST_QOS, STATE_QOS, fq_name, publishers_of, with_gid
+from auv_graph.ros_io import NEWEST_QOS, STATE_QOS, VEHICLE_STATUS_QOS, fq_name, publishers_of, with_gid
 from auv_graph.step_executor import StepExecutor
 
 SIGNS = ("roll", "pitch", "yaw", "depth", "rudder", "stern")
@@ -88,17 +104,22 @@ class ExampleDriver(Node):
 
     def __init__(self, vehicle: FirstOrderVehicle | None = None) -> None:
         super().__init__("vehicle_driver")
-        self.vehicle = vehicle or FirstOrderVehicle(K=self.declare_parameter("model_K", 0.3).value)
+        self.finished = Future()
+        self.vehicle = vehicle or FirstOrderVehicle(K=self.declare_parameter("model_K", 0.3).value,
+                                                    depth=self.declare_parameter("model_depth", 5.0).value)
         self.dt = self.declare_parameter("control_period", 0.05).value
         self.timeout = self.declare_parameter("command_timeout", 0.5).value
         self.sign = {k: float(self.declare_parameter(f"sign_{k}", 1.0).value) for k in SIGNS}
         self.publish_fins = bool(self.declare_parameter("publish_fins", True).value)
         self.max_fin = float(self.declare_parameter("max_fin_angle", math.radians(25.0)).value)
+        self.start_timeout = float(self.declare_parameter("start_timeout", 30.0).value)
         controller = str(self.declare_parameter("controller_node", "controller").value)
         self.owner = CommandOwner(controller if controller.startswith("/") else
                                   fq_name(self.get_namespace(), controller))
         if not (0.0 < self.dt <= 10.0) or any(s not in (-1.0, 1.0) for s in self.sign.values()):
             raise ValueError(f"control_period must be in (0, 10] s and every sign_* ±1, got {self.dt}, {self.sign}")
+        if not 0.0 < self.max_fin <= math.pi / 2:
+            raise ValueError(f"max_fin_angle must be in (0, π/2] rad, got {self.max_fin}")
         self.pub_attitude = self.create_publisher(Vector3Stamped, ATTITUDE, STATE_QOS)
         self.pub_depth = self.create_publisher(PointStamped, DEPTH, STATE_QOS)
         self.pub_fins = self.create_publisher(Vector3Stamped, FINS, STATE_QOS)
@@ -107,7 +128,44 @@ class ExampleDriver(Node):
         self.last_command = -math.inf
         self.neutral = True
         self.commands = 0
-        self.create_timer(self.dt, self.sample)
+        self.declare_vehicle()
+        self.start_deadline = time.monotonic() + self.start_timeout
+        self.wait_timer = self.create_timer(0.05, self.wait_for_controller)
+
+    def declare_vehicle(self) -> None:
+        """``vehicle/status``, once: the fin limit [rad] the controller keeps its commands to."""
+        self.pub_vehicle = self.create_publisher(DiagnosticArray, VEHICLE_STATUS, VEHICLE_STATUS_QOS)
+        st = DiagnosticStatus(level=DiagnosticStatus.OK, name=self.get_fully_qualified_name(), message="ready",
+                              hardware_id="example_driver", values=[KeyValue(key=MAX_FIN_ANGLE, value=repr(self.max_fin))])
+        msg = DiagnosticArray(status=[st])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.pub_vehicle.publish(msg)
+
+    def controller_listens(self) -> bool:
+        """The controller subscribes (matched) to one of the state topics."""
+        for pub in (self.pub_attitude, self.pub_depth, self.pub_fins):
+            infos = self.get_subscriptions_info_by_topic(pub.topic_name)
+            if (any(fq_name(i.node_namespace, i.node_name) == self.owner.expected for i in infos)
+                    and pub.get_subscription_count() >= len(infos)):
+                return True
+        return False
+
+    def wait_for_controller(self) -> None:
+        """Measure once the controller publishes ``cmd/fins`` (its publisher locked) and listens."""
+        self.owner.update(publishers_of(self, COMMAND))
+        for event in self.owner.take_events():
+            self.get_logger().info(event)
+        listens = self.controller_listens()
+        if self.owner.present and listens:
+            self.wait_timer.cancel()
+            self.get_logger().info(f"{self.owner.expected} listens: measuring every {self.dt:g} s")
+            self.create_timer(self.dt, self.sample)
+        elif time.monotonic() > self.start_deadline:
+            self.wait_timer.cancel()
+            self.get_logger().error(f"start timeout (fault): no controller after {self.start_timeout:g} s: "
+                                    f"{self.owner.expected} publishes {COMMAND}: {self.owner.present}, "
+                                    f"listens to the state topics: {listens}; exiting")
+            self.finished.set_result(1)
 
     def sample(self) -> None:
         """Publish one measurement set; all three messages carry the same stamp."""
@@ -140,12 +198,15 @@ class ExampleDriver(Node):
         for event in self.owner.take_events():
             self.get_logger().warning(event)
         rudder, stern = msg.vector.x, msg.vector.y
-        why = command_problem(self.max_fin, (rudder, stern)) if accepted else "not the controller's"
+        why = (command_problem(self.max_fin, (rudder, stern)) if accepted else
+               "not the controller's" if self.owner.knows(gid) else "from a publisher the graph has not named yet")
         if why is not None:
             self.rejected += 1
             if self.rejected == 1 or self.rejected % 100 == 0:
                 self.get_logger().error(f"fin command rejected ({self.rejected} so far): {why}")
             return
+        limit = self.max_fin
+        rudder, stern = (min(max(v, -limit), limit) for v in (rudder, stern))  # the servo saturates
         self.vehicle.set_fins(self.sign["rudder"] * rudder, self.sign["stern"] * stern)
         self.last_command, self.neutral = time.monotonic(), False
         self.commands += 1
@@ -156,7 +217,12 @@ class ExampleDriver(Node):
 def main(args: list[str] | None = None) -> int:
     rclpy.init(args=args)
     try:
-        rclpy.spin(ExampleDriver(), StepExecutor())
+        node = ExampleDriver()
+        executor = StepExecutor()
+        executor.add_node(node)
+        executor.spin_until_future_complete(node.finished)
+        if node.finished.done():
+            return int(node.finished.result())
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ValueError as exc:

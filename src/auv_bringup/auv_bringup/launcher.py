@@ -144,6 +144,8 @@ def _ros_args(opts: GraphOptions, exe: str) -> list[str]:
         args += _param("output_dir", opts.out.resolve())
     if exe == "reference" and opts.mode == "lockstep":
         args += _param("use_sim_time", "true")
+    if exe == "controller" and not opts.sim:  # a driver's heading and depth are the vehicle's own
+        args += _param("reference_datum", "start")
     return args + opts.extra.get(exe, [])
 
 

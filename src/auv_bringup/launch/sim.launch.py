@@ -87,7 +87,8 @@ def _nodes(context, *args, **kwargs) -> list:
         "reference": Node(package="auv_reference", executable="reference", name="reference", exec_name="reference",
                           parameters=[config, common, sim_time], **shared),
         "controller": Node(package="auv_rnf_controller", executable="controller", name="controller",
-                           exec_name="controller", parameters=[config, common], **shared),
+                           exec_name="controller", **shared,
+                           parameters=[config, common] + ([] if sim else [{"reference_datum": "start"}])),
     }
     if sim:
         nodes["plant_sim"] = Node(package="auv_plant_sim", executable="plant_sim", name="plant_sim",

@@ -6,7 +6,10 @@ controller node (its fully qualified name, e.g. ``/auv/controller``), locked by 
 endpoint GID when the graph first lists exactly one such publisher; every sample from any
 other GID is rejected and counted. The lock is released only when that publisher leaves
 the graph (a restarted controller is locked again). Two publishers under the expected
-name lock neither: a name is no proof of identity, so both are refused until one goes.
+name lock neither: a name is no proof of identity, so both are refused until one goes. A
+sample from a GID the graph does not list (by node name) yet is refused too, but counted as
+``unverified_commands``, not foreign: discovery names an endpoint a moment after its first
+samples can arrive, and the controller's own first commands must never count as another's.
 
 A node name can be taken by anyone on the network; SROS2 (docs/interfaces.md, "Who may
 steer") is what makes it a proof. This class keeps the rule as plain code over the graph's
@@ -26,6 +29,7 @@ class CommandOwner:
         self.gid: bytes | None = None
         self.others: set[bytes] = set()
         self.foreign_commands = 0
+        self.unverified_commands = 0
         self.events: list[str] = []
 
     def knows(self, gid: bytes) -> bool:
@@ -53,10 +57,14 @@ class CommandOwner:
                                    "its commands are rejected")
 
     def accepts(self, gid: bytes) -> bool:
-        """True for the owner's sample; any other is counted as a foreign command."""
+        """True for the owner's sample; another known publisher's is counted as a foreign command, one
+        from a GID the graph has not named yet as unverified (refused either way)."""
         if self.gid is not None and gid == self.gid:
             return True
-        self.foreign_commands += 1
+        if gid in self.others:
+            self.foreign_commands += 1
+        else:
+            self.unverified_commands += 1
         return False
 
     @property

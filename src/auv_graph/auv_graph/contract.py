@@ -35,6 +35,11 @@ PLANT_STATUS = "sim/status"
 """The plant's end of the run, once (diagnostic_msgs/DiagnosticArray, reliable, volatile): its
 outcome (:data:`RUN_OUTCOMES`), the last step and why, so the other nodes end with it."""
 RUN_OUTCOMES = ("complete", "diverged", "aborted")
+VEHICLE_STATUS = "vehicle/status"
+"""A driver's declaration, once at its start (diagnostic_msgs/DiagnosticArray, reliable,
+transient local): value ``max_fin_angle`` [rad], the fins' limit, which the controller keeps its
+commands to (docs/interfaces.md, "Declaring the vehicle")."""
+MAX_FIN_ANGLE = "max_fin_angle"
 CLOCK = "/clock"
 FRAME_NED = "ned"
 """Earth frame (north, east, down); attitude is the Euler ZYX angles of the body in it."""

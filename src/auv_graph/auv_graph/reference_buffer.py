@@ -25,6 +25,12 @@ class ReferenceBuffer:
     def _prune(self, below: int) -> None:
         self.values = {k: v for k, v in self.values.items() if k >= below}
 
+    def discard(self, keys: list[int]) -> None:
+        """Forget these samples (rejected after they came); the latest is the newest one left."""
+        for k in keys:
+            self.values.pop(k, None)
+        self.latest = max(self.values, default=None)
+
     def drop_before(self, k: int) -> None:
         """Forget the samples before ``k`` but the newest of them (a held window may still take it)."""
         older = [j for j in self.values if j < k]

@@ -64,6 +64,9 @@ reliable reader that missed samples (the plant stalled 2 s) holds every newer on
 the writer's next heartbeat repairs the gap, which kept the fins neutral for ~2 s while
 commands flowed. A best-effort reader matches the controller's reliable writer and takes
 what comes; a recorder still reads reliably."""
+VEHICLE_STATUS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                                durability=DurabilityPolicy.TRANSIENT_LOCAL)
+"""``vehicle/status``, a driver's declaration: published once, so a late controller gets it too."""
 CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 """/clock as rclpy's time source subscribes to it. The lockstep plant's /clock *writer* is
 PUBLISH_QOS (reliable, deep history), which matches these best-effort readers too: a

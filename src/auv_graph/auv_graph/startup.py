@@ -35,7 +35,7 @@ import yaml
 from auv_graph.contract import CHANNELS
 
 GRAPH_PARAMETERS = ("rate_hz", "command_timeout", "output_dir", "controller_node", "lead_steps",
-                    "measurement_timeout", "fin_feedback")
+                    "measurement_timeout", "fin_feedback", "reference_datum")
 """Parameters the graph's nodes declare beyond the common ones (plant_sim, reference,
 controller; tests/test_startup.py checks the list against the nodes)."""
 EXIT_CODES = {signal.SIGINT: 0, signal.SIGTERM: 128 + signal.SIGTERM}

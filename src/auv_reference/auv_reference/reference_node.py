@@ -12,7 +12,9 @@ Realtime: r(0) is held until the loop is ready (the controller's first ``cmd/fin
 the reference's t = 0 is the loop's, whatever the order and gaps of the nodes' starts; the
 node exits 0 once the run's time has passed. Lockstep: it exits 0 when /clock reaches the
 run's last step; once /clock has stopped for ``peer_timeout`` before that, it exits 1 (the
-plant is gone). Either way a recorder has acknowledged every sample first.
+plant is gone). Either way a recorder has acknowledged every sample first. Its peer (the
+controller's ``cmd/fins`` in realtime, the plant's /clock in lockstep) not there within
+``start_timeout``, or there but silent for ``start_timeout`` + START_GRACE_S, ends it with exit 1.
 """
 
 from __future__ import annotations
@@ -58,6 +60,9 @@ PARAMS = (
 END_GRACE_S = 2.0
 """Realtime: wall seconds past the last sample's time before the node exits 0 (the
 controller ends the run a second after its duration; this outlives it)."""
+START_GRACE_S = 2.0
+"""Wall seconds the reference waits beyond ``start_timeout`` once its peer is there: the peer's own
+start timeout, which names what it is missing, comes first."""
 
 
 class ReferenceNode(GraphNode):
@@ -93,6 +98,7 @@ class ReferenceNode(GraphNode):
         self.await_subscriber_nodes(self.pubs)
         self.follow_plant()
         self.steps, self.clock_k, self.clock_at = scn.steps, -1, math.nan
+        self.start_deadline, self.peer_seen = time.monotonic() + self.p["start_timeout"], False
         if self.lockstep:
             self.publish_due(0)
             self.clock_sub = self.step_subscription(ClockMsg, CLOCK, self.on_clock, CLOCK_QOS)
@@ -101,6 +107,7 @@ class ReferenceNode(GraphNode):
             self.publish([sch.hold(self._now_index()) for sch in self.schedules])
             self.start_sub = self.step_subscription(Vector3Stamped, COMMAND, self.on_command)
             self.timer = self.create_timer(scn.control_dt, self.on_timer)
+        self.peer_sub = self.clock_sub if self.lockstep else self.start_sub
 
     def run_publishers(self) -> list:
         return self.pubs
@@ -128,9 +135,29 @@ class ReferenceNode(GraphNode):
             self.get_logger().info(f"run complete (/clock reached the last step, {self.clock_k}): exiting")
             self.finish_acked(self.pubs)
 
+    def start_timed_out(self) -> bool:
+        """Before the run: no peer (realtime the controller, lockstep the plant) within ``start_timeout``,
+        or a peer that sent nothing for ``start_timeout`` + START_GRACE_S since it came: exit 1."""
+        now = time.monotonic()
+        if not self.peer_seen and self.peer_sub.get_publisher_count() > 0:
+            self.peer_seen = True
+            self.start_deadline = now + self.p["start_timeout"] + START_GRACE_S
+        if now <= self.start_deadline:
+            return False
+        topic = self.peer_sub.topic_name
+        what = ("its publisher sent nothing (the loop never started)" if self.peer_seen else
+                "no publisher (no " + ("plant" if self.lockstep else "controller") + ")")
+        self.get_logger().error(f"start timeout (fault): nothing on {topic} after {self.p['start_timeout']:g} s: "
+                                f"{what}; exiting")
+        self.finish(1)
+        return True
+
     def watch_clock(self) -> None:
         """Lockstep: /clock gone for ``peer_timeout`` ends the node (0 at the run's end, else 1)."""
-        if math.isnan(self.clock_at) or time.monotonic() - self.clock_at <= self.p["peer_timeout"]:
+        if math.isnan(self.clock_at):
+            self.start_timed_out()
+            return
+        if time.monotonic() - self.clock_at <= self.p["peer_timeout"]:
             return
         if self.clock_k >= self.steps - 1:
             self.get_logger().info(f"run complete (/clock reached step {self.clock_k}, then stopped): exiting")
@@ -147,7 +174,7 @@ class ReferenceNode(GraphNode):
             if now > self.schedule.epoch + self.schedule.values.size + self.end_grace:
                 self.get_logger().info("run complete: every sample published and its time passed; exiting")
                 self.finish_acked(self.pubs)
-        else:
+        elif not self.start_timed_out():
             self.publish([sch.hold(self._now_index()) for sch in self.schedules])
 
     def publish(self, batches: list[list[tuple[int, float]]]) -> None:

@@ -29,6 +29,15 @@ Rules (docs/interfaces.md says the same to driver authors):
   at the loop's first step, and the controller works in deviations from that output (its
   datum), the coordinates every design and network of the stack was made in. A driver may
   wrap its heading to [−π, π): every controller wraps its heading errors (``channel_error``).
+* A deviation reference (the paper's) is taken around the start. The simulator's outputs are
+  already deviations from it; a driver's heading and depth are the vehicle's own, so with
+  ``start_datum`` the loop takes its datum from the heading or depth measured at its first
+  step, as for an absolute reference, and a depth sample that would lie above the surface from
+  there is rejected (never commanded).
+* Realtime: the interval of the measurement sets is judged by their stamps (the driver's
+  clock), not by when they arrive (a loaded receiver's).
+* A driver may declare its fin limit (:meth:`ControlLoop.declare_fins`): the commands are
+  clamped to it, and a limit other than the scenario's is a warning.
 * Vehicle mode (:class:`VehicleLoop`): each channel has its own loop with the rules above;
   a measurement set is answered once every channel has answered it, with the steering
   channel's rudder and the dive channel's stern planes in one command.
@@ -88,7 +97,12 @@ PENDING_LIMIT = 64
 
 WAITING, RUNNING, TIMEOUT = "waiting", "running", "measurement-timeout"
 RATE_WINDOW = 40
-"""Complete measurement sets whose median interval is compared with the control period (realtime)."""
+"""Complete measurement sets whose median stamp interval is compared with the control period (realtime)."""
+DATUM_CHANNELS = ("yaw", "depth")
+"""The channels whose output has no natural zero (a heading, a depth): the model is the same
+around any, so a deviation reference is taken around the measured start (``start_datum``)."""
+FIN_LIMIT_TOLERANCE = 1e-6
+"""[rad] A declared fin limit this close to the scenario's is the same limit."""
 REJECT_HOLD_S = 1.0
 """Wall seconds the status stays degraded after a rejected input."""
 PART_QUANTITIES = {"attitude": ("roll", "pitch", "yaw"), "depth": ("depth",), "fins": ("rudder", "stern")}
@@ -169,10 +183,18 @@ class ControlLoop:
 
     def __init__(self, controller: Controller, channel: str, dt: float, dt_ns: int, preview: int,
                  strict: bool, kind: str, timeout: float, governor: Governor | None = None,
-                 fin_estimate: FinEstimate | None = None, limits: dict[str, Bound] | None = None) -> None:
+                 fin_estimate: FinEstimate | None = None, limits: dict[str, Bound] | None = None,
+                 start_datum: bool = False) -> None:
         self.ctrl, self.channel, self.dt, self.dt_ns = controller, channel, dt, dt_ns
         self.governor = governor
         self.datum = 0.0
+        self.start_datum = start_datum and governor is None and channel in DATUM_CHANNELS
+        """A deviation reference around the output measured at the first step (a driver's)."""
+        self.datum_set = False
+        self.fin_limit = math.inf
+        """[rad] The driver's declared fin limit (:meth:`declare_fins`); the commands are clamped to it."""
+        self.seen: set[str] = set()
+        """The measurement parts that came at all (what a start timeout names as missing)."""
         self.preview, self.strict, self.timeout = preview, strict, timeout
         self.fin_estimate = fin_estimate
         parts = measurement_parts(channel, kind)
@@ -195,7 +217,7 @@ class ControlLoop:
         self.events: list[str] = []
         self.last_answer: Answer | None = None
         self.warnings: dict[str, str] = {}
-        self.set_times: list[float] = []
+        self.set_stamps: list[int] = []
         self.rejection: tuple[float, str] | None = None
         self.now = 0.0
         self.gap_s = 0.0
@@ -230,6 +252,9 @@ class ControlLoop:
         b = self.gate.limits.get(OUTPUT_QUANTITY[self.channel])
         if b is not None and math.isfinite(value) and not b.lo <= value <= b.hi:
             return f"{value:.6g} outside the {self.channel} range [{b.lo:.6g}, {b.hi:.6g}]"
+        if self._above_surface(value):
+            return (f"{value:.6g} m from the measured start at {self.datum:.6g} m is above the surface "
+                    f"({value + self.datum:.6g} m)")
         now_k = clock_k if clock_k is not None else grid_index(max(self.assembler.done, 0), self.dt_ns)
         if k - now_k > self.ref_lead:
             return f"sample {k - now_k} steps ahead (at most {self.ref_lead})"
@@ -243,6 +268,7 @@ class ControlLoop:
         :func:`~auv_graph.plausibility.stamp_problem`); ``frame``: the header's frame id
         (None: not checked, offline)."""
         self.now = now
+        self.seen.add(part)
         if part == self.assembler.parts[0] and self.last_answer is not None and stamp_ns == self.last_answer.stamp_ns:
             self.counts["repeated"] += 1
             return [self.last_answer]
@@ -281,6 +307,8 @@ class ControlLoop:
             return [self._answer(stamp_ns)]
         self.gate.accept(stamp_ns, gated)
         self._valid_measurement(now)
+        if not self.strict:
+            self._check_rate(stamp_ns)
         true_state = to_true_state(ts) if ts is not None else None
         window = self._window(stamp_ns)
         if window is None and self.strict:
@@ -296,18 +324,18 @@ class ControlLoop:
             self.events.append(f"measurements back after {now - self.last_valid:.2f} s; control resumed")
             self.gap_s += now - self.last_valid - self.dt
         self.last_valid, self.state = now, RUNNING
-        if not self.strict:
-            self._check_rate(now)
 
-    def _check_rate(self, now: float) -> None:
-        """Realtime: the median interval of the last RATE_WINDOW sets against the control period."""
-        self.set_times.append(now)
-        if len(self.set_times) < RATE_WINDOW:
+    def _check_rate(self, stamp_ns: int) -> None:
+        """Realtime: the median stamp interval of the last RATE_WINDOW valid sets against the control
+        period. Stamps, not arrival times: a receiver that is late on a loaded machine is not a driver
+        measuring at the wrong rate."""
+        self.set_stamps.append(stamp_ns)
+        if len(self.set_stamps) < RATE_WINDOW:
             return
-        interval = float(np.median(np.diff(self.set_times)))
-        self.set_times.clear()
+        interval = float(np.median(np.diff(self.set_stamps))) * 1e-9
+        self.set_stamps.clear()
         if abs(interval / self.dt - 1.0) > RATE_TOLERANCE:
-            self.warn("rate", f"measurement sets arrive every {interval:.4f} s, the control period is "
+            self.warn("rate", f"measurement sets are stamped every {interval:.4f} s, the control period is "
                       f"{self.dt:g} s ({100 * (interval / self.dt - 1):+.0f} %): the designs assume the period")
 
     def warn(self, key: str, reason: str) -> None:
@@ -328,11 +356,15 @@ class ControlLoop:
             commanded = window
             window, meas, true_state = self._shaped(k, window, meas, true_state)
             extra = {"ref_cmd": float(commanded[0])}
+        elif self.start_datum:
+            window, meas, true_state = self._around_start(k, window, meas, true_state)
+            extra = {"datum": self.datum}
         out = self.ctrl.step(observation(k, self.dt, window, meas, true_state))
-        ref = float(window[0]) if self.governor is None else float(window[0]) + self.datum
+        absolute = self.governor is not None or self.start_datum
+        ref = float(window[0]) + self.datum if absolute else float(window[0])
         self.core_status = {**out.status, "u": out.u, "ref": ref, **extra}
         if math.isfinite(out.u):
-            self.last_cmd = fin_command(self.channel, out.u)
+            self.last_cmd = fin_command(self.channel, self._clamped(out.u))
         else:
             self.counts["rejected_commands"] += 1
             self.counts["controller_resets"] += 1
@@ -375,19 +407,84 @@ class ControlLoop:
     def _shaped(self, k: int, commanded: list[float], meas: Measurements, true_state: dict | None
                 ) -> tuple[list[float], Measurements, dict | None]:
         """The governor's window and the measurement, both relative to the datum (see the module docstring)."""
-        gov, yaw = self.governor, self.channel == "yaw"
+        gov = self.governor
         y = meas.output(self.channel)
         if not gov.started:
             gov.start(k, y)
             self.datum = y
         shaped = gov.window(k, commanded)
+        meas, true_state = self._relative(y, meas, true_state)
+        return [v - self.datum for v in shaped], meas, true_state
+
+    def _around_start(self, k: int, window: list[float], meas: Measurements, true_state: dict | None
+                      ) -> tuple[list[float], Measurements, dict | None]:
+        """A deviation reference around the output measured at the first step (``start_datum``): the
+        window as given, the measurement relative to that datum."""
+        y = meas.output(self.channel)
+        if not self.datum_set:
+            self.datum, self.datum_set = y, True
+            self.events.append(f"{reference_topic(self.channel)} is a deviation around the measured start: "
+                               f"{self.channel} {y:.6g} {'m' if self.channel == 'depth' else 'rad'}")
+            window = self._start_window(k, window)
+        meas, true_state = self._relative(y, meas, true_state)
+        return window, meas, true_state
+
+    def _start_window(self, k: int, window: list[float]) -> list[float]:
+        """The first step's window once the datum is known: samples above the surface dropped (each
+        held by the one before it; none left: hold the start)."""
+        above = [j for j, v in self.refs.values.items() if self._above_surface(v)]
+        if not above:
+            return window
+        self.refs.discard(above)
+        self.counts["rejected_references"] += len(above)
+        self._rejected(f"{reference_topic(self.channel)}: {len(above)} samples above the surface from the "
+                       f"measured start at {self.datum:.6g} m")
+        return (self.refs.window_hold(k, self.preview) if self.refs.values else None) or [0.0] * len(window)
+
+    def _above_surface(self, value: float) -> bool:
+        """A depth sample that, around the measured start, would command the vehicle above the surface."""
+        return self.datum_set and self.channel == "depth" and value + self.datum < 0.0
+
+    def _relative(self, y: float, meas: Measurements, true_state: dict | None
+                  ) -> tuple[Measurements, dict | None]:
+        """The measured output ``y`` (and the true state's) relative to the datum."""
+        yaw = self.channel == "yaw"
         meas = meas._replace(**{"yaw" if yaw else "depth": y - self.datum})
         if true_state is not None:
             plane = "steer" if yaw else "dive"
             x = true_state[plane].copy()
             x[2] -= self.datum  # ψ of [v, r, ψ], z of [q, θ, z]
             true_state = {**true_state, plane: x}
-        return [v - self.datum for v in shaped], meas, true_state
+        return meas, true_state
+
+    def _clamped(self, u: float) -> float:
+        """``u`` within the driver's declared fin limit (unchanged without one)."""
+        if math.isinf(self.fin_limit):
+            return u
+        return min(max(u, -self.fin_limit), self.fin_limit)
+
+    def declare_fins(self, max_angle: float, scenario: float, design: float, source: str = "the driver") -> None:
+        """The vehicle's declared fin limit [rad]: commands are clamped to it from the next step;
+        one other than the scenario's true (``scenario``) or design model's (``design``) is a warning."""
+        self.fin_limit = max_angle
+        why = fin_limit_mismatch(max_angle, scenario, design, source)
+        if why:
+            self.warn("fins", why)
+        else:
+            self.warnings.pop("fins", None)
+
+    def waiting_for(self) -> str | None:
+        """What the loop still waits for before its first valid measurement set (None: it had one)."""
+        if self.state != WAITING:
+            return None
+        if not self.has_reference:
+            return reference_topic(self.channel)
+        missing = [PART_TOPICS[p] for p in self.parts if p not in self.seen]
+        if missing:
+            return ", ".join(missing)
+        if self.rejection is not None:
+            return f"a valid measurement set (the last rejected: {self.rejection[1]})"
+        return f"a complete measurement set ({', '.join(PART_TOPICS[p] for p in self.parts)} never with one stamp)"
 
     def _answer(self, stamp_ns: int | None) -> Answer:
         if self.fin_estimate is not None:
@@ -459,6 +556,15 @@ class ControlLoop:
         return "running", ""
 
 
+def fin_limit_mismatch(declared: float, scenario: float, design: float, source: str = "the driver") -> str | None:
+    """Why a vehicle's declared fin limit [rad] does not fit the scenario's (None: it does)."""
+    if abs(declared - scenario) <= FIN_LIMIT_TOLERANCE and abs(declared - design) <= FIN_LIMIT_TOLERANCE:
+        return None
+    return (f"{source} declares fins of ±{math.degrees(declared):.4g}°, the scenario's vehicle "
+            f"±{math.degrees(scenario):.4g}° and its design model ±{math.degrees(design):.4g}° (vehicle.overrides.fins, "
+            f"design_overrides.fins): commands clamped to ±{math.degrees(min(declared, design)):.4g}°")
+
+
 MODE_RANK = (RUNNING, WAITING, TIMEOUT)
 STATE_RANK = ("running", "degraded", "waiting", "fault")
 """A vehicle's mode and state are its worst channel's, in these orders."""
@@ -512,6 +618,17 @@ class VehicleLoop:
 
     def note_publishers(self, others: Sequence[str]) -> None:
         next(iter(self.loops.values())).note_publishers(others)
+
+    def declare_fins(self, max_angle: float, scenario: float, design: float, source: str = "the driver") -> None:
+        """Each channel's commands within the declared limit; a mismatch is warned once (the first channel)."""
+        first, *rest = self.loops.values()
+        first.declare_fins(max_angle, scenario, design, source)
+        for lp in rest:
+            lp.fin_limit = max_angle
+
+    def waiting_for(self) -> str | None:
+        missing = [w for w in (lp.waiting_for() for lp in self.loops.values()) if w]
+        return "; ".join(dict.fromkeys(missing)) or None
 
     def _combine(self, channel: str, answers: list[Answer]) -> list[Answer]:
         out = []
@@ -577,9 +694,10 @@ def make_fin_estimate(scn: Scenario, fin_feedback: bool) -> FinEstimate | None:
 
 
 def make_loop(scn: Scenario, strict: bool, timeout: float, controller: Controller | None = None,
-              fin_feedback: bool = True) -> ControlLoop | VehicleLoop:
+              fin_feedback: bool = True, start_datum: bool = False) -> ControlLoop | VehicleLoop:
     """The scenario's control loop: one channel's, or a vehicle's (one loop per channel).
-    ``fin_feedback`` False: a driver without ``state/fins`` (see :func:`make_fin_estimate`)."""
+    ``fin_feedback`` False: a driver without ``state/fins`` (see :func:`make_fin_estimate`);
+    ``start_datum``: a driver's outputs, deviation references around the measured start."""
     def one(sub: Scenario, ctrl: Controller | None) -> ControlLoop:
         ctrl = ctrl or make_scenario_controller(sub)
         ctrl.reset()
@@ -587,7 +705,7 @@ def make_loop(scn: Scenario, strict: bool, timeout: float, controller: Controlle
         return ControlLoop(ctrl, sub.channel, sub.control_dt, dt_ns, sub.preview_steps, strict=strict,
                            kind=str(sub.controller.get("kind", "")), timeout=timeout, governor=make_governor(sub),
                            fin_estimate=make_fin_estimate(sub, fin_feedback),
-                           limits=bounds(sub.design_params(), sub.disturbance))
+                           limits=bounds(sub.design_params(), sub.disturbance), start_datum=start_datum)
 
     if not scn.vehicle_mode:
         return one(scn, controller)

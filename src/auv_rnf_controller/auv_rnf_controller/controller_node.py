@@ -18,7 +18,11 @@ plant runs that much later; fins neutral, exit 0); in lockstep it exits 0 once i
 the run's last step (after a recorder has acknowledged everything). Every input passes the
 plausibility gates of the loop (stamps against this node's clock in realtime, frame ids);
 another publisher on ``cmd/fins`` is reported (degraded); measurements gone for
-``peer_timeout`` once they came end the node (fins neutral, exit 1).
+``peer_timeout`` once they came end the node (fins neutral, exit 1); no valid measurement set
+within ``start_timeout`` of its start ends it too, naming what it still waits for (exit 1). A
+driver's ``vehicle/status`` declares its fin limit: the commands are clamped to it, and a limit
+other than the scenario's is a warning. With ``reference_datum:=start`` (``auv launch --no-sim``)
+a deviation reference is taken around the heading or depth measured at the first step.
 
 The controller's settings are parameters too (:mod:`auv_rnf_controller.live_settings`: ``yaw.kp``,
 ``depth.outer.ki``, ``yaw.rnf.u_nn_max``, …): the live ones change in flight with ``ros2 param
@@ -48,19 +52,24 @@ from sensor_msgs.msg import JointState
 from auv_graph.contract import (
     COMMAND,
     FRAME_BODY,
+    MAX_FIN_ANGLE,
     PART_TOPICS,
     STATUS,
+    TRUE_STATE,
+    VEHICLE_STATUS,
     grid_index,
     reference_depth,
     reference_topic,
     step_ns,
 )
 from auv_graph.ros_io import (
+    VEHICLE_STATUS_QOS,
     GraphNode,
     Param,
     ParameterError,
     check_given,
     joint_positions,
+    parse_status,
     point_values,
     reference_qos,
     run_node,
@@ -79,6 +88,9 @@ PARAMS = (
           "neutral (also the longest a measurement waits for its reference window)", lo=0.01, hi=60.0),
     Param("fin_feedback", True, "false: the driver publishes no state/fins; kinds that read the fin angle "
           "estimate it from their own commands through the design model's servo"),
+    Param("reference_datum", "origin", "what a deviation reference (the paper's) is around: origin (the "
+          "measurements are already deviations from the start: the simulator) or start (a driver's heading and "
+          "depth, taken from the first measurement set; auv launch --no-sim sets it)", choices=("origin", "start")),
 )
 EXIT_GRACE_S = 1.0
 """Realtime: wall seconds past the scenario's duration (from the loop's first command) before
@@ -106,7 +118,8 @@ class ControllerNode(GraphNode):
         self.dt_ns = step_ns(scn.control_dt)
         try:
             self.loop = make_loop(scn, strict=self.lockstep, timeout=self.p["measurement_timeout"],
-                                  fin_feedback=self.p["fin_feedback"])
+                                  fin_feedback=self.p["fin_feedback"],
+                                  start_datum=self.p["reference_datum"] == "start")
         except ScenarioError as exc:
             raise ParameterError(f"parameter 'fin_feedback': {exc}") from None
         self.live = for_loop(self.loop, scn)
@@ -124,6 +137,8 @@ class ControllerNode(GraphNode):
             self.create_subscription(PointStamped, reference_topic(ch), self._on_reference(ch),
                                      reference_qos(reference_depth(scn.preview_steps)))
         steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_subscription(DiagnosticArray, VEHICLE_STATUS, self.on_vehicle, VEHICLE_STATUS_QOS)
+        self.start_deadline = time.monotonic() + self.p["start_timeout"]
         self.create_timer(min(self.p["measurement_timeout"] / 2, 0.1), self.watchdog, clock=steady)
         self.create_timer(scn.control_dt, self.heartbeat, clock=steady)
         needs = [reference_topic(ch) for ch in scn.channels] + [PART_TOPICS[p] for p in self.loop.parts]
@@ -201,8 +216,38 @@ class ControllerNode(GraphNode):
                        "with the contract's (docs/interfaces.md, QoS)")
         self.log_events()
 
+    def on_vehicle(self, msg: DiagnosticArray) -> None:
+        """A driver's declaration (``vehicle/status``): its fin limit, which the commands keep to."""
+        st = parse_status(msg)
+        declared = st.get(MAX_FIN_ANGLE)
+        if not isinstance(declared, float) or not 0.0 < declared <= math.pi / 2:
+            self.get_logger().error(f"vehicle/status: max_fin_angle {declared!r} is not an angle in (0, π/2] rad; "
+                                    "ignored")
+            return
+        source = msg.status[0].name or "the driver"
+        self.loop.declare_fins(declared, self.scn.vehicle_params().fins.max_angle,
+                               self.scn.design_params().fins.max_angle, source)
+        self.get_logger().info(f"{source} declares fins of ±{math.degrees(declared):.4g}°")
+        self.log_events()
+
+    def start_timed_out(self, now: float) -> bool:
+        """Nothing to control within ``start_timeout``: an error naming what is missing, exit 1."""
+        missing = self.loop.waiting_for()
+        if missing is None or now <= self.start_deadline:
+            return False
+        hints = [f"{t}: no publisher" + (" (only plant_sim publishes it)" if t == TRUE_STATE else "")
+                 for t in [*PART_TOPICS.values(), *map(reference_topic, self.scn.channels)]
+                 if t in missing and self.count_publishers(t) == 0]
+        self.get_logger().error(f"start timeout (fault): no valid measurement set after "
+                                f"{self.p['start_timeout']:g} s; waiting for {missing}"
+                                + (f" ({'; '.join(hints)})" if hints else "") + "; exiting")
+        self.finish(1)
+        return True
+
     def watchdog(self) -> None:
         now = time.monotonic()
+        if self.start_timed_out(now):
+            return
         me = self.get_fully_qualified_name()
         self.loop.note_publishers([node for node, _ in self.publishers_of(COMMAND) if node != me])
         self.publish(self.loop.poll(now))
