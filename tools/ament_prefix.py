@@ -4,7 +4,12 @@ pip's editable installs put console scripts in ``bin/`` but skip setup.py's data
 so ``ros2 run`` (which looks for ``<prefix>/lib/<pkg>/<exe>`` under a prefix that has
 ``share/ament_index/resource_index/packages/<pkg>``) would not find them. This writes
 the resource marker, ``share/<pkg>/`` (package.xml, launch, config) and one executable
-per console script under ``lib/<pkg>/``. Data folders are symlinks into the source tree.
+per console script under ``lib/<pkg>/``. The data is linked into the source tree (an edit
+there is what the prefix holds): ``launch/`` is a real folder of file symlinks, as ``colcon build
+--symlink-install`` makes it: ``ros2 launch PKG FILE`` finds its file with ``os.walk``, which
+does not enter a symlinked folder (a new launch file needs this tool run again). The other data
+folders (config, scenarios, vehicles: read by path, never walked for) are folder symlinks, so
+a scenario added to the source tree is shipped at once.
 """
 
 from __future__ import annotations
@@ -16,15 +21,36 @@ import sys
 from importlib.metadata import distribution
 from pathlib import Path
 
+WALKED = ("launch",)
+"""Data folders that ros2cli walks (``os.walk``): their files are linked one by one."""
 
-def _link(src: Path, dst: Path) -> None:
-    """``dst`` -> ``src``, as ``colcon build --symlink-install`` does: an edit in the
-    source tree is what the installed share folder holds, with no re-install."""
+
+def _clear(dst: Path) -> None:
     if dst.is_symlink() or dst.is_file():
         dst.unlink()
     elif dst.is_dir():
         shutil.rmtree(dst)
+
+
+def link_folder(src: Path, dst: Path) -> None:
+    """``dst`` -> ``src``, a folder symlink (an old ``dst`` is replaced)."""
+    _clear(dst)
     dst.symlink_to(src.resolve(), target_is_directory=True)
+
+
+def link_tree(src: Path, dst: Path) -> list[Path]:
+    """``dst`` a folder like ``src`` whose files are symlinks to ``src``'s (an old ``dst``,
+    folder or folder link, is replaced); the links made."""
+    _clear(dst)
+    links = []
+    for path in sorted(src.rglob("*")):
+        if path.is_dir() or "__pycache__" in path.parts:
+            continue
+        link = dst / path.relative_to(src)
+        link.parent.mkdir(parents=True, exist_ok=True)
+        link.symlink_to(path.resolve())
+        links.append(link)
+    return links
 
 
 def install_package(prefix: Path, pkg_dir: Path) -> list[Path]:
@@ -39,7 +65,7 @@ def install_package(prefix: Path, pkg_dir: Path) -> list[Path]:
     for src in (pkg_dir / "launch", pkg_dir / name / "config", pkg_dir / name / "scenarios",
                 pkg_dir / name / "vehicles"):
         if src.is_dir():
-            _link(src, share / src.name)
+            (link_tree if src.name in WALKED else link_folder)(src, share / src.name)
     lib = prefix / "lib" / name
     lib.mkdir(parents=True, exist_ok=True)
     python = (prefix / "bin" / "python").absolute()

@@ -10,7 +10,8 @@ namespaces on one domain each follow their own plant. The run ends when the plan
 finished the scenario (exit 0); with ``--no-sim`` (a vehicle's driver instead of the
 simulator, realtime only) when the controller has run the scenario's duration. If any node
 dies (a non-zero exit) before that, the whole graph is torn down with a message naming it and a
-non-zero exit; another node's exit 0 is its own end of the run.
+non-zero exit; another node's exit 0 is its own end of the run, and the plant then has
+``END_GRACE_S`` to finish (:mod:`auv_bringup.run_end`, the rule ``sim.launch.py`` uses too).
 SIGINT, SIGTERM and SIGHUP stop the graph alike: SIGINT to every node, one message, exit
 128 + the signal.
 
@@ -36,6 +37,7 @@ from pathlib import Path
 from typing import TextIO
 
 from auv_bringup.discovery import RANGE_VAR, DiscoveryError, resolve
+from auv_bringup.run_end import NodeExit, RunEnd, RunLog, Stop, waiting
 from auv_graph.startup import block_sigint, namespace_error, params_file_error
 
 CONFIG_DIR = Path(__file__).parent / "config"
@@ -50,7 +52,7 @@ CHILD_ENV = {
     # ten times less latency per message for a graph that steps on every command.
     "RMW_FASTRTPS_PUBLICATION_MODE": "SYNCHRONOUS",
 }
-EXIT_NODE_DIED, EXIT_USAGE, EXIT_INTERRUPTED = 1, 2, 130
+EXIT_USAGE, EXIT_INTERRUPTED = 2, 130
 SETTLE_S = 10.0
 """Wall seconds the other nodes get to end by themselves once the run's last node has
 (each ends when its run is complete: docs/interfaces.md), before they are stopped."""
@@ -257,32 +259,34 @@ def _interrupted(stop_requested: StopRequest) -> tuple[str, int] | None:
 
 
 def supervise(graph: Graph, stop_requested: StopRequest, shutdown_timeout: float, last: str = PLANT) -> int:
-    """Wait for ``last`` to finish or a node to die; tear down; the launcher's exit code.
+    """Wait for the run's end as :func:`auv_bringup.run_end.run_end` decides it; tear down; the exit code.
 
     Another node's exit 0 is its own end of the run (a lockstep controller that answered the
-    last step and heard nothing for its ``peer_timeout``), not a death; ``last`` still has to
-    finish (each node ends by itself if its peers are gone: docs/interfaces.md)."""
-    finished: set[str] = set()
-    while True:
-        if stopped := _interrupted(stop_requested):
-            graph.say("launch", f"{stopped[0]}: stopping the graph (exit {stopped[1]})")
-            graph.stop(shutdown_timeout)
-            return stopped[1]
-        ended = graph.exited()
-        if ended.get(last) == 0:
-            graph.say("launch", f"{last} finished the scenario: stopping the graph")
-            graph.settle(SETTLE_S, keep=RECORDER[1])
-            graph.stop(shutdown_timeout)
-            return 0
-        for name in [n for n, code in ended.items() if code == 0 and n not in finished]:
-            finished.add(name)
-            graph.say("launch", f"{name} finished its part of the run (exit 0); waiting for {last}")
-        if failed := {n: c for n, c in ended.items() if c != 0}:
-            name, code = next(iter(failed.items()))
-            graph.say("launch", f"ERROR: node '{name}' died (exit code {code}): tearing the graph down")
-            graph.stop(shutdown_timeout)
-            return EXIT_NODE_DIED
+    last step), not a death; ``last`` still has to finish, within ``END_GRACE_S``."""
+    log = RunLog(last)
+    while (verdict := _poll(graph, log, stop_requested)) is None:
         time.sleep(POLL_S)
+    if verdict.kind == "complete":
+        graph.say("launch", f"{verdict.message}: stopping the graph")
+        graph.settle(SETTLE_S, keep=RECORDER[1])
+    else:
+        graph.say("launch", verdict.message if verdict.kind == "stopped" else f"ERROR: {verdict.message}")
+    graph.stop(shutdown_timeout)
+    return verdict.exit_code
+
+
+def _poll(graph: Graph, log: RunLog, stop_requested: StopRequest) -> RunEnd | None:
+    """Feed ``log`` what happened since the last poll (new exits, failures first; then a stop request)."""
+    now = time.monotonic()
+    new = sorted(((n, c) for n, c in graph.exited().items() if not log.exited(n)), key=lambda nc: nc[1] == 0)
+    for name, code in new:
+        if verdict := log.add(NodeExit(name, code, now)):
+            return verdict
+        if code == 0:
+            graph.say("launch", waiting(NodeExit(name, code, now), log.last, log.grace))
+    if stopped := _interrupted(stop_requested):
+        return log.add(Stop(*stopped, now))
+    return log.check(now)
 
 
 def usage_error(opts: GraphOptions) -> str | None:
