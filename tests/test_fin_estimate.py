@@ -11,8 +11,8 @@ from auv_experiments.suite import DISTURBANCE, scenario_for
 from auv_graph.scenario import ScenarioError
 from auv_plant_sim.servo import FinServos
 from auv_rnf_controller.control_loop import make_loop
-from auv_rnf_controller.fin_model import FinEstimate
-from auv_vehicles.params import load_params
+from auv_rnf_controller.fin_model import FinEstimate, servo_constants, servo_path
+from auv_vehicles.params import FinLimits, load_params
 
 
 def test_the_estimate_steps_as_the_simulators_servo_through_its_rate_limit_and_saturation():
@@ -26,6 +26,36 @@ def test_the_estimate_steps_as_the_simulators_servo_through_its_rate_limit_and_s
         assert est.part()[:2] == (servo.angle[0], servo.angle[1])
     est.advance((float("nan"), 0.1))
     assert np.isfinite(est.part()[0])
+
+
+def test_the_servo_constants_by_hand():
+    amax, dmax, alpha = servo_constants(FinLimits(max_angle=0.5, max_rate=2.0, time_constant=0.1), 0.01)
+    assert (amax, dmax) == (0.5, 0.02)
+    assert alpha == pytest.approx(0.09516258196404048, rel=1e-15)  # 1 − e^(−0.1)
+
+
+@pytest.mark.parametrize(("delta", "cmd", "dmax", "path"), [
+    (0.0, 0.4, 0.1, [0.1, 0.2, 0.3]),  # rate-limited: 0.1 a step, though the lag asks for 0.2, 0.15
+    (0.0, 0.4, 1.0, [0.2, 0.3, 0.35]),  # the lag alone: half the way each step
+    (0.0, 0.9, 1.0, [0.25, 0.375, 0.4375]),  # the command clipped to 0.5 first
+    (0.0, -0.9, 1.0, [-0.25, -0.375, -0.4375]),
+    (0.0, -0.4, 0.1, [-0.1, -0.2, -0.3]),
+    (0.6, 0.6, 1.0, [0.5, 0.5, 0.5]),  # from beyond the limit: 0.55, clipped again
+    (-0.6, -0.6, 1.0, [-0.5, -0.5, -0.5]),
+])
+def test_a_servo_path_by_hand(delta, cmd, dmax, path):
+    np.testing.assert_allclose(servo_path(delta, cmd, 3, 0.5, dmax, 0.5), path, rtol=0, atol=1e-15)
+
+
+def test_the_estimate_by_hand_and_as_the_fins_part():
+    limits = FinLimits(max_angle=0.5, max_rate=10.0, time_constant=0.1)
+    est = FinEstimate(limits, 0.1 * np.log(2.0), 3)  # a lag factor of one half, 3 plant steps a command
+    assert est.part() == (0.0, 0.0, 0.0)
+    est.advance((0.4, -0.9))
+    np.testing.assert_allclose(est.part(), (0.35, -0.4375, 0.0), rtol=0, atol=1e-12)
+    assert est.part()[2] == 0.0
+    est.advance((0.4, float("inf")))  # a non-finite command leaves its fin where it is
+    np.testing.assert_allclose(est.part(), (0.39375, -0.4375, 0.0), rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("kind", ["pid-tuned", "rnf"])

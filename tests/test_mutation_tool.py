@@ -1,0 +1,85 @@
+"""tools/mutation.py's bookkeeping: the test map's selection, the generated blocks of
+docs/testing.md, and survivors without an explanation (the mutation runs themselves are
+``make mutation``'s, never a test's)."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def tool():
+    spec = importlib.util.spec_from_file_location("mutation_tool", ROOT / "tools" / "mutation.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["mutation_tool"] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def row(module: str, survivors: list[str]) -> dict:
+    return {"module": module, "total": 10, "killed": 10 - len(survivors), "survived": len(survivors),
+            "no tests": 0, "timeout": 0, "kill_rate": (10 - len(survivors)) / 10, "survivors": survivors,
+            "test_files": ["test_a.py"], "tests": 3, "seconds": 120.0, "measured": "2026-01-01 00:00 UTC",
+            "commit": "abc1234"}
+
+
+def test_the_new_core_modules_are_under_mutation_and_exist(tool):
+    for m in ("auv_rnf_controller/control_loop.py", "auv_plant_sim/plant_loop.py", "auv_rnf_controller/governor.py",
+              "auv_rnf_controller/fin_model.py", "auv_bag/writer.py", "auv_rnf_controller/pid.py"):
+        assert m in tool.CORE
+    assert len(set(tool.CORE)) == len(tool.CORE)
+    assert all(tool.source_file(m).is_file() for m in tool.CORE)
+
+
+def test_the_map_keeps_only_passing_fast_tests(tool):
+    saved = {"tests": {"t::a": {"seconds": 1.0, "passed": True}, "t::slow": {"seconds": 30.0, "passed": True},
+                       "t::bad": {"seconds": 1.0, "passed": False}},
+             "covered": {"p/m.py": ["t::a", "t::slow", "t::bad", "t::unknown"]}}
+    assert tool._select(saved, ["p/m.py"], 20.0) == {"p/m.py": ["t::a"]}
+
+
+def test_a_survivor_without_an_explanation_is_shown_as_unexplained(tool):
+    text = tool.survivors_text([row("p/m.py", ["m.f__mutmut_1", "m.f__mutmut_2"]), row("p/n.py", [])],
+                               {"m.f__mutmut_1": "equivalent: x * 1 is x"})
+    assert "- `m.f__mutmut_1`: equivalent: x * 1 is x" in text
+    assert "- `m.f__mutmut_2`: **unexplained**" in text
+    assert "1 of 2 survivors unexplained." in text and "p/n.py" not in text
+
+
+def test_the_generated_blocks_are_replaced_and_the_rest_kept(tool):
+    text = ("before\n<!-- generated: mutation-table by x -->\nold\n<!-- end generated: mutation-table -->\n"
+            "middle\n<!-- generated: mutation-survivors by x -->\n<!-- end generated: mutation-survivors -->\nafter\n")
+    out = tool.replace_blocks(text, {"mutation-table": tool.docs_table([row("auv_rnf_controller/pid.py", [])]),
+                                     "mutation-survivors": "none"})
+    assert out.startswith("before\n<!-- generated: mutation-table by `make mutation`") and out.endswith("after\n")
+    assert "old" not in out and "middle\n" in out and "\nnone\n<!-- end generated: mutation-survivors -->" in out
+    assert "| `auv_rnf_controller/pid.py` | 10 | 10 | 0 | 0 | 0 | 100 % | 3 (`test_a.py`) |" in out
+    assert "| `auv_bag/writer.py` | | | | | | not measured yet |" in out
+    with pytest.raises(ValueError, match="no generated block"):
+        tool.replace_blocks("nothing here", {"mutation-table": ""})
+
+
+def test_docs_testing_md_has_both_blocks(tool):
+    text = (ROOT / "docs" / "testing.md").read_text()
+    tool.replace_blocks(text, {"mutation-table": "", "mutation-survivors": ""})
+
+
+def test_the_staged_config_selects_the_mapped_tests_offline(tool, tmp_path):
+    import tomllib
+
+    d = tool.stage("auv_rnf_controller/governor.py", tmp_path, ["tests/test_governor.py::test_x[a b]"])
+    cfg = tomllib.loads((d / "pyproject.toml").read_text())
+    assert cfg["tool"]["mutmut"]["pytest_add_cli_args_test_selection"] == ["tests/test_governor.py::test_x[a b]"]
+    assert cfg["tool"]["mutmut"]["pytest_add_cli_args"] == ["-m", "not ros and not slow"]
+    assert cfg["tool"]["mutmut"]["source_paths"] == ["auv_rnf_controller/governor.py"]
+    assert (d / "auv_rnf_controller" / "__init__.py").is_file() and (d / "tests" / "conftest.py").is_file()
+
+
+def test_the_explanations_file_reads(tool):
+    assert isinstance(tool.explanations(), dict)
