@@ -69,6 +69,58 @@ def test_a_pd_has_no_integrator_to_take_the_jump():
     assert pid.step(_obs(1, 0.0, ref=0.1)).u - before == pytest.approx(0.1)
 
 
+def _ramp_obs(k: int, e: float, rate: float) -> Observation:
+    """y = 0, reference e now and e + rate·h one step ahead: error e, reference rate ``rate``."""
+    return Observation(k=k, t=k * H, ref=e, meas=Measurements(pitch=0.0), ref_preview=(e + rate * H,))
+
+
+def test_a_retuned_rate_feedforward_is_taken_up_by_the_integrator():
+    """Constant error 0.1 and reference rate 0.2: v = Kp·e + I + Kff·rate, I grows by h·Ki·e a step.
+    Kff 0.5 → 2.0 in flight: the next output is still v(k) + h·Ki·e (= 0.005), not the jump 1.5·0.2."""
+    e, rate = 0.1, 0.2
+    pid = Pid("pitch", PidGains(kp=2.0, ki=1.0, kff_rate=0.5), H, u_max=1e9, plant_sign=1.0)
+    v = [pid.step(_ramp_obs(k, e, rate)).u for k in range(4)]
+    np.testing.assert_allclose(v, [0.2 + k * 0.005 + 0.1 for k in range(4)], rtol=1e-12)
+    pid.retune(PidGains(kp=2.0, ki=1.0, kff_rate=2.0))
+    after = [pid.step(_ramp_obs(4 + k, e, rate)).u for k in range(2)]
+    np.testing.assert_allclose(after, [v[-1] + 0.005, v[-1] + 0.010], rtol=1e-12)
+
+
+def test_a_pi_retuned_to_p_holds_its_integrator_and_a_p_retuned_to_pi_starts_from_zero():
+    """Without Ki before or after there is nothing to take the jump: PI (Kp 2, Ki 0.5) for 5 steps at
+    e = 0.1 holds I = 5·h·0.5·0.1 = 0.0125; as a P (Kp 3) its output is 3·0.1 + 0.0125 from then on.
+    A P (Kp 2) made a PI (Kp 3, Ki 1) steps by ΔKp·e, then integrates h·1·0.1 a step."""
+    e = 0.1
+    pid = Pid("pitch", PidGains(kp=2.0, ki=0.5), H, u_max=1e9, plant_sign=1.0)
+    for k in range(5):
+        pid.step(_obs(k, 0.0, ref=e))
+    pid.retune(PidGains(kp=3.0))
+    np.testing.assert_allclose([pid.step(_obs(5 + k, 0.0, ref=e)).u for k in range(2)], [0.3125, 0.3125],
+                               rtol=1e-12)
+    p = Pid("pitch", PidGains(kp=2.0), H, u_max=1e9, plant_sign=1.0)
+    assert p.step(_obs(0, 0.0, ref=e)).u == pytest.approx(0.2, rel=1e-12)
+    p.retune(PidGains(kp=3.0, ki=1.0))
+    np.testing.assert_allclose([p.step(_obs(1 + k, 0.0, ref=e)).u for k in range(2)], [0.3, 0.305], rtol=1e-12)
+
+
+def test_a_derivative_added_in_flight_starts_from_zero():
+    """A P (Kd 0) given Kd 1 while y holds still: the filtered derivative starts at 0 and stays 0."""
+    pid = Pid("pitch", PidGains(kp=2.0, ki=0.5), H, u_max=1e9, plant_sign=1.0)
+    v0 = pid.step(_obs(0, 0.05)).u  # e = −0.05: −0.1, I then −h·0.5·0.05
+    pid.retune(PidGains(kp=2.0, ki=0.5, kd=1.0))
+    assert pid.d_term == 0.0
+    v1 = pid.step(_obs(1, 0.05)).u
+    assert v1 - v0 == pytest.approx(-H * 0.5 * 0.05, rel=1e-12) and pid.d_term == 0.0
+
+
+def test_the_preview_cannot_change_in_flight():
+    pid = Pid("pitch", PidGains(kp=2.0, preview_steps=2), H, u_max=1e9, plant_sign=1.0)
+    with pytest.raises(ValueError, match="preview_steps cannot change in flight"):
+        pid.retune(PidGains(kp=2.0, preview_steps=3))
+    pid.retune(PidGains(kp=3.0, preview_steps=2))
+    assert pid.gains.kp == 3.0
+
+
 def test_the_network_bound_lowered_in_flight_is_reached_at_its_rate():
     net = NarmaL2(NarmaConfig(n_y=2, n_u=2, n_exo=1, n_x=1, n_hidden=3, d=1))
     phi = np.zeros(net.config.n_features)
