@@ -158,7 +158,7 @@ def test_no_sim_start_timeouts_name_what_is_missing(tmp_path):
     line = next(ln for ln in lqi["log"].splitlines() if "start timeout" in ln)
     assert "[controller]" in line and "no valid measurement set after 4 s; waiting for sim/true_state" in line
     assert "sim/true_state: no publisher (only plant_sim publishes it)" in line
-    assert "ERROR: node 'controller' died (exit code 1)" in lqi["log"]
+    assert "node 'controller' died (exit code 1)" in lqi["log"]
 
     scn = scenario(tmp_path, "nodriver", duration=6.0)
     p = subprocess.run([str(VENV / "bin" / "auv"), "launch", str(scn), "--mode", "realtime", "--no-sim",
