@@ -8,6 +8,9 @@ from __future__ import annotations
 
 import json
 import os
+import signal
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -189,3 +192,53 @@ def test_auv_simulate_suite_on_a_local_cluster_writes_the_local_rows(tmp_path, c
     assert main(common + ["--out", str(tmp_path / "cluster"), "--cluster", "local", "--jobs", "2"]) == 0
     assert "dashboard http://127.0.0.1:" in capsys.readouterr().err
     assert (tmp_path / "cluster" / "suite.json").read_text() == (tmp_path / "local" / "suite.json").read_text()
+
+
+PROBE = '''
+import threading
+
+LOCK = threading.Lock()
+
+
+def square(x):
+    with LOCK:
+        return x * x
+'''
+HOLDER = '''
+import threading, time
+import probe
+from auv_experiments.executor import LocalPool
+
+held, release = threading.Event(), threading.Event()
+
+
+def hold():
+    with probe.LOCK:
+        held.set()
+        release.wait()
+
+
+threading.Thread(target=hold, daemon=True).start()
+held.wait()
+start = time.monotonic()
+print(LocalPool(2).map(probe.square, [1, 2, 3, 4], order=[3, 2, 1, 0], progress=False))
+release.set()
+'''
+
+
+def test_a_lock_another_thread_holds_never_reaches_a_pool_worker(tmp_path):
+    """The make-test hang: a thread of this process holds a lock the runner takes while the pool starts.
+    A worker forked from this process inherits the lock held, and the thread that would release it is
+    not in the child: it waits forever. The pool's workers come from a fork server, so the map ends."""
+    (tmp_path / "probe.py").write_text(PROBE)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")]))
+    proc = subprocess.Popen([sys.executable, "-c", HOLDER], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    try:
+        out, _ = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        out, _ = proc.communicate()
+        pytest.fail(f"the pool's map did not end in 60 s with a lock held by another thread:\n{out}")
+    assert proc.returncode == 0, out
+    assert out.strip().splitlines()[-1] == "[1, 4, 9, 16]"

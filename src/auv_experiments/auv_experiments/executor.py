@@ -4,8 +4,8 @@ Every sweep (``auv simulate --suite``, ``auv tune``, ``auv train``, ``auv factor
 studies, the paper job's offline suite) hands its tasks to :func:`auv_experiments.suite.run_many`,
 which maps a module-level ``runner`` over them on an :class:`Executor`:
 
-* :class:`LocalPool` (the default): a fork pool over ``jobs`` processes (every core), nothing
-  to start;
+* :class:`LocalPool` (the default): a pool of ``jobs`` processes (every core) forked from a
+  fork server, nothing to start;
 * :class:`DaskExecutor`: the tasks on a Dask ``distributed`` cluster at an address
   (``tcp://host:8786``, or whatever dask-jobqueue, dask-kubernetes or SSH deployments
   give), or ``local`` for a LocalCluster on this machine, its dashboard link printed.
@@ -104,11 +104,36 @@ class _Call:
         return _named(self.runner, task)
 
 
+POOL_PRELOAD = ("numpy", "scipy.linalg", "scipy.signal", "auv_experiments.suite")
+"""Modules the fork server imports once, so each pool's workers start with them loaded."""
+
+
+def _adopt(environ: dict[str, str]) -> None:
+    """A pool worker's start: this process's environment as it was when the map began (the fork
+    server was started earlier, perhaps with other variables)."""
+    os.environ.clear()
+    os.environ.update(environ)
+
+
+def _pool_context(runner: Runner) -> Any:
+    """The ``forkserver`` context, its server preloading :data:`POOL_PRELOAD` and the runner's module.
+
+    Why not ``fork``: a forked child inherits every lock of this process in the state it had, and
+    none of the threads that would release them. In a process that holds other threads (a Dask
+    client, tqdm's monitor, a DDS test's, a pytest-xdist worker's) a child then waited forever on a
+    lock taken when it was forked (a ``make test`` hang: tests/test_executor.py reproduces it). The
+    fork server is a fresh interpreter started once, with no thread of this process, and the
+    workers are forked from it. Its preload list holds from its start on (later modules load in
+    each worker)."""
+    ctx = get_context("forkserver")
+    ctx.set_forkserver_preload([*POOL_PRELOAD, runner.__module__])
+    return ctx
+
+
 @dataclasses.dataclass
 class LocalPool:
-    """A fork pool over ``jobs`` processes (default every core, at most one per task); one process
-    runs in this one, with no fork (a single task never forks a process that may hold other threads'
-    locks: in a test worker after a Dask cluster, such a child once hung for 300 s)."""
+    """A pool over ``jobs`` processes (default every core, at most one per task), forked from a fork
+    server (:func:`_pool_context`), never from this process; one process runs in this one."""
 
     jobs: int | None = None
 
@@ -123,7 +148,7 @@ class LocalPool:
                     rows[i] = _named(runner, task)
                     bar and bar.update()
             else:
-                with get_context("fork").Pool(jobs) as pool:
+                with _pool_context(runner).Pool(jobs, initializer=_adopt, initargs=(dict(os.environ),)) as pool:
                     ordered = [tasks[i] for i in order]
                     for i, row in zip(order, pool.imap(_Call(runner), ordered, chunksize=1), strict=True):
                         rows[i] = row
