@@ -89,22 +89,64 @@ def test_gains_are_live_parameters_of_a_running_controller(tmp_path):
         ok, why = set_one("yaw.kp", 900.0)
         assert not ok and "unstable" in why
         ok, why = set_one("yaw.kp", -1.0)
-        assert not ok  # rclpy's range check, from the descriptor
+        assert not ok and "out of range" in why  # rclpy's range check, from the descriptor
+        ok, why = set_one("yaw.kp", "9.0")
+        assert not ok and "Wrong parameter type" in why  # rclpy's type check
         ok, why = set_one("yaw.preview_steps", 3)
-        assert not ok and "read-only" in why
+        assert not ok and "yaw.preview_steps is read-only: " in why and "read-only in flight:" in why
         ok, why = set_one("use_sim_time", True)
         assert not ok and "fixed by the mode" in why
+        ok, why = set_one("yaw.kpp", 3.0)
+        assert not ok and "yaw.kpp" in why  # undeclared
         got = _wait(ex, client.get_parameters(["yaw.kp"])).values[0].double_value
         assert got == start + 1.0
 
         def changed() -> bool:
-            return any(s.get("setting_changes") == 1.0 and s.get("rejected_settings") == 1.0 for s in status)
+            return any(s.get("setting_changes") == 1.0 and s.get("rejected_settings") == 6.0 for s in status)
         assert spin_until(ex, changed, 10), status[-1]
         assert plant.wait(timeout=60) == 0, procs.log("plant")
     log = procs.log("controller")
     assert f"setting changed: yaw.kp {start!r} -> {start + 1.0!r}" in log
     assert "setting refused: the yaw loop would be unstable" in log
+    assert log.count("setting refused: ") == 6, log
     assert json.loads((out / "metrics.json").read_text())["stable"]
+
+
+@pytest.mark.timeout(120)
+def test_three_live_gain_changes_never_stall_the_realtime_loop(tmp_path):
+    """yaw.kp set three times during a realtime run: every change is answered and in effect, and the
+    loop never waits on it (no neutral hold, no late command, no missed or overrun step). The first
+    change once loaded scipy.signal and discretised the plant in the control thread: a 0.9-1.4 s
+    stall, fins neutral, 15 late commands."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+
+    from auv_graph.ros_io import STATE_QOS, parse_status
+
+    domain = 101
+    scn = scenario(tmp_path, "retune", duration=20.0, reference=SINE)
+    out = tmp_path / "out"
+    start = YAW_GAINS["yaw"]["kp"]
+    with Procs(tmp_path, ros_env(domain)) as procs, ros_node(domain, "retuner") as (node, ex):
+        plant = start_realtime_graph(procs, scn, out)
+        status: list[dict] = []
+        node.create_subscription(DiagnosticArray, "controller/status", lambda m: status.append(parse_status(m)),
+                                 STATE_QOS)
+        client = AsyncParameterClient(node, "/auv/controller")
+        assert client.wait_for_services(timeout_sec=30.0)
+        assert spin_until(ex, lambda: any(s.get("state") == "running" for s in status), 60), procs.log("controller")
+        for kp in (start + 0.5, start + 1.0, start + 1.5):  # each adds margin (M_s 3.75, 3.24, 2.93)
+            spin_until(ex, lambda: False, 1.0)
+            res = _wait(ex, client.set_parameters([Parameter("yaw.kp", value=kp)])).results[0]
+            assert res.successful, res.reason
+        assert spin_until(ex, lambda: status and status[-1].get("setting_changes") == 3.0, 10), status[-1]
+        assert plant.wait(timeout=60) == 0, procs.log("plant")
+    final = status[-1]
+    assert final["measurement_timeouts"] == 0.0 and final["deadline_overruns"] == 0.0, final
+    graph = json.loads((out / "graph.json").read_text())
+    assert graph["neutral_holds"] == 0 and graph["late_commands"] == 0 and graph["missed_commands"] == 0, graph
+    assert "no valid measurement" not in procs.log("controller")
 
 
 def _value(v):

@@ -28,6 +28,7 @@ from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallba
 from rclpy.exceptions import (
     InvalidParameterTypeException,
     InvalidParameterValueException,
+    ParameterNotDeclaredException,
     ParameterUninitializedException,
 )
 from rclpy.executors import ExternalShutdownException
@@ -345,6 +346,7 @@ class GraphNode(Node):
         super().__init__(name)
         self.finished = Future()
         self.sections = sections
+        self.refusal_counted = False
         self.p = declare(self, COMMON + params)
         if self.get_parameter("use_sim_time").value and not self.sim_time:
             raise ParameterError(f"parameter 'use_sim_time': {self.time_source()}; it must be false")
@@ -396,6 +398,36 @@ class GraphNode(Node):
         """A change of writable parameters (rclpy has checked type, range and read-only); a node
         with live settings overrides this."""
         return SetParametersResult(successful=True)
+
+    def set_parameters_atomically(self, parameter_list: list[Parameter]) -> SetParametersResult:
+        """A change asked for over the parameter services (``ros2 param set`` and ``load``): every
+        refusal, rclpy's (type, range, read-only, undeclared) as much as this node's (unsafe,
+        ``use_sim_time``), is logged with its reason and counted (:meth:`note_refusal`)."""
+        self.refusal_counted = False
+        names = [p.name for p in parameter_list]
+        try:
+            result = super().set_parameters_atomically(parameter_list)
+        except ParameterNotDeclaredException:  # its own text names no parameter
+            result = SetParametersResult(successful=False, reason=f"not a parameter of "
+                                         f"{self.get_fully_qualified_name()}: {', '.join(names)}")
+        if not result.successful:
+            result.reason = self.refusal_reason(names, result.reason)
+            self._refused(names, result.reason)
+        return result
+
+    def _refused(self, names: list[str], reason: str) -> None:
+        self.get_logger().warning(f"setting refused: {reason}")
+        if not self.refusal_counted:
+            self.note_refusal(names, reason)
+
+    def refusal_reason(self, names: list[str], reason: str) -> str:
+        """rclpy's generic read-only text replaced by the parameter's own description (its why)."""
+        if reason.startswith("Trying to set a read-only parameter") and names and self.has_parameter(names[0]):
+            return f"{names[0]} is read-only: {self.describe_parameter(names[0]).description}"
+        return reason
+
+    def note_refusal(self, names: list[str], reason: str) -> None:
+        """Count a refused change (a node with a status of its changes overrides this)."""
 
     def step_publisher(self, msg_type: Any, topic: str, qos: QoSProfile = PUBLISH_QOS,
                        on_incompatible: Callable[[str, str], None] | None = None) -> Any:

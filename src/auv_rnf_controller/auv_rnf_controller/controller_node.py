@@ -170,11 +170,16 @@ class ControllerNode(GraphNode):
         """A live setting changed (``ros2 param set``): checked, then in effect from the next step."""
         why, changed = self.live.change({p.name: p.value for p in params if p.name in self.live.settings})
         if why:
-            self.get_logger().warning(f"setting refused: {why}")
+            self.refusal_counted = True  # counted by the change itself
             return SetParametersResult(successful=False, reason=why)
         if changed:
             self.get_logger().info(f"setting changed: {'; '.join(changed)} (from the next control step)")
         return SetParametersResult(successful=True)
+
+    def note_refusal(self, names: list[str], reason: str) -> None:
+        """A refusal before the settings' own check (rclpy's type, range and read-only checks,
+        ``use_sim_time``): counted in ``rejected_settings`` like theirs."""
+        self.live.refuse(names, reason)
 
     def _subscribe_measurements(self) -> None:
         """Listen to the measurements once a reference sample is in: a plant starts when the

@@ -21,6 +21,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.signal import BadCoefficients, ss2tf
 
 from auv_vehicles.models import channel_sign, discretize, dive_model, steering_model
 from auv_vehicles.params import VehicleParams
@@ -40,8 +41,6 @@ class Plant:
 
 def _tf(A: np.ndarray, B: np.ndarray, rows: list[int], h: float, time_constant: float) -> tuple:
     """Discrete transfer functions from the fin command to ``rows`` of [x; fin] (servo in front)."""
-    from scipy.signal import BadCoefficients, ss2tf  # here: scipy.signal is ~45 MB a controller needs only on a change
-
     n = A.shape[0]
     Aa = np.zeros((n + 1, n + 1))
     Aa[:n, :n], Aa[:n, n] = A, B
@@ -135,9 +134,11 @@ class OuterPlant:
     fin_den: np.ndarray
 
 
-def outer_plant(p: VehicleParams, h: float, inner: Mapping[str, float]) -> OuterPlant:
-    """:class:`OuterPlant` around the pitch loop closed by the ``inner`` gains (:func:`pid_terms`)."""
-    n_th, n_z, den = depth_plant(p, h)
+def outer_plant(p: VehicleParams, h: float, inner: Mapping[str, float],
+                depth: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> OuterPlant:
+    """:class:`OuterPlant` around the pitch loop closed by the ``inner`` gains (:func:`pid_terms`);
+    ``depth``: :func:`depth_plant`'s result for ``p`` and ``h``, if already computed."""
+    n_th, n_z, den = depth or depth_plant(p, h)
     kp, ki, kd, tau = pid_terms(inner)
     fb, ref, c_den = controller_tf(kp, ki, kd, h, tau)
     closed_den = np.polyadd(np.polymul(den, c_den), np.polymul(n_th, fb))
@@ -158,16 +159,36 @@ def sensitivity_peak(num: np.ndarray, den: np.ndarray, gains: Mapping[str, float
     return float(np.max(1.0 / np.abs(1.0 + loop)))
 
 
+class LoopModel:
+    """A channel's plants at one control step, discretised once (the matrix exponential and
+    ``scipy.signal`` are the costly part): a margin check then costs only the controller's
+    frequency response. The controller node builds one per channel at start, so a live change
+    never loads or computes them in the control thread."""
+
+    def __init__(self, p: VehicleParams, channel: str, h: float, cascade: bool = False) -> None:
+        self.p, self.channel, self.h = p, channel, h
+        self.loop = plant(p, "pitch" if cascade else channel, h)
+        self.depth = depth_plant(p, h) if cascade else None
+
+    def peak(self, gains: Mapping[str, float]) -> float:
+        """M_s of a PID (PidGains keys) or an RNF's PD on the channel's loop (the cascade: its inner
+        pitch loop); inf if that loop is unstable."""
+        return sensitivity_peak(self.loop.num, self.loop.den, gains, self.h)
+
+    def outer_peak(self, inner: Mapping[str, float], outer: Mapping[str, float]) -> float:
+        """M_s of the depth cascade's outer loop (inf if the inner or the outer loop is unstable)."""
+        if not math.isfinite(self.peak(inner)):
+            return math.inf
+        op = outer_plant(self.p, self.h, inner, self.depth)
+        return sensitivity_peak(op.num, op.den, outer, self.h)
+
+
 def peak_sensitivity(p: VehicleParams, channel: str, h: float, gains: Mapping[str, float]) -> float:
     """M_s of a PID (PidGains keys) or an RNF's PD on a channel's loop; inf if that loop is unstable."""
-    pl = plant(p, channel, h)
-    return sensitivity_peak(pl.num, pl.den, gains, h)
+    return LoopModel(p, channel, h).peak(gains)
 
 
 def outer_peak_sensitivity(p: VehicleParams, h: float, inner: Mapping[str, float],
                            outer: Mapping[str, float]) -> float:
     """M_s of the depth cascade's outer loop (inf if the inner or the outer loop is unstable)."""
-    if not math.isfinite(peak_sensitivity(p, "pitch", h, inner)):
-        return math.inf
-    op = outer_plant(p, h, inner)
-    return sensitivity_peak(op.num, op.den, outer, h)
+    return LoopModel(p, "depth", h, cascade=True).outer_peak(inner, outer)

@@ -27,7 +27,7 @@ from typing import Any
 from auv_graph.scenario import Scenario
 from auv_rnf_controller.cascade import DepthCascade
 from auv_rnf_controller.control_loop import ControlLoop, VehicleLoop
-from auv_rnf_controller.linear_loop import outer_peak_sensitivity, peak_sensitivity
+from auv_rnf_controller.linear_loop import LoopModel
 from auv_rnf_controller.pid import Pid
 from auv_rnf_controller.rnf import RnfController
 from auv_vehicles.params import VehicleParams
@@ -170,6 +170,8 @@ class ChannelSettings:
         else:
             self.inner, self.outer = _part(prefix, ctrl, output, f"the {channel} loop"), None
         self.parts = [p for p in (self.inner, self.outer) if p is not None]
+        self.model = LoopModel(params, channel, dt, cascade=self.outer is not None) if self.inner else None
+        self.now = self.margin({})
 
     def settings(self) -> list[Setting]:
         why = "" if self.parts else (" (no live settings: the LQI gain and the MPC are solved at start from the "
@@ -184,14 +186,14 @@ class ChannelSettings:
             return math.nan
         inner = self.inner.gains(values)
         if self.outer is not None:
-            return outer_peak_sensitivity(self.params, self.dt, inner, self.outer.gains(values))
-        return peak_sensitivity(self.params, self.channel, self.dt, inner)
+            return self.model.outer_peak(inner, self.outer.gains(values))
+        return self.model.peak(inner)
 
     def problem(self, values: Mapping[str, Any]) -> str | None:
         """Why ``values`` may not fly (None: they may)."""
         if self.inner is None:
             return None
-        new, now = self.margin(values), self.margin({})
+        new, now = self.margin(values), self.now
         if not math.isfinite(new):
             return f"the {self.channel} loop would be unstable on the design model ({self.params.name})"
         if new > LIVE_MS_MAX and new > now:
@@ -219,11 +221,23 @@ class LiveSettings:
         """Apply ``values`` (parameter name → value) all or nothing: (None, what changed) or (why not, []);
         each channel's loop counts it (``setting_changes``, ``rejected_settings``)."""
         why, changed = self._change(values)
+        if why:
+            self.refuse(list(values), why)
+            return why, changed
         for ch, cs in self.channels.items():
             mine = [c for c in changed if c.startswith(ch + ".")]
-            if cs.loop is not None and (mine or (why and any(n.startswith(ch + ".") for n in values))):
-                cs.loop.note_setting(why, mine)
+            if cs.loop is not None and mine:
+                cs.loop.note_setting(None, mine)
         return why, changed
+
+    def refuse(self, names: list[str], why: str) -> None:
+        """Count a refused change of ``names`` (``rejected_settings``) on the channels they belong to;
+        a name of no channel's (``use_sim_time``, a node parameter) on every channel."""
+        mine = [ch for ch in self.channels if any(n.startswith(ch + ".") for n in names)] or list(self.channels)
+        for ch in mine:
+            loop = self.channels[ch].loop
+            if loop is not None:
+                loop.note_setting(why, [])
 
     def _change(self, values: Mapping[str, Any]) -> tuple[str | None, list[str]]:
         unknown = sorted(set(values) - set(self.settings))
@@ -247,6 +261,9 @@ class LiveSettings:
             return str(exc), []
         for commit in commits:
             commit()
+        for ch, vals in by_channel.items():
+            if vals:
+                self.channels[ch].now = self.channels[ch].margin({})
         changed = []
         for vals in by_channel.values():
             for n, v in vals.items():
