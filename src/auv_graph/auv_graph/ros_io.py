@@ -547,7 +547,9 @@ def exit_watchdog(code: int) -> None:
     faulthandler.dump_traceback_later(EXIT_GRACE_S + 1.0, exit=True)
 
     def force() -> None:
-        rclpy.logging.get_logger("shutdown").error(f"teardown took over {EXIT_GRACE_S:g} s: exiting {code}")
+        rclpy.logging.get_logger("shutdown").error(f"teardown took over {EXIT_GRACE_S:g} s: where every "
+                                                   f"thread was, then exit {code}")
+        faulthandler.dump_traceback(all_threads=True)
         os._exit(code)
 
     timer = threading.Timer(EXIT_GRACE_S, force)
@@ -569,6 +571,7 @@ def run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None = 
         return code
     finally:
         stop.armed = False  # an attribute store: no signal handler can run before it
+        stop.exiting()
         exit_watchdog(code)
         try:
             rclpy.try_shutdown()
@@ -595,6 +598,7 @@ def _run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None, 
                 rclpy.init(args=args)
             except RCLError as exc:
                 raise ParameterError(rcl_error_text(exc)) from None
+            stop.watch()
             executor = StepExecutor()  # before the node's long start: rclpy's Executor cannot be half made
             node = make()
             node.accept_changes()

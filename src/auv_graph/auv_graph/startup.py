@@ -14,6 +14,8 @@
   A launcher may start a node with SIGINT blocked (:func:`block_sigint`,
   :data:`BLOCK_SIGINT_PREFIX`): a SIGINT that comes while the node still imports then
   waits, and :class:`StopSignals` takes it, instead of a KeyboardInterrupt traceback.
+- A node stuck after a signal still leaves every thread's stack and exits with a defined code,
+  even stuck in a C call that holds the GIL (:meth:`StopSignals.watch`: faulthandler, C threads).
 """
 
 from __future__ import annotations
@@ -22,9 +24,11 @@ import difflib
 import faulthandler
 import os
 import re
+import select
 import shlex
 import signal
 import sys
+import tempfile
 import threading
 from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
@@ -39,10 +43,17 @@ GRAPH_PARAMETERS = ("rate_hz", "command_timeout", "output_dir", "controller_node
 """Parameters the graph's nodes declare beyond the common ones (plant_sim, reference,
 controller; tests/test_startup.py checks the list against the nodes)."""
 EXIT_CODES = {signal.SIGINT: 0, signal.SIGTERM: 128 + signal.SIGTERM}
+"""A node's exit code when a signal stopped it."""
 EXIT_BACKSTOP_S = 20.0
 """Seconds after the first SIGINT or SIGTERM by which a node has exited, whatever its main thread
 is doing (:meth:`StopSignals._start_backstop`); a normal stop takes well under one."""
-"""A node's exit code when a signal stopped it."""
+GIL_STUCK_S = 60.0
+"""Seconds no Python thread of a watched node could run (a C call that holds the GIL and never
+returns) after which faulthandler's C thread dumps every thread's stack and exits 1
+(:meth:`StopSignals.watch`). Above the longest call that holds it by design: a writer's wait for
+acknowledgments, 30 s at most (``GraphNode.await_acks``)."""
+HEARTBEAT_S = 5.0
+"""How often the backstop thread re-arms that timer: any Python thread that runs proves the GIL free."""
 RCL_LOCATION = re.compile(r",? at /\S+:\d+")
 BLOCK_SIGINT_PREFIX = shlex.join([sys.executable, "-c", "import os, signal, sys; "
                                    "signal.pthread_sigmask(signal.SIG_BLOCK, [signal.SIGINT]); "
@@ -72,9 +83,38 @@ class StopSignals:
     def __init__(self) -> None:
         self.signum = 0
         self.armed = False
+        self.stacks = tempfile.TemporaryFile()
+        """Every thread's stack at each signal once :meth:`watch`ed (written by faulthandler in C)."""
+        self._timer = threading.Lock()
+        self._watching = self._exiting = False
         self.previous = {sig: signal.signal(sig, self._handle) for sig in EXIT_CODES}
         self._start_backstop()
         signal.pthread_sigmask(signal.SIG_UNBLOCK, EXIT_CODES)
+
+    def watch(self) -> None:
+        """C-level watchdogs for a node's process, which need no GIL (call it after ``rclpy.init``, so
+        a signal goes to faulthandler, then rclpy's handler, then these).
+
+        Every SIGINT and SIGTERM writes every thread's stack to :attr:`stacks` from the C handler, even
+        while the main thread holds the GIL in a C call; a normal stop prints nothing, a backstop
+        that fires prints it. And faulthandler's timer, re-armed every HEARTBEAT_S by the backstop
+        thread (which runs only when the GIL is free), dumps every thread and exits 1 once no Python
+        thread has run for GIL_STUCK_S, signal or not: a stuck node ends with a defined code."""
+        for sig in EXIT_CODES:
+            faulthandler.register(sig, file=self.stacks, all_threads=True, chain=True)
+        self._watching = True
+        self._arm_timer(GIL_STUCK_S)
+
+    def exiting(self) -> None:
+        """The exit is under way, bounded by its own watchdog (``ros_io.exit_watchdog``): the backstop
+        thread no longer re-arms faulthandler's timer."""
+        with self._timer:
+            self._exiting = True
+
+    def _arm_timer(self, timeout_s: float) -> None:
+        with self._timer:
+            if self._watching and not self._exiting:
+                faulthandler.dump_traceback_later(timeout_s, exit=True)
 
     def _start_backstop(self) -> None:
         """A thread that ends the process :data:`EXIT_BACKSTOP_S` after the first signal unless
@@ -90,14 +130,26 @@ class StopSignals:
         threading.Thread(target=self._backstop, args=(read_fd,), name="exit-backstop", daemon=True).start()
 
     def _backstop(self, read_fd: int) -> None:
+        while not select.select([read_fd], [], [], HEARTBEAT_S)[0]:
+            if self.done.is_set():
+                return
+            self._arm_timer(GIL_STUCK_S)
         signum = os.read(read_fd, 1)[0]
+        self._arm_timer(EXIT_BACKSTOP_S + 1.0)  # should this thread not get the GIL back in time
         if self.done.wait(EXIT_BACKSTOP_S):
             return
         code = EXIT_CODES.get(signal.Signals(self.signum or signum), 128 + signum)
         sys.stderr.write(f"[exit-backstop] still running {EXIT_BACKSTOP_S:g} s after signal {signum}: "
                          f"where every thread was, then exit {code}\n")
+        self.print_signal_stacks()
         faulthandler.dump_traceback(all_threads=True)
         os._exit(code)
+
+    def print_signal_stacks(self) -> None:
+        """What :attr:`stacks` holds (every thread at each signal), on stderr."""
+        text = os.pread(self.stacks.fileno(), 1 << 20, 0).decode(errors="replace")
+        if text:
+            sys.stderr.write(f"[exit-backstop] at the signal:\n{text}[exit-backstop] now:\n")
 
     def _handle(self, signum: int, frame: FrameType | None) -> None:
         if not self.signum:
@@ -127,10 +179,16 @@ class StopSignals:
         interpreter exits must not turn its exit code into a kill by SIGINT. SIGTERM as it was,
         unless a signal already decided the exit code (then ignored too: SIGINT and a SIGTERM
         right after it must still exit 0, not be killed by the second one)."""
+        for sig in EXIT_CODES:
+            faulthandler.unregister(sig)
         signal.signal(signal.SIGTERM, signal.SIG_IGN if self.signum else self.previous[signal.SIGTERM])
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         self.done.set()  # the exit is under way (its own watchdog bounds it): no backstop
         signal.set_wakeup_fd(-1)
+        with self._timer:
+            if self._watching and not self._exiting:
+                faulthandler.cancel_dump_traceback_later()
+            self._watching = False
 
 
 def block_sigint() -> None:
