@@ -20,6 +20,10 @@ setup(
     maintainer_email="maintainers@auv-rnf.org",
     license="Apache-2.0",
     entry_points={
+        "auv_graph.scenario_sections": [
+            'disturbance = auv_plant_sim.sections:check_disturbance',
+            'initial = auv_plant_sim.sections:check_initial',
+        ],
         "console_scripts": [
             'plant_sim=auv_plant_sim.plant_node:main',
         ],

@@ -20,6 +20,9 @@ setup(
     maintainer_email="maintainers@auv-rnf.org",
     license="Apache-2.0",
     entry_points={
+        "auv_graph.scenario_sections": [
+            'reference = auv_reference.spec:check_reference',
+        ],
         "console_scripts": [
             'reference=auv_reference.reference_node:main',
         ],

@@ -19,6 +19,9 @@ setup(
     maintainer_email="maintainers@auv-rnf.org",
     license="Apache-2.0",
     entry_points={
+        "auv_graph.scenario_sections": [
+            'controller = auv_rnf_controller.settings:check_controller',
+        ],
         "console_scripts": [
             'controller=auv_rnf_controller.controller_node:main',
         ],

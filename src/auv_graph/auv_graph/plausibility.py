@@ -24,6 +24,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
+from auv_graph.schema import number
 from auv_vehicles.capacity import FIN_SHARE, capacity
 from auv_vehicles.params import VehicleParams
 
@@ -52,6 +53,8 @@ MEASURED = ("roll", "pitch", "yaw", "depth", "rudder", "stern")
 NOISE_KEYS = {"yaw": "noise_yaw", "pitch": "noise_pitch", "depth": "noise_depth",
               "rudder": "noise_fins", "stern": "noise_fins"}
 """The disturbance section's sensor-noise entry of each measured quantity."""
+_NOISE = number(0.0, "sensor noise standard deviation (SI)", lo=0.0)
+"""Checked here too: a driver's graph may have no plant package to check the disturbance section."""
 
 
 @dataclass(frozen=True)
@@ -86,7 +89,7 @@ def bounds(p: VehicleParams, disturbance: Mapping | None = None) -> dict[str, Bo
     """The gate's bound of every measured quantity, for vehicle ``p`` and the sensor noise of
     a disturbance section (``noise_yaw`` … ``noise_fins``; none: noise-free)."""
     rates, noise = rate_bounds(p), dict(disturbance or {})
-    sigma = {k: float(noise.get(key, 0.0)) for k, key in NOISE_KEYS.items()}
+    sigma = {k: _NOISE.check(noise.get(key, 0.0), f"disturbance.{key}") for k, key in NOISE_KEYS.items()}
     fin = p.fins.max_angle * (1.0 + FIN_MARGIN)
     return {"roll": Bound(-math.pi, math.pi),
             "pitch": Bound(-math.pi / 2, math.pi / 2, rates["pitch"], sigma["pitch"]),

@@ -39,7 +39,7 @@ from rclpy.task import Future
 
 from auv_graph.contract import MODES, PLANT_STATUS, split_ns
 from auv_graph.publisher_gid import GidTake, endpoint_gid
-from auv_graph.scenario import Scenario, ScenarioError, SectionCheck, graph_scenario
+from auv_graph.scenario import Scenario, ScenarioError, SectionCheck, graph_scenario, installed_sections
 from auv_graph.schema import ConfigError, Field
 from auv_graph.step_executor import StepExecutor, freeze_heap
 
@@ -515,10 +515,11 @@ class GraphNode(Node):
                                  for i in self.get_subscriptions_info_by_topic(pub.topic_name))
 
     def scenario(self, plant_rate: float = 0.0, blame: str = "scenario") -> Scenario:
-        """The scenario with this node's overrides, its header and this node's ``sections`` checked;
-        a bad one is a ParameterError naming ``blame``."""
+        """The scenario with this node's overrides, its header, this node's ``sections`` and every
+        installed package's checked; a bad one is a ParameterError naming ``blame``."""
         try:
-            return graph_scenario(self.p["scenario"], self.p["seed"], self.p["duration"], plant_rate, self.sections)
+            return graph_scenario(self.p["scenario"], self.p["seed"], self.p["duration"], plant_rate,
+                                  {**installed_sections(), **self.sections})
         except ScenarioError as exc:
             raise ParameterError(f"parameter '{blame}' ({self.p[blame]!r}): {exc}") from None
 
@@ -529,6 +530,22 @@ class GraphNode(Node):
     def finish(self, code: int) -> None:
         if not self.finished.done():
             self.finished.set_result(code)
+
+
+SIGNAL_POLL_S = 0.1
+"""The longest one wait of a spinning node lasts, so it sees a stop signal's flag: rclpy's thread
+wakes the executor before it shuts the context down, and the main thread may look in between."""
+
+
+def spin(executor: StepExecutor, node: GraphNode, stop: Any) -> None:
+    """Run the node until it finishes or a stop signal comes, with ``stop`` disarmed: an Interrupted
+    raised wherever the main thread is would come out of a C extension's call back into Python as
+    that extension's error (in ``take_message``, a message's conversion: pybind11's RuntimeError
+    'Unable to convert call argument', a traceback and exit 1 instead of 143). The signal only sets
+    ``stop.signum`` here; rclpy's handler wakes the executor and shuts the context down."""
+    stop.armed = False
+    while not node.finished.done() and not stop.signum and rclpy.ok():
+        executor.spin_once_until_future_complete(node.finished, SIGNAL_POLL_S)
 
 
 EXIT_GRACE_S = 10.0
@@ -604,12 +621,12 @@ def _run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None, 
             node.accept_changes()
             freeze_heap()
             executor.add_node(node)
-            executor.spin_until_future_complete(node.finished)
+            spin(executor, node, stop)
             return int(node.finished.result()) if node.finished.done() else stop.settle()
         except ParameterError as exc:
             log.error(f"cannot start: {exc}")
             return 2
-        except ScenarioError as exc:
+        except ConfigError as exc:  # a ScenarioError, or a value a core checks as it reads the scenario
             log.error(f"cannot start: parameter 'scenario': {exc}")
             return 2
         except StartTimeoutError as exc:

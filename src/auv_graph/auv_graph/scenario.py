@@ -4,8 +4,10 @@ This module owns the header every node reads (name, channel, vehicle, duration, 
 times, seed, metrics, preview) and checks it with :mod:`auv_graph.schema`. The other
 sections belong to the package that uses them, which passes its checks in ``sections``:
 ``reference`` (auv_reference), ``controller`` (auv_rnf_controller), ``disturbance`` and
-``initial`` (auv_plant_sim). A node checks the header and its own sections; the ``auv``
-command checks all of them (``auv_experiments.scenario``). Every error names the full
+``initial`` (auv_plant_sim), each registered under :data:`SECTIONS_GROUP`. A node checks the
+header, its own sections and every installed package's (a bad value anywhere stops every node
+with one line, not only the node that reads it); the ``auv`` command checks all of them
+(``auv_experiments.scenario``). Every error names the full
 path of the bad key. See docs/scenarios.md for the schema.
 """
 
@@ -41,6 +43,16 @@ class ScenarioError(ConfigError):
 
 SectionCheck = Callable[[Any, str, Mapping[str, Any]], None]
 """Checks one section: (its value, its path, the checked header); raises ConfigError."""
+SECTIONS_GROUP = "auv_graph.scenario_sections"
+"""The entry-point group where a package registers the check of each section it owns (name: the
+section's key), so every node checks every installed package's sections, not only its own."""
+
+
+def installed_sections() -> dict[str, SectionCheck]:
+    """Each section's check that an installed package registers (:data:`SECTIONS_GROUP`)."""
+    from importlib.metadata import entry_points
+
+    return {ep.name: ep.load() for ep in sorted(entry_points(group=SECTIONS_GROUP), key=lambda e: e.name)}
 
 _MAPPING_WITH_KIND = Field("any", doc="a mapping with a 'kind'")
 _POSITIVE = number(None, "fin limit (SI: rad, rad/s, s)", lo=0.0, lo_open=True)
