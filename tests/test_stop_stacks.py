@@ -1,8 +1,10 @@
-"""A node stuck when its stop signal comes, even in a C call that holds the GIL, still leaves every
-thread's stack and ends with a defined exit code (issue 27.2; here it waits for a C mutex it holds:
-a signal does not end that wait): faulthandler's C handler and C timer,
-armed by ``StopSignals.watch`` before any signal, with rclpy's signal handler in the chain as in a
-node. Real processes on ROS_DOMAIN_ID 77."""
+"""A node's stop signal at its worst moments (issue 27.2). One that comes while rclpy converts a
+taken message to Python ends the reference with 143, no traceback. A node stuck when its signal
+comes, even in a C call that holds the GIL (here: it waits for a C mutex it holds, which no signal
+ends), still leaves every thread's stack and ends with a defined exit code: faulthandler's C handler
+and C timer, armed by ``StopSignals.watch`` before any signal, with rclpy's signal handler in the
+chain as in a node. Real processes; ROS_DOMAIN_ID 60 (the stuck scripts make no participant:
+``rclpy.init`` alone joins no domain)."""
 
 from __future__ import annotations
 
@@ -12,9 +14,29 @@ import sys
 import time
 
 import pytest
-from graph_util import ros_env
+from geometry_msgs.msg import Vector3Stamped
+from graph_util import VENV, node_args, ros_env, ros_node, scenario, spin_until
 
 pytestmark = [pytest.mark.ros]
+DOMAIN = 60
+SIGTERM_IN_CONVERSION = """
+import os, signal
+from geometry_msgs.msg import Vector3Stamped
+
+_init = Vector3Stamped.__init__
+
+
+def _init_with_sigterm(self, **kwargs):
+    Vector3Stamped.__init__ = _init
+    os.kill(os.getpid(), signal.SIGTERM)
+    _init(self, **kwargs)
+
+
+Vector3Stamped.__init__ = _init_with_sigterm
+"""
+"""A sitecustomize for the reference: SIGTERM the first time rclpy makes a Vector3Stamped, which
+it does to convert the first taken ``cmd/fins`` message, so the signal's Python handler runs
+inside that conversion (once in ~60 stops of a running reference, in a loop of 470)."""
 STUCK_LINE = "lib.pthread_mutex_lock(mutex)  # locked already: stuck from before the signal, for good"
 SCRIPT = "\n".join((
     "import ctypes",
@@ -31,11 +53,35 @@ SCRIPT = "\n".join((
 ))
 
 
+@pytest.mark.timeout(120)
+def test_a_sigterm_that_comes_while_the_reference_converts_a_message_exits_143_without_a_traceback(tmp_path):
+    """The old code raised its Interrupted there, and pybind11 turned it into a RuntimeError ('Unable
+    to convert call argument'): a traceback and exit 1. A spinning node is disarmed now: rclpy's
+    handler ends the spin."""
+    (tmp_path / "sitecustomize.py").write_text(SIGTERM_IN_CONVERSION)
+    env = ros_env(DOMAIN) | {"PYTHONPATH": str(tmp_path)}
+    argv = [str(VENV / "bin" / "reference"), "--ros-args", "-r", "__ns:=/auv",
+            *node_args(scenario(tmp_path, "conv"), "realtime")]
+    with open(tmp_path / "reference.log", "w") as log:
+        ref = subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    try:
+        with ros_node(DOMAIN) as (node, executor):
+            pub = node.create_publisher(Vector3Stamped, "cmd/fins", 10)
+            ended = spin_until(executor, lambda: pub.publish(Vector3Stamped()) or ref.poll() is not None, 90)
+        code = ref.wait(timeout=30)
+    finally:
+        ref.kill()
+        ref.wait()
+    log = (tmp_path / "reference.log").read_text()
+    assert ended and code == 143, log
+    assert "steps ahead on" in log and "Traceback" not in log and "RuntimeError" not in log, log
+
+
 def _stuck_node(tmp_path, lib: str) -> tuple[int, str, float]:
     """The script's exit code, its stderr and the seconds from its SIGTERM to its end."""
     script = tmp_path / "stuck.py"
     script.write_text(SCRIPT.format(lib=lib) + "\n")
-    proc = subprocess.Popen([sys.executable, str(script)], env=ros_env(77), stdout=subprocess.PIPE,
+    proc = subprocess.Popen([sys.executable, str(script)], env=ros_env(DOMAIN), stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     try:
         assert proc.stdout.readline().strip() == "ready"
