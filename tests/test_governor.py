@@ -93,7 +93,7 @@ def test_bad_limits_are_refused(bad):
 
 
 def test_a_window_before_start_is_an_error():
-    with pytest.raises(RuntimeError, match="start"):
+    with pytest.raises(RuntimeError, match=r"^the governor has not started: call start\(k, y0\) first$"):
         Governor(0.1, 0.1, DT, angular=False).window(0, [1.0])
 
 

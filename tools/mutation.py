@@ -74,7 +74,7 @@ OFFLINE = "not ros and not slow"
 """The tests a map may use: never the DDS tests (marker ``ros``), nor the long ones."""
 EXPLAINED = ROOT / "tools" / "mutation_survivors.yaml"
 DOCS = ROOT / "docs" / "testing.md"
-MAX_TEST_SECONDS = 20.0
+MAX_TEST_SECONDS = 5.0
 
 
 def source_file(module: str) -> Path:

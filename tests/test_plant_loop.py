@@ -1,0 +1,257 @@
+"""The plant core's rules, step by step and by hand (auv_plant_sim.plant_loop): which commands it
+takes, when it resends, times out and goes neutral, what it counts and logs, and its run log's
+spool. The closed loop it makes with the controller core is test_graph_core.py's."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from auv_experiments.scenario import scenario_from_dict
+from auv_graph.contract import NEUTRAL, step_ns
+from auv_plant_sim.plant_loop import (
+    RESEND_S,
+    LockstepPlant,
+    RealtimePlant,
+    RowSpool,
+    Sample,
+    _number,
+    make_vehicle,
+)
+
+DOC = {"name": "plant-core", "channel": "yaw", "reference": {"kind": "sine", "amplitude": 0.3, "period": 60.0},
+       "controller": {"kind": "pid-tuned"}, "duration": 0.5, "seed": 2}
+DT_NS = step_ns(0.05)
+BODY = "base_link_frd"
+
+
+def _scn():
+    return scenario_from_dict(DOC)
+
+
+def _lockstep(timeout: float = 1.0, **kw) -> LockstepPlant:
+    scn = _scn()
+    return LockstepPlant(scn, make_vehicle(scn), DT_NS, command_timeout=timeout, **kw)
+
+
+def _realtime(timeout: float = 0.25, **kw) -> RealtimePlant:
+    scn = _scn()
+    return RealtimePlant(scn, make_vehicle(scn), DT_NS, command_timeout=timeout, **kw)
+
+
+def test_the_scenario_is_ten_steps_of_five_plant_steps():
+    scn = _scn()
+    assert (scn.steps, scn.substeps, scn.control_dt) == (10, 5, 0.05)
+
+
+def test_a_command_is_taken_only_finite_within_twice_the_limit_in_the_body_frame():
+    plant = _lockstep()
+    limit = plant.vehicle.params.fins.max_angle
+    assert plant.command_problem((2 * limit, -2 * limit), BODY, 0, None) is None
+    assert plant.command_problem((0.0, 0.0), BODY, 10**18, None) is None  # lockstep: no clock to judge by
+    assert plant.command_problem((2.01 * limit, 0.0), BODY, 0, None).startswith("rudder command")
+    assert plant.command_problem((0.0, -2.01 * limit), BODY, 0, None).startswith("stern command")
+    assert plant.command_problem((math.nan, 0.0), BODY, 0, None) == "rudder command nan is not finite"
+    assert plant.command_problem((0.0, 0.0), "base_link", 0, None) == \
+        "frame_id 'base_link', the contract's is 'base_link_frd'"
+    assert plant.counts["implausible_commands"] == 4
+    assert plant.take_events() == [
+        f"rejected a command: {why} (fins: the last valid command, then neutral)" for why in (
+            f"rudder command {2.01 * limit:.6g} rad beyond 2 x the fin limit "
+            f"({2 * limit:.4g} rad)",
+            f"stern command {-2.01 * limit:.6g} rad beyond 2 x the fin limit ({2 * limit:.4g} rad)",
+            "rudder command nan is not finite",
+            "frame_id 'base_link', the contract's is 'base_link_frd'")]
+
+
+def test_a_rejection_of_the_same_kind_is_said_once():
+    plant = _lockstep()
+    for _ in range(3):
+        assert plant.command_problem((math.inf, 0.0), BODY, 0, None)
+    assert plant.command_problem((0.0, 0.0), "enu", 0, None)
+    assert plant.command_problem((math.inf, 0.0), BODY, 0, None)
+    assert plant.counts["implausible_commands"] == 5
+    assert [e.split(":")[1].split()[0] for e in plant.take_events()] == ["rudder", "frame_id", "rudder"]
+
+
+def test_a_realtime_command_is_judged_by_its_stamp_against_the_plant_clock():
+    plant = _realtime(timeout=0.5)
+    now = 10**12
+    assert plant.command_problem((0.0, 0.0), BODY, now - 400_000_000, now) is None
+    assert plant.command_problem((0.0, 0.0), BODY, now - 600_000_000, now) == "stamp 0.600 s old (more than 0.5 s)"
+    assert plant.command_problem((0.0, 0.0), BODY, now + 3600 * 10**9, now) == "stamp 3600.000 s in the future"
+    assert plant.counts["implausible_commands"] == 2
+
+
+def test_a_latency_over_the_control_period_is_a_late_command_and_the_summary_by_hand():
+    plant = _lockstep()
+    assert math.isnan(plant.summary(5.0)["wall_s"]) and math.isnan(plant.summary(5.0)["steps_per_s"])
+    plant.next_sample(1.0)
+    for ms in (10, 20, 40, 60):
+        plant.note_latency(0, ms * 1_000_000)
+    assert plant.command(0, (0.01, 0.0), 1.5)
+    s = plant.summary(3.0)
+    assert s["late_commands"] == 1  # 60 ms > 50 ms
+    assert (s["steps"], s["wall_s"], s["steps_per_s"]) == (1, 2.0, 0.5)
+    # percentiles of 10, 20, 40, 60 ms, interpolated linearly between order statistics
+    assert s["latency_ms_p50"] == pytest.approx(30.0)
+    assert s["latency_ms_p90"] == pytest.approx(40.0 + 0.7 * 20.0)
+    assert s["latency_ms_p99"] == pytest.approx(40.0 + 0.97 * 20.0)
+    assert (s["latency_ms_max"], s["latency_samples"]) == (pytest.approx(60.0), 4)
+    assert s["rejected_commands"] == 0 and s["missed_commands"] == 0 and s["late_status"] == 0
+    assert "latency_ms_p50" not in _lockstep().summary(1.0)
+
+
+def test_a_latency_of_exactly_the_control_period_is_not_late():
+    plant = _lockstep()
+    plant.note_latency(0, 40_000_000)
+    plant.note_latency(10**9, 10**9 + 50_000_000)
+    assert plant.counts["late_commands"] == 0
+
+
+def test_lockstep_resends_after_the_resend_time_and_not_once_answered():
+    plant = _lockstep()
+    assert plant.resend_due(10.0) is None  # nothing sent yet
+    sent = plant.next_sample(0.0)
+    assert plant.resend_due(RESEND_S) is None
+    assert plant.resend_due(RESEND_S + 0.01) is sent
+    assert plant.resend_due(RESEND_S + 0.02) is None  # sent again just now
+    assert plant.command(0, (0.0, 0.0), 0.3)
+    assert plant.resend_due(100.0) is None and plant.counts["resent"] == 1
+
+
+def test_lockstep_takes_only_the_command_of_the_step_it_waits_for():
+    plant = _lockstep()
+    assert not plant.command(0, (0.1, 0.0), 0.0) and plant.counts["stale_commands"] == 1  # nothing measured yet
+    plant.next_sample(0.0)
+    assert not plant.command(DT_NS, (0.1, 0.0), 0.0) and plant.counts["stale_commands"] == 2
+    assert plant.command(0, (0.1, -0.1), 0.2) and plant.k == 1 and plant.last_command == 0.2
+    assert not plant.command(0, (0.1, 0.0), 0.3) and plant.counts["stale_commands"] == 3
+
+
+def test_lockstep_times_out_after_the_command_timeout_to_neutral():
+    plant = _lockstep(timeout=0.5)
+    assert not plant.check_timeout(100.0)  # nothing pending
+    plant.next_sample(1.0)
+    assert not plant.check_timeout(1.5)  # exactly the timeout: still waiting
+    assert plant.check_timeout(1.51) and plant.k == 1 and plant.counts["missed_commands"] == 1
+    assert plant.take_events() == ["no command for step 0 (t = 0.00 s) within 0.5 s: fault, fins neutral (0.0, 0.0) "
+                                   "for the step"]
+    assert not plant.check_timeout(2.0)
+
+
+def test_lockstep_is_done_after_the_scenario_steps():
+    plant = _lockstep()
+    for k in range(10):
+        assert not plant.done
+        plant.next_sample(0.0)
+        assert plant.command(k * DT_NS, (0.01, 0.0), 0.0)
+    assert plant.done and plant.k == 10
+    res = plant.log.result(plant.vehicle)
+    assert res.series["u"].tolist() == [0.01] * 10
+    np.testing.assert_allclose(res.series["t"], 0.05 * np.arange(10), rtol=0, atol=1e-15)
+
+
+def test_lockstep_peer_lost_from_the_first_measurement_then_from_the_last_command():
+    plant = _lockstep(peer_timeout=2.0)
+    assert not plant.peer_lost(1e9)  # the run has not started
+    plant.next_sample(10.0)
+    assert not plant.peer_lost(12.0) and plant.peer_lost(12.01)
+    plant.command(0, (0.0, 0.0), 11.0)
+    assert not plant.peer_lost(13.0) and plant.peer_lost(13.01)
+
+
+def test_realtime_measures_every_substeps_ticks_and_logs_the_command_in_force():
+    plant = _realtime(timeout=10.0)
+    got = []
+    for tick in range(11):
+        if tick == 2:
+            plant.command((0.02, -0.01), 0.0)
+        got.append(plant.tick(tick * 10_000_000, 0.0))
+    assert [i for i, s in enumerate(got) if s is not None] == [0, 5, 10]
+    assert got[5].stamp_ns == 50_000_000 and plant.k == 2
+    assert plant.log.result(plant.vehicle).series["u"].tolist() == [0.02, 0.02]  # in force at each step's end
+    assert plant.vehicle.fins[0] > 0.0 > plant.vehicle.fins[1]
+
+
+def test_realtime_goes_neutral_after_the_timeout_once_and_comes_back():
+    plant = _realtime(timeout=0.25)
+    plant.tick(0, 0.0)  # the run starts: as if a command came now
+    assert plant.in_force(0.25) == NEUTRAL and plant.counts["neutral_holds"] == 0  # the default is neutral too
+    plant.command((0.1, 0.05), 1.0)
+    assert plant.in_force(1.25) == (0.1, 0.05)  # exactly the timeout: still in force
+    assert plant.in_force(1.26) == NEUTRAL and plant.in_force(1.3) == NEUTRAL
+    assert plant.counts["neutral_holds"] == 1
+    assert plant.take_events() == ["no valid command for 0.25 s: fins neutral (0.0, 0.0)"]
+    plant.command((math.nan, 0.0), 1.4)  # no sign of life
+    assert plant.in_force(1.4) == NEUTRAL and plant.take_events() == [] and plant.last_command == 1.0
+    plant.command((0.2, 0.0), 1.5)
+    assert plant.take_events() == ["commands back: following them again"] and plant.in_force(1.6) == (0.2, 0.0)
+    assert plant.in_force(2.0) == NEUTRAL and plant.counts["neutral_holds"] == 2
+
+
+def test_a_sample_gives_each_part_as_its_topic_carries_it():
+    m = {"roll": 1.0, "pitch": 2.0, "yaw": 3.0, "north": 4.0, "east": 5.0, "depth": 6.0, "rudder": 7.0, "stern": 8.0}
+    s = Sample(0, m, [9.0, 10.0])
+    assert s.part("attitude") == (1.0, 2.0, 3.0) and s.part("depth") == (4.0, 5.0, 6.0)
+    assert s.part("fins") == (7.0, 8.0, 0.0) and s.part("true_state") == (9.0, 10.0)
+
+
+def test_the_measurement_holds_the_true_state_in_its_contract_order():
+    plant = _lockstep()
+    plant.vehicle.x[:] = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
+    plant.vehicle.fins[:] = [0.1, 0.2]
+    s = plant.next_sample(0.0)
+    assert s.true_state == [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 0.1, 0.2] and s.stamp_ns == 0
+
+
+def test_a_spool_in_memory_and_on_disk_reads_its_rows_back_by_column(tmp_path):
+    for path in (None, tmp_path / "s" / "series.spool"):
+        spool = RowSpool(("a", "b"), path)
+        for r in ([1.0, 2.0], [3.0, 4.0], [5.0, 6.0]):
+            spool.append(np.array(r))
+        assert spool.rows == 3 and spool.on_disk == (0 if path is None else 3)
+        out = spool.read()
+        assert out["a"].tolist() == [1.0, 3.0, 5.0] and out["b"].tolist() == [2.0, 4.0, 6.0]
+        assert spool.error == ""
+    assert list(tmp_path.joinpath("s").iterdir()) == []  # the spool and its column file removed
+
+
+def test_a_short_write_keeps_the_rest_in_memory(tmp_path):
+    spool = RowSpool(("a", "b"), tmp_path / "series.spool")
+    spool.append(np.array([1.0, 2.0]))
+    real = spool.file
+
+    class Short:
+        def write(self, data):
+            return real.write(data[:8]) and 8
+
+        def close(self):
+            real.close()
+
+    spool.file = Short()
+    spool.append(np.array([3.0, 4.0]))
+    spool.append(np.array([5.0, 6.0]))
+    assert spool.on_disk == 1 and spool.rows == 3
+    assert spool.error == f"cannot write {tmp_path / 'series.spool'} (short write (8 of 16 bytes)): rows from step 1 " \
+        "on are kept in memory"
+    out = spool.read()
+    assert out["a"].tolist() == [1.0, 3.0, 5.0] and out["b"].tolist() == [2.0, 4.0, 6.0]
+
+
+def test_a_status_value_that_is_text_is_nan():
+    assert _number(3) == 3.0 and _number(2.5) == 2.5 and math.isnan(_number("running"))
+
+
+def test_a_status_for_a_step_already_written_is_late():
+    plant = _lockstep()
+    for k in range(10):
+        plant.next_sample(0.0)
+        plant.command(k * DT_NS, (0.0, 0.0), 0.0)
+    plant.log.add_status(3, {"ref": 0.5})
+    res = plant.log.result(plant.vehicle)
+    plant.log.add_status(9, {"ref": 0.5})
+    assert plant.log.late_status == 1 and plant.summary(1.0)["late_status"] == 1
+    assert len(res.series["t"]) == 10
