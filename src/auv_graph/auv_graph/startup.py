@@ -76,8 +76,8 @@ class StopSignals:
 
     Installed before ``rclpy.init``, so rclpy's handler runs first (it shuts the context
     down from its own thread) and chains to these. Until :meth:`arm`, after the first raise,
-    and once ``armed`` is reset for the shutdown, a signal is only recorded: no traceback from
-    a race.
+    and once ``armed`` is reset for the shutdown (and while the node spins: ``ros_io.spin``), a
+    signal is only recorded: no traceback from a race. :meth:`watch` adds the C-level watchdogs.
     """
 
     def __init__(self) -> None:
@@ -179,7 +179,7 @@ class StopSignals:
         interpreter exits must not turn its exit code into a kill by SIGINT. SIGTERM as it was,
         unless a signal already decided the exit code (then ignored too: SIGINT and a SIGTERM
         right after it must still exit 0, not be killed by the second one)."""
-        for sig in EXIT_CODES:
+        for sig in EXIT_CODES if self._watching else ():
             faulthandler.unregister(sig)
         signal.signal(signal.SIGTERM, signal.SIG_IGN if self.signum else self.previous[signal.SIGTERM])
         signal.signal(signal.SIGINT, signal.SIG_IGN)
