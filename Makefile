@@ -57,7 +57,7 @@ run: setup
 	$(VENV)/bin/auv run-paper $(RUN_ARGS)
 
 mutation: setup
-	$(PY) tools/mutation.py --markdown runs/mutation/summary.md
+	$(PY) tools/mutation.py --docs --markdown runs/mutation/summary.md
 
 bench: setup
 	for b in benchmarks/*.py; do $(PY) $$b || exit 1; done

@@ -21,6 +21,7 @@ ROS_PACKAGES = ("rclpy", "launch", "launch_ros", "ament_index_python", "builtin_
 ROSDEP = {
     "numpy": "python3-numpy", "scipy": "python3-scipy", "yaml": "python3-yaml", "matplotlib": "python3-matplotlib",
     "tqdm": "python3-tqdm", "setuptools": "python3-setuptools", "pytest": "python3-pytest",
+    "websockets": "python3-websockets",
     **{name: name for name in ROS_PACKAGES},
 }
 """Module -> rosdep key: rosdistro's rosdep/python.yaml (apt packages on Ubuntu 24.04), and ROS 2

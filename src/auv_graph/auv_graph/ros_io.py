@@ -74,6 +74,8 @@ PUBLISH_QOS (reliable, deep history), which matches these best-effort readers to
 best-effort writer's samples are gone when a busy recorder's transport drops them (102 of
 2,400 at load 8), a reliable one repairs them."""
 INT_MAX = 2**31 - 1
+ACK_SLICE_S = 1.0
+"""The longest one wait for acknowledgments lasts (:meth:`GraphNode.await_acks`)."""
 WAIT_POLL_S = 0.02
 
 
@@ -493,10 +495,14 @@ class GraphNode(Node):
 
     def await_acks(self, publishers: Sequence[Any], timeout_s: float = 30.0) -> None:
         """With subscriber nodes to wait for (a recorder): let them acknowledge everything sent (a
-        recorder a stall left behind catches up on the writers' heartbeats: seconds, not 5)."""
+        recorder a stall left behind catches up on the writers' heartbeats: seconds, not 5). In
+        waits of ACK_SLICE_S: rclpy holds the GIL in one, and a longer hold looks stuck
+        (``startup.GIL_STUCK_S``)."""
         if self.p["wait_for_subscriber_nodes"]:
             for pub in publishers:
-                pub.wait_for_all_acked(Duration(seconds=timeout_s))
+                deadline = time.monotonic() + timeout_s
+                while not pub.wait_for_all_acked(Duration(seconds=ACK_SLICE_S)) and time.monotonic() < deadline:
+                    pass
 
     def finish_acked(self, publishers: Sequence[Any], code: int = 0) -> None:
         """End with ``code`` once the readers have what was sent: a recorder everything

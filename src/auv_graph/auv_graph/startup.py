@@ -47,11 +47,11 @@ EXIT_CODES = {signal.SIGINT: 0, signal.SIGTERM: 128 + signal.SIGTERM}
 EXIT_BACKSTOP_S = 20.0
 """Seconds after the first SIGINT or SIGTERM by which a node has exited, whatever its main thread
 is doing (:meth:`StopSignals._start_backstop`); a normal stop takes well under one."""
-GIL_STUCK_S = 60.0
+GIL_STUCK_S = 20.0
 """Seconds no Python thread of a watched node could run (a C call that holds the GIL and never
 returns) after which faulthandler's C thread dumps every thread's stack and exits 1
-(:meth:`StopSignals.watch`). Above the longest call that holds it by design: a writer's wait for
-acknowledgments, 30 s at most (``GraphNode.await_acks``)."""
+(:meth:`StopSignals.watch`): within a test's 30 s wait for an exit. Far above the longest call
+that holds it by design: a writer's wait for acknowledgments, 1 s at a time (``ros_io.ACK_SLICE_S``)."""
 HEARTBEAT_S = 5.0
 """How often the backstop thread re-arms that timer: any Python thread that runs proves the GIL free."""
 RCL_LOCATION = re.compile(r",? at /\S+:\d+")
