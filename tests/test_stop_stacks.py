@@ -12,6 +12,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 from geometry_msgs.msg import Vector3Stamped
@@ -77,6 +78,21 @@ def test_a_sigterm_that_comes_while_the_reference_converts_a_message_exits_143_w
     assert "steps ahead on" in log and "Traceback" not in log and "RuntimeError" not in log, log
 
 
+def _until_blocked_in_a_futex(pid: int, settle_s: float = 0.5, timeout_s: float = 20.0) -> None:
+    """Wait until the main thread sleeps in the futex syscall (202 on x86-64) through ``settle_s`` of
+    samples: in the stuck call, not on its way there after 'ready' (a signal then finds it a line
+    early), and not in a wait for the GIL, which lasts one switch interval (5 ms)."""
+    syscall = Path(f"/proc/{pid}/task/{pid}/syscall")
+    deadline, since = time.monotonic() + timeout_s, None
+    while time.monotonic() < deadline:
+        blocked = syscall.read_text().split()[0] == "202"
+        since = (since or time.monotonic()) if blocked else None
+        if since is not None and time.monotonic() - since >= settle_s:
+            return
+        time.sleep(0.02)
+    raise AssertionError(f"the stuck script's main thread never blocked in a futex within {timeout_s} s")
+
+
 def _stuck_node(tmp_path, lib: str) -> tuple[int, str, float]:
     """The script's exit code, its stderr and the seconds from its SIGTERM to its end."""
     script = tmp_path / "stuck.py"
@@ -85,6 +101,7 @@ def _stuck_node(tmp_path, lib: str) -> tuple[int, str, float]:
                             stderr=subprocess.PIPE, text=True)
     try:
         assert proc.stdout.readline().strip() == "ready"
+        _until_blocked_in_a_futex(proc.pid)
         sent = time.monotonic()
         proc.send_signal(signal.SIGTERM)
         _, err = proc.communicate(timeout=30)
