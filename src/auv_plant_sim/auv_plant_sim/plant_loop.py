@@ -299,6 +299,10 @@ def make_log(scn: Scenario, hold_reference: bool, spool: Path | None = None) -> 
     return VehicleLog(scn, hold_reference, spool) if scn.vehicle_mode else RunLog(scn, hold_reference, spool)
 
 
+LATE_SAID = 5
+"""Late commands a run logs one by one (step and latency), to place a stall; later ones are counted."""
+
+
 class PlantLoop:
     """What both modes share: the vehicle, the log, the fault counters and the events to log."""
 
@@ -348,6 +352,11 @@ class PlantLoop:
         self.latencies.append(latency)
         if latency > self.scn.control_dt:
             self.counts["late_commands"] += 1
+            late = self.counts["late_commands"]
+            if late <= LATE_SAID:
+                more = " (further late commands are only counted)" if late == LATE_SAID else ""
+                self.events.append(f"late command at step {self.k}: {latency * 1e3:.0f} ms after its "
+                                   f"measurement, over the {self.scn.control_dt * 1e3:g} ms control period{more}")
 
     def command_problem(self, fins: tuple[float, float], frame: str, stamp_ns: int,
                         clock_ns: int | None) -> str | None:
