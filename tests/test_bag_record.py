@@ -20,7 +20,7 @@ from test_report_figures import assert_drawn
 
 from auv_bag import losses
 from auv_bag.writer import BagWriter
-from auv_experiments import report
+from auv_experiments import report, tables
 from auv_experiments.bag_series import metrics_from_bag, read_run
 from auv_experiments.closed_loop import run
 from auv_experiments.suite import scenario_for
@@ -124,5 +124,5 @@ def test_the_table_counts_complete_runs_and_names_the_incomplete_ones():
     (cell,) = report.summarise(rows)
     assert (cell["runs"], cell["stable"], cell["record"]) == (2, 2, "incomplete record (21 samples missing)")
     assert cell["rmse_mean"] == pytest.approx(0.015) and cell["rmse_worst"] == pytest.approx(0.02)
-    (line,) = report.table_cells([cell])
+    (line,) = tables.table_cells([cell])
     assert line[4:7] == ["incomplete record (21 samples missing)", "2/2", "2/2"]

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from auv_bringup.cli import main as auv
-from auv_experiments import report, study, suite
+from auv_experiments import report, study, suite, tables
 
 INCOMPLETE = "incomplete record (21 samples missing)"
 
@@ -109,7 +109,7 @@ def test_one_formatter_for_the_text_and_markdown_suite_tables():
     rows = [r for r in ROWS if r["source"] == "offline"]
     md = [[c.strip() for c in line.strip("|").split("|")] for line in suite.markdown_table(rows).splitlines()]
     text = [line.split() for line in suite.format_table(rows).splitlines()]
-    assert md[0] == list(report.SUITE_HEAD) and md[1][0] == "---"
+    assert md[0] == list(tables.SUITE_HEAD) and md[1][0] == "---"
     assert [r for r in md[2:]] == text[1:]  # the same cells, one per column
     assert ["yaw", "sine", "rnf", "2/2", "2/2", f"{math.degrees(0.0125):.3f}", f"{math.degrees(0.015):.3f}"] == \
         md[2:][[r[2] for r in md[2:]].index("rnf")][:7]

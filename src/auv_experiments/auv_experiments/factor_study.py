@@ -27,7 +27,8 @@ from auv_experiments.closed_loop import run
 from auv_experiments.executor import Executor, LocalPool
 from auv_experiments.scenario import Scenario
 from auv_experiments.study import tag
-from auv_experiments.suite import REFERENCE_KINDS, TUNING_SEEDS, display_unit, run_many, scenario_for
+from auv_experiments.suite import REFERENCE_KINDS, TUNING_SEEDS, run_many, scenario_for
+from auv_experiments.tables import table_unit
 from auv_experiments.training import TRAIN_DURATION, TrainJob, train_many
 from auv_experiments.tuning import TUNING_PLANTS, objective
 
@@ -176,8 +177,8 @@ def summarise(channel: str, rows: list[dict], baselines: list[dict]) -> dict:
 
 def unit(channel: str) -> tuple[str, float]:
     """(symbol, scale from SI) for the study's tables."""
-    scale, name = display_unit(channel)
-    return {"deg": "°"}.get(name, name), scale
+    scale, name = table_unit(channel)
+    return name, scale
 
 
 def _fmt(v: float, scale: float = 1.0, digits: int = 3) -> str:

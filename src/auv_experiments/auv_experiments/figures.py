@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from auv_experiments.report import display_unit  # noqa: E402
+from auv_experiments.tables import display_unit  # noqa: E402
 from auv_graph.metrics import tracking_error  # noqa: E402
 
 LABELS = {"rudder": "rudder angle δr", "yaw": "yaw ψ", "pitch": "pitch θ", "depth": "depth z"}

@@ -23,9 +23,9 @@ import os
 from collections.abc import Callable, Iterable
 
 from auv_experiments.executor import Executor, LocalPool
-from auv_experiments.report import display_unit as display_unit  # re-exported (factor_study)
-from auv_experiments.report import md_table, suite_head, summarise, table_cells, text_table
+from auv_experiments.report import summarise
 from auv_experiments.scenario import Scenario, scenario_from_dict
+from auv_experiments.tables import md_table, suite_head, table_cells, text_table
 from auv_graph.metrics import LINEAR_RANGE
 from auv_vehicles.params import VehicleParams, load_params
 
@@ -199,7 +199,7 @@ def run_many(scenarios: list, jobs: int | None = None, progress: bool = True,
 
 
 def format_table(rows: list[dict]) -> str:
-    """The suite table as fixed-width text: :func:`auv_experiments.report.table_cells`, the one formatter."""
+    """The suite table as fixed-width text: :func:`auv_experiments.tables.table_cells`, the one formatter."""
     cells = summarise(rows)
     head = suite_head(cells)
     return text_table(head, table_cells(cells, head))
