@@ -20,7 +20,7 @@ from test_report_figures import assert_drawn
 
 from auv_bag import losses
 from auv_bag.writer import BagWriter
-from auv_experiments import report, tables
+from auv_experiments import report, summary, tables
 from auv_experiments.bag_series import metrics_from_bag, read_run
 from auv_experiments.closed_loop import run
 from auv_experiments.suite import scenario_for
@@ -121,7 +121,7 @@ def test_the_table_counts_complete_runs_and_names_the_incomplete_ones():
              "fin_rate_rms": 0.1, "saturation_fraction": 0.0, "scored_output": "true"} for s in (1, 2)]
     rows.append({**rows[0], "seed": 3, "record": "incomplete record (21 samples missing)", "missing_samples": 21,
                  "stable": None, "tracking": None, "rmse": None, "rmse_measured": None})
-    (cell,) = report.summarise(rows)
+    (cell,) = summary.summarise(rows)
     assert (cell["runs"], cell["stable"], cell["record"]) == (2, 2, "incomplete record (21 samples missing)")
     assert cell["rmse_mean"] == pytest.approx(0.015) and cell["rmse_worst"] == pytest.approx(0.02)
     (line,) = tables.table_cells([cell])

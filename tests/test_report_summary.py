@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from auv_bringup.cli import main as auv
-from auv_experiments import report, study, suite, tables
+from auv_experiments import report, study, suite, summary, tables
 
 INCOMPLETE = "incomplete record (21 samples missing)"
 
@@ -44,7 +44,7 @@ def entry(entries, source, channel, kind):
 
 
 def test_the_comparison_is_each_mean_over_the_best_mean_of_its_cell():
-    entries = report.comparison(report.summarise(ROWS))
+    entries = report.comparison(summary.summarise(ROWS))
     assert entry(entries, "offline", "yaw", "oracle")["ratio"] == 1.0
     assert entry(entries, "offline", "yaw", "rnf")["ratio"] == pytest.approx((0.01 + 0.015) / 2 / 0.005)
     assert entry(entries, "offline", "yaw", "pid-table3")["ratio"] == pytest.approx(0.05 / 0.005)
@@ -58,7 +58,7 @@ def test_the_comparison_is_each_mean_over_the_best_mean_of_its_cell():
 
 
 def found(rows, claim_start, source):
-    (c,) = [c for c in report.claims(report.summarise(rows), rows) if c["claim"].startswith(claim_start)]
+    (c,) = [c for c in report.claims(summary.summarise(rows), rows) if c["claim"].startswith(claim_start)]
     return c["found"][source]
 
 
@@ -167,12 +167,12 @@ def test_a_second_vehicles_runs_are_a_source_of_their_own():
     """remus100's yaw rows beside the paper set's: their cells, ratios and labels never mix."""
     remus = [{**row("pid-tuned", 0.5), "vehicle_set": "remus100"}, {**row("oracle", 0.25), "vehicle_set": "remus100"}]
     paper = [{**row("pid-tuned", 0.02), "vehicle_set": "paper"}, row("oracle", 0.005)]
-    cells = report.summarise(remus + paper)
+    cells = summary.summarise(remus + paper)
     sources = {c["source"] for c in cells}
     assert sources == {"offline", "offline · remus100"}
     entries = report.comparison(cells)
     assert entry(entries, "offline · remus100", "yaw", "pid-tuned")["ratio"] == pytest.approx(2.0)
     assert entry(entries, "offline", "yaw", "pid-tuned")["ratio"] == pytest.approx(4.0)
-    assert report.source_label("offline · remus100") == "offline suite, remus100"
+    assert summary.source_label("offline · remus100") == "offline suite, remus100"
     assert report.figure_name("remus100", "yaw", "sine") == "remus100-yaw-sine.png"
     assert report.figure_name("paper", "yaw", "sine") == "yaw-sine.png"

@@ -17,6 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from auv_experiments.summary import kind_key  # noqa: E402
 from auv_experiments.tables import display_unit  # noqa: E402
 from auv_graph.metrics import tracking_error  # noqa: E402
 
@@ -190,8 +191,6 @@ def comparison_figure(entries: list[dict], path: Path, label=str) -> Path:
     incomplete squares marked (:func:`auv_experiments.report.comparison` makes the entries)."""
     from matplotlib.colors import LogNorm
     from matplotlib.patches import Rectangle
-
-    from auv_experiments.report import kind_key
 
     sources = list(dict.fromkeys(e["source"] for e in entries))
     finite = [e["ratio"] for e in entries if math.isfinite(e["ratio"])]

@@ -32,14 +32,19 @@ import numpy as np
 
 from auv_experiments.bag_series import metrics_from_series, read_run, track_from_bag
 from auv_experiments.scenario import Scenario, ScenarioError, graph_scenario
+from auv_experiments.summary import (
+    as_float,
+    channel_rank,
+    complete,
+    kind_key,
+    panel_key,
+    row_source,
+    source_label,
+    summarise,
+)
 from auv_experiments.tables import TABLE_HEAD, md_rows, md_table, table_cells, table_unit
 from auv_graph.contract import absolute_reference
 
-PANEL_ORDER = ("none", "pid-table3", "pid-tuned", "rnf")
-"""Panels first in this order (the paper's comparison), then any other controller by name."""
-KIND_ORDER = ("none", "pid-table3", "pid-tuned", "pid-tuned-ff", "lqi", "rnf", "oracle")
-"""Rows of the comparison picture and the summary: the paper's, the other designed ones, the oracle."""
-CHANNEL_ORDER = ("rudder", "yaw", "pitch", "depth")
 ROW_KEYS = ("source", "vehicle_set", "name", "channel", "reference", "controller", "seed")
 
 
@@ -92,17 +97,6 @@ def identity(scn: Scenario, source: str) -> dict:
             "controller": scn.controller["kind"], "seed": scn.seed, "vehicle_set": scn.vehicle_params().name}
 
 
-VEHICLE_SEP = " · "
-"""Between a row's source and its vehicle (another vehicle's runs are a source of their own)."""
-
-
-def row_source(r: dict) -> str:
-    """A row's source, with its vehicle unless that is the paper set: one vehicle's cells never
-    mix with another's."""
-    src, vehicle = r.get("source", ""), r.get("vehicle_set")
-    return src if not vehicle or vehicle == "paper" else f"{src}{VEHICLE_SEP}{vehicle}"
-
-
 def fin_limit(scn: Scenario) -> float:
     return scn.vehicle_params().fins.max_angle
 
@@ -110,14 +104,6 @@ def fin_limit(scn: Scenario) -> float:
 def metrics_row(run: dict) -> dict:
     """A metrics.json entry: who (source, channel, reference, controller, seed) and the metrics."""
     return {**{k: run[k] for k in ROW_KEYS if k in run}, **run["metrics"]}
-
-
-def panel_key(kind: str, order: Sequence[str] = PANEL_ORDER) -> tuple[int, str]:
-    return (order.index(kind), "") if kind in order else (len(order), kind)
-
-
-def kind_key(kind: str) -> tuple[int, str]:
-    return panel_key(kind, KIND_ORDER)
 
 
 def figure_groups(runs: Iterable[dict]) -> dict[tuple[str, str, str], list[dict]]:
@@ -132,16 +118,12 @@ def figure_groups(runs: Iterable[dict]) -> dict[tuple[str, str, str], list[dict]
         groups[(vehicle, ch, ref)].append(r)
     return {k: sorted(v, key=lambda r: panel_key(r["controller"]))
             for k, v in sorted(groups.items(), key=lambda kv: (kv[0][0] != "paper", kv[0][0],
-                                                               _channel_rank(kv[0][1]), kv[0][2]))}
+                                                               channel_rank(kv[0][1]), kv[0][2]))}
 
 
 def figure_name(vehicle: str, channel: str, reference: str) -> str:
     """``<channel>-<reference>.png``, prefixed by the vehicle unless it is the paper set."""
     return f"{'' if vehicle == 'paper' else vehicle + '-'}{channel}-{reference}.png"
-
-
-def _channel_rank(channel: str) -> int:
-    return CHANNEL_ORDER.index(channel) if channel in CHANNEL_ORDER else len(CHANNEL_ORDER)
 
 
 def draw_figures(runs: Sequence[dict], out: Path) -> list[Path]:
@@ -155,57 +137,6 @@ def draw_figures(runs: Sequence[dict], out: Path) -> list[Path]:
     return figs + [mission_figure(series, out / f"mission-{name}.png", name) for name, series in missions.items()]
 
 
-def complete(row: dict) -> bool:
-    """A row whose numbers are a run's result: an offline run, or a graph run with a complete bag."""
-    return row.get("record", "complete") == "complete"
-
-
-def summarise(rows: Iterable[dict]) -> list[dict]:
-    """Per source, channel, reference, controller: runs, stable and tracking n/N, mean and worst RMSE
-    of the true output, mean RMSE of the measured one, fin rate, saturation, over the runs with a
-    complete record; those without one are counted apart, with what their bags lack."""
-    cells: dict[tuple, list[dict]] = defaultdict(list)
-    for r in rows:
-        cells[(row_source(r), r["channel"], r["reference"], r["controller"])].append(r)
-    out = []
-    for (src, ch, ref, kind), rs in cells.items():
-        done = [r for r in rs if complete(r)]
-        out.append({"source": src, "channel": ch, "reference": ref, "controller": kind, "runs": len(done),
-                    "record": record_note([r for r in rs if not complete(r)]), **_stats(done)})
-    return sorted(out, key=lambda c: (c["source"], _channel_rank(c["channel"]), c["reference"],
-                                      panel_key(c["controller"])))
-
-
-def record_note(incomplete: Sequence[dict]) -> str:
-    """``complete``, the one incomplete run's record (``incomplete record (21 samples missing)``),
-    or how many are incomplete and what they lack."""
-    if not incomplete:
-        return "complete"
-    if len(incomplete) == 1:
-        return str(incomplete[0]["record"])
-    missing = sum(int(r.get("missing_samples") or 0) for r in incomplete)
-    return f"{len(incomplete)} incomplete records" + (f" ({missing} samples missing)" if missing else "")
-
-
-def _stats(rs: Sequence[dict]) -> dict:
-    """The table's numbers over runs with a result (NaN, shown as n/a, when there is none)."""
-    def mean(key: str) -> float:
-        return sum(_num(r.get(key)) for r in rs) / len(rs) if rs else math.nan
-
-    rmse = [_num(r.get("rmse")) for r in rs]
-    return {"stable": sum(bool(r.get("stable")) for r in rs), "tracking": sum(bool(r.get("tracking")) for r in rs),
-            "diverged": sum(math.isinf(v) for v in rmse),
-            "rmse_mean": mean("rmse"), "rmse_worst": max(rmse, default=math.nan),
-            "rmse_measured_mean": mean("rmse_measured"),
-            "scored_output": "/".join(sorted({str(r.get("scored_output", "true")) for r in rs})),
-            "fin_rate_rms": mean("fin_rate_rms"), "saturation": mean("saturation_fraction")}
-
-
-def _num(v: object) -> float:
-    """A metric as a float; a missing one (None in JSON) is NaN."""
-    return math.nan if v is None else float(v)
-
-
 LEGEND = ("RMSE after the settling time, of the output named under *scored*: *true* is the noise-free "
           "output (sim/true_state), *measured* what the sensors said (a bag without the true state); "
           "*RMSE measured* beside it. *diverged*: the run left the linear model's range (RMSE infinite). "
@@ -217,7 +148,6 @@ LEGEND = ("RMSE after the settling time, of the output named under *scored*: *tr
 
 # ---- the summary: what was asked, what was found ----------------------------------------------------
 
-SOURCE_LABELS = {"graph": "graph runs (from the bags)", "offline": "offline suite"}
 ASKED = ("The paper (Figures 6–12) compares, per channel (rudder, yaw, pitch, depth) and reference (sine, "
          "random), the uncontrolled vehicle, a Ziegler–Nichols PID (Table 3) and its RNF under random currents "
          "and moments. This run asks the same of each controller it ran, beside baselines tuned on seeds "
@@ -233,12 +163,6 @@ COMPARISON_LEGEND = ("Each column is one channel and reference of one source; ea
                      "record is incomplete, so the cell has no result.")
 NO_FIGURES = "No figures: the figures are drawn from recorded runs (their series), and this report has none."
 RUDDER_NOTE = " On the rudder the oracle's error is at the level of rounding, so the ratios there are huge; read the tables."
-
-
-def source_label(source: str) -> str:
-    base, _, vehicle = source.partition(VEHICLE_SEP)
-    label = SOURCE_LABELS.get(base, base or "runs")
-    return f"{label}, {vehicle}" if vehicle else label
 
 
 def by_source(cells: Iterable[dict]) -> dict[str, dict[tuple[str, str], dict[str, dict]]]:
@@ -281,7 +205,7 @@ def _span(values: Sequence[float], fmt: str = ".3g") -> str:
 
 
 def _channels(groups: dict) -> list[str]:
-    return sorted({ch for ch, _ in groups}, key=_channel_rank)
+    return sorted({ch for ch, _ in groups}, key=channel_rank)
 
 
 def _kind_cells(groups: dict, channel: str, kind: str) -> list[dict]:
@@ -457,9 +381,9 @@ def what_was_run(rows: Sequence[dict]) -> list[str]:
         rs = per[src]
         names = partial(_names, rs)
         incomplete = sum(not complete(r) for r in rs)
-        longest = max((_num(r.get("duration")) for r in rs if complete(r)), default=math.nan)
+        longest = max((as_float(r.get("duration")) for r in rs if complete(r)), default=math.nan)
         runs = f"{len(rs)} run{'' if len(rs) == 1 else 's'}"
-        out.append(f"{source_label(src)}: {runs}; channels {names('channel', _channel_rank)}; references "
+        out.append(f"{source_label(src)}: {runs}; channels {names('channel', channel_rank)}; references "
                    f"{names('reference')}; controllers {names('controller', kind_key)}; seeds {names('seed', int)}"
                    + (f"; up to {longest:g} s each" if math.isfinite(longest) else "")
                    + (f"; {incomplete} with an incomplete record" if incomplete else ""))

@@ -23,8 +23,8 @@ import os
 from collections.abc import Callable, Iterable
 
 from auv_experiments.executor import Executor, LocalPool
-from auv_experiments.report import summarise
 from auv_experiments.scenario import Scenario, scenario_from_dict
+from auv_experiments.summary import summarise
 from auv_experiments.tables import md_table, suite_head, table_cells, text_table
 from auv_graph.metrics import LINEAR_RANGE
 from auv_vehicles.params import VehicleParams, load_params
