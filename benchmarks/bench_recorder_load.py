@@ -33,7 +33,7 @@ from auv_bag import losses, metadata
 from auv_bringup.launcher import Graph, GraphOptions, child_env, node_specs, supervise
 from auv_bringup.paper import write_scenarios
 from auv_experiments import suite
-from auv_experiments.report import load_run
+from auv_experiments.recorded_runs import load_run
 
 CASES = (("rudder", "none"), ("depth", "none"))
 HOG = "while 1: pass"

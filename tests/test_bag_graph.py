@@ -95,7 +95,8 @@ def test_bag_complete_and_decodes_with_rosbags(recorded):
 def test_a_vehicle_mission_bag_gives_each_channels_metrics_and_a_report(tmp_path):
     """Vehicle mode: the report rebuilds both channels from the bag (the shaped references from
     controller/status), equal to the plant's per-channel metrics and the offline run's."""
-    from auv_experiments.report import load_run, write_report
+    from auv_experiments.recorded_runs import load_run
+    from auv_experiments.report import write_report
 
     doc = {"channel": ["yaw", "depth"],
            "reference": {"yaw": {"kind": "mission", "legs": [[10.0, 0.0], [20.0, 0.5]]},

@@ -26,7 +26,7 @@ from test_bag_support import TOPICS, finish, log_text, processes, stop, wait_for
 from auv_bag import losses, metadata
 from auv_bag.writer import BagWriter
 from auv_bringup.launcher import Graph, GraphOptions, node_specs, supervise
-from auv_experiments.report import load_run
+from auv_experiments.recorded_runs import load_run
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(180)]
 METRICS = ("rmse", "iae", "max_abs_error", "control_effort", "fin_rate_rms", "saturation_fraction")

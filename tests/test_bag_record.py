@@ -23,6 +23,7 @@ from auv_bag.writer import BagWriter
 from auv_experiments import report, summary, tables
 from auv_experiments.bag_series import metrics_from_bag, read_run
 from auv_experiments.closed_loop import run
+from auv_experiments.recorded_runs import load_run
 from auv_experiments.suite import scenario_for
 from auv_graph.contract import FRAME_BODY, FRAME_NED, TRUE_STATE_NAMES, step_ns
 from auv_graph.ros_io import point, to_time, vector3
@@ -92,7 +93,7 @@ def test_a_bag_without_some_samples_is_an_incomplete_record_not_a_diverged_run(t
     _series, record = read_run(out / "bag", scn)
     assert record.missing == {"ref": 3, "u": 1, "fin": 2, "truth": 2}
     assert record.incomplete == "incomplete record (8 samples missing)"
-    (loaded,) = report.load_run(out)
+    (loaded,) = load_run(out)
     m = loaded["metrics"]
     assert m["record"] == "incomplete record (8 samples missing)" and m["missing_samples"] == 8
     assert m["diverged"] is False and m["stable"] is None and m["rmse"] is None
@@ -108,9 +109,9 @@ def test_a_bag_without_some_samples_is_an_incomplete_record_not_a_diverged_run(t
 
 
 def test_an_early_end_is_diverged_only_when_the_recorder_vouches_for_the_bag(tmp_path, offline):
-    m = report.load_run(write_run(tmp_path / "a", offline, steps=300))[0]["metrics"]
+    m = load_run(write_run(tmp_path / "a", offline, steps=300))[0]["metrics"]
     assert m["record"] == "complete" and m["diverged"] is True and m["rmse"] == float("inf")
-    m = report.load_run(write_run(tmp_path / "b", offline, steps=300, counted=False))[0]["metrics"]
+    m = load_run(write_run(tmp_path / "b", offline, steps=300, counted=False))[0]["metrics"]
     assert m["record"] == "incomplete record (the recording ends at step 300 of 400)"
     assert m["diverged"] is False and m["stable"] is None
 

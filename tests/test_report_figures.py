@@ -6,14 +6,15 @@ import matplotlib.image as mpimg
 
 from auv_experiments import report
 from auv_experiments.closed_loop import run
+from auv_experiments.recorded_runs import fin_limit, identity
 from auv_experiments.suite import scenario_for
 
 
 def offline_run(channel, kind, seed=1, duration=20.0):
     scn = scenario_for(channel, "sine", {"kind": kind}, seed, duration=duration)
     res = run(scn)
-    return {**report.identity(scn, "offline"), "metrics": res.metrics, "series": res.series,
-            "u_max": report.fin_limit(scn), "path": ""}
+    return {**identity(scn, "offline"), "metrics": res.metrics, "series": res.series,
+            "u_max": fin_limit(scn), "path": ""}
 
 
 def assert_drawn(path, min_side: int = 400) -> None:

@@ -23,6 +23,7 @@ from test_bag_record import write_run
 
 from auv_experiments import report, suite
 from auv_experiments.closed_loop import run
+from auv_experiments.recorded_runs import load_run
 
 pytestmark = pytest.mark.timeout(120)
 CHROMIUM = Path(os.environ.get("AUV_CHROMIUM", "/usr/bin/chromium"))
@@ -42,7 +43,7 @@ def built(tmp_path_factory) -> Path:
         scn = suite.scenario_for("yaw", "sine", {"kind": kind}, 1, duration=DURATION)
         res = run(scn)
         drop = DROP if kind == "pid-table3" else None
-        runs += report.load_run(write_run(tmp / kind, (scn, res), drop=drop, steps=len(res.series["t"])))
+        runs += load_run(write_run(tmp / kind, (scn, res), drop=drop, steps=len(res.series["t"])))
     scns = suite.build_suite(list(suite.BASELINE_KINDS) + ["rnf"], (1, 2), channels=("yaw", "depth"),
                              references=("sine",), duration=DURATION)
     rows = [{"source": "offline", **r} for r in suite.run_many(scns, jobs=1, progress=False)]

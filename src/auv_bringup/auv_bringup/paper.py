@@ -111,7 +111,8 @@ class GraphRunner:
 def run_paper(out: Path, full: bool, seeds: Sequence[int], duration: float, jobs: int,
               rnf: bool, executor: Executor | None = None) -> int:
     """The whole job into ``out``; 0 when every graph run finished, 1 otherwise."""
-    from auv_experiments.report import load_run, write_report
+    from auv_experiments.recorded_runs import load_run
+    from auv_experiments.report import write_report
 
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     t0 = time.perf_counter()

@@ -28,10 +28,7 @@ from collections.abc import Callable, Iterable, Sequence
 from functools import partial
 from pathlib import Path
 
-import numpy as np
-
-from auv_experiments.bag_series import metrics_from_series, read_run, track_from_bag
-from auv_experiments.scenario import Scenario, ScenarioError, graph_scenario
+from auv_experiments.recorded_runs import load_run, metrics_row
 from auv_experiments.summary import (
     as_float,
     channel_rank,
@@ -43,67 +40,6 @@ from auv_experiments.summary import (
     summarise,
 )
 from auv_experiments.tables import TABLE_HEAD, md_rows, md_table, table_cells, table_unit
-from auv_graph.contract import absolute_reference
-
-ROW_KEYS = ("source", "vehicle_set", "name", "channel", "reference", "controller", "seed")
-
-
-def find_run(path: Path) -> tuple[Path, Path]:
-    """(scenario.yaml, bag dir) of a run directory, or of a bag whose parent holds scenario.yaml."""
-    if (path / "metadata.yaml").is_file():
-        bag, scn = path, path.parent / "scenario.yaml"
-    else:
-        bag, scn = path / "bag", path / "scenario.yaml"
-    if not scn.is_file() or not (bag / "metadata.yaml").is_file():
-        raise ScenarioError(f"{path}: not a recorded run (need scenario.yaml and bag/ with metadata.yaml)")
-    return scn, bag
-
-
-def load_run(path: Path, ns: str = "/auv") -> list[dict]:
-    """One recorded run: its identity, series and metrics, all from the bag; a vehicle-mode run
-    is one entry per channel (its name ``<name>.<channel>``), so tables and figures show each."""
-    scn_path, bag = find_run(Path(path))
-    scn = graph_scenario(str(scn_path))
-    runs = []
-    for ch in scn.channels:
-        sub = scn.sub(ch)
-        prefix = f"{ch}." if scn.vehicle_mode else ""
-        series, record = read_run(bag, sub, ns, prefix, shaped=absolute_reference(sub.reference))
-        metrics = metrics_from_series(series, sub, record)
-        runs.append({**identity(sub, "graph"), "metrics": metrics, "series": series, "u_max": fin_limit(sub),
-                     "path": str(path)})
-    if scn.vehicle_mode and {"yaw", "depth"} == set(scn.channels) and all("ref_cmd" in r["series"] for r in runs):
-        runs[0]["vehicle"] = {"name": scn.name, "series": mission_series(runs, track_from_bag(bag, ns))}
-    return runs
-
-
-def mission_series(runs: Sequence[dict], track: dict[float, tuple[float, float]]) -> dict:
-    """The series :func:`auv_experiments.figures.mission_figure` draws, from a vehicle run's two
-    channels (rows where both have one) and the track (north, east by time)."""
-    by = {r["channel"]: r["series"] for r in runs}
-    times = sorted(set(by["yaw"]["t"]) & set(by["depth"]["t"]) & set(track))
-    out: dict = {"t": np.array(times), "north": np.array([track[t][0] for t in times]),
-                 "east": np.array([track[t][1] for t in times])}
-    for ch, s in by.items():
-        index = {t: i for i, t in enumerate(s["t"])}
-        rows = [index[t] for t in times]
-        for key in ("ref", "ref_cmd", "y_true" if "y_true" in s else "y"):
-            out[f"{ch}.{'y_true' if key == 'y' else key}"] = s[key][rows]
-    return out
-
-
-def identity(scn: Scenario, source: str) -> dict:
-    return {"source": source, "name": scn.name, "channel": scn.channel, "reference": scn.reference["kind"],
-            "controller": scn.controller["kind"], "seed": scn.seed, "vehicle_set": scn.vehicle_params().name}
-
-
-def fin_limit(scn: Scenario) -> float:
-    return scn.vehicle_params().fins.max_angle
-
-
-def metrics_row(run: dict) -> dict:
-    """A metrics.json entry: who (source, channel, reference, controller, seed) and the metrics."""
-    return {**{k: run[k] for k in ROW_KEYS if k in run}, **run["metrics"]}
 
 
 def figure_groups(runs: Iterable[dict]) -> dict[tuple[str, str, str], list[dict]]:
