@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from auv_bringup.cli import main as auv
-from auv_experiments import report, study, suite, summary, tables
+from auv_experiments import report, study, suite, summary, tables, verdicts
 
 INCOMPLETE = "incomplete record (21 samples missing)"
 
@@ -44,7 +44,7 @@ def entry(entries, source, channel, kind):
 
 
 def test_the_comparison_is_each_mean_over_the_best_mean_of_its_cell():
-    entries = report.comparison(summary.summarise(ROWS))
+    entries = verdicts.comparison(summary.summarise(ROWS))
     assert entry(entries, "offline", "yaw", "oracle")["ratio"] == 1.0
     assert entry(entries, "offline", "yaw", "rnf")["ratio"] == pytest.approx((0.01 + 0.015) / 2 / 0.005)
     assert entry(entries, "offline", "yaw", "pid-table3")["ratio"] == pytest.approx(0.05 / 0.005)
@@ -58,7 +58,7 @@ def test_the_comparison_is_each_mean_over_the_best_mean_of_its_cell():
 
 
 def found(rows, claim_start, source):
-    (c,) = [c for c in report.claims(summary.summarise(rows), rows) if c["claim"].startswith(claim_start)]
+    (c,) = [c for c in verdicts.claims(summary.summarise(rows), rows) if c["claim"].startswith(claim_start)]
     return c["found"][source]
 
 
@@ -170,7 +170,7 @@ def test_a_second_vehicles_runs_are_a_source_of_their_own():
     cells = summary.summarise(remus + paper)
     sources = {c["source"] for c in cells}
     assert sources == {"offline", "offline · remus100"}
-    entries = report.comparison(cells)
+    entries = verdicts.comparison(cells)
     assert entry(entries, "offline · remus100", "yaw", "pid-tuned")["ratio"] == pytest.approx(2.0)
     assert entry(entries, "offline", "yaw", "pid-tuned")["ratio"] == pytest.approx(4.0)
     assert summary.source_label("offline · remus100") == "offline suite, remus100"

@@ -188,7 +188,7 @@ MARKS = {"diverged": ("black", "white", None), "incomplete": ("lightgrey", "blac
 def comparison_figure(entries: list[dict], path: Path, label=str) -> Path:
     """The report's comparison: per source, a heatmap of each controller's mean RMSE over the best one
     in its channel × reference column (log colour scale, the number written in), diverged and
-    incomplete squares marked (:func:`auv_experiments.report.comparison` makes the entries)."""
+    incomplete squares marked (:func:`auv_experiments.verdicts.comparison` makes the entries)."""
     from matplotlib.colors import LogNorm
     from matplotlib.patches import Rectangle
 
