@@ -358,7 +358,8 @@ def _run_paper(args: argparse.Namespace) -> int:
 
 
 def _report(args: argparse.Namespace) -> int:
-    from auv_experiments.report import regenerate_docs, report
+    from auv_experiments.docs_tables import regenerate_docs
+    from auv_experiments.report import report
 
     if args.docs:
         if args.runs or args.out:
