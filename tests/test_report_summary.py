@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from auv_bringup.cli import main as auv
-from auv_experiments import report, study, suite, summary, tables, verdicts
+from auv_experiments import figures, report, study, suite, summary, tables, verdicts
 
 INCOMPLETE = "incomplete record (21 samples missing)"
 
@@ -174,5 +174,5 @@ def test_a_second_vehicles_runs_are_a_source_of_their_own():
     assert entry(entries, "offline · remus100", "yaw", "pid-tuned")["ratio"] == pytest.approx(2.0)
     assert entry(entries, "offline", "yaw", "pid-tuned")["ratio"] == pytest.approx(4.0)
     assert summary.source_label("offline · remus100") == "offline suite, remus100"
-    assert report.figure_name("remus100", "yaw", "sine") == "remus100-yaw-sine.png"
-    assert report.figure_name("paper", "yaw", "sine") == "yaw-sine.png"
+    assert figures.figure_name("remus100", "yaw", "sine") == "remus100-yaw-sine.png"
+    assert figures.figure_name("paper", "yaw", "sine") == "yaw-sine.png"

@@ -1,6 +1,8 @@
-"""Paper-style figures: per channel and reference, panels uncontrolled / PID / RNF.
+"""Paper-style figures: per channel and reference, panels uncontrolled / PID / RNF; the
+report's comparison, a vehicle-mode mission, the factor study.
 
-Each panel shows the reference against the response (degrees for angles, metres for
+:func:`draw_figures` picks the runs of each figure (one per controller, its lowest seed)
+and names its file. Each panel shows the reference against the response (degrees for angles, metres for
 depth, positive down drawn downwards as a depth axis), the fin angle with its
 saturation limits, and the tracking error, so a reader sees at a glance what the
 paper's Figures 6–12 show and what they leave out.
@@ -9,6 +11,8 @@ paper's Figures 6–12 show and what they leave out.
 from __future__ import annotations
 
 import math
+from collections import defaultdict
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 import matplotlib
@@ -16,8 +20,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.colors import LogNorm  # noqa: E402
+from matplotlib.patches import Rectangle  # noqa: E402
 
-from auv_experiments.summary import kind_key  # noqa: E402
+from auv_experiments.factor_study import plant_labels, unit  # noqa: E402
+from auv_experiments.summary import channel_rank, kind_key, panel_key  # noqa: E402
 from auv_experiments.tables import display_unit  # noqa: E402
 from auv_graph.metrics import tracking_error  # noqa: E402
 
@@ -113,8 +120,6 @@ def factor_figure(channel: str, lines: list[tuple], path: Path, marks: dict[str,
     """The factor study of one channel: each setting's mean RMSE per plant, the first setting's
     (the shipped RNF's) nominal RMSE as a reference line, and ``marks`` (label → RMSE in SI,
     e.g. the goal) as dashed lines; a diverged cell is drawn full, hatched."""
-    from auv_experiments.factor_study import plant_labels, unit
-
     name, scale = unit(channel)
     plants = plant_labels(lines[0][1])
     labels = [f"{s.factor}: {s.label}" for s, _ in lines]
@@ -189,9 +194,6 @@ def comparison_figure(entries: list[dict], path: Path, label=str) -> Path:
     """The report's comparison: per source, a heatmap of each controller's mean RMSE over the best one
     in its channel × reference column (log colour scale, the number written in), diverged and
     incomplete squares marked (:func:`auv_experiments.verdicts.comparison` makes the entries)."""
-    from matplotlib.colors import LogNorm
-    from matplotlib.patches import Rectangle
-
     sources = list(dict.fromkeys(e["source"] for e in entries))
     finite = [e["ratio"] for e in entries if math.isfinite(e["ratio"])]
     norm = LogNorm(1.0, min(max(max(finite, default=10.0), 10.0), 1e3))
@@ -230,3 +232,32 @@ def comparison_figure(entries: list[dict], path: Path, label=str) -> Path:
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return path
+
+
+def figure_groups(runs: Iterable[dict]) -> dict[tuple[str, str, str], list[dict]]:
+    """(vehicle, channel, reference) → one run per controller (its lowest seed), in panel order."""
+    best: dict[tuple[str, str, str, str], dict] = {}
+    for r in runs:
+        key = (r.get("vehicle_set", "paper"), r["channel"], r["reference"], r["controller"])
+        if key not in best or r["seed"] < best[key]["seed"]:
+            best[key] = r
+    groups: dict[tuple[str, str, str], list[dict]] = defaultdict(list)
+    for (vehicle, ch, ref, _), r in best.items():
+        groups[(vehicle, ch, ref)].append(r)
+    return {k: sorted(v, key=lambda r: panel_key(r["controller"]))
+            for k, v in sorted(groups.items(), key=lambda kv: (kv[0][0] != "paper", kv[0][0],
+                                                               channel_rank(kv[0][1]), kv[0][2]))}
+
+
+def figure_name(vehicle: str, channel: str, reference: str) -> str:
+    """``<channel>-<reference>.png``, prefixed by the vehicle unless it is the paper set."""
+    return f"{'' if vehicle == 'paper' else vehicle + '-'}{channel}-{reference}.png"
+
+
+def draw_figures(runs: Sequence[dict], out: Path) -> list[Path]:
+    """One PNG per channel × reference into ``out``, and one per vehicle-mode mission (heading,
+    depth and the track over ground)."""
+    figs = [channel_figure(group, out / figure_name(vehicle, ch, ref), group[0]["u_max"])
+            for (vehicle, ch, ref), group in figure_groups(runs).items()]
+    missions = {r["vehicle"]["name"]: r["vehicle"]["series"] for r in runs if "vehicle" in r}
+    return figs + [mission_figure(series, out / f"mission-{name}.png", name) for name, series in missions.items()]

@@ -23,55 +23,23 @@ import json
 import math
 import re
 from collections import defaultdict
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Sequence
 from functools import partial
 from pathlib import Path
 
+from auv_experiments.figures import comparison_figure, draw_figures
 from auv_experiments.recorded_runs import load_run, metrics_row
 from auv_experiments.summary import (
     as_float,
     channel_rank,
     complete,
     kind_key,
-    panel_key,
     row_source,
     source_label,
     summarise,
 )
 from auv_experiments.tables import TABLE_HEAD, md_rows, md_table, table_cells
 from auv_experiments.verdicts import claims, comparison
-
-
-def figure_groups(runs: Iterable[dict]) -> dict[tuple[str, str, str], list[dict]]:
-    """(vehicle, channel, reference) → one run per controller (its lowest seed), in panel order."""
-    best: dict[tuple[str, str, str, str], dict] = {}
-    for r in runs:
-        key = (r.get("vehicle_set", "paper"), r["channel"], r["reference"], r["controller"])
-        if key not in best or r["seed"] < best[key]["seed"]:
-            best[key] = r
-    groups: dict[tuple[str, str, str], list[dict]] = defaultdict(list)
-    for (vehicle, ch, ref, _), r in best.items():
-        groups[(vehicle, ch, ref)].append(r)
-    return {k: sorted(v, key=lambda r: panel_key(r["controller"]))
-            for k, v in sorted(groups.items(), key=lambda kv: (kv[0][0] != "paper", kv[0][0],
-                                                               channel_rank(kv[0][1]), kv[0][2]))}
-
-
-def figure_name(vehicle: str, channel: str, reference: str) -> str:
-    """``<channel>-<reference>.png``, prefixed by the vehicle unless it is the paper set."""
-    return f"{'' if vehicle == 'paper' else vehicle + '-'}{channel}-{reference}.png"
-
-
-def draw_figures(runs: Sequence[dict], out: Path) -> list[Path]:
-    """One PNG per channel × reference into ``out``, and one per vehicle-mode mission (heading,
-    depth and the track over ground)."""
-    from auv_experiments.figures import channel_figure, mission_figure
-
-    figs = [channel_figure(group, out / figure_name(vehicle, ch, ref), group[0]["u_max"])
-            for (vehicle, ch, ref), group in figure_groups(runs).items()]
-    missions = {r["vehicle"]["name"]: r["vehicle"]["series"] for r in runs if "vehicle" in r}
-    return figs + [mission_figure(series, out / f"mission-{name}.png", name) for name, series in missions.items()]
-
 
 LEGEND = ("RMSE after the settling time, of the output named under *scored*: *true* is the noise-free "
           "output (sim/true_state), *measured* what the sensors said (a bag without the true state); "
@@ -267,8 +235,6 @@ def write_report(out: Path, runs: Sequence[dict], extra_rows: Sequence[dict] = (
                  title: str = "AUV control: recorded runs") -> dict[str, Path]:
     """metrics.json, report.md, report.html, comparison.png and figures/*.png of ``runs`` (+ ``extra_rows``)
     into ``out``."""
-    from auv_experiments.figures import comparison_figure
-
     out.mkdir(parents=True, exist_ok=True)
     rows = [metrics_row(r) for r in runs] + list(extra_rows)
     (out / "metrics.json").write_text(json.dumps(rows, indent=1, default=float))
