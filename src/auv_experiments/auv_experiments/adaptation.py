@@ -26,9 +26,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auv_experiments.closed_loop import run
 from auv_experiments.executor import Executor
 from auv_experiments.suite import EVAL_SEEDS, run_many, scenario_for
 from auv_graph.metrics import tracking_error
+from auv_rnf_controller.control_loop import make_scenario_controller
 from auv_rnf_controller.designs import design, network_file
 from auv_rnf_controller.narma_l2 import NarmaL2
 from auv_vehicles.params import load_params
@@ -106,9 +108,6 @@ class Case:
 
 
 def _run(case: Case) -> dict:
-    from auv_experiments.closed_loop import run
-    from auv_rnf_controller.control_loop import make_scenario_controller
-
     scn = scenario_for(case.channel, "random", controller_spec(case.start, case.channel), case.seed,
                        duration=case.duration, vehicle=VEHICLE)
     ctrl = make_scenario_controller(scn)

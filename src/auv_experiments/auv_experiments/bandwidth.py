@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
+from auv_experiments.closed_loop import run
 from auv_experiments.executor import Executor
 from auv_experiments.suite import run_many, scenario_for
 
@@ -44,8 +45,6 @@ class Cell:
 
 
 def _run(cell: Cell) -> dict:
-    from auv_experiments.closed_loop import run
-
     m = run(cell.scenario()).metrics
     return {"vehicle": cell.vehicle, "channel": cell.channel, "kind": cell.kind, "period": cell.period,
             "seed": cell.seed, "stable": bool(m["stable"]), "rmse": m["rmse"],

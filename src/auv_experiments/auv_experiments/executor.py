@@ -38,6 +38,8 @@ from multiprocessing import get_context
 from pathlib import Path, PurePath
 from typing import Any, Protocol
 
+from tqdm import tqdm
+
 from auv_vehicles.folder import PARAMS_FILE, is_path
 
 CLUSTER_ENV = "AUV_CLUSTER"
@@ -81,8 +83,6 @@ def task_name(task: Any) -> str:
 def _bar(total: int, progress: bool, desc: str):
     if not progress:
         return None
-    from tqdm import tqdm
-
     return tqdm(total=total, unit="run", desc=desc, dynamic_ncols=True)
 
 
@@ -267,7 +267,7 @@ class DaskExecutor:
     """Tasks on a Dask cluster at ``address`` (``local``: a LocalCluster of ``workers`` processes)."""
 
     def __init__(self, address: str, workers: int | None = None, log: Callable[[str], None] | None = None) -> None:
-        from distributed import Client, LocalCluster
+        from distributed import Client, LocalCluster  # optional: Dask, a pip extra (package.xml), only for --cluster
 
         log = log or (lambda text: print(text, file=sys.stderr))
         self.cluster = None
@@ -289,7 +289,7 @@ class DaskExecutor:
 
     def map(self, runner: Runner, tasks: Sequence, order: Sequence[int], progress: bool = True,
             desc: str = "suite") -> list:
-        from distributed import as_completed
+        from distributed import as_completed  # optional: Dask, a pip extra (package.xml), only for --cluster
 
         shipped: dict[str, Any] = {}
         futures = {}

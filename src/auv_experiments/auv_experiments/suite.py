@@ -20,13 +20,17 @@ from __future__ import annotations
 
 import math
 import os
+import subprocess
 from collections.abc import Callable, Iterable
+from pathlib import Path
 
+from auv_experiments.closed_loop import run
 from auv_experiments.executor import Executor, LocalPool
-from auv_experiments.scenario import Scenario, scenario_from_dict
+from auv_experiments.scenario import Scenario, ScenarioError, scenario_from_dict
 from auv_experiments.summary import summarise
 from auv_experiments.tables import md_table, suite_head, table_cells, text_table
 from auv_graph.metrics import LINEAR_RANGE
+from auv_rnf_controller.control_loop import make_scenario_controller
 from auv_vehicles.params import VehicleParams, load_params
 
 EVAL_SEEDS = (1, 2, 3, 4, 5)
@@ -149,9 +153,6 @@ def build_suite(kinds: Iterable[str] = BASELINE_KINDS, seeds: Iterable[int] = EV
 
 def missing_designs(kinds: Iterable[str], channels: Iterable[str] = CHANNELS, vehicle: str = PAPER) -> dict:
     """``{(kind, channel): why}`` for each cell the vehicle has no design for (the message names the command)."""
-    from auv_experiments.scenario import ScenarioError
-    from auv_rnf_controller.control_loop import make_scenario_controller
-
     out = {}
     for kind in kinds:
         for ch in channels:
@@ -164,8 +165,6 @@ def missing_designs(kinds: Iterable[str], channels: Iterable[str] = CHANNELS, ve
 
 def _run_one(scn: Scenario) -> dict:
     """A suite row: the run's metrics and the vehicle it flew (the report keeps vehicles apart)."""
-    from auv_experiments.closed_loop import run
-
     return run(scn).metrics | {"vehicle_set": scn.vehicle_params().name}
 
 
@@ -219,9 +218,6 @@ def provenance() -> str:
 
 def source() -> str:
     """Where a result came from: the commit (and whether the tree had changes), the machine's cores."""
-    import subprocess
-    from pathlib import Path
-
     here = Path(__file__).resolve().parent
     try:
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=here, capture_output=True,
