@@ -1,6 +1,8 @@
 """The package graph (docs/architecture.md): every import of another auv_* package is
 declared in package.xml, points down the layer list, and the controller never imports
-the simulator. Read from the source, so a new import is checked the day it is written."""
+the simulator; inside auv_experiments the modules import one another without a circle, and
+a function imports only an optional heavy dependency. Read from the source, so a new import
+is checked the day it is written."""
 
 from __future__ import annotations
 
@@ -25,7 +27,7 @@ PURE_MODULES = {
     "auv_rnf_controller": ("base", "pid", "cascade", "lqi", "oracle", "rprop", "narma_l2", "rnf", "rnf_factory",
                            "factory", "designs", "settings", "control_loop", "governor", "fin_model"),
     "auv_experiments": ("closed_loop", "suite", "study", "tuning", "training", "factor_study", "scenario",
-                        "vehicle_study", "loop_shaping", "vehicle_check"),
+                        "vehicle_study", "loop_shaping", "vehicle_check", "tables", "summary", "verdicts"),
 }
 """The functional cores: modules that must not import rclpy or any ROS message package."""
 ROS_MODULES = ("rclpy", "builtin_interfaces", "rcl_interfaces", "std_msgs", "geometry_msgs", "sensor_msgs",
@@ -104,3 +106,97 @@ def test_the_checker_sees_a_violation(tmp_path):
     f = tmp_path / "x.py"
     f.write_text("def g():\n    from auv_experiments.suite import run_many\nimport auv_plant_sim.vehicle as v\n")
     assert imports(f) == {"auv_experiments", "auv_plant_sim"}
+
+
+
+EXPERIMENTS = SRC / "auv_experiments" / "auv_experiments"
+OPTIONAL_HEAVY = {"distributed": "Dask's cluster client: a pip extra (package.xml), needed only for --cluster"}
+"""The only modules a function of auv_experiments may import, each optional and heavy; every other
+import sits at the top of its module, where the module graph below sees it."""
+LEAVES = ("tables",)
+"""Modules that import nothing of auv_experiments, so any other module may use them."""
+
+
+def imported_modules(node: ast.AST, pkg: str, modules: set[str]) -> list[str]:
+    """The dotted modules an import statement names; ``from pkg import a`` names ``pkg.a`` where
+    ``a`` is a module of the (flat) package, and a relative import is one of ``pkg``."""
+    if isinstance(node, ast.Import):
+        return [a.name for a in node.names]
+    if not isinstance(node, ast.ImportFrom):
+        return []
+    base = (f"{pkg}.{node.module}" if node.module else pkg) if node.level else str(node.module)
+    if base == pkg:
+        return [f"{pkg}.{a.name}" if a.name in modules else pkg for a in node.names]
+    return [base]
+
+
+def module_graph(pkg_dir: Path) -> tuple[dict[str, set[str]], dict[str, list[tuple[int, str]]]]:
+    """Per module of the package in ``pkg_dir``: the modules of the package it imports (at the top
+    or inside a function), and (line, module) of every import inside a function."""
+    pkg, modules = pkg_dir.name, {p.stem for p in pkg_dir.glob("*.py")}
+    graph: dict[str, set[str]] = {}
+    nested: dict[str, list[tuple[int, str]]] = {}
+    for path in sorted(pkg_dir.glob("*.py")):
+        tree = ast.parse(path.read_text())
+        in_function = {id(n) for f in ast.walk(tree) if isinstance(f, ast.FunctionDef | ast.AsyncFunctionDef)
+                       for n in ast.walk(f)}
+        graph[path.stem], nested[path.stem] = set(), []
+        for node in ast.walk(tree):
+            for name in imported_modules(node, pkg, modules):
+                if name.startswith(f"{pkg}."):
+                    graph[path.stem].add(name.split(".")[1])
+                if id(node) in in_function:
+                    nested[path.stem].append((node.lineno, name))
+    return graph, nested
+
+
+def find_circle(graph: dict[str, set[str]]) -> list[str]:
+    """One import circle of ``graph``, its modules in order with the first again at the end; [] if none."""
+    done: set[str] = set()
+    path: list[str] = []
+
+    def visit(module: str) -> list[str]:
+        path.append(module)
+        for other in sorted(graph.get(module, ())):
+            if other in path:
+                return path[path.index(other):] + [other]
+            if other not in done and (circle := visit(other)):
+                return circle
+        done.add(path.pop())
+        return []
+
+    for module in sorted(graph):
+        if module not in done and (circle := visit(module)):
+            return circle
+    return []
+
+
+def test_auv_experiments_has_no_import_circle():
+    circle = find_circle(module_graph(EXPERIMENTS)[0])
+    assert not circle, "import circle in auv_experiments: " + " → ".join(circle)
+
+
+def test_functions_of_auv_experiments_import_only_optional_heavy_dependencies():
+    bad = [f"{module}.py:{line} imports {name} inside a function"
+           for module, found in module_graph(EXPERIMENTS)[1].items() for line, name in found
+           if name.split(".")[0] not in OPTIONAL_HEAVY]
+    assert not bad, "\n".join(bad + [f"only {sorted(OPTIONAL_HEAVY)} may be; the rest belong at the module's top"])
+
+
+def test_leaf_modules_of_auv_experiments_import_none_of_it():
+    graph = module_graph(EXPERIMENTS)[0]
+    assert {m: sorted(graph[m]) for m in LEAVES if graph[m]} == {}
+
+
+def test_the_module_graph_sees_a_circle_and_an_import_in_a_function(tmp_path):
+    """The tests above are not vacuous: a circle closed by a function-level import is found, and that import."""
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    (pkg / "a.py").write_text("from pkg.b import f\n")
+    (pkg / "b.py").write_text("def f():\n    from pkg import a\n    import distributed\n")
+    (pkg / "c.py").write_text("import pkg.a\nfrom . import b\n")
+    graph, nested = module_graph(pkg)
+    assert graph == {"a": {"b"}, "b": {"a"}, "c": {"a", "b"}}
+    assert nested == {"a": [], "b": [(2, "pkg.a"), (3, "distributed")], "c": []}
+    assert find_circle(graph) == ["a", "b", "a"]
+    assert find_circle({"a": {"b"}, "b": {"c"}, "c": set()}) == []
