@@ -14,6 +14,7 @@ from collections import defaultdict
 
 from auv_experiments.scenario import Scenario
 from auv_experiments.suite import EVAL_SEEDS, REFERENCE_KINDS, scenario_for
+from auv_experiments.tables import table_unit
 
 STUDY_KINDS = ("pid-table3", "pid-tuned", "pid-tuned-ff", "lqi", "oracle", "rnf")
 PERTURBATIONS = {
@@ -137,7 +138,7 @@ def format_oracle(rows: list[dict]) -> str:
     head = "| plant | channel | reference | oracle RMSE | " + " | ".join(f"{k} / oracle" for k in kinds) + " |"
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in rows:
-        scale, unit = (1.0, "m") if r["channel"] == "depth" else (180.0 / math.pi, "°")
+        scale, unit = table_unit(r["channel"])
         ratios = " | ".join(_ratio(r[k]) if k in r else "–" for k in kinds)
         lines.append(f"| {r['perturbation']} | {r['channel']} | {r['reference']} | "
                      f"{r['oracle_rmse'] * scale:.3f} {unit} | {ratios} |")
