@@ -113,7 +113,7 @@ EXPERIMENTS = SRC / "auv_experiments" / "auv_experiments"
 OPTIONAL_HEAVY = {"distributed": "Dask's cluster client: a pip extra (package.xml), needed only for --cluster"}
 """The only modules a function of auv_experiments may import, each optional and heavy; every other
 import sits at the top of its module, where the module graph below sees it."""
-LEAVES = ("tables",)
+LEAVES = ("tables", "summary")
 """Modules that import nothing of auv_experiments, so any other module may use them."""
 
 
