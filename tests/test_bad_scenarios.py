@@ -26,7 +26,7 @@ from auv_graph.schema import ConfigError, Field, Section
 from auv_plant_sim.disturbance import DISTURBANCE as DISTURBANCE_SECTION
 from auv_plant_sim.sections import INITIAL
 from auv_reference.spec import signal_kinds
-from auv_rnf_controller.settings import CONTROLLER
+from auv_rnf_controller.settings import section
 
 BASE = {"name": "bad", "channel": "yaw", "reference": {"kind": "sine", "amplitude": 0.349, "period": 60.0},
         "controller": {"kind": "pid-tuned", "gains": YAW_GAINS}, "disturbance": DISTURBANCE,
@@ -85,8 +85,8 @@ def cases() -> list[tuple[str, dict]]:
         base = with_value(BASE, ("reference",), {"kind": kind, "amplitude": 0.349,
                                                  **({"period": 60.0} if kind == "sine" else {})})
         add(base, Section(kinds[kind]), ("reference",))
-    add(BASE, CONTROLLER["pid-tuned"], ("controller",))
-    add(with_value(BASE, ("controller",), RNF), CONTROLLER["rnf"], ("controller",))
+    add(BASE, section("pid-tuned"), ("controller",))
+    add(with_value(BASE, ("controller",), RNF), section("rnf"), ("controller",))
     add(BASE, DISTURBANCE_SECTION, ("disturbance",))
     add(BASE, INITIAL, ("initial",))
     out += [("reference.kind", with_value(BASE, ("reference", "kind"), "wobble")),

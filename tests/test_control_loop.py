@@ -32,7 +32,7 @@ class Scripted:
 
 def _loop(outputs, strict=True, timeout=0.5, preview=0):
     ctrl = Scripted(outputs)
-    loop = ControlLoop(ctrl, "pitch", DT, DT_NS, preview, strict=strict, kind="pid", timeout=timeout)
+    loop = ControlLoop(ctrl, "pitch", DT, DT_NS, preview, strict=strict, parts=("attitude", "fins"), timeout=timeout)
     return loop, ctrl
 
 

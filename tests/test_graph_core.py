@@ -60,7 +60,7 @@ def test_assembler_pairs_parts_by_stamp_only():
 def _loop(strict: bool) -> ControlLoop:
     scn = scenario_from_dict(DOC)
     return ControlLoop(make_scenario_controller(scn), "yaw", 0.05, step_ns(0.05), scn.preview_steps,
-                       strict=strict, kind="pid-tuned", timeout=0.5)
+                       strict=strict, parts=scn.measurement_parts(), timeout=0.5)
 
 
 def _set(loop: ControlLoop, k: int, yaw: float, now: float) -> list:
@@ -97,10 +97,10 @@ PART_VALUES = {"attitude": (0.0, 0.01, 0.02), "depth": (0.0, 0.0, 1.0), "fins": 
 def test_the_answer_comes_once_the_parts_the_channel_reads_are_in(channel: str):
     scn = scenario_from_dict({**DOC, "channel": channel, "controller": {"kind": "pid-tuned"}})
     loop = ControlLoop(make_scenario_controller(scn), channel, 0.05, step_ns(0.05), scn.preview_steps,
-                       strict=True, kind="pid-tuned", timeout=0.5)
+                       strict=True, parts=scn.measurement_parts(), timeout=0.5)
     for k in range(20):
         loop.add_reference(k, 0.1)
-    needed = measurement_parts(channel, "pid-tuned")
+    needed = scn.measurement_parts()
     order = publish_order(needed)
     assert order[:len(needed)] == needed and sorted(order) == ["attitude", "depth", "fins"]
     answered_after = []
@@ -118,11 +118,15 @@ def test_the_answer_comes_once_the_parts_the_channel_reads_are_in(channel: str):
 
 
 def test_a_kind_adds_the_parts_it_reads_and_they_go_out_first():
-    assert measurement_parts("yaw", "rnf") == ("attitude", "fins")  # the fin-rate guard
-    assert publish_order(measurement_parts("yaw", "rnf")) == ("attitude", "fins", "depth")
-    assert measurement_parts("rudder", "rnf") == ("fins",)
-    assert measurement_parts("pitch", "lqi") == ("attitude", "true_state")
-    assert publish_order(measurement_parts("pitch", "lqi")) == ("attitude", "depth", "fins")
+    def parts(channel: str, kind: str) -> tuple[str, ...]:
+        return scenario_from_dict({**DOC, "channel": channel, "controller": {"kind": kind}}).measurement_parts()
+
+    assert parts("yaw", "rnf") == ("attitude", "fins")  # the fin-rate guard
+    assert publish_order(parts("yaw", "rnf")) == ("attitude", "fins", "depth")
+    assert parts("rudder", "rnf") == ("fins",)
+    assert parts("pitch", "lqi") == ("attitude", "true_state")
+    assert publish_order(parts("pitch", "lqi")) == ("attitude", "depth", "fins")
+    assert measurement_parts("pitch", ("fins", "attitude")) == ("attitude", "fins")
 
 
 def test_lockstep_plant_resends_an_unanswered_set():

@@ -283,7 +283,7 @@ def test_the_depth_cascade_names_its_inner_and_outer_loops():
     assert s["depth.outer.kp"].unit == "rad/m" and s["depth.outer.ki"].unit == "rad/(m·s)"
     assert "the depth cascade's outer depth loop" in s["depth.outer.kd"].description
     _, _, lqi = _live("pitch-sine-lqi")
-    assert list(lqi.settings) == ["pitch.kind"] and "LQI gain and the MPC are solved at start" in \
+    assert list(lqi.settings) == ["pitch.kind"] and "LQI gain is solved at start" in \
         lqi.settings["pitch.kind"].description
 
 
@@ -332,7 +332,7 @@ def test_each_setting_says_what_it_is_and_whether_it_may_change():
         "[steps]; read-only in flight: the reference window is fixed at start"
     _, _, lqi = _live("pitch-sine-lqi")
     assert lqi.settings["pitch.kind"].description == "the pitch controller's kind (no live settings: the LQI gain " \
-        "and the MPC are solved at start from the scenario's weights)"
+        "is solved at start from the scenario's weights)"
 
 
 def test_a_single_depth_loop_has_depth_units():

@@ -25,7 +25,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from auv_graph.contract import fin_command, fin_index, measurement_parts
+from auv_graph.contract import fin_command, fin_index
 from auv_graph.schema import ConfigError
 from auv_plant_sim.disturbance import DisturbanceConfig
 from auv_plant_sim.vehicle import Vehicle
@@ -401,7 +401,7 @@ def test_beats_the_lqi_on_a_short_nominal_run(channel):
 def test_it_reads_the_true_state_and_previews_its_horizon():
     from auv_experiments.suite import scenario_for
 
-    assert "true_state" in measurement_parts("yaw", "oracle")
+    assert "true_state" in scenario_for("yaw", "sine", {"kind": "oracle"}, 1).measurement_parts()
     assert scenario_for("yaw", "sine", {"kind": "oracle"}, 1).preview_steps == DEFAULT_SETTINGS["yaw"].horizon
     assert scenario_for("yaw", "sine", {"kind": "oracle", "horizon": 25}, 1).preview_steps == 25
     assert scenario_for("yaw", "sine", {"kind": "lqi"}, 1).preview_steps == 10

@@ -54,7 +54,7 @@ def test_the_objective_penalises_instability_and_fin_chatter():
 
 
 def test_lqi_weights_come_from_the_vehicles_tuned_file():
-    from auv_rnf_controller.factory import lqi_weights
+    from auv_rnf_controller.lqi_kind import lqi_weights
 
     doc = load_tuned_gains(PAPER)["gains"]["lqi"]
     for ch in ("rudder", "yaw", "pitch", "depth"):

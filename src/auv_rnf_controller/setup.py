@@ -22,6 +22,16 @@ setup(
         "auv_graph.scenario_sections": [
             'controller = auv_rnf_controller.settings:check_controller',
         ],
+        # The controller kinds (auv_rnf_controller.kinds.GROUP); a plugin registers its own the same way.
+        "auv_rnf_controller.kinds": [
+            "none = auv_rnf_controller.neutral:KIND",
+            "pid-table3 = auv_rnf_controller.pid_kinds:TABLE3_KIND",
+            "pid-tuned = auv_rnf_controller.pid_kinds:TUNED_KIND",
+            "pid-tuned-ff = auv_rnf_controller.pid_kinds:TUNED_FF_KIND",
+            "lqi = auv_rnf_controller.lqi_kind:KIND",
+            "oracle = auv_rnf_controller.oracle_kind:KIND",
+            "rnf = auv_rnf_controller.rnf_factory:KIND",
+        ],
         "console_scripts": [
             'controller=auv_rnf_controller.controller_node:main',
         ],

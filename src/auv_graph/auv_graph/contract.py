@@ -68,38 +68,18 @@ STATE_PARTS = ("attitude", "depth", "fins")
 CHANNEL_PARTS = {"rudder": ("fins",), "yaw": ("attitude",), "pitch": ("attitude",),
                  "depth": ("attitude", "depth")}
 """The parts each channel's controllers read (depth: the cascade's inner loop reads the
-pitch of ``attitude``). The controller answers a set once it holds these (and its kind's
-:data:`KIND_PARTS`); the plant publishes them first."""
-KIND_PARTS = {"rnf": ("fins",), "pid-table3": ("fins",), "pid-tuned": ("fins",), "pid-tuned-ff": ("fins",),
-              "lqi": ("true_state",), "oracle": ("true_state",)}
-"""Parts a controller kind reads beyond its channel's: the RNF's fin-rate guard and the
-PIDs' rate-aware anti-windup read the measured fin angle, the LQI and MPC oracles the
-true state."""
-KIND_PREVIEW = {"oracle": 60}
-"""Default reference preview [control steps] of a kind that plans over a horizon: the MPC
-oracle's default horizon (a scenario that sets ``controller.horizon`` gets that much)."""
+pitch of ``attitude``). The controller answers a set once it holds these (and the parts its
+kind declares it reads besides: auv_rnf_controller.kinds); the plant publishes them first."""
 DEFAULT_PREVIEW = 10
-"""Preview of a scenario that names none, for every other kind."""
+"""Preview of a scenario that names none, for a kind that declares no preview of its own."""
 MAX_LEAD = 50
 """Most reference samples published beyond the preview horizon (reference node's lead_steps)."""
 
 
-def measurement_parts(channel: str, kind: str = "") -> tuple[str, ...]:
-    """The parts a set must hold before a controller of ``kind`` on ``channel`` answers it."""
+def measurement_parts(channel: str, kind_parts: Sequence[str] = ()) -> tuple[str, ...]:
+    """The parts a set must hold before a controller on ``channel`` that also reads ``kind_parts`` answers it."""
     own = CHANNEL_PARTS[channel]
-    return own + tuple(p for p in KIND_PARTS.get(kind, ()) if p not in own)
-
-
-def default_preview(controller: Mapping | None) -> int:
-    """``preview_steps`` of a scenario that gives none: a planning kind's horizon, else DEFAULT_PREVIEW.
-
-    A horizon that is not a whole number is left to the controller's own check to reject.
-    """
-    kind = controller.get("kind") if isinstance(controller, Mapping) else None
-    if kind not in KIND_PREVIEW:
-        return DEFAULT_PREVIEW
-    horizon = controller.get("horizon", KIND_PREVIEW[kind])
-    return horizon if isinstance(horizon, int) and not isinstance(horizon, bool) and horizon > 0 else KIND_PREVIEW[kind]
+    return own + tuple(p for p in kind_parts if p not in own)
 
 
 def publish_order(parts_read: Sequence[str]) -> tuple[str, ...]:

@@ -18,14 +18,14 @@ import dataclasses
 import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from functools import cache
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 from auv_graph.contract import (
     CHANNELS,
     DEFAULT_PREVIEW,
     STEERING_CHANNELS,
-    default_preview,
     measurement_parts,
     publish_order,
 )
@@ -53,6 +53,41 @@ def installed_sections() -> dict[str, SectionCheck]:
     from importlib.metadata import entry_points
 
     return {ep.name: ep.load() for ep in sorted(entry_points(group=SECTIONS_GROUP), key=lambda e: e.name)}
+
+
+KINDS_GROUP = "auv_rnf_controller.kinds"
+"""The entry-point group where each controller kind declares itself (auv_rnf_controller.kinds).
+The graph reads from a kind's declaration what it needs of the run (:class:`KindNeeds`), found
+by name as the sections' checks are, so the contract carries parts and never a kind's name."""
+
+
+class KindNeeds(NamedTuple):
+    """What a controller kind needs of the graph: the measurement parts it reads beyond its
+    channel's, the reference preview [control steps] of a scenario that names none, and whether
+    the plant records its ``controller/status`` series in the run."""
+
+    parts: tuple[str, ...] = ()
+    preview: int = DEFAULT_PREVIEW
+    status_log: bool = False
+
+
+@cache
+def _declared_kind(name: str) -> Any:
+    from importlib.metadata import entry_points
+
+    found = list(entry_points(group=KINDS_GROUP, name=name))
+    return found[0].load() if found else None
+
+
+def kind_needs(controller: Mapping | None) -> KindNeeds:
+    """The needs of a ``controller`` section's kind (an unknown kind: none; its section's check rejects it)."""
+    name = controller.get("kind") if isinstance(controller, Mapping) else None
+    declared = _declared_kind(name) if isinstance(name, str) else None
+    if declared is None:
+        return KindNeeds()
+    preview = declared.preview(controller) if declared.preview is not None else DEFAULT_PREVIEW
+    return KindNeeds(tuple(declared.parts), preview, bool(declared.status_log))
+
 
 _MAPPING_WITH_KIND = Field("any", doc="a mapping with a 'kind'")
 _POSITIVE = number(None, "fin limit (SI: rad, rad/s, s)", lo=0.0, lo_open=True)
@@ -86,8 +121,8 @@ HEADER = Section({
     "seed": integer(0, "seed of every random process of the run", lo=0, hi=2**63 - 1),
     "metrics": nested(METRICS),
     "initial": Field("any", None, "initial state (auv_plant_sim)"),
-    "preview_steps": integer(DEFAULT_PREVIEW, "reference samples published ahead of now (default: 10, the MPC "
-                             "oracle its horizon)", lo=0, hi=1000),
+    "preview_steps": integer(DEFAULT_PREVIEW, "reference samples published ahead of now (default: 10, or "
+                             "what the controller kind declares: a planning kind its horizon)", lo=0, hi=1000),
 })
 REQUIRED_KEYS = ("channel", "reference", "controller")
 PER_CHANNEL = ("reference", "controller")
@@ -140,9 +175,18 @@ class Scenario:
         """The controller kind of each channel."""
         return {ch: str(self.sub(ch).controller.get("kind", "")) for ch in self.channels}
 
+    def kind_needs(self) -> dict[str, KindNeeds]:
+        """What each channel's controller kind needs of the graph."""
+        return {ch: kind_needs(self.sub(ch).controller) for ch in self.channels}
+
     def measurement_parts(self) -> tuple[str, ...]:
         """The parts a set must hold before the controller answers it (every channel's)."""
-        return tuple(dict.fromkeys(p for ch, kind in self.kinds().items() for p in measurement_parts(ch, kind)))
+        return tuple(dict.fromkeys(p for ch, needs in self.kind_needs().items()
+                                   for p in measurement_parts(ch, needs.parts)))
+
+    def logs_controller_status(self) -> bool:
+        """Whether a channel's kind asks the plant to record its ``controller/status`` series."""
+        return any(needs.status_log for needs in self.kind_needs().values())
 
     def publish_order(self) -> tuple[str, ...]:
         """The state parts in the order a plant publishes them: those the controller reads first."""
@@ -257,8 +301,8 @@ def scenario_from_dict(doc: Any, source: str = "scenario",
             disturbance=dict(doc.get("disturbance") or {}), duration=duration, plant_dt=plant_dt,
             control_dt=control_dt, seed=head.get("seed", 0),
             settle_time=head.get("metrics", {}).get("settle_time", 30.0), initial=dict(doc.get("initial") or {}),
-            preview_steps=head.get("preview_steps", max(default_preview(ctrl[c]) for c in channels)
-                                   if len(channels) > 1 else default_preview(ctrl)),
+            preview_steps=head.get("preview_steps", max(kind_needs(ctrl[c]).preview for c in channels)
+                                   if len(channels) > 1 else kind_needs(ctrl).preview),
         )
         scn.vehicle_params()
         scn.design_params()

@@ -117,7 +117,7 @@ class PlantNode(GraphNode):
                                                   reference_qos(reference_depth(scn.preview_steps)))
                          for ch in scn.channels]
         self.status_sub = None
-        if "rnf" in scn.kinds().values() or any(absolute_reference(scn.sub(ch).reference) for ch in scn.channels):
+        if scn.logs_controller_status() or any(absolute_reference(scn.sub(ch).reference) for ch in scn.channels):
             self.status_sub = self.step_subscription(DiagnosticArray, STATUS, self.on_status, LOG_QOS)
         self.start_deadline = time.monotonic() + self.p["start_timeout"]
         self.timer = self.create_timer(0.05, self.wait_for_graph, clock=self.steady)

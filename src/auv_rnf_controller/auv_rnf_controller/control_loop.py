@@ -60,7 +60,6 @@ from auv_graph.contract import (
     absolute_reference,
     fin_command,
     grid_index,
-    measurement_parts,
     reference_depth,
     reference_topic,
     step_ns,
@@ -178,11 +177,12 @@ class ControlLoop:
     """One controller core behind the graph's guards; times ``now`` are wall seconds.
 
     ``events`` collects what the node should log (a timeout, a recovery); the node
-    takes them after each call.
+    takes them after each call. ``parts``: the measurement parts a set must hold before it is
+    answered (:meth:`auv_graph.scenario.Scenario.measurement_parts`).
     """
 
     def __init__(self, controller: Controller, channel: str, dt: float, dt_ns: int, preview: int,
-                 strict: bool, kind: str, timeout: float, governor: Governor | None = None,
+                 strict: bool, parts: tuple[str, ...], timeout: float, governor: Governor | None = None,
                  fin_estimate: FinEstimate | None = None, limits: dict[str, Bound] | None = None,
                  start_datum: bool = False) -> None:
         self.ctrl, self.channel, self.dt, self.dt_ns = controller, channel, dt, dt_ns
@@ -197,7 +197,6 @@ class ControlLoop:
         """The measurement parts that came at all (what a start timeout names as missing)."""
         self.preview, self.strict, self.timeout = preview, strict, timeout
         self.fin_estimate = fin_estimate
-        parts = measurement_parts(channel, kind)
         self.assembler = MeasurementAssembler([p for p in parts if not (fin_estimate and p == "fins")])
         self.refs = ReferenceBuffer()
         self.gate = Gate(limits or {})
@@ -685,8 +684,7 @@ def make_governor(scn: Scenario) -> Governor | None:
 def make_fin_estimate(scn: Scenario, fin_feedback: bool) -> FinEstimate | None:
     """Without fin feedback: the fin estimate a kind that reads ``state/fins`` then uses (None
     with feedback, or for a kind that reads no fin); the rudder channel cannot do without it."""
-    kind = str(scn.controller.get("kind", ""))
-    if fin_feedback or "fins" not in measurement_parts(scn.channel, kind):
+    if fin_feedback or "fins" not in scn.measurement_parts():
         return None
     if scn.channel == "rudder":
         raise ScenarioError("fin_feedback: the rudder channel's output is the measured rudder; it needs state/fins")
@@ -703,7 +701,7 @@ def make_loop(scn: Scenario, strict: bool, timeout: float, controller: Controlle
         ctrl.reset()
         dt_ns = step_ns(sub.control_dt)
         return ControlLoop(ctrl, sub.channel, sub.control_dt, dt_ns, sub.preview_steps, strict=strict,
-                           kind=str(sub.controller.get("kind", "")), timeout=timeout, governor=make_governor(sub),
+                           parts=sub.measurement_parts(), timeout=timeout, governor=make_governor(sub),
                            fin_estimate=make_fin_estimate(sub, fin_feedback),
                            limits=bounds(sub.design_params(), sub.disturbance), start_datum=start_datum)
 

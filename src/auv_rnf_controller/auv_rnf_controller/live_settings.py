@@ -25,6 +25,7 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from auv_graph.scenario import Scenario
+from auv_rnf_controller import kinds
 from auv_rnf_controller.cascade import DepthCascade
 from auv_rnf_controller.control_loop import ControlLoop, VehicleLoop
 from auv_rnf_controller.linear_loop import LoopModel
@@ -174,8 +175,8 @@ class ChannelSettings:
         self.now = self.margin({})
 
     def settings(self) -> list[Setting]:
-        why = "" if self.parts else (" (no live settings: the LQI gain and the MPC are solved at start from the "
-                                     "scenario's weights)" if self.kind in ("lqi", "oracle") else "")
+        note = kinds.installed()[self.kind].live_note if self.kind in kinds.installed() else ""
+        why = f" (no live settings: {note})" if note and not self.parts else ""
         kind = Setting(f"{self.channel}.kind", self.kind, f"the {self.channel} controller's kind{why}",
                        fixed="a controller is built at start; restart with another scenario to change it")
         return [kind] + [s for p in self.parts for s in p.settings()]

@@ -37,7 +37,6 @@ import numpy as np
 from scipy import sparse
 from scipy.linalg import solve_discrete_are
 
-from auv_graph.contract import KIND_PREVIEW
 from auv_rnf_controller.base import ControlOutput, Observation, channel_state, wrap_angle
 from auv_rnf_controller.fin_model import servo_path
 from auv_vehicles.models import discretize, dive_model, steering_model
@@ -45,6 +44,9 @@ from auv_vehicles.params import VehicleParams
 
 MAX_HORIZON = 400
 """Longest horizon a setting may ask for [control steps]; the preview must be as long."""
+DEFAULT_HORIZON = 60
+"""Prediction horizon of a section that names none [control steps]: the preview the oracle asks of the
+graph by default (a section that sets ``horizon`` gets that much)."""
 
 
 @dataclass(frozen=True)
@@ -55,7 +57,7 @@ class OracleSettings:
     rad² for angles, m² for depth); fin terms per rad².
     """
 
-    horizon: int = KIND_PREVIEW["oracle"]
+    horizon: int = DEFAULT_HORIZON
     moves: int = 16
     q_output: float = 1.0
     r_input: float = 1e-6

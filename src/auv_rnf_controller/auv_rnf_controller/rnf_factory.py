@@ -11,20 +11,30 @@ and rate feedforward sets the pitch reference of an inner pitch RNF, which uses 
 network (the same PD-closed pitch loop). The outer gains are the vehicle's tuned
 ``rnf.depth_outer`` (``auv tune --variants rnf --channels depth``: tuned around this very
 inner loop).
+
+Its ``controller`` section: every RnfConfig setting (docs/rnf.md), ``weights`` (a .npz network)
+and ``outer`` (the depth cascade's outer PID gains).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from auv_graph.schema import Field, Section, nested
 from auv_rnf_controller.base import Controller
 from auv_rnf_controller.cascade import depth_cascade
-from auv_rnf_controller.designs import cascade_ff_rate, design, missing_network, network_file, tuned
-from auv_rnf_controller.rnf import RnfConfig, RnfController
+from auv_rnf_controller.designs import cascade_ff_rate, design, has_design, missing_network, network_file, tuned
+from auv_rnf_controller.kinds import Design, Kind
+from auv_rnf_controller.pid import PID_GAINS
+from auv_rnf_controller.rnf import RNF_SETTINGS, RnfConfig, RnfController
 from auv_vehicles.models import channel_sign
 from auv_vehicles.params import VehicleParams
 
 RESERVED = ("kind", "weights", "outer")
+NAME = "rnf"
+"""The kind's name, and the variant its designs are kept under (``gains.rnf.<loop>``)."""
+LOOPS = ("rudder", "yaw", "pitch")
+"""The loops an RNF runs on (depth: pitch, inside its cascade), each with its PD and network."""
 
 
 def inner_channel(channel: str) -> str:
@@ -39,7 +49,7 @@ def default_weights(channel: str, p: VehicleParams) -> Path:
 
 def rnf_config(spec: dict, channel: str, params: VehicleParams, dt: float) -> RnfConfig:
     """The RnfConfig of a controller mapping, with channel, dt and fin limit filled in."""
-    settings = design(params, "rnf", inner_channel(channel), f"RNF design (its PD) for {inner_channel(channel)}")
+    settings = design(params, NAME, inner_channel(channel), f"RNF design (its PD) for {inner_channel(channel)}")
     settings.update({k: v for k, v in spec.items() if k not in RESERVED})
     settings.setdefault("channel", inner_channel(channel))
     settings.setdefault("dt", dt)
@@ -53,7 +63,7 @@ def make_inner(spec: dict, channel: str, params: VehicleParams, dt: float) -> Rn
     cfg = rnf_config(spec, channel, params, dt)
     sign = channel_sign(params, cfg.channel)
     path = Path(spec["weights"]) if spec.get("weights") else default_weights(channel, params)
-    if cfg.mode != "rnf":
+    if cfg.mode != NAME:
         return RnfController(cfg, sign)
     if not path.is_file():
         if not spec.get("weights"):
@@ -70,5 +80,27 @@ def make_rnf(spec: dict, channel: str, params: VehicleParams, dt: float) -> Cont
 
 def rnf_cascade(inner: Controller, spec: dict, params: VehicleParams, dt: float) -> Controller:
     """The depth cascade of the RNF: its outer PID (``outer``, else the tuned one) around ``inner``."""
-    outer = tuned("rnf", "depth_outer", {"depth_outer": spec.get("outer") or {}}, params)
-    return depth_cascade(outer, inner, params, dt, feedforward=True, ff_rate_max=cascade_ff_rate(params, "rnf"))
+    outer = tuned(NAME, "depth_outer", {"depth_outer": spec.get("outer") or {}}, params)
+    return depth_cascade(outer, inner, params, dt, feedforward=True, ff_rate_max=cascade_ff_rate(params, NAME))
+
+
+def _build(spec: dict, channel: str, params: VehicleParams, model: VehicleParams, dt: float,
+           plant_dt: float) -> Controller:
+    return make_rnf(spec, channel, model, dt)
+
+
+KIND = Kind(
+    NAME, "RNF (PD + NARMA-L2)", _build,
+    Section({"weights": Field("path", None, "pre-trained network (.npz)"),
+             "outer": nested(PID_GAINS, "the depth cascade's outer PID"), **RNF_SETTINGS.fields}),
+    parts=("fins",),  # the fin-rate guard reads the measured fin angle
+    designs=(
+        Design("rnf-pd", LOOPS, "auv tune --vehicle {vehicle} --variants rnf-pd --channels {channels}", step=1,
+               present=lambda p, loop: has_design(p, NAME, loop)),
+        Design("rnf-network", LOOPS, "auv train --vehicle {vehicle} --channels {channels}", step=2,
+               present=lambda p, loop: network_file(p, loop).is_file()),
+        Design("rnf-outer", ("depth",), "auv tune --vehicle {vehicle} --variants rnf --channels {channels}", step=4,
+               present=lambda p, loop: has_design(p, NAME, "depth_outer")),
+    ),
+    order=6, role="subject", suite=True, per_vehicle=True, cost=3.5, panel=True, status_log=True,
+    claim="the RNF follows the references \"exactly\" and beats the PID on every channel")
