@@ -25,7 +25,8 @@ PURE_MODULES = {
     "auv_plant_sim": ("vehicle", "servo", "disturbance", "plant_loop", "sections"),
     "auv_reference": ("signals", "spec", "schedule"),
     "auv_rnf_controller": ("base", "pid", "cascade", "lqi", "oracle", "rprop", "narma_l2", "rnf", "rnf_factory",
-                           "factory", "designs", "settings", "control_loop", "governor", "fin_model"),
+                           "factory", "designs", "settings", "control_loop", "governor", "fin_model", "kinds",
+                           "neutral", "pid_kinds", "lqi_kind", "oracle_kind"),
     "auv_experiments": ("closed_loop", "suite", "study", "tuning", "training", "factor_study", "scenario",
                         "vehicle_study", "loop_shaping", "vehicle_check", "tables", "summary", "verdicts"),
 }

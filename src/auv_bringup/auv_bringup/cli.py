@@ -83,7 +83,7 @@ def _suite(args: argparse.Namespace, out: Path) -> int:
         kinds = args.controllers.split(",") if args.controllers else list(study.STUDY_KINDS)
         scns = study.adaptivity_scenarios(kinds, seeds, duration)
     else:
-        kinds = args.controllers.split(",") if args.controllers else list(suite.BASELINE_KINDS) + ["rnf"]
+        kinds = args.controllers.split(",") if args.controllers else list(suite.SUITE_KINDS)
         channels = args.channels.split(",") if args.channels else list(suite.CHANNELS)
         bad = [c for c in channels if c not in suite.CHANNELS]
         if bad:

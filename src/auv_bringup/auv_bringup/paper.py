@@ -19,9 +19,11 @@ from pathlib import Path
 
 import yaml
 
-from auv_experiments import suite
+from auv_experiments import study, suite
 from auv_experiments.executor import Executor
 from auv_experiments.scenario import Scenario
+from auv_experiments.summary import panel_order
+from auv_rnf_controller import kinds
 
 DOMAIN_BASE = 80
 """Graph runs use ROS_DOMAIN_ID 80, 81, …: clear of the tests' 10–69."""
@@ -38,7 +40,7 @@ def rnf_missing() -> str | None:
         return "auv_rnf_controller.rnf_factory not importable"
     for channel in suite.CHANNELS:
         try:
-            make_scenario_controller(suite.scenario_for(channel, "sine", {"kind": "rnf"}, 1, duration=1.0))
+            make_scenario_controller(suite.scenario_for(channel, "sine", {"kind": study.SUBJECT}, 1, duration=1.0))
         except ScenarioError as exc:
             return str(exc)
     return None
@@ -47,8 +49,10 @@ def rnf_missing() -> str | None:
 def graph_kinds(full: bool, rnf: bool) -> list[str]:
     """Controllers through the graph: the paper's comparison by default, every kind with ``full``."""
     if full:
-        return list(suite.BASELINE_KINDS) + (["rnf"] if rnf else [])
-    return ["none", "pid-table3", "pid-tuned", "rnf" if rnf else "lqi"]
+        return list(suite.BASELINE_KINDS) + ([study.SUBJECT] if rnf else [])
+    # Without trained networks the last designed baseline stands in for the controller under study.
+    stand_in = kinds.select(per_vehicle=True, role="baseline")[-1]
+    return [k for k in panel_order() if k != study.SUBJECT] + [study.SUBJECT if rnf else stand_in]
 
 
 def write_scenarios(scns: Sequence[Scenario], folder: Path) -> list[Path]:
@@ -129,7 +133,7 @@ def run_paper(out: Path, full: bool, seeds: Sequence[int], duration: float, jobs
     for name in failed:
         print(f"graph run {name} failed (exit {codes[name]}); see {out / 'runs' / name / 'launch.log'}")
     t_graph = time.perf_counter() - t0
-    offline = suite.build_suite(list(suite.BASELINE_KINDS) + (["rnf"] if rnf else []), suite.EVAL_SEEDS,
+    offline = suite.build_suite(list(suite.BASELINE_KINDS) + ([study.SUBJECT] if rnf else []), suite.EVAL_SEEDS,
                                 duration=suite.DURATION)
     rows = [{"source": "offline", **r} for r in suite.run_many(offline, jobs=None, progress=True, executor=executor)]
     t_offline = time.perf_counter() - t0 - t_graph

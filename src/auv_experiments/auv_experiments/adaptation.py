@@ -33,6 +33,8 @@ from auv_graph.metrics import tracking_error
 from auv_rnf_controller.control_loop import make_scenario_controller
 from auv_rnf_controller.designs import design, network_file
 from auv_rnf_controller.narma_l2 import NarmaL2
+from auv_rnf_controller.pid_kinds import TUNED_FF_KIND, TUNED_KIND
+from auv_rnf_controller.rnf_factory import NAME as RNF
 from auv_vehicles.params import load_params
 
 DURATION = 3600.0
@@ -59,16 +61,16 @@ def ported_gains(gains: dict) -> dict:
 def _rnf_ported(channel: str) -> dict:
     origin = load_params(ORIGIN)
     loop = "pitch" if channel == "depth" else channel
-    spec = {"kind": "rnf", "d_filter_tau": 0.1, **ported_gains(design(origin, "rnf", loop, "RNF design")),
+    spec = {"kind": RNF, "d_filter_tau": 0.1, **ported_gains(design(origin, RNF, loop, "RNF design")),
             "weights": str(network_file(origin, loop))}
     if channel == "depth":
-        spec["outer"] = design(origin, "rnf", "depth_outer", "RNF outer loop")  # pitch demand: no fin to scale
+        spec["outer"] = design(origin, RNF, "depth_outer", "RNF outer loop")  # pitch demand: no fin to scale
     return spec
 
 
 def _pid_ported(channel: str, variant: str) -> dict:
     origin = load_params(ORIGIN)
-    kind = "pid-tuned-ff" if variant == "ff" else "pid-tuned"
+    kind = TUNED_FF_KIND.name if variant == "ff" else TUNED_KIND.name
     if channel == "depth":
         gains = {"pitch": ported_gains(design(origin, variant, "pitch", "PID")),
                  "depth_outer": design(origin, variant, "depth_outer", "PID")}
@@ -86,12 +88,12 @@ def controller_spec(start: str, channel: str) -> dict:
     if start == "pid-ff-ported":
         return _pid_ported(channel, "ff")
     if start == "pid-designed":
-        return {"kind": "pid-tuned"}
+        return {"kind": TUNED_KIND.name}
     if start == "frozen":
-        return {"kind": "rnf", "online": False}
+        return {"kind": RNF, "online": False}
     if start == "pd-only":
-        return {"kind": "rnf", "mode": "pd"}
-    return {"kind": "rnf"}
+        return {"kind": RNF, "mode": "pd"}
+    return {"kind": RNF}
 
 
 @dataclass(frozen=True)

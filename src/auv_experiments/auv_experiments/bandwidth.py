@@ -15,10 +15,12 @@ from dataclasses import dataclass, replace
 from auv_experiments.closed_loop import run
 from auv_experiments.executor import Executor
 from auv_experiments.suite import run_many, scenario_for
+from auv_rnf_controller import kinds
 
 PERIODS = {"yaw": (120.0, 60.0, 30.0, 20.0, 15.0, 10.0), "depth": (240.0, 120.0, 60.0, 40.0, 30.0, 20.0)}
 AMPLITUDE = {"yaw": math.radians(5.0), "depth": 1.0}
-KINDS = ("pid-tuned", "pid-tuned-ff", "lqi", "oracle", "rnf")
+KINDS = kinds.select(per_vehicle=True)
+"""The kinds designed for each vehicle."""
 VEHICLES = ("paper", "remus100")
 SEEDS = (1, 2)
 DURATION = 300.0

@@ -31,11 +31,14 @@ from auv_experiments.suite import REFERENCE_KINDS, TUNING_SEEDS, run_many, scena
 from auv_experiments.tables import table_unit
 from auv_experiments.training import TRAIN_DURATION, TrainJob, train_many
 from auv_experiments.tuning import TUNING_PLANTS, objective
+from auv_rnf_controller import kinds
+from auv_rnf_controller.rnf_factory import NAME as RNF
 
 DURATION = 300.0
 CHANNELS = ("yaw", "depth")
 PLANTS = {ch: TUNING_PLANTS[ch] for ch in CHANNELS}
-BASELINES = ("pid-tuned", "pid-tuned-ff", "lqi", "oracle")
+BASELINES = tuple(k for k in kinds.select(per_vehicle=True) if k != RNF)
+"""The kinds designed for each vehicle the RNF's settings are compared with."""
 SHIPPED = "shipped"
 
 
@@ -108,7 +111,7 @@ def weights_path(setting: Setting, channel: str, out: Path) -> Path | None:
 
 def train_job(setting: Setting, channel: str) -> TrainJob:
     """The excitation that makes a setting's network, as ``auv train`` makes the shipped one."""
-    spec = {"kind": "rnf", **setting.overrides}
+    spec = {"kind": RNF, **setting.overrides}
     return TrainJob(scenario_for(channel, "random", spec, setting.train_seed, duration=TRAIN_DURATION),
                     setting.train_loop)
 
@@ -221,7 +224,9 @@ SOURCES = ("all", "no reference", "noise only", "reference only", "fin rate x2")
 only the disturbances and the sensor noise act; the sensor noise alone; the reference
 alone, with no disturbance and no noise; and the whole cell with the fins' rate limit
 doubled (true plant and design model), to see whether the actuator is what binds."""
-SOURCE_KINDS = ("pid-tuned", "pid-tuned-ff", "lqi", "rnf", "rnf-pd")
+RNF_PD = f"{RNF}-pd"
+"""The RNF's PD part alone (``mode: pd``), a row of the error-source table."""
+SOURCE_KINDS = tuple(k for k in kinds.select(per_vehicle=True) if kinds.installed()[k].role != "bound") + (RNF_PD,)
 
 
 def source_scenario(scn: Scenario, source: str) -> Scenario:
@@ -244,10 +249,10 @@ def source_scenario(scn: Scenario, source: str) -> Scenario:
 
 def source_scenarios(channel: str, kind: str, seeds=TUNING_SEEDS, duration: float = DURATION,
                      plant: dict | None = None) -> list[tuple[str, Scenario]]:
-    """(source, scenario) of the cells of ``kind`` (``rnf-pd``: the RNF's PD part alone) on
+    """(source, scenario) of the cells of ``kind`` (:data:`RNF_PD`: the RNF's PD part alone) on
     ``plant`` (default nominal); with the reference at zero, sine and random are the same
     run, so only one is made."""
-    spec = {"kind": "rnf", "mode": "pd"} if kind == "rnf-pd" else {"kind": kind}
+    spec = {"kind": RNF, "mode": "pd"} if kind == RNF_PD else {"kind": kind}
     out = []
     for source in SOURCES:
         refs = REFERENCE_KINDS[:1] if source in ("no reference", "noise only") else REFERENCE_KINDS
@@ -340,7 +345,7 @@ def run_study(out: Path, channels=CHANNELS, factors: list[str] | None = None, se
             tags += [(ch, None)] * len(batch)
         for s in settings_for(ch, factors):
             w = weights_path(s, ch, out)
-            spec = {"kind": "rnf", **s.overrides} | ({"weights": str(w)} if w else {})
+            spec = {"kind": RNF, **s.overrides} | ({"weights": str(w)} if w else {})
             batch = scenarios(ch, spec, seeds, duration, plants)
             scns += batch
             tags += [(ch, s)] * len(batch)

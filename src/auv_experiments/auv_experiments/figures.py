@@ -27,13 +27,10 @@ from auv_experiments.factor_study import plant_labels, unit  # noqa: E402
 from auv_experiments.summary import channel_rank, kind_key, panel_key  # noqa: E402
 from auv_experiments.tables import display_unit  # noqa: E402
 from auv_graph.metrics import tracking_error  # noqa: E402
+from auv_rnf_controller import kinds  # noqa: E402
 
 LABELS = {"rudder": "rudder angle δr", "yaw": "yaw ψ", "pitch": "pitch θ", "depth": "depth z"}
 FIN = {"rudder": "rudder δr", "yaw": "rudder δr", "pitch": "stern planes δs", "depth": "stern planes δs"}
-KIND_TITLES = {"none": "uncontrolled (fins neutral)", "pid-table3": "PID, Table 3 gains",
-               "pid-tuned": "PID, tuned", "pid-tuned-ff": "PID, tuned + preview", "lqi": "LQI (model-based)",
-               "oracle": "MPC oracle (best achievable)",
-               "rnf": "RNF (PD + NARMA-L2)"}
 STYLE = {"ref": dict(color="black", lw=1.2, ls="--", label="reference"),
          "y": dict(color="tab:blue", lw=1.2, label="response"),
          "fin": dict(color="tab:orange", lw=0.9, label="fin angle"),
@@ -70,7 +67,7 @@ def _panel(axes, run: dict, u_max: float) -> None:
     ref_span = max(float(np.nanmax(np.abs(np.asarray(s["ref"]) * k), initial=0.0)), 1e-6)
     lim = 1.8 * ref_span
     ax.set_ylim(-lim, lim)
-    title = KIND_TITLES.get(run["controller"], run["controller"])
+    title = kinds.title(run["controller"])
     verdict = _verdict(m, k, unit)
     if m.get("record", "complete") == "complete" and (m.get("diverged") or not m.get("stable", True)):
         t_end = float(t[-1]) if t.size else 0.0

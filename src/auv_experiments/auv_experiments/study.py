@@ -15,15 +15,21 @@ from collections import defaultdict
 from auv_experiments.scenario import Scenario
 from auv_experiments.suite import EVAL_SEEDS, REFERENCE_KINDS, scenario_for
 from auv_experiments.tables import table_unit
+from auv_rnf_controller import kinds
 
-STUDY_KINDS = ("pid-table3", "pid-tuned", "pid-tuned-ff", "lqi", "oracle", "rnf")
+SUBJECT = kinds.with_role("subject")
+"""The kind under study: the ratio tables divide its RMSE by every other's."""
+BOUND = kinds.with_role("bound")
+"""The best achievable: the distance table divides every other's RMSE by its."""
+STUDY_KINDS = tuple(k for k in kinds.select(suite=True) if kinds.installed()[k].role != "open-loop")
+"""The adaptivity study's kinds: the default suite's but the open loop."""
 PERTURBATIONS = {
     "yaw": ("N_v", "N_r", "N_delta"),
     "pitch": ("M_q", "M_delta"),
     "depth": ("M_q", "M_delta"),
 }
 FACTORS = (0.7, 1.3)
-RATIO_TO = ("pid-table3", "pid-tuned", "pid-tuned-ff", "lqi", "oracle")
+RATIO_TO = tuple(k for k in STUDY_KINDS if k != SUBJECT)
 
 
 def perturbation_label(perturb: dict | None) -> str:
@@ -62,18 +68,18 @@ def ratio_rows(rows: list[dict]) -> list[dict]:
     cells = _by_cell_and_kind(rows)
     out = []
     for (pert, ch, ref), by_kind in sorted(cells.items()):
-        rnf = by_kind.get("rnf")
+        rnf = by_kind.get(SUBJECT)
         if not rnf:
             continue
         mean = {k: sum(x["rmse"] for x in v) / len(v) for k, v in by_kind.items()}
         row = {"perturbation": pert, "channel": ch, "reference": ref,
-               "rnf_stable": f"{sum(bool(x['stable']) for x in rnf)}/{len(rnf)}",
-               "rnf_fin_rate_deg_s": math.degrees(sum(x["fin_rate_rms"] for x in rnf) / len(rnf)),
-               "rnf_saturation_pct": 100 * sum(x["saturation_fraction"] for x in rnf) / len(rnf),
-               "rnf_fallback_pct": 100 * sum(x.get("fallback_steps", 0) / _steps(x) for x in rnf) / len(rnf)}
+               f"{SUBJECT}_stable": f"{sum(bool(x['stable']) for x in rnf)}/{len(rnf)}",
+               f"{SUBJECT}_fin_rate_deg_s": math.degrees(sum(x["fin_rate_rms"] for x in rnf) / len(rnf)),
+               f"{SUBJECT}_saturation_pct": 100 * sum(x["saturation_fraction"] for x in rnf) / len(rnf),
+               f"{SUBJECT}_fallback_pct": 100 * sum(x.get("fallback_steps", 0) / _steps(x) for x in rnf) / len(rnf)}
         for k in RATIO_TO:
             if k in mean:
-                row[f"rnf/{k}"] = _divide(mean["rnf"], mean[k])
+                row[f"{SUBJECT}/{k}"] = _divide(mean[SUBJECT], mean[k])
         out.append(row)
     return out
 
@@ -86,7 +92,7 @@ def _steps(row: dict) -> int:
 def _divide(rnf: float, base: float) -> float | str:
     """RNF mean RMSE over the baseline's; a word where either diverged on some seed."""
     if math.isinf(rnf):
-        return "both diverged" if math.isinf(base) else "RNF diverged"
+        return "both diverged" if math.isinf(base) else f"{SUBJECT.upper()} diverged"
     if math.isinf(base):
         return "baseline diverged"
     return rnf / base if base > 0 else math.nan
@@ -98,14 +104,16 @@ def _ratio(v: float | str) -> str:
 
 def format_ratios(rows: list[dict]) -> str:
     """A markdown table of :func:`ratio_rows`; "0 (base diverged)" where the baseline diverged on a seed."""
-    cols = [c for c in (f"rnf/{k}" for k in RATIO_TO) if any(c in r for r in rows)]
-    head = "| plant | channel | reference | RNF stable | " + " | ".join(cols) + \
-        " | RNF fin rate °/s | RNF sat % | RNF fallback % |"
+    cols = [c for c in (f"{SUBJECT}/{k}" for k in RATIO_TO) if any(c in r for r in rows)]
+    name = SUBJECT.upper()
+    head = f"| plant | channel | reference | {name} stable | " + " | ".join(cols) + \
+        f" | {name} fin rate °/s | {name} sat % | {name} fallback % |"
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in rows:
         ratios = " | ".join(_ratio(r[c]) if c in r else "–" for c in cols)
-        lines.append(f"| {r['perturbation']} | {r['channel']} | {r['reference']} | {r['rnf_stable']} | {ratios} | "
-                     f"{r['rnf_fin_rate_deg_s']:.1f} | {r['rnf_saturation_pct']:.1f} | {r['rnf_fallback_pct']:.1f} |")
+        s = [r[f"{SUBJECT}_{key}"] for key in ("stable", "fin_rate_deg_s", "saturation_pct", "fallback_pct")]
+        lines.append(f"| {r['perturbation']} | {r['channel']} | {r['reference']} | {s[0]} | {ratios} | "
+                     f"{s[1]:.1f} | {s[2]:.1f} | {s[3]:.1f} |")
     return "\n".join(lines)
 
 
@@ -118,28 +126,27 @@ def oracle_rows(rows: list[dict]) -> list[dict]:
     cells = _by_cell_and_kind(rows)
     out = []
     for (pert, ch, ref), by_kind in sorted(cells.items()):
-        if "oracle" not in by_kind:
+        if BOUND not in by_kind:
             continue
         mean = {k: sum(x["rmse"] for x in v) / len(v) for k, v in by_kind.items()}
-        row: dict = {"perturbation": pert, "channel": ch, "reference": ref, "oracle_rmse": mean["oracle"]}
+        row: dict = {"perturbation": pert, "channel": ch, "reference": ref, f"{BOUND}_rmse": mean[BOUND]}
         for k in mean:
-            if k != "oracle":
-                row[k] = "diverged" if math.isinf(mean[k]) else _divide(mean[k], mean["oracle"])
+            if k != BOUND:
+                row[k] = "diverged" if math.isinf(mean[k]) else _divide(mean[k], mean[BOUND])
         out.append(row)
     return out
 
 
 def format_oracle(rows: list[dict]) -> str:
     """A markdown table of :func:`oracle_rows`: each controller's distance from the oracle."""
-    kinds = [k for k in ("none", "pid-table3", "pid-tuned", "pid-tuned-ff", "lqi", "rnf")
-             if any(k in r for r in rows)]
-    kinds += sorted({k for r in rows for k in r} - set(kinds) - {"perturbation", "channel", "reference",
-                                                                 "oracle_rmse"})
-    head = "| plant | channel | reference | oracle RMSE | " + " | ".join(f"{k} / oracle" for k in kinds) + " |"
+    shown = [k for k in kinds.table_order() if k != BOUND and any(k in r for r in rows)]
+    shown += sorted({k for r in rows for k in r} - set(shown) - {"perturbation", "channel", "reference",
+                                                                 f"{BOUND}_rmse"})
+    head = f"| plant | channel | reference | {BOUND} RMSE | " + " | ".join(f"{k} / {BOUND}" for k in shown) + " |"
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in rows:
         scale, unit = table_unit(r["channel"])
-        ratios = " | ".join(_ratio(r[k]) if k in r else "–" for k in kinds)
+        ratios = " | ".join(_ratio(r[k]) if k in r else "–" for k in shown)
         lines.append(f"| {r['perturbation']} | {r['channel']} | {r['reference']} | "
-                     f"{r['oracle_rmse'] * scale:.3f} {unit} | {ratios} |")
+                     f"{r[f'{BOUND}_rmse'] * scale:.3f} {unit} | {ratios} |")
     return "\n".join(lines)

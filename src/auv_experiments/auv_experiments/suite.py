@@ -30,6 +30,7 @@ from auv_experiments.scenario import Scenario, ScenarioError, scenario_from_dict
 from auv_experiments.summary import summarise
 from auv_experiments.tables import md_table, suite_head, table_cells, text_table
 from auv_graph.metrics import LINEAR_RANGE
+from auv_rnf_controller import kinds
 from auv_rnf_controller.control_loop import make_scenario_controller
 from auv_vehicles.params import VehicleParams, load_params
 
@@ -37,7 +38,10 @@ EVAL_SEEDS = (1, 2, 3, 4, 5)
 TUNING_SEEDS = (101, 102, 103)
 CHANNELS = ("rudder", "yaw", "pitch", "depth")
 REFERENCE_KINDS = ("sine", "random")
-BASELINE_KINDS = ("none", "pid-table3", "pid-tuned", "pid-tuned-ff", "lqi", "oracle")
+SUITE_KINDS = kinds.select(suite=True)
+"""The kinds of the default suite (those that declare ``suite``), in the order they run."""
+BASELINE_KINDS = tuple(k for k in SUITE_KINDS if kinds.installed()[k].role != "subject")
+"""The default suite's kinds but the one under study (which needs its networks trained first)."""
 DURATION = 600.0
 
 DISTURBANCE = {
@@ -168,14 +172,12 @@ def _run_one(scn: Scenario) -> dict:
     return run(scn).metrics | {"vehicle_set": scn.vehicle_params().name}
 
 
-RELATIVE_COST = {"rnf": 3.5, "oracle": 1.5}
-"""CPU per run relative to a baseline run of the same length (600 s on one core here: the
-RNF 2.6–2.8 s with its online training, the MPC oracle about 1.5 s, none/PID/LQI 0.5–0.9 s)."""
-
-
 def run_cost(scn: Scenario) -> float:
-    """Expected CPU of a run, in baseline-run units per simulated second."""
-    return RELATIVE_COST.get(str(scn.controller.get("kind")), 1.0) * scn.duration
+    """Expected CPU of a run, in baseline-run units per simulated second: its kind's declared ``cost``
+    (600 s on one core here: the RNF 2.6–2.8 s with its online training, the MPC oracle about
+    1.5 s, none/PID/LQI 0.5–0.9 s)."""
+    k = kinds.installed().get(str(scn.controller.get("kind")))
+    return (k.cost if k is not None else 1.0) * scn.duration
 
 
 def costliest_first(scenarios: list[Scenario]) -> list[int]:

@@ -12,10 +12,8 @@ import math
 from collections import defaultdict
 from collections.abc import Iterable, Sequence
 
-PANEL_ORDER = ("none", "pid-table3", "pid-tuned", "rnf")
-"""Panels first in this order (the paper's comparison), then any other controller by name."""
-KIND_ORDER = ("none", "pid-table3", "pid-tuned", "pid-tuned-ff", "lqi", "rnf", "oracle")
-"""Rows of the comparison picture and the summary: the paper's, the other designed ones, the oracle."""
+from auv_rnf_controller import kinds
+
 CHANNEL_ORDER = ("rudder", "yaw", "pitch", "depth")
 
 VEHICLE_SEP = " · "
@@ -37,13 +35,20 @@ def source_label(source: str) -> str:
     return f"{label}, {vehicle}" if vehicle else label
 
 
-def panel_key(kind: str, order: Sequence[str] = PANEL_ORDER) -> tuple[int, str]:
-    """Sort key of a controller: ``order``'s kinds first, in its order, then any other by name."""
+def panel_order() -> tuple[str, ...]:
+    """The panels of the paper's comparison picture, in table order (the kinds that declare ``panel``)."""
+    return tuple(k for k in kinds.table_order() if kinds.installed()[k].panel)
+
+
+def panel_key(kind: str, order: Sequence[str] | None = None) -> tuple[int, str]:
+    """Sort key of a controller: ``order``'s kinds (default the panels) first, in its order, then any other by name."""
+    order = panel_order() if order is None else order
     return (order.index(kind), "") if kind in order else (len(order), kind)
 
 
 def kind_key(kind: str) -> tuple[int, str]:
-    return panel_key(kind, KIND_ORDER)
+    """Sort key of a controller in rows of tables and figures: the table's order (kinds.table_order)."""
+    return panel_key(kind, kinds.table_order())
 
 
 def channel_rank(channel: str) -> int:

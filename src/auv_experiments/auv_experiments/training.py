@@ -27,6 +27,7 @@ from auv_experiments.scenario import Scenario
 from auv_experiments.suite import PAPER, TUNING_SEEDS, run_many, scenario_for, source
 from auv_rnf_controller.designs import network_file
 from auv_rnf_controller.rnf import Recorder, pretrain
+from auv_rnf_controller.rnf_factory import NAME as RNF
 from auv_rnf_controller.rnf_factory import inner_channel, make_inner, rnf_cascade
 from auv_vehicles.params import load_params
 
@@ -50,13 +51,13 @@ def excitation_scenario(scn: Scenario, loop: str = "own") -> Scenario:
     """The same scenario with the RNF switched to excitation on the nominal (design) plant."""
     if loop not in TRAIN_LOOPS:
         raise ValueError(f"training loop '{loop}' is not one of {', '.join(TRAIN_LOOPS)}")
-    ctrl = dict(scn.controller) | {"kind": "rnf", "mode": "excite"}
+    ctrl = dict(scn.controller) | {"kind": RNF, "mode": "excite"}
     ctrl.pop("weights", None)
     channel = scn.channel if loop == "cascade" else inner_channel(scn.channel)
     exc = dataclasses.replace(scn, controller=ctrl, channel=channel,
                               vehicle_overrides=scn.design_overrides or {})
     if exc.channel != scn.channel:
-        exc = dataclasses.replace(exc, reference=scenario_for(exc.channel, "random", {"kind": "rnf"},
+        exc = dataclasses.replace(exc, reference=scenario_for(exc.channel, "random", {"kind": RNF},
                                                               scn.seed).reference)
     return exc
 
@@ -159,7 +160,7 @@ def train_defaults(channels=NETWORK_CHANNELS, seed: int = TUNING_SEEDS[0], log=p
         raise ValueError(f"--channels: '{unknown[0]}' has no network of its own; networks are for "
                          f"{', '.join(NETWORK_CHANNELS)} (depth uses pitch's)")
     p = load_params(vehicle)
-    jobs = [TrainJob(scenario_for(ch, "random", {"kind": "rnf"}, seed, duration=TRAIN_DURATION, vehicle=vehicle))
+    jobs = [TrainJob(scenario_for(ch, "random", {"kind": RNF}, seed, duration=TRAIN_DURATION, vehicle=vehicle))
             for ch in channels]
     paths = [network_file(p, ch) for ch in channels]
     out = []

@@ -32,7 +32,8 @@ import yaml
 
 from auv_experiments.suite import CHANNELS, MOMENT_AXES, disturbance_for, fin_authority, missing_designs, moment_capacity
 from auv_graph.metrics import LINEAR_RANGE
-from auv_rnf_controller.designs import GAINS_FILE, has_design, network_file, vehicle_arg
+from auv_rnf_controller import kinds
+from auv_rnf_controller.designs import GAINS_FILE, vehicle_arg
 from auv_vehicles.capacity import capacity
 from auv_vehicles.folder import designs_dir, params_file
 from auv_vehicles.models import channel_sign, dive_model, steering_mass_damping, steering_model
@@ -40,12 +41,8 @@ from auv_vehicles.params import VehicleParams, load_params
 from auv_vehicles.yaml_files import read_yaml
 
 OK, WARN, ERROR = "ok", "warn", "error"
-KINDS = ("pid-tuned", "pid-tuned-ff", "lqi", "oracle", "rnf")
-"""The controller kinds whose designs are checked (``none`` and ``pid-table3`` need none)."""
-PID_VARIANTS = {"pid-tuned": "plain", "pid-tuned-ff": "ff", "lqi": "lqi"}
-"""The ``auv tune --variants`` of each tuned kind."""
-RNF_LOOPS = ("rudder", "yaw", "pitch")
-"""The loops an RNF runs on (depth: pitch, inside its cascade), each with its PD and network."""
+KINDS = kinds.select(per_vehicle=True)
+"""The controller kinds whose designs are checked: those designed for each vehicle."""
 DAMPING = ("Y_v", "N_r", "M_q")
 ADDED_MASS = ("Y_vdot", "N_rdot", "M_qdot")
 LOAD_ERRORS = (ValueError, TypeError, AttributeError, KeyError, OSError, yaml.YAMLError)
@@ -374,24 +371,34 @@ def _kinds(cells: dict) -> list[Finding]:
 
 
 def next_commands(p: VehicleParams, cells: dict) -> list[str]:
-    """The commands that make the missing designs, in the order they depend on each other: the
-    RNF's PD (loop shaping), its networks (trained in the PD's loop), the PIDs and LQI weights,
-    and last the RNF's outer depth loop (tuned around the trained pitch loop)."""
+    """The commands that make the missing designs the kinds declare, in the order they depend on
+    each other (each design's ``step``: the RNF's PD by loop shaping, its networks trained in
+    the PD's loop, the PIDs and LQI weights in one ``auv tune``, last the RNF's outer depth loop
+    tuned around the trained pitch loop). A design that says how to tell it is there (``present``)
+    is missing where the vehicle lacks it, any other on the channels its kind does not build on
+    (``cells``)."""
     v = vehicle_arg(p)
+    steps: dict[int, list[str]] = {}
+    joined: dict[int, dict[tuple[str, ...], list[str]]] = {}
+    seen = set()
+    for name in KINDS:
+        for d in kinds.installed()[name].designs:
+            if d.name in seen:
+                continue
+            seen.add(d.name)
+            lacking = tuple(loop for loop in d.loops
+                            if (not d.present(p, loop) if d.present is not None else cells.get((name, loop))))
+            if not lacking:
+                continue
+            if d.joins:
+                joined.setdefault(d.step, {}).setdefault(lacking, []).append(d.name)
+                steps.setdefault(d.step, [])
+            else:
+                steps[d.step] = steps.get(d.step, []) + [d.command.format(vehicle=v, channels=",".join(lacking))]
+    templates = {d.step: d.command for name in KINDS for d in kinds.installed()[name].designs if d.joins}
     out = []
-    pd = [ch for ch in RNF_LOOPS if not has_design(p, "rnf", ch)]
-    if pd:
-        out.append(f"auv tune --vehicle {v} --variants rnf-pd --channels {','.join(pd)}")
-    nets = [ch for ch in RNF_LOOPS if not network_file(p, ch).is_file()]
-    if nets:
-        out.append(f"auv train --vehicle {v} --channels {','.join(nets)}")
-    by_channels: dict[tuple[str, ...], list[str]] = {}
-    for kind, variant in PID_VARIANTS.items():
-        lacking = tuple(ch for ch in CHANNELS if cells.get((kind, ch)))
-        if lacking:
-            by_channels.setdefault(lacking, []).append(variant)
-    out += [f"auv tune --vehicle {v} --variants {','.join(variants)} --channels {','.join(chs)}"
-            for chs, variants in by_channels.items()]
-    if not has_design(p, "rnf", "depth_outer"):
-        out.append(f"auv tune --vehicle {v} --variants rnf --channels depth")
+    for step in sorted(steps):
+        out += steps[step]
+        out += [templates[step].format(vehicle=v, variants=",".join(names), channels=",".join(chs))
+                for chs, names in joined.get(step, {}).items()]
     return out

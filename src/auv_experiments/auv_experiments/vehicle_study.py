@@ -22,8 +22,10 @@ from auv_experiments.executor import Executor
 from auv_experiments.scenario import Scenario, scenario_from_dict
 from auv_experiments.suite import DISTURBANCE, REFERENCE_KINDS, run_many, scenario_for
 from auv_graph.metrics import step_response
+from auv_rnf_controller import kinds
 
-KINDS = ("pid-tuned", "pid-tuned-ff", "lqi", "oracle", "rnf")
+KINDS = kinds.select(per_vehicle=True)
+"""The kinds designed for each vehicle."""
 SEEDS = (1, 2, 3, 4, 5)
 STEPS = (("yaw", math.radians(30.0)), ("yaw", math.radians(90.0)), ("yaw", math.pi), ("depth", 10.0))
 STEP_AT, STEP_DURATION, DEPTH_START = 5.0, 120.0, 5.0

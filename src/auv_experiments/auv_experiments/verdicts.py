@@ -13,12 +13,14 @@ from collections.abc import Callable, Iterable, Sequence
 
 from auv_experiments.summary import channel_rank, kind_key, row_source
 from auv_experiments.tables import table_unit
+from auv_rnf_controller import kinds as kind_table
 
-CLAIMS = (("none", "uncontrolled: the vehicle is unstable"),
-          ("pid-table3", "the Ziegler–Nichols PID (Table 3) is stable but \"does not follow\" the references"),
-          ("rnf", "the RNF follows the references \"exactly\" and beats the PID on every channel"),
-          ("robust", "\"superior performance in adapting to large random disturbances such as underwater flow\""))
-"""The paper's claims the summary judges: a key (a controller, or ``robust``) and the claim's text."""
+OPEN_LOOP, PAPER, SUBJECT = (kind_table.with_role(r) for r in ("open-loop", "paper", "subject"))
+"""The kinds the paper's claims are about: the fins held still, the paper's PID, the controller under study."""
+CLAIMS = tuple((name, kind_table.installed()[name].claim) for name in (OPEN_LOOP, PAPER, SUBJECT)) + (
+    ("robust", "\"superior performance in adapting to large random disturbances such as underwater flow\""),)
+"""The paper's claims the summary judges: a key (a controller, or ``robust``) and the claim's text (a
+controller's is the one its kind declares)."""
 
 
 def by_source(cells: Iterable[dict]) -> dict[str, dict[tuple[str, str], dict[str, dict]]]:
@@ -116,12 +118,12 @@ def _claim_kind(groups: dict, kind: str, holds: Callable[[int, int, int], bool])
 
 def rnf_ratio(rnf: dict, base: dict) -> float | str:
     """The RNF's mean RMSE over a baseline's in one cell; a word where either has no finite result."""
-    for c, who in ((rnf, "RNF "), (base, "")):
+    for c, who in ((rnf, f"{SUBJECT.upper()} "), (base, "")):
         if c["record"] != "complete":
             return f"{who}{c['record']}"
     a, b = rnf["rmse_mean"], base["rmse_mean"]
     if math.isinf(a):
-        return "both diverged" if math.isinf(b) else "RNF diverged"
+        return "both diverged" if math.isinf(b) else f"{SUBJECT.upper()} diverged"
     if math.isinf(b):
         return "baseline diverged"
     return a / b if b > 0 else "n/a"
@@ -129,10 +131,10 @@ def rnf_ratio(rnf: dict, base: dict) -> float | str:
 
 def _rnf_against(groups: dict, channel: str, base: str) -> tuple[str, str] | None:
     """(details, state) of the RNF against one baseline on a channel over its references."""
-    pairs = [kinds for (ch, _), kinds in groups.items() if ch == channel and "rnf" in kinds and base in kinds]
+    pairs = [kinds for (ch, _), kinds in groups.items() if ch == channel and SUBJECT in kinds and base in kinds]
     if not pairs:
         return None
-    ratios = [rnf_ratio(k["rnf"], k[base]) for k in pairs]
+    ratios = [rnf_ratio(k[SUBJECT], k[base]) for k in pairs]
     numbers = [r for r in ratios if isinstance(r, float)]
     words = sorted({r for r in ratios if isinstance(r, str)})
     text = ", ".join(([_span(numbers)] if numbers else []) + words)
@@ -140,15 +142,15 @@ def _rnf_against(groups: dict, channel: str, base: str) -> tuple[str, str] | Non
         state = "incomplete"
     else:
         state = "holds" if all(isinstance(r, float) and r < 1 or r == "baseline diverged" for r in ratios) else "not"
-    return f"rnf/{base} {text}", state
+    return f"{SUBJECT}/{base} {text}", state
 
 
 def _claim_rnf(groups: dict) -> tuple[str, str]:
     """The RNF against the paper's PID and every other controller, per channel."""
-    kinds = sorted({k for g in groups.values() for k in g} - {"rnf", "none"}, key=kind_key)
+    kinds = sorted({k for g in groups.values() for k in g} - {SUBJECT, OPEN_LOOP}, key=kind_key)
     paper_pid, every, details = {}, {}, []
     for ch in _channels(groups):
-        cs = _kind_cells(groups, ch, "rnf")
+        cs = _kind_cells(groups, ch, SUBJECT)
         if not cs:
             continue
         n = sum(c["runs"] for c in cs)
@@ -159,13 +161,13 @@ def _claim_rnf(groups: dict) -> tuple[str, str]:
             if got:
                 parts.append(got[0])
                 states.append(got[1])
-                if base == "pid-table3":
+                if base == PAPER:
                     paper_pid[ch] = got[1]
         if states:
             every[ch] = "incomplete" if "incomplete" in states else ("holds" if set(states) == {"holds"} else "not")
-        details.append(f"{ch}: RNF " + ", ".join(parts))
+        details.append(f"{ch}: {SUBJECT.upper()} " + ", ".join(parts))
     if not details:
-        return "not run (no rnf runs)", ""
+        return f"not run (no {SUBJECT} runs)", ""
     verdict = [v for v in (_verdict(paper_pid, "beats the Table 3 PID"),
                            _verdict(every, "beats every other controller of this run")) if v]
     return "; ".join(verdict) or "no baseline to compare with", "; ".join(details)
@@ -186,13 +188,14 @@ def _claim_robust(groups: dict, rows: Sequence[dict], source: str) -> tuple[str,
     details = f"stable runs: {details}; plants: {', '.join(plants)}"
     if plants == ["nominal"]:
         details += " (plant error is the adaptivity study's: auv simulate --suite adaptivity)"
-    if "rnf" not in counts:
-        return "not run (no rnf runs)", details
-    s, n, incomplete = counts["rnf"]
+    if SUBJECT not in counts:
+        return f"not run (no {SUBJECT} runs)", details
+    s, n, incomplete = counts[SUBJECT]
+    name = SUBJECT.upper()
     if incomplete:
-        return "incomplete record on some RNF cells", details
-    better = [k for k in order if k != "rnf" and counts[k][1] and counts[k][0] / counts[k][1] > s / max(n, 1)]
-    head = "the RNF is stable on every run" if s == n else f"the RNF is not stable on {n - s} of {n} runs"
+        return f"incomplete record on some {name} cells", details
+    better = [k for k in order if k != SUBJECT and counts[k][1] and counts[k][0] / counts[k][1] > s / max(n, 1)]
+    head = f"the {name} is stable on every run" if s == n else f"the {name} is not stable on {n - s} of {n} runs"
     return head + (f"; more often stable: {', '.join(better)}" if better else "; no controller is stable more often"), \
         details
 
@@ -212,11 +215,11 @@ def claims(cells: Sequence[dict], rows: Sequence[dict]) -> list[dict]:
     for key, text in CLAIMS:
         found = {}
         for src, groups in sources.items():
-            if key == "rnf":
+            if key == SUBJECT:
                 found[src] = _claim_rnf(groups)
             elif key == "robust":
                 found[src] = _claim_robust(groups, rows, src)
             else:
-                found[src] = _claim_kind(groups, key, _never_stable if key == "none" else _stable_not_tracking)
+                found[src] = _claim_kind(groups, key, _never_stable if key == OPEN_LOOP else _stable_not_tracking)
         out.append({"claim": text, "found": found})
     return out

@@ -39,8 +39,8 @@ class Design:
     ``command`` is a template with ``{vehicle}`` and ``{channels}`` (``{variants}`` for a design
     that ``joins`` others of the same ``step`` in one ``auv tune --variants a,b`` command);
     ``step`` orders the commands (a design tuned inside another's loop comes after it).
-    ``present(params, loop)`` says whether the vehicle has it for a loop; a joining design is
-    missing where its kind does not build.
+    ``present(params, loop)`` says whether the vehicle has it for a loop; without it, the design
+    is missing on the channels where its kind does not build.
     """
 
     name: str
