@@ -1,0 +1,138 @@
+"""A controller kind from outside the stack (tests/plugins/auv_example_kind, docs/controllers.md),
+pip-installed into a folder of its own and put on PYTHONPATH: with no edit to the stack it is in
+the kinds table, flown by ``auv simulate`` (a scenario and a suite), drawn and tabled by the
+report, and flown through the lockstep node graph (plant, reference and controller nodes),
+there recorded and reported from the bag.
+
+Everything that sees the plugin runs in a subprocess, so no other test's table of kinds has it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+import yaml
+from graph_util import VENV, params_file, ros_env
+
+PLUGIN = Path(__file__).resolve().parent / "plugins" / "auv_example_kind"
+KIND, TITLE = "example-pd", "PD (example plugin)"
+DOMAIN = 113
+"""This file's ROS_DOMAIN_ID (110-119 are the plugin tests')."""
+SCENARIO = {"name": "plugin-yaw", "channel": "yaw", "reference": {"kind": "sine", "amplitude": 0.2, "period": 60.0},
+            "controller": {"kind": KIND, "kp": 3.0, "kd": 3.0}, "duration": 40.0, "seed": 3,
+            "metrics": {"settle_time": 5.0}}
+
+
+@pytest.fixture(scope="module")
+def plugin_path(tmp_path_factory) -> Path:
+    """The plugin installed with pip into a folder of its own (a copy is built: the source stays clean)."""
+    tmp = tmp_path_factory.mktemp("plugin")
+    src, target = tmp / "src", tmp / "site"
+    shutil.copytree(PLUGIN, src)
+    proc = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--disable-pip-version-check",
+                           "--target", str(target), str(src)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert (target / "auv_example_kind.py").is_file()
+    return target
+
+
+def with_plugin(env: dict[str, str], plugin: Path) -> dict[str, str]:
+    return env | {"PYTHONPATH": os.pathsep.join(p for p in (str(plugin), env.get("PYTHONPATH", "")) if p)}
+
+
+def run(args: list[str], plugin: Path, env: dict[str, str] | None = None, timeout: float = 300) -> str:
+    proc = subprocess.run(args, env=with_plugin(env or dict(os.environ), plugin), capture_output=True, text=True,
+                          timeout=timeout)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return proc.stdout
+
+
+def python(code: str, plugin: Path) -> str:
+    return run([sys.executable, "-c", textwrap.dedent(code)], plugin)
+
+
+def scenario_file(tmp: Path, **doc) -> Path:
+    path = tmp / f"{SCENARIO['name']}.yaml"
+    path.write_text(yaml.safe_dump(SCENARIO | doc, sort_keys=False))
+    return path
+
+
+def test_the_plugin_kind_is_in_the_table_and_its_section_checked(plugin_path):
+    out = python(f"""
+        from auv_experiments.scenario import scenario_from_dict
+        from auv_graph.schema import ConfigError
+        from auv_rnf_controller import kinds
+        from auv_experiments.summary import kind_key
+        print(kinds.names()[-1], kinds.title("{KIND}"), sorted(kinds.names(), key=kind_key)[-2])
+        doc = {SCENARIO!r}
+        scn = scenario_from_dict(doc)
+        print(scn.measurement_parts(), scn.preview_steps)
+        try:
+            scenario_from_dict(doc | {{"controller": {{"kind": "{KIND}", "kp": -1.0}}}})
+        except ConfigError as exc:
+            print(exc)
+    """, plugin_path).splitlines()
+    assert out[0] == f"{KIND} {TITLE} {KIND}"  # in the table, last but the bound (the oracle closes a row)
+    assert out[1] == "('attitude',) 10"  # it declares no parts beyond the channel's, and no preview
+    assert out[2].startswith("controller.kp:")
+
+
+def test_auv_simulate_flies_a_scenario_of_the_plugin_kind(plugin_path, tmp_path):
+    run([str(VENV / "bin" / "auv"), "simulate", str(scenario_file(tmp_path)), "--out", str(tmp_path / "out")],
+        plugin_path)
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert metrics["controller"] == KIND and metrics["stable"] and metrics["rmse"] < 0.05
+
+
+def test_a_suite_with_the_plugin_kind_and_the_report_with_its_figures(plugin_path, tmp_path):
+    out = tmp_path / "suite"
+    run([str(VENV / "bin" / "auv"), "simulate", "--suite", "paper", "--controllers", f"{KIND},pid-table3",
+         "--channels", "yaw", "--seeds", "1", "--duration", "60", "--jobs", "1", "--quiet", "--out", str(out)],
+        plugin_path)
+    rows = json.loads((out / "suite.json").read_text())
+    assert sorted({r["controller"] for r in rows}) == [KIND, "pid-table3"]
+    assert KIND in (out / "suite_table.txt").read_text()
+    report = tmp_path / "report"
+    python(f"""
+        from pathlib import Path
+        from auv_experiments import report
+        from auv_experiments.closed_loop import run
+        from auv_experiments.recorded_runs import fin_limit, identity
+        from auv_experiments.suite import scenario_for
+        runs = []
+        for kind in ("{KIND}", "pid-table3"):
+            scn = scenario_for("yaw", "sine", {{"kind": kind}}, 1, duration=30.0)
+            res = run(scn)
+            runs.append({{**identity(scn, "offline"), "metrics": res.metrics, "series": res.series,
+                          "u_max": fin_limit(scn), "path": ""}})
+        report.write_report(Path("{report}"), runs)
+    """, plugin_path)
+    assert [r["controller"] for r in json.loads((report / "metrics.json").read_text())] == [KIND, "pid-table3"]
+    md = (report / "report.md").read_text()
+    assert f"| {KIND} |" in md.replace("`", "")
+    assert (report / "figures" / "yaw-sine.png").stat().st_size > 10_000
+
+
+@pytest.mark.ros
+@pytest.mark.lockstep
+def test_the_lockstep_graph_flies_the_plugin_kind_and_the_report_reads_its_bag(plugin_path, tmp_path):
+    out = tmp_path / "run"
+    log = run([str(VENV / "bin" / "auv"), "launch", str(scenario_file(tmp_path)), "--mode", "lockstep",
+               "--out", str(out), "--record", str(out / "bag"), "--domain-id", str(DOMAIN),
+               "--params-file", str(params_file(tmp_path))], plugin_path, env=ros_env(DOMAIN), timeout=180)
+    assert "plant_sim finished the scenario" in log
+    offline = tmp_path / "offline"
+    run([str(VENV / "bin" / "auv"), "simulate", str(scenario_file(tmp_path)), "--out", str(offline)], plugin_path)
+    graph, want = (json.loads((d / "metrics.json").read_text()) for d in (out, offline))
+    assert graph["rmse"] == want["rmse"] and graph["stable"]  # the same cores, bit for bit
+    report = tmp_path / "report"
+    run([str(VENV / "bin" / "auv"), "report", str(out), "--out", str(report)], plugin_path)
+    assert [r["controller"] for r in json.loads((report / "metrics.json").read_text())] == [KIND]
+    assert (report / "figures" / "yaw-sine.png").is_file()
