@@ -105,7 +105,7 @@ class Page:
         self.claims = claims_table(claims(self.cells, self.rows), self.sources)
         self.run = what_was_run(self.rows)
         self.tables = full_tables(self.rows, self.cells)
-        rudder_oracle = any((c["channel"], c["controller"]) == ("rudder", "oracle") for c in self.cells)
+        rudder_oracle = any((c["channel"], c["controller"]) == ("rudder", study.BOUND) for c in self.cells)
         self.legend = COMPARISON_LEGEND + (RUDDER_NOTE if rudder_oracle else "")
 
 
