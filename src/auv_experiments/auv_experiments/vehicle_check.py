@@ -394,7 +394,8 @@ def next_commands(p: VehicleParams, cells: dict) -> list[str]:
                 joined.setdefault(d.step, {}).setdefault(lacking, []).append(d.name)
                 steps.setdefault(d.step, [])
             else:
-                steps[d.step] = steps.get(d.step, []) + [d.command.format(vehicle=v, channels=",".join(lacking))]
+                steps[d.step] = steps.get(d.step, []) + [d.command.format(vehicle=v, variants=d.name,
+                                                                           channels=",".join(lacking))]
     templates = {d.step: d.command for name in KINDS for d in kinds.installed()[name].designs if d.joins}
     out = []
     for step in sorted(steps):

@@ -19,6 +19,7 @@ import math
 from pathlib import Path
 
 from auv_graph.schema import Section, number
+from auv_rnf_controller import kinds
 from auv_rnf_controller.pid import PidGains
 from auv_vehicles.folder import VEHICLES_DIR, designs_dir, is_path
 from auv_vehicles.params import VehicleParams
@@ -53,17 +54,14 @@ def load_tuned_gains(p: VehicleParams) -> dict:
     return read_yaml(path)
 
 
-def tune_variant(variant: str, key: str) -> str:
-    """The ``auv tune --variants`` that makes ``gains.<variant>.<key>``: the RNF's PD per channel
-    comes from ``rnf-pd`` (loop shaping), only its outer depth loop from ``rnf``."""
-    return "rnf-pd" if variant == "rnf" and key != "depth_outer" else variant
-
-
 def _missing(p: VehicleParams, what: str, variant: str, key: str) -> ValueError:
-    channel = "depth" if key == "depth_outer" else key
-    return ValueError(f"vehicle '{vehicle_arg(p)}' has no {what} (designs/{GAINS_FILE}: {variant}.{key}); "
-                      f"make it with `auv tune --vehicle {vehicle_arg(p)} --variants {tune_variant(variant, key)} "
-                      f"--channels {channel}`")
+    """The error of a missing ``gains.<variant>.<key>``, with the command of the design that makes it
+    (the kinds table's: the RNF's PD per channel comes from ``auv tune`` by loop shaping, only its
+    outer depth loop from the search)."""
+    found = kinds.maker(variant, key)
+    make = "" if found is None else "; make it with `" + found[0].command.format(
+        vehicle=vehicle_arg(p), variants=found[0].name, channels=found[1]) + "`"
+    return ValueError(f"vehicle '{vehicle_arg(p)}' has no {what} (designs/{GAINS_FILE}: {variant}.{key}){make}")
 
 
 def design(p: VehicleParams, variant: str, key: str, what: str) -> dict:

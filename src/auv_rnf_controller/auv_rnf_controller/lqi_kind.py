@@ -12,18 +12,27 @@ from dataclasses import fields, replace
 from auv_graph.contract import CHANNELS
 from auv_graph.schema import Section, nested, number
 from auv_rnf_controller.designs import cascade_ff_rate, design, has_design
-from auv_rnf_controller.kinds import Design, Kind
+from auv_rnf_controller.kinds import TUNE, Design, Kind, Tuning, per_channel
 from auv_rnf_controller.lqi import DEFAULT_WEIGHTS, Lqi, LqiWeights
-from auv_rnf_controller.pid_kinds import TUNE
+from auv_rnf_controller.pid_kinds import CASCADE_FF
 from auv_vehicles.params import VehicleParams
 
+NAME = "lqi"
+"""The kind's name, and where its designs are kept (``gains.lqi.<channel>``)."""
 LQI_WEIGHTS = Section({f.name: number(f.default, "cost weight", lo=0.0) for f in fields(LqiWeights)},
                       "LQI cost weights")
 
 
+TUNING_START = {"rudder": {"q_output": 1000.0, "q_integral": 100.0},
+                "yaw": {"q_output": 100.0, "q_rate": 1.0, "q_integral": 10.0},
+                "pitch": {"q_output": 1000.0, "q_rate": 1.0, "q_integral": 100.0},
+                "depth": {"q_output": 10.0, "q_rate": 1.0, "q_integral": 1.0}}
+"""The hand start ``auv tune`` searches the weights from, per channel (the weights it tunes)."""
+
+
 def lqi_weights(channel: str, p: VehicleParams) -> LqiWeights:
     """The LQI weights ``auv tune --vehicle V --variants lqi`` made for the vehicle's channel."""
-    tuned_doc = design(p, "lqi", channel, f"LQI weights for {channel}")
+    tuned_doc = design(p, NAME, channel, f"LQI weights for {channel}")
     return replace(DEFAULT_WEIGHTS[channel], **LQI_WEIGHTS.check(tuned_doc, f"tuned_gains.lqi.{channel}"))
 
 
@@ -33,13 +42,21 @@ def _build(spec: dict, channel: str, params: VehicleParams, model: VehicleParams
     given = LQI_WEIGHTS.check(spec.get("weights"), "controller.weights")
     # Weights given in the scenario stand on the hand-set defaults where the vehicle has no
     # tuned ones (how `auv tune --variants lqi` scores its candidates); none at all is an error.
-    base = lqi_weights(channel, model) if given == {} or has_design(model, "lqi", channel) \
+    base = lqi_weights(channel, model) if given == {} or has_design(model, NAME, channel) \
         else DEFAULT_WEIGHTS[channel]
     w = replace(base, **given)
-    ff_rate = cascade_ff_rate(model, "lqi") if channel == "depth" else math.inf
+    ff_rate = cascade_ff_rate(model, NAME) if channel == "depth" else math.inf
     return Lqi(channel, params, dt, params.fins.max_angle, w, ff_rate)
 
 
-KIND = Kind("lqi", "LQI (model-based)", _build, Section({"weights": nested(LQI_WEIGHTS)}), parts=("true_state",),
-            designs=(Design("lqi", CHANNELS, TUNE, step=3, joins=True),), order=4, suite=True, per_vehicle=True,
+def _candidate(gains: dict, channel: str) -> dict:
+    """The kind's candidate in ``auv tune``: the channel's weights."""
+    return {"kind": NAME, "weights": gains[channel]}
+
+
+KIND = Kind(NAME, "LQI (model-based)", _build, Section({"weights": nested(LQI_WEIGHTS)}), parts=("true_state",),
+            designs=(Design(NAME, CHANNELS, TUNE, step=3, joins=True,
+                            tune=Tuning("search", per_channel(CHANNELS), _candidate, start=TUNING_START,
+                                        soften=("q_output", "q_integral"), doc="the LQI's cost weights")), CASCADE_FF),
+            order=4, suite=True, per_vehicle=True, store=NAME,
             live_note="the LQI gain is solved at start from the scenario's weights")

@@ -24,8 +24,9 @@ from auv_graph.schema import Field, Section, nested
 from auv_rnf_controller.base import Controller
 from auv_rnf_controller.cascade import depth_cascade
 from auv_rnf_controller.designs import cascade_ff_rate, design, has_design, missing_network, network_file, tuned
-from auv_rnf_controller.kinds import Design, Kind
+from auv_rnf_controller.kinds import TUNE, Design, Kind, Tuning, per_channel
 from auv_rnf_controller.pid import PID_GAINS
+from auv_rnf_controller.pid_kinds import CASCADE_FF, FF_PARAMS, PREVIEW_STEPS
 from auv_rnf_controller.rnf import RNF_SETTINGS, RnfConfig, RnfController
 from auv_vehicles.models import channel_sign
 from auv_vehicles.params import VehicleParams
@@ -89,18 +90,27 @@ def _build(spec: dict, channel: str, params: VehicleParams, model: VehicleParams
     return make_rnf(spec, channel, model, dt)
 
 
+def _candidate(gains: dict, channel: str) -> dict:
+    """The kind's candidate in ``auv tune``: its cascade's outer PID (around the vehicle's pitch RNF)."""
+    return {"kind": NAME, "outer": gains["depth_outer"]}
+
+
 KIND = Kind(
     NAME, "RNF (PD + NARMA-L2)", _build,
     Section({"weights": Field("path", None, "pre-trained network (.npz)"),
              "outer": nested(PID_GAINS, "the depth cascade's outer PID"), **RNF_SETTINGS.fields}),
     parts=("fins",),  # the fin-rate guard reads the measured fin angle
     designs=(
-        Design("rnf-pd", LOOPS, "auv tune --vehicle {vehicle} --variants rnf-pd --channels {channels}", step=1,
-               present=lambda p, loop: has_design(p, NAME, loop)),
+        Design("rnf-pd", LOOPS, TUNE, step=1, present=lambda p, loop: has_design(p, NAME, loop),
+               tune=Tuning("loop-shaped-pd", per_channel(LOOPS, depth=("pitch",)), doc="the RNF's PD, by loop shaping")),
         Design("rnf-network", LOOPS, "auv train --vehicle {vehicle} --channels {channels}", step=2,
                present=lambda p, loop: network_file(p, loop).is_file()),
-        Design("rnf-outer", ("depth",), "auv tune --vehicle {vehicle} --variants rnf --channels {channels}", step=4,
-               present=lambda p, loop: has_design(p, NAME, "depth_outer")),
+        # The outer depth loop is tuned around the trained pitch loop, so after the networks.
+        Design(NAME, ("depth",), TUNE, step=4, present=lambda p, loop: has_design(p, NAME, "depth_outer"),
+               tune=Tuning("pid-search", {"depth": ("depth_outer",)}, _candidate, FF_PARAMS,
+                           fixed={"preview_steps": PREVIEW_STEPS},
+                           doc="the RNF's outer depth loop: after `auv train`")),
+        CASCADE_FF,
     ),
-    order=6, role="subject", suite=True, per_vehicle=True, cost=3.5, panel=True, status_log=True,
+    order=6, role="subject", suite=True, per_vehicle=True, cost=3.5, panel=True, status_log=True, store=NAME,
     claim="the RNF follows the references \"exactly\" and beats the PID on every channel")
