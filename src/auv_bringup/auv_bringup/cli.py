@@ -15,6 +15,7 @@ import yaml
 
 from auv_experiments.scenario import ScenarioError
 from auv_graph.schema import ConfigError
+from auv_rnf_controller import kinds as kind_table
 
 if TYPE_CHECKING:
     from auv_experiments.vehicle_check import VehicleCheck
@@ -127,6 +128,14 @@ def _designed_kinds(kinds: list[str], vehicle: str, channels: list[str], explici
     if explicit and lacking:
         return None
     return [k for k in kinds if k not in lacking]
+
+
+def _tune_docs() -> dict[str, str]:
+    """Each ``auv tune --variants`` name with what it makes (the kinds table's designs)."""
+    docs: dict[str, str] = {}
+    for _, d in kind_table.tuned_designs():
+        docs.setdefault(d.name, d.tune.doc)
+    return {name: docs[name] for name in kind_table.tune_variants()}
 
 
 def _tune(args: argparse.Namespace) -> int:
@@ -480,9 +489,10 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--max-evals", type=int, default=60)
     t.add_argument("--jobs", type=int)
     t.add_argument("--channels", default="rudder,yaw,pitch,depth")
-    t.add_argument("--variants", default="plain,ff,lqi", help="of plain, ff, lqi, rnf-pd (the RNF's PD, by "
-                   "loop shaping), cascade-ff (the depth feedforward's rate limit for the cascades and the LQI, from the "
-                   "vehicle's capacity), rnf (the RNF's outer depth loop: after `auv train`)")
+    t.add_argument("--variants", default=",".join(kind_table.tune_variants(joined=True)),
+                   help="comma list of the designs the installed kinds declare, in the order to make them: "
+                   + ", ".join(f"{name} ({doc})" if doc else name for name, doc in _tune_docs().items())
+                   + " (default: %(default)s)")
     t.add_argument("--vehicle", default="paper", help="a shipped vehicle or a vehicle folder (default paper)")
     t.add_argument("--out", help="gains file (default: the vehicle's designs/tuned_gains.yaml)")
     t.add_argument("--batch", action="store_true", help="evaluate each Nelder-Mead step's candidates "

@@ -32,6 +32,7 @@ from auv_experiments.suite import EVAL_SEEDS, run_many, scenario_for
 from auv_graph.metrics import tracking_error
 from auv_rnf_controller.control_loop import make_scenario_controller
 from auv_rnf_controller.designs import design, network_file
+from auv_rnf_controller.kinds import Kind
 from auv_rnf_controller.narma_l2 import NarmaL2
 from auv_rnf_controller.pid_kinds import TUNED_FF_KIND, TUNED_KIND
 from auv_rnf_controller.rnf_factory import NAME as RNF
@@ -68,15 +69,15 @@ def _rnf_ported(channel: str) -> dict:
     return spec
 
 
-def _pid_ported(channel: str, variant: str) -> dict:
+def _pid_ported(channel: str, kind: Kind) -> dict:
     origin = load_params(ORIGIN)
-    kind = TUNED_FF_KIND.name if variant == "ff" else TUNED_KIND.name
+    variant = kind.store
     if channel == "depth":
         gains = {"pitch": ported_gains(design(origin, variant, "pitch", "PID")),
                  "depth_outer": design(origin, variant, "depth_outer", "PID")}
     else:
         gains = {channel: ported_gains(design(origin, variant, channel, "PID"))}
-    return {"kind": kind, "gains": gains}
+    return {"kind": kind.name, "gains": gains}
 
 
 def controller_spec(start: str, channel: str) -> dict:
@@ -84,9 +85,9 @@ def controller_spec(start: str, channel: str) -> dict:
     if start == "ported":
         return _rnf_ported(channel)
     if start == "pid-ported":
-        return _pid_ported(channel, "plain")
+        return _pid_ported(channel, TUNED_KIND)
     if start == "pid-ff-ported":
-        return _pid_ported(channel, "ff")
+        return _pid_ported(channel, TUNED_FF_KIND)
     if start == "pid-designed":
         return {"kind": TUNED_KIND.name}
     if start == "frozen":

@@ -1,9 +1,13 @@
 """Tune every baseline on the tuning seeds and tuning plants, never on the evaluation ones.
 
-Procedure (``auv tune --vehicle V``), per channel and variant (``plain`` PID; ``ff`` PID
-with the same 0.3 s reference preview the RNF has, plus a tuned reference-rate feedforward;
-``rnf``, the RNF's own outer depth loop; ``lqi``, the LQI's cost weights; ``rnf-pd``, the
-RNF's PD part, designed from the model by loop shaping alone, :mod:`loop_shaping`):
+What ``auv tune --vehicle V --variants a,b`` makes is read from the kinds table: each variant is
+a design an installed kind declares (:class:`auv_rnf_controller.kinds.Design` with a
+:class:`~auv_rnf_controller.kinds.Tuning`: the keys it makes per channel, the controller section
+that flies a candidate, the parameters, the start), made by one of :data:`METHODS`. The shipped
+ones (:func:`auv_rnf_controller.kinds.tune_variants`) are the PIDs (with and without the 0.3 s
+reference preview the RNF has and a tuned reference-rate feedforward), the LQI's cost weights,
+the RNF's outer depth loop, and, from the model alone, the RNF's PD (loop shaping,
+:mod:`loop_shaping`) and the depth cascades' feedforward rate limit. Per channel and variant:
 
 1. one objective for all of them (:func:`objective`): the mean over
    :data:`~auv_experiments.suite.TUNING_SEEDS` × {sine, random} × :data:`TUNING_PLANTS`
@@ -19,21 +23,24 @@ RNF's PD part, designed from the model by loop shaping alone, :mod:`loop_shaping
    vehicle's gains file has one, else from the model's loop-shaping design
    (:func:`auv_experiments.loop_shaping.design_loop`; the LQI from a hand start), at most
    ``max_evals`` evaluations;
-3. depth: the inner pitch PID is tuned first, then the outer depth PID around it;
-   variant ``rnf`` tunes only the outer depth PID of the RNF's cascade, around the RNF's
-   own pitch loop (an outer loop tuned for one inner loop is not tuned for another).
+3. depth: the inner pitch PID is tuned first, then the outer depth PID around it; the
+   RNF's design tunes only the outer depth PID of its cascade, around the RNF's own pitch
+   loop (an outer loop tuned for one inner loop is not tuned for another).
 
 The tuning plants are the vehicle's own set scaled, and the disturbance is the suite's
 scaled to what the vehicle carries (:func:`auv_experiments.suite.disturbance_for`), its
 moments × :data:`MOMENT_MARGIN`. The result,
 with its provenance (vehicle, command, commit, seeds, plants, duration, objective values),
-goes to the vehicle's ``designs/tuned_gains.yaml`` (:mod:`auv_rnf_controller.designs`).
+goes to the vehicle's ``designs/tuned_gains.yaml`` (:mod:`auv_rnf_controller.designs`), each
+design under its kind's ``store``.
 """
 
 from __future__ import annotations
 
 import datetime as dt
 import math
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 import yaml
@@ -43,6 +50,7 @@ from auv_experiments import loop_shaping
 from auv_experiments.closed_loop import run
 from auv_experiments.executor import Executor
 from auv_experiments.suite import (
+    CHANNELS,
     DISTURBANCE,
     MOMENT_AXES,
     PAPER,
@@ -54,7 +62,9 @@ from auv_experiments.suite import (
     scenario_for,
     source,
 )
+from auv_rnf_controller import kinds
 from auv_rnf_controller.designs import design, gains_file, load_tuned_gains
+from auv_rnf_controller.kinds import Design, Kind, Tuning
 from auv_vehicles.params import VehicleParams, load_params
 
 TUNING_DURATION = 300.0
@@ -73,7 +83,6 @@ seeds survive, and the yaw LQI lost evaluation seed 1 (its sea starts with a 2.2
 step, the tuning seeds' at most 1.0σ); the depth LQI tuned so lost 2 of 5 sine seeds.
 Tuned at 1.15 × the moments, both held every evaluation seed (docs/tuning.md). The
 ``paper`` set's shipped designs were tuned before the margin (factor 1)."""
-PREVIEW_STEPS = 6  # 0.3 s at 0.05 s: the RNF's y_r(k+d) horizon (d = 3 at 0.1 s)
 TUNING_PLANTS = {
     "rudder": ({},),
     "yaw": ({}, {"N_r": 0.8, "N_v": 1.15}, {"Y_delta": 1.2}),
@@ -84,29 +93,51 @@ TUNING_PLANTS = {
 factors of the true plant; designs see the nominal model, the LQI the true one). None is
 a plant of the robustness study (one coefficient × 0.7 or × 1.3); the rudder channel is
 the servo alone, which no hull coefficient changes."""
-VARIANTS = ("plain", "ff", "rnf", "lqi", "rnf-pd", "cascade-ff")
-MODEL_VARIANTS = ("rnf-pd", "cascade-ff")
-"""Variants designed from the model alone (no simulation): the RNF's PD (loop shaping) and the
-depth cascades' feedforward rate limit (:func:`auv_experiments.loop_shaping.feedforward_rate`)."""
+SEARCHES = ("pid-search", "search")
+"""The methods that fly candidates on the tuning objective (:class:`~auv_rnf_controller.kinds.Tuning`)."""
+MODEL_METHODS = {
+    "loop-shaped-pd": f"loop shaping (MIGO, M_s <= {loop_shaping.MS_MAX}, fin-rate noise <= "
+                      f"{loop_shaping.NOISE_SHARE:.0%} of the rate limit)",
+    "feedforward-rate": "the capacity's depth acceleration over u0",
+}
+"""The methods that design from the model alone (no simulation), with what they optimise: a PD by
+loop shaping (:func:`auv_experiments.loop_shaping.design_loop`) and the depth cascades'
+feedforward rate limit (:func:`auv_experiments.loop_shaping.feedforward_rate`)."""
 CONTROL_DT = 0.05
 NOISE = {"rudder": "noise_fins", "yaw": "noise_yaw", "pitch": "noise_pitch", "depth": "noise_depth"}
 """The suite's sensor noise each loop's design bounds the fin rate for."""
-LQI_START = {"rudder": {"q_output": 1000.0, "q_integral": 100.0}, "yaw": {"q_output": 100.0, "q_rate": 1.0,
-             "q_integral": 10.0}, "pitch": {"q_output": 1000.0, "q_rate": 1.0, "q_integral": 100.0},
-             "depth": {"q_output": 10.0, "q_rate": 1.0, "q_integral": 1.0}}
 
 
 def _amplitude(channel: str) -> float:
     return float(REFERENCES[channel]["sine"]["amplitude"])
 
 
+def made_by(variant: str) -> list[tuple[Kind, Design]]:
+    """The designs ``--variants variant`` makes, with their kinds (several kinds may share one)."""
+    found = [(k, d) for k, d in kinds.tuned_designs() if d.name == variant]
+    if not found:
+        raise ValueError(f"--variants: '{variant}' is not one of {', '.join(kinds.tune_variants())}")
+    for k, d in found:
+        if d.tune.method not in METHODS:
+            raise ValueError(f"kind '{k.name}': design '{d.name}': method '{d.tune.method}' is not one of "
+                             f"{', '.join(METHODS)}")
+    return found
+
+
+def _searched(variant: str) -> tuple[Kind, Tuning]:
+    """The one kind and tuning a searched variant tunes."""
+    found = made_by(variant)
+    if len(found) != 1 or found[0][1].tune.method not in SEARCHES:
+        raise ValueError(f"--variants: '{variant}' is not the one searched design of a kind")
+    return found[0][0], found[0][1].tune
+
+
 def _controller(gains_doc: dict, variant: str, channel: str = "") -> dict:
     """The scenario's controller mapping that runs ``gains_doc`` in ``variant``."""
-    if variant == "rnf":
-        return {"kind": "rnf", "outer": gains_doc["depth_outer"]}
-    if variant == "lqi":
-        return {"kind": "lqi", "weights": gains_doc[channel]}
-    return {"kind": "pid-tuned-ff" if variant == "ff" else "pid-tuned", "gains": gains_doc}
+    spec = _searched(variant)[1].spec
+    if spec is None:
+        raise ValueError(f"--variants: '{variant}' declares no candidate spec to fly")
+    return spec(gains_doc, channel)
 
 
 def tuning_scenarios(channel: str, spec: dict, duration: float = TUNING_DURATION, vehicle: str = PAPER) -> list:
@@ -142,7 +173,7 @@ def _scores(channel: str, docs: list[dict], variant: str, jobs: int | None, vehi
     for doc, batch in zip(docs, batches, strict=True):
         value = objective(channel, rows[at:at + len(batch)])
         at += len(batch)
-        if key in MS_LOOPS and variant in ("plain", "ff"):
+        if key in MS_LOOPS and _searched(variant)[1].method == "pid-search":
             value *= sensitivity_penalty(loop_shaping.peak_sensitivity(load_params(vehicle), key, CONTROL_DT,
                                                                        doc[key]))
         values.append(value)
@@ -169,44 +200,43 @@ def _metrics_of(scn):
     return run(scn).metrics
 
 
-def _names(key: str, variant: str) -> list[str]:
+def _names(key: str, tune: Tuning) -> list[str]:
     """The parameters tuned, in the order of the search vector."""
-    if variant == "lqi":
-        return list(LQI_START[key])
-    return ["kp", "ki", "kd"] + (["kff_rate"] if variant in ("ff", "rnf") else [])
+    return list(tune.start[key]) if tune.method == "search" else list(tune.params)
 
 
-def _start(key: str, variant: str, p: VehicleParams, fixed: dict) -> dict:
+def _start(key: str, store: str, tune: Tuning, p: VehicleParams, fixed: dict) -> dict:
     """The previous tuning's result where the vehicle's gains file has one (a warm start), else the
-    model's loop-shaping design (the LQI: a hand start)."""
-    previous = load_tuned_gains(p).get("gains", {}).get(variant, {}).get(key, {})
-    names = _names(key, variant)
+    model's loop-shaping design (a ``search``: its hand start)."""
+    previous = load_tuned_gains(p).get("gains", {}).get(store, {}).get(key, {})
+    names = _names(key, tune)
     if all(isinstance(previous.get(n), (int, float)) and previous[n] > 0 for n in names):
         return {n: float(previous[n]) for n in names} | _extras(previous, names)
-    if variant == "lqi":
-        return dict(LQI_START[key])
-    start = model_design(p, key, variant, fixed).gains()
+    if tune.method == "search":
+        return dict(tune.start[key])
+    start = model_design(p, key, fixed, store).gains()
     # Nelder–Mead works on logarithms: a zero gain starts at a small one instead.
     return {n: max(float(start.get(n, 0.3)), 1e-3) for n in names} | _extras(start, names)
 
 
-LQI_SOFTEN = 10.0 ** 0.5
-"""Factor the output and integral weights of the LQI's hand start are divided by, per try."""
+SOFTEN = 10.0 ** 0.5
+"""Factor a hand start's :attr:`~auv_rnf_controller.kinds.Tuning.soften` weights are divided by, per try."""
 
 
-def _stabilising_lqi_start(channel: str, start: dict, jobs: int | None, log, vehicle: str,
-                           executor: Executor | None = None) -> dict:
-    """The hand start, softened (output and integral weights / √10 per try, at most 4) until every
+def _stabilising_start(channel: str, key: str, variant: str, start: dict, jobs: int | None, log, vehicle: str,
+                       executor: Executor | None = None) -> dict:
+    """The hand start, softened (its ``soften`` weights / √10 per try, at most 4) until every
     tuning run is stable: a search that starts among diverged runs sees a flat objective."""
     w = dict(start)
+    soften = _searched(variant)[1].soften
     for _ in range(4):
-        rows = run_many(tuning_scenarios(channel, {"kind": "lqi", "weights": w}, vehicle=vehicle), jobs=jobs,
-                        progress=False, runner=_metrics_of, executor=executor)
+        rows = run_many(tuning_scenarios(channel, _controller({key: w}, variant, channel), vehicle=vehicle),
+                        jobs=jobs, progress=False, runner=_metrics_of, executor=executor)
         lost = sum(not r["stable"] for r in rows)
         if lost == 0:
             return w
-        log(f"  lqi start {w}: {lost} of {len(rows)} tuning runs diverge; softening")
-        w = {k: v / LQI_SOFTEN if k in ("q_output", "q_integral") else v for k, v in w.items()}
+        log(f"  {variant} start {w}: {lost} of {len(rows)} tuning runs diverge; softening")
+        w = {k: v / SOFTEN if k in soften else v for k, v in w.items()}
     return w
 
 
@@ -219,20 +249,18 @@ def _sigma(key: str) -> float:
     return float(DISTURBANCE[NOISE["depth" if key == "depth_outer" else key]])
 
 
-def model_design(p: VehicleParams, key: str, variant: str, fixed: dict) -> loop_shaping.Design:
-    """The loop-shaping design of a loop (``depth_outer``: around the pitch loop in ``fixed``, or
-    around the vehicle's RNF pitch PD for variant ``rnf``)."""
+def model_design(p: VehicleParams, key: str, fixed: dict, store: str = "", integral: bool = True
+                 ) -> loop_shaping.Design:
+    """The loop-shaping design of a loop (``depth_outer``: around the pitch loop in ``fixed``, else
+    around the vehicle's ``gains.<store>.pitch``, the RNF's own pitch PD)."""
     if key != "depth_outer":
-        return loop_shaping.design_loop(p, key, CONTROL_DT, _sigma(key), integral=variant != "rnf-pd")
-    inner = design(p, "rnf", "pitch", "RNF design (its PD) for pitch") if variant == "rnf" else fixed["pitch"]
+        return loop_shaping.design_loop(p, key, CONTROL_DT, _sigma(key), integral=integral)
+    inner = fixed["pitch"] if "pitch" in fixed else design(p, store, "pitch", f"{store} design for pitch")
     return loop_shaping.design_depth_outer(p, CONTROL_DT, loop_shaping.as_design(inner), _sigma(key))
 
 
-def _decode(x: np.ndarray, names: list[str], variant: str, extras: dict | None = None) -> dict:
-    g = {n: float(math.exp(v)) for n, v in zip(names, x, strict=True)} | dict(extras or {})
-    if variant in ("ff", "rnf"):
-        g["preview_steps"] = PREVIEW_STEPS
-    return g
+def _decode(x: np.ndarray, names: list[str], tune: Tuning, extras: dict | None = None) -> dict:
+    return {n: float(math.exp(v)) for n, v in zip(names, x, strict=True)} | dict(extras or {}) | dict(tune.fixed)
 
 
 def tune_one(channel: str, key: str, variant: str, fixed: dict, max_evals: int, jobs: int | None,
@@ -242,14 +270,15 @@ def tune_one(channel: str, key: str, variant: str, fixed: dict, max_evals: int, 
 
     ``batch``: :func:`nelder_mead_batched` (scipy's path, each step's candidates run as one batch)."""
     p = load_params(vehicle)
-    names, start = _names(key, variant), _start(key, variant, p, fixed)
-    if variant == "lqi" and not load_tuned_gains(p).get("gains", {}).get("lqi", {}).get(key):
-        start = _stabilising_lqi_start(channel, start, jobs, log, vehicle, executor)
+    kind, tune = _searched(variant)
+    names, start = _names(key, tune), _start(key, kind.store, tune, p, fixed)
+    if tune.soften and not load_tuned_gains(p).get("gains", {}).get(kind.store, {}).get(key):
+        start = _stabilising_start(channel, key, variant, start, jobs, log, vehicle, executor)
     extras = _extras(start, names)
     x0 = np.array([math.log(start[n]) for n in names])
 
     def evaluate_all(xs: list[np.ndarray]) -> list[float]:
-        docs = [dict(fixed) | {key: _decode(x, names, variant, extras)} for x in xs]
+        docs = [dict(fixed) | {key: _decode(x, names, tune, extras)} for x in xs]
         values = _scores(channel, docs, variant, jobs, vehicle, key, executor)
         for doc, val in zip(docs, values, strict=True):
             log(f"  {key:11s} {variant:5s} {doc[key]} -> {val:.5g}")
@@ -264,7 +293,7 @@ def tune_one(channel: str, key: str, variant: str, fixed: dict, max_evals: int, 
         res = minimize(lambda x: evaluate_all([x])[0], x0, method="Nelder-Mead",
                        options={"maxfev": max_evals, "xatol": 0.02, "fatol": 1e-5, "initial_simplex": simplex})
         x, fun = res.x, res.fun
-    return _decode(x, names, variant, extras), float(fun)
+    return _decode(x, names, tune, extras), float(fun)
 
 
 class _BudgetError(Exception):
@@ -348,59 +377,100 @@ def _step(evaluate_all, sim: np.ndarray, fsim: np.ndarray, take, coefficients: t
 
 
 def tune_all(max_evals: int = 60, jobs: int | None = None, channels=("rudder", "yaw", "pitch", "depth"),
-             variants=("plain", "ff"), log=print, vehicle: str = PAPER, save=None,
+             variants=None, log=print, vehicle: str = PAPER, save=None,
              executor: Executor | None = None, batch: bool = False) -> dict:
     """Tune every channel and variant for ``vehicle``; returns the tuned_gains document.
 
-    ``save(doc)``, if given, is called with the document so far after every loop, so an
-    interrupted tune loses at most the loop it was in. ``executor`` runs every evaluation's
-    runs; ``batch`` evaluates each Nelder–Mead step's candidates together (:func:`tune_one`)."""
+    ``variants``: names of designs the installed kinds declare (default: those made together,
+    :func:`auv_rnf_controller.kinds.tune_variants`). ``save(doc)``, if given, is called with the
+    document so far after every loop, so an interrupted tune loses at most the loop it was in.
+    ``executor`` runs every evaluation's runs; ``batch`` evaluates each Nelder–Mead step's
+    candidates together (:func:`tune_one`)."""
 
     def one(channel: str, key: str, variant: str, fixed: dict) -> tuple[dict, float]:
         return tune_one(channel, key, variant, fixed, max_evals, jobs, log, vehicle, executor, batch)
 
-    unknown = [v for v in variants if v not in VARIANTS]
-    if unknown:
-        raise ValueError(f"--variants: '{unknown[0]}' is not one of {', '.join(VARIANTS)}")
-    if "rnf-pd" in variants and "rnf" in variants:
-        raise ValueError("--variants: tune rnf (the RNF's outer depth loop) after `auv train`, since the "
-                         "network sits in that loop: run --variants rnf-pd, then auv train, then --variants rnf")
-    p = load_params(vehicle)
-    gains: dict = {v: {} for v in variants if v not in MODEL_VARIANTS}
-    scores: dict = {v: {} for v in variants}
+    variants = tuple(variants or kinds.tune_variants(joined=True))
+    made = {v: made_by(v) for v in variants}
+    _refuse_split(variants)
+    run = _Run(load_params(vehicle), {k.store: {} for v in variants for k, d in made[v] if d.tune.method in SEARCHES},
+               {v: {} for v in variants}, one, log)
     for variant in variants:
+        by_method: dict[str, list[tuple[Kind, Design]]] = {}
+        for k, d in made[variant]:
+            by_method.setdefault(d.tune.method, []).append((k, d))
         for ch in channels:
-            if variant == "cascade-ff":
-                if ch == "depth":
-                    rate = loop_shaping.feedforward_rate(p)
-                    for v in ("ff", "rnf", "lqi"):
-                        gains.setdefault(v, {})["cascade"] = {"ff_rate_max": rate}
-                    scores[variant]["depth"] = {"ff_rate_max_deg_s": math.degrees(rate)}
-                    log(f"  depth       cascade-ff feedforward at most {math.degrees(rate):.2f} deg/s")
-            elif variant == "rnf-pd":
-                loop = "pitch" if ch == "depth" else ch  # depth: the RNF runs on the pitch loop
-                d = model_design(p, loop, variant, {})
-                gains.setdefault("rnf", {})[loop] = d.rnf_pd()
-                scores[variant][loop] = {"ms": d.ms, "fin_rate_noise": d.fin_rate_noise}
-                log(f"  {loop:11s} rnf-pd {d.rnf_pd()} (M_s {d.ms:.2f}, fin-rate noise {d.fin_rate_noise:.3g} rad/s)")
-            elif variant == "lqi":
-                gains[variant][ch], scores[variant][ch] = one(ch, ch, variant, {})
-            elif variant == "rnf":
-                if ch == "depth":
-                    gains[variant]["depth_outer"], scores[variant]["depth_outer"] = one(
-                        "depth", "depth_outer", variant, {})
-            elif ch == "depth":
-                if "pitch" not in gains[variant]:
-                    gains[variant]["pitch"], scores[variant]["pitch"] = one(
-                        "pitch", "pitch", variant, {})
-                fixed = {"pitch": gains[variant]["pitch"]}
-                g, s = one("depth", "depth_outer", variant, fixed)
-                gains[variant]["depth_outer"], scores[variant]["depth_outer"] = g, s
-            elif ch not in gains[variant]:
-                gains[variant][ch], scores[variant][ch] = one(ch, ch, variant, {})
+            for method, designs in by_method.items():
+                METHODS[method](run, variant, ch, designs)
             if save is not None:
-                save(_document(gains, scores, channels, variants, max_evals, vehicle))
-    return _document(gains, scores, channels, variants, max_evals, vehicle)
+                save(_document(run.gains, run.scores, channels, variants, max_evals, vehicle))
+    return _document(run.gains, run.scores, channels, variants, max_evals, vehicle)
+
+
+@dataclass
+class _Run:
+    """One ``auv tune``: the vehicle, the document so far, and how a search tunes one key."""
+
+    p: VehicleParams
+    gains: dict
+    scores: dict
+    one: Callable[[str, str, str, dict], tuple[dict, float]]
+    log: Callable[[str], object]
+
+
+def _search(run: _Run, variant: str, ch: str, designs: list[tuple[Kind, Design]]) -> None:
+    """Tune the channel's keys in order, each with the ones before it fixed; a key already tuned in
+    this run is kept (depth's inner pitch PID, after the pitch channel)."""
+    for kind, d in designs:
+        store, keys = run.gains.setdefault(kind.store, {}), d.tune.keys.get(ch, ())
+        for i, key in enumerate(keys):
+            if key not in store:
+                fixed = {k: store[k] for k in keys[:i]}
+                store[key], run.scores[variant][key] = run.one(key if key in CHANNELS else ch, key, variant, fixed)
+
+
+def _loop_shaped_pd(run: _Run, variant: str, ch: str, designs: list[tuple[Kind, Design]]) -> None:
+    """The model's PD of each of the channel's keys, by loop shaping (:func:`model_design`)."""
+    for kind, d in designs:
+        for key in d.tune.keys.get(ch, ()):
+            pd = model_design(run.p, key, {}, integral=False)
+            run.gains.setdefault(kind.store, {})[key] = pd.rnf_pd()
+            run.scores[variant][key] = {"ms": pd.ms, "fin_rate_noise": pd.fin_rate_noise}
+            run.log(f"  {key:11s} {variant} {pd.rnf_pd()} (M_s {pd.ms:.2f}, fin-rate noise "
+                    f"{pd.fin_rate_noise:.3g} rad/s)")
+
+
+def _feedforward_rate(run: _Run, variant: str, ch: str, designs: list[tuple[Kind, Design]]) -> None:
+    """The depth cascades' feedforward rate limit from the vehicle's capacity, into each kind's store."""
+    targets = [(kind.store, key) for kind, d in designs for key in d.tune.keys.get(ch, ())]
+    if not targets:
+        return
+    rate = loop_shaping.feedforward_rate(run.p)
+    for store, key in targets:
+        run.gains.setdefault(store, {})[key] = {"ff_rate_max": rate}
+    run.scores[variant][ch] = {"ff_rate_max_deg_s": math.degrees(rate)}
+    run.log(f"  {ch:11s} {variant} feedforward at most {math.degrees(rate):.2f} deg/s")
+
+
+METHODS = {"pid-search": _search, "search": _search, "loop-shaped-pd": _loop_shaped_pd,
+           "feedforward-rate": _feedforward_rate}
+"""How ``auv tune`` makes a design, by its :attr:`~auv_rnf_controller.kinds.Tuning.method`: each
+method's maker of a variant's designs on one channel."""
+
+
+def _refuse_split(variants: tuple[str, ...]) -> None:
+    """A kind's designs that another command's design sits between (the RNF's outer loop is tuned
+    around the network trained in its PD's loop) are not made by one ``auv tune``."""
+    for k in kinds.installed().values():
+        tuned = [d for d in k.designs if d.tune is not None and d.name in variants]
+        for early in tuned:
+            for late in (d for d in tuned if d.step > early.step):
+                between = [d for d in k.designs if d.tune is None and early.step < d.step < late.step]
+                if between:
+                    then = between[0].command.split(" --")[0]
+                    raise ValueError(f"--variants: tune {late.name} after `{then}`, since {k.name}'s "
+                                     f"{between[0].name} sits in its loop: run --variants {early.name}, then "
+                                     f"{then}, then --variants {late.name}")
 
 
 def _document(gains: dict, scores: dict, channels, variants, max_evals: int, vehicle: str) -> dict:
@@ -415,14 +485,18 @@ def _document(gains: dict, scores: dict, channels, variants, max_evals: int, veh
             "moment_margin": MOMENT_MARGIN,
             "plants": {ch: [dict(p) for p in TUNING_PLANTS[ch]] for ch in channels},
             "objective": "mean RMSE of the true output (rad or m) over seeds x references x tuning plants, "
-                         "x (1 + fin-rate excess over 20 deg/s); not stable = 10 x amplitude; rnf-pd: "
-                         f"loop shaping (MIGO, M_s <= {loop_shaping.MS_MAX}, fin-rate noise <= "
-                         f"{loop_shaping.NOISE_SHARE:.0%} of the rate limit); cascade-ff: the capacity's depth "
-                         "acceleration over u0",
+                         "x (1 + fin-rate excess over 20 deg/s); not stable = 10 x amplitude"
+                         + "".join(f"; {name}: {MODEL_METHODS[method]}" for name, method in _model_variants()),
             "objective_values": scores,
         },
         "gains": gains,
     }
+
+
+def _model_variants() -> list[tuple[str, str]]:
+    """Each variant designed from the model alone, with its method, in the order to make them."""
+    methods = {d.name: d.tune.method for _, d in kinds.tuned_designs()}
+    return [(v, methods[v]) for v in kinds.tune_variants() if methods[v] in MODEL_METHODS]
 
 
 def gains_path(vehicle: str = PAPER):
