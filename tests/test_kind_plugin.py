@@ -1,7 +1,8 @@
 """A controller kind from outside the stack (tests/plugins/auv_example_kind, docs/controllers.md),
 pip-installed into a folder of its own and put on PYTHONPATH: with no edit to the stack it is in
 the kinds table, flown by ``auv simulate`` (a scenario and a suite), drawn and tabled by the
-report, and flown through the lockstep node graph (plant, reference and controller nodes),
+report, its declared design listed and tuned by ``auv tune`` and flown from the vehicle's
+folder, and flown through the lockstep node graph (plant, reference and controller nodes),
 there recorded and reported from the bag.
 
 Everything that sees the plugin runs in a subprocess, so no other test's table of kinds has it.
@@ -20,6 +21,8 @@ from pathlib import Path
 import pytest
 import yaml
 from graph_util import VENV, params_file, ros_env
+
+from auv_vehicles.folder import VEHICLES_DIR
 
 PLUGIN = Path(__file__).resolve().parent / "plugins" / "auv_example_kind"
 KIND, TITLE = "example-pd", "PD (example plugin)"
@@ -118,6 +121,34 @@ def test_a_suite_with_the_plugin_kind_and_the_report_with_its_figures(plugin_pat
     md = (report / "report.md").read_text()
     assert f"| {KIND} |" in md.replace("`", "")
     assert (report / "figures" / "yaw-sine.png").stat().st_size > 10_000
+
+
+def test_auv_tune_lists_and_tunes_the_plugin_kinds_design_into_the_vehicles_folder(plugin_path, tmp_path):
+    """A tiny budget: 2 evaluations of 5 s runs (the tuning runs' duration shortened in the process)."""
+    assert f"{KIND} (the example PD's gains)" in " ".join(run([str(VENV / "bin" / "auv"), "tune", "--help"],
+                                                              plugin_path).split())
+    vehicle = tmp_path / "mine"
+    shutil.copytree(VEHICLES_DIR / "paper", vehicle)
+    out = python(f"""
+        import sys
+        from auv_bringup.cli import main
+        from auv_experiments import tuning
+        full = tuning.tuning_scenarios
+        tuning.tuning_scenarios = lambda channel, spec, duration=0.0, vehicle="": full(channel, spec, 5.0, vehicle)
+        main(["tune", "--vehicle", "{vehicle}", "--variants", "{KIND}", "--channels", "yaw", "--max-evals", "2",
+              "--jobs", "1"])
+        from auv_experiments.suite import scenario_for
+        from auv_rnf_controller.control_loop import make_scenario_controller
+        ctrl = make_scenario_controller(scenario_for("yaw", "sine", {{"kind": "{KIND}"}}, 1, duration=5.0,
+                                                     vehicle="{vehicle}"))
+        print(ctrl.kp, ctrl.kd)
+    """, plugin_path).splitlines()
+    doc = yaml.safe_load((vehicle / "designs" / "tuned_gains.yaml").read_text())
+    tuned = doc["gains"][KIND]["yaw"]
+    assert set(tuned) == {"kp", "kd"} and f"--variants {KIND} " in doc["provenance"]["command"]
+    assert doc["gains"]["plain"] == yaml.safe_load((VEHICLES_DIR / "paper" / "designs" / "tuned_gains.yaml")
+                                                   .read_text())["gains"]["plain"], "the other designs are kept"
+    assert out[-1] == f"{tuned['kp']} {tuned['kd']}"  # the kind flies the gains tuned for the vehicle
 
 
 @pytest.mark.ros
