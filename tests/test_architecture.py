@@ -22,7 +22,7 @@ PURE = ("auv_vehicles",)
 PURE_MODULES = {
     "auv_vehicles": ("params", "models", "capacity", "folder"),
     "auv_graph": ("contract", "scenario", "schema", "metrics", "run_record", "reference_buffer"),
-    "auv_plant_sim": ("vehicle", "servo", "disturbance", "plant_loop", "sections"),
+    "auv_plant_sim": ("vehicle", "models", "servo", "disturbance", "plant_loop", "sections"),
     "auv_reference": ("signals", "spec", "schedule"),
     "auv_rnf_controller": ("base", "pid", "cascade", "lqi", "oracle", "rprop", "narma_l2", "rnf", "rnf_factory",
                            "factory", "designs", "settings", "control_loop", "governor", "fin_model", "kinds",

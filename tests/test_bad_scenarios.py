@@ -116,7 +116,7 @@ def test_the_table_covers_every_section_and_the_sections_every_node_checks():
     sections = set(SECTION_OF.values())
     assert {"vehicle", "sample_times", "metrics", "duration", "seed", "preview_steps", "reference", "controller",
             "disturbance", "initial"} <= sections
-    assert set(installed_sections()) == {"reference", "controller", "disturbance", "initial"}
+    assert set(installed_sections()) == {"reference", "controller", "disturbance", "initial", "vehicle"}
     assert len(CASES) > 60  # every key, not a sample: the RNF alone has dozens
     assert FILES <= set(SECTION_OF) and must_refuse("controller", "controller.weights")
 

@@ -23,6 +23,11 @@ setup(
         "auv_graph.scenario_sections": [
             'disturbance = auv_plant_sim.sections:check_disturbance',
             'initial = auv_plant_sim.sections:check_initial',
+            'vehicle = auv_plant_sim.sections:check_vehicle',
+        ],
+        # The plant models (auv_plant_sim.models.GROUP); a plugin registers its own the same way.
+        "auv_plant_sim.models": [
+            "linear = auv_plant_sim.vehicle:LINEAR",
         ],
         "console_scripts": [
             'plant_sim=auv_plant_sim.plant_node:main',

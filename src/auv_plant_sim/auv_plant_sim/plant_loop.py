@@ -54,7 +54,7 @@ from auv_graph.reference_buffer import ReferenceBuffer
 from auv_graph.run_record import SERIES, TRACK, RunResult, VehicleResult, run_metrics
 from auv_graph.scenario import Scenario
 from auv_plant_sim.disturbance import DisturbanceConfig
-from auv_plant_sim.vehicle import Vehicle
+from auv_plant_sim.models import Plant, plant_model
 
 COUNTED_STATUS = ("fallback", "saturated", "guard")
 STATUS_KEYS = ("ref", "nn_pred_err") + COUNTED_STATUS
@@ -70,11 +70,13 @@ the controller answers a stamp once and repeats that answer for a repeated set.
 """
 
 
-def make_vehicle(scn: Scenario) -> Vehicle:
-    """The scenario's simulated vehicle (the plant node and the offline loop build it here)."""
+def make_vehicle(scn: Scenario) -> Plant:
+    """The scenario's simulated vehicle, of the plant model its parameter set names (the plant
+    node and the offline loop build it here)."""
+    params = scn.vehicle_params()
     dist = DisturbanceConfig.from_dict(scn.disturbance)
     initial = {k: float(v) for k, v in scn.initial.items()}
-    return Vehicle(scn.vehicle_params(), dist, scn.seed, scn.plant_dt, initial)
+    return plant_model(params.model).build(params, dist, scn.seed, scn.plant_dt, initial)
 
 
 @dataclass
@@ -228,7 +230,7 @@ class RunLog:
             self.refs.drop_before(g)
             self.status = {s: v for s, v in self.status.items() if s > g}
 
-    def result(self, vehicle: Vehicle) -> RunResult:
+    def result(self, vehicle: Plant) -> RunResult:
         while self.waiting:
             self._write(*self.waiting.popleft())
         series = self.spool.read()
@@ -276,7 +278,7 @@ class VehicleLog:
     def steps(self) -> int:
         return min(log.steps for log in self.logs.values())
 
-    def result(self, vehicle: Vehicle) -> VehicleResult:
+    def result(self, vehicle: Plant) -> VehicleResult:
         track = {k: v[:self.steps] for k, v in self.track.read().items()}
         return VehicleResult(self.scn, {ch: log.result(vehicle) for ch, log in self.logs.items()}, track)
 
@@ -306,7 +308,7 @@ LATE_SAID = 5
 class PlantLoop:
     """What both modes share: the vehicle, the log, the fault counters and the events to log."""
 
-    def __init__(self, scn: Scenario, vehicle: Vehicle, dt_ns: int, command_timeout: float,
+    def __init__(self, scn: Scenario, vehicle: Plant, dt_ns: int, command_timeout: float,
                  hold_reference: bool, peer_timeout: float = math.inf, spool: Path | None = None) -> None:
         self.scn, self.vehicle, self.dt_ns, self.timeout = scn, vehicle, dt_ns, command_timeout
         self.peer_timeout = peer_timeout
@@ -328,9 +330,9 @@ class PlantLoop:
         if math.isnan(self.wall[0]):
             self.wall[0] = now
         m = self.vehicle.measure()
-        # [v, r, ψ, q, θ, z, δr, δs]: the vehicle's true_state() in TRUE_STATE_NAMES order.
-        true_state = self.vehicle.x.tolist() + self.vehicle.fins.tolist()
-        self.pending = (stamp_ns, m, true_state, (float(self.vehicle.fins[0]), float(self.vehicle.fins[1])))
+        ts = self.vehicle.true_state()
+        true_state = ts["steer"].tolist() + ts["dive"].tolist() + ts["fins"].tolist()  # TRUE_STATE_NAMES order
+        self.pending = (stamp_ns, m, true_state, (true_state[-2], true_state[-1]))
         return Sample(stamp_ns, m, true_state)
 
     def _close_step(self, applied: tuple[float, float]) -> None:
@@ -404,7 +406,7 @@ class PlantLoop:
 class LockstepPlant(PlantLoop):
     """Measure k, wait for the command stamped t_k, integrate, measure k+1."""
 
-    def __init__(self, scn: Scenario, vehicle: Vehicle, dt_ns: int, command_timeout: float,
+    def __init__(self, scn: Scenario, vehicle: Plant, dt_ns: int, command_timeout: float,
                  peer_timeout: float = math.inf, spool: Path | None = None) -> None:
         super().__init__(scn, vehicle, dt_ns, command_timeout, hold_reference=False, peer_timeout=peer_timeout,
                          spool=spool)
@@ -454,7 +456,7 @@ class LockstepPlant(PlantLoop):
 class RealtimePlant(PlantLoop):
     """One plant step per timer tick with the command in force; a measurement every substeps ticks."""
 
-    def __init__(self, scn: Scenario, vehicle: Vehicle, dt_ns: int, command_timeout: float,
+    def __init__(self, scn: Scenario, vehicle: Plant, dt_ns: int, command_timeout: float,
                  peer_timeout: float = math.inf, spool: Path | None = None) -> None:
         super().__init__(scn, vehicle, dt_ns, command_timeout, hold_reference=True, peer_timeout=peer_timeout,
                          spool=spool)

@@ -1,8 +1,9 @@
 """The ``plant_sim`` node: the simulated vehicle behind the topics a real driver would serve.
 
-A thin shell over :class:`auv_plant_sim.vehicle.Vehicle` and the stepping rules of
-:mod:`auv_plant_sim.plant_loop`. Publishes ``state/attitude``, ``state/depth``,
-``state/fins`` and ``sim/true_state`` each control step (and ``/clock`` in lockstep);
+A thin shell over the plant model the vehicle names (:mod:`auv_plant_sim.models`; the
+``linear`` one by default) and the stepping rules of :mod:`auv_plant_sim.plant_loop`.
+Publishes ``state/attitude``, ``state/depth``, ``state/fins`` and ``sim/true_state`` each
+control step (and ``/clock`` in lockstep);
 subscribes ``cmd/fins``, and for the run log ``reference/<channel>`` (each channel's, in vehicle
 mode) and, for the RNF
 (the one controller that reports an NN prediction error and fallbacks),

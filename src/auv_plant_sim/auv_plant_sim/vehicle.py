@@ -1,8 +1,9 @@
-"""The simulated vehicle: steering and dive-plane models, fin servos, disturbances, sensors.
+"""The ``linear`` plant model: steering and dive-plane models, fin servos, disturbances, sensors.
 
 One class holds the parameter set and one :meth:`Vehicle.step`, in the spirit of Fossen's
-PythonVehicleSimulator. The offline closed loop and the ``plant_sim`` node both drive it,
-so they produce the same numbers for the same scenario and seed.
+PythonVehicleSimulator. It is the default entry of the table of plant models
+(:data:`LINEAR`, :mod:`auv_plant_sim.models`); the offline closed loop and the ``plant_sim``
+node both drive it, so they produce the same numbers for the same scenario and seed.
 
 Each step of length h: the fin servos move towards the command (lag, rate limit,
 saturation), then both linear models advance by the exact zero-order-hold solution with
@@ -17,6 +18,7 @@ import math
 import numpy as np
 
 from auv_plant_sim.disturbance import DisturbanceConfig, Disturbances
+from auv_plant_sim.models import PlantModel
 from auv_plant_sim.servo import FinServos
 from auv_vehicles.models import LinearModel, discretize, dive_model, steering_model
 from auv_vehicles.params import VehicleParams
@@ -38,7 +40,8 @@ def _block_model(steer: LinearModel, dive: LinearModel) -> tuple[np.ndarray, np.
 
 
 class Vehicle:
-    """Linearised AUV with fins, disturbances and noisy sensors. SI units, radians."""
+    """Linearised AUV with fins, disturbances and noisy sensors. SI units, radians.
+    A :class:`auv_plant_sim.models.Plant`."""
 
     def __init__(self, params: VehicleParams, disturbance: DisturbanceConfig | None = None,
                  seed: int = 0, dt: float = 0.01, initial: dict | None = None) -> None:
@@ -155,3 +158,7 @@ class Vehicle:
     def true_state(self) -> dict[str, np.ndarray]:
         """Noise-free state for the LQI and the MPC oracle: steer [v, r, ψ], dive [q, θ, z], fins [δr, δs]."""
         return {"steer": self.x[:3].copy(), "dive": self.x[3:].copy(), "fins": self.fins.copy()}
+
+
+LINEAR = PlantModel("linear", "linearised steering and dive planes (the paper's models)", Vehicle)
+"""The model a vehicle flies with unless its params.yaml names another (registered in setup.py)."""

@@ -4,7 +4,9 @@ A set is loaded by a shipped vehicle's name (``paper``, ``paper-literal``, ``rem
 vehicle folder's path or a ``params.yaml`` path (:mod:`auv_vehicles.folder`), converted to SI
 (degrees become radians once, here), and may be overridden:
 ``{"scale": {"N_r": 0.7}, "set": {"u0": 1.5}}``. It remembers its folder, where the designs
-made for the vehicle are.
+made for the vehicle are, and the name of the plant model that flies it (``model:``, default
+:data:`DEFAULT_MODEL`; the simulator's table of models, ``auv_plant_sim.models``, says which
+names are installed).
 """
 
 from __future__ import annotations
@@ -24,6 +26,8 @@ COEFFICIENTS = (
 )
 FIN_KEYS = ("max_angle", "max_rate", "time_constant")
 _TO_SI = {"deg": math.pi / 180.0, "deg/s": math.pi / 180.0}
+DEFAULT_MODEL = "linear"
+"""The plant model of a parameter set that names none: the linearised steering and dive planes."""
 
 
 @dataclass(frozen=True)
@@ -45,6 +49,8 @@ class VehicleParams:
     sources: dict[str, str] = field(default_factory=dict)
     folder: Path | None = None
     """The vehicle's folder (its designs are in ``folder/designs``); None for a set made in code."""
+    model: str = DEFAULT_MODEL
+    """The plant model the simulator flies this set with (``model:`` in params.yaml)."""
 
     def __getitem__(self, key: str) -> float:
         return self.values[key]
@@ -75,8 +81,11 @@ def load_params(name_or_path: str | Path = "paper", overrides: dict | None = Non
     fins_doc = doc.get("fins", {})
     fins = FinLimits(**{k: _si(fins_doc.get(k), k, where) for k in FIN_KEYS})
     sources = {k: str(params[k].get("source", "")) for k in COEFFICIENTS}
+    model = doc.get("model", DEFAULT_MODEL)
+    if not (isinstance(model, str) and model):
+        raise ValueError(f"{where}: 'model' must be a plant model's name, got {model!r}")
     vp = VehicleParams(name=str(doc.get("name", path.stem)), values=values, fins=fins, sources=sources,
-                       folder=path.parent)
+                       folder=path.parent, model=model)
     return apply_overrides(vp, overrides or {})
 
 
@@ -100,4 +109,4 @@ def apply_overrides(vp: VehicleParams, overrides: dict) -> VehicleParams:
                          f"(fins: {', '.join(FIN_KEYS)})")
     fins = replace(vp.fins, **{k: float(v) for k, v in fin_over.items()}) if fin_over else vp.fins
     suffix = "" if not (overrides.get("scale") or overrides.get("set")) else "*"
-    return VehicleParams(name=vp.name + suffix, values=values, fins=fins, sources=vp.sources, folder=vp.folder)
+    return replace(vp, name=vp.name + suffix, values=values, fins=fins)
