@@ -10,18 +10,13 @@ Everything that sees the plugin runs in a subprocess, so no other test's table o
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import subprocess
-import sys
-import textwrap
 from pathlib import Path
 
 import pytest
 import yaml
 from graph_util import VENV, params_file, ros_env
+from plugin_util import install_plugin, python, run
 
-PLUGIN = Path(__file__).resolve().parent / "plugins" / "auv_example_kind"
 KIND, TITLE = "example-pd", "PD (example plugin)"
 DOMAIN = 113
 """This file's ROS_DOMAIN_ID (110-119 are the plugin tests')."""
@@ -32,30 +27,8 @@ SCENARIO = {"name": "plugin-yaw", "channel": "yaw", "reference": {"kind": "sine"
 
 @pytest.fixture(scope="module")
 def plugin_path(tmp_path_factory) -> Path:
-    """The plugin installed with pip into a folder of its own (a copy is built: the source stays clean)."""
-    tmp = tmp_path_factory.mktemp("plugin")
-    src, target = tmp / "src", tmp / "site"
-    shutil.copytree(PLUGIN, src)
-    proc = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--disable-pip-version-check",
-                           "--target", str(target), str(src)], capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert (target / "auv_example_kind.py").is_file()
-    return target
-
-
-def with_plugin(env: dict[str, str], plugin: Path) -> dict[str, str]:
-    return env | {"PYTHONPATH": os.pathsep.join(p for p in (str(plugin), env.get("PYTHONPATH", "")) if p)}
-
-
-def run(args: list[str], plugin: Path, env: dict[str, str] | None = None, timeout: float = 300) -> str:
-    proc = subprocess.run(args, env=with_plugin(env or dict(os.environ), plugin), capture_output=True, text=True,
-                          timeout=timeout)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    return proc.stdout
-
-
-def python(code: str, plugin: Path) -> str:
-    return run([sys.executable, "-c", textwrap.dedent(code)], plugin)
+    """The plugin installed into a folder of its own (tests/plugin_util.py)."""
+    return install_plugin("auv_example_kind", tmp_path_factory.mktemp("plugin"))
 
 
 def scenario_file(tmp: Path, **doc) -> Path:
