@@ -2,7 +2,8 @@
 shipped ``linear`` model; a vehicle's params.yaml names its model (default linear); an unknown
 name is one line, offline and from ``auv simulate``; a model from outside the stack
 (tests/plugins/auv_example_model), pip-installed into a folder of its own, is flown by
-``auv simulate`` (a scenario and a suite) with no edit to the stack.
+``auv simulate`` (a scenario and a suite) and by the plant node in the lockstep graph, with no
+edit to the stack.
 
 Everything that sees the plugin runs in a subprocess, so no other test's table of models has it.
 """
@@ -16,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from graph_util import VENV
+from graph_util import VENV, params_file, ros_env
 from plugin_util import install_plugin, run
 
 from auv_experiments.closed_loop import run as run_offline
@@ -30,6 +31,8 @@ from auv_vehicles.params import load_params
 MODEL = "example-drift"
 CURRENT = 0.5
 """The plugin's extra current to the north [m/s] (auv_example_model.CURRENT)."""
+DOMAIN = 120
+"""This file's ROS_DOMAIN_ID."""
 SCENARIO = {"name": "model-depth", "channel": "depth", "reference": {"kind": "sine", "amplitude": 2.0, "period": 60.0},
             "controller": {"kind": "pid-table3"}, "duration": 30.0, "seed": 2,
             "disturbance": {"yaw_moment_sigma": 10.0, "noise_depth": 0.02}}
@@ -95,6 +98,11 @@ def plugin_path(tmp_path_factory) -> Path:
     return install_plugin("auv_example_model", tmp_path_factory.mktemp("plugin"))
 
 
+def series(out: Path) -> dict[str, np.ndarray]:
+    with np.load(out / "series.npz") as npz:
+        return {k: npz[k] for k in npz.files}
+
+
 def test_auv_simulate_flies_a_plugin_model_and_only_its_track_drifts(plugin_path, tmp_path):
     names = run([str(VENV / "bin" / "python"), "-c", "from auv_plant_sim import models; print(*models.names())"],
                 plugin_path).split()
@@ -105,8 +113,7 @@ def test_auv_simulate_flies_a_plugin_model_and_only_its_track_drifts(plugin_path
         run([str(VENV / "bin" / "auv"), "simulate", str(scenario_file(tmp_path, VEHICLE_MODE,
                                                                       vehicle(tmp_path, model, model))),
              "--out", str(out)], plugin_path)
-        with np.load(out / "series.npz") as npz:
-            runs[model] = {k: npz[k] for k in npz.files}
+        runs[model] = series(out)
     linear, drift = runs["linear"], runs[MODEL]
     assert sorted(linear) == sorted(drift)
     for key in set(linear) - {"north"}:  # the hull flies as the linear model's: a constant current does not force it
@@ -122,3 +129,23 @@ def test_a_suite_flies_the_vehicle_of_a_plugin_model(plugin_path, tmp_path):
          "--quiet", "--out", str(out)], plugin_path)
     rows = json.loads((out / "suite.json").read_text())
     assert rows and {r["controller"] for r in rows} == {"pid-table3"}
+
+
+@pytest.mark.ros
+@pytest.mark.lockstep
+def test_the_plant_node_flies_a_plugin_model_in_the_lockstep_graph(plugin_path, tmp_path):
+    scenario = scenario_file(tmp_path, VEHICLE_MODE, vehicle(tmp_path, "v", MODEL))
+    graph, offline = tmp_path / "graph", tmp_path / "offline"
+    log = run([str(VENV / "bin" / "auv"), "launch", str(scenario), "--mode", "lockstep", "--out", str(graph),
+               "--domain-id", str(DOMAIN), "--params-file", str(params_file(tmp_path))], plugin_path,
+              env=ros_env(DOMAIN), timeout=180)
+    assert "plant_sim finished the scenario" in log
+    linear = tmp_path / "linear"
+    run([str(VENV / "bin" / "auv"), "simulate", str(scenario), "--out", str(offline)], plugin_path)
+    run([str(VENV / "bin" / "auv"), "simulate", str(scenario_file(tmp_path, VEHICLE_MODE, vehicle(tmp_path, "l", None))),
+         "--out", str(linear)], plugin_path)
+    got, want = series(graph), series(offline)
+    assert got["north"].tobytes() == want["north"].tobytes()  # the same model, the same cores, bit for bit
+    np.testing.assert_allclose(got["north"] - series(linear)["north"], CURRENT * got["t"], atol=1e-9)
+    for ch in VEHICLE_MODE["channel"]:
+        assert got[f"{ch}.y_true"].tobytes() == want[f"{ch}.y_true"].tobytes(), ch
