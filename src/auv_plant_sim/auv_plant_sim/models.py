@@ -30,10 +30,13 @@ class Plant(Protocol):
     """What the plant loops (:mod:`auv_plant_sim.plant_loop`) and the run's metrics read of a
     simulated vehicle. One :meth:`step` is one plant step of the ``dt`` it was built with."""
 
-    params: VehicleParams
-    """The true plant's parameter set (the loops read its fin limit)."""
-    rejected_commands: int
-    """Non-finite fin commands :meth:`step` was given and did not apply."""
+    @property
+    def params(self) -> VehicleParams:
+        """The true plant's parameter set (the loops read its fin limit)."""
+
+    @property
+    def rejected_commands(self) -> int:
+        """How many non-finite fin commands :meth:`step` was given and did not apply."""
 
     @property
     def fins(self) -> np.ndarray:
