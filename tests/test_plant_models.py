@@ -85,11 +85,14 @@ def test_an_unknown_model_is_one_line_naming_the_installed_ones(tmp_path):
     assert str(exc.value).startswith(want) and "\n" not in str(exc.value)
     with pytest.raises(ValueError, match="'model' must be a plant model's name"):
         load_params(vehicle(tmp_path, "typed", "[1, 2]"))
-    proc = subprocess.run([str(VENV / "bin" / "auv"), "simulate", str(scenario_file(tmp_path, SCENARIO, bad)),
-                           "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 2, proc.stdout + proc.stderr
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and want in lines[0], proc.stderr
+    suite = ["--suite", "paper", "--vehicle", str(bad), "--controllers", "pid-table3", "--channels", "yaw",
+             "--seeds", "1", "--duration", "20", "--jobs", "1", "--quiet"]
+    for args in ([str(scenario_file(tmp_path, SCENARIO, bad))], suite):
+        proc = subprocess.run([str(VENV / "bin" / "auv"), "simulate", *args, "--out", str(tmp_path / "out")],
+                              capture_output=True, text=True, timeout=300)
+        assert proc.returncode == 2, proc.stdout + proc.stderr
+        lines = proc.stderr.strip().splitlines()
+        assert len(lines) == 1 and want in lines[0], proc.stderr
 
 
 @pytest.fixture(scope="module")
