@@ -54,6 +54,7 @@ from auv_graph.contract import (
     FRAME_BODY,
     MAX_FIN_ANGLE,
     PART_TOPICS,
+    PLANT_STATUS,
     STATUS,
     TRUE_STATE,
     VEHICLE_STATUS,
@@ -93,8 +94,9 @@ PARAMS = (
           "depth, taken from the first measurement set; auv launch --no-sim sets it)", choices=("origin", "start")),
 )
 EXIT_GRACE_S = 1.0
-"""Realtime: wall seconds past the scenario's duration (from the loop's first command) before
-the controller sends fins neutral and exits 0, so a driver's last measurements are answered."""
+"""Realtime against a driver (no sim/status): wall seconds past the scenario's duration (from the
+loop's first command) before the controller sends fins neutral and exits 0, so the driver's last
+measurements are answered. With a simulator the plant's end of the run ends it."""
 TOPICS = {"attitude": (Vector3Stamped, vector_values), "depth": (PointStamped, point_values),
           "fins": (Vector3Stamped, vector_values), "true_state": (JointState, joint_positions)}
 """Message type and value reader of each measurement part (topics: contract.PART_TOPICS)."""
@@ -259,11 +261,20 @@ class ControllerNode(GraphNode):
         if self.loop.peer_lost(now, self.p["peer_timeout"]):
             self.measurements_gone()
             return
-        if not self.lockstep and now - self.run_started > self.scn.duration + EXIT_GRACE_S + self.loop.gap_s:
+        if self.driver_run_over(now):
             self.pub_cmd.publish(vector3(self.get_clock().now().nanoseconds, FRAME_BODY, 0.0, 0.0))
             self.get_logger().info(f"run complete ({self.scn.duration:g} s from the first command): fins "
                                    "neutral, exiting")
             self.finish_acked([self.pub_cmd, self.pub_status])
+
+    def driver_run_over(self, now: float) -> bool:
+        """Realtime against a driver: the scenario's duration has passed since the first command.
+        A simulator (a publisher of sim/status) ends the run itself, by its steps: a plant that a
+        loaded machine slowed (12,000 steps in 606 s) would otherwise lose its last commands to a
+        controller gone on wall time, and abort the run."""
+        if self.lockstep or now - self.run_started <= self.scn.duration + EXIT_GRACE_S + self.loop.gap_s:
+            return False
+        return self.count_publishers(PLANT_STATUS) == 0
 
     def measurements_gone(self) -> None:
         """No measurement for ``peer_timeout``: a lockstep run that reached its last step is
