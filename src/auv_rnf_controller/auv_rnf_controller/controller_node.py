@@ -272,9 +272,8 @@ class ControllerNode(GraphNode):
         A simulator (a publisher of sim/status) ends the run itself, by its steps: a plant that a
         loaded machine slowed (12,000 steps in 606 s) would otherwise lose its last commands to a
         controller gone on wall time, and abort the run."""
-        if self.lockstep or now - self.run_started <= self.scn.duration + EXIT_GRACE_S + self.loop.gap_s:
-            return False
-        return self.count_publishers(PLANT_STATUS) == 0
+        over = now - self.run_started > self.scn.duration + EXIT_GRACE_S + self.loop.gap_s  # False before the start
+        return not self.lockstep and over and self.count_publishers(PLANT_STATUS) == 0
 
     def measurements_gone(self) -> None:
         """No measurement for ``peer_timeout``: a lockstep run that reached its last step is
