@@ -165,3 +165,13 @@ def test_a_publisher_the_graph_has_not_named_is_unverified_not_foreign():
     owner.update([("/auv/controller", ctrl), ("/auv/rogue", rogue)])
     assert owner.accepts(ctrl) and not owner.accepts(rogue)
     assert owner.foreign_commands == 1 and owner.unverified_commands == 1
+
+
+@pytest.mark.parametrize("channel,value,text", [("depth", 10.0, "depth 10 m"), ("yaw", 2.0, "yaw 2 rad")])
+def test_the_datum_is_said_once_with_its_topic_value_and_unit(channel, value, text):
+    loop = _loop(channel, start_datum=True)
+    said = []
+    for k in range(3):
+        _set(loop, k, k * DT, **{channel: value})
+        said += [e for e in loop.take_events() if "measured start" in e]
+    assert said == [f"reference/{channel} is a deviation around the measured start: {text}"], said
