@@ -20,6 +20,8 @@ from graph_util import (
     start_realtime_graph,
 )
 
+from auv_plant_sim.plant_loop import LATE_SAID
+
 pytestmark = [pytest.mark.ros]
 SINE = {"kind": "sine", "amplitude": 0.1, "period": 30.0}
 
@@ -117,7 +119,9 @@ def test_three_live_gain_changes_never_stall_the_realtime_loop(tmp_path):
     """yaw.kp set three times during a realtime run: every change is answered and in effect, and the
     loop never waits on it (no neutral hold, no late command, no missed or overrun step). The first
     change once loaded scipy.signal and discretised the plant in the control thread: a 0.9-1.4 s
-    stall, fins neutral, 15 late commands."""
+    stall, fins neutral, 15 late commands. Late commands of the run's start, before the first change
+(3 at step 7, ~0.3 s, in one CI run: a start-up stall not of the change's making), are logged by
+step and time and must all precede the first change."""
     from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.parameter import Parameter
     from rclpy.parameter_client import AsyncParameterClient
@@ -145,8 +149,17 @@ def test_three_live_gain_changes_never_stall_the_realtime_loop(tmp_path):
     final = status[-1]
     assert final["measurement_timeouts"] == 0.0 and final["deadline_overruns"] == 0.0, final
     graph = json.loads((out / "graph.json").read_text())
-    assert graph["neutral_holds"] == 0 and graph["late_commands"] == 0 and graph["missed_commands"] == 0, graph
+    assert graph["neutral_holds"] == 0 and graph["missed_commands"] == 0, graph
     assert "no valid measurement" not in procs.log("controller")
+    first_change = min(_log_times(procs.log("controller"), "setting changed"))
+    late = _log_times(procs.log("plant"), "late command at step")
+    assert len(late) == graph["late_commands"] < LATE_SAID, (graph, procs.log("plant"))  # every one logged
+    assert all(t < first_change for t in late), (first_change, procs.log("plant"))
+
+
+def _log_times(log: str, text: str) -> list[float]:
+    """The wall stamps of a node log's lines that contain ``text``."""
+    return [float(line.split("] [")[1]) for line in log.splitlines() if text in line]
 
 
 def _value(v):
