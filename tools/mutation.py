@@ -42,6 +42,8 @@ from pathlib import Path
 
 import yaml
 
+from auv_experiments.docs_tables import replace_generated
+
 ROOT = Path(__file__).resolve().parents[1]
 CORE = [
     "auv_vehicles/models.py",
@@ -374,17 +376,9 @@ def survivors_text(rows: list[dict], explained: dict[str, str]) -> str:
 
 
 def replace_blocks(text: str, blocks: dict[str, str]) -> str:
-    """``text`` with each ``<!-- generated: NAME ... -->`` … ``<!-- end generated: NAME -->``
-    block's body replaced (the markers of ``auv report --docs`` in docs/results.md); a missing
-    block is an error."""
-    for name, body in blocks.items():
-        pattern = re.compile(rf"<!-- generated: {re.escape(name)} .*?-->\n.*?<!-- end generated: {re.escape(name)} -->",
-                             re.S)
-        if not pattern.search(text):
-            raise ValueError(f"no generated block '{name}' (<!-- generated: {name} ... -->) to replace")
-        marker = f"<!-- generated: {name} by `make mutation` (tools/mutation.py --docs) -->"
-        text = pattern.sub(lambda _m, b=body, mk=marker, n=name: f"{mk}\n{b}\n<!-- end generated: {n} -->", text)
-    return text
+    """``text`` with this tool's generated blocks replaced (the one block mechanism,
+    ``auv_experiments.docs_tables``); a missing block is an error."""
+    return replace_generated(text, blocks, "`make mutation` (tools/mutation.py --docs)")
 
 
 def main(argv: list[str] | None = None) -> int:

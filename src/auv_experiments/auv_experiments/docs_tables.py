@@ -41,14 +41,19 @@ def docs_blocks(rows: Sequence[dict]) -> dict[str, str]:
 
 
 def replace_blocks(text: str, blocks: dict[str, str], origin: str) -> str:
+    """``text`` with each generated block of ``auv report --docs ORIGIN`` replaced."""
+    return replace_generated(text, blocks, f"`auv report --docs {origin}`")
+
+
+def replace_generated(text: str, blocks: dict[str, str], by: str) -> str:
     """``text`` with each ``<!-- generated: NAME ... -->`` … ``<!-- end generated: NAME -->`` block's
-    body replaced; a block that is missing is an error."""
+    body replaced and its marker saying it was made ``by``; a block that is missing is an error."""
     for name, body in blocks.items():
         pattern = re.compile(rf"<!-- generated: {re.escape(name)} .*?-->\n.*?<!-- end generated: {re.escape(name)} -->",
                              re.S)
         if not pattern.search(text):
             raise ValueError(f"no generated block '{name}' (<!-- generated: {name} ... -->) to replace")
-        marker = f"<!-- generated: {name} by `auv report --docs {origin}` -->"
+        marker = f"<!-- generated: {name} by {by} -->"
         text = pattern.sub(lambda _m, b=body, mk=marker, n=name: f"{mk}\n{b}\n<!-- end generated: {n} -->", text)
     return text
 
