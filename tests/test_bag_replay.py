@@ -38,8 +38,11 @@ def by_topic(bag: Path) -> dict[str, list[reader.BagMessage]]:
 
 def replay(original: Path, tmp: Path, domain: int, record_args: list[str],
            play_args: list[str], sim_time_topics: list[str] = ()) -> Path:
-    """Play ``original`` to a recorder (and, for ``sim_time_topics``, to a second recorder
-    that stamps with /clock: its bag is ``tmp/sim``); returns the re-recorded bag."""
+    """Play ``original`` to a recorder (and, for ``sim_time_topics``, to two more recorders
+    that stamp with /clock: their bags are ``tmp/sim`` and ``tmp/sim_param``); returns the
+    re-recorded bag. The player waits for every recorder: with one subscriber enough, the
+    first recorder to subscribe started the 1.5 s playback while a slower one was still
+    discovering the topic, and a sim-time bag once held no message at all."""
     again = tmp / "again"
     with processes(domain, tmp) as procs:
         recorders = [procs.recorder(again, *record_args)]
@@ -50,8 +53,9 @@ def replay(original: Path, tmp: Path, domain: int, record_args: list[str],
                                             "--ros-args", "-p", "use_sim_time:=true", "-r",
                                             "__node:=sim_param_recorder", name="sim_param"))
         player = procs.player(original, "--wait-for-subscribers", "15", "--delay", "0.5",
-                              *play_args)
+                              "--subscribers", str(len(recorders)), *play_args)
         assert finish(player, 45) == 0, log_text(player)
+        assert "playing anyway" not in log_text(player), log_text(player)
         for recorder in recorders:
             assert stop(recorder) == 0, log_text(recorder)
     return again
@@ -113,10 +117,32 @@ def test_use_sim_time_stamps_with_the_played_clock(original, tmp_path):
     first = {m.data: m.log_time for m in reader.iter_messages(original, ["/auv/reference/yaw"])}
     for bag in (tmp_path / "sim", tmp_path / "sim_param"):
         sim = list(reader.iter_messages(bag))
-        assert len(sim) > COUNT * 0.9
+        assert len(sim) > COUNT * 0.9, (bag, (tmp_path / f"{bag.name}.log").read_text())
         errors = sorted(abs(m.log_time - first[m.data]) for m in sim)
         assert errors[len(errors) // 2] < 0.04e9, bag
         assert errors[int(0.95 * len(errors))] < 0.5e9, bag
+
+
+def test_the_player_waits_for_as_many_subscribers_as_it_is_told(original, tmp_path):
+    """``--subscribers 2``: a second recorder that starts only once the player is waiting
+    for it still gets every message (with one subscriber enough, it got none: the 1.5 s
+    playback was over before it had started)."""
+    late = tmp_path / "late"
+    with processes(51, tmp_path) as procs:
+        first = procs.recorder(tmp_path / "first", "--topics", "/auv/reference/yaw")
+        player = procs.player(original, "--topics", "/auv/reference/yaw", "--rate", "2",
+                              "--wait-for-subscribers", "30", "--subscribers", "2")
+        wait_for(lambda: "recording /auv/reference/yaw" in log_text(first), 20, "the first recorder")
+        time.sleep(1.0)
+        assert player.poll() is None and "playing" not in log_text(player), log_text(player)
+        second = procs.recorder(late, "--topics", "/auv/reference/yaw", name="late")
+        assert finish(player, 45) == 0, log_text(player)
+        assert "playing anyway" not in log_text(player), log_text(player)
+        for recorder in (first, second):
+            assert stop(recorder) == 0, log_text(recorder)
+    once = [m.data for m in reader.iter_messages(original, ["/auv/reference/yaw"])]
+    for bag in (tmp_path / "first", late):
+        assert [m.data for m in reader.iter_messages(bag)] == once, bag
 
 
 def test_loop_plays_again_until_stopped(original, tmp_path):

@@ -62,6 +62,9 @@ def add_play_arguments(parser: argparse.ArgumentParser) -> None:
                         help="wait S seconds after creating the publishers")
     parser.add_argument("--wait-for-subscribers", type=_non_negative, default=0.0, metavar="S",
                         help="wait up to S seconds until every topic has a subscriber")
+    parser.add_argument("--subscribers", type=_positive_int, default=1, metavar="N",
+                        help="with --wait-for-subscribers: wait for N subscribers on every played "
+                        "topic (several recorders or nodes; /clock needs one; default 1)")
     parser.add_argument("--qos-depth", type=_positive_int, default=1000,
                         help="keep-last depth of the playback publishers (default 1000)")
 

@@ -57,12 +57,14 @@ class Player:
         offer = bag_qos.adapt_offer_to_recorded(topic.offered_qos_profiles, depth)
         return self.node.create_publisher(message_class(topic.type), name, qos_from_dict(offer))
 
-    def wait_for_subscribers(self, timeout: float, stop: list[bool]) -> bool:
-        """Wait until every publisher (and /clock) has a subscriber; False on timeout."""
+    def wait_for_subscribers(self, timeout: float, stop: list[bool], count: int = 1) -> bool:
+        """Wait until every topic's publisher has ``count`` subscribers (and /clock one); False
+        on timeout. One is not enough for several recorders: the first to subscribe would
+        start the playback while the others still discover the topics, and they miss it."""
         deadline = time.monotonic() + timeout
-        publishers = [*self.publishers.values(), *([self.clock] if self.clock else [])]
+        wanted = [(p, count) for p in self.publishers.values()] + ([(self.clock, 1)] if self.clock else [])
         while not stop[0] and time.monotonic() < deadline:
-            if all(p.get_subscription_count() > 0 for p in publishers):
+            if all(p.get_subscription_count() >= n for p, n in wanted):
                 return True
             time.sleep(_POLL)
         return False
@@ -135,8 +137,9 @@ def _run(node: Node, args: argparse.Namespace, meta: meta_mod.BagMetadata,
         logger.error(f"cannot play {args.bag}: {err}")
         return 2
     if args.wait_for_subscribers and not player.wait_for_subscribers(args.wait_for_subscribers,
-                                                                     stop):
-        logger.warning("not every topic has a subscriber; playing anyway")
+                                                                     stop, args.subscribers):
+        logger.warning(f"not every topic has {args.subscribers} subscriber(s) after "
+                       f"{args.wait_for_subscribers:g} s; playing anyway")
     _sleep_until(time.monotonic() + args.delay, stop)
     if not player.topics or not meta.message_count:
         logger.warning(f"nothing to play in {args.bag}")
