@@ -12,6 +12,7 @@ import pytest
 from auv_experiments.scenario import scenario_from_dict
 from auv_graph.contract import NEUTRAL, step_ns
 from auv_plant_sim.plant_loop import (
+    LATE_SAID,
     RESEND_S,
     LockstepPlant,
     RealtimePlant,
@@ -102,6 +103,26 @@ def test_a_latency_over_the_control_period_is_a_late_command_and_the_summary_by_
     assert (s["latency_ms_max"], s["latency_samples"]) == (pytest.approx(60.0), 4)
     assert s["rejected_commands"] == 0 and s["missed_commands"] == 0 and s["late_status"] == 0
     assert "latency_ms_p50" not in _lockstep().summary(1.0)
+
+
+def test_a_late_command_is_logged_with_the_step_it_answers_and_later_ones_only_counted():
+    """Each of the first LATE_SAID late commands names the step it arrived at and the step whose
+    measurement it answers (a burst of old answers at the start reads differently from a stall)."""
+    plant = _realtime()
+    t0 = 10**12
+    stamps = [plant.tick(t0 + i * 10_000_000, i * 0.01) for i in range(3 * 5 + 1)]
+    measured = [s.stamp_ns for s in stamps if s is not None]
+    assert len(measured) == 4 and plant.k == 3
+    plant.note_latency(measured[1], measured[3] + 20_000_000)  # step 1's answer, 120 ms old
+    plant.note_latency(measured[3] + 1, measured[3] + 60_000_000)  # a stamp no measurement had
+    for _ in range(LATE_SAID):
+        plant.note_latency(measured[2], measured[3] + 90_000_000)
+    events = plant.take_events()
+    assert events[0] == ("late command at step 3: the answer to step 1's measurement, 120 ms after it, "
+                         "over the 50 ms control period")
+    assert events[1].startswith("late command at step 3: an answer, 60 ms after it")
+    assert len(events) == LATE_SAID and events[-1].endswith("(further late commands are only counted)")
+    assert plant.counts["late_commands"] == LATE_SAID + 2
 
 
 def test_a_latency_of_exactly_the_control_period_is_not_late():

@@ -303,6 +303,8 @@ def make_log(scn: Scenario, hold_reference: bool, spool: Path | None = None) -> 
 
 LATE_SAID = 5
 """Late commands a run logs one by one (step and latency), to place a stall; later ones are counted."""
+RECENT_STAMPS = 64
+"""Measurements whose step a late command's log line can name (3.2 s at 20 Hz)."""
 
 
 class PlantLoop:
@@ -322,6 +324,7 @@ class PlantLoop:
         self.rejection_said = ""
         self.spool_said = False
         self.latencies = array("d")  # 8 B a realtime step
+        self.measured: dict[int, int] = {}  # stamp (ns) -> step, the last RECENT_STAMPS measurements
         self.events: list[str] = []
         self.wall = [math.nan, math.nan]
 
@@ -333,6 +336,10 @@ class PlantLoop:
         ts = self.vehicle.true_state()
         true_state = ts["steer"].tolist() + ts["dive"].tolist() + ts["fins"].tolist()  # TRUE_STATE_NAMES order
         self.pending = (stamp_ns, m, true_state, (true_state[-2], true_state[-1]))
+        if self.counts["late_commands"] < LATE_SAID:  # to name a late command's step in the log
+            self.measured[stamp_ns] = self.k
+            if len(self.measured) > RECENT_STAMPS:
+                del self.measured[next(iter(self.measured))]
         return Sample(stamp_ns, m, true_state)
 
     def _close_step(self, applied: tuple[float, float]) -> None:
@@ -357,8 +364,10 @@ class PlantLoop:
             late = self.counts["late_commands"]
             if late <= LATE_SAID:
                 more = " (further late commands are only counted)" if late == LATE_SAID else ""
-                self.events.append(f"late command at step {self.k}: {latency * 1e3:.0f} ms after its "
-                                   f"measurement, over the {self.scn.control_dt * 1e3:g} ms control period{more}")
+                step = self.measured.get(stamp_ns)
+                answer = f"the answer to step {step}'s measurement" if step is not None else "an answer"
+                self.events.append(f"late command at step {self.k}: {answer}, {latency * 1e3:.0f} ms after "
+                                   f"it, over the {self.scn.control_dt * 1e3:g} ms control period{more}")
 
     def command_problem(self, fins: tuple[float, float], frame: str, stamp_ns: int,
                         clock_ns: int | None) -> str | None:
