@@ -21,6 +21,8 @@ import os
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -102,6 +104,29 @@ def describe(name: str, rtt: np.ndarray, seconds: float) -> str:
             f"p99 {p99:.2f} ms, max {rtt.max():.1f} ms")
 
 
+@contextmanager
+def echo_process(poll: bool = False) -> Iterator[dict[str, str]]:
+    """The echo process and rclpy in this one, on DOMAIN with the graph's settings; the env."""
+    env = child_env(DOMAIN)
+    os.environ.update({k: env[k] for k in env if k.startswith(("ROS_", "RMW_"))})
+    proc = subprocess.Popen([sys.executable, __file__, "--echo"] + (["--poll"] if poll else []), env=env)
+    import rclpy
+
+    rclpy.init()
+    try:
+        yield env
+    finally:
+        rclpy.shutdown()
+        proc.terminate()
+        proc.wait(timeout=10)
+
+
+def back_to_back_rate(seconds: float) -> float:
+    """Round trips per second, back to back, for ``seconds`` (what bench_graph.py compares with)."""
+    with echo_process():
+        return round_trips(seconds, None).size / seconds
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=20.0, help="per cadence")
@@ -111,22 +136,12 @@ def main() -> None:
     if args.echo:
         echo(args.poll)
         return
-    env = child_env(DOMAIN)
-    os.environ.update({k: env[k] for k in env if k.startswith(("ROS_", "RMW_"))})
-    proc = subprocess.Popen([sys.executable, __file__, "--echo"] + (["--poll"] if args.poll else []), env=env)
-    import rclpy
-
-    rclpy.init()
-    try:
+    with echo_process(args.poll) as env:
         print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}; "
               f"RMW_FASTRTPS_PUBLICATION_MODE={env['RMW_FASTRTPS_PUBLICATION_MODE']}"
               f"{'; the echo busy-polls' if args.poll else ''}")
         print(describe("back to back", round_trips(args.seconds, None), args.seconds))
         print(describe("at 20 Hz", round_trips(args.seconds, 0.05), args.seconds))
-    finally:
-        rclpy.shutdown()
-        proc.terminate()
-        proc.wait(timeout=10)
 
 
 if __name__ == "__main__":
