@@ -125,6 +125,18 @@ def test_a_late_command_is_logged_with_the_step_it_answers_and_later_ones_only_c
     assert plant.counts["late_commands"] == LATE_SAID + 2
 
 
+def test_the_realtime_factor_is_vehicle_time_over_wall_time():
+    """Three control steps (15 ticks of 0.01 s) that took 0.3 s of wall time: the vehicle ran at
+    0.15 s / 0.3 s = half of real time; a lockstep run has no such figure."""
+    plant = _realtime()
+    for i in range(16):
+        plant.tick(10**12 + i * 20_000_000, 100.0 + i * 0.02)
+    assert plant.k == 3
+    assert plant.summary(100.3)["realtime_factor"] == pytest.approx(0.5)
+    assert plant.summary(100.15)["realtime_factor"] == pytest.approx(1.0)
+    assert "realtime_factor" not in _lockstep().summary(1.0)
+
+
 def test_a_latency_of_exactly_the_control_period_is_not_late():
     plant = _lockstep()
     plant.note_latency(0, 40_000_000)

@@ -303,6 +303,8 @@ def make_log(scn: Scenario, hold_reference: bool, spool: Path | None = None) -> 
 
 LATE_SAID = 5
 """Late commands a run logs one by one (step and latency), to place a stall; later ones are counted."""
+SLOW_FACTOR = 0.95
+"""A realtime run whose vehicle time is below this share of its wall time says so at the end."""
 RECENT_STAMPS = 64
 """Measurements whose step a late command's log line can name (3.2 s at 20 Hz)."""
 
@@ -491,6 +493,14 @@ class RealtimePlant(PlantLoop):
             self.counts["neutral_holds"] += 1
             self.events.append(f"no valid command for {self.timeout:g} s: fins neutral {NEUTRAL}")
         return NEUTRAL
+
+    def summary(self, now: float) -> dict:
+        """graph.json, with ``realtime_factor``: vehicle time over wall time. One plant step per
+        timer tick, so a machine that cannot keep the ticks slows the vehicle's time, while the
+        references of a realtime graph run on the wall clock and so ahead of the vehicle."""
+        out = super().summary(now)
+        out["realtime_factor"] = self.k * self.scn.control_dt / out["wall_s"] if out["wall_s"] > 0 else math.nan
+        return out
 
     def tick(self, stamp_ns: int, now: float) -> Sample | None:
         """One timer tick: integrate with the command in force, then measure if it is time."""

@@ -68,7 +68,7 @@ from auv_graph.ros_io import (
     to_time,
     vector3,
 )
-from auv_plant_sim.plant_loop import LockstepPlant, RealtimePlant, Sample, make_vehicle
+from auv_plant_sim.plant_loop import SLOW_FACTOR, LockstepPlant, RealtimePlant, Sample, make_vehicle
 from auv_plant_sim.sections import SECTIONS
 
 PARAMS = (
@@ -301,6 +301,11 @@ class PlantNode(GraphNode):
         rmse = ", ".join(f"{ch} rmse={b['rmse']}" for ch, b in blocks.items())
         self.get_logger().info(f"finished {s['steps']} steps in {s['wall_s']:.2f} s: {rmse} "
                                f"stable={m['stable']}, {faults}")
+        if s.get("realtime_factor", 1.0) < SLOW_FACTOR:
+            self.get_logger().warning(
+                f"the vehicle's time ran at {100 * s['realtime_factor']:.0f} % of real time "
+                f"({s['steps'] * self.scn.control_dt:.1f} s in {s['wall_s']:.1f} s): this machine could not keep "
+                "the plant's ticks, and the references, on the wall clock, ran ahead of the vehicle")
         written = True
         if self.p["output_dir"]:
             out = Path(self.p["output_dir"])
