@@ -23,6 +23,7 @@ from auv_experiments.scenario import load_scenario
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
 DOMAIN = 20
 BEHIND_DOMAIN = 102
+INTERRUPT_DOMAIN = 103
 
 
 def test_realtime_tracks_like_offline(tmp_path):
@@ -42,23 +43,50 @@ def test_realtime_tracks_like_offline(tmp_path):
 
 def test_a_plant_that_falls_behind_wall_time_ends_the_run_itself(tmp_path):
     """A plant a loaded machine slows (12,000 steps in 606 s were seen) ends a realtime run by its
-    steps: the controller follows it, never leaves on wall time. Five 0.35 s stops of the plant
-    (each under the controller's 0.5 s measurement timeout) put it 1.75 s behind; the old controller
-    left 1 s after the duration: the plant flew its last steps with the fins neutral (a neutral
-    hold), and in a 600 s run it then aborted (exit 1) with the run's end unanswered."""
-    scn = scenario(tmp_path, "behind", duration=10.0)
+    steps: the controller and the reference follow it, never leave on wall time. Fifteen 0.35 s
+    stops of the plant (each under the controller's 0.5 s measurement timeout) put it 5.25 s behind,
+    more than the reference's slack at the end: its 2 s end grace, its 10 steps of preview and the
+    ~1 s its samples start after the first command. The old controller left 1 s after the duration: the plant
+    flew its last steps with the fins neutral (a neutral hold), and in a 600 s run it then aborted
+    (exit 1) with the run's end unanswered. The old reference left on time: under ``ros2 launch``
+    the plant, 3 minutes behind, was torn down 30 s later and wrote nothing."""
+    scn = scenario(tmp_path, "behind", duration=20.0)
     out = tmp_path / "out"
     with Procs(tmp_path, ros_env(BEHIND_DOMAIN)) as procs:
         plant = start_realtime_graph(procs, scn, out)
         procs.wait_for_line("plant", "graph ready", 60)
-        for _ in range(5):
+        for _ in range(15):
             time.sleep(1.0)
             plant.send_signal(signal.SIGSTOP)
             time.sleep(0.35)
             plant.send_signal(signal.SIGCONT)
         assert plant.wait(timeout=60) == 0, procs.log("plant") + procs.log("controller")
         assert procs.procs["controller"].wait(timeout=30) == 0, procs.log("controller")
+        assert procs.procs["reference"].wait(timeout=30) == 0, procs.log("reference")
         timing = json.loads((out / "graph.json").read_text())
-        assert timing["steps"] == 200 and timing["wall_s"] > 11.0, timing
+        assert timing["steps"] == 400 and timing["wall_s"] > 25.0, timing
+        assert "run complete (the plant ended the run" in procs.log("reference"), procs.log("reference")
         assert timing["neutral_holds"] == 0 and timing["missed_commands"] == 0, (timing, procs.log("plant"))
         assert "the plant ended the run" in procs.log("controller"), procs.log("controller")
+
+
+def test_a_plant_stopped_mid_run_writes_the_steps_it_flew_marked_aborted(tmp_path):
+    """Ctrl-C (SIGINT, what a launcher's teardown sends) 2 s into a 30 s realtime run: the plant
+    writes the steps flown so far, graph.json says the run was interrupted and where, and the
+    metrics are of those steps only. The old plant wrote nothing but its spool, so a launcher that
+    tore a slowed graph down lost the whole run."""
+    scn = scenario(tmp_path, "interrupted", duration=30.0)
+    out = tmp_path / "out"
+    with Procs(tmp_path, ros_env(INTERRUPT_DOMAIN)) as procs:
+        plant = start_realtime_graph(procs, scn, out)
+        procs.wait_for_line("plant", "graph ready", 60)
+        time.sleep(2.0)
+        plant.send_signal(signal.SIGINT)
+        assert plant.wait(timeout=30) == 0, procs.log("plant")
+    timing = json.loads((out / "graph.json").read_text())
+    steps = timing["steps"]
+    assert 20 <= steps <= 80, timing
+    assert timing["aborted"] == f"interrupted by SIGINT at step {steps} of 600", timing
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["samples"] <= steps and metrics["steps"] == steps, metrics
+    assert "writing the steps flown so far" in procs.log("plant")

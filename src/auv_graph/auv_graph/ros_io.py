@@ -381,6 +381,15 @@ class GraphNode(Node):
         exit 0 once the readers have everything) or aborted (exit 1), and why."""
         self.create_subscription(DiagnosticArray, PLANT_STATUS, self._on_plant_end, STATE_QOS)
 
+    def interrupted(self, signum: int) -> None:
+        """A stop signal ended the node's spin before it finished (the context may be shut down
+        already): keep what must not be lost. Nothing here; the plant writes its run."""
+
+    def simulated(self) -> bool:
+        """A simulator is in the graph (a publisher of sim/status): it ends a realtime run by its
+        steps, which a loaded machine slows below the wall clock; a driver's run ends on time."""
+        return self.count_publishers(PLANT_STATUS) > 0
+
     def _on_plant_end(self, msg: DiagnosticArray) -> None:
         if self.finished.done():
             return
@@ -603,6 +612,12 @@ def run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None = 
         stop.restore()
 
 
+def _keep(node: GraphNode | None, stop: Any) -> None:
+    """A node a stop signal ended mid-run keeps what it must (:meth:`GraphNode.interrupted`)."""
+    if node is not None and stop.signum and not node.finished.done():
+        node.interrupted(stop.signum)
+
+
 def _run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None, stop: Any) -> int:
     import sys
 
@@ -611,6 +626,7 @@ def _run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None, 
     from auv_graph.startup import Interrupted, argument_error, rcl_error_text
 
     log = rclpy.logging.get_logger(name)
+    node = None
     try:
         try:
             stop.arm()
@@ -628,7 +644,10 @@ def _run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None, 
             freeze_heap()
             executor.add_node(node)
             spin(executor, node, stop)
-            return int(node.finished.result()) if node.finished.done() else stop.settle()
+            if node.finished.done():
+                return int(node.finished.result())
+            _keep(node, stop)
+            return stop.settle()
         except ParameterError as exc:
             log.error(f"cannot start: {exc}")
             return 2
@@ -639,10 +658,12 @@ def _run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None, 
             log.error(f"start timeout (fault): {exc}")
             return 1
         except ExternalShutdownException:
+            _keep(node, stop)
             return stop.settle()
         except RCLError:
             if rclpy.ok():
                 raise
+            _keep(node, stop)
             return stop.settle()  # rclpy's signal thread shut the context down under a call
     except Interrupted:
         return stop.exit_code

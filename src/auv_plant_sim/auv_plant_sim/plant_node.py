@@ -21,6 +21,7 @@ and the node exits 1.
 from __future__ import annotations
 
 import json
+import signal
 import sys
 import tempfile
 import time
@@ -114,6 +115,8 @@ class PlantNode(GraphNode):
         self.cmd_sub = self.owned_subscription(Vector3Stamped, COMMAND, self.on_command,
                                                STATE_QOS if self.lockstep else NEWEST_QOS)
         self.aborted = ""
+        self.summary: dict | None = None
+        self.run_written = False
         self.ref_subs = [self.create_subscription(PointStamped, reference_topic(ch), self._on_reference(ch),
                                                   reference_qos(reference_depth(scn.preview_steps)))
                          for ch in scn.channels]
@@ -291,6 +294,27 @@ class PlantNode(GraphNode):
 
     def write(self) -> None:
         self.timer.cancel()
+        written = self.write_run()
+        self.await_acks(self.run_publishers())
+        self.finish(EXIT_PEER_LOST if self.aborted or not written else 0)
+
+    def interrupted(self, signum: int) -> None:
+        """Stopped by a signal before the run was written (Ctrl-C, a launcher's teardown): the
+        steps flown so far are written, marked aborted, so a run the graph lost is never taken
+        for a whole one and nothing flown is lost. Files only: the context may be gone."""
+        if self.run_written:
+            return
+        self.aborted = self.aborted or (f"interrupted by {signal.Signals(signum).name} at step "
+                                        f"{self.loop.k} of {self.scn.steps}")
+        self.get_logger().warning(f"{self.aborted}: writing the steps flown so far")
+        if self.summary is None:
+            self.summary = self.loop.summary(time.monotonic())
+        self.write_run()
+
+    def write_run(self) -> bool:
+        """The run's files (with ``output_dir``) and its last log lines; False if they could not
+        be written."""
+        self.run_written = True
         result = self.loop.log.result(self.vehicle)
         if not self.p["output_dir"]:
             self.spool_dir.rmdir()
@@ -319,8 +343,7 @@ class PlantNode(GraphNode):
                 written = False
                 self.get_logger().error(f"cannot write the run to {out} ({exc.strerror or exc}): its result is "
                                         "only in the lines above; exiting 1")
-        self.await_acks(self.run_publishers())
-        self.finish(EXIT_PEER_LOST if self.aborted or not written else 0)
+        return written
 
 
 def main(args: list[str] | None = None) -> int:

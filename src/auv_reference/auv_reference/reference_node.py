@@ -108,6 +108,7 @@ class ReferenceNode(GraphNode):
             self.start_sub = self.step_subscription(Vector3Stamped, COMMAND, self.on_command)
             self.timer = self.create_timer(scn.control_dt, self.on_timer)
         self.peer_sub = self.clock_sub if self.lockstep else self.start_sub
+        self.waiting_said = False
 
     def run_publishers(self) -> list:
         return self.pubs
@@ -172,10 +173,20 @@ class ReferenceNode(GraphNode):
             now = self._now_index()
             self.publish_due(now)
             if now > self.schedule.epoch + self.schedule.values.size + self.end_grace:
-                self.get_logger().info("run complete: every sample published and its time passed; exiting")
-                self.finish_acked(self.pubs)
+                self.end_on_time()
         elif not self.start_timed_out():
             self.publish([sch.hold(self._now_index()) for sch in self.schedules])
+
+    def end_on_time(self) -> None:
+        """Realtime, every sample's time passed: against a driver the run is over; a simulator
+        ends it by its steps (a loaded machine slows them below the wall clock: a reference gone
+        on time left the launchers waiting for the plant, then tearing it down unwritten)."""
+        if not self.simulated():
+            self.get_logger().info("run complete: every sample published and its time passed; exiting")
+            self.finish_acked(self.pubs)
+        elif not self.waiting_said:
+            self.waiting_said = True
+            self.get_logger().info("every sample published and its time passed; the plant ends the run")
 
     def publish(self, batches: list[list[tuple[int, float]]]) -> None:
         """One batch of (grid index, value) per channel, on that channel's topic."""

@@ -54,7 +54,6 @@ from auv_graph.contract import (
     FRAME_BODY,
     MAX_FIN_ANGLE,
     PART_TOPICS,
-    PLANT_STATUS,
     STATUS,
     TRUE_STATE,
     VEHICLE_STATUS,
@@ -273,7 +272,7 @@ class ControllerNode(GraphNode):
         loaded machine slowed (12,000 steps in 606 s) would otherwise lose its last commands to a
         controller gone on wall time, and abort the run."""
         over = now - self.run_started > self.scn.duration + EXIT_GRACE_S + self.loop.gap_s  # False before the start
-        return not self.lockstep and over and self.count_publishers(PLANT_STATUS) == 0
+        return not self.lockstep and over and not self.simulated()
 
     def measurements_gone(self) -> None:
         """No measurement for ``peer_timeout``: a lockstep run that reached its last step is
