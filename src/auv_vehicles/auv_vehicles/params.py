@@ -51,6 +51,9 @@ class VehicleParams:
     """The vehicle's folder (its designs are in ``folder/designs``); None for a set made in code."""
     model: str = DEFAULT_MODEL
     """The plant model the simulator flies this set with (``model:`` in params.yaml)."""
+    nonlinear: dict[str, float] = field(default_factory=dict)
+    """A nonlinear plant model's own coefficients (the optional ``nonlinear:`` section, SI), each
+    with its unit and source like ``parameters:``; the model that reads them checks their names."""
 
     def __getitem__(self, key: str) -> float:
         return self.values[key]
@@ -63,6 +66,15 @@ def _si(entry: Any, key: str, where: str) -> float:
     if not math.isfinite(value):
         raise ValueError(f"{where}: '{key}' is not finite ({entry['value']!r})")
     return value * _TO_SI.get(str(entry["unit"]), 1.0)
+
+
+def _nonlinear(section: Any, where: str) -> tuple[dict[str, float], dict[str, str]]:
+    """The optional ``nonlinear:`` section in SI, and each value's source (keyed ``nonlinear.<name>``)."""
+    if not isinstance(section, dict):
+        raise ValueError(f"{where}: 'nonlinear' must be a mapping of coefficients, got {type(section).__name__}")
+    values = {str(k): _si(v, f"nonlinear.{k}", where) for k, v in section.items()}
+    sources = {f"nonlinear.{k}": str(v.get("source", "")) for k, v in section.items()}
+    return values, sources
 
 
 def load_params(name_or_path: str | Path = "paper", overrides: dict | None = None) -> VehicleParams:
@@ -81,11 +93,12 @@ def load_params(name_or_path: str | Path = "paper", overrides: dict | None = Non
     fins_doc = doc.get("fins", {})
     fins = FinLimits(**{k: _si(fins_doc.get(k), k, where) for k in FIN_KEYS})
     sources = {k: str(params[k].get("source", "")) for k in COEFFICIENTS}
+    nonlinear, nonlinear_sources = _nonlinear(doc.get("nonlinear", {}), where)
     model = doc.get("model", DEFAULT_MODEL)
     if not (isinstance(model, str) and model):
         raise ValueError(f"{where}: 'model' must be a plant model's name, got {model!r}")
-    vp = VehicleParams(name=str(doc.get("name", path.stem)), values=values, fins=fins, sources=sources,
-                       folder=path.parent, model=model)
+    vp = VehicleParams(name=str(doc.get("name", path.stem)), values=values, fins=fins,
+                       sources=sources | nonlinear_sources, folder=path.parent, model=model, nonlinear=nonlinear)
     return apply_overrides(vp, overrides or {})
 
 
