@@ -28,6 +28,7 @@ setup(
         # The plant models (auv_plant_sim.models.GROUP); a plugin registers its own the same way.
         "auv_plant_sim.models": [
             "linear = auv_plant_sim.vehicle:LINEAR",
+            "fossen-6dof = auv_plant_sim.sixdof:SIXDOF",
         ],
         "console_scripts": [
             'plant_sim=auv_plant_sim.plant_node:main',
