@@ -1,0 +1,92 @@
+name: remus100-6dof
+description: >
+  REMUS 100 flown by the nonlinear 6-DOF plant (model fossen-6dof, docs/physics.md):
+  Fossen's equations with Prestero's (2001) combined nonlinear coefficients (the
+  `nonlinear:` section; the added-mass Coriolis terms are folded into them, as in the
+  thesis). The `parameters:` block is remus100's, the linearisation at u0 = 1.5 m/s the
+  controllers design on; tests/test_sixdof.py checks that the 6-DOF dynamics linearise to it.
+  The constant propeller thrust is -X_uu u0|u0| (balances the drag at u0; Prestero's
+  X_prop = 3.86 N would trim at 1.54 m/s).
+model: fossen-6dof
+parameters:
+  m:        {value: 30.48,  unit: kg,     source: "Prestero 2001"}
+  g:        {value: 9.81,   unit: m/s^2,  source: "standard gravity"}
+  u0:       {value: 1.5,    unit: m/s,    source: "Prestero 2001 nominal speed"}
+  x_G:      {value: 0.0,    unit: m,      source: "Prestero 2001"}
+  z_G:      {value: 0.0196, unit: m,      source: "Prestero 2001"}
+  z_B:      {value: 0.0,    unit: m,      source: "Prestero 2001 (origin at centre of buoyancy)"}
+  I_z:      {value: 3.45,   unit: kg*m^2, source: "Prestero 2001"}
+  I_y:      {value: 3.45,   unit: kg*m^2, source: "Prestero 2001"}
+  W:        {value: 299.0,  unit: N,      source: "Prestero 2001 (W = m g)"}
+  Y_vdot:   {value: -35.5,  unit: kg,     source: "Prestero 2001"}
+  Y_rdot:   {value: 1.93,   unit: kg*m,   source: "Prestero 2001"}
+  N_vdot:   {value: 1.93,   unit: kg*m,   source: "Prestero 2001"}
+  N_rdot:   {value: -4.88,  unit: kg*m^2, source: "Prestero 2001"}
+  Y_v:      {value: -42.9,  unit: N*s/m,  source: "Y_uv = -28.6 kg/m times u0"}
+  Y_r:      {value: 7.83,   unit: N*s,    source: "Y_ur = 5.22 kg times u0"}
+  N_v:      {value: -36.0,  unit: N*s,    source: "N_uv = -24.0 kg times u0"}
+  N_r:      {value: -3.0,   unit: N*m*s,  source: "N_ur = -2.00 kg*m times u0"}
+  Y_delta:  {value: 21.69,  unit: N/rad,  source: "Y_uudr = 9.64 kg/(m rad) times u0^2"}
+  N_delta:  {value: -13.84, unit: N*m/rad, source: "N_uudr = -6.15 kg/rad times u0^2"}
+  M_qdot:   {value: -4.88,  unit: kg*m^2, source: "Prestero 2001"}
+  M_q:      {value: -3.0,   unit: N*m*s,  source: "M_uq = -2.00 kg*m times u0"}
+  M_delta:  {value: -13.84, unit: N*m/rad, source: "M_uuds = -6.15 kg/rad times u0^2"}
+nonlinear:
+  m:        {value: 30.48, unit: kg, source: "Prestero 2001 (as remus100)"}
+  W:        {value: 299.0, unit: N, source: "Prestero 2001 (W = m g)"}
+  B:        {value: 299.0, unit: N, source: "neutral buoyancy assumed, as remus100 (Prestero 2001 has B = 306 N)"}
+  x_G:      {value: 0.0, unit: m, source: "Prestero 2001 (origin at the centre of buoyancy)"}
+  z_G:      {value: 0.0196, unit: m, source: "Prestero 2001"}
+  z_B:      {value: 0.0, unit: m, source: "Prestero 2001 (origin at the centre of buoyancy)"}
+  I_x:      {value: 0.177, unit: kg*m^2, source: "Prestero 2001"}
+  I_y:      {value: 3.45, unit: kg*m^2, source: "Prestero 2001"}
+  I_z:      {value: 3.45, unit: kg*m^2, source: "Prestero 2001"}
+  X_udot:   {value: -0.93, unit: kg, source: "Prestero 2001"}
+  Y_vdot:   {value: -35.5, unit: kg, source: "Prestero 2001"}
+  Y_rdot:   {value: 1.93, unit: kg*m, source: "Prestero 2001"}
+  Z_wdot:   {value: -35.5, unit: kg, source: "Prestero 2001"}
+  Z_qdot:   {value: -1.93, unit: kg*m, source: "Prestero 2001"}
+  K_pdot:   {value: -0.0141, unit: kg*m^2, source: "Prestero 2001 as quoted in gtri/scrimmage UUV6DOF.xml (consistent with M_rp = K_pdot - N_rdot)"}
+  M_wdot:   {value: -1.93, unit: kg*m, source: "Prestero 2001"}
+  M_qdot:   {value: -4.88, unit: kg*m^2, source: "Prestero 2001"}
+  N_vdot:   {value: 1.93, unit: kg*m, source: "Prestero 2001"}
+  N_rdot:   {value: -4.88, unit: kg*m^2, source: "Prestero 2001"}
+  X_uu:     {value: -1.62, unit: kg/m, source: "Prestero 2001 (axial drag)"}
+  X_wq:     {value: -35.5, unit: kg, source: "Prestero 2001 (added mass, = Z_wdot)"}
+  X_qq:     {value: -1.93, unit: kg*m, source: "Prestero 2001 (added mass, = Z_qdot)"}
+  X_vr:     {value: 35.5, unit: kg, source: "Prestero 2001 (added mass, = -Y_vdot)"}
+  X_rr:     {value: -1.93, unit: kg*m, source: "Prestero 2001 (added mass, = -Y_rdot)"}
+  Y_vv:     {value: -131.0, unit: kg/m, source: "Prestero 2001 as quoted in gtri/scrimmage UUV6DOF.xml (crossflow drag; = Z_ww for this axisymmetric hull; a second public quote, by P. Sarhadi, has -1.31e3)"}
+  Y_rr:     {value: 0.632, unit: kg*m, source: "Prestero 2001 (crossflow drag)"}
+  Y_uv:     {value: -28.6, unit: kg/m, source: "Prestero 2001 (body and fin lift)"}
+  Y_ur:     {value: 5.22, unit: kg, source: "Prestero 2001 (added mass and fin lift)"}
+  Y_wp:     {value: 35.5, unit: kg, source: "Prestero 2001 (added mass, = -Z_wdot)"}
+  Y_pq:     {value: 1.93, unit: kg*m, source: "Prestero 2001 (added mass, = -Z_qdot)"}
+  Y_uudr:   {value: 9.64, unit: kg/m, source: "Prestero 2001 (rudder lift, per rad)"}
+  Z_ww:     {value: -131.0, unit: kg/m, source: "Prestero 2001 (crossflow drag)"}
+  Z_qq:     {value: -0.632, unit: kg*m, source: "Prestero 2001 (crossflow drag)"}
+  Z_uw:     {value: -28.6, unit: kg/m, source: "Prestero 2001 (body and fin lift)"}
+  Z_uq:     {value: -5.22, unit: kg, source: "Prestero 2001 (added mass and fin lift)"}
+  Z_vp:     {value: -35.5, unit: kg, source: "Prestero 2001 (added mass, = Y_vdot)"}
+  Z_rp:     {value: 1.93, unit: kg*m, source: "Prestero 2001 (added mass, = Y_rdot)"}
+  Z_uuds:   {value: -9.64, unit: kg/m, source: "Prestero 2001 (stern-plane lift, per rad)"}
+  K_pp:     {value: -0.13, unit: kg*m^2, source: "Prestero 2001 as quoted in a public Python REMUS model by P. Sarhadi (rolling resistance; not checked against the thesis page)"}
+  K_prop:   {value: -0.543, unit: N*m, source: "Prestero 2001 (propeller torque)"}
+  M_ww:     {value: 3.18, unit: kg, source: "Prestero 2001 (crossflow drag)"}
+  M_qq:     {value: -9.4, unit: kg*m^2, source: "Prestero 2001 as quoted in gtri/scrimmage UUV6DOF.xml (crossflow drag)"}
+  M_uw:     {value: 24.0, unit: kg, source: "Prestero 2001 (added mass (Munk moment), body and fin lift)"}
+  M_uq:     {value: -2.0, unit: kg*m, source: "Prestero 2001 (added mass and fin lift)"}
+  M_vp:     {value: -1.93, unit: kg*m, source: "Prestero 2001 (added mass, = -Y_rdot)"}
+  M_rp:     {value: 4.86, unit: kg*m^2, source: "Prestero 2001 (added mass, = K_pdot - N_rdot)"}
+  M_uuds:   {value: -6.15, unit: kg, source: "Prestero 2001 (stern-plane moment, per rad)"}
+  N_vv:     {value: -3.18, unit: kg, source: "Prestero 2001 (crossflow drag)"}
+  N_rr:     {value: -9.4, unit: kg*m^2, source: "Prestero 2001 (crossflow drag, = M_qq)"}
+  N_uv:     {value: -24.0, unit: kg, source: "Prestero 2001 (added mass (Munk moment), body and fin lift)"}
+  N_ur:     {value: -2.0, unit: kg*m, source: "Prestero 2001 (added mass and fin lift)"}
+  N_wp:     {value: -1.93, unit: kg*m, source: "Prestero 2001 (added mass, = Z_qdot)"}
+  N_pq:     {value: -4.86, unit: kg*m^2, source: "Prestero 2001 (added mass, = -(K_pdot - M_qdot))"}
+  N_uudr:   {value: -6.15, unit: kg, source: "Prestero 2001 (rudder moment, per rad)"}
+fins:
+  max_angle: {value: 20.0, unit: deg,   source: "REMUS fin limit (±20°)"}
+  max_rate:  {value: 30.0, unit: deg/s, source: "DESIGN.md §5"}
+  time_constant: {value: 0.1, unit: s,  source: "DESIGN.md §5"}
