@@ -109,7 +109,7 @@ def series(out: Path) -> dict[str, np.ndarray]:
 def test_auv_simulate_flies_a_plugin_model_and_only_its_track_drifts(plugin_path, tmp_path):
     names = run([str(VENV / "bin" / "python"), "-c", "from auv_plant_sim import models; print(*models.names())"],
                 plugin_path).split()
-    assert names == sorted([MODEL, "linear"])
+    assert names == sorted([MODEL, "fossen-6dof", "linear"])
     runs = {}
     for model in ("linear", MODEL):
         out = tmp_path / model
