@@ -90,8 +90,9 @@ def test_the_example_driver_closes_the_loop_and_its_sign_map_undoes_a_flipped_ru
     ``sign_rudder:=-1`` saturates the rudder and leaves 0.57 rad RMS.) Its stamps are on the control
     grid, so however its sets arrive, the run is never degraded."""
     params = params_file(tmp_path, {"/**/controller": {"ros__parameters": {"fin_feedback": False}}}, "nofins")
+    out = tmp_path / "record"
     run = _fly(tmp_path, 29, ["-p", "model_K:=-0.3", "-p", "sign_rudder:=-1.0", "-p", "publish_fins:=false"],
-               ("--params-file", str(params)))
+               ("--params-file", str(params), "--out", str(out)))
     log = run["log"]
     assert "controller finished the scenario" in log and "run complete" in log
     assert "needs reference/yaw, state/attitude" in log and "state/attitude, state/fins" not in log
@@ -103,6 +104,26 @@ def test_the_example_driver_closes_the_loop_and_its_sign_map_undoes_a_flipped_ru
     assert len(err) > 40 and rms < 0.05, rms  # a 0.1 rad sine held to half its amplitude
     assert running[-1]["rejected_measurements"] == 0
     _never_foreign(run)
+    _record_is_what_went_over_the_wire(run, out)
+
+
+def _record_is_what_went_over_the_wire(run: dict, out) -> None:
+    """``--no-sim --out``: the controller's record of the run (issue 29: a driver run is scored like
+    a simulated one). Its rows are the headings the driver sent and the commands the controller
+    sent, as this test's own subscriptions saw them, and its metrics say they score the measured
+    output."""
+    import json
+
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["scored_output"] == "measured" and metrics["steps"] > 100, metrics
+    assert math.isfinite(metrics["rmse"]) and metrics["stable"] is True, metrics
+    series = np.load(out / "series.npz")
+    sent = dict(run["yaw"])
+    stamps = [metrics["start_ns"] + round(t * 1e9) for t in series["t"]]  # t from the first answered step
+    assert series["t"][0] == 0.0 and all(sent[ns] == y for ns, y in zip(stamps, series["y"], strict=True))
+    assert metrics["samples"] < metrics["steps"]  # the scenario's settle time, as offline
+    assert set(np.round(series["u"], 12)) <= {round(c[0], 12) for c in run["cmd"]}
+    assert "run record (" in run["log"] and "scored on the measured output" in run["log"]
 
 
 @pytest.mark.timeout(150)

@@ -17,7 +17,8 @@ def add_launch_commands(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--mode", choices=MODES, default="lockstep", help="time mode (default lockstep)")
     p.add_argument("--duration", type=float, help="override the scenario's duration [s]")
     p.add_argument("--seed", type=int, help="override the scenario's seed")
-    p.add_argument("--out", help="the plant writes metrics.json, series and graph.json here")
+    p.add_argument("--out", help="the plant writes metrics.json, series and graph.json here (--no-sim: the "
+                   "controller writes the run's record, scored on the measured output)")
     p.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID for the nodes (default: ROS_DOMAIN_ID, else a "
                    "domain free on this host, printed)")
     p.add_argument("--network", action="store_true",

@@ -142,7 +142,7 @@ def _ros_args(opts: GraphOptions, exe: str) -> list[str]:
         args += _param("seed", int(opts.seed))
     if opts.duration is not None:
         args += _param("duration", float(opts.duration))
-    if exe == PLANT and opts.out is not None:
+    if opts.out is not None and exe == (PLANT if opts.sim else "controller"):  # a driver's run: the controller's record
         args += _param("output_dir", opts.out.resolve())
     if exe == "reference" and opts.mode == "lockstep":
         args += _param("use_sim_time", "true")

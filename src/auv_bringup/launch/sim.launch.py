@@ -141,18 +141,20 @@ def _nodes(context, *args, **kwargs) -> list:
     # SIGINT waits until the node's main handles it: a node still importing when the graph is
     # torn down stops without a KeyboardInterrupt traceback (auv_graph.startup).
     prefix = [BLOCK_SIGINT_PREFIX, " ", LaunchConfiguration("launch-prefix", default="")]
+    out = LaunchConfiguration("output_dir")  # the plant's run, or (sim:=false) the controller's record
     shared = {"namespace": ns, "remappings": clock, "prefix": prefix, "output": "screen"}
     nodes = {
         "reference": Node(package="auv_reference", executable="reference", name="reference", exec_name="reference",
                           parameters=[config, common, sim_time], **shared),
         "controller": Node(package="auv_rnf_controller", executable="controller", name="controller",
                            exec_name="controller", **shared,
-                           parameters=[config, common] + ([] if sim else [{"reference_datum": "start"}])),
+                           parameters=[config, common] + ([] if sim else [{"reference_datum": "start",
+                                                                           "output_dir": out}])),
     }
     if sim:
         nodes["plant_sim"] = Node(package="auv_plant_sim", executable="plant_sim", name="plant_sim",
                                   exec_name="plant_sim", **shared,
-                                  parameters=[config, common, {"output_dir": LaunchConfiguration("output_dir")}])
+                                  parameters=[config, common, {"output_dir": out}])
     run = RunWatch("plant_sim" if sim else "controller")
     watches = [run.watch(node, name) for name, node in nodes.items()]
     watches.append(RegisterEventHandler(OnShutdown(on_shutdown=run.on_shutdown)))
@@ -164,7 +166,8 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument("scenario", description="scenario YAML file (or a shipped scenario's name)"),
         DeclareLaunchArgument("mode", default_value="realtime", description="lockstep or realtime"),
         DeclareLaunchArgument("namespace", default_value="auv"),
-        DeclareLaunchArgument("output_dir", default_value="", description="where the plant writes the run"),
+        DeclareLaunchArgument("output_dir", default_value="", description="where the plant writes the run "
+                              "(sim:=false: where the controller writes its record of the run)"),
         DeclareLaunchArgument("duration", default_value="",
                               description="override the scenario's duration [s] (default: the scenario's)"),
         DeclareLaunchArgument("seed", default_value="",

@@ -60,6 +60,7 @@ class VehicleResult:
     scenario: Scenario
     channels: dict[str, RunResult]
     track: dict[str, np.ndarray]
+    scored_output: str = "true"
 
     @property
     def metrics(self) -> dict:
@@ -70,7 +71,8 @@ class VehicleResult:
                 "controller": {ch: scn.sub(ch).controller["kind"] for ch in scn.channels},
                 "stable": all(b["stable"] for b in blocks.values()),
                 "diverged": any(b["diverged"] for b in blocks.values()),
-                "steps": min(b["steps"] for b in blocks.values()), "scored_output": "true", "channels": blocks}
+                "steps": min(b["steps"] for b in blocks.values()), "scored_output": self.scored_output,
+                "channels": blocks}
 
     @property
     def series(self) -> dict[str, np.ndarray]:
@@ -86,13 +88,19 @@ class VehicleResult:
 
 def run_metrics(scn: Scenario, s: dict, vehicle: Any, counts: dict) -> dict:
     """metrics.json of a run from its series; the plant node calls it on the series it logged."""
+    return score(scn, s, vehicle.params.fins.max_angle, vehicle.diverged(scn.channel), "true",
+                 {"fallback_steps": int(counts.get("fallback", 0)), "steps": int(len(s["t"])),
+                  "rejected_commands": vehicle.rejected_commands})
+
+
+def score(scn: Scenario, s: dict, u_max: float, diverged: bool, scored_output: str, extra: dict) -> dict:
+    """metrics.json of a channel's series ``s``: :func:`compute_metrics` on ``y_true`` (the
+    measured output where that is all there is, ``scored_output: measured``), the run's
+    identity, and ``extra``; NaN written as null."""
     nn = s["nn_pred_err"] if np.any(np.isfinite(s["nn_pred_err"])) else None
-    met = compute_metrics(scn.channel, s["t"], s["ref"], s["y_true"], s["u"], s["fin"],
-                          vehicle.params.fins.max_angle, scn.settle_time, vehicle.diverged(scn.channel), nn,
-                          y_measured=s["y"], in_range=s["in_range"] > 0.5)
-    met.update({"scored_output": "true", "channel": scn.channel, "reference": scn.reference["kind"],
-                "controller": scn.controller["kind"],
-                "seed": scn.seed, "name": scn.name, "diverged": vehicle.diverged(scn.channel),
-                "fallback_steps": int(counts.get("fallback", 0)), "steps": int(len(s["t"])),
-                "rejected_commands": vehicle.rejected_commands})
+    met = compute_metrics(scn.channel, s["t"], s["ref"], s["y_true"], s["u"], s["fin"], u_max, scn.settle_time,
+                          diverged, nn, y_measured=s["y"], in_range=s["in_range"] > 0.5)
+    met.update({"scored_output": scored_output, "channel": scn.channel, "reference": scn.reference["kind"],
+                "controller": scn.controller["kind"], "seed": scn.seed, "name": scn.name, "diverged": diverged,
+                **extra})
     return {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in met.items()}

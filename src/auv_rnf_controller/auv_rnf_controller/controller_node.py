@@ -36,9 +36,11 @@ which a lockstep plant never takes for the answer to one of its steps.
 from __future__ import annotations
 
 import math
+import signal
 import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -62,6 +64,7 @@ from auv_graph.contract import (
     reference_topic,
     step_ns,
 )
+from auv_graph.measured_record import MeasuredRecord
 from auv_graph.ros_io import (
     VEHICLE_STATUS_QOS,
     GraphNode,
@@ -91,6 +94,8 @@ PARAMS = (
     Param("reference_datum", "origin", "what a deviation reference (the paper's) is around: origin (the "
           "measurements are already deviations from the start: the simulator) or start (a driver's heading and "
           "depth, taken from the first measurement set; auv launch --no-sim sets it)", choices=("origin", "start")),
+    Param("output_dir", "", "against a driver (no simulator, which writes its own): the run's record at its "
+          "end, series.npz/.csv, metrics.json scored on the measured output and scenario.yaml ('' none)"),
 )
 EXIT_GRACE_S = 1.0
 """Realtime against a driver (no sim/status): wall seconds past the scenario's duration (from the
@@ -124,6 +129,8 @@ class ControllerNode(GraphNode):
         except ScenarioError as exc:
             raise ParameterError(f"parameter 'fin_feedback': {exc}") from None
         self.live = for_loop(self.loop, scn)
+        self.record = MeasuredRecord(scn) if self.p["output_dir"] else None
+        self.record_written = False
         self._declare_settings()
         self.pub_cmd = self.step_publisher(Vector3Stamped, COMMAND, on_incompatible=self.on_incompatible)
         self.pub_status = self.step_publisher(DiagnosticArray, STATUS, on_incompatible=self.on_incompatible)
@@ -199,6 +206,8 @@ class ControllerNode(GraphNode):
     def _part(self, name: str, values: Callable[[Any], tuple[float, ...]]) -> Callable[[Any], None]:
         def callback(msg: Any) -> None:
             start = time.monotonic()
+            if self.record is not None:
+                self.record.measured(stamp_ns(msg), name, values(msg))
             answers = self.loop.add_part(stamp_ns(msg), name, values(msg), start, self._clock_ns(),
                                          msg.header.frame_id)
             self.publish(answers)
@@ -264,7 +273,35 @@ class ControllerNode(GraphNode):
             self.pub_cmd.publish(vector3(self.get_clock().now().nanoseconds, FRAME_BODY, 0.0, 0.0))
             self.get_logger().info(f"run complete ({self.scn.duration:g} s from the first command): fins "
                                    "neutral, exiting")
+            self.write_record()
             self.finish_acked([self.pub_cmd, self.pub_status])
+
+    def write_record(self, why: str = "") -> None:
+        """Against a driver, with ``output_dir``: the run's record (:mod:`auv_graph.measured_record`);
+        ``why`` a run that did not end as planned, said in the record's metrics (``aborted``)."""
+        if self.record is None or self.simulated() or self.record_written:
+            return
+        self.record_written = True
+        out = Path(self.p["output_dir"])
+        result = self.record.result(self._fin_limit())
+        if why:
+            result.metrics["aborted"] = why
+        try:
+            result.save(out)
+        except OSError as exc:
+            self.get_logger().error(f"cannot write the run's record to {out} ({exc.strerror or exc})")
+            return
+        self.get_logger().info(f"run record ({self.record.steps} steps, scored on the measured output) "
+                               f"written to {out}")
+
+    def _fin_limit(self) -> float:
+        """The fin limit the commands kept to: the driver's declared one, else the scenario's vehicle's."""
+        declared = min(lp.fin_limit for lp in getattr(self.loop, "loops", {"": self.loop}).values())
+        return declared if math.isfinite(declared) else self.scn.vehicle_params().fins.max_angle
+
+    def interrupted(self, signum: int) -> None:
+        """Stopped by a signal against a driver: the record of the steps flown, marked aborted."""
+        self.write_record(f"interrupted by {signal.Signals(signum).name}")
 
     def driver_run_over(self, now: float) -> bool:
         """Realtime against a driver: the scenario's duration has passed since the first command.
@@ -285,6 +322,7 @@ class ControllerNode(GraphNode):
             return
         self.get_logger().error(f"no valid measurement for {self.p['peer_timeout']:g} s after step {last} "
                                 f"of {self.scn.steps}: the vehicle's driver (or plant) is gone; fins neutral, exiting")
+        self.write_record(f"no valid measurement for {self.p['peer_timeout']:g} s: the driver is gone")
         self.finish(1)
 
     def heartbeat(self) -> None:
@@ -298,6 +336,8 @@ class ControllerNode(GraphNode):
     def publish(self, answers: list[Answer]) -> None:
         """Each answer's command, then its status (the command first: it is what the plant waits for)."""
         for a in answers:
+            if self.record is not None and a.stamp_ns is not None:
+                self.record.answered(a.stamp_ns, a.fins, a.status)
             ns = self.get_clock().now().nanoseconds if a.stamp_ns is None else a.stamp_ns
             self.pub_cmd.publish(vector3(ns, FRAME_BODY, *a.fins))
             self.pub_status.publish(status_array(ns, self.get_fully_qualified_name(), self.kind, a.status))
