@@ -329,3 +329,37 @@ def test_a_180_degree_heading_step_is_measured_on_the_turn_the_vehicle_makes():
     for turn in (-math.pi, math.pi):  # to port or to starboard: the same heading at the end
         m = step_response(t, ref, turn * frac, band=0.05, angular=True)
         assert m["overshoot_pct"] == 0.0 and m["settling_time"] == pytest.approx(4.0 * math.log(20.0), abs=DT)
+
+
+def _shaped(channel: str, ref: np.ndarray, y: np.ndarray) -> dict:
+    t = np.arange(ref.size) * DT
+    return compute_metrics(channel, t, ref, y, 0 * t, 0 * t, 0.4, 0.0, shaped=True)
+
+
+def test_a_shaped_heading_tracks_only_within_ten_degrees_whatever_the_missions_span():
+    """A survey's shaped heading: 180° turns at 8.35 °/s (the governor's pace) between 300 s legs.
+    A loop 11 s behind the turns (91.9° off at worst, as the 6-DOF REMUS was) was *tracking* by the
+    spread rule (its RMSE is under a fifth of the reference's ~90° spread); against the shaped
+    reference the bound is 5 floors, 10° (2° yaw floor), at every sample, inclusive."""
+    t = _grid(1200.0)
+    turn = np.clip((t % 600.0 - 300.0) * math.radians(8.35), 0.0, math.pi)
+    ref = np.where(t < 600.0, turn, math.pi - turn)
+    lag = np.interp(t - 11.0, t, ref)
+    assert 91.0 < math.degrees(np.max(np.abs(ref - lag))) < 92.0
+    spread = compute_metrics("yaw", t, ref, lag, 0 * t, 0 * t, 0.4, 0.0)
+    assert spread["stable"] and spread["tracking"]  # the old rule's verdict
+    behind = _shaped("yaw", ref, lag)
+    assert behind["stable"] and not behind["tracking"] and behind["tracking_bound"] == pytest.approx(math.radians(10))
+    edge = _shaped("yaw", ref, ref - math.radians(10.0))
+    close = _shaped("yaw", ref, ref - math.radians(10.01))
+    assert edge["tracking"] and not close["tracking"]
+    assert "tracking_bound" not in spread
+
+
+def test_a_shaped_depth_tracks_within_two_and_a_half_metres():
+    """Depth: 5 floors of 0.5 m; an error of 2.4 m tracks, 2.6 m does not; not stable, never tracking."""
+    ref = np.linspace(5.0, 15.0, 2000)
+    assert _shaped("depth", ref, ref + 2.4)["tracking"]
+    assert not _shaped("depth", ref, ref + 2.6)["tracking"]
+    far = _shaped("depth", np.full(100, 5.0), np.full(100, 20.0))
+    assert not far["stable"] and not far["tracking"]

@@ -26,7 +26,7 @@ from auv_bag import losses, reindex
 from auv_bag.metadata import BagMetadata
 from auv_bag.reader import bag_metadata, iter_decoded
 from auv_experiments.scenario import Scenario
-from auv_graph.contract import TRUE_STATE_NAMES, grid_index, step_ns, true_output
+from auv_graph.contract import TRUE_STATE_NAMES, absolute_reference, grid_index, step_ns, true_output
 from auv_graph.metrics import compute_metrics, in_linear_range
 
 _FIN_AXIS = {"rudder": "x", "yaw": "x", "pitch": "y", "depth": "y"}
@@ -218,6 +218,7 @@ def metrics_from_series(s: dict[str, np.ndarray], scn: Scenario, record: Record)
     nn = s["nn_pred_err"] if np.any(np.isfinite(s["nn_pred_err"])) else None
     met = compute_metrics(scn.channel, s["t"], s["ref"], s.get("y_true", s["y"]), s["u"], s["fin"],
                           scn.vehicle_params().fins.max_angle, scn.settle_time, record.stopped_early, nn,
-                          y_measured=s["y"], in_range=s["in_range"] > 0.5)
+                          y_measured=s["y"], in_range=s["in_range"] > 0.5,
+                          shaped=absolute_reference(scn.reference))
     return {**met, "diverged": record.stopped_early, "scored_output": scored, "record": "complete",
             "missing_samples": 0}

@@ -18,6 +18,11 @@ STABLE_MULTIPLE = 2.0
 """Stable: after the settling time |e| never exceeds this many reference amplitudes plus the floor."""
 TRACKING_FRACTION = 0.2
 """Tracking: the RMSE is at most this fraction of the reference's RMS deviation plus the floor."""
+SHAPED_MULTIPLE = 5.0
+"""Tracking a shaped (absolute) reference: every error after the settling time within this many
+floors (10° of heading, 2.5 m of depth). The governor shaped it within the vehicle's rates, so a
+loop that follows it stays near it whatever the mission's span; a fraction of that span (a
+survey's 180° turns) would call a loop 90° behind its turns tracking."""
 SATURATED_GROWTH = 0.5
 """Saturation-driven growth: the fins saturated over more than this fraction of the last third."""
 LINEAR_RANGE = {"v": 1.0, "r": math.radians(20.0), "q": math.radians(20.0), "theta": math.radians(30.0)}
@@ -78,14 +83,16 @@ def _rms(a: np.ndarray) -> float:
 
 
 def stability(channel: str, ref: np.ndarray, e: np.ndarray, fin: np.ndarray, u_max: float,
-              finite: bool, in_range: bool) -> dict[str, bool | float]:
+              finite: bool, in_range: bool, shaped: bool = False) -> dict[str, bool | float]:
     """``stable`` and ``tracking`` of the samples after the settling time (docs/metrics.md).
 
     Stable: the run stayed finite and inside the linear range, its error stayed within
     :data:`STABLE_MULTIPLE` reference amplitudes (half the peak-to-peak) plus the floor,
     and the error did not grow over the run while the fins sat at their limit.
     Tracking: stable, and the RMSE is at most :data:`TRACKING_FRACTION` of the
-    reference's RMS deviation from its mean plus the floor.
+    reference's RMS deviation from its mean plus the floor; for a ``shaped`` reference (a
+    mission's, the governor's output), every error within :data:`SHAPED_MULTIPLE` floors
+    (``tracking_bound``).
     """
     floor = STABILITY_FLOOR[channel]
     amplitude = 0.5 * float(np.ptp(ref)) if ref.size else 0.0
@@ -97,19 +104,24 @@ def stability(channel: str, ref: np.ndarray, e: np.ndarray, fin: np.ndarray, u_m
     # nor the RMS of an empty array is taken (`and` stops first, and saturated_late is 0).
     bounded = finite and float(np.max(np.abs(e))) <= bound
     stable = bool(bounded and in_range and not growing)
-    tracking = bool(stable and _rms(e) <= TRACKING_FRACTION * (_rms(ref - np.mean(ref)) + floor))
+    if shaped:
+        tracking_bound = SHAPED_MULTIPLE * floor
+        tracking = bool(stable and float(np.max(np.abs(e))) <= tracking_bound)
+    else:
+        tracking = bool(stable and _rms(e) <= TRACKING_FRACTION * (_rms(ref - np.mean(ref)) + floor))
     return {"stable": stable, "tracking": tracking, "error_bound": bound, "saturated_growth": bool(growing),
-            "in_linear_range": bool(in_range)}
+            "in_linear_range": bool(in_range), **({"tracking_bound": tracking_bound} if shaped else {})}
 
 
 def compute_metrics(channel: str, t, ref, y, u, fin, u_max: float, settle_time: float,
                     diverged: bool = False, nn_pred_err=None, y_measured=None,
-                    in_range=None) -> dict[str, float | bool]:
+                    in_range=None, shaped: bool = False) -> dict[str, float | bool]:
     """rmse, iae, max_abs_error, effort ∫u², fin-rate RMS, saturation fraction, stable, tracking, NN RMSE.
 
     ``y`` is the output scored: the true output where it is known. ``y_measured`` (what
     the controller saw) adds ``rmse_measured`` beside it. ``in_range`` holds, per
-    sample, whether the state was inside :data:`LINEAR_RANGE` (None: not known).
+    sample, whether the state was inside :data:`LINEAR_RANGE` (None: not known). ``shaped``:
+    ``ref`` is a governor's shaping of an absolute setpoint (tracking: :func:`stability`).
     """
     t, ref, y, u, fin = (np.asarray(a, float) for a in (t, ref, y, u, fin))
     e = tracking_error(channel, ref, y)
@@ -134,7 +146,7 @@ def compute_metrics(channel: str, t, ref, y, u, fin, u_max: float, settle_time: 
         em = tracking_error(channel, ref, y_measured)[keep]
         out["rmse_measured"] = float(np.sqrt(np.mean(em**2))) if finite and np.all(np.isfinite(em)) else math.inf
     ranged = True if in_range is None else bool(np.all(in_range))
-    out.update(stability(channel, ref[keep], ek, fin[keep], u_max, finite, ranged))
+    out.update(stability(channel, ref[keep], ek, fin[keep], u_max, finite, ranged, shaped))
     if nn_pred_err is not None:
         p = np.asarray(nn_pred_err, float)[keep]
         p = p[np.isfinite(p)]

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from auv_graph.contract import absolute_reference
 from auv_graph.metrics import compute_metrics
 from auv_graph.scenario import Scenario
 
@@ -99,7 +100,8 @@ def score(scn: Scenario, s: dict, u_max: float, diverged: bool, scored_output: s
     identity, and ``extra``; NaN written as null."""
     nn = s["nn_pred_err"] if np.any(np.isfinite(s["nn_pred_err"])) else None
     met = compute_metrics(scn.channel, s["t"], s["ref"], s["y_true"], s["u"], s["fin"], u_max, scn.settle_time,
-                          diverged, nn, y_measured=s["y"], in_range=s["in_range"] > 0.5)
+                          diverged, nn, y_measured=s["y"], in_range=s["in_range"] > 0.5,
+                          shaped=absolute_reference(scn.reference))
     met.update({"scored_output": scored_output, "channel": scn.channel, "reference": scn.reference["kind"],
                 "controller": scn.controller["kind"], "seed": scn.seed, "name": scn.name, "diverged": diverged,
                 **extra})
