@@ -31,6 +31,7 @@ setup(
             "lqi = auv_rnf_controller.lqi_kind:KIND",
             "oracle = auv_rnf_controller.oracle_kind:KIND",
             "rnf = auv_rnf_controller.rnf_factory:KIND",
+            "manoeuvre = auv_rnf_controller.manoeuvre:KIND",
         ],
         "console_scripts": [
             'controller=auv_rnf_controller.controller_node:main',
