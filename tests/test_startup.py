@@ -32,7 +32,8 @@ def test_the_graph_parameter_list_is_what_the_nodes_declare():
     from auv_reference.reference_node import PARAMS as REFERENCE
     from auv_rnf_controller.controller_node import PARAMS as CONTROLLER
 
-    assert sorted(GRAPH_PARAMETERS) == sorted(p.name for p in PLANT + REFERENCE + CONTROLLER)
+    declared = {p.name for p in PLANT + REFERENCE + CONTROLLER}  # output_dir: the plant's and the controller's
+    assert len(set(GRAPH_PARAMETERS)) == len(GRAPH_PARAMETERS) and set(GRAPH_PARAMETERS) == declared
     assert not set(GRAPH_PARAMETERS) & {p.name for p in COMMON}
 
 
