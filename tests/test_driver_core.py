@@ -175,3 +175,70 @@ def test_the_datum_is_said_once_with_its_topic_value_and_unit(channel, value, te
         _set(loop, k, k * DT, **{channel: value})
         said += [e for e in loop.take_events() if "measured start" in e]
     assert said == [f"reference/{channel} is a deviation around the measured start: {text}"], said
+
+
+def test_the_rate_is_judged_on_the_40th_set_and_the_reason_gives_the_offset():
+    """Stamps every 0.075 s on a 0.05 s period: 0.075 / 0.05 − 1 = +50 %, judged once 40 sets came."""
+    loop = _loop(refs=400)
+    for k in range(39):
+        _set(loop, k, now=k * DT, stamp=k * 75_000_000)
+    assert loop.status()["state"] == "running"
+    _set(loop, 39, now=39 * DT, stamp=39 * 75_000_000)
+    assert loop.status()["reason"] == ("measurement sets are stamped every 0.0750 s, the control period is 0.05 s "
+                                       "(+50 %): the designs assume the period")
+
+
+def test_a_depth_sample_above_the_surface_is_named_with_where_it_would_take_the_vehicle():
+    """From a start at 1 m: −2 m is 1 m above the surface (rejected), −1 m is the surface itself (taken)."""
+    loop = _loop("depth", start_datum=True, refs=10)
+    _set(loop, 0, 0.0, depth=1.0)
+    loop.take_events()
+    loop.add_reference(10, -2.0)
+    assert loop.take_events() == ["rejected input: reference/depth: -2 m from the measured start at 1 m is above "
+                                  "the surface (-1 m)"]
+    loop.add_reference(11, -1.0)
+    assert loop.counts["rejected_references"] == 1
+
+
+def test_the_first_window_holds_the_last_sample_below_the_surface_or_else_the_start():
+    """Samples −0.5 m (k < 5) and −2 m (k 5…9) from a start at 1 m: the five above the surface are
+    added to a reference rejected before (too far ahead), and the first step flies 1 − 0.5 = 0.5 m.
+    With every sample above the surface the first steps hold the start, 1 m."""
+    loop = _loop("depth", start_datum=True, refs=0)
+    loop.add_reference(10**6, 0.0)
+    for k in range(10):
+        loop.add_reference(k, -0.5 if k < 5 else -2.0)
+    a = _set(loop, 0, 0.0, depth=1.0)[-1]
+    assert loop.counts["rejected_references"] == 6 and a.status["ref"] == 0.5
+    assert a.status["reason"] == ("rejected input: reference/depth: 5 samples above the surface from the measured "
+                                  "start at 1 m")
+    none_left = _loop("depth", start_datum=True, ref=-2.0, refs=10)
+    assert [_set(none_left, k, k * DT, depth=1.0)[-1].status["ref"] for k in range(3)] == [1.0, 1.0, 1.0]
+
+
+def test_the_fin_warning_names_the_driver_by_default_and_a_limit_within_the_tolerance_is_the_same():
+    fifteen, paper = math.radians(15.0), math.radians(25.0)
+    assert fin_limit_mismatch(fifteen, paper, paper) == (
+        "the driver declares fins of ±15°, the scenario's vehicle ±25° and its design model ±25° "
+        "(vehicle.overrides.fins, design_overrides.fins): commands clamped to ±15°")
+    assert fin_limit_mismatch(1e-6, 0.0, 1e-6) is None and fin_limit_mismatch(1e-6, 1e-6, 0.0) is None
+    loop = _loop("yaw")
+    loop.declare_fins(paper, paper, paper)  # the same limit, no warning before: none to take back
+    assert loop.status()["state"] == "waiting" and not loop.warnings
+    loop.declare_fins(fifteen, paper, paper)
+    assert "the driver declares fins of ±15°" in loop.warnings["fins"]
+
+
+@pytest.mark.parametrize("source, name", [(None, "the driver"), ("/auv/vehicle_driver", "/auv/vehicle_driver")])
+def test_a_vehicles_fin_warning_names_its_source(source, name):
+    scn = scenario_from_dict({
+        "name": "veh", "channel": ["yaw", "depth"], "duration": 30.0,
+        "reference": {"yaw": {"kind": "step", "amplitude": 1.0}, "depth": {"kind": "step", "amplitude": 5.0}},
+        "controller": {"yaw": PID, "depth": {"kind": "pid-tuned"}}})
+    loop = make_loop(scn, strict=False, timeout=0.5)
+    args = (math.radians(10.0), math.radians(25.0), math.radians(25.0))
+    if source is None:
+        loop.declare_fins(*args)
+    else:
+        loop.declare_fins(*args, source)
+    assert loop.loops["yaw"].warnings["fins"].startswith(f"{name} declares fins of ±10°")
