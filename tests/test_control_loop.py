@@ -199,6 +199,7 @@ ROGUE = ("another publisher on cmd/fins (/auv/rogue, /auv/joystick): only the co
 
 def test_another_publisher_degrades_the_status_by_name_until_it_leaves():
     loop, _ = _loop([0.1] * 5)
+    assert loop.status()["foreign_publishers"] == 0.0  # none before the first check
     loop.note_publishers([])  # nobody else, and no warning yet to take back
     assert loop.status()["foreign_publishers"] == 0.0 and loop.status()["reason"] == "waiting for reference/pitch"
     loop.note_publishers(["/auv/rogue", "/auv/joystick"])
@@ -462,7 +463,7 @@ def test_a_vehicle_passes_the_window_clock_frame_and_receiver_clock_to_its_chann
     assert veh.loops["yaw"].counts["rejected_references"] == 0
     veh.add_part(DT_NS, "attitude", (0.0, 0.0, 0.0), 0.0, frame="map")
     assert veh.loops["yaw"].counts["rejected_frames"] == 1
-    veh.add_part(10**10, "attitude", (0.0, 0.0, 0.0), 0.0, clock_ns=0)  # 10 s ahead of the receiver
+    veh.add_part(2 * 10**9, "attitude", (0.0, 0.0, 0.0), 0.0, clock_ns=0)  # 2 s ahead: 40 steps, a lockstep lead
     assert veh.loops["yaw"].counts["rejected_stamps"] == 1
 
 
@@ -501,3 +502,27 @@ def test_what_a_loop_that_cannot_be_built_says():
                                   "controller": {"yaw": {"kind": "pid-tuned"}, "depth": {"kind": "pid-tuned"}}})
     with pytest.raises(ValueError, match="^a vehicle-mode scenario builds its own controllers, one per channel$"):
         make_loop(vehicle, strict=False, timeout=0.5, controller=Scripted([0.1]))
+
+
+def test_a_declared_fin_limit_passes_a_smaller_command_and_clamps_both_signs():
+    loop, _ = _loop([0.1, -0.5, 0.5])
+    for k in range(5):
+        loop.add_reference(k, 0.0)
+    loop.declare_fins(0.2, 0.2, 0.2)
+    assert [_set(loop, k, 0.0, k * DT)[0].fins for k in range(3)] == [(0.0, 0.1), (0.0, -0.2), (0.0, 0.2)]
+
+
+def test_a_vehicle_answers_a_set_once_its_waiting_channel_times_out():
+    """Lockstep: depth answered stamp 0, yaw waits for its window; after the timeout yaw answers it with
+    its last command (neutral) and the vehicle sends the joined answer, then the neutral hold."""
+    veh = _vehicle(strict=True)
+    veh.add_reference(0, 0.0, "depth")
+    assert veh.add_part(0, "attitude", (0.0, 0.0, 0.0), 0.0) + veh.add_part(0, "depth", (0.0, 0.0, 1.0), 0.0) == []
+    out = veh.poll(0.51)
+    assert [(a.stamp_ns, a.fins) for a in out] == [(0, (0.0, 0.2)), (None, (0.0, 0.0))]
+
+
+def test_make_loop_keeps_lockstep():
+    loop = make_loop(scenario_from_dict(SCN), strict=True, timeout=0.5)
+    assert loop.add_part(0, "attitude", (0.0, 0.0, 0.0), 0.0) + loop.add_part(0, "fins", (0.0, 0.0, 0.0), 0.0) == []
+    assert loop.counts["missing_reference"] == 0  # waiting for its window, not answered without one

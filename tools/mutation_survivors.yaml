@@ -91,3 +91,9 @@ auv_rnf_controller.control_loop.xǁVehicleLoopǁ_status__mutmut_23: 'Equivalent:
   a missing state is never used; as mutmut_18.'
 auv_rnf_controller.control_loop.xǁVehicleLoopǁ_status__mutmut_24: 'Equivalent: the default "WAITING" of a
   missing state is never used; as mutmut_18.'
+auv_rnf_controller.control_loop.xǁVehicleLoopǁadd_part__mutmut_3: 'Equivalent (argued, no test can tell): out
+  = for out += over the channels that read the part. A joined answer comes from the channel that answers a
+  stamp last. An earlier channel''s answer to this part could complete a join only if a later channel had
+  answered the stamp before, which took this same part at this stamp, and the earlier channel got it then
+  too: its set was incomplete, and it still is (a resend adds no other part). A later channel that answers
+  now is the last, so the join is in its own combine, which the mutant keeps.'
