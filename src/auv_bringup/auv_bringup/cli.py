@@ -429,6 +429,43 @@ def _view_parser(sub) -> None:
     v.set_defaults(func=_view)
 
 
+def _identify(args: argparse.Namespace) -> int:
+    """``auv identify``: read the bags, identify, write params.yaml, print the report (bad input: exit 2)."""
+    from auv_bag.reader import BagError
+    from auv_experiments.identification_bags import record_from_bag
+    from auv_vehicles.identification.data import IdentificationError
+    from auv_vehicles.identification.report import params_document, report_lines
+    from auv_vehicles.identification.run import identify
+    from auv_vehicles.params import load_params
+    from auv_vehicles.yaml_files import read_yaml
+
+    planes = ("steering", "dive") if args.planes == "both" else (args.planes,)
+    try:
+        prior = load_params(args.vehicle)
+        out = Path(args.out) if args.out else _identify_out(Path(args.vehicle))
+        records = []
+        for bag in args.bags:
+            print(f"reading {bag}", file=sys.stderr)
+            records.append(record_from_bag(bag, args.namespace))
+        ident = identify(records, prior, planes, progress=lambda msg: print(msg, file=sys.stderr))
+    except (IdentificationError, BagError, FileNotFoundError, ValueError) as exc:
+        print(f"auv identify: {exc}", file=sys.stderr)
+        return 2
+    doc = params_document(read_yaml(prior.folder / "params.yaml"), ident)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "params.yaml").write_text(yaml.safe_dump(doc, sort_keys=False, allow_unicode=True, width=120))
+    print("\n".join(report_lines(ident)))
+    print(f"params.yaml -> {out / 'params.yaml'}")
+    return 0
+
+
+def _identify_out(vehicle: Path) -> Path:
+    """The default output folder: ``<vehicle folder>/identified`` (a vehicle folder of its own)."""
+    if not vehicle.is_dir():
+        raise ValueError(f"--vehicle {vehicle} is a shipped vehicle, not a folder: give --out DIR")
+    return vehicle / "identified"
+
+
 def _study_parser(sub, name: str, stem: str, func, help_text: str) -> argparse.ArgumentParser:
     """A study command: --out (its <stem>.json and .md), --jobs, --quiet."""
     p = sub.add_parser(name, help=help_text)
@@ -539,6 +576,17 @@ def build_parser() -> argparse.ArgumentParser:
                          "authority, designs (exit 1 on an error)")
     vc.add_argument("vehicle", metavar="NAME_OR_PATH", help="a shipped vehicle or a vehicle folder")
     vc.set_defaults(func=_vehicle_check)
+    idf = sub.add_parser("identify", help="learn a vehicle's design model (steering and dive-plane coefficients, "
+                         "fin servo lag) from its recorded runs (docs/identification.md)")
+    idf.add_argument("bags", nargs="+", metavar="BAG", help="recorded runs (bag directories or .mcap files); the "
+                     "last is held out for the fit report (with one bag: its last quarter)")
+    idf.add_argument("--vehicle", required=True, metavar="DIR", help="the vehicle folder (or shipped name) whose "
+                     "params.yaml is the prior and the layout of the output")
+    idf.add_argument("--out", metavar="DIR", help="folder for the identified params.yaml (default DIR/identified)")
+    idf.add_argument("--planes", choices=("both", "steering", "dive"), default="both",
+                     help="which planes to identify (default both)")
+    idf.add_argument("--namespace", default="/auv", help="namespace of the recorded topics (default /auv)")
+    idf.set_defaults(func=_identify)
     tr = sub.add_parser("train", help="pre-train the RNF network from closed-loop excitation")
     tr.add_argument("scenario", nargs="?", help="an rnf scenario (its settings, channel, seed, disturbance)")
     tr.add_argument("--out", help="weights file (.npz)")
