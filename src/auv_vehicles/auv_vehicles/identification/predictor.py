@@ -41,7 +41,8 @@ def lift(aug: Augmented, dt: float, substeps: int) -> Discrete:
 
 def kalman_gain(model: Discrete, q: np.ndarray, r: np.ndarray) -> np.ndarray:
     """Steady-state predictor gain for process noise ``q`` on the disturbance states (the last
-    len(q) states) and measurement noise ``r`` per output."""
+    len(q) states) and measurement noise ``r`` per output; a floor of 1e-12 max(q) on every state
+    keeps the Riccati equation solvable when a mode is barely driven."""
     nx = model.Phi.shape[0]
     Q = np.zeros((nx, nx))
     Q[nx - q.size:, nx - q.size:] = np.diag(q)
