@@ -32,12 +32,13 @@ DT, DURATION, SPLIT = 0.05, 480.0, 7200
 JAZZY = get_typestore(Stores.ROS2_JAZZY)
 
 
-def fly(scale: dict, disturbance: dict, yaw_ref: dict, depth_ref: dict, seed: int = 1) -> dict:
+def fly(scale: dict, disturbance: dict, yaw_ref: dict, depth_ref: dict, seed: int = 1,
+        duration: float = DURATION) -> dict:
     """Heading and depth at once through the tuned PIDs (the yaw is open-loop unstable)."""
     doc = {"name": "identify", "channel": ["yaw", "depth"], "reference": {"yaw": yaw_ref, "depth": depth_ref},
            "controller": {"yaw": {"kind": "pid-tuned"}, "depth": {"kind": "pid-tuned"}},
            "vehicle": {"set": "paper", "overrides": {"scale": scale}, "design_overrides": {}},
-           "disturbance": disturbance, "duration": DURATION, "seed": seed,
+           "disturbance": disturbance, "duration": duration, "seed": seed,
            "sample_times": {"plant": 0.01, "control": DT}}
     return closed_loop.run(scenario_from_dict(doc, "test")).series
 
@@ -45,7 +46,8 @@ def fly(scale: dict, disturbance: dict, yaw_ref: dict, depth_ref: dict, seed: in
 def record(s: dict, name: str = "sim", rows: slice = slice(None)):
     cmd = np.column_stack([s["yaw.u"], s["depth.u"]])[rows]
     fins = np.column_stack([s["rudder"], s["stern"]])[rows]
-    return make_record(name, DT, cmd, s["yaw"][rows], s["pitch"][rows], s["depth"][rows], fins)
+    ref = np.column_stack([s["yaw.ref"], s["depth.ref"]])[rows]
+    return make_record(name, DT, cmd, s["yaw"][rows], s["pitch"][rows], s["depth"][rows], fins, ref)
 
 
 @pytest.fixture(scope="module")
@@ -93,9 +95,13 @@ def test_held_out_fit_is_at_least_80_percent_and_beats_persistence(ident):
             assert fit > held.persistence[out], (plane, out)
 
 
-def test_the_n4sid_cross_check_is_reported(ident):
-    for cc in ident.cross_checks.values():
-        assert cc.n4sid_poles.size == 3 and np.all(np.isfinite(cc.n4sid_gain))
+def test_n4sid_from_the_reference_agrees_with_the_grey_box_on_the_heading(ident):
+    """The indirect N4SID (reference → fin, heading) and the grey-box fit, two methods on the same
+    data: within 15 % in gain and 10° in phase inside the reference's band."""
+    cc = ident.cross_checks["steering"]
+    assert cc.method.startswith("indirect")
+    assert np.all(np.abs(cc.gain_ratio - 1.0) < 0.15), cc.gain_ratio
+    assert np.all(np.abs(cc.phase_difference) < 10.0), cc.phase_difference
 
 
 def test_a_run_that_does_not_excite_the_heading_is_refused():
@@ -104,6 +110,18 @@ def test_a_run_that_does_not_excite_the_heading_is_refused():
     with pytest.raises(IdentificationError, match="steering: the data does not excite the model .*PRBS on "
                        "the heading channel"):
         identify([record(s)], load_params("paper"))
+
+
+def test_a_heading_hold_in_a_weak_disturbance_is_refused_by_the_information_rule():
+    """80 s at one heading in a 1 N·m yaw moment: the rudder moves (0.8°, past the first rule),
+    but the data cannot bound the yaw damping (N_v to ±150 %, at most ±50 % allowed)."""
+    weak = {"yaw_moment_sigma": 1.0, "noise_yaw": 0.00035, "noise_pitch": 0.00017, "noise_depth": 0.02,
+            "noise_fins": 0.001}
+    s = fly({}, weak, {"kind": "step", "amplitude": 0.0}, {"kind": "step", "amplitude": 0.0}, duration=80.0)
+    assert np.std(s["rudder"]) > math.radians(0.5)
+    with pytest.raises(IdentificationError, match=r"steering: the data does not excite the model \(\w+ would be "
+                       r"known to ±\d+ % only, at most 50 % allowed\); fly rudder steps or a PRBS"):
+        identify([record(s)], load_params("paper"), ("steering",))
 
 
 def _cdr(type_name: str, stamp_ns: int, x: float, y: float, z: float) -> bytes:
@@ -122,13 +140,16 @@ def write_bag(path, s: dict, rows: range) -> None:
     v3, pt = "geometry_msgs/msg/Vector3Stamped", "geometry_msgs/msg/PointStamped"
     w = BagWriter(path)
     ch = {name: w.add_topic(f"/auv/{name}", typ, [qos.make_profile()])
-          for name, typ in (("state/attitude", v3), ("state/depth", pt), ("state/fins", v3), ("cmd/fins", v3))}
+          for name, typ in (("state/attitude", v3), ("state/depth", pt), ("state/fins", v3), ("cmd/fins", v3),
+                            ("reference/yaw", pt), ("reference/depth", pt))}
     for k in rows:
         stamp = 1_000_000_000 + k * 50_000_000
         w.write(ch["state/attitude"], stamp, _cdr(v3, stamp, 0.0, s["pitch"][k], s["yaw"][k]))
         w.write(ch["state/depth"], stamp, _cdr(pt, stamp, s["north"][k], s["east"][k], s["depth"][k]))
         w.write(ch["state/fins"], stamp, _cdr(v3, stamp, s["rudder"][k], s["stern"][k], 0.0))
         w.write(ch["cmd/fins"], stamp + 1_000_000, _cdr(v3, stamp, s["yaw.u"][k], s["depth.u"][k], 0.0))
+        for channel in ("yaw", "depth"):
+            w.write(ch[f"reference/{channel}"], stamp, _cdr(pt, stamp, s[f"{channel}.ref"][k], 0.0, 0.0))
     w.close()
 
 
@@ -148,7 +169,7 @@ def test_identify_command_on_bags_writes_params_with_intervals(series, vehicle, 
                  "--out", str(tmp_path / "out")])
     out = capsys.readouterr().out
     assert code == 0
-    assert "held-out yaw: fit" in out and "N4SID" in out
+    assert "held-out yaw: fit" in out and "N4SID cross-check, indirect" in out
     written = load_params(tmp_path / "out")
     doc = yaml.safe_load((tmp_path / "out" / "params.yaml").read_text())
     for key in ("N_v", "N_r", "Y_delta", "N_delta", "M_q", "M_delta", "z_G"):

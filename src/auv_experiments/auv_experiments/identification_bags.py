@@ -1,7 +1,9 @@
 """The series ``auv identify`` reads from a recorded run's bag (topics of docs/interfaces.md).
 
 Rows are the control steps at which the bag holds ``state/attitude``, ``state/depth`` and the
-``cmd/fins`` that answered them (same stamp); ``state/fins`` is used where every row has it.
+``cmd/fins`` that answered them (same stamp); ``state/fins`` is used where every row has it,
+and so are the references (``reference/yaw`` or ``reference/rudder`` for steering,
+``reference/depth`` or ``reference/pitch`` for the dive plane), for the N4SID cross-check.
 The steps must be consecutive on one grid: a gap would join two pieces of a run as one.
 """
 
@@ -15,6 +17,8 @@ from auv_bag.reader import iter_decoded
 from auv_vehicles.identification.data import IdentificationError, Record, make_record
 
 TOPICS = ("state/attitude", "state/depth", "state/fins", "cmd/fins")
+REFERENCES = (("reference/yaw", "reference/rudder"), ("reference/depth", "reference/pitch"))
+"""Per plane (steering, dive), the reference topics it may have, in order of preference."""
 GRID_TOLERANCE = 0.01
 """Largest departure of a step from the median step, relative (1 %)."""
 
@@ -24,12 +28,14 @@ def _stamp(msg) -> int:
 
 
 def _columns(bag: Path, ns: str) -> dict[str, dict[int, tuple[float, ...]]]:
-    names = {f"{ns.rstrip('/')}/{t}": t for t in TOPICS}
-    cols: dict[str, dict[int, tuple[float, ...]]] = {t: {} for t in TOPICS}
+    names = {f"{ns.rstrip('/')}/{t}": t for t in (*TOPICS, *(r for pair in REFERENCES for r in pair))}
+    cols: dict[str, dict[int, tuple[float, ...]]] = {t: {} for t in names.values()}
     for raw, msg in iter_decoded(bag, list(names)):
         topic = names[raw.topic]
         if topic == "state/depth":
             cols[topic][_stamp(msg)] = (float(msg.point.z),)
+        elif topic.startswith("reference/"):
+            cols[topic][_stamp(msg)] = (float(msg.point.x),)
         else:
             cols[topic][_stamp(msg)] = (float(msg.vector.x), float(msg.vector.y), float(msg.vector.z))
     return cols
@@ -58,4 +64,15 @@ def record_from_bag(bag: str | Path, ns: str = "/auv") -> Record:
     fins = (np.array([cols["state/fins"][s][:2] for s in stamps])
             if all(s in cols["state/fins"] for s in stamps) else None)
     depth = np.array([cols["state/depth"][s][0] for s in stamps])
-    return make_record(bag.name, dt_ns * 1e-9, cmd, att[:, 2], att[:, 1], depth, fins)
+    return make_record(bag.name, dt_ns * 1e-9, cmd, att[:, 2], att[:, 1], depth, fins, _references(cols, stamps))
+
+
+def _references(cols: dict[str, dict[int, tuple[float, ...]]], stamps: list[int]) -> np.ndarray | None:
+    """(n, 2) steering and dive references, if the bag has one of each for every row."""
+    out = []
+    for pair in REFERENCES:
+        topic = next((t for t in pair if all(s in cols[t] for s in stamps)), None)
+        if topic is None:
+            return None
+        out.append([cols[topic][s][0] for s in stamps])
+    return np.array(out).T

@@ -20,7 +20,8 @@ class Record:
     command that answered it, held by the vehicle over [t_k, t_k+1).
 
     Angles in rad (yaw unwrapped), depth in m (NED, down positive). ``fins`` is the
-    measured (rudder, stern) angle, None when the vehicle reports none.
+    measured (rudder, stern) angle, None when the vehicle reports none; ``ref`` the
+    (steering, dive) channels' references where recorded (for the N4SID cross-check).
     """
 
     name: str
@@ -30,6 +31,7 @@ class Record:
     pitch: np.ndarray
     depth: np.ndarray
     fins: np.ndarray | None = None  # (n, 2) [rad]
+    ref: np.ndarray | None = None   # (n, 2) [rad or m]
 
     @property
     def n(self) -> int:
@@ -42,17 +44,20 @@ class Record:
     def part(self, start: int, stop: int, name: str) -> Record:
         """Rows ``start:stop`` as a record of their own."""
         fins = None if self.fins is None else self.fins[start:stop]
+        ref = None if self.ref is None else self.ref[start:stop]
         return replace(self, name=name, cmd=self.cmd[start:stop], yaw=self.yaw[start:stop],
-                       pitch=self.pitch[start:stop], depth=self.depth[start:stop], fins=fins)
+                       pitch=self.pitch[start:stop], depth=self.depth[start:stop], fins=fins, ref=ref)
 
 
 def make_record(name: str, dt: float, cmd: np.ndarray, yaw: np.ndarray, pitch: np.ndarray,
-                depth: np.ndarray, fins: np.ndarray | None = None) -> Record:
+                depth: np.ndarray, fins: np.ndarray | None = None, ref: np.ndarray | None = None) -> Record:
     """A checked :class:`Record`: equal lengths, finite values, at least :data:`MIN_DURATION`."""
     cols = {"cmd/fins": np.asarray(cmd, float), "yaw": np.asarray(yaw, float), "pitch": np.asarray(pitch, float),
             "depth": np.asarray(depth, float)}
     if fins is not None:
         cols["state/fins"] = np.asarray(fins, float)
+    if ref is not None:
+        cols["reference"] = np.asarray(ref, float)
     n = cols["yaw"].size
     for key, col in cols.items():
         if col.shape[0] != n:
@@ -65,7 +70,7 @@ def make_record(name: str, dt: float, cmd: np.ndarray, yaw: np.ndarray, pitch: n
         raise IdentificationError(f"{name}: {n * dt:.1f} s of data, at least {MIN_DURATION:g} s are needed "
                                   "per run")
     return Record(name, float(dt), cols["cmd/fins"], np.unwrap(cols["yaw"]), cols["pitch"], cols["depth"],
-                  cols.get("state/fins"))
+                  cols.get("state/fins"), cols.get("reference"))
 
 
 def split_held_out(records: list[Record], fraction: float = 0.25) -> tuple[list[Record], Record]:

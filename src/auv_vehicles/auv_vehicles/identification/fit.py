@@ -41,12 +41,14 @@ class PlaneData:
     fins: np.ndarray  # (n, substeps)
     y: np.ndarray     # (n, ny)
     dt: float
+    ref: np.ndarray | None = None  # (n,) the channel's reference, where recorded
 
 
 def plane_data(plane: Plane, rec: Record, fins: np.ndarray) -> PlaneData:
     """``fins`` is :func:`servo.record_fins`'s (2, n, substeps)."""
     y = np.column_stack([getattr(rec, name) for name in plane.outputs])
-    return PlaneData(rec.name, fins[plane.fin], y, rec.dt)
+    ref = None if rec.ref is None else rec.ref[:, plane.fin]
+    return PlaneData(rec.name, fins[plane.fin], y, rec.dt, ref)
 
 
 @dataclass

@@ -64,8 +64,9 @@ def report_lines(ident: Identification) -> list[str]:
             lines.append(f"  held-out {out}: fit {h.fit[out]:.1f} % at {h.horizon:g} s ahead "
                          f"(persistence {h.persistence[out]:.1f} %)")
         cc = ident.cross_checks[name]
-        lines.append(f"  poles [1/s]: grey-box {_poles(cc.grey_poles)}; N4SID {_poles(cc.n4sid_poles)}")
-        gains = ", ".join(f"{f:g} Hz {g:.3g}/{b:.3g}" for f, g, b in zip(cc.frequencies, cc.grey_gain,
-                                                                            cc.n4sid_gain, strict=False))
-        lines.append(f"  |fin → {fit.plane.outputs[0]}| grey-box/N4SID: {gains}")
+        lines.append(f"  N4SID cross-check, {cc.method}: {_poles(cc.n4sid_poles)} 1/s; grey-box plant poles "
+                     f"{_poles(cc.grey_poles)} 1/s")
+        rows = ", ".join(f"{f:g} Hz {g:.2f}/{ph:+.0f}°" for f, g, ph in zip(cc.frequencies, cc.gain_ratio,
+                                                                           cc.phase_difference, strict=False))
+        lines.append(f"  fin → {fit.plane.outputs[0]}, N4SID against grey-box (gain ratio/phase): {rows}")
     return lines
