@@ -11,7 +11,7 @@ RUN apt-get update && apt-get install -y --no-install-recommends \
     && rm -rf /var/lib/apt/lists/*
 # mcap (bag writing) is not packaged by Debian; install it from PyPI beside the system Python, with
 # foxglove-sdk for the live viewer; Dask's distributed, so the image can be a sweep's worker (README, "Sweeps on a cluster").
-RUN pip3 install --no-cache-dir --break-system-packages "mcap>=1.2" "mcap-ros2-support>=0.5" zstandard lz4 "osqp>=1.0" foxglove-sdk "distributed>=2024.8"
+RUN pip3 install --no-cache-dir --break-system-packages "mcap>=1.2" "mcap-ros2-support>=0.5" zstandard lz4 "osqp>=1.0" foxglove-sdk "distributed>=2024.8" nfoursid
 
 WORKDIR /ws
 COPY src /ws/src

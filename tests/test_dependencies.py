@@ -21,15 +21,15 @@ ROS_PACKAGES = ("rclpy", "launch", "launch_ros", "ament_index_python", "builtin_
 ROSDEP = {
     "numpy": "python3-numpy", "scipy": "python3-scipy", "yaml": "python3-yaml", "matplotlib": "python3-matplotlib",
     "tqdm": "python3-tqdm", "setuptools": "python3-setuptools", "pytest": "python3-pytest",
-    "websockets": "python3-websockets",
+    "websockets": "python3-websockets", "pandas": "python3-pandas",
     **{name: name for name in ROS_PACKAGES},
 }
 """Module -> rosdep key: rosdistro's rosdep/python.yaml (apt packages on Ubuntu 24.04), and ROS 2
 Jazzy packages (jazzy/distribution.yaml), whose key is the package's name."""
 PIP_ONLY = {"mcap": "mcap", "mcap_ros2": "mcap-ros2-support", "zstandard": "zstandard", "lz4": "lz4",
-            "osqp": "osqp", "foxglove": "foxglove-sdk", "distributed": "distributed"}
+            "osqp": "osqp", "foxglove": "foxglove-sdk", "distributed": "distributed", "nfoursid": "nfoursid"}
 """Module -> PyPI distribution, for the modules with no apt rosdep key (none in rosdistro for mcap,
-zstandard, lz4, osqp, distributed). rosdistro's ``mcap-ros2-support`` key is a pip one: rosdep runs it as
+zstandard, lz4, osqp, distributed, nfoursid). rosdistro's ``mcap-ros2-support`` key is a pip one: rosdep runs it as
 ``sudo pip3 install``, which Ubuntu 24.04's externally managed Python refuses unless pip is
 configured to break system packages, and ``rosdep install`` fails; so it is not declared and the
 README's pip line installs it with the rest."""

@@ -17,7 +17,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-websockets</exec_depend>
   <!-- no apt rosdep key for mcap, mcap_ros2 (mcap-ros2-support), zstandard, lz4, foxglove (foxglove-sdk, the viewer's server):
-       pip install mcap mcap-ros2-support zstandard lz4 "osqp>=1.0" foxglove-sdk "distributed>=2024.8" (README, "On a ROS 2 Jazzy install (colcon)") -->
+       pip install mcap mcap-ros2-support zstandard lz4 "osqp>=1.0" foxglove-sdk "distributed>=2024.8" nfoursid (README, "On a ROS 2 Jazzy install (colcon)") -->
   <!-- rosdistro's mcap-ros2-support key is a pip one, which rosdep install cannot run on Ubuntu 24.04
        (its Python is externally managed): not declared, the pip line above installs it -->
 

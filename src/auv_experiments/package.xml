@@ -21,7 +21,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <!-- no apt rosdep key for distributed (Dask's cluster client, for sweeps on a cluster):
-       pip install mcap mcap-ros2-support zstandard lz4 "osqp>=1.0" foxglove-sdk "distributed>=2024.8" (README, "On a ROS 2 Jazzy install (colcon)") -->
+       pip install mcap mcap-ros2-support zstandard lz4 "osqp>=1.0" foxglove-sdk "distributed>=2024.8" nfoursid (README, "On a ROS 2 Jazzy install (colcon)") -->
 
   <test_depend>python3-pytest</test_depend>
 

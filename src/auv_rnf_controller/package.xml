@@ -19,7 +19,7 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <!-- no apt rosdep key for osqp (>= 1.0, the MPC oracle's QP solver):
-       pip install mcap mcap-ros2-support zstandard lz4 "osqp>=1.0" foxglove-sdk "distributed>=2024.8" (README, "On a ROS 2 Jazzy install (colcon)") -->
+       pip install mcap mcap-ros2-support zstandard lz4 "osqp>=1.0" foxglove-sdk "distributed>=2024.8" nfoursid (README, "On a ROS 2 Jazzy install (colcon)") -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -12,6 +12,9 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-pandas</exec_depend>
+  <!-- no apt rosdep key for nfoursid (N4SID, the identification's cross-check):
+       pip install mcap mcap-ros2-support zstandard lz4 "osqp>=1.0" foxglove-sdk "distributed>=2024.8" nfoursid (README, "On a ROS 2 Jazzy install (colcon)") -->
 
   <test_depend>python3-pytest</test_depend>
 
