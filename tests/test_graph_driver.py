@@ -30,7 +30,7 @@ def _fly(tmp_path, domain: int, driver_args: list[str], launch_args: tuple[str, 
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PointStamped, Vector3Stamped
 
-    from auv_graph.ros_io import STATE_QOS, parse_status, reference_qos
+    from auv_graph.ros_io import LOG_QOS, STATE_QOS, parse_status, reference_qos
 
     doc = {"reference": {"kind": "sine", "amplitude": 0.1, "period": 20.0}, "disturbance": {}, "duration": 6.0,
            "channel": channel, **doc}
@@ -40,11 +40,11 @@ def _fly(tmp_path, domain: int, driver_args: list[str], launch_args: tuple[str, 
     ref: dict[int, float] = {}
     with Procs(tmp_path, env) as procs, ros_node(domain) as (node, ex):
         node.create_subscription(Vector3Stamped, "state/attitude",
-                                 lambda m: seen["yaw"].append((_ns(m), m.vector.z)), STATE_QOS)
+                                 lambda m: seen["yaw"].append((_ns(m), m.vector.z)), LOG_QOS)
         node.create_subscription(PointStamped, "state/depth",
                                  lambda m: seen["depth"].append((_ns(m), m.point.z)), STATE_QOS)
-        node.create_subscription(Vector3Stamped, "cmd/fins",
-                                 lambda m: seen["cmd"].append((m.vector.x, m.vector.y)), STATE_QOS)
+        node.create_subscription(Vector3Stamped, "cmd/fins",  # a deep queue: a stalled test misses none
+                                 lambda m: seen["cmd"].append((m.vector.x, m.vector.y)), LOG_QOS)
         node.create_subscription(PointStamped, f"reference/{channel}", lambda m: ref.__setitem__(_ns(m), m.point.x),
                                  reference_qos(150))
         node.create_subscription(DiagnosticArray, "controller/status",

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped, Vector3Stamped
+from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.task import Future
@@ -150,12 +151,21 @@ class ExampleDriver(Node):
                 return True
         return False
 
+    def declaration_delivered(self) -> bool:
+        """The controller has the fin limit before the first measurement: its reader matched and
+        acknowledged ``vehicle/status`` (transient local would deliver it later, but a loaded
+        machine once let the first commands out at the scenario's ±25° before the ±15° came)."""
+        infos = self.get_subscriptions_info_by_topic(self.pub_vehicle.topic_name)
+        if not any(fq_name(i.node_namespace, i.node_name) == self.owner.expected for i in infos):
+            return False
+        return self.pub_vehicle.wait_for_all_acked(Duration(seconds=0.0))
+
     def wait_for_controller(self) -> None:
         """Measure once the controller publishes ``cmd/fins`` (its publisher locked) and listens."""
         self.owner.update(publishers_of(self, COMMAND))
         for event in self.owner.take_events():
             self.get_logger().info(event)
-        listens = self.controller_listens()
+        listens = self.controller_listens() and self.declaration_delivered()
         if self.owner.present and listens:
             self.wait_timer.cancel()
             self.get_logger().info(f"{self.owner.expected} listens: measuring every {self.dt:g} s")

@@ -304,6 +304,10 @@ class PlantNode(GraphNode):
         for a whole one and nothing flown is lost. Files only: the context may be gone."""
         if self.run_written:
             return
+        if self.loop.k == 0:
+            self.get_logger().info(f"interrupted by {signal.Signals(signum).name} before the first step: "
+                                   "nothing flown, nothing written")
+            return
         self.aborted = self.aborted or (f"interrupted by {signal.Signals(signum).name} at step "
                                         f"{self.loop.k} of {self.scn.steps}")
         self.get_logger().warning(f"{self.aborted}: writing the steps flown so far")

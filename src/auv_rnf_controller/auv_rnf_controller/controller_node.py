@@ -279,7 +279,7 @@ class ControllerNode(GraphNode):
     def write_record(self, why: str = "") -> None:
         """Against a driver, with ``output_dir``: the run's record (:mod:`auv_graph.measured_record`);
         ``why`` a run that did not end as planned, said in the record's metrics (``aborted``)."""
-        if self.record is None or self.simulated() or self.record_written:
+        if self.record is None or self.simulated() or self.record_written or self.record.steps == 0:
             return
         self.record_written = True
         out = Path(self.p["output_dir"])
