@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from auv_experiments.scenario import scenario_from_dict
+from auv_experiments.scenario import load_scenario, scenario_from_dict
 from auv_graph.contract import NEUTRAL, step_ns
 from auv_plant_sim.plant_loop import (
     LATE_SAID,
@@ -19,6 +19,7 @@ from auv_plant_sim.plant_loop import (
     RowSpool,
     Sample,
     _number,
+    make_log,
     make_vehicle,
 )
 
@@ -276,3 +277,109 @@ def test_a_status_for_a_step_already_written_is_late():
     plant.log.add_status(9, {"ref": 0.5})
     assert plant.log.late_status == 1 and plant.summary(1.0)["late_status"] == 1
     assert len(res.series["t"]) == 10
+
+
+def _vehicle_scn():
+    doc = load_scenario("vehicle-lawnmower-rnf").to_dict()
+    doc.update(duration=0.5, name="vehicle-core")
+    return scenario_from_dict(doc)
+
+
+def _meas(k: int) -> dict[str, float]:
+    return {"roll": 0.0, "pitch": 0.01 * k, "yaw": 0.1 * k, "north": 2.0 * k, "east": -1.0 * k, "depth": 5.0 + k,
+            "rudder": 0.0, "stern": 0.0}
+
+
+def _fill(log, steps: int = 4) -> None:
+    """Steps 0..steps-1 (grid = step), references at grid 0 (both) and 2 (depth), a status per step."""
+    log.add_reference("yaw", 0, 0.7)
+    log.add_reference("depth", 0, 5.0)
+    log.add_reference("depth", 2, 6.0)
+    for k in range(steps):
+        log.record(k, k, _meas(k), [0.0] * 8, (0.01, -0.02), (0.0, 0.0))
+        log.add_status(k, {"yaw.ref": 0.1 * k, "yaw.nn_pred_err": 0.5 * k, "depth.ref": 5.0 + k,
+                           "depth.fallback": 1.0, "depth.guard": 0.5, "ref": 99.0})
+
+
+@pytest.mark.parametrize("hold", [True, False])
+def test_a_vehicle_log_keeps_each_channels_reference_status_and_the_track(hold):
+    """Realtime holds a reference sample until the next (grid 1 has none: 0.7, then depth 6.0 from
+    grid 2); lockstep takes a grid's own sample only. Each channel reads its own status keys."""
+    scn = _vehicle_scn()
+    log = make_log(scn, hold)
+    _fill(log)
+    res = log.result(make_vehicle(scn))
+    yaw, depth = res.channels["yaw"], res.channels["depth"]
+    nan = math.nan
+    expected_cmd = {"yaw": [0.7, 0.7, 0.7, 0.7], "depth": [5.0, 5.0, 6.0, 6.0]} if hold else \
+        {"yaw": [0.7, nan, nan, nan], "depth": [5.0, nan, 6.0, nan]}
+    for ch, r in res.channels.items():
+        np.testing.assert_array_equal(r.series["ref_cmd"], expected_cmd[ch])
+        assert r.scenario.channel == ch
+    np.testing.assert_allclose(yaw.series["ref"], [0.0, 0.1, 0.2, 0.3], rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(yaw.series["nn_pred_err"], [0.0, 0.5, 1.0, 1.5])
+    np.testing.assert_array_equal(depth.series["ref"], [5.0, 6.0, 7.0, 8.0])
+    assert np.isnan(depth.series["nn_pred_err"]).all()
+    assert depth.status_counts == {"fallback": 4.0, "saturated": 0.0, "guard": 2.0}
+    assert yaw.status_counts == {"fallback": 0.0, "saturated": 0.0, "guard": 0.0}
+    assert res.track["north"].tolist() == [0.0, 2.0, 4.0, 6.0] and res.track["east"].tolist() == [0.0, -1.0, -2.0, -3.0]
+    assert yaw.series["u"].tolist() == [0.01] * 4 and depth.series["u"].tolist() == [-0.02] * 4
+    assert log.steps == 4 and log.late_status == 0
+
+
+def test_a_vehicle_log_spools_each_channel_and_the_track_beside_the_run_log(tmp_path):
+    scn = _vehicle_scn()
+    plant = RealtimePlant(scn, make_vehicle(scn), step_ns(scn.control_dt), 0.25, spool=tmp_path / "series.spool")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "series-depth.spool", "series-depth.spool.json", "series-track.spool", "series-track.spool.json",
+        "series-yaw.spool", "series-yaw.spool.json"]
+    _fill(plant.log)
+    assert (tmp_path / "series-track.spool").stat().st_size == 4 * 2 * 8
+    res = plant.log.result(plant.vehicle)
+    np.testing.assert_array_equal(res.channels["depth"].series["ref_cmd"], [5.0, 5.0, 6.0, 6.0])  # held
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_realtime_run_log_holds_its_reference_and_goes_to_its_spool(tmp_path):
+    plant = _realtime(spool=tmp_path / "s.spool")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.spool", "s.spool.json"]
+    plant.log.add_reference("yaw", 0, 0.3)
+    for k in range(3):
+        plant.log.record(k, k, _meas(k), [0.0] * 8, (0.0, 0.0), (0.0, 0.0))
+    res = plant.log.result(plant.vehicle)
+    assert res.series["ref"].tolist() == [0.3, 0.3, 0.3] and res.scenario is plant.scn
+    assert res.status_counts == {"fallback": 0.0, "saturated": 0.0, "guard": 0.0}
+
+
+def test_rejections_of_one_kind_with_other_texts_are_said_once():
+    plant = _lockstep()
+    assert plant.command_problem((math.inf, 0.0), BODY, 0, None)
+    assert plant.command_problem((math.nan, 0.0), BODY, 0, None)
+    assert plant.command_problem((1.0, 0.0), BODY, 0, None)
+    assert plant.take_events() == ["rejected a command: rudder command inf is not finite "
+                                   "(fins: the last valid command, then neutral)"]
+
+
+def test_a_late_commands_milliseconds_are_rounded_not_scaled():
+    plant = _lockstep()
+    plant.note_latency(0, 999_000_000)
+    assert plant.take_events() == ["late command at step 0: an answer, 999 ms after it, over the 50 ms control period"]
+
+
+def test_the_rate_of_a_run_without_wall_time_is_nan_and_under_a_second_is_by_hand():
+    plant = _lockstep()
+    plant.next_sample(1.0)
+    assert math.isnan(plant.summary(1.0)["steps_per_s"])
+    plant.command(0, (0.0, 0.0), 1.0)
+    assert plant.summary(1.5)["steps_per_s"] == 2.0
+
+
+def test_resends_and_missed_commands_are_counted_each_and_the_timeout_names_the_steps_time():
+    plant = _lockstep(timeout=0.5)
+    plant.next_sample(0.0)
+    assert plant.resend_due(0.3) and plant.resend_due(0.6) and plant.counts["resent"] == 2
+    assert plant.check_timeout(0.6)
+    plant.next_sample(1.0)
+    assert plant.check_timeout(1.6) and plant.counts["missed_commands"] == 2
+    assert plant.take_events()[-1] == ("no command for step 1 (t = 0.05 s) within 0.5 s: fault, fins neutral "
+                                       "(0.0, 0.0) for the step")
