@@ -121,6 +121,9 @@ def test_every_record_is_where_the_summary_and_the_footer_say(tmp_path):
         assert ci.message_index_offsets == {r.channel_id: ia for ia, _n, r in mine} and len(mine) == 2
         assert ci.message_index_length == sum(inn for _a, inn, _r in mine)
         assert ci.compression == "" and ci.compressed_size == ci.uncompressed_size
+    stats = at["Statistics"][0][2]
+    assert (stats.message_count, stats.message_start_time, stats.message_end_time) == (6, 100, 202)
+    assert stats.channel_message_counts == {1: 3, 2: 3} and stats.chunk_count == 3
     meta_at, meta_len, _meta = at["Metadata"][0]
     index = at["MetadataIndex"][0][2]
     assert (index.offset, index.length, index.name) == (meta_at, meta_len, "rosbag2")
@@ -249,16 +252,16 @@ def open_paths() -> list[str]:
 def test_files_have_mode_644_and_no_descriptor_stays_open(tmp_path):
     old = os.umask(0)
     try:
-        writer = BagWriter(tmp_path / "m", max_bag_size=3000, chunk_size=500)
+        writer = BagWriter(tmp_path / "m", max_bag_duration=1)
         a = writer.add_topic("/a", FLOAT64)
         assert reserve_path(tmp_path / "m").stat().st_mode & 0o777 == 0o644
-        for i in range(200):
+        for i in range(3):
             writer.write(a, i, float64_cdr(i))
         writer.close()
     finally:
         os.umask(old)
     files = sorted((tmp_path / "m").glob("*.mcap"))
-    assert len(files) > 2 and {p.stat().st_mode & 0o777 for p in files} == {0o644}
+    assert len(files) == 3 and {p.stat().st_mode & 0o777 for p in files} == {0o644}
     assert not [p for p in open_paths() if p.startswith(str(tmp_path))]
 
 
