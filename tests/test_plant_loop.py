@@ -12,6 +12,7 @@ import pytest
 from auv_experiments.scenario import load_scenario, scenario_from_dict
 from auv_graph.contract import NEUTRAL, step_ns
 from auv_plant_sim.plant_loop import (
+    LAG_STEPS,
     LATE_SAID,
     RESEND_S,
     LockstepPlant,
@@ -383,3 +384,18 @@ def test_resends_and_missed_commands_are_counted_each_and_the_timeout_names_the_
     assert plant.check_timeout(1.6) and plant.counts["missed_commands"] == 2
     assert plant.take_events()[-1] == ("no command for step 1 (t = 0.05 s) within 0.5 s: fault, fins neutral "
                                        "(0.0, 0.0) for the step")
+
+
+def test_a_run_logs_buffers_stay_within_twice_the_lag_and_each_late_status_counts():
+    scn = scenario_from_dict(DOC | {"duration": 3 * LAG_STEPS * 0.05})
+    log = make_log(scn, False)
+    most_status = most_refs = 0
+    for k in range(3 * LAG_STEPS):
+        log.add_reference("yaw", k, 0.1)
+        log.add_status(k, {"ref": 0.0})
+        log.record(k, k, _meas(k), [0.0] * 8, (0.0, 0.0), (0.0, 0.0))
+        most_status, most_refs = max(most_status, len(log.status)), max(most_refs, len(log.refs.values))
+    assert most_status <= 2 * LAG_STEPS + 1 and most_refs <= 2 * LAG_STEPS + 1
+    log.add_status(0, {})
+    log.add_status(1, {})
+    assert log.late_status == 2
