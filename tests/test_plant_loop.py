@@ -4,13 +4,18 @@ spool. The closed loop it makes with the controller core is test_graph_core.py's
 
 from __future__ import annotations
 
+import errno
+import json
 import math
+import os
+import struct
 
 import numpy as np
 import pytest
 
 from auv_experiments.scenario import load_scenario, scenario_from_dict
 from auv_graph.contract import NEUTRAL, step_ns
+from auv_graph.run_record import SERIES
 from auv_plant_sim.plant_loop import (
     LAG_STEPS,
     LATE_SAID,
@@ -297,7 +302,7 @@ def _fill(log, steps: int = 4) -> None:
     log.add_reference("depth", 0, 5.0)
     log.add_reference("depth", 2, 6.0)
     for k in range(steps):
-        log.record(k, k, _meas(k), [0.0] * 8, (0.01, -0.02), (0.0, 0.0))
+        log.record(k, k, _meas(k), [0.0] * 8, (0.01, -0.02), (0.03, -0.04))
         log.add_status(k, {"yaw.ref": 0.1 * k, "yaw.nn_pred_err": 0.5 * k, "depth.ref": 5.0 + k,
                            "depth.fallback": 1.0, "depth.guard": 0.5, "ref": 99.0})
 
@@ -325,6 +330,7 @@ def test_a_vehicle_log_keeps_each_channels_reference_status_and_the_track(hold):
     assert yaw.status_counts == {"fallback": 0.0, "saturated": 0.0, "guard": 0.0}
     assert res.track["north"].tolist() == [0.0, 2.0, 4.0, 6.0] and res.track["east"].tolist() == [0.0, -1.0, -2.0, -3.0]
     assert yaw.series["u"].tolist() == [0.01] * 4 and depth.series["u"].tolist() == [-0.02] * 4
+    assert yaw.series["fin"].tolist() == [0.03] * 4 and depth.series["fin"].tolist() == [-0.04] * 4
     assert log.steps == 4 and log.late_status == 0
 
 
@@ -396,6 +402,86 @@ def test_a_run_logs_buffers_stay_within_twice_the_lag_and_each_late_status_count
         log.record(k, k, _meas(k), [0.0] * 8, (0.0, 0.0), (0.0, 0.0))
         most_status, most_refs = max(most_status, len(log.status)), max(most_refs, len(log.refs.values))
     assert most_status <= 2 * LAG_STEPS + 1 and most_refs <= 2 * LAG_STEPS + 1
+    assert log.spool.rows == 2 * LAG_STEPS  # a row leaves once LAG_STEPS newer ones wait behind it
     log.add_status(0, {})
     log.add_status(1, {})
     assert log.late_status == 2
+
+
+def test_a_spool_makes_its_folders_and_names_its_columns_and_each_row_is_on_disk_at_once(tmp_path):
+    path = tmp_path / "a" / "b" / "series.spool"
+    spool = RowSpool(("x", "y"), path)
+    assert json.loads(path.with_name("series.spool.json").read_text()) == {"columns": ["x", "y"], "dtype": "float64"}
+    spool.append(np.array([1.5, -2.0]))
+    assert path.read_bytes() == struct.pack("<2d", 1.5, -2.0)  # unbuffered: there before any flush
+    spool.read()
+
+
+def test_a_relative_references_log_has_the_series_columns_and_the_fin_of_its_channel():
+    plant = _lockstep()
+    plant.vehicle.fins[:] = [0.03, -0.04]
+    plant.next_sample(0.0)
+    plant.command(0, (0.01, 0.0), 0.0)
+    res = plant.log.result(plant.vehicle)
+    assert tuple(res.series) == SERIES
+    assert res.series["fin"].tolist() == [0.03] and res.series["u"].tolist() == [0.01]  # the rudder: yaw's fin
+
+
+def test_a_lockstep_log_takes_a_grids_own_reference_and_goes_to_its_spool(tmp_path):
+    plant = _lockstep(spool=tmp_path / "l.spool")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["l.spool", "l.spool.json"]
+    plant.log.add_reference("yaw", 0, 0.3)
+    plant.log.add_reference("yaw", 2, 0.4)
+    for k in range(3):
+        plant.next_sample(0.0)
+        plant.command(k * DT_NS, (0.0, 0.0), 0.0)
+    np.testing.assert_array_equal(plant.log.result(plant.vehicle).series["ref"], [0.3, math.nan, 0.4])
+
+
+def test_the_wall_time_counts_from_the_first_measurement_and_the_summary_has_every_count():
+    plant = _lockstep()
+    plant.next_sample(1.0)
+    plant.command(0, (0.0, 0.0), 1.0)
+    plant.next_sample(2.0)
+    s = plant.summary(3.0)
+    assert s["wall_s"] == 2.0 and s["steps_per_s"] == 0.5
+    assert {k: s[k] for k in ("missed_commands", "stale_commands", "neutral_holds", "implausible_commands",
+                              "foreign_commands", "late_commands", "resent", "rejected_commands", "late_status")} \
+        == dict.fromkeys(("missed_commands", "stale_commands", "neutral_holds", "implausible_commands",
+                          "foreign_commands", "late_commands", "resent", "rejected_commands", "late_status"), 0)
+
+
+class _FullDisk:
+    """A spool file on a full disk: every write fails with ENOSPC."""
+
+    def write(self, data: bytes) -> int:
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    def close(self) -> None:
+        pass
+
+
+def test_a_spool_that_cannot_write_is_said_once_in_the_events(tmp_path):
+    """docs/interfaces.md: `run log: cannot write … (No space left on device): rows from step N on are
+    kept in memory`, once, at the step whose row first failed (the first row leaves after the lag)."""
+    scn = scenario_from_dict(DOC | {"duration": (LAG_STEPS + 3) * 0.05})
+    path = tmp_path / "e.spool"
+    plant = LockstepPlant(scn, make_vehicle(scn), DT_NS, command_timeout=1.0, spool=path)
+    plant.log.spool.file.close()
+    plant.log.spool.file = _FullDisk()
+    said = []
+    for k in range(LAG_STEPS + 3):
+        plant.next_sample(0.0)
+        plant.command(k * DT_NS, (0.0, 0.0), 0.0)
+        said += [(k, e) for e in plant.take_events()]
+    assert said == [(LAG_STEPS, f"run log: cannot write {path} (No space left on device): rows from step 0 on "
+                                "are kept in memory")]
+    assert len(plant.log.result(plant.vehicle).series["t"]) == LAG_STEPS + 3
+
+
+def test_a_diverged_plane_ends_the_run_at_its_step():
+    plant = _lockstep()
+    plant.next_sample(0.0)
+    plant.vehicle.steer_diverged = True
+    plant.command(0, (0.0, 0.0), 0.0)
+    assert plant.done and plant.k == 1
