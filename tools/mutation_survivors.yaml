@@ -32,3 +32,121 @@ auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_22: 'Equivalent: start
 auv_rnf_controller.governor.xǁGovernorǁwindow__mutmut_24: 'Equivalent: the index''s upper clamp len(commanded)
   + 1 for len(commanded) − 1. In the loop j < k + len(commanded), so j − k ≤ len(commanded) − 1 and the
   clamp never binds; it only documents the bound.'
+auv_bag.writer.xǁMcapFileǁ__init____mutmut_13: 'Equivalent: the chunk size''s floor 2 for 1. A chunk is flushed
+  once its bytes reach the size, and one Message record alone is at least 31 bytes (opcode, length, channel id,
+  sequence, two times), so any floor up to 31 flushes after every message alike.'
+auv_bag.writer.xǁMcapFileǁ__init____mutmut_27: 'Not observable but through the formula itself: a margin of the writer''s
+  size estimate made larger (the summary''s base 513 bytes for 512). The estimate only has to stay an upper bound
+  (checked by test_the_summary_estimate_is_never_short and test_the_reserve_holds_what_closing_writes), and a larger
+  bound is still one; only a test restating the constants could tell.'
+auv_bag.writer.xǁMcapFileǁ__init____mutmut_38: 'Equivalent: _closed = None for False; both are falsy, so the first
+  _close_fd closes the descriptor and sets True either way.'
+auv_bag.writer.xǁMcapFileǁadd_channel__mutmut_20: 'Not observable but through the formula itself: a margin of the
+  writer''s size estimate made larger (26 bytes a channel for 25). The estimate only has to stay an upper bound
+  (checked by test_the_summary_estimate_is_never_short and test_the_reserve_holds_what_closing_writes), and a larger
+  bound is still one; only a test restating the constants could tell.'
+auv_bag.writer.xǁMcapFileǁflush__mutmut_62: 'Not observable but through the formula itself: a margin of the writer''s
+  size estimate made larger (91 bytes a chunk index for 90). The estimate only has to stay an upper bound (checked
+  by test_the_summary_estimate_is_never_short and test_the_reserve_holds_what_closing_writes), and a larger bound
+  is still one; only a test restating the constants could tell.'
+auv_bag.writer.xǁMcapFileǁflush__mutmut_64: 'Not observable but through the formula itself: a margin of the writer''s
+  size estimate made larger (11 bytes a channel of a chunk index for 10). The estimate only has to stay an upper
+  bound (checked by test_the_summary_estimate_is_never_short and test_the_reserve_holds_what_closing_writes), and
+  a larger bound is still one; only a test restating the constants could tell.'
+auv_bag.writer.xǁBagWriterǁ_update_room__mutmut_3: 'Not observable but through the formula itself: a margin of the
+  writer''s size estimate made larger (the metadata record''s room + 513 for + 512, which the size split adds to
+  the file''s estimate too: a file splits one byte of estimate sooner). The estimate only has to stay an upper bound
+  (checked by test_the_summary_estimate_is_never_short and test_the_reserve_holds_what_closing_writes), and a larger
+  bound is still one; only a test restating the constants could tell.'
+auv_bag.writer.xǁBagWriterǁ_space_needed__mutmut_4: 'Not observable but through the formula itself: a margin of
+  the writer''s size estimate made larger (3 × the metadata room for 2 ×). The estimate only has to stay an upper
+  bound (checked by test_the_summary_estimate_is_never_short and test_the_reserve_holds_what_closing_writes), and
+  a larger bound is still one; only a test restating the constants could tell.'
+auv_bag.writer.xǁBagWriterǁ_space_needed__mutmut_6: 'Not observable but through the formula itself: a margin of
+  the writer''s size estimate made larger (17 KiB for 16 KiB). The estimate only has to stay an upper bound (checked
+  by test_the_summary_estimate_is_never_short and test_the_reserve_holds_what_closing_writes), and a larger bound
+  is still one; only a test restating the constants could tell.'
+auv_bag.writer.xǁBagWriterǁ_space_needed__mutmut_7: 'Not observable but through the formula itself: a margin of
+  the writer''s size estimate made larger (16 × 1025 bytes for 16 KiB). The estimate only has to stay an upper bound
+  (checked by test_the_summary_estimate_is_never_short and test_the_reserve_holds_what_closing_writes), and a larger
+  bound is still one; only a test restating the constants could tell.'
+auv_bag.writer.xǁMcapFileǁwrite__mutmut_34: 'Equivalent: log_time <= chunk start for <; on equality it assigns the
+  value the chunk start already holds.'
+auv_bag.writer.xǁMcapFileǁwrite__mutmut_36: 'Equivalent: log_time >= chunk end for >; on equality it assigns the
+  value the chunk end already holds.'
+auv_bag.writer.x_minimal_tail__mutmut_19: 'Equivalent: the footer''s CRC 0 packed as ''<i'' for ''<I''; zero is
+  the same four bytes signed or unsigned.'
+auv_bag.writer.xǁBagWriterǁ__init____mutmut_37: 'Equivalent: the constructor''s initial value is never read. The
+  constructor ends with _open_file(), which sets _file_first (to -1) before anything reads it. (None for -1)'
+auv_bag.writer.xǁBagWriterǁ__init____mutmut_38: 'Equivalent: the constructor''s initial value is never read. The
+  constructor ends with _open_file(), which sets _file_first (to -1) before anything reads it. (+1 for -1)'
+auv_bag.writer.xǁBagWriterǁ__init____mutmut_39: 'Equivalent: the constructor''s initial value is never read. The
+  constructor ends with _open_file(), which sets _file_first (to -1) before anything reads it. (-2 for -1)'
+auv_bag.writer.xǁBagWriterǁ__init____mutmut_40: 'Equivalent: the constructor''s initial value is never read. The
+  constructor ends with _open_file(), which sets _metadata_room (in _update_room) before anything reads it. (None
+  for 0)'
+auv_bag.writer.xǁBagWriterǁ__init____mutmut_41: 'Equivalent: the constructor''s initial value is never read. The
+  constructor ends with _open_file(), which sets _metadata_room (in _update_room) before anything reads it. (1 for
+  0)'
+auv_bag.writer.xǁBagWriterǁ__init____mutmut_43: 'Equivalent: closed = None for False; both are falsy wherever closed
+  is read (`not self.closed`, `or self.closed`).'
+auv_bag.writer.xǁBagWriterǁ__init____mutmut_48: 'Equivalent: _file = "" for None before the constructor''s last
+  line assigns _open_file()''s result; _open_file reads self._file only after setting it, and if McapFile raises,
+  the constructor raises and no writer exists to read the old value.'
+auv_bag.writer.xǁBagWriterǁ_open_file__mutmut_38: 'Equivalent: _file_first = -2 for -1; write() only asks whether
+  it is below 0, and both are.'
+auv_bag.writer.xǁBagWriterǁwrite__mutmut_20: 'Equivalent: >= for > before growing the reserve; SpaceReserve.ensure
+  returns at once when the size asked is the size it holds.'
+auv_bag.writer.xǁSpaceReserveǁensure__mutmut_1: 'Equivalent in use: < for <= in the early return. Asked for exactly
+  the size it holds, ensure rounds to the same 64 KiB target, and posix_fallocate over an allocated range changes
+  nothing (the fallback pwrite writes zero bytes). Only ensure(0) on a fresh reserve would differ (an empty file),
+  and the writer always asks for more than 16 KiB.'
+auv_plant_sim.plant_loop.xǁRowSpoolǁread__mutmut_5: 'Equivalent: numpy''s fromfile reads float64 when no dtype is
+  given, the dtype the spool writes. (dtype=None)'
+auv_plant_sim.plant_loop.xǁRowSpoolǁread__mutmut_8: 'Equivalent: numpy''s fromfile reads float64 when no dtype is
+  given, the dtype the spool writes. (no dtype)'
+auv_plant_sim.plant_loop.xǁRowSpoolǁread__mutmut_18: 'Equivalent: numpy''s frombuffer reads float64 when no dtype
+  is given, the dtype the spool writes. (dtype=None)'
+auv_plant_sim.plant_loop.xǁRowSpoolǁread__mutmut_20: 'Equivalent: numpy''s frombuffer reads float64 when no dtype
+  is given, the dtype the spool writes. (no dtype)'
+auv_plant_sim.plant_loop.xǁRowSpoolǁread__mutmut_28: 'Equivalent: reshape(-2, n) for reshape(-1, n); numpy (2.4)
+  takes any negative size as the one to infer, so the table has the same shape.'
+auv_plant_sim.plant_loop.xǁRunLogǁadd_status__mutmut_14: 'Equivalent: zip''s strict flag None for True; the two
+  sequences always have the same length (STATUS_KEYS and NO_STATUS, 5 each), so strict=True never raises and the
+  pairs are the same.'
+auv_plant_sim.plant_loop.xǁRunLogǁadd_status__mutmut_17: 'Equivalent: zip''s strict flag left out; the two sequences
+  always have the same length (STATUS_KEYS and NO_STATUS, 5 each), so strict=True never raises and the pairs are
+  the same.'
+auv_plant_sim.plant_loop.xǁRunLogǁadd_status__mutmut_18: 'Equivalent: zip''s strict flag False for True; the two
+  sequences always have the same length (STATUS_KEYS and NO_STATUS, 5 each), so strict=True never raises and the
+  pairs are the same.'
+auv_plant_sim.plant_loop.xǁRunLogǁ_write__mutmut_22: 'Equivalent: zip''s strict flag None for True; the two sequences
+  always have the same length (COUNTED_STATUS and a status tuple''s last 3 values), so strict=True never raises
+  and the pairs are the same.'
+auv_plant_sim.plant_loop.xǁRunLogǁ_write__mutmut_25: 'Equivalent: zip''s strict flag left out; the two sequences
+  always have the same length (COUNTED_STATUS and a status tuple''s last 3 values), so strict=True never raises
+  and the pairs are the same.'
+auv_plant_sim.plant_loop.xǁRunLogǁ_write__mutmut_26: 'Equivalent: zip''s strict flag False for True; the two sequences
+  always have the same length (COUNTED_STATUS and a status tuple''s last 3 values), so strict=True never raises
+  and the pairs are the same.'
+auv_plant_sim.plant_loop.xǁPlantLoopǁcommand_problem__mutmut_17: 'Equivalent: stamp_problem''s dt_ns None; stamp_problem
+  reads dt_ns only for a lockstep stamp (clock_ns None), and this call is made only with a clock (clock_ns not None).'
+auv_plant_sim.plant_loop.xǁPlantLoopǁcommand_problem__mutmut_30: 'Equivalent: the rejection''s kind is its first
+  word; split(None, 1) gives the same first word for every text command_problem and stamp_problem write (no leading
+  space, one space between words).'
+auv_plant_sim.plant_loop.xǁPlantLoopǁcommand_problem__mutmut_33: 'Equivalent: the rejection''s kind is its first
+  word; split(" ") without a limit gives the same first word for every text command_problem and stamp_problem write
+  (no leading space, one space between words).'
+auv_plant_sim.plant_loop.xǁPlantLoopǁcommand_problem__mutmut_36: 'Equivalent: the rejection''s kind is its first
+  word; split(" ", 2) gives the same first word for every text command_problem and stamp_problem write (no leading
+  space, one space between words).'
+auv_plant_sim.plant_loop.xǁPlantLoopǁsummary__mutmut_3: 'Equivalent: the wall time''s isfinite test made always
+  true; wall[0] is either finite or NaN (never infinite), and now − NaN is NaN, the value the else branch gives.'
+auv_plant_sim.plant_loop.xǁRealtimePlantǁ__init____mutmut_19: 'Equivalent: cmd_time''s initial value (None for −inf)
+  is never read: tick() sets cmd_time at the first tick, and in_force is called only from later ticks.'
+auv_plant_sim.plant_loop.xǁRealtimePlantǁ__init____mutmut_20: 'Equivalent: cmd_time''s initial value (+inf for −inf)
+  is never read: tick() sets cmd_time at the first tick, and in_force is called only from later ticks.'
+auv_plant_sim.plant_loop.xǁRealtimePlantǁ__init____mutmut_21: 'Equivalent: neutral = None for False; both are falsy
+  where neutral is read (`if self.neutral`, `if not self.neutral`).'
+auv_plant_sim.plant_loop.xǁRealtimePlantǁcommand__mutmut_3: 'Equivalent: neutral = None for False when commands
+  come back; both are falsy where neutral is read (`if self.neutral`, `if not self.neutral`).'
