@@ -405,8 +405,8 @@ def test_the_open_files_flushed_messages_count_in_the_metadata(tmp_path):
     bag = tmp_path / "o"
     writer = BagWriter(bag, max_bag_duration=250)
     a, b = writer.add_topic("/a", FLOAT64), writer.add_topic("/b", FLOAT64)
-    for t in range(0, 500, 100):  # /a at 0, 200, 400; /b at 100, 300
-        writer.write(a if t % 200 == 0 else b, t, float64_cdr(t))
+    for t in range(0, 500, 100):  # /a at 0, 100, 200 (the first file), /b at 300, 400 (only the open one)
+        writer.write(a if t < 300 else b, t, float64_cdr(t))
     writer.flush()
     meta = writer.metadata()
     assert {t.name: t.message_count for t in meta.topics} == {"/a": 3, "/b": 2}
@@ -557,3 +557,17 @@ def test_a_disk_full_as_a_split_opens_the_next_file_keeps_the_closed_ones(tmp_pa
     meta = writer.close_after_error()
     assert [(f.path, f.message_count) for f in meta.files] == [("s_0.mcap", 3)]
     assert yaml_numbers(bag)["files"] == [("s_0.mcap", 1000, 200, 3)]
+
+
+def test_an_uncompressed_bag_split_by_size_keeps_every_file_within_the_limit(tmp_path):
+    """Uncompressed, the open chunk's estimate is its real size: only the margins keep the file,
+    with its summary and rosbag2 metadata record, under max_bag_size."""
+    bag = tmp_path / "u"
+    writer = BagWriter(bag, compression="none", chunk_size=1024, max_bag_size=20_000)
+    a = writer.add_topic("/a", FLOAT64)
+    for i in range(3000):
+        writer.write(a, i, float64_cdr(i))
+    writer.close()
+    sizes = [p.stat().st_size for p in sorted(bag.glob("*.mcap"))]
+    assert len(sizes) > 5 and max(sizes) <= 20_000
+    assert sum(f[3] for f in yaml_numbers(bag)["files"]) == 3000
