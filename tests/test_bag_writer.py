@@ -172,10 +172,13 @@ def test_a_chunk_is_closed_by_the_message_that_fills_it(tmp_path):
     assert f.pending_count == 1
     f.flush()
     assert f.pending_count == 0
+    for i in range(2):
+        f.write(1, 10 + i, b"", 0)  # 31-byte records: two wait in a chunk of 86 bytes
+    assert f.pending_count == 2
     f.close()
     with open(tmp_path / "c.mcap", "rb") as fh:
         chunks = make_reader(fh).get_summary().chunk_indexes
-    assert [c.uncompressed_size for c in chunks] == [2 * record, 2 * record, record]
+    assert [c.uncompressed_size for c in chunks] == [2 * record, 2 * record, record, 2 * MESSAGE_RECORD]
     assert [c.chunk_length for c in chunks] == [CHUNK_RECORD + c.uncompressed_size for c in chunks]
 
 
@@ -212,20 +215,33 @@ def test_the_minimal_tail_is_a_data_end_and_an_empty_footer():
     assert minimal_tail() == data_end + footer + MAGIC
 
 
+def estimate_and_tail(f: McapFile) -> tuple[int, int]:
+    """The file's summary estimate, then the bytes close() adds (no metadata records)."""
+    estimate, before = f.summary_size, f.written
+    f.close()
+    return estimate, f.written - before
+
+
 def test_the_summary_estimate_is_never_short(tmp_path):
-    """The reserve is sized from summary_size: it must cover the tail close() writes."""
-    f = McapFile(tmp_path / "s.mcap", compression="none", chunk_size=1)
+    """The reserve is sized from summary_size: it must cover the tail close() writes, for the
+    smallest file (one schema, one channel, nothing else) and for one of many channels whose
+    chunks each index them all."""
+    small = McapFile(tmp_path / "small.mcap", compression="none")
+    small.add_schema(1, FLOAT64, "ros2msg", b"float64 data\n")
+    small.add_channel(1, "/a", "cdr", 1, {})
+    estimate, tail = estimate_and_tail(small)
+    assert estimate >= tail
+    f = McapFile(tmp_path / "s.mcap", compression="none", chunk_size=10**6)
     for s in range(1, 4):
         f.add_schema(s, f"pkg/msg/T{s}", "ros2msg", b"int8 x\n" * s)
     for c in range(1, 60):
         f.add_channel(c, f"/topic/{c}", "cdr", 1 + c % 3, {"k": "v" * (c % 5)})
-    for k in range(40):
-        for c in range(1, 60, 1 + k % 5):
+    for k in range(2):
+        for c in range(1, 60):
             f.write(c, k, b"\x00" * 4, k)
         f.flush()
-    estimate, before = f.summary_size, f.written
-    f.close()
-    assert estimate >= f.written - before
+    estimate, tail = estimate_and_tail(f)
+    assert estimate >= tail
 
 
 def test_default_sequence_and_publish_time_and_a_given_one(tmp_path):
@@ -275,8 +291,8 @@ def test_a_closed_file_may_be_discarded_twice(tmp_path):
 
 def test_the_reserve_grows_in_64_kib_steps_and_is_given_back(tmp_path, monkeypatch):
     path = tmp_path / ".r.reserve"
+    SpaceReserve(tmp_path / ".never.reserve").release()  # never held: nothing to give back
     reserve = SpaceReserve(path)
-    reserve.release()  # never held: nothing to give back
     reserve.ensure(1)
     assert (reserve.size, path.stat().st_size) == (65536, 65536)
     reserve.ensure(65536)
