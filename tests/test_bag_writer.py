@@ -421,11 +421,11 @@ def test_the_open_files_flushed_messages_count_in_the_metadata(tmp_path):
     bag = tmp_path / "o"
     writer = BagWriter(bag, max_bag_duration=250)
     a, b = writer.add_topic("/a", FLOAT64), writer.add_topic("/b", FLOAT64)
-    for t in range(0, 500, 100):  # /a at 0, 100, 200 (the first file), /b at 300, 400 (only the open one)
-        writer.write(a if t < 300 else b, t, float64_cdr(t))
+    for t in range(0, 500, 100):  # /a at 0, 100, 200 (the first file) and 300, /b at 400 (only the open one)
+        writer.write(a if t < 400 else b, t, float64_cdr(t))
     writer.flush()
     meta = writer.metadata()
-    assert {t.name: t.message_count for t in meta.topics} == {"/a": 3, "/b": 2}
+    assert {t.name: t.message_count for t in meta.topics} == {"/a": 4, "/b": 1}
     assert [(f.path, f.message_count) for f in meta.files] == [("o_0.mcap", 3), ("o_1.mcap", 2)]
     assert writer.message_count == 5 and writer.files == [bag / "o_0.mcap", bag / "o_1.mcap"]
     writer.close()

@@ -19,6 +19,7 @@ from auv_graph.run_record import SERIES
 from auv_plant_sim.plant_loop import (
     LAG_STEPS,
     LATE_SAID,
+    RECENT_STAMPS,
     RESEND_S,
     LockstepPlant,
     RealtimePlant,
@@ -485,3 +486,16 @@ def test_a_diverged_plane_ends_the_run_at_its_step():
     plant.vehicle.steer_diverged = True
     plant.command(0, (0.0, 0.0), 0.0)
     assert plant.done and plant.k == 1
+
+
+def test_a_late_command_names_a_step_among_the_last_recent_stamps_measurements():
+    scn = scenario_from_dict(DOC | {"duration": (RECENT_STAMPS + 2) * 0.05})
+    plant = LockstepPlant(scn, make_vehicle(scn), DT_NS, command_timeout=1.0)
+    for k in range(RECENT_STAMPS):
+        plant.next_sample(0.0)
+        plant.command(k * DT_NS, (0.0, 0.0), 0.0)
+    plant.note_latency(0, 10**9)  # step 0: the oldest of the last RECENT_STAMPS
+    plant.next_sample(0.0)  # step RECENT_STAMPS: step 0 is forgotten
+    plant.note_latency(0, 10**9)
+    assert [e.split(": ", 1)[1].split(",")[0] for e in plant.take_events()] == [
+        "the answer to step 0's measurement", "an answer"]
