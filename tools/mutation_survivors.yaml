@@ -150,3 +150,28 @@ auv_plant_sim.plant_loop.xǁRealtimePlantǁ__init____mutmut_21: 'Equivalent: neu
   where neutral is read (`if self.neutral`, `if not self.neutral`).'
 auv_plant_sim.plant_loop.xǁRealtimePlantǁcommand__mutmut_3: 'Equivalent: neutral = None for False when commands
   come back; both are falsy where neutral is read (`if self.neutral`, `if not self.neutral`).'
+auv_plant_sim.plant_loop.xǁRunLogǁ_write__mutmut_32: 'Equivalent in output: the buffers pruned after every row but
+  each LAG_STEPS-th instead of at each LAG_STEPS-th. Pruning drops only what rows already written no longer need
+  (status of grids <= the row''s, reference samples before it but the newest, which a held window still reads),
+  so every row is the same (test_run_spool.py compares a whole run with the offline one); only the pruning''s cost
+  changes.'
+auv_plant_sim.plant_loop.xǁPlantLoopǁ__init____mutmut_13: 'Equivalent: done = None for False; both are falsy wherever
+  done is read (`if plant.done`, `while not plant.done`).'
+auv_plant_sim.plant_loop.xǁPlantLoopǁ__init____mutmut_35: 'Equivalent: rejection_said = None for ""; it is only
+  compared with a rejection''s first word, which is never None nor "", so the first rejection is said either way.'
+auv_plant_sim.plant_loop.xǁPlantLoopǁ__init____mutmut_36: 'Equivalent: rejection_said = "XXXX" for ""; it is only
+  compared with a rejection''s first word (rudder, stern, frame_id, stamp), never "XXXX", so the first rejection
+  is said either way.'
+auv_plant_sim.plant_loop.xǁPlantLoopǁ__init____mutmut_37: 'Equivalent: spool_said = None for False; both are falsy
+  wherever spool_said is read (`not self.spool_said`).'
+auv_plant_sim.plant_loop.xǁPlantLoopǁmeasure__mutmut_23: 'Equivalent: stamps are remembered while late_commands
+  <= LATE_SAID instead of <. The step names are read only for the first LATE_SAID late commands; once there are
+  LATE_SAID, all of them have been said, so the extra stamps (at most RECENT_STAMPS) are never read.'
+auv_plant_sim.plant_loop.xǁLockstepPlantǁ__init____mutmut_5: 'Equivalent: hold_reference = None for False; both
+  are falsy wherever hold_reference is read (RunLog''s `if not self.hold`).'
+auv_plant_sim.plant_loop.xǁLockstepPlantǁ__init____mutmut_16: 'Equivalent: LockstepPlant''s initial deadline (None
+  for inf) is never read: check_timeout compares it only when a step is pending, and next_sample sets it first.'
+auv_plant_sim.plant_loop.xǁLockstepPlantǁ__init____mutmut_17: 'Equivalent: LockstepPlant''s initial sample ("" for
+  None) is never read: resend_due returns it only when a step is pending, and next_sample sets it first.'
+auv_plant_sim.plant_loop.xǁLockstepPlantǁ__init____mutmut_18: 'Equivalent: LockstepPlant''s initial sent_at (None
+  for inf) is never read: resend_due reads it only when a step is pending, and next_sample sets it first.'
