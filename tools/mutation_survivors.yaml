@@ -175,3 +175,38 @@ auv_plant_sim.plant_loop.xǁLockstepPlantǁ__init____mutmut_17: 'Equivalent: Loc
   None) is never read: resend_due returns it only when a step is pending, and next_sample sets it first.'
 auv_plant_sim.plant_loop.xǁLockstepPlantǁ__init____mutmut_18: 'Equivalent: LockstepPlant''s initial sent_at (None
   for inf) is never read: resend_due reads it only when a step is pending, and next_sample sets it first.'
+auv_plant_sim.plant_loop.xǁRunLogǁ__init____mutmut_21: 'Equivalent: the reference buffer''s count limit 3**62 for
+  2**62; ReferenceBuffer prunes by count only beyond 2 × keep samples, which neither limit ever reaches (a run log
+  prunes it as rows are written).'
+auv_plant_sim.plant_loop.xǁRunLogǁ__init____mutmut_22: 'Equivalent: the reference buffer''s count limit 2**63 for
+  2**62; ReferenceBuffer prunes by count only beyond 2 × keep samples, which neither limit ever reaches (a run log
+  prunes it as rows are written).'
+auv_plant_sim.plant_loop.xǁRunLogǁ__init____mutmut_32: 'Equivalent in use: the first written grid''s sentinel −124
+  for −2**62. A status is late when its grid is <= the last written one; grids come from stamps (>= 0), so before
+  the first row no status is late with either sentinel.'
+auv_plant_sim.plant_loop.xǁRunLogǁ__init____mutmut_33: 'Equivalent in use: the first written grid''s sentinel −3**62
+  for −2**62. A status is late when its grid is <= the last written one; grids come from stamps (>= 0), so before
+  the first row no status is late with either sentinel.'
+auv_plant_sim.plant_loop.xǁRunLogǁ__init____mutmut_34: 'Equivalent in use: the first written grid''s sentinel −2**63
+  for −2**62. A status is late when its grid is <= the last written one; grids come from stamps (>= 0), so before
+  the first row no status is late with either sentinel.'
+auv_plant_sim.plant_loop.xǁRunLogǁ__init____mutmut_37: 'Equivalent: RunLog.steps''s initial value (None for 0) is
+  never read: only VehicleLog reads it, for its result, and a log without any step has no result (run_metrics refuses
+  an empty series with either value); the first record sets it to k + 1.'
+auv_plant_sim.plant_loop.xǁRunLogǁ__init____mutmut_38: 'Equivalent: RunLog.steps''s initial value (1 for 0) is never
+  read: only VehicleLog reads it, for its result, and a log without any step has no result (run_metrics refuses
+  an empty series with either value); the first record sets it to k + 1.'
+auv_plant_sim.plant_loop.xǁRunLogǁ_write__mutmut_33: 'Equivalent in output: the buffers pruned after rows 1, LAG_STEPS
+  + 1, … instead of LAG_STEPS, 2 LAG_STEPS, …: still once per LAG_STEPS rows, one row later, and pruning drops only
+  what written rows no longer need, so every row is the same (the bound of test_a_run_logs_buffers_stay_within_twice_the_lag
+  holds either way).'
+auv_plant_sim.plant_loop.xǁRunLogǁ_write__mutmut_36: 'Equivalent: the status of the grid just written kept (s >=
+  g for s > g). It is never read again: rows are written in grid order, so no later row asks for grid g, and a status
+  for a grid <= the last written one is counted late and not stored.'
+auv_plant_sim.plant_loop.xǁRunLogǁ_reference__mutmut_3: 'Equivalent: a missing reference sample as None for NaN;
+  it is stored in a float64 row, where numpy stores None as NaN.'
+auv_plant_sim.plant_loop.xǁRunLogǁ_reference__mutmut_5: 'Equivalent: a missing reference sample as dict.get''s None
+  for NaN; it is stored in a float64 row, where numpy stores None as NaN.'
+auv_plant_sim.plant_loop.xǁRunLogǁ_reference__mutmut_11: 'Equivalent: window_hold(g, 1)[0] for window_hold(g, 0)[0];
+  a held window''s first sample is worked out the same whatever its length (ReferenceBuffer.window_hold fills r(g)
+  first).'
