@@ -4,21 +4,29 @@ spool. The closed loop it makes with the controller core is test_graph_core.py's
 
 from __future__ import annotations
 
+import errno
+import json
 import math
+import os
+import struct
 
 import numpy as np
 import pytest
 
-from auv_experiments.scenario import scenario_from_dict
+from auv_experiments.scenario import load_scenario, scenario_from_dict
 from auv_graph.contract import NEUTRAL, step_ns
+from auv_graph.run_record import SERIES
 from auv_plant_sim.plant_loop import (
+    LAG_STEPS,
     LATE_SAID,
+    RECENT_STAMPS,
     RESEND_S,
     LockstepPlant,
     RealtimePlant,
     RowSpool,
     Sample,
     _number,
+    make_log,
     make_vehicle,
 )
 
@@ -288,3 +296,218 @@ def test_a_status_for_a_step_already_written_is_late():
     plant.log.add_status(9, {"ref": 0.5})
     assert plant.log.late_status == 1 and plant.summary(1.0)["late_status"] == 1
     assert len(res.series["t"]) == 10
+
+
+def _vehicle_scn():
+    doc = load_scenario("vehicle-lawnmower-rnf").to_dict()
+    doc.update(duration=0.5, name="vehicle-core")
+    return scenario_from_dict(doc)
+
+
+def _meas(k: int) -> dict[str, float]:
+    return {"roll": 0.0, "pitch": 0.01 * k, "yaw": 0.1 * k, "north": 2.0 * k, "east": -1.0 * k, "depth": 5.0 + k,
+            "rudder": 0.0, "stern": 0.0}
+
+
+def _fill(log, steps: int = 4) -> None:
+    """Steps 0..steps-1 (grid = step), references at grid 0 (both) and 2 (depth), a status per step."""
+    log.add_reference("yaw", 0, 0.7)
+    log.add_reference("depth", 0, 5.0)
+    log.add_reference("depth", 2, 6.0)
+    for k in range(steps):
+        log.record(k, k, _meas(k), [0.0] * 8, (0.01, -0.02), (0.03, -0.04))
+        log.add_status(k, {"yaw.ref": 0.1 * k, "yaw.nn_pred_err": 0.5 * k, "depth.ref": 5.0 + k,
+                           "depth.fallback": 1.0, "depth.guard": 0.5, "ref": 99.0})
+
+
+@pytest.mark.parametrize("hold", [True, False])
+def test_a_vehicle_log_keeps_each_channels_reference_status_and_the_track(hold):
+    """Realtime holds a reference sample until the next (grid 1 has none: 0.7, then depth 6.0 from
+    grid 2); lockstep takes a grid's own sample only. Each channel reads its own status keys."""
+    scn = _vehicle_scn()
+    log = make_log(scn, hold)
+    _fill(log)
+    res = log.result(make_vehicle(scn))
+    yaw, depth = res.channels["yaw"], res.channels["depth"]
+    nan = math.nan
+    expected_cmd = {"yaw": [0.7, 0.7, 0.7, 0.7], "depth": [5.0, 5.0, 6.0, 6.0]} if hold else \
+        {"yaw": [0.7, nan, nan, nan], "depth": [5.0, nan, 6.0, nan]}
+    for ch, r in res.channels.items():
+        np.testing.assert_array_equal(r.series["ref_cmd"], expected_cmd[ch])
+        assert r.scenario.channel == ch
+    np.testing.assert_allclose(yaw.series["ref"], [0.0, 0.1, 0.2, 0.3], rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(yaw.series["nn_pred_err"], [0.0, 0.5, 1.0, 1.5])
+    np.testing.assert_array_equal(depth.series["ref"], [5.0, 6.0, 7.0, 8.0])
+    assert np.isnan(depth.series["nn_pred_err"]).all()
+    assert depth.status_counts == {"fallback": 4.0, "saturated": 0.0, "guard": 2.0}
+    assert yaw.status_counts == {"fallback": 0.0, "saturated": 0.0, "guard": 0.0}
+    assert res.track["north"].tolist() == [0.0, 2.0, 4.0, 6.0] and res.track["east"].tolist() == [0.0, -1.0, -2.0, -3.0]
+    assert yaw.series["u"].tolist() == [0.01] * 4 and depth.series["u"].tolist() == [-0.02] * 4
+    assert yaw.series["fin"].tolist() == [0.03] * 4 and depth.series["fin"].tolist() == [-0.04] * 4
+    assert log.steps == 4 and log.late_status == 0
+
+
+def test_a_vehicle_log_spools_each_channel_and_the_track_beside_the_run_log(tmp_path):
+    scn = _vehicle_scn()
+    plant = RealtimePlant(scn, make_vehicle(scn), step_ns(scn.control_dt), 0.25, spool=tmp_path / "series.spool")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "series-depth.spool", "series-depth.spool.json", "series-track.spool", "series-track.spool.json",
+        "series-yaw.spool", "series-yaw.spool.json"]
+    _fill(plant.log)
+    assert (tmp_path / "series-track.spool").stat().st_size == 4 * 2 * 8
+    res = plant.log.result(plant.vehicle)
+    np.testing.assert_array_equal(res.channels["depth"].series["ref_cmd"], [5.0, 5.0, 6.0, 6.0])  # held
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_realtime_run_log_holds_its_reference_and_goes_to_its_spool(tmp_path):
+    plant = _realtime(spool=tmp_path / "s.spool")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.spool", "s.spool.json"]
+    plant.log.add_reference("yaw", 0, 0.3)
+    for k in range(3):
+        plant.log.record(k, k, _meas(k), [0.0] * 8, (0.0, 0.0), (0.0, 0.0))
+    res = plant.log.result(plant.vehicle)
+    assert res.series["ref"].tolist() == [0.3, 0.3, 0.3] and res.scenario is plant.scn
+    assert res.status_counts == {"fallback": 0.0, "saturated": 0.0, "guard": 0.0}
+
+
+def test_rejections_of_one_kind_with_other_texts_are_said_once():
+    plant = _lockstep()
+    assert plant.command_problem((math.inf, 0.0), BODY, 0, None)
+    assert plant.command_problem((math.nan, 0.0), BODY, 0, None)
+    assert plant.command_problem((1.0, 0.0), BODY, 0, None)
+    assert plant.take_events() == ["rejected a command: rudder command inf is not finite "
+                                   "(fins: the last valid command, then neutral)"]
+
+
+def test_a_late_commands_milliseconds_are_rounded_not_scaled():
+    plant = _lockstep()
+    plant.note_latency(0, 999_000_000)
+    assert plant.take_events() == ["late command at step 0: an answer, 999 ms after it, over the 50 ms control period"]
+
+
+def test_the_rate_of_a_run_without_wall_time_is_nan_and_under_a_second_is_by_hand():
+    plant = _lockstep()
+    plant.next_sample(1.0)
+    assert math.isnan(plant.summary(1.0)["steps_per_s"])
+    plant.command(0, (0.0, 0.0), 1.0)
+    assert plant.summary(1.5)["steps_per_s"] == 2.0
+
+
+def test_resends_and_missed_commands_are_counted_each_and_the_timeout_names_the_steps_time():
+    plant = _lockstep(timeout=0.5)
+    plant.next_sample(0.0)
+    assert plant.resend_due(0.3) and plant.resend_due(0.6) and plant.counts["resent"] == 2
+    assert plant.check_timeout(0.6)
+    plant.next_sample(1.0)
+    assert plant.check_timeout(1.6) and plant.counts["missed_commands"] == 2
+    assert plant.take_events()[-1] == ("no command for step 1 (t = 0.05 s) within 0.5 s: fault, fins neutral "
+                                       "(0.0, 0.0) for the step")
+
+
+def test_a_run_logs_buffers_stay_within_twice_the_lag_and_each_late_status_counts():
+    scn = scenario_from_dict(DOC | {"duration": 3 * LAG_STEPS * 0.05})
+    log = make_log(scn, False)
+    most_status = most_refs = 0
+    for k in range(3 * LAG_STEPS):
+        log.add_reference("yaw", k, 0.1)
+        log.add_status(k, {"ref": 0.0})
+        log.record(k, k, _meas(k), [0.0] * 8, (0.0, 0.0), (0.0, 0.0))
+        most_status, most_refs = max(most_status, len(log.status)), max(most_refs, len(log.refs.values))
+    assert most_status <= 2 * LAG_STEPS + 1 and most_refs <= 2 * LAG_STEPS + 1
+    assert log.spool.rows == 2 * LAG_STEPS  # a row leaves once LAG_STEPS newer ones wait behind it
+    log.add_status(0, {})
+    log.add_status(1, {})
+    assert log.late_status == 2
+
+
+def test_a_spool_makes_its_folders_and_names_its_columns_and_each_row_is_on_disk_at_once(tmp_path):
+    path = tmp_path / "a" / "b" / "series.spool"
+    spool = RowSpool(("x", "y"), path)
+    assert json.loads(path.with_name("series.spool.json").read_text()) == {"columns": ["x", "y"], "dtype": "float64"}
+    spool.append(np.array([1.5, -2.0]))
+    assert path.read_bytes() == struct.pack("<2d", 1.5, -2.0)  # unbuffered: there before any flush
+    spool.read()
+
+
+def test_a_relative_references_log_has_the_series_columns_and_the_fin_of_its_channel():
+    plant = _lockstep()
+    plant.vehicle.fins[:] = [0.03, -0.04]
+    plant.next_sample(0.0)
+    plant.command(0, (0.01, 0.0), 0.0)
+    res = plant.log.result(plant.vehicle)
+    assert tuple(res.series) == SERIES
+    assert res.series["fin"].tolist() == [0.03] and res.series["u"].tolist() == [0.01]  # the rudder: yaw's fin
+
+
+def test_a_lockstep_log_takes_a_grids_own_reference_and_goes_to_its_spool(tmp_path):
+    plant = _lockstep(spool=tmp_path / "l.spool")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["l.spool", "l.spool.json"]
+    plant.log.add_reference("yaw", 0, 0.3)
+    plant.log.add_reference("yaw", 2, 0.4)
+    for k in range(3):
+        plant.next_sample(0.0)
+        plant.command(k * DT_NS, (0.0, 0.0), 0.0)
+    np.testing.assert_array_equal(plant.log.result(plant.vehicle).series["ref"], [0.3, math.nan, 0.4])
+
+
+def test_the_wall_time_counts_from_the_first_measurement_and_the_summary_has_every_count():
+    plant = _lockstep()
+    plant.next_sample(1.0)
+    plant.command(0, (0.0, 0.0), 1.0)
+    plant.next_sample(2.0)
+    s = plant.summary(3.0)
+    assert s["wall_s"] == 2.0 and s["steps_per_s"] == 0.5
+    assert {k: s[k] for k in ("missed_commands", "stale_commands", "neutral_holds", "implausible_commands",
+                              "foreign_commands", "late_commands", "resent", "rejected_commands", "late_status")} \
+        == dict.fromkeys(("missed_commands", "stale_commands", "neutral_holds", "implausible_commands",
+                          "foreign_commands", "late_commands", "resent", "rejected_commands", "late_status"), 0)
+
+
+class _FullDisk:
+    """A spool file on a full disk: every write fails with ENOSPC."""
+
+    def write(self, data: bytes) -> int:
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    def close(self) -> None:
+        pass
+
+
+def test_a_spool_that_cannot_write_is_said_once_in_the_events(tmp_path):
+    """docs/interfaces.md: `run log: cannot write … (No space left on device): rows from step N on are
+    kept in memory`, once, at the step whose row first failed (the first row leaves after the lag)."""
+    scn = scenario_from_dict(DOC | {"duration": (LAG_STEPS + 3) * 0.05})
+    path = tmp_path / "e.spool"
+    plant = LockstepPlant(scn, make_vehicle(scn), DT_NS, command_timeout=1.0, spool=path)
+    plant.log.spool.file.close()
+    plant.log.spool.file = _FullDisk()
+    said = []
+    for k in range(LAG_STEPS + 3):
+        plant.next_sample(0.0)
+        plant.command(k * DT_NS, (0.0, 0.0), 0.0)
+        said += [(k, e) for e in plant.take_events()]
+    assert said == [(LAG_STEPS, f"run log: cannot write {path} (No space left on device): rows from step 0 on "
+                                "are kept in memory")]
+    assert len(plant.log.result(plant.vehicle).series["t"]) == LAG_STEPS + 3
+
+
+def test_a_diverged_plane_ends_the_run_at_its_step():
+    plant = _lockstep()
+    plant.next_sample(0.0)
+    plant.vehicle.steer_diverged = True
+    plant.command(0, (0.0, 0.0), 0.0)
+    assert plant.done and plant.k == 1
+
+
+def test_a_late_command_names_a_step_among_the_last_recent_stamps_measurements():
+    scn = scenario_from_dict(DOC | {"duration": (RECENT_STAMPS + 2) * 0.05})
+    plant = LockstepPlant(scn, make_vehicle(scn), DT_NS, command_timeout=1.0)
+    for k in range(RECENT_STAMPS):
+        plant.next_sample(0.0)
+        plant.command(k * DT_NS, (0.0, 0.0), 0.0)
+    plant.note_latency(0, 10**9)  # step 0: the oldest of the last RECENT_STAMPS
+    plant.next_sample(0.0)  # step RECENT_STAMPS: step 0 is forgotten
+    plant.note_latency(0, 10**9)
+    assert [e.split(": ", 1)[1].split(",")[0] for e in plant.take_events()] == [
+        "the answer to step 0's measurement", "an answer"]
