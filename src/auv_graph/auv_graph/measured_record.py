@@ -16,14 +16,13 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from auv_graph.contract import fin_index
 from auv_graph.run_record import SERIES, RunResult, VehicleResult, score
 from auv_graph.scenario import Scenario
 
 OUTPUT = {"yaw": ("attitude", 2), "pitch": ("attitude", 1), "depth": ("depth", 2), "rudder": ("fins", 0)}
 """Where each channel's output is in the measurement parts (attitude: roll, pitch, yaw; depth:
 north, east, z; fins: rudder, stern)."""
-FIN = {"yaw": 0, "rudder": 0, "pitch": 1, "depth": 1}
-"""The fin of each channel: its index in a command (rudder, stern) and in ``state/fins``."""
 SHARED = {"yaw": ("attitude", 2), "pitch": ("attitude", 1), "depth": ("depth", 2), "rudder": ("fins", 0),
           "stern": ("fins", 1)}
 """The measured quantities every row carries (NaN where the driver sends no such part)."""
@@ -65,10 +64,11 @@ class MeasuredRecord:
             ref = status.get(f"{p}ref")
             if part not in parts or not isinstance(ref, float):
                 return
-            fin = parts["fins"][FIN[ch]] if "fins" in parts else fins[FIN[ch]]
+            f = fin_index(ch)
+            fin = parts["fins"][f] if "fins" in parts else fins[f]
             nn = status.get(f"{p}nn_pred_err", math.nan)
             ref_cmd = status.get(f"{p}ref_cmd", math.nan)
-            self.rows[ch].append((stamp_ns, ref, parts[part][i], fins[FIN[ch]], fin,
+            self.rows[ch].append((stamp_ns, ref, parts[part][i], fins[f], fin,
                                   nn if isinstance(nn, float) else math.nan,
                                   ref_cmd if isinstance(ref_cmd, float) else math.nan, *_shared(parts)))
         if "depth" in parts:

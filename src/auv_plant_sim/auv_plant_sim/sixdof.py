@@ -18,9 +18,9 @@ import math
 
 import numpy as np
 
-from auv_plant_sim.disturbance import DisturbanceConfig, Disturbances
+from auv_plant_sim.disturbance import DisturbanceConfig
+from auv_plant_sim.finned_plant import FinnedPlant
 from auv_plant_sim.models import PlantModel
-from auv_plant_sim.servo import FinServos
 from auv_plant_sim.sixdof_dynamics import body_from_ned, hull, rk4, trim_roll
 from auv_vehicles.params import VehicleParams
 
@@ -32,19 +32,14 @@ LIMITS = {"v": 5.0, "rate": 3.0, "theta": math.radians(80.0), "phi": math.radian
 as past a surge below 0.05 m/s (the fin lift ∝ u² is gone) or a non-finite state."""
 
 
-class SixDof:
+class SixDof(FinnedPlant):
     """REMUS-like AUV in 6 DOF with fins, disturbances and noisy sensors. SI units, radians.
     A :class:`auv_plant_sim.models.Plant`."""
 
     def __init__(self, params: VehicleParams, disturbance: DisturbanceConfig | None = None,
                  seed: int = 0, dt: float = 0.01, initial: dict | None = None) -> None:
-        if not (dt > 0 and math.isfinite(dt)):
-            raise ValueError(f"plant dt must be > 0 s, got {dt}")
-        self.params, self.dt, self.seed = params, dt, seed
-        self.cfg = disturbance or DisturbanceConfig()
+        super().__init__(params, disturbance, seed, dt, initial)
         self.hull = hull(params)
-        self.servos = FinServos(params.fins, 2)
-        self._initial = dict(initial or {})
         self.reset()
 
     def reset(self) -> None:
@@ -54,26 +49,8 @@ class SixDof:
         self.x[PHI] = trim_roll(self.hull.c)
         for name, i in INITIAL.items():
             self.x[i] = float(self._initial.get(name, self.x[i]))
-        self.servos.reset()
-        self.dist = Disturbances(self.cfg, self.dt, self.seed)
-        self.k = 0
-        self.t = 0.0
-        self.rejected_commands = 0
+        self._start()
         self.left_range = False
-        self._last_cmd = (0.0, 0.0)
-        self._speed, self._direction = self.dist.speed.next(), self.dist.direction.next()
-
-    def step(self, command: tuple[float, float] | np.ndarray) -> None:
-        """Advance one dt with fin commands (rudder, stern) [rad]; non-finite ones are rejected."""
-        cmd = (float(command[0]), float(command[1])) if len(command) == 2 else ()
-        if not cmd or not (math.isfinite(cmd[0]) and math.isfinite(cmd[1])):
-            self.rejected_commands += 1
-            cmd = self._last_cmd
-        self._last_cmd = cmd
-        fins = self.servos.step(cmd, self.dt)
-        self._advance((float(fins[0]), float(fins[1])))
-        self.k += 1
-        self.t = self.k * self.dt
 
     def _current_force(self, speed: float, direction: float) -> tuple[float, ...]:
         """−M_RB ν̇_c of the current's change over the step, both samples at this attitude."""
@@ -86,7 +63,8 @@ class SixDof:
         # −[m a; m r_G × a] with r_G = (x_G, 0, z_G)
         return (-m * a[0], -m * a[1], -m * a[2], m * zg * a[1], -m * (zg * a[0] - xg * a[2]), -m * xg * a[1])
 
-    def _advance(self, fins: tuple[float, float]) -> None:
+    def _advance(self, fins: np.ndarray) -> None:
+        fins = (float(fins[0]), float(fins[1]))
         d = self.dist
         speed, direction = d.speed.next(), d.direction.next()
         force = self._current_force(speed, direction)
@@ -115,10 +93,6 @@ class SixDof:
         """Whether the state has left the model's range: the hull is coupled, so every channel's
         subsystem has (the state is frozen where it left; rudder: never, as the linear model)."""
         return self.left_range and channel in ("yaw", "pitch", "depth")
-
-    @property
-    def fins(self) -> np.ndarray:
-        return self.servos.angle
 
     def measure(self) -> dict[str, float]:
         """Noisy sensor readings (one noise draw per call); roll and the track are noise-free."""

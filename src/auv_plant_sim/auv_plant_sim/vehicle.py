@@ -17,9 +17,9 @@ import math
 
 import numpy as np
 
-from auv_plant_sim.disturbance import DisturbanceConfig, Disturbances
+from auv_plant_sim.disturbance import DisturbanceConfig
+from auv_plant_sim.finned_plant import FinnedPlant
 from auv_plant_sim.models import PlantModel
-from auv_plant_sim.servo import FinServos
 from auv_vehicles.models import LinearModel, discretize, dive_model, steering_model
 from auv_vehicles.params import VehicleParams
 
@@ -39,24 +39,19 @@ def _block_model(steer: LinearModel, dive: LinearModel) -> tuple[np.ndarray, np.
     return A, B
 
 
-class Vehicle:
+class Vehicle(FinnedPlant):
     """Linearised AUV with fins, disturbances and noisy sensors. SI units, radians.
     A :class:`auv_plant_sim.models.Plant`."""
 
     def __init__(self, params: VehicleParams, disturbance: DisturbanceConfig | None = None,
                  seed: int = 0, dt: float = 0.01, initial: dict | None = None) -> None:
-        if not (dt > 0 and math.isfinite(dt)):
-            raise ValueError(f"plant dt must be > 0 s, got {dt}")
-        self.params, self.dt, self.seed = params, dt, seed
-        self.cfg = disturbance or DisturbanceConfig()
+        super().__init__(params, disturbance, seed, dt, initial)
         self.steer, self.dive = steering_model(params), dive_model(params)
         self.Ad, self.Bd = discretize(*_block_model(self.steer, self.dive), dt)
-        self.servos = FinServos(params.fins, 2)
         # Read once: the step below runs 100 times a simulated second.
         self._neg_m = (-params["m"], -params["m"] * params["x_G"])
         self._u0 = params["u0"]
         self._limits = tuple(DIVERGENCE_LIMITS[k] for k in ("v", "r", "q", "theta"))
-        self._initial = dict(initial or {})
         self.reset()
 
     def reset(self) -> None:
@@ -64,18 +59,10 @@ class Vehicle:
         self.x = np.zeros(6)
         for i, name in enumerate(("v", "r", "psi", "q", "theta", "z")):
             self.x[i] = float(self._initial.get(name, 0.0))
-        self.servos.reset()
-        self.dist = Disturbances(self.cfg, self.dt, self.seed)
-        self.t = 0.0
-        self.k = 0
+        self._start()
         self.north = self.east = 0.0
         self.steer_diverged = False
         self.dive_diverged = False
-        self.rejected_commands = 0
-        self._last_cmd = (0.0, 0.0)
-        # The current's first sample is its state at t = 0, so the run does not start
-        # with a spurious jump in the current (an impulse of −M_RB ν̇_c).
-        self._speed, self._direction = self.dist.speed.next(), self.dist.direction.next()
 
     def _cross_current_change(self, speed: float, direction: float, psi: float) -> float:
         """The change over one step of the current in NED, seen along body y at heading ψ [m/s].
@@ -86,18 +73,6 @@ class Vehicle:
         projected at the same heading; a turn alone changes nothing here.
         """
         return speed * math.sin(direction - psi) - self._speed * math.sin(self._direction - psi)
-
-    def step(self, command: tuple[float, float] | np.ndarray) -> None:
-        """Advance one dt with fin commands (rudder, stern) [rad]; non-finite ones are rejected."""
-        cmd = (float(command[0]), float(command[1])) if len(command) == 2 else ()
-        if not cmd or not (math.isfinite(cmd[0]) and math.isfinite(cmd[1])):
-            self.rejected_commands += 1
-            cmd = self._last_cmd
-        self._last_cmd = cmd
-        fins = self.servos.step(cmd, self.dt)
-        self._advance(fins)
-        self.k += 1
-        self.t = self.k * self.dt
 
     def _advance(self, fins: np.ndarray) -> None:
         d = self.dist
@@ -136,10 +111,6 @@ class Vehicle:
         if channel in ("pitch", "depth"):
             return self.dive_diverged
         return False
-
-    @property
-    def fins(self) -> np.ndarray:
-        return self.servos.angle
 
     def measure(self) -> dict[str, float]:
         """Noisy sensor readings (one noise draw per call): yaw, pitch, depth, rudder, stern."""
