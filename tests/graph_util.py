@@ -104,11 +104,12 @@ def node_args(scn: Path, mode: str, **params: object) -> list[str]:
     return out
 
 
-def start_realtime_graph(procs: Procs, scn: Path, out: Path) -> subprocess.Popen:
-    """The three nodes of a realtime graph without a launcher (the plant writes to ``out``); the plant."""
+def start_realtime_graph(procs: Procs, scn: Path, out: Path, **plant: object) -> subprocess.Popen:
+    """The three nodes of a realtime graph without a launcher (the plant writes to ``out``, with
+    any more ``plant`` parameters); the plant."""
     procs.node("reference", "reference", *node_args(scn, "realtime"))
     procs.node("controller", "controller", *node_args(scn, "realtime"))
-    return procs.node("plant", "plant_sim", *node_args(scn, "realtime", output_dir=out))
+    return procs.node("plant", "plant_sim", *node_args(scn, "realtime", output_dir=out, **plant))
 
 
 @contextmanager

@@ -136,13 +136,99 @@ def test_a_late_command_is_logged_with_the_step_it_answers_and_later_ones_only_c
 def test_the_realtime_factor_is_vehicle_time_over_wall_time():
     """Three control steps (15 ticks of 0.01 s) that took 0.3 s of wall time: the vehicle ran at
     0.15 s / 0.3 s = half of real time; a lockstep run has no such figure."""
-    plant = _realtime()
+    plant = _realtime(max_catch_up=0.0)  # one plant step per tick: the ticks' pace is the vehicle's
     for i in range(16):
         plant.tick(10**12 + i * 20_000_000, 100.0 + i * 0.02)
     assert plant.k == 3
     assert plant.summary(100.3)["realtime_factor"] == pytest.approx(0.5)
     assert plant.summary(100.15)["realtime_factor"] == pytest.approx(1.0)
+    assert plant.summary(100.3)["behind_s"] == pytest.approx(0.15)  # 15 ticks of 10 ms not made up
     assert "realtime_factor" not in _lockstep().summary(1.0)
+
+
+def _long_realtime(duration: float, **kw) -> RealtimePlant:
+    scn = scenario_from_dict({**DOC, "duration": duration})
+    return RealtimePlant(scn, make_vehicle(scn), DT_NS, command_timeout=0.5, **kw)
+
+
+def test_a_held_up_plant_makes_up_the_ticks_it_missed_and_sends_only_the_newest_measurement():
+    """Ticks 10 ms apart, then none for 0.35 s: the next tick integrates the 35 plant steps that
+    fell due (the vehicle's time keeps to the clock), logs the 7 control steps they close, and
+    sends one measurement, stamped on the grid at the newest of them; the six others are counted."""
+    plant = _long_realtime(2.0)
+    t0 = 10**12
+    for i in range(11):
+        plant.tick(t0 + i * 10_000_000, i * 0.01)
+    plant.command((0.03, -0.02), 0.105)
+    assert plant.k == 2 and plant.ticks == 11
+    sample = plant.tick(t0 + 460_000_000, 0.46)  # tick 46 is due: 36 ticks at once
+    assert plant.ticks == 47 and plant.k == 9
+    assert sample.stamp_ns == t0 + 9 * DT_NS  # control step 9: tick 45, the newest that fell due
+    assert plant.counts["catch_ups"] == 1 and plant.counts["unsent_measurements"] == 6
+    assert plant.take_events() == ["held up 350 ms before step 9: integrated 36 plant steps at once with the "
+                                   "command in force, 6 measurement(s) not sent"]
+    assert plant.log.result(plant.vehicle).series["u"].tolist()[2:9] == [0.03] * 7
+    assert plant.summary(0.46)["realtime_factor"] == pytest.approx(0.45 / 0.46)
+    assert plant.summary(0.46)["behind_s"] == 0.0
+
+
+def test_a_made_up_stretch_flies_the_vehicle_as_the_same_steps_one_by_one():
+    """The same fins over the same 40 plant steps, taken 1 by 1 or 31 at once after a hold-up,
+    leave the vehicle in the same state to the bit (the seeded disturbance stream included)."""
+    def fly(stall: bool) -> np.ndarray:
+        plant = _long_realtime(2.0)
+        ticks = [0, 1, 2, 3, 4, 5, 6, 7, 8, 39] if stall else list(range(40))
+        for i in ticks:
+            if i == 1:
+                plant.command((0.05, 0.01), i * 0.01)
+            plant.tick(i * 10_000_000, i * 0.01)
+        assert plant.ticks == 40
+        ts = plant.vehicle.true_state()
+        return np.concatenate([ts["steer"], ts["dive"], ts["fins"]])
+
+    np.testing.assert_array_equal(fly(True), fly(False))
+
+
+def test_a_hold_up_longer_than_max_catch_up_is_made_up_only_to_it_and_the_rest_is_said():
+    plant = _long_realtime(10.0, max_catch_up=1.0)
+    plant.tick(0, 0.0)
+    plant.tick(2_500_000_000, 2.5)  # tick 250 due: 100 ticks made up (1 s), 149 lost
+    assert plant.ticks == 102 and plant.summary(2.5)["behind_s"] == pytest.approx(1.49)
+    events = plant.take_events()
+    assert events[0] == ("held up 2.49 s at step 0, longer than max_catch_up: the vehicle's time fell 1.49 s "
+                         "behind the wall clock")
+    assert events[1] == "no valid command for 0.5 s: fins neutral (0.0, 0.0)"  # the made-up ticks' own times
+    assert events[2].startswith("held up 1000 ms before step 20: integrated 101 plant steps at once")
+    assert plant.tick(2_510_000_000, 2.51) is None and plant.ticks == 103  # the grid moved on by 1.49 s
+    assert plant.tick(2_540_000_000, 2.54).stamp_ns == 1_490_000_000 + 105 * 10_000_000  # tick 105: step 21
+    assert plant.ticks == 106 and plant.k == 21
+
+
+def test_a_late_timer_never_puts_the_vehicle_ahead_of_the_clock():
+    """Timer ticks up to 9 ms late (rounded to the nearest tick, a 6 ms late one makes up the next
+    tick early; the on-time tick after it then integrates nothing), 600 ticks: exactly one plant
+    step per 10 ms of clock since the first tick, and every measurement sent, stamped on its grid."""
+    plant = _long_realtime(10.0)
+    rng = np.random.default_rng(3)
+    late = rng.integers(0, 9_000_000, size=600)
+    clock = [i * 10_000_000 + int(late[i]) for i in range(600)]
+    stamps = [s.stamp_ns for i in range(600) if (s := plant.tick(clock[i], i * 0.01))]
+    assert plant.ticks == max((c - clock[0] + 5_000_000) // 10_000_000 for c in clock) + 1
+    assert stamps == [clock[0] + k * DT_NS for k in range(len(stamps))] and plant.k == len(stamps) - 1
+    assert plant.counts["unsent_measurements"] == 0 and plant.summary(6.0)["behind_s"] == 0.0
+
+
+def test_a_clock_that_steps_back_re_anchors_the_grid_and_the_plant_keeps_flying():
+    plant = _long_realtime(10.0)
+    for i in range(20):
+        plant.tick(10**12 + i * 10_000_000, i * 0.01)
+    assert plant.ticks == 20
+    back = 10**12 - 5 * 10**9  # an NTP step of 5 s back
+    assert plant.tick(back, 0.2).stamp_ns == back  # tick 20, step 4, on the clock again
+    plant.tick(back + 10_000_000, 0.21)
+    assert plant.ticks == 22
+    assert plant.tick(back + 50_000_000, 0.25).stamp_ns == back + 50_000_000  # ticks 22-25 due: step 5
+    assert plant.k == 5 and plant.summary(0.25)["behind_s"] == 0.0
 
 
 def test_a_latency_of_exactly_the_control_period_is_not_late():

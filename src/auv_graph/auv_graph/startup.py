@@ -38,7 +38,7 @@ import yaml
 
 from auv_graph.contract import CHANNELS
 
-GRAPH_PARAMETERS = ("rate_hz", "command_timeout", "output_dir", "controller_node", "lead_steps",
+GRAPH_PARAMETERS = ("rate_hz", "command_timeout", "max_catch_up", "output_dir", "controller_node", "lead_steps",
                     "measurement_timeout", "fin_feedback", "reference_datum")
 """Parameters the graph's nodes declare beyond the common ones (plant_sim, reference,
 controller; tests/test_startup.py checks the list against the nodes)."""

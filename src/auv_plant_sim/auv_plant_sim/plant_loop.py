@@ -305,6 +305,9 @@ LATE_SAID = 5
 """Late commands a run logs one by one (step and latency), to place a stall; later ones are counted."""
 SLOW_FACTOR = 0.95
 """A realtime run whose vehicle time is below this share of its wall time says so at the end."""
+MAX_CATCH_UP_S = 1.0
+"""[s] The longest hold-up a realtime plant makes up at once (``RealtimePlant``): longer than the
+controller's measurement timeout, so a stall the loop survives costs the vehicle no time."""
 RECENT_STAMPS = 64
 """Measurements whose step a late command's log line can name (3.2 s at 20 Hz)."""
 
@@ -465,16 +468,35 @@ class LockstepPlant(PlantLoop):
 
 
 class RealtimePlant(PlantLoop):
-    """One plant step per timer tick with the command in force; a measurement every substeps ticks."""
+    """Realtime: the vehicle's time follows the wall clock (the ROS clock the ticks are stamped with).
+
+    Each timer tick integrates the plant steps due by that clock since the last tick, each with
+    the command in force: one, unless the process was held up (a loaded machine, a pause), when
+    the steps it missed are made up at once, up to ``max_catch_up`` seconds of them. A vehicle
+    does not wait for its simulator, and the references, on the wall clock, do not either: a
+    plant that stepped once per tick fell behind them (75 % of real time on a starved 2-core
+    machine) and the RNF lost the unstable yaw. Measurements are stamped on the run's grid (the
+    first tick's time plus whole ticks); of several falling due in one tick only the newest is
+    sent (``unsent_measurements``), the others are logged as measured. A stall longer than
+    ``max_catch_up`` is not made up: the vehicle's time falls behind by the rest (``behind_s``,
+    and ``realtime_factor`` below 1); ``max_catch_up`` 0 is one plant step per tick."""
 
     def __init__(self, scn: Scenario, vehicle: Plant, dt_ns: int, command_timeout: float,
-                 peer_timeout: float = math.inf, spool: Path | None = None) -> None:
+                 peer_timeout: float = math.inf, spool: Path | None = None,
+                 max_catch_up: float = MAX_CATCH_UP_S) -> None:
         super().__init__(scn, vehicle, dt_ns, command_timeout, hold_reference=True, peer_timeout=peer_timeout,
                          spool=spool)
         self.ticks = 0
         self.cmd = NEUTRAL
         self.cmd_time = -math.inf
         self.neutral = False
+        self.origin_ns: int | None = None
+        """[ns] The clock at tick 0, moved on by a stall that was not made up."""
+        self.max_extra = int(math.floor(max_catch_up / scn.plant_dt + 1e-9))
+        """Ticks a tick may make up beyond its own."""
+        self.behind_ns = 0
+        self.counts["catch_ups"] = 0
+        self.counts["unsent_measurements"] = 0
 
     def command(self, fins: tuple[float, float], now: float) -> None:
         """The newest command; only a finite one counts as a sign of life."""
@@ -495,15 +517,73 @@ class RealtimePlant(PlantLoop):
         return NEUTRAL
 
     def summary(self, now: float) -> dict:
-        """graph.json, with ``realtime_factor``: vehicle time over wall time. One plant step per
-        timer tick, so a machine that cannot keep the ticks slows the vehicle's time, while the
-        references of a realtime graph run on the wall clock and so ahead of the vehicle."""
+        """graph.json, with ``realtime_factor`` (vehicle time over wall time) and ``behind_s``
+        (the vehicle time stalls longer than ``max_catch_up`` cost)."""
         out = super().summary(now)
         out["realtime_factor"] = self.k * self.scn.control_dt / out["wall_s"] if out["wall_s"] > 0 else math.nan
+        out["behind_s"] = self.behind_ns * 1e-9
         return out
 
-    def tick(self, stamp_ns: int, now: float) -> Sample | None:
-        """One timer tick: integrate with the command in force, then measure if it is time."""
+    def stamp(self, tick: int) -> int:
+        """[ns] Tick ``tick``'s time on the run's grid (control steps fall on whole ``dt_ns``)."""
+        return self.origin_ns + self._ns(tick)
+
+    def _ns(self, ticks: int) -> int:
+        """[ns] ``ticks`` plant ticks."""
+        return ticks * self.dt_ns // self.scn.substeps
+
+    def due(self, clock_ns: int) -> int:
+        """How many ticks to integrate now, by the clock: those whose time has come (round to the
+        nearest tick) since the last, up to ``max_extra`` more than one. None yet (a tick made up
+        early on a late timer) is 0; a clock more than a control step behind the ticks (it stepped
+        back) re-anchors the grid to it."""
+        if self.origin_ns is None:
+            self.origin_ns = clock_ns
+        latest = ((clock_ns - self.origin_ns) * self.scn.substeps + self.dt_ns // 2) // self.dt_ns
+        if latest < self.ticks - self.scn.substeps:
+            self.origin_ns = clock_ns - self._ns(self.ticks)
+            return 1
+        extra = latest - self.ticks
+        if extra > self.max_extra:
+            lost = extra - self.max_extra
+            self.origin_ns += self._ns(lost)
+            self.behind_ns += self._ns(lost)
+            if lost >= self.scn.substeps and self.counts["catch_ups"] < LATE_SAID:
+                self.events.append(f"held up {self._ns(extra) * 1e-9:.2f} s at step {self.k}, longer than "
+                                   f"max_catch_up: the vehicle's time fell {self._ns(lost) * 1e-9:.2f} s "
+                                   "behind the wall clock")
+            extra = self.max_extra
+        return extra + 1
+
+    def tick(self, clock_ns: int, now: float) -> Sample | None:
+        """One timer tick at clock ``clock_ns`` (monotonic ``now``): integrate the ticks due (see
+        the class docstring); the newest measurement that fell due, to send, or None."""
+        n = self.due(clock_ns)
+        sample, measured = None, 0
+        if n <= 0:
+            return None
+        for j in range(n):
+            got = self._one_tick(self.stamp(self.ticks), now - (n - 1 - j) * self.scn.plant_dt)
+            if got is not None:
+                sample, measured = got, measured + 1
+            if self.done:
+                break
+        if n > 1:
+            self._caught_up(n, max(measured - 1, 0))
+        return sample
+
+    def _caught_up(self, n: int, unsent: int) -> None:
+        self.counts["catch_ups"] += 1
+        self.counts["unsent_measurements"] += unsent
+        said = self.counts["catch_ups"]
+        if said <= LATE_SAID:
+            more = " (further catch-ups are only counted)" if said == LATE_SAID else ""
+            self.events.append(f"held up {(n - 1) * self.scn.plant_dt * 1e3:.0f} ms before step {self.k}: "
+                               f"integrated {n} plant steps at once with the command in force, {unsent} "
+                               f"measurement(s) not sent{more}")
+
+    def _one_tick(self, stamp_ns: int, now: float) -> Sample | None:
+        """Integrate one plant step with the command in force, then measure if it is time."""
         if self.ticks == 0:
             self.cmd_time = now
         else:

@@ -69,7 +69,7 @@ from auv_graph.ros_io import (
     to_time,
     vector3,
 )
-from auv_plant_sim.plant_loop import SLOW_FACTOR, LockstepPlant, RealtimePlant, Sample, make_vehicle
+from auv_plant_sim.plant_loop import MAX_CATCH_UP_S, SLOW_FACTOR, LockstepPlant, RealtimePlant, Sample, make_vehicle
 from auv_plant_sim.sections import SECTIONS
 
 PARAMS = (
@@ -79,6 +79,9 @@ PARAMS = (
     Param("command_timeout", 0.5, "wall seconds without a valid command before the fault path: realtime "
           "holds the fins neutral, lockstep integrates the step with the last valid command",
           lo=0.001, hi=60.0),
+    Param("max_catch_up", MAX_CATCH_UP_S, "realtime: the longest hold-up [s] the plant makes up at once by "
+          "integrating the steps it missed, so the vehicle's time keeps to the wall clock (0: one step per tick)",
+          lo=0.0, hi=60.0),
     Param("output_dir", "", "directory for series.npz/.csv, metrics.json, graph.json and scenario.yaml at "
           "the end of the run ('' writes nothing)"),
     Param("controller_node", "controller", "the node whose cmd/fins steer (a relative name is in this "
@@ -100,11 +103,12 @@ class PlantNode(GraphNode):
             scn = self.scenario(plant_rate=self.p["rate_hz"], blame="rate_hz")
         self.scn, self.dt_ns = scn, step_ns(scn.control_dt)
         self.vehicle = make_vehicle(scn)
+        catch_up = {} if self.lockstep else {"max_catch_up": self.p["max_catch_up"]}
         plant = LockstepPlant if self.lockstep else RealtimePlant
         self.spool_dir = Path(self.p["output_dir"]) if self.p["output_dir"] else Path(tempfile.mkdtemp(prefix="plant-"))
         try:
             self.loop = plant(scn, self.vehicle, self.dt_ns, self.p["command_timeout"], self.p["peer_timeout"],
-                              spool=self.spool_dir / "series.spool")
+                              spool=self.spool_dir / "series.spool", **catch_up)
         except OSError as exc:
             raise ParameterError(f"parameter 'output_dir' ({self.p['output_dir']!r}): cannot write the run log "
                                  f"there: {exc.strerror or exc}") from None
@@ -332,8 +336,8 @@ class PlantNode(GraphNode):
         if s.get("realtime_factor", 1.0) < SLOW_FACTOR:
             self.get_logger().warning(
                 f"the vehicle's time ran at {100 * s['realtime_factor']:.0f} % of real time "
-                f"({s['steps'] * self.scn.control_dt:.1f} s in {s['wall_s']:.1f} s): this machine could not keep "
-                "the plant's ticks, and the references, on the wall clock, ran ahead of the vehicle")
+                f"({s['steps'] * self.scn.control_dt:.1f} s in {s['wall_s']:.1f} s; {s['behind_s']:.1f} s lost to "
+                "hold-ups longer than max_catch_up): the references, on the wall clock, ran ahead of the vehicle")
         written = True
         if self.p["output_dir"]:
             out = Path(self.p["output_dir"])
