@@ -19,6 +19,7 @@ from auv_bringup.cli import main
 from auv_experiments import closed_loop
 from auv_experiments.scenario import scenario_from_dict
 from auv_experiments.suite import DISTURBANCE
+from auv_experiments.vehicle_check import check_vehicle
 from auv_vehicles.folder import params_file
 from auv_vehicles.identification.data import IdentificationError, make_record
 from auv_vehicles.identification.run import identify
@@ -179,6 +180,12 @@ def test_identify_command_on_bags_writes_params_with_intervals(series, vehicle, 
         assert abs(written[key] - truth(key)) <= ci, key
     assert doc["parameters"]["I_z"] == yaml.safe_load(params_file("paper").read_text())["parameters"]["I_z"]
     assert math.isclose(written.fins.time_constant, 0.1, rel_tol=0.02)
+    found = check_vehicle(tmp_path / "out").topic("identification")
+    assert found[0].message.startswith("identified from run1: 7 coefficients, each known to ±"), found[0]
+    assert all(f.message.endswith("on run2") for f in found if "output" in f.data and f.level == "ok")
+    fits = {f.data["output"]: f.data["fit"] for f in found if "output" in f.data}
+    assert set(fits) == {"yaw", "pitch", "depth"} and fits == {
+        o: v for plane in doc["identification"]["held_out_fit_percent"].values() for o, v in plane.items()}
 
 
 def test_identify_command_refuses_bad_input_in_one_line(series, vehicle, tmp_path, capsys):

@@ -183,3 +183,33 @@ def test_a_bare_folder_name_is_a_vehicle_here(tmp_path, monkeypatch, capsys):
     assert load_params("mysub").folder == Path("mysub") and vehicle_arg(load_params("mysub")) == "mysub"
     assert load_params("paper").folder == VEHICLES_DIR / "paper"
     assert vehicle_arg(load_params("./paper")) == "./paper"
+
+
+def test_check_says_coefficients_from_a_sheet_are_not_identified():
+    found = check_vehicle("remus100").topic("identification")
+    assert [f.level for f in found] == [OK] and "not identified from bags" in found[0].message
+
+
+def test_check_shows_an_identifications_intervals_and_held_out_fit_and_warns_where_too_poor(tmp_path):
+    """A params.yaml as `auv identify` writes it (each identified value with its 95 % interval,
+    the identification: section with the held-out fits): N_v at ±20 % and the yaw fit 91.2 % pass,
+    N_delta at ±60 % (3/5) and the pitch fit 72.5 % are warned about."""
+    dest = _new(tmp_path, "--no-designs")
+    path = dest / "params.yaml"
+    doc = yaml.safe_load(path.read_text())
+    for key, ci_share in (("N_v", 0.2), ("N_delta", 0.6)):
+        entry = doc["parameters"][key]
+        entry["ci95"] = abs(float(entry["value"])) * ci_share
+    doc["identification"] = {"fitted_on": ["zigzag1", "prbs2"], "held_out": "zigzag3", "horizon_s": 1.0,
+                             "held_out_fit_percent": {"steering": {"yaw": 91.2}, "dive": {"pitch": 72.5}}}
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    found = check_vehicle(dest).topic("identification")
+    assert found[0].level == OK
+    assert found[0].message == "identified from zigzag1, prbs2: 2 coefficients, each known to ±60 % or better (95 %)"
+    warned = [f for f in found if f.level == WARN]
+    assert [f.data.get("key") or f.data["output"] for f in warned] == ["N_delta", "pitch"]
+    assert "known to ±60 % only" in warned[0].message
+    assert warned[1].message.startswith("dive: held-out pitch predicted 1 s ahead with fit 72.5 % on zigzag3, "
+                                        "below 80 %")
+    ok_fit = [f for f in found if f.data.get("output") == "yaw"]
+    assert ok_fit[0].level == OK and "fit 91.2 %" in ok_fit[0].message

@@ -15,6 +15,9 @@ made yet. The checks, in order:
 * **fin authority**: the moment a full fin makes (in pitch with the restoring moment at the
   linear range's limit) against the suite's disturbance moment for this vehicle, and the
   turn and depth rates held on half the fins;
+* **identification**: where the coefficients came from: as given (a sheet), or identified
+  from bags by ``auv identify``, with each identified value's 95 % interval and the model's
+  held-out prediction fit, and a warning where either is too poor to design on;
 * **designs**: which controller kind can be built on which channel, the provenance of the
   design files, and the commands that make the missing designs, in the order to run them.
 """
@@ -101,7 +104,7 @@ def check_vehicle(name_or_path: str | Path) -> VehicleCheck:
     findings = [_loaded(p, path)] + _physical(p)
     if any(f.level == ERROR for f in findings):
         return VehicleCheck(vehicle, path, tuple(findings))
-    findings += signs(p) + stability(p) + authority(p, vehicle)
+    findings += signs(p) + stability(p) + authority(p, vehicle) + identification(path)
     found, commands = designs(p, vehicle)
     return VehicleCheck(vehicle, path, tuple(findings + found), tuple(commands))
 
@@ -265,6 +268,46 @@ def authority(p: VehicleParams, vehicle: str) -> list[Finding]:
     out.append(Finding(OK, "fin authority", f"on half the fins: a steady turn of {math.degrees(cap.turn_rate):.3g}°/s "
                        f"and a depth rate of {cap.depth_rate:.3g} m/s (the limits shaped references keep to)",
                        {"turn_rate": cap.turn_rate, "depth_rate": cap.depth_rate}))
+    return out
+
+
+# --- identification -----------------------------------------------------------------------
+
+GOOD_FIT = 80.0
+"""[%] Held-out prediction fit below which an identified model is not one to design on."""
+WELL_KNOWN = 0.5
+"""Widest 95 % interval, relative to the value, of an identified coefficient not warned about."""
+
+
+def identification(path: Path) -> list[Finding]:
+    """How the coefficients were learnt (``auv identify``'s ``identification:`` section and the
+    ``ci95`` of each value it wrote), or that they are as given."""
+    doc = read_yaml(path)
+    ident = doc.get("identification") if isinstance(doc, dict) else None
+    if not isinstance(ident, dict):
+        return [Finding(OK, "identification", "coefficients as given in params.yaml, not identified from bags "
+                        "(`auv identify BAG... --vehicle DIR` learns them from manoeuvres; docs/identification.md)")]
+    entries = {k: e for k, e in doc.get("parameters", {}).items() if isinstance(e, dict) and "ci95" in e}
+    widths = {k: float(e["ci95"]) / abs(float(e["value"])) for k, e in entries.items() if float(e["value"])}
+    worst = max(widths.values(), default=math.nan)
+    out = [Finding(OK, "identification", f"identified from {', '.join(ident.get('fitted_on', []))}: "
+                   f"{len(entries)} coefficients, each known to ±{100 * worst:.0f} % or better (95 %)",
+                   {"widths": widths})]
+    for key, width in widths.items():
+        if width > WELL_KNOWN:
+            e = entries[key]
+            out.append(Finding(WARN, "identification", f"{key} = {e['value']} ± {e['ci95']} {e['unit']} (95 %), "
+                               f"known to ±{100 * width:.0f} % only: fly a manoeuvre that excites it "
+                               "(docs/identification.md) and identify again", {"key": key, "width": width}))
+    horizon = ident.get("horizon_s")
+    for plane, fits in (ident.get("held_out_fit_percent") or {}).items():
+        for output, fit in fits.items():
+            good = fit >= GOOD_FIT
+            why = "" if good else (f", below {GOOD_FIT:g} %: the model does not predict this vehicle well enough "
+                                   "to design on; fly a longer or richer manoeuvre (PRBS, zigzag) and identify again")
+            out.append(Finding(OK if good else WARN, "identification",
+                               f"{plane}: held-out {output} predicted {horizon:g} s ahead with fit {fit:.1f} % on "
+                               f"{ident.get('held_out')}{why}", {"plane": plane, "output": output, "fit": fit}))
     return out
 
 

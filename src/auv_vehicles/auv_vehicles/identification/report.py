@@ -24,7 +24,7 @@ def params_document(doc: dict, ident: Identification) -> dict:
         for key in fit.plane.free:
             ci, prior = f"{fit.ci95(key):.4g}", f"{fit.prior[key]:.6g}"
             out["parameters"][key] = {
-                "value": float(f"{fit.values[key]:.6g}"), "unit": UNITS[key],
+                "value": float(f"{fit.values[key]:.6g}"), "unit": UNITS[key], "ci95": float(ci),
                 "source": _source(f"prediction-error fit of the {fit.plane.name} plane", ident, ci, prior)}
     if ident.servo is not None:
         old = doc.get("fins", {}).get("time_constant", {})
