@@ -21,7 +21,7 @@ PURE = ("auv_vehicles",)
 """Packages with no ROS import at all."""
 PURE_MODULES = {
     "auv_vehicles": ("params", "models", "capacity", "folder"),
-    "auv_graph": ("contract", "scenario", "schema", "metrics", "run_record", "reference_buffer"),
+    "auv_graph": ("contract", "scenario", "schema", "metrics", "run_record", "reference_buffer", "imu_frames"),
     "auv_plant_sim": ("vehicle", "models", "servo", "disturbance", "plant_loop", "sections"),
     "auv_reference": ("signals", "spec", "schedule"),
     "auv_rnf_controller": ("base", "pid", "cascade", "lqi", "oracle", "rprop", "narma_l2", "rnf", "rnf_factory",

@@ -20,6 +20,8 @@ setup(
     maintainer_email="maintainers@auv-rnf.org",
     license="Apache-2.0",
     entry_points={
-        "console_scripts": [],
+        "console_scripts": [
+            'imu_adapter=auv_graph.imu_adapter:main',
+        ],
     },
 )

@@ -194,10 +194,11 @@ def check_given(node: Node, declared: set[str] | None = None, settings_known: bo
         raise ParameterError(unknown)
 
 
-def declare(node: Node, params: tuple[Param, ...]) -> dict[str, Any]:
+def declare(node: Node, params: tuple[Param, ...], also_known: Sequence[str] = ()) -> dict[str, Any]:
     """Declare parameters and return their values; ParameterError names the first bad one, or
-    a given name that no graph node declares (:func:`check_given`)."""
-    check_given(node, set(node._parameters) | {p.name for p in params})
+    a given name that no graph node declares (:func:`check_given`; ``also_known``: names this node
+    does not declare but lets pass, e.g. the common ones of a node that is no GraphNode)."""
+    check_given(node, set(node._parameters) | {p.name for p in params} | set(also_known))
     values = {}
     for p in params:
         default = Parameter.Type.STRING_ARRAY if isinstance(p.default, tuple) else p.default
