@@ -68,8 +68,10 @@ class Procs:
         self.procs[name] = proc
         return proc
 
-    def node(self, name: str, exe: str, *ros_args: str) -> subprocess.Popen:
-        return self.start(name, [str(VENV / "bin" / exe), "--ros-args", "-r", "__ns:=/auv", *ros_args])
+    def node(self, name: str, exe: str, *ros_args: str, module: str = "") -> subprocess.Popen:
+        """``exe`` as installed in the venv, in namespace /auv; or, where a new console script is not
+        installed yet (an editable install made before it), ``python -m module``."""
+        return self.start(name, [*entry_point(exe, module), "--ros-args", "-r", "__ns:=/auv", *ros_args])
 
     def log(self, name: str) -> str:
         return (self.tmp / f"{name}.log").read_text(errors="replace")
@@ -94,6 +96,12 @@ class Procs:
 
     def __exit__(self, *exc: object) -> None:
         self.kill_all()
+
+
+def entry_point(exe: str, module: str = "") -> list[str]:
+    """The command of a node: its console script in the venv, else (given ``module``) ``python -m``."""
+    installed = VENV / "bin" / exe
+    return [str(installed)] if installed.exists() or not module else [sys.executable, "-m", module]
 
 
 def node_args(scn: Path, mode: str, **params: object) -> list[str]:

@@ -96,6 +96,8 @@ class ImuAdapter(Node):
         self.attitude_grid, self.depth_grid = OnePerPeriod(period_ns), OnePerPeriod(period_ns)
         self.held = HeldDepth(step_ns(self.p["depth_max_age"]))
         self.refusals = Refusals()
+        self.unpaired = Refusals()
+        """Attitudes that went out without a depth (depth_stamp imu: none yet, or too old): not garbage."""
         self.logged: dict[str, float] = {}
         self.refused_at: dict[str, float] = {}
         self.published = {"attitude": 0, "depth": 0}
@@ -147,7 +149,7 @@ class ImuAdapter(Node):
         if self.p["depth_source"] != "none" and self.p["depth_stamp"] == "imu":
             position = self.held.at(ns)
             if isinstance(position, Refusal):
-                self.refuse(position)
+                self.refuse(position, self.unpaired, "attitude without a depth")
             else:
                 self.publish_depth(ns, position)
 
@@ -171,28 +173,32 @@ class ImuAdapter(Node):
         self.pub_depth.publish(point(ns, FRAME_NED, pos.north, pos.east, pos.depth))
         self.published["depth"] += 1
 
-    def refuse(self, refusal: Refusal) -> None:
-        """Count it; log its kind at most once per LOG_EVERY_S, with the count and the reason."""
-        n = self.refusals.add(refusal)
+    def refuse(self, refusal: Refusal, counts: Refusals | None = None, what: str = "refused") -> None:
+        """Count it (in ``counts``, by default the refusals); log its kind at most once per LOG_EVERY_S,
+        with the count and the reason."""
+        n = (self.refusals if counts is None else counts).add(refusal)
         now = time.monotonic()
         self.refused_at[refusal.kind] = now
         if now - self.logged.get(refusal.kind, -LOG_EVERY_S) >= LOG_EVERY_S:
             self.logged[refusal.kind] = now
-            self.get_logger().warning(f"refused ({refusal.kind}, {n} so far): {refusal.reason}")
+            self.get_logger().warning(f"{what} ({refusal.kind}, {n} so far): {refusal.reason}")
 
     def status_values(self) -> dict[str, Any]:
         values: dict[str, Any] = {f"published_{k}": v for k, v in self.published.items()}
         values["refused"] = self.refusals.total
         values.update({f"refused_{k}": v for k, v in sorted(self.refusals.counts.items())})
+        values["unpaired"] = self.unpaired.total
+        values.update({f"unpaired_{k}": v for k, v in sorted(self.unpaired.counts.items())})
         return values
 
     def publish_status(self) -> None:
         """``imu_adapter/status``: the counts (numbers as text, as controller/status), WARN after a
         refusal within the last period, with its reason."""
         now = time.monotonic()
-        recent = [k for k, t in self.refused_at.items() if now - t < STATUS_PERIOD_S]
+        kind, at = max(self.refused_at.items(), key=lambda item: item[1], default=("", -STATUS_PERIOD_S))
+        recent = now - at < STATUS_PERIOD_S
         level = DiagnosticStatus.WARN if recent else DiagnosticStatus.OK
-        message = self.refusals.last[recent[0]] if recent else "ok"
+        message = {**self.unpaired.last, **self.refusals.last}[kind] if recent else "ok"
         values = [KeyValue(key=k, value=str(v)) for k, v in self.status_values().items()]
         msg = DiagnosticArray(status=[DiagnosticStatus(level=level, name=self.get_fully_qualified_name(),
                                                        message=message, hardware_id=NAME, values=values)])
