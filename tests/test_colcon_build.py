@@ -12,7 +12,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 COLCON = Path(sys.executable).parent.parent / "colcon" / "bin" / "colcon"
-EXPECTED = ["auv_plant_sim/lib/auv_plant_sim/plant_sim", "auv_reference/lib/auv_reference/reference",
+EXPECTED = ["auv_graph/lib/auv_graph/imu_adapter", "auv_plant_sim/lib/auv_plant_sim/plant_sim",
+            "auv_reference/lib/auv_reference/reference",
             "auv_rnf_controller/lib/auv_rnf_controller/controller", "auv_bag/lib/auv_bag/recorder",
             "auv_bag/lib/auv_bag/player", "auv_bag/lib/auv_bag/viewer",
             "auv_bag/share/auv_bag/config/auv.foxglove-layout.json", "auv_bringup/lib/auv_bringup/auv",
