@@ -37,6 +37,16 @@ def test_the_graph_parameter_list_is_what_the_nodes_declare():
     assert not set(GRAPH_PARAMETERS) & {p.name for p in COMMON}
 
 
+def test_the_imu_adapters_parameters_are_its_own_and_it_lets_the_graphs_pass():
+    from auv_graph.imu_adapter import PARAMS as ADAPTER
+
+    own = {p.name for p in ADAPTER}
+    assert not own & ({p.name for p in COMMON} | set(GRAPH_PARAMETERS))  # no name means two things
+    known = own | {p.name for p in COMMON}
+    assert unknown_parameter_error(["scenario", "rate_hz", "yaw.kp", "depth_source"], known, "imu_adapter") is None
+    assert "did you mean 'water_density'" in unknown_parameter_error(["water_densty"], known, "imu_adapter")
+
+
 @pytest.mark.parametrize("argv, needle", [
     (["--ros-args", "--params-file", "/nonexistent.yaml"], "--params-file /nonexistent.yaml: no such file"),
     (["--ros-args", "-r", "__ns:=bad ns"], "invalid namespace 'bad ns': it must start with '/'; namespace "

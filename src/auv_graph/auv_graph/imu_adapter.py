@@ -86,7 +86,9 @@ PARAMS = (
 
 
 class ImuAdapter(Node):
-    """The node; its parameters are read-only, and ``finished`` carries an exit code as a GraphNode's."""
+    """The node. No GraphNode: it reads no scenario and has no mode, so it declares none of the common
+    parameters (it lets their names pass, for a shared params file); it is a ``ros_io.RunnableNode``,
+    so :func:`~auv_graph.ros_io.run_node` gives it the graph's exit codes and stop signals."""
 
     def __init__(self) -> None:
         super().__init__(NAME)

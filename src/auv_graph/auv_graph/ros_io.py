@@ -10,7 +10,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import rclpy
 from builtin_interfaces.msg import Time
@@ -548,12 +548,23 @@ class GraphNode(Node):
             self.finished.set_result(code)
 
 
+class RunnableNode(Protocol):
+    """What :func:`run_node` needs of a node: a :class:`GraphNode`, or a node of the graph that has no
+    scenario (the ``imu_adapter``) and provides the same three."""
+
+    finished: Future
+
+    def accept_changes(self) -> None: ...
+
+    def interrupted(self, signum: int) -> None: ...
+
+
 SIGNAL_POLL_S = 0.1
 """The longest one wait of a spinning node lasts, so it sees a stop signal's flag: rclpy's thread
 wakes the executor before it shuts the context down, and the main thread may look in between."""
 
 
-def spin(executor: StepExecutor, node: GraphNode, stop: Any) -> None:
+def spin(executor: StepExecutor, node: RunnableNode, stop: Any) -> None:
     """Run the node until it finishes or a stop signal comes, with ``stop`` disarmed: an Interrupted
     raised wherever the main thread is would come out of a C extension's call back into Python as
     that extension's error (in ``take_message``, a message's conversion: pybind11's RuntimeError
@@ -590,7 +601,7 @@ def exit_watchdog(code: int) -> None:
     timer.start()
 
 
-def run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None = None) -> int:
+def run_node(make: Callable[[], RunnableNode], name: str, args: list[str] | None = None) -> int:
     """main() of a graph node: spin until it finishes. 2 for a bad command line, parameter or
     scenario (one error line), 1 for a start timeout, 0 on SIGINT, 143 on SIGTERM; the exit
     never takes more than EXIT_GRACE_S (:func:`exit_watchdog`)."""
@@ -613,13 +624,13 @@ def run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None = 
         stop.restore()
 
 
-def _keep(node: GraphNode | None, stop: Any) -> None:
+def _keep(node: RunnableNode | None, stop: Any) -> None:
     """A node a stop signal ended mid-run keeps what it must (:meth:`GraphNode.interrupted`)."""
     if node is not None and stop.signum and not node.finished.done():
         node.interrupted(stop.signum)
 
 
-def _run_node(make: Callable[[], GraphNode], name: str, args: list[str] | None, stop: Any) -> int:
+def _run_node(make: Callable[[], RunnableNode], name: str, args: list[str] | None, stop: Any) -> int:
     import sys
 
     from rclpy._rclpy_pybind11 import RCLError
