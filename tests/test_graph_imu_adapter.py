@@ -3,7 +3,7 @@
 sensor_msgs/FluidPressure on /mavros/imu/static_pressure [Pa], or a PointStamped position (ENU,
 z up). The contract's topics must carry the NED/FRD angles and the depth of the hydrostatic closed
 form, with the input's stamps, one set per control period; garbage is refused and counted on
-imu_adapter/status. Each test on its own ROS_DOMAIN_ID (131, 132), discovery on localhost."""
+imu_adapter/status. Each test on its own ROS_DOMAIN_ID (131, 132, 133), discovery on localhost."""
 
 from __future__ import annotations
 
@@ -218,3 +218,23 @@ def test_a_bad_parameter_is_one_line_and_exit_code_2(tmp_path):
             time.sleep(0.05)
         assert "cannot start: parameter 'depth_source': must be one of pressure, point, none, got 'sonar'" \
             in procs.log("adapter")
+
+
+@pytest.mark.timeout(90)
+def test_without_a_depth_source_only_the_attitude_goes_out(tmp_path):
+    from rclpy.qos import qos_profile_sensor_data
+    from sensor_msgs.msg import Imu
+
+    domain = 133
+    with Procs(tmp_path, ros_env(domain)) as procs, ros_node(domain) as (node, ex):
+        seen = Seen(node)
+        imu_pub = node.create_publisher(Imu, "imu/data", qos_profile_sensor_data)  # the default, in /auv
+        procs.node("adapter", *ADAPTER[:1], "-p", "depth_source:=none", module=ADAPTER[1])
+        _matched(node, ex, (imu_pub,), ("state/attitude",))
+        for k in range(5):
+            _send(ex, imu_pub, _imu(T0_NS + k * 50_000_000, _mavros_q(0.0, 0.0, 0.0)))
+        assert spin_until(ex, lambda: len(seen.attitude) == 5, 10.0), procs.log("adapter")
+        assert node.count_publishers("state/depth") == 0 and not seen.depth  # a depth controller says: no publisher
+        assert spin_until(ex, lambda: seen.status.get("published_attitude") == "5", 3.0), seen.status
+        assert seen.status["unpaired"] == "0" and seen.status["refused"] == "0"
+        assert _stop(procs, "adapter") == 0

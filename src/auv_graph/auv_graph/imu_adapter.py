@@ -21,6 +21,7 @@ start the controller with ``fin_feedback:=false`` or let the driver publish them
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from typing import Any
@@ -104,7 +105,8 @@ class ImuAdapter(Node):
         self.refused_at: dict[str, float] = {}
         self.published = {"attitude": 0, "depth": 0}
         self.pub_attitude = self.create_publisher(Vector3Stamped, ATTITUDE, PUBLISH_QOS)
-        self.pub_depth = self.create_publisher(PointStamped, DEPTH, PUBLISH_QOS)
+        self.pub_depth = (None if self.p["depth_source"] == "none" else  # no publisher: a depth controller says so
+                          self.create_publisher(PointStamped, DEPTH, PUBLISH_QOS))
         self.pub_status = self.create_publisher(DiagnosticArray, STATUS_TOPIC, PUBLISH_QOS)
         self.create_subscription(Imu, self.p["imu_topic"], self.on_imu, NEWEST_QOS)
         self._subscribe_depth()
@@ -124,9 +126,9 @@ class ImuAdapter(Node):
                              f"{p['atmospheric_pressure']:g} Pa, water {p['water_density']:g} kg/m^3)",
                  "point": f"{self.resolve_topic_name(p['depth_topic'])} (PointStamped, {p['position_frame']})",
                  "none": "none"}[p["depth_source"]]
+        out = f" -> {self.pub_depth.topic_name} (stamps: {p['depth_stamp']})" if self.pub_depth else ""
         return (f"{self.resolve_topic_name(p['imu_topic'])} (Imu, ENU/FLU) -> {self.pub_attitude.topic_name}; "
-                f"depth {depth} -> {self.pub_depth.topic_name} (stamps: {p['depth_stamp']}); one set per "
-                f"{p['control_period']:g} s")
+                f"depth {depth}{out}; one set per {p['control_period']:g} s")
 
     def accept_changes(self) -> None:
         """Every parameter is read-only: nothing changes after the start (``run_node`` calls it)."""
@@ -148,7 +150,7 @@ class ImuAdapter(Node):
     def publish_attitude(self, ns: int, att: Attitude) -> None:
         self.pub_attitude.publish(vector3(ns, FRAME_NED, att.roll, att.pitch, att.yaw))
         self.published["attitude"] += 1
-        if self.p["depth_source"] != "none" and self.p["depth_stamp"] == "imu":
+        if self.pub_depth is not None and self.p["depth_stamp"] == "imu":
             position = self.held.at(ns)
             if isinstance(position, Refusal):
                 self.refuse(position, self.unpaired, "attitude without a depth")
@@ -181,7 +183,7 @@ class ImuAdapter(Node):
         n = (self.refusals if counts is None else counts).add(refusal)
         now = time.monotonic()
         self.refused_at[refusal.kind] = now
-        if now - self.logged.get(refusal.kind, -LOG_EVERY_S) >= LOG_EVERY_S:
+        if now - self.logged.get(refusal.kind, -math.inf) >= LOG_EVERY_S:
             self.logged[refusal.kind] = now
             self.get_logger().warning(f"{what} ({refusal.kind}, {n} so far): {refusal.reason}")
 
@@ -197,7 +199,7 @@ class ImuAdapter(Node):
         """``imu_adapter/status``: the counts (numbers as text, as controller/status), WARN after a
         refusal within the last period, with its reason."""
         now = time.monotonic()
-        kind, at = max(self.refused_at.items(), key=lambda item: item[1], default=("", -STATUS_PERIOD_S))
+        kind, at = max(self.refused_at.items(), key=lambda item: item[1], default=("", -math.inf))
         recent = now - at < STATUS_PERIOD_S
         level = DiagnosticStatus.WARN if recent else DiagnosticStatus.OK
         message = {**self.unpaired.last, **self.refusals.last}[kind] if recent else "ok"
