@@ -1,6 +1,6 @@
 """Standard messages into the contract's frames: REP-103/105 ENU/FLU to NED/FRD, as pure code.
 
-The one rule (docs/physics.md, "Frames and signs", says it in words):
+The one rule (docs/physics.md, "From ROS's ENU/FLU (REP-103/105) to NED/FRD", says it in words):
 
 * World: ENU (x east, y north, z up) to NED (x north, y east, z down) is the fixed rotation
   ``ENU_TO_NED`` (swap x and y, negate z; a proper rotation, 180° about the north-east
@@ -20,11 +20,12 @@ The one rule (docs/physics.md, "Frames and signs", says it in words):
   altitude: z up, negative under water). A position already in NED passes as it is.
 * Pressure: depth = (p − p_atm) / (ρ g), hydrostatic, positive down.
 
-Every function refuses garbage with a :class:`Refusal` (a kind, counted by the caller, and the
-reason in words) instead of a number: NaN or infinite values, a quaternion whose norm is off 1
-by more than a tolerance (within it, it is normalised), an orientation the driver marks unknown
-(``orientation_covariance[0] == -1``, REP-145 / sensor_msgs), a body frame that says it is FRD, a
-pressure that gives a depth off the contract's range.
+The ``*_from_*`` functions take a message's fields and refuse garbage with a :class:`Refusal` (a
+kind, counted by the caller, and the reason in words) instead of a number: NaN or infinite values,
+a quaternion whose norm is off 1 by more than a tolerance (within it, it is normalised), an
+orientation the driver marks unknown (``orientation_covariance[0] == -1``, as sensor_msgs/Imu
+defines it), a body frame that says it is FRD, a pressure or a position whose depth is off
+:data:`DEPTH_LIMITS`.
 """
 
 from __future__ import annotations
