@@ -211,6 +211,7 @@ def test_one_sample_per_control_period():
     stamps = [int(t * 1e9) for t in (0.0, 0.01, 0.02, 0.049, 0.06, 0.1, 0.124, 0.126, 0.2)]
     assert [grid.keep(s) for s in stamps] == [True, False, False, True, False, True, False, True, True]
     assert all(OnePerPeriod(0).keep(s) for s in (1, 1, 1))
+    assert grid.keep(int(0.2e9)) and not grid.keep(int(0.21e9))  # a resend (the same stamp) passes again
 
 
 def test_the_held_depth_goes_out_with_the_attitudes_stamp_while_fresh():

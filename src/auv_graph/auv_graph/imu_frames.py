@@ -241,19 +241,22 @@ class Refusals:
 class OnePerPeriod:
     """Keeps one sample per control period: the first whose stamp falls on a grid step (``round(stamp
     / period)``) not yet kept, so a driver at 50 Hz gives the controller the contract's one set per
-    period (docs/interfaces.md, "Rate"); a period of 0 keeps every sample."""
+    period (docs/interfaces.md, "Rate"); a period of 0 keeps every sample. A sample with the very
+    stamp of the one kept passes again: a resent set (the lockstep plant resends an unanswered one),
+    which the controller answers again."""
 
     def __init__(self, period_ns: int) -> None:
         self.period_ns = period_ns
         self.last: int | None = None
+        self.last_stamp: int | None = None
 
     def keep(self, stamp_ns: int) -> bool:
-        if self.period_ns <= 0:
+        if self.period_ns <= 0 or stamp_ns == self.last_stamp:
             return True
         k = grid_index(stamp_ns, self.period_ns)
         if k == self.last:
             return False
-        self.last = k
+        self.last, self.last_stamp = k, stamp_ns
         return True
 
 
