@@ -16,6 +16,8 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import NamedTuple
 
+from auv_graph.schema import Section, flag, number
+
 CHANNELS = ("rudder", "yaw", "pitch", "depth")
 """The paper's four control channels: the rudder servo, yaw (via the rudder), pitch and
 depth (via the stern planes)."""
@@ -93,6 +95,22 @@ def absolute_reference(spec: Mapping) -> bool:
     surface), shaped by the controller's governor: a mission, or a spec marked ``absolute``.
     Every other reference is the paper's: a deviation around the start, as given."""
     return spec.get("kind") == "mission" or spec.get("absolute") is True
+
+
+GOVERNOR = Section({
+    "adapt": flag(False, "watch the vehicle fly: lower the governor's rate and acceleration while the fins saturate "
+                  "or the output lags, learn the steady rate per unit fin online, recover slowly"),
+    "floor": number(0.4, "the lowest share of the design rate and acceleration the adaptation may lower them to",
+                    lo=0.0, lo_open=True, hi=1.0),
+    "estimate": flag(True, "with adapt: the online estimate may lower the rate too (false: the watch alone; "
+                     "the estimate is still shown)"),
+}, "the governor of an absolute reference (auv_rnf_controller.rate_adaptation)")
+"""The ``governor`` key of an absolute reference: whether its limits adapt in flight, and how far."""
+
+
+def governor_settings(spec: Mapping) -> dict:
+    """A reference spec's ``governor`` settings, checked, every default filled in."""
+    return GOVERNOR.check(spec.get("governor"), "reference.governor", fill=True)
 
 
 def reference_topic(channel: str) -> str:

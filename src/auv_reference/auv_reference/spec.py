@@ -11,8 +11,9 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from auv_graph.contract import GOVERNOR
 from auv_graph.contract import absolute_reference as is_absolute
-from auv_graph.schema import REQUIRED, ConfigError, Field, Section, integer, number
+from auv_graph.schema import REQUIRED, ConfigError, Field, Section, integer, nested, number
 
 
 def Param(default: Any, rule: str, doc: str) -> Field:
@@ -31,6 +32,7 @@ _COMMON: dict[str, Field] = {
     "start": Param(0.0, "finite", "time the signal begins [s]; kind-specific times count from here"),
     "absolute": Field("bool", False, "yaw and depth only: the values are a heading in NED [rad] or a depth "
                       "below the surface [m, >= 0], shaped from where the vehicle is (always so for a mission)"),
+    "governor": nested(GOVERNOR, "an absolute reference only: whether the governor's limits adapt in flight"),
 }
 
 _PREFILTER = {
@@ -152,6 +154,9 @@ def check_reference(value: Any, path: str = "reference", header: Mapping[str, An
     parameters, and for an absolute reference its channel (yaw or depth) and, on depth, no
     setpoint above the surface."""
     parse_spec(value, path)
+    if value.get("governor") and not is_absolute(value):
+        raise ConfigError(f"{path}.governor: only an absolute reference (a mission, or absolute: true) is shaped "
+                          "by the governor")
     channel = (header or {}).get("channel")
     if not is_absolute(value) or channel is None:
         return

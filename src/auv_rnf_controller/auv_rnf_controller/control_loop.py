@@ -29,6 +29,11 @@ Rules (docs/interfaces.md says the same to driver authors):
   at the loop's first step, and the controller works in deviations from that output (its
   datum), the coordinates every design and network of the stack was made in. A driver may
   wrap its heading to [−π, π): every controller wraps its heading errors (``channel_error``).
+  With ``governor: {adapt: true}`` on the reference its limits follow what the vehicle shows
+  (:mod:`auv_rnf_controller.rate_adaptation`): lowered while the fins saturate or the output lags,
+  and by the online estimate of the steady rate per unit fin; shown in the status
+  (``governor_rate``, ``governor_scale``, ``governor_why``, ``estimate_*``) and logged when the
+  rate moves by a tenth.
 * A deviation reference (the paper's) is taken around the start. The simulator's outputs are
   already deviations from it; a driver's heading and depth are the vehicle's own, so with
   ``start_datum`` the loop takes its datum from the heading or depth measured at its first
@@ -59,6 +64,7 @@ from auv_graph.contract import (
     Measurements,
     absolute_reference,
     fin_command,
+    governor_settings,
     grid_index,
     reference_depth,
     reference_topic,
@@ -71,7 +77,8 @@ from auv_rnf_controller.base import Controller, Observation
 from auv_rnf_controller.factory import make_controller
 from auv_rnf_controller.fin_model import FinEstimate
 from auv_rnf_controller.governor import Governor
-from auv_vehicles.capacity import capacity
+from auv_rnf_controller.rate_adaptation import ChannelRates, RateAdaptation
+from auv_vehicles.capacity import capacity, steady_gains
 
 
 def make_scenario_controller(scn: Scenario) -> Controller:
@@ -184,9 +191,11 @@ class ControlLoop:
     def __init__(self, controller: Controller, channel: str, dt: float, dt_ns: int, preview: int,
                  strict: bool, parts: tuple[str, ...], timeout: float, governor: Governor | None = None,
                  fin_estimate: FinEstimate | None = None, limits: dict[str, Bound] | None = None,
-                 start_datum: bool = False) -> None:
+                 start_datum: bool = False, adaptation: RateAdaptation | None = None) -> None:
         self.ctrl, self.channel, self.dt, self.dt_ns = controller, channel, dt, dt_ns
         self.governor = governor
+        self.adaptation = adaptation if governor is not None else None
+        """The governor's limits watched and learned in flight (None: the design's, fixed)."""
         self.datum = 0.0
         self.start_datum = start_datum and governor is None and channel in DATUM_CHANNELS
         """A deviation reference around the output measured at the first step (a driver's)."""
@@ -362,6 +371,8 @@ class ControlLoop:
         absolute = self.governor is not None or self.start_datum
         ref = float(window[0]) + self.datum if absolute else float(window[0])
         self.core_status = {**out.status, "u": out.u, "ref": ref, **extra}
+        if self.adaptation is not None:
+            self._adapt(window[0], meas, out.u)
         if math.isfinite(out.u):
             self.last_cmd = fin_command(self.channel, self._clamped(out.u))
         else:
@@ -370,6 +381,19 @@ class ControlLoop:
             self.ctrl.reset()
             self._rejected(f"controller output {out.u} at {k * self.dt:.2f} s: controller reset to its start")
         return self._answer(stamp_ns)
+
+    def _adapt(self, shaped: float, meas: Measurements, u: float) -> None:
+        """The adaptation's step on the shaped reference and output (both relative to the datum) and the
+        command: the governor's scale for the samples it shapes next, the status, a log line on a change."""
+        ad, gov = self.adaptation, self.governor
+        y = meas.output(self.channel)
+        model_output = meas.yaw if self.channel == "yaw" else meas.pitch
+        gov.scale_to(ad.step(shaped, y, u, gov.v, model_output))
+        self.core_status.update(ad.status())
+        if ad.changed():
+            unit, k = ("°/s", math.degrees(1.0)) if self.channel == "yaw" else ("m/s", 1.0)
+            self.events.append(f"governor: {self.channel} rate {gov.rate * k:.3g} {unit} "
+                               f"({100 * gov.scale:.0f} % of the design's {gov.design_rate * k:.3g} {unit}): {ad.why}")
 
     @property
     def newest_ns(self) -> int:
@@ -681,6 +705,21 @@ def make_governor(scn: Scenario) -> Governor | None:
     return Governor(rate, accel, scn.control_dt, angular=scn.channel == "yaw")
 
 
+def make_rate_adaptation(scn: Scenario) -> RateAdaptation | None:
+    """The adapting limits of a one-channel scenario whose absolute reference asks for them
+    (``reference.governor.adapt``; None otherwise), around the design model's capacity."""
+    if not absolute_reference(scn.reference):
+        return None
+    settings = governor_settings(scn.reference)
+    if not settings["adapt"]:
+        return None
+    p = scn.design_params()
+    turn_gain, pitch_gain = steady_gains(p)
+    rates = ChannelRates(scn.channel, turn_gain if scn.channel == "yaw" else pitch_gain,
+                         capacity(p).limits(scn.channel)[0], p.fins.max_angle, p["u0"])
+    return RateAdaptation(rates, scn.control_dt, settings["floor"], settings["estimate"])
+
+
 def make_fin_estimate(scn: Scenario, fin_feedback: bool) -> FinEstimate | None:
     """Without fin feedback: the fin estimate a kind that reads ``state/fins`` then uses (None
     with feedback, or for a kind that reads no fin); the rudder channel cannot do without it."""
@@ -703,7 +742,8 @@ def make_loop(scn: Scenario, strict: bool, timeout: float, controller: Controlle
         return ControlLoop(ctrl, sub.channel, sub.control_dt, dt_ns, sub.preview_steps, strict=strict,
                            parts=sub.measurement_parts(), timeout=timeout, governor=make_governor(sub),
                            fin_estimate=make_fin_estimate(sub, fin_feedback),
-                           limits=bounds(sub.design_params(), sub.disturbance), start_datum=start_datum)
+                           limits=bounds(sub.design_params(), sub.disturbance), start_datum=start_datum,
+                           adaptation=make_rate_adaptation(sub))
 
     if not scn.vehicle_mode:
         return one(scn, controller)

@@ -6,7 +6,10 @@ loop first runs and moves toward the commanded setpoint at most at ``rate``, spe
 and slowing down at most at ``accel`` (a trapezoidal rate profile, the time-optimal one
 under these two limits), so it arrives without overshoot (beyond accel·dt², the
 discretisation's). The limits are the vehicle's
-capacity on half its fins (:mod:`auv_vehicles.capacity`). Headings take the short way
+capacity on half its fins (:mod:`auv_vehicles.capacity`). An adapting loop
+(:mod:`auv_rnf_controller.rate_adaptation`) may lower both by one factor, :meth:`Governor.scale_to`
+(never above the design's); braking is always allowed at the design acceleration, so a limit
+lowered while the reference brakes still stops it on the setpoint, without overshoot. Headings take the short way
 round (errors wrapped to [−π, π)); the shaped heading itself is continuous (not wrapped).
 
 Each shaped sample s(j) is computed once, in grid order, from the commanded sample at j
@@ -28,6 +31,8 @@ class Governor:
         if not (rate > 0 and accel > 0 and dt > 0 and math.isfinite(rate + accel + dt)):
             raise ValueError(f"governor limits must be finite and > 0: rate {rate}, accel {accel}, dt {dt}")
         self.rate, self.accel, self.dt, self.angular = rate, accel, dt, angular
+        self.design_rate, self.design_accel = rate, accel
+        self.scale = 1.0
         self.x = math.nan
         self.v = 0.0
         self.last = -1
@@ -39,6 +44,13 @@ class Governor:
         self.x, self.v, self.last, self.started = float(y0), 0.0, k - 1, True
         self.values.clear()
 
+    def scale_to(self, scale: float) -> None:
+        """Rate and acceleration at ``scale`` (in (0, 1]) times the design's, for the samples not yet shaped."""
+        if not 0.0 < scale <= 1.0:
+            raise ValueError(f"governor scale must be in (0, 1], got {scale}")
+        self.scale = scale
+        self.rate, self.accel = self.design_rate * scale, self.design_accel * scale
+
     def _advance(self, target: float) -> float:
         e = target - self.x
         if self.angular:
@@ -47,7 +59,10 @@ class Governor:
         # The fastest speed from which braking at `accel`, one step at a time, stops within |e|.
         brake = math.sqrt(0.25 * step * step + 2.0 * self.accel * abs(e)) - 0.5 * step
         want = math.copysign(min(self.rate, brake, abs(e) / self.dt), e)
-        self.v = min(max(want, self.v - step), self.v + step)
+        stop = self.design_accel * self.dt  # slowing down: at the design acceleration
+        lo = self.v - (stop if self.v > 0.0 else step)
+        hi = self.v + (stop if self.v < 0.0 else step)
+        self.v = min(max(want, lo), hi)
         self.x += self.v * self.dt
         return self.x
 

@@ -55,15 +55,31 @@ def _slowest_time_constant(A: np.ndarray) -> float:
     return 1.0 / float(np.min(np.abs(np.linalg.eigvals(A).real)))
 
 
+def turn_rate_for(turn_per_rad: float, max_angle: float) -> float:
+    """The turn rate [rad/s] on :data:`FIN_SHARE` of a rudder of ``max_angle`` [rad] that turns the
+    vehicle ``turn_per_rad`` [rad/s per rad] in a steady turn (either sign)."""
+    return abs(turn_per_rad) * FIN_SHARE * max_angle
+
+
+def depth_rate_for(pitch_per_rad: float, max_angle: float, u0: float) -> float:
+    """The depth rate [m/s] at speed ``u0`` [m/s] on :data:`FIN_SHARE` of stern planes of ``max_angle``
+    [rad] that hold the vehicle at ``pitch_per_rad`` [rad per rad] (either sign), capped at :data:`PITCH_MAX`."""
+    return abs(u0) * min(abs(pitch_per_rad) * FIN_SHARE * max_angle, PITCH_MAX)
+
+
+def steady_gains(p: VehicleParams) -> tuple[float, float]:
+    """The design model's steady turn per unit rudder [1/s] and pitch per unit stern plane [-] (signed)."""
+    M, N, b = steering_mass_damping(p)
+    dive = dive_model(p)
+    return float(np.linalg.solve(N, b)[1]), -float(dive.B[0] / dive.A[0, 1])  # q' = A01 θ + B0 δs = 0
+
+
 def capacity(p: VehicleParams) -> Capacity:
     """The module docstring's limits for parameter set ``p``."""
-    M, N, b = steering_mass_damping(p)
-    turn_per_rad = abs(float(np.linalg.solve(N, b)[1]))
-    turn_rate = turn_per_rad * FIN_SHARE * p.fins.max_angle
+    turn_per_rad, pitch_per_rad = steady_gains(p)
+    turn_rate = turn_rate_for(turn_per_rad, p.fins.max_angle)
     T_steer = _slowest_time_constant(steering_model(p).A[:2, :2])
+    depth_rate = depth_rate_for(pitch_per_rad, p.fins.max_angle, p["u0"])
     dive = dive_model(p)
-    pitch_per_rad = abs(float(dive.B[0] / dive.A[0, 1]))
-    pitch = min(pitch_per_rad * FIN_SHARE * p.fins.max_angle, PITCH_MAX)
-    depth_rate = abs(p["u0"]) * pitch
     T_dive = _slowest_time_constant(dive.A[:2, :2])
     return Capacity(turn_rate, turn_rate / (2.0 * T_steer), depth_rate, depth_rate / (2.0 * T_dive))
