@@ -25,10 +25,11 @@ PURE_MODULES = {
     "auv_plant_sim": ("vehicle", "models", "servo", "disturbance", "plant_loop", "sections"),
     "auv_reference": ("signals", "spec", "schedule"),
     "auv_rnf_controller": ("base", "pid", "cascade", "lqi", "oracle", "rprop", "narma_l2", "rnf", "rnf_factory",
-                           "factory", "designs", "settings", "control_loop", "governor", "fin_model", "kinds",
-                           "neutral", "pid_kinds", "lqi_kind", "oracle_kind"),
+                           "factory", "designs", "settings", "control_loop", "governor", "rate_adaptation", "fin_model",
+                           "kinds", "neutral", "pid_kinds", "lqi_kind", "oracle_kind"),
     "auv_experiments": ("closed_loop", "suite", "study", "tuning", "training", "factor_study", "scenario",
-                        "vehicle_study", "loop_shaping", "vehicle_check", "tables", "summary", "verdicts"),
+                        "vehicle_study", "loop_shaping", "vehicle_check", "tables", "summary", "verdicts",
+                        "governor_study"),
 }
 """The functional cores: modules that must not import rclpy or any ROS message package."""
 ROS_MODULES = ("rclpy", "builtin_interfaces", "rcl_interfaces", "std_msgs", "geometry_msgs", "sensor_msgs",

@@ -12,6 +12,7 @@ same objects see the same floats in the same order.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 from auv_graph.contract import step_ns
 from auv_graph.run_record import RunResult, VehicleResult
@@ -19,7 +20,11 @@ from auv_graph.scenario import Scenario
 from auv_plant_sim.plant_loop import LockstepPlant, make_vehicle
 from auv_reference.schedule import make_reference, reference_window
 from auv_rnf_controller.base import Controller
-from auv_rnf_controller.control_loop import make_loop, make_scenario_controller
+from auv_rnf_controller.control_loop import Answer, make_loop, make_scenario_controller
+
+StepWatch = Callable[[int, Answer, list[str]], None]
+"""Called after each control step with its index, the controller's answer (fins and
+controller/status) and the events the loop logged in it (what the node would log)."""
 
 
 def build(scn: Scenario) -> tuple:
@@ -33,11 +38,12 @@ def build(scn: Scenario) -> tuple:
     return make_vehicle(scn), make_reference(scn), make_scenario_controller(scn)
 
 
-def run(scn: Scenario, controller: Controller | None = None, fin_feedback: bool = True
-        ) -> RunResult | VehicleResult:
+def run(scn: Scenario, controller: Controller | None = None, fin_feedback: bool = True,
+        watch: StepWatch | None = None) -> RunResult | VehicleResult:
     """Run one scenario offline and measure it (vehicle mode: every channel at once).
     ``fin_feedback`` False: the controller estimates the fins from its commands, as for a
-    driver without ``state/fins``."""
+    driver without ``state/fins``. ``watch``: sees every step's answer (the whole status, which
+    the run's series keep only in part) and the loop's log lines."""
     vehicle, signal, ctrl = build(scn)
     if scn.vehicle_mode:
         if controller is not None:
@@ -65,6 +71,8 @@ def run(scn: Scenario, controller: Controller | None = None, fin_feedback: bool 
         for part in parts:
             answers += loop.add_part(sample.stamp_ns, part, sample.part(part), 0.0)
         answer = answers[-1]
+        if watch is not None:
+            watch(k, answer, loop.take_events())
         plant.log.add_status(k, answer.status)
         plant.command(answer.stamp_ns, answer.fins)
     return plant.log.result(vehicle)

@@ -8,17 +8,18 @@ is open-loop unstable in yaw a saturated rudder is a heading lost. Two bounded p
 governor's rate and acceleration (one factor, the *scale*, never below ``floor`` times the
 design's and never above it):
 
-* :class:`RateWatch` watches the loop: each control step in which the fin command, averaged over
-  :data:`FIN_TAU_S` (a first-order filter), is within :data:`SATURATED` of the fin limit, or the output lags the shaped reference by more than
-  :data:`LAG_S` seconds of the design rate and the lag still grows, multiplies the scale by
-  exp(−:data:`DOWN_PER_S` · dt) (from 1 to 0.4 in about 3 s of trouble). Once the fins have had
-  room (the averaged command below :data:`ROOM` of the limit) and the output has kept up for
-  :data:`RECOVER_DELAY_S` *while the reference moved* (a straight leg shows nothing of what a turn
-  needs), the scale grows back by :data:`RECOVER_PER_S` per second of such motion (0.4 to 1 in
-  120 s of turning): quick to yield, slow to ask again. The average is what makes a fin that is *held* at its limit (the vehicle
-  needs more than it gives) differ from one that chatters between its limits (a depth loop's
-  limit cycle, sensor noise through a derivative): on the shipped survey the tuned PID's stern
-  planes touch their limits 28 % of the time in either direction while the depth follows.
+* :class:`RateWatch` watches the loop. Each control step in which the fin command, averaged
+  over :data:`FIN_TAU_S` (a first-order filter), is within :data:`SATURATED` of the fin limit, or
+  the output lags the shaped reference by more than :data:`LAG_S` seconds of the design rate and
+  the lag still grows, multiplies the scale by exp(−:data:`DOWN_PER_S` · dt): from 1 to 0.4 in
+  about 3 s of trouble. Once the averaged command has stayed below :data:`ROOM` of the limit and
+  the output has kept up for :data:`RECOVER_DELAY_S` *while the reference moved* (a straight leg
+  shows nothing of what a turn needs), the scale grows back by :data:`RECOVER_PER_S` per second of
+  such motion (0.4 to 1 in 120 s of turning): quick to yield, slow to ask again. The average
+  tells a fin *held* at its limit (the vehicle needs more than it gives) from one that chatters
+  between its limits (a depth loop's limit cycle, sensor noise through a derivative): on the
+  shipped survey the tuned PID's stern planes touch a limit 28 % of the time while the depth
+  follows.
 * :class:`SteadyGainEstimate` learns the steady output per unit fin online: recursive least
   squares with forgetting :data:`FORGETTING` (a memory of :data:`MEMORY_S`) on the first-order
   structure y[m+1] = a y[m] + b δ[m] + c over blocks of :data:`BLOCK_S` (y: the block's mean turn
@@ -236,8 +237,8 @@ class RateAdaptation:
         """One control step: the shaped reference and the measured output (absolute), the fin command
         [rad], the governor's direction of motion (its velocity; 0 at rest) and the estimate's
         output (the heading [rad] on yaw, the pitch [rad] on depth). Returns the governor's scale."""
-        e = shaped - output
-        if self.angular:
+        e = shaped - output if math.isfinite(shaped) and math.isfinite(output) else math.nan
+        if self.angular and math.isfinite(e):
             e = wrap_angle(e)
         lag = abs(e) if direction == 0.0 else math.copysign(1.0, direction) * e
         watch = self.watch.step(fin, lag, direction != 0.0)
@@ -251,7 +252,8 @@ class RateAdaptation:
         """The estimate's output sample: on yaw the turn rate from consecutive headings, on depth the pitch."""
         if not self.angular:
             return value
-        rate = wrap_angle(value - self.last_output) / self.dt if math.isfinite(value) else math.nan
+        both = math.isfinite(value) and math.isfinite(self.last_output)
+        rate = wrap_angle(value - self.last_output) / self.dt if both else math.nan
         self.last_output = value
         return rate
 
