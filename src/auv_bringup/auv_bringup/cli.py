@@ -254,6 +254,25 @@ def _vehicle_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def _governor_study(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    from auv_experiments import governor_study as gs
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    seeds = tuple(int(s) for s in args.seeds.split(",")) if args.seeds else gs.SEEDS
+    rudders = tuple(float(r) for r in args.rudders.split(",")) if args.rudders else gs.RUDDERS
+    t0 = time.perf_counter()
+    flights = gs.run_study(rudders=rudders, seeds=seeds, jobs=args.jobs, progress=not args.quiet,
+                           executor=args.executor)
+    text = ["## The survey against a weaker rudder, design and adapting governor", "", gs.summary(flights), "",
+            "## Every run", "", gs.table(flights), ""]
+    _write_study(out / "governor", {"flights": [dataclasses.asdict(f) for f in flights]}, text)
+    print(f"governor study: {len(flights)} runs, {time.perf_counter() - t0:.0f} s -> {out}")
+    return 0
+
+
 def _adaptation_study(args: argparse.Namespace) -> int:
     from auv_experiments import adaptation as ad
     from auv_experiments.suite import source
@@ -560,6 +579,11 @@ def build_parser() -> argparse.ArgumentParser:
                        "PIDs (docs/results.md)")
     ad.add_argument("--seeds", help="comma-separated evaluation seeds (default 1,2,3)")
     ad.add_argument("--duration", type=float, default=3600.0, help="run length [s] (default 3600)")
+    gv = _study_parser(sub, "governor-study", "governor", _governor_study, "the shipped survey against a weaker "
+                       "rudder (Y_delta, N_delta scaled), each kind with the design governor and the adapting one "
+                       "(docs/results.md)")
+    gv.add_argument("--seeds", help="comma-separated seeds (default 1,2,3)")
+    gv.add_argument("--rudders", help="comma-separated rudder factors (default 1,0.8,0.7)")
     _study_parser(sub, "bandwidth-study", "bandwidth", _bandwidth_study, "each kind's error across reference "
                   "period on yaw and depth, paper and remus100 (docs/results.md)")
     ve = sub.add_parser("vehicle", help="make a vehicle folder from another, or check one (docs/vehicles.md)")

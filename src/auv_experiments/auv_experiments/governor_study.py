@@ -19,7 +19,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from auv_experiments.closed_loop import run
+from auv_experiments.executor import Executor
 from auv_experiments.scenario import load_scenario, scenario_from_dict, shipped_scenarios_dir
+from auv_experiments.suite import run_many
 from auv_graph.scenario import Scenario
 from auv_rnf_controller.base import wrap_angle
 from auv_rnf_controller.control_loop import Answer
@@ -81,9 +83,14 @@ def arrival_times(series: dict[str, np.ndarray], starts: list[float]) -> list[fl
     return out
 
 
+KINDS = ("rnf", "pid-tuned")
+RUDDERS = (1.0, 0.8, 0.7)
+SEEDS = (1, 2, 3)
+
+
 @dataclass
 class Flight:
-    """One run: its scenario's settings, the per-turn figures, the governor's record."""
+    """One run: its scenario's settings, the per-turn figures [rad, s], the governor's record."""
 
     kind: str
     rudder: float
@@ -95,12 +102,17 @@ class Flight:
     arrivals: list[float]
     min_scale: float
     last_gain: float
+    depth_rmse: float
     events: list[str] = field(default_factory=list)
 
 
 def fly(kind: str, rudder: float, adapt: bool, seed: int = 1, duration: float | None = None) -> Flight:
     """Fly one survey (:func:`survey`) offline and measure it."""
-    scn = survey(kind, rudder, adapt, seed, duration)
+    return measure(survey(kind, rudder, adapt, seed, duration))
+
+
+def measure(scn: Scenario) -> Flight:
+    """Fly a survey scenario of :func:`survey` offline and measure it (a study's runner)."""
     status: dict[str, list[float]] = {k: [] for k in STATUS}
     events: list[str] = []
 
@@ -111,24 +123,53 @@ def fly(kind: str, rudder: float, adapt: bool, seed: int = 1, duration: float | 
 
     res = run(scn, watch=watch)
     starts = turn_starts(scn)
-    yaw = res.metrics["channels"]["yaw"]
+    yaw, depth = res.metrics["channels"]["yaw"], res.metrics["channels"]["depth"]
     scale = np.array(status["governor_scale"])
     gain = np.array(status["estimate_gain"])
-    return Flight(kind, rudder, adapt, seed, float(res.series["t"][-1]), bool(yaw.get("diverged")),
+    adapt = bool(scn.reference["yaw"].get("governor", {}).get("adapt"))
+    return Flight(scn.controller["yaw"]["kind"], float(scn.vehicle_overrides["scale"][RUDDER[1]]), adapt, scn.seed,
+                  float(res.series["t"][-1]), bool(yaw.get("diverged")),
                   turn_errors(res.series, starts, scn.duration), arrival_times(res.series, starts),
                   float(np.nanmin(scale)) if np.isfinite(scale).any() else 1.0,
-                  float(gain[-1]) if gain.size else math.nan, events)
+                  float(gain[-1]) if gain.size else math.nan, float(depth["rmse"]), events)
+
+
+def run_study(kinds: tuple[str, ...] = KINDS, rudders: tuple[float, ...] = RUDDERS, seeds: tuple[int, ...] = SEEDS,
+              jobs: int | None = None, progress: bool = True, executor: Executor | None = None) -> list[Flight]:
+    """Every kind × rudder × seed, with and without the adapting governor, on ``executor``."""
+    scns = [survey(kind, rudder, adapt, seed) for seed in seeds for rudder in rudders for kind in kinds
+            for adapt in (False, True)]
+    return run_many(scns, jobs=jobs, progress=progress, runner=measure, executor=executor)
 
 
 def table(flights: list[Flight]) -> str:
     """A markdown table of the flights: the per-turn errors [°] and arrival times [s]."""
-    lines = ["| kind | rudder | governor | ended [s] | max error after 20 s, per turn [°] | arrival per turn [s] | "
-             "lowest scale | steady gain [1/s] |", "|---|---|---|---|---|---|---|---|"]
+    lines = ["| kind | rudder | seed | governor | ended [s] | max error after 20 s, per turn [°] | arrival per turn [s] "
+             "| lowest scale | steady gain [1/s] | depth RMSE [m] |", "|---|---|---|---|---|---|---|---|---|---|"]
     for f in flights:
         errs = ", ".join("—" if math.isnan(e) else f"{math.degrees(e):.2f}" for e in f.errors)
         arr = ", ".join("—" if math.isnan(a) else f"{a:.0f}" for a in f.arrivals)
         end = f"{f.ended:.0f}" + (" (diverged)" if f.diverged else "")
         gain = "—" if math.isnan(f.last_gain) else f"{f.last_gain:.3f}"
-        lines.append(f"| {f.kind} | ×{f.rudder:g} | {'adapting' if f.adapt else 'design'} | {end} | {errs} | {arr} | "
-                     f"{f.min_scale:.2f} | {gain} |")
+        lines.append(f"| {f.kind} | ×{f.rudder:g} | {f.seed} | {'adapting' if f.adapt else 'design'} | {end} | {errs} "
+                     f"| {arr} | {f.min_scale:.2f} | {gain} | {f.depth_rmse:.3f} |")
+    return "\n".join(lines)
+
+
+def summary(flights: list[Flight]) -> str:
+    """Per kind and rudder, over the seeds: runs that finished, and the largest per-turn error [°]
+    after 20 s of the turns flown (a diverged run's included), design against adapting."""
+    lines = ["| kind | rudder | governor | finished | worst turn error after 20 s [°] | median of the per-turn "
+             "errors [°] | mean arrival [s] |", "|---|---|---|---|---|---|---|"]
+    keys = dict.fromkeys((f.kind, f.rudder, f.adapt) for f in flights)
+    for kind, rudder, adapt in keys:
+        group = [f for f in flights if (f.kind, f.rudder, f.adapt) == (kind, rudder, adapt)]
+        errs = [e for f in group for e in f.errors if not math.isnan(e)]
+        arr = [a for f in group for a in f.arrivals if not math.isnan(a)]
+        done = sum(not f.diverged for f in group)
+        worst = f"{math.degrees(max(errs)):.2f}" if errs else "—"
+        median = f"{math.degrees(float(np.median(errs))):.2f}" if errs else "—"
+        mean = f"{np.mean(arr):.0f}" if arr else "—"
+        lines.append(f"| {kind} | ×{rudder:g} | {'adapting' if adapt else 'design'} | {done}/{len(group)} | {worst} "
+                     f"| {median} | {mean} |")
     return "\n".join(lines)
