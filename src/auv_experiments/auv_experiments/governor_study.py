@@ -156,20 +156,25 @@ def table(flights: list[Flight]) -> str:
     return "\n".join(lines)
 
 
+LOST = math.pi / 2
+"""[rad] A turn whose error passed this lost the heading (the run diverged in it)."""
+
+
 def summary(flights: list[Flight]) -> str:
-    """Per kind and rudder, over the seeds: runs that finished, and the largest per-turn error [°]
-    after 20 s of the turns flown (a diverged run's included), design against adapting."""
-    lines = ["| kind | rudder | governor | finished | worst turn error after 20 s [°] | median of the per-turn "
-             "errors [°] | mean arrival [s] |", "|---|---|---|---|---|---|---|"]
+    """Per kind and rudder, over the seeds: runs that finished, turns begun and lost (:data:`LOST`), and
+    over the turns kept the largest and median error after 20 s [°] and the mean arrival [s]."""
+    lines = ["| kind | rudder | governor | runs finished | turns lost / flown past 20 s | worst error, turns kept [°] "
+             "| median error, turns kept [°] | mean arrival, turns kept [s] |", "|---|---|---|---|---|---|---|---|"]
     keys = dict.fromkeys((f.kind, f.rudder, f.adapt) for f in flights)
     for kind, rudder, adapt in keys:
         group = [f for f in flights if (f.kind, f.rudder, f.adapt) == (kind, rudder, adapt)]
-        errs = [e for f in group for e in f.errors if not math.isnan(e)]
-        arr = [a for f in group for a in f.arrivals if not math.isnan(a)]
+        turns = [(e, a) for f in group for e, a in zip(f.errors, f.arrivals, strict=True) if not math.isnan(e)]
+        kept = [(e, a) for e, a in turns if e < LOST]
+        errs, arr = [e for e, _ in kept], [a for _, a in kept if not math.isnan(a)]
         done = sum(not f.diverged for f in group)
         worst = f"{math.degrees(max(errs)):.2f}" if errs else "—"
         median = f"{math.degrees(float(np.median(errs))):.2f}" if errs else "—"
         mean = f"{np.mean(arr):.0f}" if arr else "—"
-        lines.append(f"| {kind} | ×{rudder:g} | {'adapting' if adapt else 'design'} | {done}/{len(group)} | {worst} "
-                     f"| {median} | {mean} |")
+        lines.append(f"| {kind} | ×{rudder:g} | {'adapting' if adapt else 'design'} | {done}/{len(group)} "
+                     f"| {len(turns) - len(kept)} / {len(turns)} | {worst} | {median} | {mean} |")
     return "\n".join(lines)
