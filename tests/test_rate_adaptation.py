@@ -280,3 +280,33 @@ def test_an_identified_folder_gives_the_governor_the_rates_of_its_identified_coe
         assert gov.rate != pytest.approx(capacity(load_params("paper")).limits(ch)[0], rel=1e-3)
     turn, _ = steady_gains(p)
     assert make_governor(scn.sub("yaw")).rate == pytest.approx(abs(turn) * 0.5 * p.fins.max_angle, rel=1e-12)
+
+
+@pytest.mark.ros
+@pytest.mark.lockstep
+@pytest.mark.timeout(240)
+def test_the_adapting_governor_flies_the_same_over_dds_in_lockstep(tmp_path):
+    """The node graph runs the same adaptation as the offline loop: a lockstep run of the survey's first
+    turn on the weaker rudder equals the offline run bit for bit (the shaped reference the scale shapes
+    included), and the controller logs the rate it lowered."""
+    import json
+    import subprocess
+
+    from graph_util import VENV, params_file, ros_env
+
+    from auv_experiments.closed_loop import run
+
+    scn = survey("pid-tuned", 0.8, True, seed=1, duration=150.0)
+    path = tmp_path / "adapting.yaml"
+    path.write_text(yaml.safe_dump(scn.to_dict(), sort_keys=False))
+    out, domain = tmp_path / "out", 130
+    cmd = [str(VENV / "bin" / "auv"), "launch", str(path), "--mode", "lockstep", "--out", str(out),
+           "--domain-id", str(domain), "--params-file", str(params_file(tmp_path))]
+    proc = subprocess.run(cmd, env=ros_env(domain), capture_output=True, text=True, timeout=200)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "governor: yaw rate" in proc.stdout + proc.stderr
+    offline = run(scn)
+    assert json.loads((out / "metrics.json").read_text()) == json.loads(json.dumps(offline.metrics))
+    series = np.load(out / "series.npz")
+    for key, want in offline.series.items():
+        np.testing.assert_array_equal(series[key], want, err_msg=key)
