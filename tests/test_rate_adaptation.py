@@ -108,8 +108,9 @@ def paper_rates(channel: str = "yaw") -> ChannelRates:
                         p.fins.max_angle, p["u0"])
 
 
-def test_garbage_is_ignored_and_counted_and_the_bounds_always_hold():
-    rates = paper_rates()
+@pytest.mark.parametrize("channel", ["yaw", "depth"])
+def test_garbage_is_ignored_and_counted_and_the_bounds_always_hold(channel):
+    rates = paper_rates(channel)
     ad = RateAdaptation(rates, DT, floor=0.4, use_estimate=True)
     rng = np.random.default_rng(5)
     bad = 0
@@ -125,6 +126,17 @@ def test_garbage_is_ignored_and_counted_and_the_bounds_always_hold():
             BAND_HI * rates.design_rate
     assert np.all(np.isfinite(ad.estimate.rls.theta)) and np.all(np.isfinite(ad.estimate.rls.P))
     assert ad.watch.ignored >= bad > 0 and ad.status()["adapt_ignored"] >= bad
+
+
+def test_a_sample_that_would_overflow_the_estimate_is_ignored_and_counted():
+    rls = FirstOrderRls()
+    y, u = first_order_series(50, 0.9, 0.05, 0.0, 1e-3, seed=1)
+    feed(rls, y, u)
+    theta, P = rls.theta.copy(), rls.P.copy()
+    assert not rls.update(1e300, 0.1, -1e300) and rls.ignored == 1
+    np.testing.assert_array_equal(rls.theta, theta)
+    np.testing.assert_array_equal(rls.P, P)
+    assert not rls.update(math.nan, 0.1, 0.0) and rls.ignored == 2 and rls.n == 50
 
 
 def test_a_fin_held_at_its_limit_lowers_the_scale_exponentially_to_the_floor_and_no_further():

@@ -134,24 +134,31 @@ class FirstOrderRls:
         self.ignored = 0
 
     def update(self, y: float, u: float, y_next: float) -> bool:
-        """One sample; a non-finite one is ignored and counted (False)."""
+        """One sample; a non-finite one, or one so large that the update would overflow, is ignored and
+        counted (False), the estimate left as it was."""
         if not (math.isfinite(y) and math.isfinite(u) and math.isfinite(y_next)):
             self.ignored += 1
             return False
         phi = np.array([y, u, 1.0])
-        Pphi = self.P @ phi
-        denom = self.lam + float(phi @ Pphi)
-        residual = y_next - float(phi @ self.theta)
-        gain = Pphi / denom
-        self.theta = self.theta + gain * residual
-        lam = self.lam if float(np.trace(self.P)) < P_MAX else 1.0
-        self.P = (self.P - np.outer(gain, Pphi)) / lam
-        self.P = 0.5 * (self.P + self.P.T)
-        after = y_next - float(phi @ self.theta)
-        self.weight = self.lam * self.weight + 1.0
-        self.sigma2 += (after * after - self.sigma2) / self.weight
+        weight = self.lam * self.weight + 1.0
+        with np.errstate(over="ignore", invalid="ignore"):
+            theta, P, after = self._updated(phi, y_next)
+            sigma2 = self.sigma2 + (np.float64(after) ** 2 - self.sigma2) / weight
+        if not (np.all(np.isfinite(theta)) and np.all(np.isfinite(P)) and np.isfinite(sigma2)):
+            self.ignored += 1
+            return False
+        self.theta, self.P, self.sigma2, self.weight = theta, P, float(sigma2), weight
         self.n += 1
         return True
+
+    def _updated(self, phi: np.ndarray, y_next: float) -> tuple[np.ndarray, np.ndarray, float]:
+        """θ and P after the sample (φ, y_next), and its residual after the update."""
+        Pphi = self.P @ phi
+        gain = Pphi / (self.lam + float(phi @ Pphi))
+        theta = self.theta + gain * (y_next - float(phi @ self.theta))
+        lam = self.lam if float(np.trace(self.P)) < P_MAX else 1.0
+        P = (self.P - np.outer(gain, Pphi)) / lam
+        return theta, 0.5 * (P + P.T), y_next - float(phi @ theta)
 
     def steady_gain(self) -> tuple[float, float]:
         """b / (1 − a) and its relative standard error (delta method on σ² P); NaN before a sample."""
