@@ -230,14 +230,19 @@ def test_launcher_is_not_needed_to_end_a_finished_lockstep_run(tmp_path):
 @pytest.mark.timeout(90)
 def test_after_a_plant_stall_the_fins_follow_the_controller_at_once(tmp_path):
     """The tester's 2 s plant stall (SIGSTOP) used to hold the fins neutral for ~1.8 s while
-    commands flowed (a reliable reader waits for the gap's repair); now only the stalled step."""
+    commands flowed (a reliable reader waits for the gap's repair); now only the stalled step.
+    With ``max_catch_up`` 0 the vehicle's time stops with the plant, so every neutral step in the
+    series is one after a resume: the transport's repair, which this test is about. (With the
+    default the plant makes up a second of each stall, and the made-up steps more than the command
+    timeout after the last command are neutral, as the controller itself commanded then: no
+    measurement for 0.5 s; tests/test_plant_loop.py checks that rule.)"""
     domain = 36
     scn = scenario(tmp_path, "stall", duration=16.0, reference=SMALL_SINE)
     out = tmp_path / "out"
     with Procs(tmp_path, ros_env(domain)) as procs:
         procs.node("reference", "reference", *node_args(scn, "realtime"))
         procs.node("controller", "controller", *node_args(scn, "realtime"))
-        plant = procs.node("plant", "plant_sim", *node_args(scn, "realtime", output_dir=out))
+        plant = procs.node("plant", "plant_sim", *node_args(scn, "realtime", output_dir=out, max_catch_up=0.0))
         procs.wait_for_line("plant", "graph ready", 60)
         # Three stalls at different phases of the writer's heartbeat (the repair's wait depends on it).
         for before in (3.0, 1.3, 1.7):
