@@ -78,12 +78,15 @@ class Seen:
 
         self.attitude: list[tuple[int, str, tuple[float, float, float]]] = []
         self.depth: list[tuple[int, str, tuple[float, float, float]]] = []
+        self.rates: list[tuple[int, str, tuple[float, float, float]]] = []
         self.status: dict[str, str] = {}
         self.warnings: list[str] = []
         node.create_subscription(Vector3Stamped, "state/attitude", lambda m: self.attitude.append(
             (_ns(m), m.header.frame_id, (m.vector.x, m.vector.y, m.vector.z))), LOG_QOS)
         node.create_subscription(PointStamped, "state/depth", lambda m: self.depth.append(
             (_ns(m), m.header.frame_id, (m.point.x, m.point.y, m.point.z))), LOG_QOS)
+        node.create_subscription(Vector3Stamped, "state/rates", lambda m: self.rates.append(
+            (_ns(m), m.header.frame_id, (m.vector.x, m.vector.y, m.vector.z))), LOG_QOS)
         node.create_subscription(DiagnosticArray, "imu_adapter/status", self.on_status, LOG_QOS)
 
     def on_status(self, msg) -> None:
@@ -150,6 +153,10 @@ def test_mavros_imu_and_pressure_become_the_contracts_attitude_and_depth(tmp_pat
             assert roll == pytest.approx(r, abs=1e-9) and pitch == pytest.approx(p, abs=1e-9)
             assert abs(math.remainder(yaw - y, 2 * math.pi)) < 1e-9
         assert [ns for ns, _, _ in seen.depth] == stamps  # each set: the attitude's stamp
+        assert spin_until(ex, lambda: len(seen.rates) >= periods, 5.0)
+        assert [ns for ns, _, _ in seen.rates] == stamps  # the gyro under its attitude's stamp
+        for _, frame, pqr in seen.rates:  # FLU (0.01, -0.02, 0.03) rad/s is FRD (0.01, 0.02, -0.03)
+            assert frame == "base_link_frd" and pqr == pytest.approx((0.01, 0.02, -0.03), abs=1e-12)
         for ns, frame, (north, east, down) in seen.depth:
             assert frame == "ned" and north == east == 0.0 and down == pytest.approx(depth_at[ns], abs=1e-9)
 
@@ -167,6 +174,7 @@ def test_mavros_imu_and_pressure_become_the_contracts_attitude_and_depth(tmp_pat
         assert spin_until(ex, lambda: all(seen.status.get(k) == v for k, v in expect.items()), 5.0), \
             (seen.status, seen.attitude[-2:], procs.log("adapter"))
         assert seen.status["refused"] == "6" and seen.status["published_attitude"] == "21"
+        assert seen.status["published_rates"] == "21"
         assert seen.status["unpaired"] == "0"
         # WARN within a second of a refusal, with the newest reason (the last two were the pressures)
         assert spin_until(ex, lambda: any("pressure" in w for w in seen.warnings), 3.0), seen.warnings

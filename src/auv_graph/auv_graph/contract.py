@@ -30,6 +30,11 @@ NEUTRAL = (0.0, 0.0)
 ATTITUDE = "state/attitude"
 DEPTH = "state/depth"
 FINS = "state/fins"
+RATES = "state/rates"
+"""The body's angular rates (geometry_msgs/Vector3Stamped: x = p roll rate, y = q pitch rate,
+z = r yaw rate [rad/s], about the FRD body axes, frame :data:`FRAME_BODY`): a gyro's reading, with
+its noise and bias. Optional: a plant publishes it with ``publish_rates``, a driver if it has a
+gyro, the ``imu_adapter`` from ``sensor_msgs/Imu``; no shipped controller kind reads it yet."""
 COMMAND = "cmd/fins"
 STATUS = "controller/status"
 TRUE_STATE = "sim/true_state"
@@ -55,9 +60,9 @@ TRUE_OUTPUT = {"rudder": "rudder", "yaw": "psi", "pitch": "theta", "depth": "z"}
 def true_output(channel: str, true_state) -> float:
     """A channel's noise-free output from a true state in :data:`TRUE_STATE_NAMES` order."""
     return float(true_state[TRUE_STATE_NAMES.index(TRUE_OUTPUT[channel])])
-PART_TOPICS = {"attitude": ATTITUDE, "depth": DEPTH, "fins": FINS, "true_state": TRUE_STATE}
+PART_TOPICS = {"attitude": ATTITUDE, "depth": DEPTH, "fins": FINS, "rates": RATES, "true_state": TRUE_STATE}
 """The topic of each measurement part."""
-PART_FRAMES = {"attitude": FRAME_NED, "depth": FRAME_NED, "fins": FRAME_BODY, "true_state": ""}
+PART_FRAMES = {"attitude": FRAME_NED, "depth": FRAME_NED, "fins": FRAME_BODY, "rates": FRAME_BODY, "true_state": ""}
 """The header.frame_id each measurement part must carry (the true state: any)."""
 STATUS_STATES = ("waiting", "running", "degraded", "fault")
 """controller/status ``state``: waiting (for its first complete measurement set or its

@@ -32,7 +32,7 @@ from rclpy.node import Node
 from rclpy.task import Future
 from sensor_msgs.msg import FluidPressure, Imu
 
-from auv_graph.contract import ATTITUDE, DEPTH, FRAME_NED, step_ns
+from auv_graph.contract import ATTITUDE, DEPTH, FRAME_BODY, FRAME_NED, RATES, step_ns
 from auv_graph.imu_frames import (
     ATMOSPHERIC_PRESSURE,
     GRAVITY,
@@ -48,6 +48,7 @@ from auv_graph.imu_frames import (
     attitude_from_imu,
     depth_from_position,
     depth_from_pressure,
+    rates_from_imu,
 )
 from auv_graph.ros_io import COMMON, NEWEST_QOS, PUBLISH_QOS, Param, declare, point, run_node, stamp_ns, vector3
 
@@ -103,8 +104,9 @@ class ImuAdapter(Node):
         """Attitudes that went out without a depth (depth_stamp imu: none yet, or too old): not garbage."""
         self.logged: dict[str, float] = {}
         self.refused_at: dict[str, float] = {}
-        self.published = {"attitude": 0, "depth": 0}
+        self.published = {"attitude": 0, "depth": 0, "rates": 0}
         self.pub_attitude = self.create_publisher(Vector3Stamped, ATTITUDE, PUBLISH_QOS)
+        self.pub_rates = self.create_publisher(Vector3Stamped, RATES, PUBLISH_QOS)
         self.pub_depth = (None if self.p["depth_source"] == "none" else  # no publisher: a depth controller says so
                           self.create_publisher(PointStamped, DEPTH, PUBLISH_QOS))
         self.pub_status = self.create_publisher(DiagnosticArray, STATUS_TOPIC, PUBLISH_QOS)
@@ -146,6 +148,18 @@ class ImuAdapter(Node):
         ns = stamp_ns(msg)
         if self.attitude_grid.keep(ns):
             self.publish_attitude(ns, result)
+            self.publish_rates(ns, msg)
+
+    def publish_rates(self, ns: int, msg: Imu) -> None:
+        """The Imu's angular velocity as the contract's state/rates, under its attitude's stamp; a
+        missing or non-finite one is refused and counted (the attitude still goes out)."""
+        w = msg.angular_velocity
+        rates = rates_from_imu((w.x, w.y, w.z), msg.angular_velocity_covariance)
+        if isinstance(rates, Refusal):
+            self.refuse(rates)
+            return
+        self.pub_rates.publish(vector3(ns, FRAME_BODY, *rates))
+        self.published["rates"] += 1
 
     def publish_attitude(self, ns: int, att: Attitude) -> None:
         self.pub_attitude.publish(vector3(ns, FRAME_NED, att.roll, att.pitch, att.yaw))

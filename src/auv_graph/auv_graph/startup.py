@@ -38,8 +38,8 @@ import yaml
 
 from auv_graph.contract import CHANNELS
 
-GRAPH_PARAMETERS = ("rate_hz", "command_timeout", "max_catch_up", "output_dir", "controller_node", "lead_steps",
-                    "measurement_timeout", "fin_feedback", "reference_datum")
+GRAPH_PARAMETERS = ("rate_hz", "command_timeout", "max_catch_up", "publish_rates", "output_dir", "controller_node",
+                    "lead_steps", "measurement_timeout", "fin_feedback", "reference_datum")
 """Parameters the graph's nodes declare beyond the common ones (plant_sim, reference,
 controller; tests/test_startup.py checks the list against the nodes)."""
 EXIT_CODES = {signal.SIGINT: 0, signal.SIGTERM: 128 + signal.SIGTERM}

@@ -70,6 +70,8 @@ class DisturbanceConfig:
     noise_pitch: float = 0.0            # [rad]
     noise_depth: float = 0.0            # [m]
     noise_fins: float = 0.0             # [rad]
+    noise_gyro: float = 0.0             # gyro white noise std per sample, each axis [rad/s]
+    gyro_bias: float = 0.0              # std of the gyro's turn-on bias, each axis [rad/s]
 
     @classmethod
     def from_dict(cls, d: dict | None, where: str = "disturbance") -> DisturbanceConfig:
@@ -82,7 +84,8 @@ class Disturbances:
 
     def __init__(self, cfg: DisturbanceConfig, h: float, seed: int) -> None:
         self.cfg = cfg
-        rngs = [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(6)]
+        # spawn(7)'s first six children are spawn(6)'s: the gyro's stream changes no other's numbers.
+        rngs = [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(7)]
         self.speed = GaussMarkov(cfg.current_speed_sigma, cfg.current_speed_tau, h, rngs[0], cfg.current_speed)
         self.direction = GaussMarkov(cfg.current_direction_sigma, cfg.current_direction_tau, h, rngs[1],
                                      cfg.current_direction)
@@ -90,6 +93,9 @@ class Disturbances:
         self.yaw_moment = GaussMarkov(cfg.yaw_moment_sigma, cfg.yaw_moment_tau, h, rngs[3])
         self.pitch_moment = GaussMarkov(cfg.pitch_moment_sigma, cfg.pitch_moment_tau, h, rngs[4])
         self.noise_rng = rngs[5]
+        self.gyro_rng = rngs[6]
+        self.gyro_bias = cfg.gyro_bias * self.gyro_rng.standard_normal(3)
+        """[rad/s] The gyro's turn-on bias (p, q, r), drawn once a run."""
 
     def sensor_noise(self) -> np.ndarray:
         """Noise for [yaw, pitch, depth, rudder, stern], one draw per measurement."""
@@ -97,16 +103,22 @@ class Disturbances:
         scale = np.array([c.noise_yaw, c.noise_pitch, c.noise_depth, c.noise_fins, c.noise_fins])
         return scale * self.noise_rng.standard_normal(5)
 
+    def gyro_error(self) -> np.ndarray:
+        """The gyro's error on (p, q, r): its bias plus white noise, one draw per reading."""
+        return self.gyro_bias + self.cfg.noise_gyro * self.gyro_rng.standard_normal(3)
+
 
 def _field(name: str, default: float) -> Field:
     unit = {"current_speed": "m/s", "current_direction": "rad", "vertical_current": "m/s",
             "yaw_moment": "N·m", "pitch_moment": "N·m", "noise_yaw": "rad", "noise_pitch": "rad",
-            "noise_depth": "m", "noise_fins": "rad"}
+            "noise_depth": "m", "noise_fins": "rad", "noise_gyro": "rad/s", "gyro_bias": "rad/s"}
     if name.endswith("_tau"):
         return number(default, "Gauss–Markov time constant", "s", lo=0.0, lo_open=True)
     base = name.removesuffix("_sigma")
     if name == "current_direction":
         return number(default, "mean direction the current flows to, from north", "rad")
+    if name == "gyro_bias":
+        return number(default, "standard deviation of the gyro's turn-on bias, each axis", "rad/s", lo=0.0)
     doc = "stationary standard deviation" if name.endswith("_sigma") else "level"
     return number(default, doc, unit[base], lo=0.0)
 

@@ -51,6 +51,15 @@ class FinnedPlant:
     def _advance(self, fins: np.ndarray) -> None:
         raise NotImplementedError
 
+    def _true_rates(self) -> tuple[float, float, float]:
+        raise NotImplementedError
+
+    def rates(self) -> tuple[float, float, float]:
+        """The gyro's reading: the true (p, q, r) plus its bias and noise (:meth:`Disturbances.gyro_error`)."""
+        e = self.dist.gyro_error()
+        p, q, r = self._true_rates()
+        return float(p + e[0]), float(q + e[1]), float(r + e[2])
+
     @property
     def fins(self) -> np.ndarray:
         return self.servos.angle

@@ -49,6 +49,10 @@ class Plant(Protocol):
         """The sensors now, one noise draw per call: roll, yaw, pitch, depth, rudder, stern [rad, m]
         and north, east over ground [m]."""
 
+    def rates(self) -> tuple[float, float, float]:
+        """A gyro's reading now: the body rates (p, q, r) [rad/s] about FRD plus the gyro's error
+        (the disturbance section's ``gyro_bias`` and ``noise_gyro``; its own random stream)."""
+
     def true_state(self) -> dict[str, np.ndarray]:
         """The noise-free state: ``steer`` [v, r, ψ], ``dive`` [q, θ, z], ``fins`` [δr, δs]
         (the ``sim/true_state`` topic, :data:`auv_graph.contract.TRUE_STATE_NAMES`)."""

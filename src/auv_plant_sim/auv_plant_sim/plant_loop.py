@@ -86,6 +86,8 @@ class Sample:
     stamp_ns: int
     meas: dict[str, float]
     true_state: list[float]
+    rates: tuple[float, float, float] | None = None
+    """The gyro's (p, q, r) [rad/s], when the plant publishes rates (``PlantLoop.with_rates``)."""
 
     def part(self, name: str) -> tuple[float, ...]:
         """The values of one measurement part as its topic carries them (docs/interfaces.md):
@@ -97,6 +99,8 @@ class Sample:
             return m["north"], m["east"], m["depth"]
         if name == "fins":
             return m["rudder"], m["stern"], 0.0
+        if name == "rates":
+            return self.rates
         return tuple(self.true_state)
 
 
@@ -332,6 +336,8 @@ class PlantLoop:
         self.measured: dict[int, int] = {}  # stamp (ns) -> step, the last RECENT_STAMPS measurements
         self.events: list[str] = []
         self.wall = [math.nan, math.nan]
+        self.with_rates = False
+        """Read the gyro with each measurement (its own random stream: no other number changes)."""
 
     def measure(self, stamp_ns: int, now: float) -> Sample:
         """Measure step k (one sensor-noise draw, as offline) and remember it for the log."""
@@ -345,7 +351,7 @@ class PlantLoop:
             self.measured[stamp_ns] = self.k
             if len(self.measured) > RECENT_STAMPS:
                 del self.measured[next(iter(self.measured))]
-        return Sample(stamp_ns, m, true_state)
+        return Sample(stamp_ns, m, true_state, self.vehicle.rates() if self.with_rates else None)
 
     def _close_step(self, applied: tuple[float, float]) -> None:
         """Log step k with the command integrated over it; finish on divergence or at the end."""

@@ -43,6 +43,7 @@ from auv_graph.contract import (
     FRAME_BODY,
     FRAME_NED,
     PLANT_STATUS,
+    RATES,
     STATUS,
     TRUE_STATE,
     TRUE_STATE_NAMES,
@@ -82,6 +83,8 @@ PARAMS = (
     Param("max_catch_up", MAX_CATCH_UP_S, "realtime: the longest hold-up [s] the plant makes up at once by "
           "integrating the steps it missed, so the vehicle's time keeps to the wall clock (0: one step per tick)",
           lo=0.0, hi=60.0),
+    Param("publish_rates", False, "also publish state/rates: the gyro's (p, q, r) [rad/s] about FRD, with the "
+          "scenario's disturbance.noise_gyro and gyro_bias"),
     Param("output_dir", "", "directory for series.npz/.csv, metrics.json, graph.json and scenario.yaml at "
           "the end of the run ('' writes nothing)"),
     Param("controller_node", "controller", "the node whose cmd/fins steer (a relative name is in this "
@@ -113,6 +116,7 @@ class PlantNode(GraphNode):
             raise ParameterError(f"parameter 'output_dir' ({self.p['output_dir']!r}): cannot write the run log "
                                  f"there: {exc.strerror or exc}") from None
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.loop.with_rates = self.p["publish_rates"]
         self.owner = CommandOwner(self._controller_name())
         self._state_publishers()
         self.await_subscriber_nodes(self.run_publishers())
@@ -142,6 +146,7 @@ class PlantNode(GraphNode):
         self.pub_depth = self.step_publisher(PointStamped, DEPTH)
         self.pub_fins = self.step_publisher(Vector3Stamped, FINS)
         self.pub_true = self.step_publisher(JointState, TRUE_STATE)
+        self.pub_rates = self.step_publisher(Vector3Stamped, RATES) if self.p["publish_rates"] else None
         # Reliable (PUBLISH_QOS), unlike the time sources' best-effort CLOCK_QOS readers: a recorder gets every tick.
         self.pub_clock = self.step_publisher(ClockMsg, CLOCK) if self.lockstep else None
         self.pub_end = self.create_publisher(DiagnosticArray, PLANT_STATUS, STATE_QOS)
@@ -152,6 +157,7 @@ class PlantNode(GraphNode):
 
     def run_publishers(self) -> list:
         pubs = [self.pub_attitude, self.pub_depth, self.pub_fins, self.pub_true, self.pub_end]
+        pubs += [self.pub_rates] if self.pub_rates is not None else []
         return pubs + ([self.pub_clock] if self.pub_clock is not None else [])
 
     def wait_for_graph(self) -> None:
@@ -201,6 +207,8 @@ class PlantNode(GraphNode):
         answers once it has those), then the truth and /clock."""
         for pub, message in self.state_out:
             pub.publish(message(s))
+        if self.pub_rates is not None:
+            self.pub_rates.publish(vector3(s.stamp_ns, FRAME_BODY, *s.part("rates")))
         if self.pub_true.get_subscription_count():
             truth = JointState(name=list(TRUE_STATE_NAMES), position=s.true_state)
             truth.header.stamp = to_time(s.stamp_ns)

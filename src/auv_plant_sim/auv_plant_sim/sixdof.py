@@ -109,6 +109,10 @@ class SixDof(FinnedPlant):
             "east": float(x[EAST]),
         }
 
+    def _true_rates(self) -> tuple[float, float, float]:
+        x = self.x
+        return float(x[P]), float(x[Q]), float(x[R])
+
     def true_state(self) -> dict[str, np.ndarray]:
         """Noise-free state in the linear model's terms: steer [v, r, ψ], dive [q, θ, z], fins [δr, δs]."""
         x = self.x

@@ -126,6 +126,10 @@ class Vehicle(FinnedPlant):
             "east": self.east,
         }
 
+    def _true_rates(self) -> tuple[float, float, float]:
+        """(p, q, r): the linear planes have no roll, q and r are their states."""
+        return 0.0, float(self.x[3]), float(self.x[1])
+
     def true_state(self) -> dict[str, np.ndarray]:
         """Noise-free state for the LQI and the MPC oracle: steer [v, r, ψ], dive [q, θ, z], fins [δr, δs]."""
         return {"steer": self.x[:3].copy(), "dive": self.x[3:].copy(), "fins": self.fins.copy()}
