@@ -183,18 +183,22 @@ UNITS = {"current_speed": "m/s", "current_speed_sigma": "m/s", "current_speed_ta
          "current_direction": "rad", "current_direction_sigma": "rad", "current_direction_tau": "s",
          "vertical_current_sigma": "m/s", "vertical_current_tau": "s",
          "yaw_moment_sigma": "N·m", "yaw_moment_tau": "s", "pitch_moment_sigma": "N·m", "pitch_moment_tau": "s",
-         "noise_yaw": "rad", "noise_pitch": "rad", "noise_depth": "m", "noise_fins": "rad"}
+         "noise_yaw": "rad", "noise_pitch": "rad", "noise_depth": "m", "noise_fins": "rad",
+         "noise_gyro": "rad/s", "gyro_bias": "rad/s"}
 """The units of the DisturbanceConfig comments."""
 
 
 def _kind(name: str) -> str:
     if name == "current_direction":
         return "angle"
+    if name == "gyro_bias":
+        return "bias"
     return "tau" if name.endswith("_tau") else "sigma" if name.endswith("_sigma") else "level"
 
 
 DOCS = {"tau": "Gauss–Markov time constant", "sigma": "stationary standard deviation", "level": "level",
-        "angle": "mean direction the current flows to, from north"}
+        "angle": "mean direction the current flows to, from north",
+        "bias": "standard deviation of the gyro's turn-on bias, each axis"}
 
 
 def test_the_section_has_every_config_field_with_its_default_unit_and_meaning():
@@ -215,9 +219,10 @@ def test_each_key_takes_its_range_and_refuses_the_rest(name):
     f = disturbance_section().fields[name]
     path = f"disturbance.{name}"
     kind = _kind(name)
-    ok = {"tau": [1e-9, 2.5, 600], "sigma": [0, 0.0, 1e-12, 3.0], "level": [0, 1e-12, 2.0],
+    ok = {"tau": [1e-9, 2.5, 600], "sigma": [0, 0.0, 1e-12, 3.0], "level": [0, 1e-12, 2.0], "bias": [0, 0.01],
           "angle": [-7.0, 0.0, 3.1, 10]}[kind]
-    bad = {"tau": [0, 0.0, -1e-9, -5.0], "sigma": [-1e-12, -1.0], "level": [-1e-12, -0.5], "angle": []}[kind]
+    bad = {"tau": [0, 0.0, -1e-9, -5.0], "sigma": [-1e-12, -1.0], "level": [-1e-12, -0.5], "angle": [],
+           "bias": [-1e-12]}[kind]
     for v in ok:
         got = f.check(v, path)
         assert got == v and isinstance(got, float)
