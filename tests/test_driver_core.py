@@ -167,6 +167,16 @@ def test_a_publisher_the_graph_has_not_named_is_unverified_not_foreign():
     assert owner.foreign_commands == 1 and owner.unverified_commands == 1
 
 
+def test_every_unverified_and_every_foreign_command_is_counted():
+    """Three samples before discovery names anyone, then two from a named other publisher: 3 and 2."""
+    owner = CommandOwner("/auv/controller")
+    ctrl, rogue = b"c" * 16, b"r" * 16
+    assert [owner.accepts(ctrl) for _ in range(3)] == [False] * 3
+    owner.update([("/auv/controller", ctrl), ("/auv/rogue", rogue)])
+    assert [owner.accepts(rogue) for _ in range(2)] == [False] * 2 and owner.accepts(ctrl)
+    assert (owner.unverified_commands, owner.foreign_commands) == (3, 2)
+
+
 @pytest.mark.parametrize("channel,value,text", [("depth", 10.0, "depth 10 m"), ("yaw", 2.0, "yaw 2 rad")])
 def test_the_datum_is_said_once_with_its_topic_value_and_unit(channel, value, text):
     loop = _loop(channel, start_datum=True)

@@ -62,6 +62,19 @@ def test_a_retuned_derivative_keeps_the_output_where_it_was():
     assert abs(new - v_k) < abs(old - v_k) + abs(d1 - d_k)
 
 
+def test_a_retuned_derivative_gain_rescales_the_filtered_derivative():
+    """The filter state is linear in Kd: Kd 2 → 3 multiplies it by 3/2 (and with Ki the integrator takes
+    up the difference, so the output holds)."""
+    pid = Pid("pitch", PidGains(kp=2.0, ki=0.4, kd=2.0), H, u_max=1e9, plant_sign=1.0)
+    for k, y in enumerate([0.0, 0.02, 0.05, 0.07]):
+        pid.step(_obs(k, y))
+    d, i = pid.d_term, pid.i_term
+    assert d != 0.0
+    pid.retune(PidGains(kp=2.0, ki=0.4, kd=3.0))
+    assert pid.d_term == pytest.approx(1.5 * d, rel=1e-12)
+    assert pid.i_term == pytest.approx(i + (d - 1.5 * d), rel=1e-12)
+
+
 def test_a_pd_has_no_integrator_to_take_the_jump():
     pid = Pid("pitch", PidGains(kp=2.0), H, u_max=1e9, plant_sign=1.0)
     before = pid.step(_obs(0, 0.0, ref=0.1)).u
@@ -103,6 +116,22 @@ def test_a_pi_retuned_to_p_holds_its_integrator_and_a_p_retuned_to_pi_starts_fro
     np.testing.assert_allclose([p.step(_obs(1 + k, 0.0, ref=e)).u for k in range(2)], [0.3, 0.305], rtol=1e-12)
 
 
+def test_a_retune_before_the_first_step_or_after_a_reset_has_no_jump_to_take_up():
+    """No step since the start (or the reset): no last error or reference rate, so the integrator takes
+    up nothing and the first step is the new gains' own: Kp·e + Kff·rate = 3·0.1 + 2·0.2 = 0.7, then
+    + h·Ki·e = 0.005 a step, as a PID built with them."""
+    e, rate = 0.1, 0.2
+    fresh, reset = (Pid("pitch", PidGains(kp=2.0, ki=1.0, kff_rate=0.5), H, u_max=1e9, plant_sign=1.0)
+                    for _ in range(2))
+    for k in range(4):
+        reset.step(_ramp_obs(k, e, rate))
+    reset.reset()
+    for pid in (fresh, reset):
+        pid.retune(PidGains(kp=3.0, ki=1.0, kff_rate=2.0))
+        assert pid.i_term == 0.0
+        np.testing.assert_allclose([pid.step(_ramp_obs(k, e, rate)).u for k in range(2)], [0.7, 0.705], rtol=1e-12)
+
+
 def test_a_derivative_added_in_flight_starts_from_zero():
     """A P (Kd 0) given Kd 1 while y holds still: the filtered derivative starts at 0 and stays 0."""
     pid = Pid("pitch", PidGains(kp=2.0, ki=0.5), H, u_max=1e9, plant_sign=1.0)
@@ -115,7 +144,8 @@ def test_a_derivative_added_in_flight_starts_from_zero():
 
 def test_the_preview_cannot_change_in_flight():
     pid = Pid("pitch", PidGains(kp=2.0, preview_steps=2), H, u_max=1e9, plant_sign=1.0)
-    with pytest.raises(ValueError, match="preview_steps cannot change in flight"):
+    with pytest.raises(ValueError, match=r"^pid: preview_steps cannot change in flight \(the reference window is "
+                                         r"fixed at start\)$"):
         pid.retune(PidGains(kp=2.0, preview_steps=3))
     pid.retune(PidGains(kp=3.0, preview_steps=2))
     assert pid.gains.kp == 3.0
@@ -439,3 +469,166 @@ def test_the_outer_loops_fin_path_holds_the_restoring_moment_at_steady_state():
     dc = np.polyval(op.fin_num, near_dc) / np.polyval(op.fin_den, near_dc)
     restoring = p["W"] * (p["z_G"] - p["z_B"]) / abs(p["M_delta"])
     assert abs(dc) == pytest.approx(restoring, rel=1e-4)
+
+
+def test_the_cascades_settings_say_which_loop_they_tune():
+    _, _, live = _live("depth-random-pid-tuned")
+    assert live.settings["depth.kp"].text() == ("the depth cascade's inner pitch loop: proportional gain [rad/rad]; "
+                                                "live: takes effect at the next step")
+    assert live.settings["depth.outer.kp"].text() == ("the depth cascade's outer depth loop: proportional gain "
+                                                      "[rad/m]; live: takes effect at the next step")
+
+
+def test_a_controller_without_live_parts_and_an_unlisted_kind_declares_only_its_kind():
+    """A kind not in the table (here ''), of a controller that is neither a PID nor an RNF: no note to give,
+    so the kind's description is the plain one, and nothing else is declared; no margin to check."""
+    from auv_rnf_controller.live_settings import ChannelSettings
+    from auv_vehicles.params import load_params
+
+    cs = ChannelSettings("yaw", object(), "", load_params("paper"), H)
+    assert [(s.name, s.description) for s in cs.settings()] == [("yaw.kind", "the yaw controller's kind")]
+    assert math.isnan(cs.margin({})) and cs.problem({"yaw.kp": 1.0}) is None
+
+
+def test_a_peak_sensitivity_of_exactly_the_bound_may_fly():
+    """The refusal is for a peak *above* LIVE_MS_MAX (and above the current one): exactly 3.0 is taken."""
+    _, _, live = _live("yaw-random-pid-tuned")
+    cs = live.channels["yaw"]
+    cs.now = 2.0
+    cs.margin = lambda values: LIVE_MS_MAX
+    assert cs.problem({"yaw.kp": 1.0}) is None
+    cs.margin = lambda values: math.nextafter(LIVE_MS_MAX, 4.0)
+    assert "peak sensitivity would be 3.00 (now 2.00)" in cs.problem({"yaw.kp": 1.0})
+
+
+def test_settings_without_a_loop_to_count_them_still_change():
+    """A ChannelSettings made without a loop (loop=None) applies a change and counts nothing."""
+    from auv_rnf_controller.live_settings import ChannelSettings, LiveSettings
+
+    scn, loop, _ = _live("yaw-random-pid-tuned")
+    live = LiveSettings({"yaw": ChannelSettings("yaw", loop.ctrl, "pid-tuned", scn.design_params(), H)})
+    kp = loop.ctrl.gains.kp
+    why, changed = live.change({"yaw.kp": 0.9 * kp})
+    assert why is None and changed == [f"yaw.kp {kp!r} -> {0.9 * kp!r}"] and loop.ctrl.gains.kp == 0.9 * kp
+    assert loop.status()["setting_changes"] == 0.0
+
+
+def test_a_refusal_of_a_name_no_channel_owns_is_counted_on_every_channel():
+    """use_sim_time (a node parameter) refused: counted by both loops of a vehicle."""
+    _, vloop, vlive = _live("vehicle-lawnmower-rnf")
+    vlive.refuse(["use_sim_time"], "not a controller setting: use_sim_time")
+    st = vloop.status()
+    assert st["yaw.rejected_settings"] == 1.0 and st["depth.rejected_settings"] == 1.0
+
+
+def test_refusals_name_every_unknown_key_and_the_range_exactly():
+    _, _, live = _live("yaw-random-rnf")
+    assert live.change({"yaw.zz": 1.0, "yaw.aa": 2.0})[0] == "not a controller setting: yaw.aa, yaw.zz"
+    assert live.change({"yaw.rnf.rho": 2.0})[0] == "yaw.rnf.rho: must be in [0, 1], got 2.0"
+    assert live.change({"yaw.kp": 2000.0})[0] == "yaw.kp: must be in [0, 1000] rad/rad, got 2000.0"
+
+
+def test_a_value_the_controller_refuses_is_refused_with_its_reason(monkeypatch):
+    """ChannelSettings.prepare raises ValueError when a controller refuses the values: the change is refused
+    with that message, and nothing changes."""
+    _, loop, live = _live("yaw-random-rnf")
+    before = loop.ctrl.config
+
+    def refuse(values):
+        raise ValueError("rnf.kp: refused by the controller")
+
+    monkeypatch.setattr(live.channels["yaw"], "prepare", refuse)
+    assert live.change({"yaw.kp": 4.0}) == ("rnf.kp: refused by the controller", [])
+    assert loop.ctrl.config == before and loop.status()["rejected_settings"] == 1.0
+
+
+_THETAS = np.array([1e-3, 0.01, 0.1, 0.5, 1.0, 2.0, 3.0])
+"""Frequencies (rad/sample) at which the linear loop's transfer functions are compared."""
+
+
+def _at(num, den, theta=_THETAS) -> np.ndarray:
+    z = np.exp(1j * theta)
+    return np.polyval(num, z) / np.polyval(den, z)
+
+
+def test_freq_is_the_polynomial_on_the_unit_circle():
+    from auv_rnf_controller.linear_loop import freq
+
+    z = np.exp(1j * _THETAS)
+    np.testing.assert_allclose(freq(np.array([1.0, 0.0]), _THETAS), z, rtol=1e-15)
+    np.testing.assert_allclose(freq(np.array([2.0, 0.0, 1.0]), _THETAS), 2.0 * z**2 + 1.0, rtol=1e-14)
+
+
+@pytest.mark.parametrize("channel", ["rudder", "yaw", "pitch", "depth"])
+def test_the_fin_angle_per_command_is_the_zero_order_hold_servo(channel):
+    """Fin per command, every channel: the first-order servo 1/(τs + 1) held over h, (1 − a)/(z − a),
+    a = e^{−h/τ}, whatever the rest of the plant's denominator."""
+    from auv_rnf_controller.linear_loop import plant
+    from auv_vehicles.params import load_params
+
+    p = load_params("paper")
+    a = math.exp(-H / p.fins.time_constant)
+    pl = plant(p, channel, H)
+    np.testing.assert_allclose(_at(pl.fin_num, pl.den), _at([1.0 - a], [1.0, -a]), rtol=1e-8)
+
+
+@pytest.mark.parametrize("channel", ["yaw", "pitch", "depth"])
+def test_the_loops_plant_is_python_controls(channel):
+    """Fin command to output, positive-gain sign folded in: python-control's ZOH of sign · plant · servo."""
+    from auv_rnf_controller.linear_loop import plant
+    from auv_vehicles.models import dive_model
+    from auv_vehicles.params import load_params
+
+    p = load_params("paper")
+    servo = control.tf([1.0], [p.fins.time_constant, 1.0])
+    if channel == "yaw":
+        m, row = steering_model(p), [[0.0, 0.0, 1.0]]
+        sys = control.ss(m.A, m.B.reshape(-1, 1), row, 0.0)
+    elif channel == "depth":
+        m = dive_model(p)
+        sys = control.ss(m.A, m.B.reshape(-1, 1), [[0.0, 0.0, 1.0]], 0.0)
+    else:
+        m = dive_model(p)
+        sys = control.ss(m.A[:2, :2], m.B[:2].reshape(-1, 1), [[0.0, 1.0]], 0.0)
+    g = control.c2d(control.ss2tf(channel_sign(p, channel) * sys * servo), H, "zoh")
+    pl = plant(p, channel, H)
+    want = g(np.exp(1j * _THETAS))
+    np.testing.assert_allclose(_at(pl.num, pl.den), want, rtol=1e-7)
+
+
+def test_the_cascades_fin_per_pitch_reference_is_python_controls():
+    """The outer plant's fin per pitch reference: servo · C_r / (1 + C · P_θ), the inner PID's reference
+    path C_r (no derivative) over the pitch loop closed by C, P_θ the stern command to pitch (servo in
+    front), by python-control."""
+    from auv_rnf_controller.linear_loop import outer_plant
+    from auv_vehicles.models import dive_model
+    from auv_vehicles.params import load_params
+
+    p = load_params("paper")
+    inner = {"kp": 2.0, "ki": 0.5, "kd": 0.8, "derivative_filter": 10.0}
+    tc = p.fins.time_constant
+    servo = control.tf([1.0], [tc, 1.0])
+    m = dive_model(p)
+    pitch = control.ss(m.A[:2, :2], m.B[:2].reshape(-1, 1), [[0.0, 1.0]], 0.0)
+    p_theta = control.c2d(control.ss2tf(channel_sign(p, "pitch") * pitch * servo), H, "zoh")
+    servo_d = control.c2d(servo, H, "zoh")
+    z = control.tf([1.0, 0.0], [1.0], H)
+    tau = inner["kd"] / inner["kp"] / inner["derivative_filter"]
+    a = H / (tau + H)
+    c_r = inner["kp"] + inner["ki"] * H / (z - 1)
+    c = c_r + inner["kd"] * a / H * (z - 1) / (z - (1 - a))
+    want = servo_d * c_r / (1 + c * p_theta)
+    op = outer_plant(p, H, inner)
+    np.testing.assert_allclose(_at(op.fin_num, op.fin_den), want(np.exp(1j * _THETAS)), rtol=1e-6)
+
+
+def test_an_integrator_left_on_the_unit_circle_is_not_a_stable_loop():
+    """The rudder loop with a PI whose gains are all but zero: the integrator's pole stays at z = 1
+    exactly; marginal is not stable, so no peak sensitivity (inf). Without the integrator the servo's
+    pole e^{−h/τ} alone: stable, |S| = 1."""
+    from auv_rnf_controller.linear_loop import plant, sensitivity_peak
+    from auv_vehicles.params import load_params
+
+    pl = plant(load_params("paper"), "rudder", H)
+    assert sensitivity_peak(pl.num, pl.den, {"kp": 0.0, "ki": 1e-300}, H) == math.inf
+    assert sensitivity_peak(pl.num, pl.den, {"kp": 0.0}, H) == pytest.approx(1.0, rel=1e-12)

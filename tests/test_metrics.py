@@ -363,3 +363,111 @@ def test_a_shaped_depth_tracks_within_two_and_a_half_metres():
     assert not _shaped("depth", ref, ref + 2.6)["tracking"]
     far = _shaped("depth", np.full(100, 5.0), np.full(100, 20.0))
     assert not far["stable"] and not far["tracking"]
+
+
+def test_a_depth_error_of_exactly_five_floors_still_tracks():
+    """The shaped bound is inclusive: an error of exactly 5 × 0.5 m (every value a multiple of 0.5 m, so
+    exact in floats) tracks."""
+    from auv_graph.metrics import stability
+
+    ref = np.arange(40) * 0.5
+    e = np.full(40, -2.5)
+    m = stability("depth", ref, e, 0 * ref, 0.4, True, True, shaped=True)
+    assert m["tracking_bound"] == 2.5 and m["stable"] and m["tracking"]
+    assert not stability("depth", ref, np.full(40, math.nextafter(-2.5, -3.0)), 0 * ref, 0.4, True, True,
+                         shaped=True)["tracking"]
+
+
+def test_stability_judges_tracking_by_the_spread_unless_told_the_reference_is_shaped():
+    """The default is the spread rule (no tracking_bound): an error of 3 m about a 0..199.5 m ramp (RMS
+    deviation 57.7 m) tracks within a fifth of it plus the floor (11.6 m), but not within 5 floors (2.5 m)."""
+    from auv_graph.metrics import stability
+
+    ref = np.arange(400) * 0.5
+    assert float(np.sqrt(np.mean((ref - ref.mean()) ** 2))) == pytest.approx(57.735, abs=1e-3)
+    m = stability("depth", ref, np.full(400, 3.0), 0 * ref, 0.4, True, True)
+    assert "tracking_bound" not in m and m["stable"] and m["tracking"]
+    assert not stability("depth", ref, np.full(400, 3.0), 0 * ref, 0.4, True, True, shaped=True)["tracking"]
+
+
+def test_a_run_without_samples_is_neither_stable_nor_tracking_and_warns_of_nothing():
+    """A run that diverged before its first sample: empty error and fins; no mean of an empty slice."""
+    from auv_graph.metrics import stability
+
+    empty = np.zeros(0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        m = stability("pitch", empty, empty, empty, 0.4, False, True)
+    assert not m["stable"] and not m["tracking"] and not m["saturated_growth"]
+
+
+def test_tracking_error_is_float64_whatever_the_input():
+    """Extended-precision inputs give the float64 error of their float64 values."""
+    ld = np.longdouble
+    assert np.finfo(ld).eps < np.finfo(np.float64).eps  # an extended type on this platform
+    ref, y = np.array([0.3, 2.0, -1.25]), np.array([0.1, -0.5, 0.75])
+    for channel in ("depth", "yaw"):
+        for a, b in ((ref.astype(ld), y), (ref, y.astype(ld))):
+            e = tracking_error(channel, a, b)
+            assert e.dtype == np.float64
+            np.testing.assert_array_equal(e, tracking_error(channel, ref, y))
+
+
+def test_a_step_is_not_wrapped_unless_angular():
+    """A 10 m depth step (more than 2π) that the response only half follows: 10 m, not 10 − 4π, so no
+    overshoot and not settled (as a heading, the turn it ends nearest would be 10 − 2π = 3.72 and
+    the half-way 5 m a 34 % overshoot)."""
+    from auv_graph.metrics import step_response
+
+    t = _grid(60.0)
+    ref = np.where(t >= 5.0, 10.0, 0.0)
+    y = np.where(t >= 5.0, 5.0 * (1.0 - np.exp(-(t - 5.0) / 4.0)), 0.0)
+    m = step_response(t, ref, y)
+    assert m["overshoot_pct"] == 0.0 and math.isnan(m["settling_time"])
+
+
+def test_a_sample_exactly_on_the_band_edge_is_inside():
+    """A 4 m step and samples at 1, 2, 5, 4 … m: 5 m is 1.25 × the step (exact in floats), on the edge
+    of band 0.25, so inside: the last sample outside is the one at 2 m, 1 s after the step."""
+    from auv_graph.metrics import step_response
+
+    t = np.arange(7) * 1.0
+    ref = np.array([0.0, 4.0, 4.0, 4.0, 4.0, 4.0, 4.0])
+    y = np.array([0.0, 1.0, 2.0, 5.0, 4.0, 4.0, 4.0])
+    assert step_response(t, ref, y, band=0.25) == {"overshoot_pct": 25.0, "settling_time": 1.0}
+
+
+def test_a_heading_step_is_the_turn_the_last_sample_ends_nearest():
+    """A heading step to 170° that the vehicle makes the long way, −190°, and a 90° step made with two
+    extra whole turns, 810°: each measured on its own turn (no overshoot, settled at τ·ln 20), not on
+    the short one. A reference back at its first heading, or a whole turn on, is no step."""
+    from auv_graph.metrics import step_response
+
+    t = _grid(60.0)
+    tau = 4.0
+    frac = np.where(t >= 5.0, 1.0 - np.exp(-(t - 5.0) / tau), 0.0)
+    for step, turn in ((170.0, -190.0), (90.0, 810.0)):
+        ref = np.where(t >= 5.0, math.radians(step), 0.0)
+        y = (math.radians(turn) * frac + math.pi) % (2 * math.pi) - math.pi  # as a driver reports it
+        m = step_response(t, ref, y, band=0.05, angular=True)
+        assert m["overshoot_pct"] == 0.0, (step, turn)
+        assert m["settling_time"] == pytest.approx(tau * math.log(20.0), abs=DT), (step, turn)
+    pulse = np.where((t >= 5.0) & (t < 10.0), 1.0, 0.0)
+    assert step_response(t, pulse, pulse, angular=True) == {}
+    whole = np.where(t >= 5.0, 2 * math.pi, 0.0)
+    assert step_response(t, whole, 0 * t, angular=True) == {}
+
+
+def test_the_turn_is_chosen_by_the_last_sample_alone():
+    """A 170° step; the heading swings out to 250° and back, its last two samples −5° and −15°. The last,
+    −15°, is nearer −190° than 170° (by 175° to 185°): measured against −190°, nothing passes the new
+    heading (no overshoot), and the response ends outside the band (not settled). Against 170° the swing
+    would be a 47 % overshoot."""
+    from auv_graph.metrics import step_response
+
+    moved = [0.0, 50.0, 100.0, 150.0, 200.0, 250.0, 200.0, 150.0, 100.0, 50.0, -5.0, -15.0]
+    t = np.arange(len(moved) + 1) * 1.0
+    ref = np.radians([0.0] + [170.0] * len(moved))
+    y = np.radians([0.0] + moved)
+    m = step_response(t, ref, y, angular=True)
+    assert m["overshoot_pct"] == 0.0 and math.isnan(m["settling_time"])

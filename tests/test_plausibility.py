@@ -348,3 +348,17 @@ def test_command_and_stamp_gates_at_their_edges():
     assert stamp_problem(now - 5 * 10**8, now, 0.5, None, DT_NS) is None
     assert stamp_problem(now - 10**9, now, 0.5, None, DT_NS).startswith("stamp 1.000 s old")
     assert stamp_problem(LOCKSTEP_LEAD_STEPS * DT_NS + 1, None, 0.5, None, DT_NS) is not None
+
+
+@pytest.mark.parametrize("key", ["noise_yaw", "noise_pitch", "noise_depth", "noise_fins"])
+def test_a_bad_sensor_noise_is_named_by_its_disturbance_key(key):
+    with pytest.raises(ValueError, match=rf"^disturbance\.{key}: must be a finite number >= 0, got -0\.1$"):
+        bounds(load_params("paper"), {key: -0.1})
+
+
+@pytest.mark.parametrize("fins", [(0.1,), (0.1, 0.2, 0.3)])
+def test_a_fin_command_needs_exactly_a_rudder_and_a_stern_value(fins):
+    """Not two values is no controller's command: zip(strict=True) refuses it (a third would go
+    unchecked, a missing stern unnoticed)."""
+    with pytest.raises(ValueError, match="zip"):
+        command_problem(0.4, fins)

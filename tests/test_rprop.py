@@ -295,3 +295,7 @@ def test_everything_is_float64_whatever_the_input_dtype():
     r = np.array([-1.2459109472530652, -0.7322673547034516, -0.5442589828573099, -0.31630015636915454,
                   0.4116305363741328, 1.0425133694426776, -0.12853466294403426])  # ½Σr² rounds apart in float80
     assert decayed_sse(r.astype(ld), w, None) == decayed_sse(r, w, None) == 0.5 * float(r @ r)
+    # A float32 residual is squared in float64: ½(1 + (1e-4)²), which float32 would round to ½.
+    f32 = np.array([1.0, 1e-4], dtype=np.float32)
+    assert float(f32 @ f32) == 1.0
+    assert decayed_sse(f32, w, None) == pytest.approx(0.5 * (1.0 + float(np.float32(1e-4)) ** 2), rel=1e-15)

@@ -79,6 +79,14 @@ OFFLINE = "not ros and not slow"
 EXPLAINED = ROOT / "tools" / "mutation_survivors.yaml"
 DOCS = ROOT / "docs" / "testing.md"
 MAX_TEST_SECONDS = 5.0
+NOT_UNDER_MUTMUT = frozenset(f"tests/test_executor.py::{name}" for name in (
+    "test_a_suite_on_a_local_cluster_equals_the_local_run_with_a_vehicle_only_the_client_has",
+    "test_a_network_trained_on_the_cluster_equals_one_trained_here",
+    "test_a_failed_task_is_retried_once_then_named"))
+"""Tests left out of every module's selection although they cover it: the Dask cluster tests
+(fixture ``cluster``) cannot run inside mutmut's fork server. There the cluster's worker processes
+outlive the module's fixture, whose teardown then fails: a mutant whose other tests all pass was
+counted *killed* (the equivalent mutants of servo.py and models.py, after ~150–200 s each)."""
 
 
 def source_file(module: str) -> Path:
@@ -240,7 +248,8 @@ def test_map(modules: list[str], out: Path, *, remap: bool = False, reuse: bool 
 def _select(saved: dict, modules: list[str], max_seconds: float) -> dict[str, list[str]]:
     tests = saved["tests"]
     return {m: [t for t in saved["covered"][m]
-                if t in tests and tests[t]["passed"] and tests[t]["seconds"] <= max_seconds]
+                if t in tests and tests[t]["passed"] and tests[t]["seconds"] <= max_seconds
+                and t not in NOT_UNDER_MUTMUT]
             for m in modules}
 
 

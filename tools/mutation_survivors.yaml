@@ -275,3 +275,168 @@ auv_plant_sim.plant_loop.xǁRunLogǁ_reference__mutmut_5: 'Equivalent: a missing
 auv_plant_sim.plant_loop.xǁRunLogǁ_reference__mutmut_11: 'Equivalent: window_hold(g, 1)[0] for window_hold(g, 0)[0];
   a held window''s first sample is worked out the same whatever its length (ReferenceBuffer.window_hold fills r(g)
   first).'
+auv_plant_sim.servo.xǁFinServosǁstep__mutmut_17: 'Equivalent: the command clipped with >= for > at +max_angle.
+  A command equal to max_angle is replaced by max_angle, the same float.'
+auv_plant_sim.servo.xǁFinServosǁstep__mutmut_21: 'Equivalent: the command clipped with <= for < at −max_angle;
+  a command equal to −max_angle is replaced by the same float.'
+auv_plant_sim.servo.xǁFinServosǁstep__mutmut_29: 'Equivalent: the step''s change clipped with >= for > at
+  +max_rate·h; a change equal to the limit is replaced by the same float.'
+auv_plant_sim.servo.xǁFinServosǁstep__mutmut_33: 'Equivalent: the step''s change clipped with <= for < at
+  −max_rate·h; a change equal to the limit is replaced by the same float.'
+auv_plant_sim.servo.xǁFinServosǁstep__mutmut_40: 'Equivalent: the new angle clipped with >= for > at +max_angle;
+  an angle equal to max_angle is replaced by the same float.'
+auv_plant_sim.servo.xǁFinServosǁstep__mutmut_44: 'Equivalent: the new angle clipped with <= for < at −max_angle;
+  an angle equal to −max_angle is replaced by the same float.'
+auv_rnf_controller.cascade.xǁDepthCascadeǁ_feedforward__mutmut_8: 'Equivalent: θ_ff worked out at n + 2 times
+  for n + 1. The extra last value is never read: step() uses ffs[0] and ffs[1..n], and the rate limit keeps
+  ffs[0] as ff_prev; each value depends only on those before it.'
+auv_rnf_controller.cascade.xǁDepthCascadeǁstep__mutmut_16: 'Equivalent: the feedforward bias ff · sign for ff /
+  sign. The outer PID''s sign is ±1 (depth_cascade, DepthCascade''s only maker, gives −1.0 or 1.0), and x · ±1 and
+  x / ±1 are the same float.'
+auv_rnf_controller.cascade.x_depth_cascade__mutmut_20: 'Not a behaviour: the outer sign at u₀ = 0 exactly (>= 0 for
+  > 0). There ż = −u₀ θ ≡ 0: no pitch moves the depth (models.channel_sign refuses the depth channel as not
+  controllable), so neither sign is right and no design flies at u₀ = 0.'
+auv_vehicles.models.x_discretize__mutmut_6: 'Equivalent: B reshaped to A.shape[1] rows for A.shape[0]. A is
+  the square state matrix (n × n) of every caller, so both are n.'
+auv_vehicles.models.x_discretize__mutmut_8: 'Equivalent on the numpy installed (2.4): reshape(n, −2) for
+  reshape(n, −1). numpy takes any negative size as the one to infer, so both give B as n × k.'
+auv_vehicles.models.x_channel_sign__mutmut_28: 'Equivalent but within the 1e-12 tolerance: five Markov parameters
+  searched for four. The models have three states, so by Cayley–Hamilton, when the first three are zero in the
+  output row so are all the rest. They differ only for a fin effect so small (~1e-14) that the first four stay under
+  1e-12 and A⁴B alone passes it: a fin 10¹⁰ times weaker than any vehicle''s, uncontrollable either way in practice.'
+auv_plant_sim.disturbance.xǁGaussMarkovǁ__init____mutmut_21: 'Equivalent: the first index 1 for 0. The block is
+  still empty, so next() refills it on its first call either way (1 >= 0 as 0 >= 0) and starts the new block at 0.'
+auv_plant_sim.disturbance.xǁGaussMarkovǁ_refill__mutmut_27: 'Equivalent: _refill leaves the index at 1 for 0.
+  Its only caller, next(), uses its own i = 0 after the refill and then sets the index to i + 1, overwriting it.'
+auv_plant_sim.disturbance.xǁDisturbancesǁ__init____mutmut_6: 'Equivalent: seven child seeds spawned for six. A
+  spawned child''s stream depends only on the parent''s entropy and its own index, so the first six are the same
+  and the seventh is never used.'
+auv_plant_sim.vehicle.x__block_model__mutmut_25: 'Equivalent: the dive disturbance columns B[3:, 4:7] for B[3:,
+  4:6]. B has six columns, so numpy clips the slice to 4:6, the same two.'
+auv_rnf_controller.lqi.x_lqi_gain__mutmut_9: 'Equivalent: n = A.shape[1] for A.shape[0]; the channel model''s A
+  is square.'
+auv_rnf_controller.lqi.x_lqi_gain__mutmut_25: 'Equivalent on the numpy installed (2.4): reshape(−2, 1) for
+  reshape(−1, 1); numpy takes any negative size as the one to infer.'
+auv_rnf_controller.lqi.xǁLqiǁ_derivatives__mutmut_5: 'Equivalent: three preview samples kept for two. ṙ reads
+  seq[0..1] and r̈ seq[0..2]; a fourth sample is never read, and the size tests (> 1, > 2) give the same answers
+  for every preview length.'
+auv_rnf_controller.lqi.xǁLqiǁ_reference_state__mutmut_4: 'Equivalent: n = A.shape[1] for A.shape[0]; the channel
+  model''s A is square.'
+auv_rnf_controller.lqi.xǁLqiǁstep__mutmut_41: 'Equivalent: −K_I / e > 0 for −K_I · e > 0 (saturated high). For e ≠ 0
+  both have the sign of −K_I·e; for e = 0 the mutant may call the integrator pushing and freeze it, but it would add
+  dt · 0 anyway (numpy''s float64 division by zero warns, it does not raise).'
+auv_rnf_controller.lqi.xǁLqiǁstep__mutmut_45: 'Equivalent: −K_I · e >= 0 for > 0 (saturated high). They differ only
+  at e = 0 (or K_I = 0), where the integrator would add dt · 0: frozen or not, it keeps its value.'
+auv_rnf_controller.lqi.xǁLqiǁstep__mutmut_50: 'Equivalent: −K_I / e < 0 for −K_I · e < 0 (saturated low); as
+  mutmut_41.'
+auv_rnf_controller.lqi.xǁLqiǁstep__mutmut_54: 'Equivalent: −K_I · e <= 0 for < 0 (saturated low); as mutmut_45.'
+auv_rnf_controller.pid.xǁPidǁ_set_gains__mutmut_33: 'Equivalent for every valid gain set: the derivative filter
+  constant Td/N computed also when Td = 0, where it is 0/N = 0.0 as the else branch (N > 0: PID_GAINS requires it).'
+auv_rnf_controller.pid.xǁPidǁ_set_gains__mutmut_35: 'Equivalent for every valid gain set: Td >= 0 for Td > 0; as
+  mutmut_33 (Td is never negative: Kd >= 0 and Kp > 0, or 0.0).'
+auv_rnf_controller.pid.xǁPidǁ_reachable__mutmut_21: 'Equivalent: the reachable command clipped with <= for < at
+  the low end; a command equal to it is replaced by the same float.'
+auv_rnf_controller.pid.xǁPidǁ_reachable__mutmut_24: 'Equivalent: the reachable command clipped with >= for > at
+  the high end; a command equal to it is replaced by the same float.'
+auv_rnf_controller.pid.xǁPidǁstep__mutmut_43: 'Equivalent for every valid gain set: the back-calculation term
+  always divided by Tt. It is reached only with Ki > 0, where Tt is finite (Kp/Ki, √(Ti·Td), Ti/2, dt, or a
+  tracking_time that PID_GAINS requires finite), so the isfinite test is always true there.'
+auv_graph.metrics.x_tracking_error__mutmut_15: 'Equivalent but for rounding: the yaw error wrapped as (e − π) mod 2π
+  − π for (e + π) mod 2π − π. The two remainders differ by 2π, a multiple of the modulus, so both give the same
+  error in [−π, π) up to an ulp of 2π (4.4e-16 rad), far below any metric''s resolution.'
+auv_graph.metrics.x_step_response__mutmut_34: 'Equivalent but for rounding: a heading step wrapped as (Δ − π) mod 2π
+  − π for (Δ + π) mod 2π − π; as tracking_error''s mutmut_15 (the same step up to an ulp of 2π, and then the turn
+  the response ends nearest is chosen from it either way).'
+auv_graph.metrics.x_step_response__mutmut_5: 'Equivalent for every caller: one of t, ref and y read without dtype=float
+  (np.asarray(…, None) or no dtype). Its callers (compute_metrics, vehicle_study on a run record) give float64 arrays
+  or lists of floats, ints would behave the same, and each figure returned is a Python float.'
+auv_graph.metrics.x_step_response__mutmut_7: 'Equivalent for every caller: one of t, ref and y read without dtype=float
+  (np.asarray(…, None) or no dtype). Its callers (compute_metrics, vehicle_study on a run record) give float64 arrays
+  or lists of floats, ints would behave the same, and each figure returned is a Python float.'
+auv_graph.metrics.x_step_response__mutmut_9: 'Equivalent for every caller: one of t, ref and y read without dtype=float
+  (np.asarray(…, None) or no dtype). Its callers (compute_metrics, vehicle_study on a run record) give float64 arrays
+  or lists of floats, ints would behave the same, and each figure returned is a Python float.'
+auv_graph.metrics.x_step_response__mutmut_11: 'Equivalent for every caller: one of t, ref and y read without dtype=float
+  (np.asarray(…, None) or no dtype). Its callers (compute_metrics, vehicle_study on a run record) give float64 arrays
+  or lists of floats, ints would behave the same, and each figure returned is a Python float.'
+auv_graph.metrics.x_step_response__mutmut_13: 'Equivalent for every caller: one of t, ref and y read without dtype=float
+  (np.asarray(…, None) or no dtype). Its callers (compute_metrics, vehicle_study on a run record) give float64 arrays
+  or lists of floats, ints would behave the same, and each figure returned is a Python float.'
+auv_graph.metrics.x_step_response__mutmut_15: 'Equivalent for every caller: one of t, ref and y read without dtype=float
+  (np.asarray(…, None) or no dtype). Its callers (compute_metrics, vehicle_study on a run record) give float64 arrays
+  or lists of floats, ints would behave the same, and each figure returned is a Python float.'
+auv_graph.metrics.x_compute_metrics__mutmut_149: 'Equivalent for every caller: the NN prediction errors read without
+  dtype=float. Both callers (run_record, bag_series) pass the series''s float64 array, with
+  NaN where there is no prediction, so the array is float64 either way.'
+auv_graph.metrics.x_compute_metrics__mutmut_151: 'Equivalent for every caller: the NN prediction errors read without
+  dtype=float. Both callers (run_record, bag_series) pass the series''s float64 array, with
+  NaN where there is no prediction, so the array is float64 either way.'
+auv_graph.plausibility.x__change__mutmut_7: 'Equivalent but for rounding: a heading''s change wrapped as (d − π) mod 2π
+  − π for (d + π) mod 2π − π. The remainders differ by 2π, a multiple of the modulus: the same change in [−π, π) up
+  to an ulp of 2π (4.4e-16 rad), against allowances of milliradians.'
+auv_rnf_controller.live_settings.xǁChannelSettingsǁ__init____mutmut_55: 'Equivalent: the loop model built also for a
+  channel without live parts (an LQI''s, an oracle''s). Only margin() reads it, and margin() returns NaN before
+  reading it when there is no inner part; the model costs a discretisation at start, nothing else.'
+auv_rnf_controller.live_settings.xǁLiveSettingsǁrefuse__mutmut_11: 'Equivalent: note_setting(why, None) for (why,
+  []). refuse() is only called with a reason, and note_setting reads the changed names only when there is none.'
+auv_rnf_controller.live_settings.x_for_loop__mutmut_7: 'Equivalent: scn.sub(ch) also for a one-channel scenario;
+  Scenario.sub returns the scenario itself there.'
+auv_rnf_controller.live_settings.x_for_loop__mutmut_24: 'Equivalent: the kind''s default None for "". Every
+  scenario''s controller section has a string kind (scenario._kind_section refuses one without), so the default is
+  never used.'
+auv_rnf_controller.live_settings.x_for_loop__mutmut_26: 'Equivalent: controller.get("kind") without a default;
+  as mutmut_24, the kind is always there.'
+auv_rnf_controller.live_settings.x_for_loop__mutmut_29: 'Equivalent: the kind''s default "XXXX" for ""; as
+  mutmut_24, the kind is always there.'
+auv_rnf_controller.linear_loop.x__tf__mutmut_2: 'Equivalent: n = A.shape[1] for A.shape[0]; the model''s A is square.'
+auv_rnf_controller.linear_loop.x__tf__mutmut_42: 'Equivalent for the vehicles'' models: the warning filter inside
+  the ss2tf block set with category None (which would turn any warning there into a TypeError). ss2tf raises no
+  warning for the shipped vehicles'' plants (checked with the filter removed: none for paper and remus100, yaw,
+  pitch, depth and the depth cascade), so the filter is never consulted.'
+auv_rnf_controller.linear_loop.x__tf__mutmut_44: 'Equivalent for the vehicles'' models: every warning ignored in
+  the ss2tf block, not only BadCoefficients; ss2tf raises none for the shipped vehicles'' plants (as mutmut_42).'
+auv_rnf_controller.linear_loop.x__tf__mutmut_51: 'Equivalent: ss2tf with D = None for a zero D; scipy takes a missing
+  D as zeros of the right shape.'
+auv_rnf_controller.linear_loop.x__tf__mutmut_61: 'Equivalent on the numpy installed (2.4): reshape(−2, 1) for reshape(−1,
+  1); numpy takes any negative size as the one to infer.'
+auv_rnf_controller.linear_loop.x__tf__mutmut_68: 'Equivalent for the vehicles'' numbers: the threshold for a zero
+  numerator coefficient 1e-12 / max|num| for 1e-12 · max|num|. The real coefficients (≥ 1.4e-6 on the paper''s plants,
+  max|num| ≤ 0.4) stay far above either threshold and the spurious ~1e-17 leading terms below both (the plants match
+  python-control to 1e-7 with the mutant too).'
+auv_rnf_controller.linear_loop.x__tf__mutmut_71: 'Equivalent in effect: the zero threshold relative to the largest
+  coefficient of all rows (axis=None) for each row''s own. It only decides whether terms ~1e-17 (relative degree)
+  are kept; kept or dropped, the response changes by ~1e-12 relative at most (the plants match python-control to
+  1e-7 with the mutant too).'
+auv_rnf_controller.linear_loop.x__tf__mutmut_74: 'Equivalent in effect: np.max without axis (the largest of all
+  rows); as mutmut_71.'
+auv_rnf_controller.linear_loop.x__tf__mutmut_80: 'Equivalent in effect: no numerator coefficient zeroed (np.where(None,
+  …) keeps num). The spurious leading terms are ~1e-17 and num has the degree of den, so nothing about the roots
+  or the response changes beyond ~1e-12 relative (the plants match python-control to 1e-7 with the mutant too).'
+auv_rnf_controller.linear_loop.x__tf__mutmut_87: 'Equivalent: |c| <= tiny for < tiny; a coefficient exactly at 1e-12
+  × the row''s largest does not occur, and such a term is negligible kept or not.'
+auv_rnf_controller.linear_loop.x__tf__mutmut_90: 'Equivalent: trim_zeros also for an all-zero numerator row. No
+  row is all zero: the fin row never is, and an output row would be only for a channel not controllable from its
+  fin, which channel_sign refuses before (plant, depth_plant).'
+auv_rnf_controller.linear_loop.x__tf__mutmut_94: 'Equivalent for the vehicles'' plants: trim_zeros front and back
+  for front only. It differs only for a numerator whose constant term is exactly zero (a zero at z = 0); none of
+  the shipped vehicles'' plants has one (their last coefficients are ≥ 1.4e-6 in magnitude).'
+auv_rnf_controller.linear_loop.x__tf__mutmut_96: 'Equivalent: trim_zeros(r, "F") for "f"; numpy reads the trim letters
+  case-insensitively.'
+auv_rnf_controller.linear_loop.x__tf__mutmut_98: 'Equivalent: np.zeros(None) for an all-zero row, never reached
+  (as mutmut_90).'
+auv_rnf_controller.linear_loop.x__tf__mutmut_99: 'Equivalent: np.zeros(2) for an all-zero row, never reached (as
+  mutmut_90).'
+auv_rnf_controller.linear_loop.x_controller_tf__mutmut_52: 'Equivalent: d / z1 for d · z1 with z1 = [1, −1]; dividing
+  by ±1 is multiplying by it, elementwise.'
+auv_rnf_controller.linear_loop.x_pid_terms__mutmut_43: 'Equivalent: the filter τ computed also for Kd = 0, where
+  Kd/Kp/N is 0.0 as the else branch.'
+auv_rnf_controller.linear_loop.xǁLoopModelǁ__init____mutmut_14: 'Equivalent: the depth plant not cached. outer_peak
+  passes it to outer_plant, which computes depth_plant(p, h) itself when given None: the same numbers, computed
+  again.'
+auv_rnf_controller.linear_loop.xǁLoopModelǁ__init____mutmut_15: 'Equivalent: the depth plant never cached; as mutmut_14.'
+auv_rnf_controller.linear_loop.xǁLoopModelǁ__init____mutmut_16: 'Equivalent: the depth plant computed also for a
+  loop that is not a cascade, where it is never read (only outer_peak reads it).'
+auv_rnf_controller.linear_loop.xǁLoopModelǁouter_peak__mutmut_8: 'Equivalent: outer_plant given None for the cached
+  depth plant; it computes the same depth_plant(p, h) itself.'
+auv_rnf_controller.linear_loop.xǁLoopModelǁouter_peak__mutmut_12: 'Equivalent: outer_plant called without the cached
+  depth plant; as mutmut_8.'
