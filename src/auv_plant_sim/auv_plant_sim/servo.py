@@ -9,6 +9,11 @@ import numpy as np
 from auv_vehicles.params import FinLimits
 
 
+def _clamp(x: float, limit: float) -> float:
+    """x clipped to ±limit; NaN passes through (min(max(x, −limit), limit) would not say so)."""
+    return limit if x > limit else -limit if x < -limit else x
+
+
 class FinServos:
     """Any number of fins sharing one set of limits; angles in rad.
 
@@ -29,12 +34,8 @@ class FinServos:
         lim = self.limits
         amax, dmax, alpha = lim.max_angle, lim.max_rate * h, 1.0 - math.exp(-h / lim.time_constant)
         angle = self.angle
-        # Clamps written out (min(max(x, lo), hi) without the calls, NaN passing through).
         for i, c in enumerate(command):
-            a, cmd = float(angle[i]), float(c)
-            cmd = amax if cmd > amax else -amax if cmd < -amax else cmd
-            change = alpha * (cmd - a)
-            change = dmax if change > dmax else -dmax if change < -dmax else change
-            new = a + change  # inside ±amax but for rounding (when alpha is 1.0, e.g.)
-            angle[i] = amax if new > amax else -amax if new < -amax else new
+            a = float(angle[i])
+            change = _clamp(alpha * (_clamp(float(c), amax) - a), dmax)
+            angle[i] = _clamp(a + change, amax)  # inside ±amax but for rounding (when alpha is 1.0, e.g.)
         return self.angle
