@@ -91,3 +91,9 @@ def test_the_angle_never_passes_the_limit_even_by_rounding(sign):
     assert servo.angle[0] == start  # a lag factor of 1: the fin reaches its command in one step
     servo.step(np.array([sign * 1.5]), h)
     assert servo.angle[0] == sign * 1.5
+
+
+def test_the_default_is_the_two_fins_of_the_contract():
+    """Rudder and stern planes (the contract's cmd/fins x and y): two fins unless told."""
+    servos = FinServos(FinLimits(max_angle=0.4, max_rate=0.5, time_constant=0.1))
+    assert servos.angle.shape == (2,) and servos.step((0.1, -0.1), 0.01).shape == (2,)

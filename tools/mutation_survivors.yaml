@@ -275,18 +275,10 @@ auv_plant_sim.plant_loop.xǁRunLogǁ_reference__mutmut_5: 'Equivalent: a missing
 auv_plant_sim.plant_loop.xǁRunLogǁ_reference__mutmut_11: 'Equivalent: window_hold(g, 1)[0] for window_hold(g, 0)[0];
   a held window''s first sample is worked out the same whatever its length (ReferenceBuffer.window_hold fills r(g)
   first).'
-auv_plant_sim.servo.xǁFinServosǁstep__mutmut_17: 'Equivalent: the command clipped with >= for > at +max_angle.
-  A command equal to max_angle is replaced by max_angle, the same float.'
-auv_plant_sim.servo.xǁFinServosǁstep__mutmut_21: 'Equivalent: the command clipped with <= for < at −max_angle;
-  a command equal to −max_angle is replaced by the same float.'
-auv_plant_sim.servo.xǁFinServosǁstep__mutmut_29: 'Equivalent: the step''s change clipped with >= for > at
-  +max_rate·h; a change equal to the limit is replaced by the same float.'
-auv_plant_sim.servo.xǁFinServosǁstep__mutmut_33: 'Equivalent: the step''s change clipped with <= for < at
-  −max_rate·h; a change equal to the limit is replaced by the same float.'
-auv_plant_sim.servo.xǁFinServosǁstep__mutmut_40: 'Equivalent: the new angle clipped with >= for > at +max_angle;
-  an angle equal to max_angle is replaced by the same float.'
-auv_plant_sim.servo.xǁFinServosǁstep__mutmut_44: 'Equivalent: the new angle clipped with <= for < at −max_angle;
-  an angle equal to −max_angle is replaced by the same float.'
+auv_plant_sim.servo.x__clamp__mutmut_3: 'Equivalent: x clipped with >= for > at +limit; an x equal to the
+  limit is replaced by the limit, the same float.'
+auv_plant_sim.servo.x__clamp__mutmut_7: 'Equivalent: x clipped with <= for < at −limit; an x equal to −limit
+  is replaced by −limit, the same float.'
 auv_rnf_controller.cascade.xǁDepthCascadeǁ_feedforward__mutmut_8: 'Equivalent: θ_ff worked out at n + 2 times
   for n + 1. The extra last value is never read: step() uses ffs[0] and ffs[1..n], and the rate limit keeps
   ffs[0] as ff_prev; each value depends only on those before it.'
