@@ -120,7 +120,13 @@ def _record_is_what_went_over_the_wire(run: dict, out) -> None:
     series = np.load(out / "series.npz")
     sent = dict(run["yaw"])
     stamps = [metrics["start_ns"] + round(t * 1e9) for t in series["t"]]  # t from the first answered step
-    assert series["t"][0] == 0.0 and all(sent[ns] == y for ns, y in zip(stamps, series["y"], strict=True))
+    assert series["t"][0] == 0.0
+    # This test's reader may match the driver a few sets after the controller does (discovery is
+    # not ordered): a heading it never saw must come before the first one it did, and be one of few.
+    unseen = [ns for ns in stamps if ns not in sent]
+    assert len(unseen) <= 10 and all(ns < min(sent) for ns in unseen), (unseen, min(sent))
+    seen = [(ns, y) for ns, y in zip(stamps, series["y"], strict=True) if ns in sent]
+    assert len(seen) > 100 and all(sent[ns] == y for ns, y in seen)
     assert metrics["samples"] < metrics["steps"]  # the scenario's settle time, as offline
     assert set(np.round(series["u"], 12)) <= {round(c[0], 12) for c in run["cmd"]}
     assert "run record (" in run["log"] and "scored on the measured output" in run["log"]
