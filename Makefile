@@ -48,10 +48,11 @@ lint: setup
 # `ros`: real nodes as processes, each on its own ROS_DOMAIN_ID, with wall-clock deadlines):
 # the lockstep ones (marker `lockstep`: their numbers cannot depend on timing) two files at
 # a time (a module's recorded run is one fixture), the others one at a time, so no other test's load stretches their deadlines.
+# Each stage prints its slowest tests (every one of the serial DDS stage): where make test's time goes.
 test: setup lint browser $(COLCON_STAMP)
-	$(PY) -m pytest -q -n auto -m "not ros" tests
-	$(PY) -m pytest -q -n 2 --dist loadfile -m "ros and lockstep" tests
-	$(PY) -m pytest -q -m "ros and not lockstep" tests
+	$(PY) -m pytest -q -n auto --durations=15 -m "not ros" tests
+	$(PY) -m pytest -q -n 2 --dist loadfile --durations=10 -m "ros and lockstep" tests
+	$(PY) -m pytest -q --durations=0 -m "ros and not lockstep" tests
 
 run: setup
 	$(VENV)/bin/auv run-paper $(RUN_ARGS)
