@@ -28,7 +28,7 @@ from auv_plant_sim.sixdof import SIXDOF, SixDof
 from auv_plant_sim.sixdof_dynamics import derivative, generalised_force, hull, rigid_body_coriolis
 from auv_plant_sim.vehicle import Vehicle
 from auv_vehicles.folder import VEHICLES_DIR
-from auv_vehicles.models import dive_model, steering_model
+from auv_vehicles.models import dive_heave_model, dive_model, steering_model
 from auv_vehicles.params import load_params
 
 VEHICLE = "remus100-6dof"
@@ -115,6 +115,24 @@ def test_linearisation_at_u0_is_the_linear_remus100_model(params):
              "Y_delta": 9.64 * U0**2, "N_delta": -6.15 * U0**2, "M_delta": -6.15 * U0**2}
     assert_linearisation(params, replace(params, values=params.values | exact), rtol=1e-6)
     assert_linearisation(params, load_params("remus100"), rtol=2.5e-4)
+
+
+def test_with_heave_free_the_pitch_heave_block_is_the_dive_heave_model_of_remus100s_mirrored_sway(params):
+    """The (w, q, θ, z) block of the 6-DOF linearisation (roll and surge held) against
+    auv_vehicles.models.dive_heave_model of the linear remus100 set, whose heave coefficients are
+    its sway ones mirrored (an axisymmetric hull): to the set's printed digits, and the same
+    unstable pitch–heave pair (+0.42 ± 0.21j 1/s, docs/physics.md)."""
+    h = hull(level(params))
+    x0 = trim_state()
+    A = jacobian(lambda x: derivative(h, x, (0.0, 0.0), (0.0,) * 6, (0.0, 0.0, 0.0)), x0)
+    B = jacobian(lambda d: derivative(h, x0, (d[0], d[1]), (0.0,) * 6, (0.0, 0.0, 0.0)), np.zeros(2))
+    idx = [2, 4, 10, 8]  # w, q, θ, d
+    model = dive_heave_model(load_params("remus100"))
+    np.testing.assert_allclose(model.A, A[np.ix_(idx, idx)], rtol=2.5e-3, atol=1e-8)
+    np.testing.assert_allclose(model.B, B[idx, 1], rtol=2.5e-3, atol=1e-8)
+    ours, theirs = np.sort_complex(np.linalg.eigvals(model.A)), np.sort_complex(np.linalg.eigvals(A[np.ix_(idx, idx)]))
+    np.testing.assert_allclose(ours, theirs, atol=2e-3)
+    assert max(ours.real) > 0.4
 
 
 def test_the_free_lateral_modes_keep_the_linear_models_unstable_yaw_pole(params):

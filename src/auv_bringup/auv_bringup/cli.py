@@ -458,7 +458,8 @@ def _identify(args: argparse.Namespace) -> int:
     from auv_vehicles.params import load_params
     from auv_vehicles.yaml_files import read_yaml
 
-    planes = ("steering", "dive") if args.planes == "both" else (args.planes,)
+    dive = "dive-heave" if args.heave else "dive"
+    planes = {"both": ("steering", dive), "steering": ("steering",), "dive": (dive,)}[args.planes]
     try:
         prior = load_params(args.vehicle)
         out = Path(args.out) if args.out else _identify_out(Path(args.vehicle))
@@ -609,6 +610,9 @@ def build_parser() -> argparse.ArgumentParser:
     idf.add_argument("--out", metavar="DIR", help="folder for the identified params.yaml (default DIR/identified)")
     idf.add_argument("--planes", choices=("both", "steering", "dive"), default="both",
                      help="which planes to identify (default both)")
+    idf.add_argument("--heave", action="store_true", help="fit the dive plane with its heave velocity (the Munk "
+                     "moment M_w beside M_q, M_delta, z_G): for a hull whose heave is free, as the 6-DOF plant's "
+                     "(docs/identification.md)")
     idf.add_argument("--namespace", default="/auv", help="namespace of the recorded topics (default /auv)")
     idf.set_defaults(func=_identify)
     tr = sub.add_parser("train", help="pre-train the RNF network from closed-loop excitation")

@@ -19,6 +19,15 @@ Sign conventions, written down once for the whole stack:
 * Dive plane, x = [q, θ, z], input δs, disturbance w = [M_ext [N·m], w_c [m/s]]:
   (I_y − M_q̇) q̇ = (M_q − m x_G u₀) q − W (z_G − z_B) θ + M_δ δs + M_ext,
   θ̇ = q, ż = −u₀ θ + w_c (vertical current, positive down).
+* Dive plane with heave (:func:`dive_heave_model`), x = [w, q, θ, z], the same input and
+  disturbance: M [ẇ, q̇] + N(u₀) [w, q] = b δs + [0, −W (z_G − z_B) θ + M_ext], θ̇ = q,
+  ż = w − u₀ θ + w_c, with
+  M = [[m − Z_ẇ, −m x_G − Z_q̇], [−m x_G − M_ẇ, I_y − M_q̇]],
+  N = [[−Z_w, −m u₀ − Z_q], [−M_w, m x_G u₀ − M_q]], b = [Z_δ, M_δ]. The heave
+  coefficients a set does not give are its sway ones mirrored (:data:`HEAVE_MIRROR`: an
+  axisymmetric hull, heave ↔ sway and pitch ↔ −yaw, the stern planes' force opposite to the
+  rudder's for the same sign of moment). With w held at zero its (q, θ, z) rows are
+  :func:`dive_model`'s.
 
 The paper's printed a_ij are garbled (squared, dimensionally inconsistent terms); the
 matrices here are derived from the form above. The tests check them against the
@@ -80,6 +89,38 @@ def dive_model(p: VehicleParams) -> LinearModel:
     B = np.array([p["M_delta"] / Jy, 0.0, 0.0])
     E = np.array([[1.0 / Jy, 0.0], [0.0, 0.0], [0.0, 1.0]])
     return LinearModel(A, B, E, ("q", "theta", "z"), ("M_ext", "w_c"))
+
+
+HEAVE_MIRROR = {"Z_wdot": ("Y_vdot", 1.0), "Z_qdot": ("Y_rdot", -1.0), "M_wdot": ("N_vdot", -1.0),
+                "Z_w": ("Y_v", 1.0), "Z_q": ("Y_r", -1.0), "M_w": ("N_v", -1.0), "Z_delta": ("Y_delta", -1.0)}
+"""Each heave coefficient as (the sway coefficient it mirrors, its sign) on an axisymmetric hull
+(Prestero 2001: Z_uw = Y_uv, Z_uq = −Y_ur, M_uw = −N_uv, Z_q̇ = −Y_ṙ, M_ẇ = −N_v̇, Z_uuds = −Y_uudr)."""
+
+
+def heave_coefficients(p: VehicleParams) -> dict[str, float]:
+    """The set's heave coefficients, each mirrored from its sway one (:data:`HEAVE_MIRROR`) where
+    the set gives none."""
+    return {k: p.values[k] if k in p.values else sign * p[src] for k, (src, sign) in HEAVE_MIRROR.items()}
+
+
+def dive_heave_model(p: VehicleParams) -> LinearModel:
+    """Dive plane with heave: x = [w, q, θ, z], u = δs, w = [M_ext, w_c]."""
+    h = heave_coefficients(p)
+    m, xg, u0 = p["m"], p["x_G"], p["u0"]
+    M = np.array([[m - h["Z_wdot"], -m * xg - h["Z_qdot"]], [-m * xg - h["M_wdot"], p["I_y"] - p["M_qdot"]]])
+    N = np.array([[-h["Z_w"], -m * u0 - h["Z_q"]], [-h["M_w"], m * xg * u0 - p["M_q"]]])
+    Minv = np.linalg.inv(M)
+    A = np.zeros((4, 4))
+    A[:2, :2] = -Minv @ N
+    A[:2, 2] = Minv @ np.array([0.0, -p["W"] * (p["z_G"] - p["z_B"])])
+    A[2, 1] = 1.0
+    A[3, 0], A[3, 2] = 1.0, -u0
+    B = np.zeros(4)
+    B[:2] = Minv @ np.array([h["Z_delta"], p["M_delta"]])
+    E = np.zeros((4, 2))
+    E[:2, 0] = Minv[:, 1]
+    E[3, 1] = 1.0
+    return LinearModel(A, B, E, ("w", "q", "theta", "z"), ("M_ext", "w_c"))
 
 
 def discretize(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:

@@ -24,6 +24,9 @@ COEFFICIENTS = (
     "Y_vdot", "Y_rdot", "N_vdot", "N_rdot", "Y_v", "Y_r", "N_v", "N_r", "Y_delta", "N_delta",
     "M_qdot", "M_q", "M_delta",
 )
+OPTIONAL_COEFFICIENTS = ("Z_wdot", "Z_qdot", "M_wdot", "Z_w", "Z_q", "M_w", "Z_delta")
+"""The heave coefficients of :func:`auv_vehicles.models.dive_heave_model`, which a set may give
+(``auv identify`` writes M_w; the others are mirrored from the sway ones where absent)."""
 FIN_KEYS = ("max_angle", "max_rate", "time_constant")
 _TO_SI = {"deg": math.pi / 180.0, "deg/s": math.pi / 180.0}
 DEFAULT_MODEL = "linear"
@@ -86,13 +89,13 @@ def load_params(name_or_path: str | Path = "paper", overrides: dict | None = Non
     missing = [k for k in COEFFICIENTS if k not in params]
     if missing:
         raise ValueError(f"{where}: missing parameters {missing}")
-    unknown = sorted(set(params) - set(COEFFICIENTS))
+    unknown = sorted(set(params) - set(COEFFICIENTS) - set(OPTIONAL_COEFFICIENTS))
     if unknown:
         raise ValueError(f"{where}: unknown parameters {unknown}; allowed: {', '.join(COEFFICIENTS)}")
-    values = {k: _si(params[k], k, where) for k in COEFFICIENTS}
+    values = {k: _si(params[k], k, where) for k in (*COEFFICIENTS, *OPTIONAL_COEFFICIENTS) if k in params}
     fins_doc = doc.get("fins", {})
     fins = FinLimits(**{k: _si(fins_doc.get(k), k, where) for k in FIN_KEYS})
-    sources = {k: str(params[k].get("source", "")) for k in COEFFICIENTS}
+    sources = {k: str(params[k].get("source", "")) for k in values}
     nonlinear, nonlinear_sources = _nonlinear(doc.get("nonlinear", {}), where)
     model = doc.get("model", DEFAULT_MODEL)
     if not (isinstance(model, str) and model):

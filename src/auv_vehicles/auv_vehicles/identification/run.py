@@ -52,9 +52,9 @@ def identify(records: list[Record], prior: VehicleParams, planes: tuple[str, ...
         plane = PLANES[name]
         data = [plane_data(plane, r, fins[r.name]) for r in fit_on]
         progress(f"{name}: checking the excitation")
-        theta0 = check_excitation(Problem(plane, prior, data, SUBSTEPS))
+        theta0 = check_excitation(Problem(plane, plane.prior(prior), data, SUBSTEPS))
         progress(f"{name}: fitting {', '.join(plane.free)}")
-        fit = fit_plane(plane, prior, data, SUBSTEPS, theta0)
+        fit = fit_plane(plane, plane.prior(prior), data, SUBSTEPS, theta0)
         out.planes[name] = fit
         out.held_out[name] = held_out(fit, plane_data(plane, test, fins[test.name]))
         progress(f"{name}: N4SID cross-check")

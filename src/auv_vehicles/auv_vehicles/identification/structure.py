@@ -13,6 +13,14 @@ Y_δ, N_δ are fitted.
 (M_q − m x_G u₀)/J_y, the restoring W (z_G − z_B)/J_y and the fin M_δ/J_y, J_y = I_y − M_q̇;
 with J_y held, M_q, M_δ and z_G (the metacentric height) are fitted.
 
+**Dive plane with heave** (``dive-heave``, x = [w, q, θ, z], θ and z measured;
+:func:`auv_vehicles.models.dive_heave_model`). On a hull whose heave is free (the 6-DOF plant)
+the Munk moment M_w w couples heave into pitch: with M_w > 0 the pitch–heave mode is unstable
+(+0.42 ± 0.21j 1/s on ``remus100-6dof``), which the three-state plane can only fit as negative
+pitch damping. Here M_w is fitted beside M_q, M_δ and z_G; the heave force terms Z_w, Z_q, Z_δ
+and the heave added mass are held (the set's, or its sway ones mirrored, as Y_v and Y_r are held
+in the steering plane). The depth rate ż = w − u₀ θ makes w observable from the depth.
+
 Everything else (mass, inertia, added mass, x_G, z_B, W, u₀) is held at the vehicle's
 values: the data cannot separate a mass from the damping it divides. Each plane's state
 is augmented with its disturbances as first-order Gauss–Markov states (the yaw moment
@@ -22,15 +30,16 @@ intensities are fitted with the coefficients (they set the predictor's gain).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
 
-from auv_vehicles.models import dive_model, steering_model
+from auv_vehicles.models import LinearModel, dive_heave_model, dive_model, heave_coefficients, steering_model
 from auv_vehicles.params import VehicleParams
 
 UNITS = {"Y_v": "N*s/m", "Y_r": "N*s", "N_v": "N*s", "N_r": "N*m*s", "Y_delta": "N/rad", "N_delta": "N*m/rad",
-         "M_q": "N*m*s", "M_delta": "N*m/rad", "z_G": "m"}
+         "M_q": "N*m*s", "M_delta": "N*m/rad", "z_G": "m", "M_w": "N*s"}
 
 
 @dataclass(frozen=True)
@@ -44,6 +53,14 @@ class Plane:
     fin: int                   # column of the fin in the record (0 rudder, 1 stern)
     disturbances: tuple[str, ...]
     manoeuvre: str             # what to fly when the data does not excite it
+    model: Callable[[VehicleParams], LinearModel] = dive_model
+    rows: tuple[int, ...] = (1, 2)         # the model's states that are the outputs
+    disturbance_columns: tuple[int, ...] = (0, 1)  # the model's E columns the disturbance states drive
+
+    def prior(self, params: VehicleParams) -> VehicleParams:
+        """The set the plane is fitted from: ``params``, with the heave coefficients written out
+        (:func:`auv_vehicles.models.heave_coefficients`) for a plane that has heave."""
+        return with_values(params, heave_coefficients(params)) if self.model is dive_heave_model else params
 
     @property
     def n_noise(self) -> int:
@@ -55,12 +72,17 @@ class Plane:
 STEERING = Plane("steering", ("N_v", "N_r", "Y_delta", "N_delta"),
                  ("m", "x_G", "u0", "I_z", "Y_vdot", "Y_rdot", "N_vdot", "N_rdot", "Y_v", "Y_r"),
                  ("yaw",), 0, ("N_ext",), "rudder steps or a PRBS on the heading channel (a closed-loop random "
-                 "heading reference, or a zigzag)")
+                 "heading reference, or a zigzag)", steering_model, (2,), (1,))
+_DIVE_MANOEUVRE = ("stern-plane steps or a PRBS on the pitch or depth channel (a closed-loop random depth "
+                   "reference, or a depth zigzag)")
 DIVE = Plane("dive", ("M_q", "M_delta", "z_G"),
              ("m", "x_G", "u0", "I_y", "M_qdot", "W", "z_B"),
-             ("pitch", "depth"), 1, ("M_ext", "w_c"), "stern-plane steps or a PRBS on the pitch or depth "
-             "channel (a closed-loop random depth reference, or a depth zigzag)")
-PLANES = {"steering": STEERING, "dive": DIVE}
+             ("pitch", "depth"), 1, ("M_ext", "w_c"), _DIVE_MANOEUVRE)
+DIVE_HEAVE = Plane("dive-heave", ("M_w", "M_q", "M_delta", "z_G"),
+                   ("m", "x_G", "u0", "I_y", "M_qdot", "W", "z_B", "Z_wdot", "Z_qdot", "M_wdot", "Z_w", "Z_q",
+                    "Z_delta"),
+                   ("pitch", "depth"), 1, ("M_ext", "w_c"), _DIVE_MANOEUVRE, dive_heave_model, (2, 3))
+PLANES = {"steering": STEERING, "dive": DIVE, "dive-heave": DIVE_HEAVE}
 
 
 def with_values(params: VehicleParams, values: dict[str, float]) -> VehicleParams:
@@ -80,20 +102,16 @@ class Augmented:
 
 def augmented(plane: Plane, params: VehicleParams, taus: np.ndarray) -> Augmented:
     """The plane's linear model with Gauss–Markov disturbance states of time constants ``taus`` [s]."""
-    model = steering_model(params) if plane is STEERING else dive_model(params)
+    model = plane.model(params)
     n, nd = model.A.shape[0], len(plane.disturbances)
     A = np.zeros((n + nd, n + nd))
     A[:n, :n] = model.A
-    if plane is STEERING:
-        A[:n, n] = model.E[:, 1]              # N_ext
-    else:
-        A[:n, n:] = model.E                   # M_ext, w_c
+    A[:n, n:] = model.E[:, list(plane.disturbance_columns)]
     A[n:, n:] = np.diag(-1.0 / taus)
     B = np.zeros(n + nd)
     B[:n] = model.B
-    rows = (2,) if plane is STEERING else (1, 2)
-    C = np.zeros((len(rows), n + nd))
-    for i, row in enumerate(rows):
+    C = np.zeros((len(plane.rows), n + nd))
+    for i, row in enumerate(plane.rows):
         C[i, row] = 1.0
     return Augmented(A, B, C, n)
 

@@ -1,0 +1,136 @@
+"""Designs made on an identified vehicle folder, flown on the 6-DOF plant and on the identified
+linear model (issue 29; docs/results.md, "Designs from the identified folder").
+
+The 6-DOF folder it flies is the identified folder's ``params.yaml`` (what every controller
+designs on) with the plant's ``model:`` and ``nonlinear:`` section, and the identified folder's
+designs: nothing of the plant's own linear sheet reaches a controller. Per designed kind:
+
+* a heading and depth sine in vehicle mode (yaw 0.2 rad and depth 2 m, 60 s periods, the
+  suite's disturbance scaled to the identified vehicle), on the 5 evaluation seeds, flown on
+  both plants: the heading RMSE on the 6-DOF plant against the identified model's, their ratio;
+* the same on :data:`UNSEEN_SEEDS` on the 6-DOF plant: stable or not;
+* the shipped lawn-mower survey (the same disturbance) on the 6-DOF plant: the largest heading
+  error after the first 20 s of each turn (:func:`auv_experiments.governor_study.turn_errors`).
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from auv_experiments.closed_loop import run
+from auv_experiments.governor_study import SURVEY, turn_errors, turn_starts
+from auv_experiments.scenario import load_scenario, scenario_from_dict, shipped_scenarios_dir
+from auv_experiments.suite import EVAL_SEEDS, disturbance_for
+from auv_experiments.vehicle_check import check_vehicle
+from auv_vehicles.folder import DESIGNS_DIR, PARAMS_FILE
+from auv_vehicles.yaml_files import read_yaml
+
+UNSEEN_SEEDS = (21, 22, 23, 24, 25)
+"""Seeds no design step uses (tuning 101–103, evaluation 1–5)."""
+SINE_DURATION = 120.0
+"""[s] Two periods of the sine."""
+
+
+def sixdof_folder(identified: Path, plant: Path, dest: Path) -> Path:
+    """``dest``: the identified folder's parameters and designs, flown by ``plant``'s model."""
+    doc = read_yaml(identified / PARAMS_FILE)
+    plant_doc = read_yaml(plant / PARAMS_FILE)
+    doc["model"], doc["nonlinear"] = plant_doc["model"], plant_doc["nonlinear"]
+    doc["name"] = f"{doc.get('name', identified.name)}-6dof"
+    dest.mkdir(parents=True, exist_ok=True)
+    (dest / PARAMS_FILE).write_text(yaml.safe_dump(doc, sort_keys=False, allow_unicode=True, width=120))
+    shutil.copytree(identified / DESIGNS_DIR, dest / DESIGNS_DIR, dirs_exist_ok=True)
+    return dest
+
+
+def designed_kinds(folder: Path) -> list[str]:
+    """The kinds ``auv vehicle check`` finds designs for on both yaw and depth."""
+    found = check_vehicle(folder).topic("designs")
+    return [f.data["kind"] for f in found
+            if "kind" in f.data and not f.data.get("missing") and {"yaw", "depth"} <= set(f.data.get("channels", ()))]
+
+
+def sine(folder: Path, kind: str, seed: int, disturbance: dict) -> dict:
+    """The vehicle-mode heading and depth sine; its metrics."""
+    doc = {"name": f"sine-{kind}-s{seed}", "channel": ["yaw", "depth"],
+           "reference": {"yaw": {"kind": "sine", "amplitude": 0.2, "period": 60.0},
+                         "depth": {"kind": "sine", "amplitude": 2.0, "period": 60.0}},
+           "controller": {"yaw": {"kind": kind}, "depth": {"kind": kind}}, "duration": SINE_DURATION,
+           "seed": seed, "disturbance": disturbance, "vehicle": {"set": str(folder)}}
+    return run(scenario_from_dict(doc, doc["name"])).metrics
+
+
+def survey_errors(folder: Path, kind: str, disturbance: dict, seed: int = 1) -> tuple[list[float], bool]:
+    """The shipped survey on ``folder`` flown by ``kind``: per turn the largest heading error after
+    its first 20 s [rad], and whether the run diverged."""
+    doc = load_scenario(shipped_scenarios_dir() / f"{SURVEY}.yaml").to_dict()
+    doc["name"] = f"survey-{kind}-s{seed}"
+    doc["controller"] = {ch: {"kind": kind} for ch in doc["controller"]}
+    doc["vehicle"] = {"set": str(folder)}
+    doc["disturbance"] = {**doc["disturbance"], **{k: v for k, v in disturbance.items() if "moment_sigma" in k}}
+    doc["seed"] = seed
+    scn = scenario_from_dict(doc, doc["name"])
+    res = run(scn)
+    return turn_errors(res.series, turn_starts(scn), scn.duration), bool(res.metrics["diverged"])
+
+
+@dataclass
+class KindResult:
+    kind: str
+    rmse_6dof: list[float]       # [rad] per evaluation seed (NaN: diverged)
+    rmse_model: list[float]      # [rad] the identified linear model's
+    stable_eval: int
+    stable_unseen: int
+    survey_worst: float          # [rad]
+    survey_diverged: bool
+
+    @property
+    def ratio(self) -> float:
+        return float(np.mean(self.rmse_6dof) / np.mean(self.rmse_model))
+
+
+def _rmse(m: dict) -> float:
+    return math.nan if m["diverged"] else float(m["channels"]["yaw"]["rmse"])
+
+
+def evaluate_kinds(identified: Path, plant: Path, kinds: list[str] | None = None) -> list[KindResult]:
+    sixdof = sixdof_folder(identified, plant, identified.parent / f"{identified.name}-6dof")
+    dist = disturbance_for(str(identified))
+    out = []
+    for kind in kinds or designed_kinds(identified):
+        six = [sine(sixdof, kind, s, dist) for s in EVAL_SEEDS]
+        lin = [sine(identified, kind, s, dist) for s in EVAL_SEEDS]
+        unseen = [sine(sixdof, kind, s, dist) for s in UNSEEN_SEEDS]
+        errors, diverged = survey_errors(sixdof, kind, dist)
+        out.append(KindResult(kind, [_rmse(m) for m in six], [_rmse(m) for m in lin],
+                              sum(bool(m["stable"]) for m in six), sum(bool(m["stable"]) for m in unseen),
+                              float(np.nanmax(errors)) if np.isfinite(errors).any() else math.nan,
+                              diverged or bool(np.isnan(errors).any())))
+    return out
+
+
+def table(results: list[KindResult]) -> str:
+    lines = ["| kind | heading RMSE, 6-DOF [°] | identified model [°] | ratio | stable, eval seeds | stable, unseen "
+             "seeds | survey: worst heading error after 20 s of a turn [°] |",
+             "|---|---|---|---|---|---|---|"]
+    for r in results:
+        worst = f"{math.degrees(r.survey_worst):.1f}" + (" (diverged)" if r.survey_diverged else "")
+        lines.append(f"| {r.kind} | {math.degrees(np.mean(r.rmse_6dof)):.2f} | {math.degrees(np.mean(r.rmse_model)):.2f}"
+                     f" | {r.ratio:.2f} | {r.stable_eval}/5 | {r.stable_unseen}/5 | {worst} |")
+    return "\n".join(lines)
+
+
+def evaluate(identified: Path, plant: Path, jobs: int = 1) -> str:
+    """The table of :func:`evaluate_kinds` (``jobs`` is kept for the command line; the runs are serial)."""
+    return table(evaluate_kinds(identified, plant))
+
+
+if __name__ == "__main__":
+    import sys
+    print(table(evaluate_kinds(Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3].split(",") if sys.argv[3:] else None)))
