@@ -19,7 +19,7 @@ CHROMIUM ?= /usr/bin/chromium
 export AUV_CHROMIUM := $(CHROMIUM)
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: setup test lint browser run bench mutation clean
+.PHONY: test-slow setup test lint browser run bench mutation clean
 
 setup: $(STAMP)
 
@@ -50,9 +50,13 @@ lint: setup
 # a time (a module's recorded run is one fixture), the others one at a time, so no other test's load stretches their deadlines.
 # Each stage prints its slowest tests (every one of the serial DDS stage): where make test's time goes.
 test: setup lint browser $(COLCON_STAMP)
-	$(PY) -m pytest -q -n auto --durations=15 -m "not ros" tests
+	$(PY) -m pytest -q -n auto --durations=15 -m "not ros and not slow" tests
 	$(PY) -m pytest -q -n 2 --dist loadfile --durations=10 -m "ros and lockstep" tests
 	$(PY) -m pytest -q --durations=0 -m "ros and not lockstep" tests
+
+# Studies kept as tests (marker `slow`: minutes each, e.g. the 6-DOF identification): not in `make test`.
+test-slow: setup
+	$(PY) -m pytest -q -m slow tests
 
 run: setup
 	$(VENV)/bin/auv run-paper $(RUN_ARGS)
