@@ -26,7 +26,7 @@ PURE_MODULES = {
     "auv_reference": ("signals", "spec", "schedule"),
     "auv_rnf_controller": ("base", "pid", "cascade", "lqi", "oracle", "rprop", "narma_l2", "rnf", "rnf_factory",
                            "factory", "designs", "settings", "control_loop", "governor", "rate_adaptation", "fin_model",
-                           "kinds", "neutral", "pid_kinds", "lqi_kind", "oracle_kind"),
+                           "kinds", "neutral", "pid_kinds", "lqi_kind", "oracle_kind", "design_model", "estimator"),
     "auv_experiments": ("closed_loop", "suite", "study", "tuning", "training", "factor_study", "scenario",
                         "vehicle_study", "loop_shaping", "vehicle_check", "tables", "summary", "verdicts",
                         "governor_study"),

@@ -149,7 +149,7 @@ def test_what_a_start_timeout_names():
     assert "the last rejected" in loop.waiting_for()
     _set(loop, 2, 0.1)
     assert loop.waiting_for() is None
-    lqi = make_loop(_scn("yaw", controller={"kind": "lqi"}), strict=False, timeout=0.5)
+    lqi = make_loop(_scn("yaw", controller={"kind": "lqi", "state": "true"}), strict=False, timeout=0.5)
     lqi.add_reference(0, 0.0)
     _set(lqi, 0, 0.0)
     assert lqi.waiting_for() == "sim/true_state"

@@ -80,5 +80,7 @@ def test_the_rudder_channel_cannot_do_without_its_fin():
     scn = scenario_for("rudder", "sine", {"kind": "pid-tuned"}, 3, duration=10.0)
     with pytest.raises(ScenarioError, match="needs state/fins"):
         make_loop(scn, strict=True, timeout=1.0, fin_feedback=False)
-    assert make_loop(scenario_for("yaw", "sine", {"kind": "lqi"}, 3, duration=10.0), strict=True, timeout=1.0,
-                     fin_feedback=False).fin_estimate is None  # the LQI reads no fin
+    true_lqi = scenario_for("yaw", "sine", {"kind": "lqi", "state": "true"}, 3, duration=10.0)
+    assert make_loop(true_lqi, strict=True, timeout=1.0, fin_feedback=False).fin_estimate is None  # reads no fin
+    lqi = scenario_for("yaw", "sine", {"kind": "lqi"}, 3, duration=10.0)  # its filter reads the fin: estimated
+    assert make_loop(lqi, strict=True, timeout=1.0, fin_feedback=False).fin_estimate is not None

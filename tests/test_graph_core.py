@@ -118,14 +118,17 @@ def test_the_answer_comes_once_the_parts_the_channel_reads_are_in(channel: str):
 
 
 def test_a_kind_adds_the_parts_it_reads_and_they_go_out_first():
-    def parts(channel: str, kind: str) -> tuple[str, ...]:
-        return scenario_from_dict({**DOC, "channel": channel, "controller": {"kind": kind}}).measurement_parts()
+    def parts(channel: str, kind: str, **settings) -> tuple[str, ...]:
+        return scenario_from_dict({**DOC, "channel": channel, "controller": {"kind": kind, **settings}}
+                                  ).measurement_parts()
 
     assert parts("yaw", "rnf") == ("attitude", "fins")  # the fin-rate guard
     assert publish_order(parts("yaw", "rnf")) == ("attitude", "fins", "depth")
     assert parts("rudder", "rnf") == ("fins",)
-    assert parts("pitch", "lqi") == ("attitude", "true_state")
-    assert publish_order(parts("pitch", "lqi")) == ("attitude", "depth", "fins")
+    assert parts("pitch", "lqi") == ("attitude", "fins")  # its Kalman filter reads the measured fin
+    assert publish_order(parts("pitch", "lqi")) == ("attitude", "fins", "depth")
+    assert parts("pitch", "lqi", state="true") == ("attitude", "true_state")  # a kind's parts may follow its section
+    assert publish_order(parts("pitch", "lqi", state="true")) == ("attitude", "depth", "fins")
     assert measurement_parts("pitch", ("fins", "attitude")) == ("attitude", "fins")
 
 

@@ -175,12 +175,13 @@ def test_a_driver_that_measures_at_half_the_rate_is_told_by_its_stamps(tmp_path)
 
 @pytest.mark.timeout(150)
 def test_no_sim_start_timeouts_name_what_is_missing(tmp_path):
-    """An LQI needs sim/true_state, which no driver has; a graph whose driver never came: each
+    """An LQI on the true state needs sim/true_state, which no driver has; a graph whose driver never came: each
     ``auv launch --no-sim`` ends within seconds of ``start_timeout`` with exit 1 and one line
     naming the topic."""
     params = params_file(tmp_path, {"/**": {"ros__parameters": {"start_timeout": 4.0}}}, "short")
     started = time.monotonic()
-    lqi = _fly(tmp_path, 77, [], ("--params-file", str(params)), expect=1, controller={"kind": "lqi"})
+    lqi = _fly(tmp_path, 77, [], ("--params-file", str(params)), expect=1,
+               controller={"kind": "lqi", "state": "true"})
     assert time.monotonic() - started < 30.0
     line = next(ln for ln in lqi["log"].splitlines() if "start timeout" in ln)
     assert "[controller]" in line and "no valid measurement set after 4 s; waiting for sim/true_state" in line

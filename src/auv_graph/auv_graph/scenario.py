@@ -86,7 +86,8 @@ def kind_needs(controller: Mapping | None) -> KindNeeds:
     if declared is None:
         return KindNeeds()
     preview = declared.preview(controller) if declared.preview is not None else DEFAULT_PREVIEW
-    return KindNeeds(tuple(declared.parts), preview, bool(declared.status_log))
+    parts = declared.parts(controller) if callable(declared.parts) else declared.parts
+    return KindNeeds(tuple(parts), preview, bool(declared.status_log))
 
 
 _MAPPING_WITH_KIND = Field("any", doc="a mapping with a 'kind'")

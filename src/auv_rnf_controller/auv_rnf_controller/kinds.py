@@ -103,7 +103,8 @@ class Kind:
 
     ``schema``: the ``controller`` section's keys besides ``kind`` (the one config mechanism,
     :mod:`auv_graph.schema`). ``parts``: the measurement parts it reads beyond its channel's
-    (:data:`auv_graph.contract.PART_TOPICS`). ``preview``: the reference preview it needs from a
+    (:data:`auv_graph.contract.PART_TOPICS`), or a function of its section that says them (the
+    LQI reads the true state only when told to). ``preview``: the reference preview it needs from a
     section, in control steps (None: the graph's default). ``order``: its place in tables and
     figures; ``title`` its label there. ``suite``: in the default ``auv run-suite``;
     ``per_vehicle``: designed for each vehicle (flown by the vehicle check and studies);
@@ -118,7 +119,7 @@ class Kind:
     title: str
     build: Builder
     schema: Section = Section()
-    parts: tuple[str, ...] = ()
+    parts: tuple[str, ...] | Callable[[Mapping], tuple[str, ...]] = ()
     preview: Callable[[Mapping], int] | None = None
     designs: tuple[Design, ...] = ()
     order: float = 100.0

@@ -1,13 +1,14 @@
 """LQI: discrete LQR with integral action on the true (also a perturbed) model.
 
-It reads the simulator's noise-free state (``Observation.true_state``), which no real
-vehicle offers: a model-based baseline beside the MPC oracle (:mod:`oracle`), the best
-achievable. The design
-model includes the fin servo lag as a state (its rate limit and saturation are not
-linear and are left out). Reference tracking: the state is driven towards the
-reference trajectory's steady state x_r(r, ṙ, r̈) with the feedforward fin u_r that holds
-it, and the integrator removes what the feedforward misses. Anti-windup: the integrator
-is frozen while the command is saturated and the error would drive it further.
+It flies on the state a Kalman filter estimates from the measurements
+(:mod:`auv_rnf_controller.estimator`: the channel's output, the measured fin angle), as a real
+vehicle would; without a filter it reads the simulator's noise-free state
+(``Observation.true_state``), which no real vehicle offers. A model-based baseline beside the
+MPC oracle (:mod:`oracle`), the best achievable. The design model
+(:mod:`auv_rnf_controller.design_model`) includes the fin servo lag as a state. Reference
+tracking: the state is driven towards the reference trajectory's steady state x_r(r, ṙ, r̈)
+with the feedforward fin u_r that holds it, and the integrator removes what the feedforward
+misses. Anti-windup: the integrator is frozen while the command is saturated and the error would drive it further.
 
 Depth with a ``ff_rate_max`` (a vehicle's design, as the depth cascades'): the reference
 pitch θ_r = −ż_r/u₀ moves at most that fast, from 0 at the start, and its rate q_r is the
@@ -24,7 +25,9 @@ import numpy as np
 from scipy.linalg import solve_discrete_are
 
 from auv_rnf_controller.base import ControlOutput, Observation, channel_error, channel_state
-from auv_vehicles.models import discretize, dive_model, steering_model
+from auv_rnf_controller.design_model import channel_model
+from auv_rnf_controller.estimator import KalmanFilter, measurement_vector
+from auv_vehicles.models import discretize
 from auv_vehicles.params import VehicleParams
 
 
@@ -50,27 +53,6 @@ DEFAULT_WEIGHTS = {
 }
 
 
-def _channel_model(p: VehicleParams, channel: str) -> tuple[np.ndarray, np.ndarray, int, list[int]]:
-    """Continuous (A, B) over [plant states…, δ], the output index, and plant-state indices used."""
-    tau = p.fins.time_constant
-    if channel == "rudder":
-        return np.array([[-1.0 / tau]]), np.array([1.0 / tau]), 0, []
-    if channel == "yaw":
-        m, idx, out = steering_model(p), [0, 1, 2], 2
-    elif channel == "pitch":
-        m, idx, out = dive_model(p), [0, 1], 1
-    else:
-        m, idx, out = dive_model(p), [0, 1, 2], 2
-    n = len(idx)
-    A = np.zeros((n + 1, n + 1))
-    A[:n, :n] = m.A[np.ix_(idx, idx)]
-    A[:n, n] = m.B[idx]
-    A[n, n] = -1.0 / tau
-    B = np.zeros(n + 1)
-    B[n] = 1.0 / tau
-    return A, B, out, idx
-
-
 def lqi_gain(A: np.ndarray, B: np.ndarray, out: int, dt: float, w: LqiWeights,
              rate_index: int | None) -> np.ndarray:
     """Discrete LQI gain over [x, ∫e] for the ZOH model at dt."""
@@ -91,15 +73,17 @@ def lqi_gain(A: np.ndarray, B: np.ndarray, out: int, dt: float, w: LqiWeights,
 
 
 class Lqi:
-    """Controller protocol; needs ``obs.true_state``."""
+    """Controller protocol; on the ``estimator``'s state, or without one on ``obs.true_state``."""
 
     def __init__(self, channel: str, params: VehicleParams, dt: float, u_max: float,
-                 weights: LqiWeights | None = None, ff_rate_max: float = math.inf) -> None:
+                 weights: LqiWeights | None = None, ff_rate_max: float = math.inf,
+                 estimator: KalmanFilter | None = None) -> None:
         if not ff_rate_max > 0:
             raise ValueError(f"LQI: ff_rate_max must be > 0 rad/s, got {ff_rate_max}")
         self.channel, self.dt, self.u_max, self.p = channel, dt, u_max, params
         self.max_step = ff_rate_max * dt
-        self.A, self.B, self.out, self.idx = _channel_model(params, channel)
+        self.estimator = estimator
+        self.A, self.B, self.out, self.idx = channel_model(params, channel)
         rate = {"yaw": 1, "pitch": 0, "depth": 1}.get(channel)
         self.K = lqi_gain(self.A, self.B, self.out, dt, weights or DEFAULT_WEIGHTS[channel], rate)
         if channel == "yaw":
@@ -111,9 +95,16 @@ class Lqi:
     def reset(self) -> None:
         self.integral = 0.0
         self.theta_prev = 0.0
+        self.u_last = 0.0
+        if self.estimator is not None:
+            self.estimator.reset()
 
     def _state(self, obs: Observation) -> np.ndarray:
-        return channel_state(obs, self.channel, self.idx, "LQI")
+        """[plant states…, δ]: the filter's estimate after this step's measurement, or the true state."""
+        if self.estimator is None:
+            return channel_state(obs, self.channel, self.idx, "LQI")
+        x = self.estimator.step(self.u_last, measurement_vector(self.channel, obs.meas))
+        return x[: self.A.shape[0]].copy()
 
     def _derivatives(self, obs: Observation) -> tuple[float, float]:
         seq = np.array((obs.ref,) + tuple(obs.ref_preview[:2]))
@@ -157,4 +148,8 @@ class Lqi:
         pushing = (u > self.u_max and -self.K[-1] * e > 0) or (u < -self.u_max and -self.K[-1] * e < 0)
         if not pushing:
             self.integral += self.dt * e
-        return ControlOutput(float(u_sat), {"saturated": float(u_sat != u), "error": e})
+        self.u_last = u_sat
+        status = {"saturated": float(u_sat != u), "error": e}
+        if self.estimator is not None:
+            status["estimate_skipped"] = float(self.estimator.counts["skipped_updates"])
+        return ControlOutput(float(u_sat), status)

@@ -1,17 +1,23 @@
-"""The kind ``lqi``: the model-based baseline on the true state (:mod:`auv_rnf_controller.lqi`).
+"""The kind ``lqi``: the model-based baseline (:mod:`auv_rnf_controller.lqi`) on the state its
+Kalman filter estimates from the measurements (:mod:`auv_rnf_controller.estimator`).
 
 Its ``controller`` section: ``weights`` of the cost, over the vehicle's tuned ones
-(``designs/tuned_gains.yaml``: ``lqi.<channel>``, made by ``auv tune --variants lqi``).
+(``designs/tuned_gains.yaml``: ``lqi.<channel>``, made by ``auv tune --variants lqi``); ``state``:
+``estimated`` (the filter's, on the measured output and fin: what a vehicle can fly) or ``true``
+(the simulator's noise-free state, ``sim/true_state``: the comparison that shows what the filter
+costs); ``estimator``: the noise the filter assumes, in the ``disturbance`` section's names.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import fields, replace
 
 from auv_graph.contract import CHANNELS
-from auv_graph.schema import Section, nested, number
+from auv_graph.schema import Section, choice, nested, number
 from auv_rnf_controller.designs import cascade_ff_rate, design, has_design
+from auv_rnf_controller.estimator import KalmanFilter, NoiseModel, filter_model
 from auv_rnf_controller.kinds import TUNE, Design, Kind, Tuning, per_channel
 from auv_rnf_controller.lqi import DEFAULT_WEIGHTS, Lqi, LqiWeights
 from auv_rnf_controller.pid_kinds import CASCADE_FF
@@ -21,6 +27,24 @@ NAME = "lqi"
 """The kind's name, and where its designs are kept (``gains.lqi.<channel>``)."""
 LQI_WEIGHTS = Section({f.name: number(f.default, "cost weight", lo=0.0) for f in fields(LqiWeights)},
                       "LQI cost weights")
+_NOISE_UNITS = {"noise_yaw": "rad", "noise_pitch": "rad", "noise_depth": "m", "noise_fins": "rad",
+                "noise_gyro": "rad/s", "gyro_bias": "rad/s", "yaw_moment_sigma": "N·m", "pitch_moment_sigma": "N·m",
+                "vertical_current_sigma": "m/s", "fin_process": "rad/√s", "current_speed": "m/s",
+                "current_speed_sigma": "m/s", "current_direction_sigma": "rad"}
+
+
+def _noise_field(name: str, default: float):
+    if name.endswith("_tau"):
+        return number(default, "Gauss–Markov time constant the filter assumes", "s", lo=0.0, lo_open=True)
+    if name.startswith("noise_"):  # a measurement's variance must stay > 0 (S = H P Hᵀ + R invertible)
+        return number(default, "sensor noise std the filter assumes", _NOISE_UNITS[name], lo=0.0, lo_open=True)
+    return number(default, "std the filter assumes", _NOISE_UNITS[name], lo=0.0)
+
+
+ESTIMATOR = Section({f.name: _noise_field(f.name, f.default) for f in fields(NoiseModel)},
+                    "the noise the state estimator assumes (the disturbance section's names; default the paper "
+                    "suite's levels)")
+STATES = ("estimated", "true")
 
 
 TUNING_START = {"rudder": {"q_output": 1000.0, "q_integral": 100.0},
@@ -46,7 +70,17 @@ def _build(spec: dict, channel: str, params: VehicleParams, model: VehicleParams
         else DEFAULT_WEIGHTS[channel]
     w = replace(base, **given)
     ff_rate = cascade_ff_rate(model, NAME) if channel == "depth" else math.inf
-    return Lqi(channel, params, dt, params.fins.max_angle, w, ff_rate)
+    estimator = None
+    if spec.get("state", STATES[0]) == "estimated":
+        noise = NoiseModel(**ESTIMATOR.check(spec.get("estimator"), "controller.estimator"))
+        estimator = KalmanFilter(filter_model(params, channel, dt, noise, plant_dt=plant_dt))
+    return Lqi(channel, params, dt, params.fins.max_angle, w, ff_rate, estimator)
+
+
+def parts(spec: Mapping) -> tuple[str, ...]:
+    """The measurement parts it reads beyond its channel's: the fin angle its filter reads, or the
+    simulator's true state (``state: true``)."""
+    return ("true_state",) if spec.get("state") == "true" else ("fins",)
 
 
 def _candidate(gains: dict, channel: str) -> dict:
@@ -54,7 +88,13 @@ def _candidate(gains: dict, channel: str) -> dict:
     return {"kind": NAME, "weights": gains[channel]}
 
 
-KIND = Kind(NAME, "LQI (model-based)", _build, Section({"weights": nested(LQI_WEIGHTS)}), parts=("true_state",),
+SETTINGS = Section({
+    "weights": nested(LQI_WEIGHTS),
+    "state": choice(STATES[0], STATES, "the state it flies on: the Kalman filter's estimate from the measurements, "
+                    "or the simulator's true state (sim/true_state, for comparison)"),
+    "estimator": nested(ESTIMATOR),
+}, "the LQI")
+KIND = Kind(NAME, "LQI (model-based)", _build, SETTINGS, parts=parts,
             designs=(Design(NAME, CHANNELS, TUNE, step=3, joins=True,
                             tune=Tuning("search", per_channel(CHANNELS), _candidate, start=TUNING_START,
                                         soften=("q_output", "q_integral"), doc="the LQI's cost weights")), CASCADE_FF),

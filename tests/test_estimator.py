@@ -1,0 +1,249 @@
+"""The state estimator against independent references.
+
+* Its predict and update are filterpy's ``KalmanFilter`` on the same matrices, step by step
+  (x, P, the innovation and its covariance), and a measurement entry left out is filterpy's
+  update on the other rows; its gain converges to python-control's ``dlqe``.
+* Its noise model is the simulator's: the process noise is Van Loan's discretisation checked
+  against a sum of many small steps, and the default levels are the paper suite's.
+* Its fin prediction through the rate limit and saturation lands where the simulator's servo
+  (``auv_plant_sim.servo.FinServos``) takes the fin.
+* Against the simulator's truth: flying the LQI on it in the suite's noise and disturbances, the
+  average NEES (on the plane's states) and NIS over seeds lie inside their χ² 95 % bounds.
+* Garbage in (NaN, inf measurements and commands) is counted and never reaches the state; a
+  heading measured a turn away is the same heading.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import control
+import numpy as np
+import pytest
+from filterpy.kalman import KalmanFilter as FilterpyKalman
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.linalg import expm
+from scipy.stats import chi2
+
+from auv_experiments.suite import DISTURBANCE, scenario_for
+from auv_graph.contract import fin_command, measurements
+from auv_graph.scenario import kind_needs
+from auv_plant_sim.plant_loop import make_vehicle
+from auv_plant_sim.servo import FinServos
+from auv_reference.schedule import make_reference, reference_window
+from auv_rnf_controller.base import Measurements, Observation
+from auv_rnf_controller.control_loop import make_scenario_controller
+from auv_rnf_controller.estimator import KalmanFilter, NoiseModel, filter_model, measurement_vector, van_loan
+from auv_vehicles.params import load_params
+
+DT = 0.05
+CASES = [("rudder", False), ("yaw", False), ("yaw", True), ("pitch", False), ("depth", False), ("depth", True)]
+
+
+def _filterpy(model) -> FilterpyKalman:
+    kf = FilterpyKalman(dim_x=model.F.shape[0], dim_z=model.H.shape[0], dim_u=1)
+    kf.F, kf.B, kf.Q, kf.H, kf.R = model.F, model.G.reshape(-1, 1), model.Q, model.H, model.R
+    kf.x, kf.P = model.x0.reshape(-1, 1).copy(), model.P0.copy()
+    return kf
+
+
+@pytest.mark.parametrize("channel, rates", CASES)
+def test_predict_and_update_are_filterpys(channel, rates):
+    """Commands inside the servo's linear range (the effective command is the command), measurements
+    of a heading near 0 (no wrap): every step's x, P, innovation and S are filterpy's."""
+    model = filter_model(load_params("paper"), channel, DT, rates=rates)
+    ours, ref = KalmanFilter(model), _filterpy(model)
+    rng = np.random.default_rng(7)
+    sigma = np.sqrt(np.diag(model.R))
+    for k in range(60):
+        if k:
+            u = 0.01 * math.sin(0.3 * k)
+            assert model.effective_command(float(ours.x[model.fin]), u) == pytest.approx(u, abs=1e-12)
+            ours.predict(u)
+            ref.predict(u=np.array([[u]]))
+            np.testing.assert_allclose(ours.x, ref.x.ravel(), rtol=1e-9, atol=1e-12)
+            np.testing.assert_allclose(ours.P, ref.P, rtol=1e-9, atol=1e-15)
+        z = model.H @ ours.x + sigma * rng.standard_normal(sigma.size) + 0.002 * math.cos(0.1 * k)
+        assert ours.update(z)
+        ref.update(z.reshape(-1, 1))
+        np.testing.assert_allclose(ours.x, ref.x.ravel(), rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(ours.P, ref.P, rtol=1e-9, atol=1e-15)
+        np.testing.assert_allclose(ours.innovation, ref.y.ravel(), rtol=1e-9, atol=1e-15)
+        np.testing.assert_allclose(ours.S, ref.S, rtol=1e-9, atol=1e-18)
+        assert ours.nis() == pytest.approx((ref.y.T @ np.linalg.inv(ref.S) @ ref.y).item(), rel=1e-7)
+
+
+@pytest.mark.parametrize("channel", ["yaw", "depth"])
+def test_a_non_finite_entry_is_left_out_and_the_rest_is_filterps_update_on_its_rows(channel):
+    model = filter_model(load_params("paper"), channel, DT)
+    ours, ref = KalmanFilter(model), _filterpy(model)
+    z = model.H @ model.x0 + 0.001
+    z[0] = math.nan
+    assert ours.update(z)
+    keep = np.arange(z.size) != 0
+    ref.update(z[keep].reshape(-1, 1), R=model.R[np.ix_(keep, keep)], H=model.H[keep])
+    np.testing.assert_allclose(ours.x, ref.x.ravel(), rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(ours.P, ref.P, rtol=1e-9, atol=1e-18)
+    assert ours.counts == {"skipped_updates": 0, "dropped_measurements": 1, "rejected_commands": 0}
+
+
+@pytest.mark.parametrize("channel, rates", CASES)
+def test_the_gain_converges_to_python_controls_dlqe(channel, rates):
+    """dlqe(F, I, H, Q, R) gives the predictor's steady gain L = F P⁻ Hᵀ S⁻¹ and P⁻: after enough
+    steps the filter's K (= P⁻ Hᵀ S⁻¹) times F is L and its predicted covariance is P⁻."""
+    model = filter_model(load_params("paper"), channel, DT, rates=rates)
+    n = model.F.shape[0]
+    # dlqe's DARE wants every mode driven, and the gyro's bias (a random constant) converges in
+    # about √(R/q) steps: both filters get the same floor.
+    Q = model.Q + 1e-9 * np.eye(n)
+    L, P_pred, _ = control.dlqe(model.F, np.eye(n), model.H, Q, model.R)
+    kf = KalmanFilter(replace(model, Q=Q))
+    for _ in range(6000):
+        kf.predict(0.0)
+        prior = kf.P.copy()
+        kf.update(np.zeros(model.H.shape[0]))
+    K = prior @ model.H.T @ np.linalg.inv(model.H @ prior @ model.H.T + model.R)
+    np.testing.assert_allclose(model.F @ K, L, rtol=1e-5, atol=1e-9)
+    np.testing.assert_allclose(prior, P_pred, rtol=1e-5, atol=1e-12 * np.abs(P_pred).max())
+
+
+def test_van_loan_is_the_integral_of_the_process_noise_over_the_period():
+    """Q_d = ∫₀ʰ e^{As} Qc e^{Aᵀs} ds by the midpoint rule on 4000 pieces; F = e^{Ah}."""
+    model = filter_model(load_params("paper"), "yaw", DT)
+    rng = np.random.default_rng(3)
+    A = rng.standard_normal((4, 4))
+    g = rng.standard_normal((4, 2))
+    Qc = g @ g.T
+    F, Q = van_loan(A, Qc, DT)
+    m = 4000
+    s = (np.arange(m) + 0.5) * DT / m
+    ref = sum(expm(A * si) @ Qc @ expm(A * si).T for si in s) * DT / m
+    np.testing.assert_allclose(F, expm(A * DT), rtol=1e-12)
+    np.testing.assert_allclose(Q, ref, rtol=1e-6)
+    assert np.all(np.linalg.eigvalsh(model.Q) > -1e-18) and np.allclose(model.Q, model.Q.T)
+
+
+def test_the_noise_defaults_are_the_paper_suites_levels():
+    """The filter assumes what the paper suite's scenarios give the simulator."""
+    noise = NoiseModel()
+    shared = {k: v for k, v in vars(noise).items() if k in DISTURBANCE}
+    assert len(shared) >= 15 and shared == {k: DISTURBANCE[k] for k in shared}
+
+
+@pytest.mark.parametrize("u, delta", [(0.4, 0.0), (-0.4, 0.1), (0.3, 0.25), (1.0, 0.2), (0.005, 0.0)])
+def test_the_predicted_fin_goes_where_the_simulators_servo_takes_it(u, delta):
+    """Rate-limited (30°/s), saturated (25°) and linear moves: the linear lag driven by the effective
+    command lands on the angle the plant's servo reaches after the period's plant steps."""
+    p = load_params("paper")
+    model = filter_model(p, "pitch", DT)
+    kf = KalmanFilter(model)
+    kf.x[model.fin] = delta
+    kf.predict(u)
+    servo = FinServos(p.fins)
+    servo.angle[:] = delta
+    for _ in range(5):
+        servo.step(np.array([0.0, u]), 0.01)
+    assert kf.x[model.fin] == pytest.approx(servo.angle[1], abs=1e-12)
+
+
+def _fly(channel: str, seed: int, duration: float):
+    """The offline plant with the suite's noise and disturbances, the LQI on its filter: per step
+    the NEES of the plane states against the simulator's true ones, and the NIS."""
+    scn = scenario_for(channel, "sine", {"kind": "lqi"}, seed, duration=duration)
+    vehicle, ctrl = make_vehicle(scn), make_scenario_controller(scn)
+    r = reference_window(make_reference(scn), 0, scn.steps + 10, scn.control_dt)
+    kf, plane, n = ctrl.estimator, "steer" if channel == "yaw" else "dive", len(ctrl.idx)
+    nees, nis = np.empty(scn.steps), np.empty(scn.steps)
+    for k in range(scn.steps):
+        meas, truth = measurements(vehicle.measure()), vehicle.true_state()
+        out = ctrl.step(Observation(k, k * scn.control_dt, float(r[k]), meas, tuple(r[k + 1:k + 11])))
+        e = truth[plane][ctrl.idx] - kf.x[:n]
+        nees[k], nis[k] = e @ np.linalg.solve(kf.P[:n, :n], e), kf.nis()
+        for _ in range(scn.substeps):
+            vehicle.step(fin_command(channel, out.u))
+    return nees, nis, n, kf.model.H.shape[0]
+
+
+@pytest.mark.parametrize("channel", ["yaw", "depth"])
+def test_nees_and_nis_against_the_simulators_truth_lie_in_their_chi2_bounds(channel):
+    """Bar-Shalom's Monte Carlo test over M seeds: at each step the mean over the runs of the NEES
+    (n plane states) is χ²(M n)/M if the filter is consistent, the NIS's χ²(M m)/M. Their time
+    averages, after 5 s, lie inside the 95 % intervals, and the run means stay inside at 90 % of
+    the steps or more (95 % expected; the steps are correlated). The filter's fin, exact in the
+    simulator, is left out of the NEES (no process noise drives the truth's)."""
+    runs = [_fly(channel, seed, 60.0) for seed in range(1, 7)]
+    M, n, m = len(runs), runs[0][2], runs[0][3]
+    nees = np.mean([r[0] for r in runs], axis=0)[100:]
+    nis = np.mean([r[1] for r in runs], axis=0)[100:]
+    for values, dof in ((nees, n), (nis, m)):
+        lo, hi = chi2.ppf([0.025, 0.975], M * dof) / M
+        assert lo < values.mean() < hi, (channel, dof, values.mean(), lo, hi)
+        assert np.mean((values > lo) & (values < hi)) >= 0.9, (channel, dof, np.mean((values > lo) & (values < hi)))
+
+
+@pytest.mark.parametrize("channel", ["yaw", "depth"])
+def test_garbage_is_counted_and_never_enters_the_state(channel):
+    """All entries NaN: the step predicts only (x is the prediction); an inf entry is left out; a NaN
+    command is taken as 0; each is counted and x, P stay finite."""
+    model = filter_model(load_params("paper"), channel, DT)
+    kf = KalmanFilter(model)
+    m = model.H.shape[0]
+    kf.step(0.0, np.zeros(m))
+    prior = model.F @ kf.x + model.G * 0.01
+    kf.step(0.01, np.full(m, math.nan))
+    np.testing.assert_allclose(kf.x, prior, rtol=1e-12, atol=1e-15)
+    assert math.isnan(kf.nis())
+    z = np.zeros(m)
+    z[-1] = math.inf
+    kf.step(math.nan, z)
+    kf.step(math.inf, np.full(m, -math.inf))
+    assert kf.counts == {"skipped_updates": 2, "dropped_measurements": 2 * m + 1, "rejected_commands": 2}
+    assert np.all(np.isfinite(kf.x)) and np.all(np.isfinite(kf.P))
+
+
+_READING = st.one_of(st.floats(-1.0, 1.0), st.sampled_from([math.nan, math.inf, -math.inf]))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(_READING, _READING, _READING, _READING), min_size=1, max_size=40))
+def test_any_sequence_of_readings_and_commands_leaves_a_finite_state_and_a_covariance(steps):
+    """Whatever the readings and commands, finite or not: x finite, P finite, symmetric, PSD."""
+    model = filter_model(load_params("paper"), "depth", DT)
+    kf = KalmanFilter(model)
+    for u, pitch, depth, stern in steps:
+        kf.step(u, measurement_vector("depth", Measurements(pitch=pitch, depth=depth, stern=stern)))
+        assert np.all(np.isfinite(kf.x)) and np.all(np.isfinite(kf.P))
+    np.testing.assert_allclose(kf.P, kf.P.T, rtol=1e-9, atol=1e-15)
+    assert np.linalg.eigvalsh(kf.P).min() > -1e-12 * np.abs(kf.P).max()
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(-3.0, 3.0), st.integers(-3, 3))
+def test_a_heading_a_whole_turn_away_is_the_same_heading(psi, turns):
+    """ψ + 2πk measured: the same innovation in [−π, π), the same update (the filter's ψ is near 0)."""
+    model = filter_model(load_params("paper"), "yaw", DT)
+    a, b = KalmanFilter(model), KalmanFilter(model)
+    a.update(measurement_vector("yaw", Measurements(yaw=psi)))
+    b.update(measurement_vector("yaw", Measurements(yaw=psi + 2 * math.pi * turns)))
+    assert -math.pi <= b.innovation[0] < math.pi
+    np.testing.assert_allclose(b.x, a.x, rtol=1e-9, atol=1e-9)
+
+
+def test_the_lqi_reads_the_fins_for_its_filter_and_the_true_state_only_when_told():
+    assert kind_needs({"kind": "lqi"}).parts == ("fins",)
+    assert kind_needs({"kind": "lqi", "state": "estimated"}).parts == ("fins",)
+    assert kind_needs({"kind": "lqi", "state": "true"}).parts == ("true_state",)
+    assert "true_state" not in scenario_for("depth", "sine", {"kind": "lqi"}, 1).measurement_parts()
+    assert "true_state" in scenario_for("depth", "sine", {"kind": "oracle"}, 1).measurement_parts()
+
+
+def test_the_lqi_on_its_filter_flies_without_the_true_state_and_the_true_one_needs_it():
+    scn = scenario_for("yaw", "sine", {"kind": "lqi"}, 1, duration=10.0)
+    ctrl = make_scenario_controller(scn)
+    out = ctrl.step(Observation(0, 0.0, 0.1, Measurements(yaw=0.0), (0.1,) * 10))
+    assert math.isfinite(out.u) and out.status["estimate_skipped"] == 0.0
+    true = make_scenario_controller(scenario_for("yaw", "sine", {"kind": "lqi", "state": "true"}, 1, duration=10.0))
+    with pytest.raises(ValueError, match="needs the simulator's true state"):
+        true.step(Observation(0, 0.0, 0.1, Measurements(yaw=0.0), (0.1,) * 10))
