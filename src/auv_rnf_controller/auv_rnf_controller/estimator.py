@@ -129,17 +129,6 @@ class FilterModel:
     steps per period, max angle, max change per step, lag factor) of the fin servo
     (:mod:`auv_rnf_controller.fin_model`); ``lag``: 1 − e^(−h/τ), the linear lag's share over a period."""
 
-    @property
-    def fin(self) -> int:
-        """The fin angle's index in x."""
-        return self.states.index("delta")
-
-    def effective_command(self, delta: float, u: float) -> float:
-        """The command that moves the linear lag from ``delta`` to where the servo's rate limit and
-        saturation take the fin over the period (``u`` itself while neither acts)."""
-        end = float(servo_path(delta, u, *self.servo)[-1])
-        return delta + (end - delta) / self.lag
-
     F: np.ndarray
     G: np.ndarray
     Q: np.ndarray
@@ -152,6 +141,17 @@ class FilterModel:
     P0: np.ndarray
     servo: tuple[int, float, float, float]
     lag: float
+
+    @property
+    def fin(self) -> int:
+        """The fin angle's index in x."""
+        return self.states.index("delta")
+
+    def effective_command(self, delta: float, u: float) -> float:
+        """The command that moves the linear lag from ``delta`` to where the servo's rate limit and
+        saturation take the fin over the period (``u`` itself while neither acts)."""
+        end = float(servo_path(delta, u, *self.servo)[-1])
+        return delta + (end - delta) / self.lag
 
 
 def filter_model(p: VehicleParams, channel: str, dt: float, noise: NoiseModel | None = None,
