@@ -30,6 +30,7 @@ setup(
             "pid-tuned-ff = auv_rnf_controller.pid_kinds:TUNED_FF_KIND",
             "lqi = auv_rnf_controller.lqi_kind:KIND",
             "oracle = auv_rnf_controller.oracle_kind:KIND",
+            "mpc = auv_rnf_controller.mpc_kind:KIND",
             "rnf = auv_rnf_controller.rnf_factory:KIND",
             "manoeuvre = auv_rnf_controller.manoeuvre:KIND",
         ],

@@ -37,14 +37,19 @@ ORACLE = Section({
 }, "the MPC oracle")
 
 
+def oracle_settings(spec: dict, channel: str, schema: Section = ORACLE) -> OracleSettings:
+    """The channel's defaults with the section's keys (of ``schema``: the oracle's, or a section that
+    holds its keys among others) over them."""
+    given = schema.check({k: v for k, v in spec.items() if k != "kind"}, "controller")
+    flat = {k: v for k, v in given.items() if k in ORACLE.fields and k not in ("weights", "solver")}
+    flat |= given.get("weights", {}) | given.get("solver", {})
+    return replace(DEFAULT_SETTINGS[channel], **flat)
+
+
 def _build(spec: dict, channel: str, params: VehicleParams, design: VehicleParams, dt: float,
            plant_dt: float) -> Oracle:
     """The channel's defaults with the section's keys over them, on the true plant ``params``."""
-    given = ORACLE.check({k: v for k, v in spec.items() if k != "kind"}, "controller")
-    flat = {k: v for k, v in given.items() if k not in ("weights", "solver")}
-    flat |= given.get("weights", {}) | given.get("solver", {})
-    settings = replace(DEFAULT_SETTINGS[channel], **flat)
-    return Oracle(channel, params, dt, settings, plant_dt=plant_dt or 0.01)
+    return Oracle(channel, params, dt, oracle_settings(spec, channel), plant_dt=plant_dt or 0.01)
 
 
 def preview(spec: Mapping) -> int:
