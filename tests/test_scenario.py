@@ -24,7 +24,7 @@ def test_example_scenarios_load_and_build(path):
 @pytest.mark.parametrize("patch, needle", [
     ({"chanel": "yaw"}, "chanel"),
     ({"channel": "roll"}, "rudder, yaw, pitch, depth"),
-    ({"controller": {"kind": "mpc"}}, "pid-table3"),
+    ({"controller": {"kind": "h-infinity"}}, "pid-table3"),
     ({"vehicle": {"set": "nautilus"}}, "remus100"),
     ({"vehicle": {"set": "paper", "overrides": {"scale": {"N_q": 2}}}}, "N_q"),
     ({"duration": -5}, "duration"),
@@ -59,7 +59,7 @@ TUNED = {"kind": "pid-tuned"}
     ({"controller": {"kind": "rnf", "window": 3}}, "controller.window: must be an integer in [20, 100000], got 3"),
     ({"controller": {"kind": "rnf", "outer": {"k": 1}}}, "controller.outer.k: unknown key"),
     ({"controller": {"kind": "none", "gains": {}}}, "controller.gains: unknown key; known: kind"),
-    ({"controller": {"kind": "mpc"}}, "controller.kind: must be one of none, pid-table3"),
+    ({"controller": {"kind": "h-infinity"}}, "controller.kind: must be one of none, pid-table3"),
     ({"controller": "lqi"}, "controller: must be a mapping with a 'kind'"),
     ({"disturbance": {"noise_yaw": [1, 2]}}, "disturbance.noise_yaw: must be a finite number >= 0 [rad], got [1, 2]"),
     ({"disturbance": {"yaw_moment_tau": 0}}, "disturbance.yaw_moment_tau: must be a finite number > 0 [s]"),
