@@ -132,6 +132,20 @@ def test_a_kind_adds_the_parts_it_reads_and_they_go_out_first():
     assert measurement_parts("pitch", ("fins", "attitude")) == ("attitude", "fins")
 
 
+@pytest.mark.parametrize("channel", ["rudder", "yaw", "pitch", "depth"])
+def test_no_kind_but_the_bound_reads_the_simulators_true_state(channel):
+    """What a vehicle can fly: every installed kind but the oracle (role ``bound``), with its default
+    section and in vehicle mode, measures the plant without ``sim/true_state`` (so its graph has no
+    subscription to it and the plant publishes none); the oracle still asks for it."""
+    from auv_rnf_controller.kinds import installed
+
+    kinds = installed()
+    assert {"lqi", "mpc", "oracle"} <= set(kinds)
+    for name, declared in kinds.items():
+        parts = scenario_from_dict({**DOC, "channel": channel, "controller": {"kind": name}}).measurement_parts()
+        assert ("true_state" in parts) == (declared.role == "bound"), (name, channel, parts)
+
+
 def test_lockstep_plant_resends_an_unanswered_set():
     scn = scenario_from_dict(DOC)
     plant = LockstepPlant(scn, make_vehicle(scn), step_ns(0.05), command_timeout=2.0)
