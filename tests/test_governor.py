@@ -172,3 +172,25 @@ def test_skipped_steps_hold_the_first_command_of_the_next_window():
 def test_a_zero_acceleration_is_refused():
     with pytest.raises(ValueError, match="governor limits"):
         Governor(1.0, 0.0, DT, angular=False)
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_a_lowered_governor_speeds_up_at_its_lowered_acceleration_and_slows_down_at_the_designs(sign):
+    # The hand-worked limits above (rate 10, accel 1, dt 2: the speed changes by 2 a step). Lowered
+    # to 50 % from rest: speed 1 (x 2), 2 (x 6), 3 (x 12), the lowered acceleration's steps.
+    fresh = Governor(10.0, 1.0, 2.0, angular=False)
+    assert (fresh.scale, fresh.rate, fresh.accel) == (1.0, 10.0, 1.0)  # the design's until scaled
+    fresh.start(0, 0.0)
+    fresh.scale_to(0.5)
+    assert (fresh.scale, fresh.rate, fresh.accel) == (0.5, 5.0, 0.5)
+    assert [fresh.window(k, [sign * 100.0])[0] for k in range(3)] == [sign * x for x in (2.0, 6.0, 12.0)]
+    # At the design's limits to a far target: speed 2, 4, 6, 8, 10, 10 (x 4 … 80). Lowered to 20 %
+    # (rate 2, speed change 0.4 a step when speeding up) it slows down at the design's 2 a step:
+    # speed 8 (x 96), 6 (x 108), 4 (x 116), 2 (x 120), then holds the lowered rate (x 124).
+    gov = Governor(10.0, 1.0, 2.0, angular=False)
+    gov.start(0, 0.0)
+    path = [gov.window(k, [sign * 1000.0])[0] for k in range(6)]
+    assert path == [sign * x for x in (4.0, 12.0, 24.0, 40.0, 60.0, 80.0)] and gov.v == sign * 10.0
+    gov.scale_to(0.2)
+    assert [gov.window(k, [sign * 1000.0])[0] for k in range(6, 11)] == \
+        [sign * x for x in (96.0, 108.0, 116.0, 120.0, 124.0)]

@@ -16,6 +16,8 @@ from scipy.spatial.transform import Rotation
 from auv_graph.contract import step_ns
 from auv_graph.imu_frames import (
     DEPTH_LIMITS,
+    ENU_TO_NED,
+    FLU_TO_FRD,
     Attitude,
     HeldDepth,
     OnePerPeriod,
@@ -26,10 +28,14 @@ from auv_graph.imu_frames import (
     depth_from_position,
     depth_from_pressure,
     enu_quaternion,
+    euler_zyx,
+    frame_problem,
     frd_rates,
     ned_attitude,
     pressure_depth,
+    quaternion,
     rates_from_imu,
+    rotation_matrix,
 )
 
 NED_ENU_Q = Rotation.from_euler("ZYX", [math.pi / 2, 0.0, math.pi])
@@ -221,3 +227,92 @@ def test_the_held_depth_goes_out_with_the_attitudes_stamp_while_fresh():
     assert held.at(step_ns(1.2)) == Position(0.0, 0.0, 12.0)
     assert held.at(step_ns(0.9)) == Position(0.0, 0.0, 12.0)  # a depth newer than the attitude
     assert held.at(step_ns(1.6)).kind == "stale_depth"
+
+
+def test_a_rotation_with_no_x_component_whose_r01_is_the_largest_entry_round_trips():
+    # q = (0, √0.2, −√0.4, √0.4): R01 = 0.8 is the matrix's largest entry but x² = (1 + R00 − R11 − R22)/4
+    # is 0, so the x-first branch would divide by 0; the largest of the trace and the diagonal
+    # (trace 0.6) picks a safe one. Reference: scipy's matrix of q.
+    q = np.array([0.0, math.sqrt(0.2), -math.sqrt(0.4), math.sqrt(0.4)])
+    R = Rotation.from_quat(q).as_matrix()
+    assert R[0, 1] == pytest.approx(0.8) and R[0, 1] > max(np.trace(R), *np.diag(R))
+    ned = ENU_TO_NED @ R @ FLU_TO_FRD  # the attitude this orientation is ...
+    att = euler_zyx(ned)
+    assert np.allclose(quaternion(R), q, atol=1e-12)
+    assert min(np.abs(np.array(enu_quaternion(*att)) - s * q).max() for s in (1, -1)) < 1e-12  # ... and back
+
+
+def test_a_norm_exactly_at_the_tolerance_is_within_it():
+    # |(0, 0, 0, 1.5)| − 1 = 0.5 exactly: within a tolerance of 0.5, so normalised to the identity
+    # (ENU/FLU level facing east: NED yaw +90°); a hair more is refused.
+    assert_attitude(attitude_from_imu((0.0, 0.0, 0.0, 1.5), GOOD_COV, "base_link", tolerance=0.5),
+                    0.0, 0.0, math.pi / 2)
+    assert attitude_from_imu((0.0, 0.0, 0.0, 1.5000001), GOOD_COV, "base_link", tolerance=0.5).kind == "not_unit"
+
+
+def test_a_pressure_depth_at_either_limit_is_accepted_with_the_gravity_given():
+    # With ρ g = 1 (density 1, gravity 1) a pressure over the surface is its depth: the limits exactly.
+    lo, hi = DEPTH_LIMITS
+    assert depth_from_pressure(100.0 + lo, 100.0, 1.0, 1.0) == Position(0.0, 0.0, lo)
+    assert depth_from_pressure(100.0 + hi, 100.0, 1.0, 1.0) == Position(0.0, 0.0, hi)
+    assert depth_from_pressure(100.0 + hi + 1.0, 100.0, 1.0, 1.0).kind == "pressure_range"
+    assert depth_from_pressure(101_325.0 + 2 * 1025.0 * 9.81, density=1025.0, gravity=9.81).depth == \
+        pytest.approx(2.0, rel=1e-12)
+
+
+def test_a_position_is_enu_by_default():
+    assert depth_from_position(3.0, 4.0, -12.5) == Position(4.0, 3.0, 12.5)
+
+
+@pytest.mark.parametrize("frame, refused", [
+    ("imu_link_frd/", True), ("/base_link_NED", True), ("Aircraft", True),
+    ("/base_link/", False), ("aircraftX", False), ("frd_link", False),
+])
+def test_only_a_frame_whose_name_ends_in_an_frd_mark_is_refused(frame, refused):
+    # The mark must end the name once slashes are stripped (case does not matter).
+    assert (frame_problem(frame) is not None) == refused
+
+
+def test_the_reasons_say_what_the_driver_sent():
+    no_att = attitude_from_imu((0, 0, 0, 1), [-1.0] + [0.0] * 8, "base_link")
+    assert no_att.reason.startswith("orientation_covariance[0] = -1: the driver gives no orientation")
+    assert no_att.reason.endswith(" (an imu/data_raw topic?)")
+    no_rates = rates_from_imu((0.0, 0.0, 0.0), [-1.0] + [0.0] * 8)
+    assert no_rates.reason.startswith("angular_velocity_covariance[0] = -1: the driver gives no angular")
+    assert no_rates.reason.endswith("velocity")
+
+
+def test_a_held_depth_at_its_age_limit_is_used_and_a_stale_one_says_how_stale():
+    held = HeldDepth(117_187_500)  # 15/128 s: an exact binary fraction, so its printed digits are exact
+    assert held.at(0) == Refusal("no_depth", "no depth sample yet")
+    held.hold(1_000_000_000, Position(0.0, 0.0, 12.0))
+    assert held.at(1_117_187_500) == Position(0.0, 0.0, 12.0)  # exactly the limit: not older than it
+    stale = held.at(2_375_000_000)  # 1.375 s old: exact too, a tie that .3g rounds to even
+    assert stale == Refusal("stale_depth", "the newest depth is 1.38 s older than the attitude (more than "
+                            "0.117188 s)")
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.tuples(*[st.floats(-1.0, 1.0)] * 4).filter(lambda q: 0.5 < np.linalg.norm(q)))
+def test_the_rotation_matrix_of_a_quaternion_is_scipys(raw):
+    q = np.array(raw) / np.linalg.norm(raw)
+    assert np.allclose(rotation_matrix(*q), Rotation.from_quat(q).as_matrix(), atol=1e-12)
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+@pytest.mark.parametrize("degrees", [-170.0, -90.0, 30.0, 170.0])
+def test_a_matrix_quaternion_is_the_half_angle_one_with_w_positive(axis, degrees):
+    # A rotation by a about a unit axis n is q = (n sin(a/2), cos(a/2)); |a| < 180°, so w > 0. At
+    # −170° the largest square is the axis's diagonal entry, whose branch finds w < 0 and flips it.
+    a = math.radians(degrees)
+    n = np.eye(3)[axis]
+    expect = (*(n * math.sin(a / 2)), math.cos(a / 2))
+    assert np.allclose(quaternion(Rotation.from_rotvec(n * a).as_matrix()), expect, atol=1e-12)
+
+
+def test_the_two_frame_flips_are_half_turns_with_w_zero():
+    # 180° about x (FLU to FRD) and about the north-east bisector (ENU to NED): w = cos 90° = 0,
+    # which the w ≥ 0 convention leaves with the axis as it comes, x > 0.
+    assert quaternion(FLU_TO_FRD) == (1.0, 0.0, 0.0, 0.0)
+    assert np.allclose(quaternion(ENU_TO_NED), (math.sqrt(0.5), math.sqrt(0.5), 0.0, 0.0), atol=1e-15)
+    assert quaternion(ENU_TO_NED)[0] > 0

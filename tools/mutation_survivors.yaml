@@ -9,25 +9,25 @@ auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_12: 'Equivalent but fo
   the sum, which no real limit does.'
 auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_13: 'Equivalent but for overflow: isfinite(rate
   − accel + dt); as mutmut_12.'
-auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_16: 'Equivalent: the constructor''s initial value
-  is never read. window() refuses to run before start() (started is False), and start() sets x, v, last
-  and started before any use. (x = None)'
-auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_17: 'Equivalent: the constructor''s initial value
-  is never read. window() refuses to run before start() (started is False), and start() sets x, v, last
-  and started before any use. (v = None)'
-auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_18: 'Equivalent: the constructor''s initial value
-  is never read. window() refuses to run before start() (started is False), and start() sets x, v, last
-  and started before any use. (v = 1.0)'
 auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_19: 'Equivalent: the constructor''s initial value
   is never read. window() refuses to run before start() (started is False), and start() sets x, v, last
-  and started before any use. (last = None)'
+  and started before any use. (x = None)'
 auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_20: 'Equivalent: the constructor''s initial value
   is never read. window() refuses to run before start() (started is False), and start() sets x, v, last
-  and started before any use. (last = +1)'
+  and started before any use. (v = None)'
 auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_21: 'Equivalent: the constructor''s initial value
   is never read. window() refuses to run before start() (started is False), and start() sets x, v, last
+  and started before any use. (v = 1.0)'
+auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_22: 'Equivalent: the constructor''s initial value
+  is never read. window() refuses to run before start() (started is False), and start() sets x, v, last
+  and started before any use. (last = None)'
+auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_23: 'Equivalent: the constructor''s initial value
+  is never read. window() refuses to run before start() (started is False), and start() sets x, v, last
+  and started before any use. (last = +1)'
+auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_24: 'Equivalent: the constructor''s initial value
+  is never read. window() refuses to run before start() (started is False), and start() sets x, v, last
   and started before any use. (last = −2)'
-auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_22: 'Equivalent: started = None for False; both
+auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_25: 'Equivalent: started = None for False; both
   are falsy, so window() before start() raises the same.'
 auv_rnf_controller.governor.xǁGovernorǁwindow__mutmut_24: 'Equivalent: the index''s upper clamp len(commanded)
   + 1 for len(commanded) − 1. In the loop j < k + len(commanded), so j − k ≤ len(commanded) − 1 and the
@@ -432,3 +432,21 @@ auv_rnf_controller.linear_loop.xǁLoopModelǁouter_peak__mutmut_8: 'Equivalent: 
   depth plant; it computes the same depth_plant(p, h) itself.'
 auv_rnf_controller.linear_loop.xǁLoopModelǁouter_peak__mutmut_12: 'Equivalent: outer_plant called without the cached
   depth plant; as mutmut_8.'
+auv_graph.imu_frames.x_frd_rates__mutmut_3: 'Equivalent for every numeric input: np.asarray(omega, dtype=None)
+  for dtype=float. FLU_TO_FRD is float64, so the product is float64 whatever the numeric dtype of the rates
+  (int, float32, float64), and each component goes through float() after it.'
+auv_graph.imu_frames.x_frd_rates__mutmut_5: 'Equivalent for every numeric input: np.asarray without dtype;
+  as mutmut_3.'
+auv_graph.imu_frames.xǁOnePerPeriodǁ__init____mutmut_2: 'Equivalent: last = "" for None before the first
+  kept sample. keep() only compares it with == to an int grid index, which is False for None and "" alike,
+  and it is set with last_stamp at the first kept sample.'
+auv_graph.imu_frames.xǁOnePerPeriodǁ__init____mutmut_3: 'Equivalent: last_stamp = "" for None; as mutmut_2
+  (compared with == to an int stamp only).'
+auv_graph.imu_frames.xǁOnePerPeriodǁkeep__mutmut_3: 'Equivalent: period_ns <= 1 for <= 0 only changes a
+  period of exactly 1 ns, and there grid_index(stamp, 1) = stamp: a sample is refused only when its grid
+  index equals the last kept one''s, i.e. its stamp equals last_stamp, which the same test passes first.
+  So a 1 ns period keeps every sample either way.'
+auv_graph.imu_frames.xǁHeldDepthǁ__init____mutmut_3: 'Equivalent: the initial stamp_ns (None for 0) is never
+  read. at() reads it only once position is not None, and hold() sets position and stamp_ns together.'
+auv_graph.imu_frames.xǁHeldDepthǁ__init____mutmut_4: 'Equivalent: the initial stamp_ns (1 for 0) is never
+  read; as mutmut_3.'
