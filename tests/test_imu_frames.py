@@ -229,15 +229,20 @@ def test_the_held_depth_goes_out_with_the_attitudes_stamp_while_fresh():
     assert held.at(step_ns(1.6)).kind == "stale_depth"
 
 
-def test_a_rotation_with_no_x_component_whose_r01_is_the_largest_entry_round_trips():
-    # q = (0, √0.2, −√0.4, √0.4): R01 = 0.8 is the matrix's largest entry but x² = (1 + R00 − R11 − R22)/4
-    # is 0, so the x-first branch would divide by 0; the largest of the trace and the diagonal
-    # (trace 0.6) picks a safe one. Reference: scipy's matrix of q.
-    q = np.array([0.0, math.sqrt(0.2), -math.sqrt(0.4), math.sqrt(0.4)])
+@pytest.mark.parametrize("q", [
+    (0.0, math.sqrt(0.2), -math.sqrt(0.4), math.sqrt(0.4)),   # x = 0, R01 = 0.8
+    (0.0, math.sqrt(0.2), math.sqrt(0.4), math.sqrt(0.4)),    # x = 0, R10 = 0.8
+    (math.sqrt(0.4), 0.0, math.sqrt(0.2), math.sqrt(0.4)),    # y = 0, R21 = 0.8
+])
+def test_a_rotation_whose_largest_entry_is_off_the_diagonal_round_trips(q):
+    # An off-diagonal entry (0.8) is the matrix's largest, but the component its row would pick is 0
+    # (x² = (1 + R00 − R11 − R22)/4, y² likewise), so that branch would divide by 0; the largest of
+    # the trace and the diagonal (here 0.6) picks a safe one. Reference: scipy's matrix of q.
+    q = np.array(q)
     R = Rotation.from_quat(q).as_matrix()
-    assert R[0, 1] == pytest.approx(0.8) and R[0, 1] > max(np.trace(R), *np.diag(R))
-    ned = ENU_TO_NED @ R @ FLU_TO_FRD  # the attitude this orientation is ...
-    att = euler_zyx(ned)
+    off = np.abs(R - np.diag(np.diag(R))).max()
+    assert off == pytest.approx(0.8) and off > max(np.trace(R), *np.diag(R))
+    att = euler_zyx(ENU_TO_NED @ R @ FLU_TO_FRD)  # the attitude this orientation is ...
     assert np.allclose(quaternion(R), q, atol=1e-12)
     assert min(np.abs(np.array(enu_quaternion(*att)) - s * q).max() for s in (1, -1)) < 1e-12  # ... and back
 
@@ -316,3 +321,10 @@ def test_the_two_frame_flips_are_half_turns_with_w_zero():
     assert quaternion(FLU_TO_FRD) == (1.0, 0.0, 0.0, 0.0)
     assert np.allclose(quaternion(ENU_TO_NED), (math.sqrt(0.5), math.sqrt(0.5), 0.0, 0.0), atol=1e-15)
     assert quaternion(ENU_TO_NED)[0] > 0
+
+
+@pytest.mark.parametrize("r20, pitch", [(np.nextafter(1.0, 2.0), -math.pi / 2), (np.nextafter(-1.0, -2.0), math.pi / 2)])
+def test_a_vertical_nose_survives_rounding_past_one(r20, pitch):
+    # Nose straight down (or up): R20 = −sin θ = ∓1, which a product of rotations may round a hair past.
+    R = np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [r20, 0.0, 0.0]])
+    assert euler_zyx(R).pitch == pitch

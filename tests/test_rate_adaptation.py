@@ -289,7 +289,7 @@ def test_an_identified_folder_gives_the_governor_the_rates_of_its_identified_coe
     for ch in ("yaw", "depth"):
         gov = make_governor(scn.sub(ch))
         assert (gov.rate, gov.accel) == capacity(p).limits(ch)
-        assert gov.rate != pytest.approx(capacity(load_params("paper")).limits(ch)[0], rel=1e-3)
+        assert gov.rate != pytest.approx(capacity(load_params("paper")).limits(ch)[0], rel=5e-3)
     turn, _ = steady_gains(p)
     assert make_governor(scn.sub("yaw")).rate == pytest.approx(abs(turn) * 0.5 * p.fins.max_angle, rel=1e-12)
 
@@ -322,3 +322,198 @@ def test_the_adapting_governor_flies_the_same_over_dds_in_lockstep(tmp_path):
     series = np.load(out / "series.npz")
     for key, want in offline.series.items():
         np.testing.assert_array_equal(series[key], want, err_msg=key)
+
+
+def hand_rates(channel: str, design_gain: float = 1.0) -> ChannelRates:
+    """Round numbers: fin limit 0.4 rad, speed 2 m/s; the design rate by the capacity's rule, by hand:
+    yaw ½ · 0.4 · |1| = 0.2 rad/s; depth 2 · min(½ · 0.4 · |1|, 15°) = 0.4 m/s."""
+    return ChannelRates(channel, design_gain, 0.2 if channel == "yaw" else 0.4, 0.4, 2.0)
+
+
+def test_the_rate_of_a_steady_gain_is_the_capacitys_rule_on_half_the_fin():
+    yaw, depth = hand_rates("yaw"), hand_rates("depth")
+    assert yaw.rate(-0.5) == pytest.approx(0.5 * 0.5 * 0.4)  # a turn of 0.5 rad/s per rad, either sign
+    assert depth.rate(0.5) == pytest.approx(2.0 * 0.5 * 0.5 * 0.4)  # 0.1 rad of pitch at 2 m/s
+    assert depth.rate(-4.0) == pytest.approx(2.0 * math.radians(15.0))  # the pitch capped at 15°
+
+
+def fly_blocks(ad: RateAdaptation, a: float, b: float, blocks: int, seed: int = 4) -> list[tuple]:
+    """A first-order plant at the estimate's block level: the output (the yaw's turn rate, the depth's
+    pitch) y[m+1] = a y[m] + b δ[m], the fin δ[m] and y[m] held over each 0.25 s block (5 steps); the
+    heading integrates the turn rate, across ±π. Shaped reference = output, at rest: the watch sees
+    nothing. Returns (scale, why, status) after each block."""
+    rng = np.random.default_rng(seed)
+    y, heading, after = 0.0, 3.0, []
+    if ad.angular:
+        ad.step(0.0, 0.0, 0.0, 0.0, heading)  # the first heading gives no turn rate yet
+    for _ in range(blocks):
+        d = float(rng.uniform(-0.2, 0.2))
+        for _ in range(5):
+            heading = float(np.angle(np.exp(1j * (heading + y * DT))))
+            ad.step(0.0, 0.0, d, 0.0, heading if ad.angular else y)
+        y = a * y + b * d
+        after.append((ad.scale, ad.why, ad.status()))
+    return after
+
+
+@pytest.mark.parametrize("channel", ["yaw", "depth"])
+def test_a_trusted_estimate_sets_the_scale_once_its_memory_is_full(channel):
+    # Steady gain 0.25 / (1 − 0.5) = 0.5 against the design's 1: by the rule above half the design rate
+    # (found within 2 ‰: the least squares' prior, P0, still pulls it a little toward 0).
+    ad = RateAdaptation(hand_rates(channel), DT, floor=0.4, use_estimate=True)
+    after = fly_blocks(ad, 0.5, 0.25, 500)
+    scale, why, st = after[399]  # 100 s of blocks: known, but less than the 120 s memory
+    assert st["estimate_gain"] == pytest.approx(0.5, rel=5e-3) and st["estimate_rel_std"] < 0.2
+    assert st["estimate_rate"] == pytest.approx(0.5 * ad.rates.design_rate, rel=5e-3)
+    assert (scale, st["estimate_used"], why) == (1.0, 0.0, "design")
+    st = ad.status()
+    assert ad.scale == pytest.approx(0.5, rel=5e-3) and st["estimate_used"] == 1.0 and ad.why == "estimate"
+    assert st["governor_rate"] == pytest.approx(0.5 * ad.rates.design_rate, rel=5e-3)
+    assert st["governor_watch"] == 1.0 and st["governor_scale"] == ad.scale and st["adapt_ignored"] == \
+        (1.0 if channel == "yaw" else 0.0)  # the yaw's first heading, which has no turn rate
+
+
+@pytest.mark.parametrize("b, scale, rate_share", [(0.05, 0.4, 0.4), (1.5, 1.0, BAND_HI)])
+def test_the_estimated_rate_is_clamped_to_the_band(b, scale, rate_share):
+    # Gain 0.1 (a fifth of the design rate: below the floor 0.4) or 3 (three times it: above BAND_HI).
+    ad = RateAdaptation(hand_rates("yaw"), DT, floor=0.4, use_estimate=True)
+    fly_blocks(ad, 0.5, b, 500)
+    assert ad.status()["estimate_rate"] == pytest.approx(rate_share * 0.2)
+    assert ad.scale == pytest.approx(scale) and ad.status()["estimate_used"] == 1.0
+
+
+@pytest.mark.parametrize("design_gain, use_estimate", [(-1.0, True), (1.0, False)])
+def test_an_estimate_of_the_other_sign_or_one_not_asked_for_leaves_the_design(design_gain, use_estimate):
+    ad = RateAdaptation(hand_rates("yaw", design_gain), DT, floor=0.4, use_estimate=use_estimate)
+    fly_blocks(ad, 0.5, 0.25, 500)
+    assert ad.status()["estimate_gain"] == pytest.approx(0.5, rel=5e-3)
+    assert (ad.scale, ad.status()["estimate_used"], ad.why) == (1.0, 0.0, "design")
+
+
+@pytest.mark.parametrize("channel, shaped, output, direction, lags", [
+    ("yaw", 1.0, 0.0, 0.1, True),       # 1 rad behind along the motion (the lag limit: 2 s · 0.2 = 0.4)
+    ("yaw", 1.0, 0.0, -0.1, False),     # 1 rad ahead of a reference moving the other way
+    ("yaw", 0.3, 0.0, 0.1, False),      # 0.3 rad behind: within the limit
+    ("yaw", 0.0, 1.0, 0.0, True),       # at rest: how far off, either side
+    ("yaw", 3.1, -3.1, 0.1, False),     # 0.08 rad ahead across ±π, not 6.2 behind
+    ("depth", 3.1, -3.1, 0.1, True),    # a depth does not wrap: 6.2 m behind (limit 0.8 m)
+    ("depth", 0.0, 1.0, -0.1, True),    # 1 m below a reference rising: behind it
+])
+def test_the_lag_is_measured_along_the_references_motion(channel, shaped, output, direction, lags):
+    ad = RateAdaptation(hand_rates(channel), DT, floor=0.4, use_estimate=False)
+    for _ in range(3):  # a lag counts from its second step on: it must not shrink
+        ad.step(shaped, output, 0.0, direction, 0.0)
+    assert ad.scale == pytest.approx(math.exp(-DOWN_PER_S * 2 * DT) if lags else 1.0, rel=1e-12)
+    assert ad.why == ("output lags the shaped reference" if lags else "design")
+
+
+def test_recovery_needs_the_reference_to_move_and_a_non_finite_output_is_ignored():
+    ad = RateAdaptation(hand_rates("yaw"), DT, floor=0.4, use_estimate=False)
+    for _ in range(60):
+        ad.step(0.0, 0.0, 0.4, 0.1, 0.0)  # the fin held at its limit
+    low = ad.scale
+    assert low < 1.0 and ad.why == "fin saturated"
+    for _ in range(int(2 * RECOVER_DELAY_S / DT)):
+        ad.step(0.0, 0.0, 0.0, 0.0, 0.0)  # room, at rest
+    assert ad.scale == low
+    for _ in range(int(RECOVER_DELAY_S / DT) + 10):
+        ad.step(0.0, 0.0, 0.0, -0.1, 0.0)  # room, moving (either way)
+    assert low < ad.scale <= low + 11 * RECOVER_PER_S * DT + 1e-12 and ad.why == "fins have room: recovering"
+    before = ad.status()["adapt_ignored"]
+    assert ad.step(math.nan, 0.0, 0.0, 0.1, 0.0) == ad.scale and ad.status()["adapt_ignored"] == before + 1
+
+
+def test_a_scale_change_is_reported_once_it_moves_a_tenth_of_the_last_reported():
+    ad = RateAdaptation(hand_rates("yaw"), DT, floor=0.4, use_estimate=False)
+    reported = []
+    for scale in (1.0, 0.95, 0.85, 0.8, 0.76, 0.84, 0.85, 0.625, 0.5625):
+        ad.scale = scale
+        reported.append(ad.changed())
+    # 1 → 0.95 is 5 %; 0.85 is 15 %: reported; then from 0.85: 0.8 (6 %), 0.76 (10.6 %); from 0.76: 0.84
+    # (10.5 %); from 0.84: 0.85 (1 %), 0.625 (26 %); from 0.625 (5/8): 0.5625 (9/16) is exactly a tenth.
+    assert reported == [False, False, True, False, True, True, False, True, True]
+    assert ad.logged == 0.5625
+
+
+def hand_watch() -> RateWatch:
+    """dt 0.5 s = the fin average's time constant, so the average is the last fin itself; limit 1."""
+    return RateWatch(floor=0.4, fin_limit=1.0, lag_limit=1.0, dt=0.5)
+
+
+def test_the_watchs_thresholds_by_hand():
+    w = hand_watch()
+    w.step(0.9, 0.0, True)  # exactly SATURATED of the limit: saturated
+    low = math.exp(-DOWN_PER_S * 0.5)
+    assert w.scale == low and w.why == "fin saturated"
+    w = hand_watch()
+    for _ in range(3):
+        w.step(0.0, 1.0, True)  # a lag exactly at the limit does not count, however long
+    assert w.scale == 1.0 and w.why == "design"
+
+
+def recovery_steps(w: RateWatch, fin: float, lags: list[float], moving: bool = True) -> list[float]:
+    """The scale after each step of ``lags``, the first step before them saturating the fin (so the scale drops)."""
+    w.step(1.0, 0.0, True)
+    return [w.step(fin, lag, moving) for lag in lags]
+
+
+def test_recovery_starts_exactly_after_the_delay_of_room_in_motion():
+    # After the saturated step a fin at 0.8 (below 0.9, not below ROOM 0.7) restarts the count; then
+    # 20 steps of 0.5 s with room: 10 s, so the 20th step recovers by RECOVER_PER_S · 0.5.
+    w = hand_watch()
+    w.step(1.0, 0.0, True)
+    low = w.step(0.8, 0.0, True)
+    s = [w.step(0.0, 0.0, True) for _ in range(21)]
+    assert s[:19] == [low] * 19
+    assert s[19] == pytest.approx(low + RECOVER_PER_S * 0.5, rel=1e-12)
+    assert s[20] == pytest.approx(low + 2 * RECOVER_PER_S * 0.5, rel=1e-12)
+    assert w.why == "fins have room: recovering"
+
+
+@pytest.mark.parametrize("fin, lags, room", [
+    (0.7, [0.0] * 30, False),                          # exactly ROOM of the limit: no room
+    (0.69, [1.0] * 30, True),                          # a lag exactly at the limit leaves room
+    (0.0, [3.0 - 0.05 * k for k in range(30)], False),  # beyond the limit, shrinking: not lagging, no room
+])
+def test_room_is_below_both_limits(fin, lags, room):
+    s = recovery_steps(hand_watch(), fin, lags)
+    assert (s[-1] > s[1]) == room and s[-1] >= s[1]
+
+
+def test_room_on_another_fin_limit_is_a_share_of_it():
+    w = RateWatch(floor=0.4, fin_limit=0.5, lag_limit=1.0, dt=0.5)  # room below 0.35, saturated from 0.45
+    s = recovery_steps(w, 0.4, [0.0] * 30)
+    assert s[-1] == s[0]
+
+
+def test_a_watch_recovers_to_the_design_and_no_further_and_at_the_design_says_so():
+    w = hand_watch()
+    s = recovery_steps(w, 0.0, [0.0] * 200)  # 0.86 back to 1 at 0.0025 a step: 56 steps after the delay
+    assert s[-1] == 1.0 and max(s) == 1.0
+    w = hand_watch()
+    for _ in range(100):
+        w.step(0.0, 0.0, True)
+    assert (w.scale, w.why) == (1.0, "design")
+
+
+def test_a_trust_limit_exactly_reached_is_not_trusted():
+    # θ = (a, b, c) = (0, 1, 0): gain b / (1 − a) = 1; with P = I its delta-method variance is
+    # σ² (b² + 1) = 2 σ², so σ² = 0.02 gives a relative standard error of √0.04 = 0.2: the limit.
+    ad = RateAdaptation(hand_rates("yaw", 2.0), DT, floor=0.4, use_estimate=True)
+    rls = ad.estimate.rls
+    rls.theta, rls.P, rls.n = np.array([0.0, 1.0, 0.0]), np.eye(3), 480
+    for sigma2, used in [(0.02, False), (0.0199, True)]:
+        rls.sigma2 = sigma2
+        assert ad.step(0.0, 0.0, 0.0, 0.0, 0.0) == 1.0  # gain 1 → 0.2 rad/s: the design rate of a gain of 1
+        assert ad.status()["estimate_used"] == float(used)
+
+
+def test_an_estimate_sample_that_would_overflow_is_counted_in_the_status():
+    # Depth: two blocks of pitch 0, one of 1e300, one of 0. The update into the 1e300 block overflows
+    # its squared residual: ignored, the one sample the status counts. The update out of it has an
+    # infinite regressor, so a zero gain: taken, and the estimate stays as it was (all zero).
+    ad = RateAdaptation(hand_rates("depth"), DT, floor=0.4, use_estimate=True)
+    for pitch in [0.0] * 10 + [1e300] * 5 + [0.0] * 5:
+        ad.step(0.0, 0.0, 0.1, 0.0, pitch)
+    assert ad.status()["adapt_ignored"] == 1.0 and ad.estimate.rls.n == 2
+    assert list(ad.estimate.rls.theta) == [0.0, 0.0, 0.0]

@@ -450,3 +450,32 @@ auv_graph.imu_frames.xǁHeldDepthǁ__init____mutmut_3: 'Equivalent: the initial 
   read. at() reads it only once position is not None, and hold() sets position and stamp_ns together.'
 auv_graph.imu_frames.xǁHeldDepthǁ__init____mutmut_4: 'Equivalent: the initial stamp_ns (1 for 0) is never
   read; as mutmut_3.'
+auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁ_model_sample__mutmut_3: 'Equivalent: both = isfinite(value)
+  or isfinite(last_output) for and. When either is not finite the turn rate is wrap_angle(value − last)/dt
+  of a NaN or infinite difference, and wrap_angle''s (a + π) % 2π gives NaN for both: the same NaN sample
+  the original passes.'
+auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁ_model_sample__mutmut_8: 'Equivalent: the turn rate always
+  computed (if both or True); as mutmut_3, a non-finite heading gives NaN through wrap_angle either way.'
+auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁ_estimated_scale__mutmut_5: 'Equivalent: the clamped rate
+  computed also for a NaN gain (if isfinite(g) or True). rate(NaN) is NaN on both channels, and Python''s
+  max(NaN, lo) and min(NaN, hi) return their first argument, NaN: the same est_rate the original sets.'
+auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁ_estimated_scale__mutmut_23: 'Equivalent: the sign test
+  g / design_gain > 0 for g · design_gain > 0; for a non-zero design gain both have the sign of g times its
+  sign. A design gain of 0 (a fin that does nothing) gives a design rate of 0, which the governor refuses
+  before any adaptation is made.'
+auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁ_estimated_scale__mutmut_24: 'Equivalent: g · design_gain
+  >= 0 for > 0 differs only at g = 0, where steady_gain() returns a relative error of inf, which already
+  fails rel < TRUST_REL_STD.'
+auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁ_estimated_scale__mutmut_32: 'Equivalent: min(2.0, share)
+  for min(1.0, share). The caller takes min(watch, estimate) with the watch''s scale <= 1, so a share above
+  1 gives the watch''s scale either way, and the reason too (watch <= estimate in both).'
+auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁ_estimated_scale__mutmut_34: 'Equivalent: 2.0 for 1.0 when
+  the estimate is not used; as mutmut_32, min(watch, ·) with the watch <= 1 and the reason the watch''s in
+  both.'
+auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁstep__mutmut_3: 'Equivalent: the error shaped − output
+  taken even when one of them is not finite (or True). Then it is ±inf or NaN, the yaw''s wrap is skipped
+  (it only wraps a finite error), the lag is ±inf or NaN either way, and the watch ignores and counts a
+  non-finite lag exactly as it does the original''s NaN.'
+auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁstep__mutmut_5: 'Equivalent: isfinite(shaped) or
+  isfinite(output) for and; as mutmut_3, a non-finite input still gives a non-finite lag, which the watch
+  ignores and counts the same.'
