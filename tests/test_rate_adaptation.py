@@ -517,3 +517,31 @@ def test_an_estimate_sample_that_would_overflow_is_counted_in_the_status():
         ad.step(0.0, 0.0, 0.1, 0.0, pitch)
     assert ad.status()["adapt_ignored"] == 1.0 and ad.estimate.rls.n == 2
     assert list(ad.estimate.rls.theta) == [0.0, 0.0, 0.0]
+
+
+def test_before_its_first_step_an_adaptation_reports_the_design():
+    st = RateAdaptation(hand_rates("yaw"), DT, floor=0.4, use_estimate=True).status()
+    nan = {k for k, v in st.items() if isinstance(v, float) and math.isnan(v)}
+    assert nan == {"estimate_gain", "estimate_rel_std", "estimate_rate"}  # nothing learned yet
+    assert {k: v for k, v in st.items() if k not in nan} == {
+        "governor_rate": 0.2, "governor_scale": 1.0, "governor_watch": 1.0, "governor_why": "design",
+        "estimate_used": 0.0, "adapt_ignored": 0.0}
+
+
+@pytest.mark.parametrize("floor, fin_limit, lag_limit, dt", [
+    (0.0, 1.0, 1.0, 0.05), (1.5, 1.0, 1.0, 0.05), (0.5, 0.0, 1.0, 0.05), (0.5, 1.0, 0.0, 0.05),
+    (0.5, 1.0, 1.0, 0.0),
+])
+def test_a_watch_refuses_a_floor_outside_0_1_and_limits_or_a_step_that_are_not_positive(floor, fin_limit,
+                                                                                         lag_limit, dt):
+    with pytest.raises(ValueError, match="rate watch: floor"):
+        RateWatch(floor, fin_limit, lag_limit, dt)
+
+
+def test_a_watch_with_the_floor_at_one_never_lowers_and_a_long_step_averages_no_further_than_the_fin():
+    w = RateWatch(floor=1.0, fin_limit=1.0, lag_limit=1.0, dt=0.05)  # (0, 1]: 1 is a floor
+    for _ in range(100):
+        w.step(1.0, 0.0, True)
+    assert w.scale == 1.0 and w.why == "fin saturated"
+    w = RateWatch(floor=0.4, fin_limit=1.0, lag_limit=1.0, dt=1.0)  # dt twice the average's time constant
+    assert w.step(0.5, 0.0, True) == 1.0 and w.fin == 0.5  # the average is the fin, not past it

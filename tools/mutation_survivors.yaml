@@ -479,3 +479,6 @@ auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁstep__mutmut_3: 'Equivalen
 auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁstep__mutmut_5: 'Equivalent: isfinite(shaped) or
   isfinite(output) for and; as mutmut_3, a non-finite input still gives a non-finite lag, which the watch
   ignores and counts the same.'
+auv_rnf_controller.rate_adaptation.xǁRateWatchǁ__init____mutmut_29: 'Equivalent: the initial quiet_s (1.0 for 0)
+  is never used. It only counts towards a recovery, which needs scale < 1; the scale starts at 1 and only
+  the saturated-or-lagging branch lowers it, and that branch sets quiet_s to 0.'
