@@ -9,6 +9,7 @@ folder against the capacity of the folder's own parameters.
 from __future__ import annotations
 
 import math
+import warnings
 from types import SimpleNamespace
 
 import numpy as np
@@ -545,3 +546,95 @@ def test_a_watch_with_the_floor_at_one_never_lowers_and_a_long_step_averages_no_
     assert w.scale == 1.0 and w.why == "fin saturated"
     w = RateWatch(floor=0.4, fin_limit=1.0, lag_limit=1.0, dt=1.0)  # dt twice the average's time constant
     assert w.step(0.5, 0.0, True) == 1.0 and w.fin == 0.5  # the average is the fin, not past it
+
+
+@pytest.mark.parametrize("forgetting", [0.0, 1.5])
+def test_a_forgetting_factor_outside_0_1_is_refused(forgetting):
+    with pytest.raises(ValueError, match="forgetting factor must be in"):
+        FirstOrderRls(forgetting)
+
+
+def test_the_residual_variance_is_the_forgetting_weighted_mean_of_the_after_update_residuals():
+    # Reference: θ_m from the weighted normal equations of the samples up to m (as in the closed-form
+    # test above), the residual of sample m after it, e_m = y_{m+1} − φ_mᵀ θ_m, and
+    # σ² = Σ λ^(N−1−m) e_m² / Σ λ^(N−1−m).
+    y, u = first_order_series(40, 0.9, 0.05, 0.01, 1e-2, seed=8)
+    lam, p0 = 0.9, 1e3
+    rls = FirstOrderRls(lam, p0)
+    X = np.column_stack([y[:-1], u, np.ones(len(u))])
+    e = []
+    for m in range(len(u)):
+        assert rls.update(y[m], u[m], y[m + 1]) is True
+        w = lam ** np.arange(m, -1, -1.0)
+        A = (X[: m + 1] * w[:, None]).T @ X[: m + 1] + lam ** (m + 1) * np.eye(3) / p0
+        theta = np.linalg.solve(A, (X[: m + 1] * w[:, None]).T @ y[1 : m + 2])
+        e.append(y[m + 1] - X[m] @ theta)
+    w = lam ** np.arange(len(u) - 1, -1, -1.0)
+    assert rls.sigma2 == pytest.approx(float(w @ np.square(e) / w.sum()), rel=1e-6)
+
+
+def test_the_relative_standard_error_is_the_delta_methods_with_a_numerical_jacobian():
+    rls = FirstOrderRls()
+    rls.theta, rls.sigma2, rls.n = np.array([0.6, 0.2, 0.05]), 0.01, 10
+    L = np.array([[1.0, 0.0, 0.0], [0.3, 2.0, 0.0], [-0.2, 0.1, 0.5]])
+    rls.P = L @ L.T
+    h = 1e-6
+    def gain(th):
+        return th[1] / (1.0 - th[0])
+    jac = np.array([(gain(rls.theta + h * d) - gain(rls.theta - h * d)) / (2 * h) for d in np.eye(3)])
+    g, rel = rls.steady_gain()
+    assert g == pytest.approx(0.5)
+    assert rel == pytest.approx(math.sqrt(0.01 * jac @ rls.P @ jac) / 0.5, rel=1e-6)
+
+
+def test_a_steady_gain_is_known_from_the_first_sample_and_not_for_a_unit_root_or_a_zero_gain_trusted():
+    rls = FirstOrderRls()
+    assert all(math.isnan(v) for v in rls.steady_gain())  # no sample yet
+    rls.update(1.0, 0.5, 1.2)
+    assert all(math.isfinite(v) for v in rls.steady_gain())  # one sample: a (poor) estimate
+    rls.theta = np.array([1.0, 0.2, 0.0])  # an integrator: no steady gain
+    assert all(math.isnan(v) for v in rls.steady_gain())
+    rls.theta, rls.sigma2 = np.array([0.5, 0.0, 0.0]), 0.0  # no gain at all: never trusted
+    assert rls.steady_gain() == (0.0, math.inf)
+
+
+def test_overflowing_samples_are_each_counted_quietly():
+    rls = FirstOrderRls()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # ignored means no numpy overflow warning either
+        assert not rls.update(1e300, 0.1, -1e300) and not rls.update(1e300, 0.1, -1e300)
+        assert not rls.update(1e200, 1e200, 1e200)
+    assert rls.ignored == 3 and rls.n == 0
+
+
+def test_a_covariance_at_the_wind_up_limit_is_no_longer_forgotten():
+    rls = FirstOrderRls(0.5)
+    rls.P = np.diag([4e5, 4e5, 2e5])  # trace exactly P_MAX = 1e6
+    rls.update(0.0, 0.0, 0.0)  # excites only the constant: its entry shrinks, the others stay
+    assert rls.P[0, 0] == 4e5 and rls.P[1, 1] == 4e5
+    rls = FirstOrderRls(0.5)
+    for _ in range(100):  # nothing excites a or b: their variance doubles each sample until the trace passes 1e6
+        rls.update(0.0, 0.0, 0.0)
+    assert 1e6 <= np.trace(rls.P) < 2.1e6
+
+
+def test_the_estimates_blocks_are_the_means_of_their_samples_and_a_bad_sample_restarts_one():
+    est = SteadyGainEstimate(DT, fin_limit=0.4)  # 5 samples a block
+    for _ in range(4):
+        est.add(1.0, 0.1)
+    assert est.previous is None
+    est.add(1.0, 0.1)
+    assert est.previous == pytest.approx((1.0, 0.1))
+    for _ in range(5):
+        est.add(2.0, 0.2)
+    assert est.previous == pytest.approx((2.0, 0.2)) and est.rls.n == 1
+    est.add(math.nan, 0.1)
+    est.add(3.0, math.inf)
+    assert est.ignored == 2 and est.previous is None  # a gap: the next block has no predecessor
+    for _ in range(5):
+        est.add(3.0, 0.3)
+    assert est.previous == pytest.approx((3.0, 0.3)) and est.rls.n == 1
+    one = SteadyGainEstimate(0.25, fin_limit=0.4)  # the control step is the block: one sample each
+    one.add(1.0, 0.1)
+    one.add(2.0, 0.2)
+    assert one.previous == (2.0, 0.2) and one.rls.n == 1

@@ -482,3 +482,14 @@ auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁstep__mutmut_5: 'Equivalen
 auv_rnf_controller.rate_adaptation.xǁRateWatchǁ__init____mutmut_29: 'Equivalent: the initial quiet_s (1.0 for 0)
   is never used. It only counts towards a recovery, which needs scale < 1; the scale starts at 1 and only
   the saturated-or-lagging branch lowers it, and that branch sets quiet_s to 0.'
+auv_rnf_controller.rate_adaptation.xǁFirstOrderRlsǁ__init____mutmut_16: 'Equivalent: the initial sigma2 (1.0 for 0)
+  is never seen. The first accepted update has weight λ·0 + 1 = 1, so it sets sigma2 = s + (e² − s)/1 = e²
+  whatever s was; before it steady_gain() returns NaN (n = 0) without reading sigma2, and an ignored
+  update leaves it untouched.'
+auv_rnf_controller.rate_adaptation.xǁFirstOrderRlsǁupdate__mutmut_2: 'Equivalent: the finiteness check
+  (isfinite(y) and isfinite(u)) or isfinite(y_next). A non-finite y_next that gets through makes the
+  innovation, hence θ, NaN or infinite (the gain is never 0: φ holds the constant 1 and P is positive
+  definite), and the check after the update ignores and counts it exactly as the first check does.'
+auv_rnf_controller.rate_adaptation.xǁFirstOrderRlsǁupdate__mutmut_3: 'Equivalent: isfinite(y) or (isfinite(u)
+  and isfinite(y_next)); as mutmut_2, a non-finite y in φ makes P·φ, the gain and θ non-finite, which the
+  check after the update ignores and counts the same (inside errstate, so quietly too).'
