@@ -9,25 +9,25 @@ auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_12: 'Equivalent but fo
   the sum, which no real limit does.'
 auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_13: 'Equivalent but for overflow: isfinite(rate
   − accel + dt); as mutmut_12.'
-auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_16: 'Equivalent: the constructor''s initial value
-  is never read. window() refuses to run before start() (started is False), and start() sets x, v, last
-  and started before any use. (x = None)'
-auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_17: 'Equivalent: the constructor''s initial value
-  is never read. window() refuses to run before start() (started is False), and start() sets x, v, last
-  and started before any use. (v = None)'
-auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_18: 'Equivalent: the constructor''s initial value
-  is never read. window() refuses to run before start() (started is False), and start() sets x, v, last
-  and started before any use. (v = 1.0)'
 auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_19: 'Equivalent: the constructor''s initial value
   is never read. window() refuses to run before start() (started is False), and start() sets x, v, last
-  and started before any use. (last = None)'
+  and started before any use. (x = None)'
 auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_20: 'Equivalent: the constructor''s initial value
   is never read. window() refuses to run before start() (started is False), and start() sets x, v, last
-  and started before any use. (last = +1)'
+  and started before any use. (v = None)'
 auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_21: 'Equivalent: the constructor''s initial value
   is never read. window() refuses to run before start() (started is False), and start() sets x, v, last
+  and started before any use. (v = 1.0)'
+auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_22: 'Equivalent: the constructor''s initial value
+  is never read. window() refuses to run before start() (started is False), and start() sets x, v, last
+  and started before any use. (last = None)'
+auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_23: 'Equivalent: the constructor''s initial value
+  is never read. window() refuses to run before start() (started is False), and start() sets x, v, last
+  and started before any use. (last = +1)'
+auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_24: 'Equivalent: the constructor''s initial value
+  is never read. window() refuses to run before start() (started is False), and start() sets x, v, last
   and started before any use. (last = −2)'
-auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_22: 'Equivalent: started = None for False; both
+auv_rnf_controller.governor.xǁGovernorǁ__init____mutmut_25: 'Equivalent: started = None for False; both
   are falsy, so window() before start() raises the same.'
 auv_rnf_controller.governor.xǁGovernorǁwindow__mutmut_24: 'Equivalent: the index''s upper clamp len(commanded)
   + 1 for len(commanded) − 1. In the loop j < k + len(commanded), so j − k ≤ len(commanded) − 1 and the
@@ -432,3 +432,64 @@ auv_rnf_controller.linear_loop.xǁLoopModelǁouter_peak__mutmut_8: 'Equivalent: 
   depth plant; it computes the same depth_plant(p, h) itself.'
 auv_rnf_controller.linear_loop.xǁLoopModelǁouter_peak__mutmut_12: 'Equivalent: outer_plant called without the cached
   depth plant; as mutmut_8.'
+auv_graph.imu_frames.x_frd_rates__mutmut_3: 'Equivalent for every numeric input: np.asarray(omega, dtype=None)
+  for dtype=float. FLU_TO_FRD is float64, so the product is float64 whatever the numeric dtype of the rates
+  (int, float32, float64), and each component goes through float() after it.'
+auv_graph.imu_frames.x_frd_rates__mutmut_5: 'Equivalent for every numeric input: np.asarray without dtype;
+  as mutmut_3.'
+auv_graph.imu_frames.xǁOnePerPeriodǁ__init____mutmut_2: 'Equivalent: last = "" for None before the first
+  kept sample. keep() only compares it with == to an int grid index, which is False for None and "" alike,
+  and it is set with last_stamp at the first kept sample.'
+auv_graph.imu_frames.xǁOnePerPeriodǁ__init____mutmut_3: 'Equivalent: last_stamp = "" for None; as mutmut_2
+  (compared with == to an int stamp only).'
+auv_graph.imu_frames.xǁOnePerPeriodǁkeep__mutmut_3: 'Equivalent: period_ns <= 1 for <= 0 only changes a
+  period of exactly 1 ns, and there grid_index(stamp, 1) = stamp: a sample is refused only when its grid
+  index equals the last kept one''s, i.e. its stamp equals last_stamp, which the same test passes first.
+  So a 1 ns period keeps every sample either way.'
+auv_graph.imu_frames.xǁHeldDepthǁ__init____mutmut_3: 'Equivalent: the initial stamp_ns (None for 0) is never
+  read. at() reads it only once position is not None, and hold() sets position and stamp_ns together.'
+auv_graph.imu_frames.xǁHeldDepthǁ__init____mutmut_4: 'Equivalent: the initial stamp_ns (1 for 0) is never
+  read; as mutmut_3.'
+auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁ_model_sample__mutmut_3: 'Equivalent: both = isfinite(value)
+  or isfinite(last_output) for and. When either is not finite the turn rate is wrap_angle(value − last)/dt
+  of a NaN or infinite difference, and wrap_angle''s (a + π) % 2π gives NaN for both: the same NaN sample
+  the original passes.'
+auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁ_model_sample__mutmut_8: 'Equivalent: the turn rate always
+  computed (if both or True); as mutmut_3, a non-finite heading gives NaN through wrap_angle either way.'
+auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁ_estimated_scale__mutmut_5: 'Equivalent: the clamped rate
+  computed also for a NaN gain (if isfinite(g) or True). rate(NaN) is NaN on both channels, and Python''s
+  max(NaN, lo) and min(NaN, hi) return their first argument, NaN: the same est_rate the original sets.'
+auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁ_estimated_scale__mutmut_23: 'Equivalent: the sign test
+  g / design_gain > 0 for g · design_gain > 0; for a non-zero design gain both have the sign of g times its
+  sign. A design gain of 0 (a fin that does nothing) gives a design rate of 0, which the governor refuses
+  before any adaptation is made.'
+auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁ_estimated_scale__mutmut_24: 'Equivalent: g · design_gain
+  >= 0 for > 0 differs only at g = 0, where steady_gain() returns a relative error of inf, which already
+  fails rel < TRUST_REL_STD.'
+auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁ_estimated_scale__mutmut_32: 'Equivalent: min(2.0, share)
+  for min(1.0, share). The caller takes min(watch, estimate) with the watch''s scale <= 1, so a share above
+  1 gives the watch''s scale either way, and the reason too (watch <= estimate in both).'
+auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁ_estimated_scale__mutmut_34: 'Equivalent: 2.0 for 1.0 when
+  the estimate is not used; as mutmut_32, min(watch, ·) with the watch <= 1 and the reason the watch''s in
+  both.'
+auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁstep__mutmut_3: 'Equivalent: the error shaped − output
+  taken even when one of them is not finite (or True). Then it is ±inf or NaN, the yaw''s wrap is skipped
+  (it only wraps a finite error), the lag is ±inf or NaN either way, and the watch ignores and counts a
+  non-finite lag exactly as it does the original''s NaN.'
+auv_rnf_controller.rate_adaptation.xǁRateAdaptationǁstep__mutmut_5: 'Equivalent: isfinite(shaped) or
+  isfinite(output) for and; as mutmut_3, a non-finite input still gives a non-finite lag, which the watch
+  ignores and counts the same.'
+auv_rnf_controller.rate_adaptation.xǁRateWatchǁ__init____mutmut_29: 'Equivalent: the initial quiet_s (1.0 for 0)
+  is never used. It only counts towards a recovery, which needs scale < 1; the scale starts at 1 and only
+  the saturated-or-lagging branch lowers it, and that branch sets quiet_s to 0.'
+auv_rnf_controller.rate_adaptation.xǁFirstOrderRlsǁ__init____mutmut_16: 'Equivalent: the initial sigma2 (1.0 for 0)
+  is never seen. The first accepted update has weight λ·0 + 1 = 1, so it sets sigma2 = s + (e² − s)/1 = e²
+  whatever s was; before it steady_gain() returns NaN (n = 0) without reading sigma2, and an ignored
+  update leaves it untouched.'
+auv_rnf_controller.rate_adaptation.xǁFirstOrderRlsǁupdate__mutmut_2: 'Equivalent: the finiteness check
+  (isfinite(y) and isfinite(u)) or isfinite(y_next). A non-finite y_next that gets through makes the
+  innovation, hence θ, NaN or infinite (the gain is never 0: φ holds the constant 1 and P is positive
+  definite), and the check after the update ignores and counts it exactly as the first check does.'
+auv_rnf_controller.rate_adaptation.xǁFirstOrderRlsǁupdate__mutmut_3: 'Equivalent: isfinite(y) or (isfinite(u)
+  and isfinite(y_next)); as mutmut_2, a non-finite y in φ makes P·φ, the gain and θ non-finite, which the
+  check after the update ignores and counts the same (inside errstate, so quietly too).'
