@@ -98,5 +98,5 @@ KIND = Kind(NAME, "LQI (model-based)", _build, SETTINGS, parts=parts,
             designs=(Design(NAME, CHANNELS, TUNE, step=3, joins=True,
                             tune=Tuning("search", per_channel(CHANNELS), _candidate, start=TUNING_START,
                                         soften=("q_output", "q_integral"), doc="the LQI's cost weights")), CASCADE_FF),
-            order=4, suite=True, per_vehicle=True, store=NAME,
+            order=4, suite=True, per_vehicle=True, cost=1.8, store=NAME,
             live_note="the LQI gain is solved at start from the scenario's weights")

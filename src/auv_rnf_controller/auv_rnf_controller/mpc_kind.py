@@ -29,5 +29,5 @@ def _build(spec: dict, channel: str, params: VehicleParams, model: VehicleParams
     return EstimatedMpc(channel, model, dt, estimator, settings, plant_dt=plant_dt or 0.01)
 
 
-KIND = Kind("mpc", "MPC on estimate (deployable)", _build, SETTINGS, parts=("fins",), order=4.5, cost=1.5,
+KIND = Kind("mpc", "MPC on estimate (deployable)", _build, SETTINGS, parts=("fins",), order=4.5, cost=3.8,
             live_note="the MPC is solved at start from the scenario's weights")

@@ -60,5 +60,5 @@ def preview(spec: Mapping) -> int:
 
 
 KIND = Kind("oracle", "MPC oracle (best achievable)", _build, ORACLE, parts=("true_state",), preview=preview,
-            order=5, role="bound", suite=True, per_vehicle=True, cost=1.5,
+            order=5, role="bound", suite=True, per_vehicle=True, cost=1.7,
             live_note="the MPC is solved at start from the scenario's weights")
