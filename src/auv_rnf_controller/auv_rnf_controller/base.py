@@ -40,7 +40,7 @@ class Observation:
 
     ``ref_preview[i]`` is the reference at ``t + (i + 1)·dt`` (the reference node
     publishes it; a preview of zero length means none is offered). ``true_state`` is the
-    simulator's noise-free state, for the LQI and the MPC oracle only: ``{"steer": [v, r, ψ],
+    simulator's noise-free state, for the MPC oracle and the LQI with ``state: true`` only: ``{"steer": [v, r, ψ],
     "dive": [q, θ, z], "fins": [δr, δs]}``.
     """
 

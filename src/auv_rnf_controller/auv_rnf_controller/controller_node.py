@@ -4,7 +4,7 @@ A thin shell over :func:`auv_rnf_controller.factory.make_controller` (through
 :mod:`auv_experiments.closed_loop`) and the guards of :mod:`auv_rnf_controller.control_loop`.
 Subscribes the measurement parts its channel and kind read (``state/attitude`` for yaw
 and pitch, ``state/attitude`` and ``state/depth`` for depth, ``state/fins`` for the
-rudder and for the RNF's fin-rate guard, ``sim/true_state`` for the LQI and MPC oracle) and
+rudder and for the RNF's fin-rate guard, ``sim/true_state`` for the MPC oracle and the LQI with ``state: true``) and
 ``reference/<channel>`` (vehicle mode: both channels' references and the union of their
 parts); publishes ``cmd/fins``, stamped like the
 measurement it answers, and ``controller/status`` (diagnostic_msgs/DiagnosticArray) with
