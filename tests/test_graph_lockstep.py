@@ -26,6 +26,8 @@ CASES = {
     "lqi": (12, {"channel": "pitch", "reference": {"kind": "sine", "amplitude": 0.1745, "period": 20.0},
                  "controller": {"kind": "lqi"}}),
     "rnf": (13, {"controller": {"kind": "rnf"}}),
+    "mpc": (16, {"channel": "depth", "reference": {"kind": "sine", "amplitude": 1.0, "period": 60.0},
+                 "controller": {"kind": "mpc"}}),
     "vehicle": (14, {"channel": ["yaw", "depth"],
                      "reference": {"yaw": {"kind": "mission", "legs": [[10.0, 0.0], [20.0, 0.5]]},
                                    "depth": {"kind": "mission", "legs": [[15.0, 3.0], [15.0, 6.0]]}},
@@ -40,7 +42,8 @@ CASES = {
 """Each case's ROS_DOMAIN_ID and scenario; ``vehicle`` flies a heading and depth mission (shaped
 by the controller's governor from where the vehicle starts) with the RNF on yaw and the LQI on
 depth, together; ``remus100`` the same on another vehicle, each node reading its designs from
-the vehicle's folder."""
+the vehicle's folder; ``mpc`` the deployable MPC on its Kalman estimate (no ``sim/true_state`` in
+the graph)."""
 
 
 def assert_metrics_equal(graph: dict, offline: dict) -> None:
