@@ -1,13 +1,16 @@
-"""Time the MPC oracle's control step in the real offline closed loop, per channel.
+"""Time the MPC oracle's (or the deployable ``mpc``'s) control step in the real offline closed loop, per channel.
 
 Each channel runs one suite scenario (``paper`` set, the suite's disturbances, seed 101,
-a tuning seed) with the oracle; only ``Oracle.step`` is timed (state read, disturbance
-update, QP or its unconstrained shortcut, and the Python around them), in CPU time of
+a tuning seed) with the oracle, or with ``--kind mpc`` the deployable MPC on its Kalman estimate
+(its step then includes the filter's predict and update; budget 2 ms, issue 30); only the step
+is timed (state read, disturbance update, QP or its unconstrained shortcut, and the Python around them), in CPU time of
 the thread, so other load on a shared machine does not count. Also printed: the share
 of steps that needed the QP solver and its median iterations, and the whole run's CPU
 time per step (plant, loop and oracle), against the budget of about 150 µs per step.
 
-    .venv/bin/python benchmarks/bench_oracle.py [--duration 200] [--reference sine]
+    .venv/bin/python benchmarks/bench_oracle.py [--duration 200] [--reference sine] [--kind mpc]
+
+A run that diverges stops the benchmark (exit 1): its steps would not be the ones measured.
 """
 
 from __future__ import annotations
@@ -45,12 +48,19 @@ class Timed:
         return out
 
 
-def bench(channel: str, reference: str, duration: float) -> dict:
-    scn = scenario_for(channel, reference, {"kind": "oracle"}, 101, duration=duration)
+BUDGET_US = {"oracle": 150.0, "mpc": 2000.0}
+"""The median step each kind must keep to (the oracle: the paper suite within 3 min on 2 cores)."""
+
+
+def bench(channel: str, reference: str, duration: float, kind: str = "oracle") -> dict:
+    scn = scenario_for(channel, reference, {"kind": kind}, 101, duration=duration)
     timed = Timed(make_scenario_controller(scn))
     t0 = time.process_time()
     metrics = run(scn, timed).metrics
     cpu = time.process_time() - t0
+    if not metrics["stable"]:
+        raise SystemExit(f"bench_oracle: {kind} {channel} {reference} diverged (rmse {metrics['rmse']}): "
+                         "its step times are not a closed loop's")
     us = np.array(timed.ns[100:]) / 1e3
     it = np.array(timed.iters)
     qp = it[it >= 0]
@@ -64,18 +74,19 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=200.0, help="simulated seconds per run")
     parser.add_argument("--reference", choices=(*REFERENCE_KINDS, "both"), default="both")
+    parser.add_argument("--kind", choices=tuple(BUDGET_US), default="oracle")
     args = parser.parse_args()
     refs = REFERENCE_KINDS if args.reference == "both" else (args.reference,)
-    print(f"MPC oracle step, {args.duration:g} s runs (seed 101), CPU µs per control step")
+    print(f"{args.kind} step, {args.duration:g} s runs (seed 101), CPU µs per control step")
     print(f"{'channel':7s} {'ref':6s} {'N':>3s} {'M':>3s} {'median':>7s} {'p90':>7s} {'p99':>7s} {'mean':>7s} "
           f"{'QP %':>6s} {'QP it':>6s} {'run s':>6s} {'run µs/step':>11s}")
     for ch in CHANNELS:
         for ref in refs:
-            r = bench(ch, ref, args.duration)
+            r = bench(ch, ref, args.duration, args.kind)
             print(f"{ch:7s} {ref:6s} {r['horizon']:3d} {r['moves']:3d} {r['median']:7.1f} {r['p90']:7.1f} "
                   f"{r['p99']:7.1f} {r['mean']:7.1f} {100 * r['qp_share']:6.1f} {r['qp_iter']:6.0f} "
                   f"{r['cpu']:6.2f} {1e6 * r['cpu'] / r['steps']:11.1f}")
-    print("  budget: median <= 150 us per oracle step (the paper suite within 3 min on 2 cores)")
+    print(f"  budget: median <= {BUDGET_US[args.kind]:g} us per {args.kind} step")
 
 
 if __name__ == "__main__":
