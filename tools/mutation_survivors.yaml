@@ -493,3 +493,13 @@ auv_rnf_controller.rate_adaptation.xǁFirstOrderRlsǁupdate__mutmut_2: 'Equivale
 auv_rnf_controller.rate_adaptation.xǁFirstOrderRlsǁupdate__mutmut_3: 'Equivalent: isfinite(y) or (isfinite(u)
   and isfinite(y_next)); as mutmut_2, a non-finite y in φ makes P·φ, the gain and θ non-finite, which the
   check after the update ignores and counts the same (inside errstate, so quietly too).'
+auv_rnf_controller.oracle.xǁOracleǁ_terminal_terms__mutmut_34: 'Equivalent on the numpy installed (2.4): Γ.reshape(-2, 1)
+  for reshape(-1, 1); numpy takes any negative size as the one to infer, so Γ is the same n × 1 column.'
+auv_rnf_controller.oracle.xǁOracleǁ_terminal_terms__mutmut_40: 'Equivalent: +Γ for −Γ in the steady-state system
+  [[I − Φ, −Γ], [C, 0]] [z_ss; u_ss] = [Γ_w w; r]. Flipping the sign of the u column only flips the sign of
+  the solution''s u_ss; z_ss is the same, and only the inverse''s first n rows (z_ss''s maps Mw, Mr) are used.'
+auv_rnf_controller.oracle.xǁOracleǁ_terminal_terms__mutmut_46: 'Equivalent on the numpy installed (2.4): the
+  Kss block''s Γ.reshape(-2, 1) for reshape(-1, 1); as mutmut_34.'
+auv_rnf_controller.oracle.xǁOracleǁ_terminal_terms__mutmut_50: 'Equivalent: C.reshape(-1) for C.reshape(1, -1) in
+  np.block, which first gives every block the largest ndim among them by prepending axes, so the 1-D C
+  becomes the same 1 × n row beside the 1 × 1 zero.'
