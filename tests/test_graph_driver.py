@@ -44,7 +44,7 @@ def _fly(tmp_path, domain: int, driver_args: list[str], launch_args: tuple[str, 
         node.create_subscription(PointStamped, "state/depth",
                                  lambda m: seen["depth"].append((_ns(m), m.point.z)), STATE_QOS)
         node.create_subscription(Vector3Stamped, "cmd/fins",  # a deep queue: a stalled test misses none
-                                 lambda m: seen["cmd"].append((m.vector.x, m.vector.y)), LOG_QOS)
+                                 lambda m: seen["cmd"].append((m.vector.x, m.vector.y, _ns(m))), LOG_QOS)
         node.create_subscription(PointStamped, f"reference/{channel}", lambda m: ref.__setitem__(_ns(m), m.point.x),
                                  reference_qos(150))
         node.create_subscription(DiagnosticArray, "controller/status",
@@ -121,15 +121,23 @@ def _record_is_what_went_over_the_wire(run: dict, out) -> None:
     sent = dict(run["yaw"])
     stamps = [metrics["start_ns"] + round(t * 1e9) for t in series["t"]]  # t from the first answered step
     assert series["t"][0] == 0.0
-    # This test's reader may match the driver a few sets after the controller does (discovery is
-    # not ordered): a heading it never saw must come before the first one it did, and be one of few.
-    unseen = [ns for ns in stamps if ns not in sent]
-    assert len(unseen) <= 10 and all(ns < min(sent) for ns in unseen), (unseen, min(sent))
-    seen = [(ns, y) for ns, y in zip(stamps, series["y"], strict=True) if ns in sent]
-    assert len(seen) > 100 and all(sent[ns] == y for ns, y in seen)
+    # This test's readers may match the driver (and the controller's cmd/fins) a few sets after the
+    # controller does (discovery is not ordered): a heading or command they never saw must come
+    # before the first one they did, and be one of few.
+    _matched_late_only(stamps, sent, series["y"])
+    commanded = {ns: x for x, _, ns in run["cmd"]}  # the answers, stamped like the measurement they answer
+    _matched_late_only(stamps, commanded, series["u"], tol=1e-12)
     assert metrics["samples"] < metrics["steps"]  # the scenario's settle time, as offline
-    assert set(np.round(series["u"], 12)) <= {round(c[0], 12) for c in run["cmd"]}
     assert "run record (" in run["log"] and "scored on the measured output" in run["log"]
+
+
+def _matched_late_only(stamps: list[int], saw: dict[int, float], column, tol: float = 0.0) -> None:
+    """The record's ``column`` at each stamp is what this test saw sent under it; the stamps it did not
+    see (its reader matched late) all precede the first it saw, and are at most 10."""
+    unseen = [ns for ns in stamps if ns not in saw]
+    assert len(unseen) <= 10 and all(ns < min(saw) for ns in unseen), (unseen, min(saw))
+    pairs = [(ns, v) for ns, v in zip(stamps, column, strict=True) if ns in saw]
+    assert len(pairs) > 100 and all(abs(saw[ns] - v) <= tol for ns, v in pairs), [(saw[ns], v) for ns, v in pairs][:5]
 
 
 @pytest.mark.timeout(150)
@@ -155,7 +163,7 @@ def test_the_drivers_declared_fin_limit_bounds_the_commands_and_a_mismatch_is_wa
     for full rudder: every command within ±15° (it saturates there), the status says why."""
     run = _fly(tmp_path, 80, ["-p", f"max_fin_angle:={FIFTEEN!r}"],
                reference={"kind": "step", "amplitude": 0.5}, duration=5.0)
-    rudder = [abs(x) for x, _ in run["cmd"]]
+    rudder = [abs(x) for x, _, _ in run["cmd"]]
     assert rudder and max(rudder) <= FIFTEEN + 1e-12 and max(rudder) > FIFTEEN - 1e-9, max(rudder)
     reasons = {s["reason"] for s in _running(run)}
     warning = ("/auv/vehicle_driver declares fins of ±15°, the scenario's vehicle ±25° and its design model "

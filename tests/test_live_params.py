@@ -120,8 +120,9 @@ def test_three_live_gain_changes_never_stall_the_realtime_loop(tmp_path):
     loop never waits on it (no neutral hold, no late command, no missed or overrun step). The first
     change once loaded scipy.signal and discretised the plant in the control thread: a 0.9-1.4 s
     stall, fins neutral, 15 late commands. Late commands of the run's start, before the first change
-(3 at step 7, ~0.3 s, in one CI run: a start-up stall not of the change's making), are logged by
-step and time and must all precede the first change."""
+(3 at step 7, ~0.3 s, in one CI run; 6 in another: a start-up stall not of the change's making)
+must all precede the first change: graph.json keeps each one's clock time (the log names the
+first five by step, at about the same times)."""
     from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.parameter import Parameter
     from rclpy.parameter_client import AsyncParameterClient
@@ -152,8 +153,9 @@ step and time and must all precede the first change."""
     assert graph["neutral_holds"] == 0 and graph["missed_commands"] == 0, graph
     assert "no valid measurement" not in procs.log("controller")
     first_change = min(_log_times(procs.log("controller"), "setting changed"))
-    late = _log_times(procs.log("plant"), "late command at step")
-    assert len(late) == graph["late_commands"] < LATE_SAID, (graph, procs.log("plant"))  # every one logged
+    late = graph.get("late_command_times_s", [])  # the clock time of every late command (the log names 5)
+    assert len(late) == graph["late_commands"] and late[:LATE_SAID] == pytest.approx(
+        _log_times(procs.log("plant"), "late command at step"), abs=0.05), (graph, procs.log("plant"))
     assert all(t < first_change for t in late), (first_change, procs.log("plant"))
 
 

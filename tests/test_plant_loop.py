@@ -18,6 +18,7 @@ from auv_graph.contract import NEUTRAL, step_ns
 from auv_graph.run_record import SERIES
 from auv_plant_sim.plant_loop import (
     LAG_STEPS,
+    LATE_KEPT,
     LATE_SAID,
     RECENT_STAMPS,
     RESEND_S,
@@ -131,6 +132,19 @@ def test_a_late_command_is_logged_with_the_step_it_answers_and_later_ones_only_c
     assert events[1].startswith("late command at step 3: an answer, 60 ms after it")
     assert len(events) == LATE_SAID and events[-1].endswith("(further late commands are only counted)")
     assert plant.counts["late_commands"] == LATE_SAID + 2
+    # graph.json keeps every late command's clock time, the ones only counted too; none: no key
+    want = [(measured[3] + 20_000_000) * 1e-9, (measured[3] + 60_000_000) * 1e-9] + \
+        [(measured[3] + 90_000_000) * 1e-9] * LATE_SAID
+    assert plant.summary(1.0)["late_command_times_s"] == want
+    assert "late_command_times_s" not in _realtime().summary(1.0)
+
+
+def test_graph_json_keeps_the_times_of_the_first_late_kept_late_commands():
+    plant = _realtime()
+    for i in range(LATE_KEPT + 3):
+        plant.note_latency(0, (i + 1) * 10**9)
+    times = plant.summary(1.0)["late_command_times_s"]
+    assert plant.counts["late_commands"] == LATE_KEPT + 3 and times == [(i + 1) * 10**9 * 1e-9 for i in range(LATE_KEPT)]
 
 
 def test_the_realtime_factor_is_vehicle_time_over_wall_time():

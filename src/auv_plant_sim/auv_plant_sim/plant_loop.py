@@ -307,6 +307,8 @@ def make_log(scn: Scenario, hold_reference: bool, spool: Path | None = None) -> 
 
 LATE_SAID = 5
 """Late commands a run logs one by one (step and latency), to place a stall; later ones are counted."""
+LATE_KEPT = 1000
+"""Late commands whose clock times graph.json keeps (``late_command_times_s``), to place them all."""
 SLOW_FACTOR = 0.95
 """A realtime run whose vehicle time is below this share of its wall time says so at the end."""
 MAX_CATCH_UP_S = 1.0
@@ -333,6 +335,7 @@ class PlantLoop:
         self.rejection_said = ""
         self.spool_said = False
         self.latencies = array("d")  # 8 B a realtime step
+        self.late_at = array("d")  # [s] the ROS clock when each late command came, the first LATE_KEPT
         self.measured: dict[int, int] = {}  # stamp (ns) -> step, the last RECENT_STAMPS measurements
         self.events: list[str] = []
         self.wall = [math.nan, math.nan]
@@ -373,6 +376,8 @@ class PlantLoop:
         if latency > self.scn.control_dt:
             self.counts["late_commands"] += 1
             late = self.counts["late_commands"]
+            if late <= LATE_KEPT:
+                self.late_at.append(now_ns * 1e-9)
             if late <= LATE_SAID:
                 more = " (further late commands are only counted)" if late == LATE_SAID else ""
                 step = self.measured.get(stamp_ns)
@@ -415,6 +420,8 @@ class PlantLoop:
         out = {"steps": self.k, "wall_s": wall, "steps_per_s": self.k / wall if wall > 0 else math.nan,
                "rejected_commands": self.vehicle.rejected_commands, **self.counts,
                "late_status": self.log.late_status}
+        if self.late_at:
+            out["late_command_times_s"] = list(self.late_at)
         if lat.size:
             out.update({"latency_ms_p50": float(np.percentile(lat, 50)),
                         "latency_ms_p90": float(np.percentile(lat, 90)),
