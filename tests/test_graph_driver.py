@@ -133,11 +133,13 @@ def _record_is_what_went_over_the_wire(run: dict, out) -> None:
 
 def _matched_late_only(stamps: list[int], saw: dict[int, float], column, tol: float = 0.0) -> None:
     """The record's ``column`` at each stamp is what this test saw sent under it; the stamps it did not
-    see (its reader matched late) all precede the first it saw, and are at most 10."""
+    see all precede the first it saw (its reader matched late: up to 1.8 s of a 6 s run was seen on
+    a loaded machine), and at least half the rows are checked."""
     unseen = [ns for ns in stamps if ns not in saw]
-    assert len(unseen) <= 10 and all(ns < min(saw) for ns in unseen), (unseen, min(saw))
+    assert all(ns < min(saw) for ns in unseen), (unseen, min(saw))
     pairs = [(ns, v) for ns, v in zip(stamps, column, strict=True) if ns in saw]
-    assert len(pairs) > 100 and all(abs(saw[ns] - v) <= tol for ns, v in pairs), [(saw[ns], v) for ns, v in pairs][:5]
+    assert 2 * len(pairs) >= len(stamps) > 100, (len(pairs), len(stamps))
+    assert all(abs(saw[ns] - v) <= tol for ns, v in pairs), [(saw[ns], v) for ns, v in pairs][:5]
 
 
 @pytest.mark.timeout(150)
