@@ -8,7 +8,10 @@ node both drive it, so they produce the same numbers for the same scenario and s
 Each step of length h: the fin servos move towards the command (lag, rate limit,
 saturation), then both linear models advance by the exact zero-order-hold solution with
 the new fin angles and the disturbances held over the step, then position over ground
-is integrated from the heading, the relative sway and the current.
+is integrated from the heading, the relative sway and the current. A set that gives heave
+coefficients flies the dive plane with heave, x = [v, r, ψ, w, q, θ, z]
+(:func:`auv_vehicles.models.dive_plane_model`); its true state keeps the contract's
+dive [q, θ, z].
 """
 
 from __future__ import annotations
@@ -20,20 +23,22 @@ import numpy as np
 from auv_plant_sim.disturbance import DisturbanceConfig
 from auv_plant_sim.finned_plant import FinnedPlant
 from auv_plant_sim.models import PlantModel
-from auv_vehicles.models import LinearModel, discretize, dive_model, steering_model
+from auv_vehicles.models import LinearModel, discretize, dive_plane_model, steering_model
 from auv_vehicles.params import VehicleParams
 
 # A linear model is meaningless far from its operating point; past these a subsystem
 # (steering or dive plane) is declared diverged and its state frozen
-# (|v| m/s, |r| rad/s, |q| rad/s, |θ| rad). The other subsystem runs on.
-DIVERGENCE_LIMITS = {"v": 20.0, "r": 3.0, "q": 3.0, "theta": math.pi / 2}
+# (|v|, |w| m/s, |r|, |q| rad/s, |θ| rad). The other subsystem runs on.
+DIVERGENCE_LIMITS = {"v": 20.0, "w": 20.0, "r": 3.0, "q": 3.0, "theta": math.pi / 2}
 
 
 def _block_model(steer: LinearModel, dive: LinearModel) -> tuple[np.ndarray, np.ndarray]:
-    """The 6-state system x = [v, r, ψ, q, θ, z] with inputs [δr, δs, Y, N, M, w_c]."""
-    A = np.zeros((6, 6))
+    """The system x = [v, r, ψ, q, θ, z] (with heave [v, r, ψ, w, q, θ, z]) with inputs
+    [δr, δs, Y, N, M, w_c]."""
+    n = 3 + len(dive.states)
+    A = np.zeros((n, n))
     A[:3, :3], A[3:, 3:] = steer.A, dive.A
-    B = np.zeros((6, 6))
+    B = np.zeros((n, 6))
     B[:3, 0], B[3:, 1] = steer.B, dive.B
     B[:3, 2:4], B[3:, 4:6] = steer.E, dive.E
     return A, B
@@ -46,18 +51,19 @@ class Vehicle(FinnedPlant):
     def __init__(self, params: VehicleParams, disturbance: DisturbanceConfig | None = None,
                  seed: int = 0, dt: float = 0.01, initial: dict | None = None) -> None:
         super().__init__(params, disturbance, seed, dt, initial)
-        self.steer, self.dive = steering_model(params), dive_model(params)
+        self.steer, self.dive = steering_model(params), dive_plane_model(params)
+        self.states = self.steer.states + self.dive.states
         self.Ad, self.Bd = discretize(*_block_model(self.steer, self.dive), dt)
         # Read once: the step below runs 100 times a simulated second.
         self._neg_m = (-params["m"], -params["m"] * params["x_G"])
         self._u0 = params["u0"]
-        self._limits = tuple(DIVERGENCE_LIMITS[k] for k in ("v", "r", "q", "theta"))
+        self._limits = tuple(DIVERGENCE_LIMITS[k] for k in ("v", "r", "q", "theta", "w"))
         self.reset()
 
     def reset(self) -> None:
         """Back to the initial state and the start of every random stream."""
-        self.x = np.zeros(6)
-        for i, name in enumerate(("v", "r", "psi", "q", "theta", "z")):
+        self.x = np.zeros(len(self.states))
+        for i, name in enumerate(self.states):
             self.x[i] = float(self._initial.get(name, 0.0))
         self._start()
         self.north = self.east = 0.0
@@ -96,12 +102,12 @@ class Vehicle(FinnedPlant):
         self.east += dt * (u0 * math.sin(psi) + v * math.cos(psi) + speed * math.sin(direction))
 
     def _check_divergence(self, x: np.ndarray) -> None:
-        v, r, psi, q, theta, z = x.tolist()
-        lim_v, lim_r, lim_q, lim_theta = self._limits
+        v, r, psi, *w, q, theta, z = x.tolist()
+        lim_v, lim_r, lim_q, lim_theta, lim_w = self._limits
         # `not (a <= b)` is also true for NaN.
         if not (abs(v) <= lim_v and abs(r) <= lim_r and math.isfinite(psi)):
             self.steer_diverged = True
-        if not (abs(q) <= lim_q and abs(theta) <= lim_theta and math.isfinite(z)):
+        if not (abs(q) <= lim_q and abs(theta) <= lim_theta and math.isfinite(z) and all(abs(h) <= lim_w for h in w)):
             self.dive_diverged = True
 
     def diverged(self, channel: str) -> bool:
@@ -118,8 +124,8 @@ class Vehicle(FinnedPlant):
         return {
             "roll": 0.0,
             "yaw": float(self.x[2] + n[0]),
-            "pitch": float(self.x[4] + n[1]),
-            "depth": float(self.x[5] + n[2]),
+            "pitch": float(self.x[-2] + n[1]),
+            "depth": float(self.x[-1] + n[2]),
             "rudder": float(self.fins[0] + n[3]),
             "stern": float(self.fins[1] + n[4]),
             "north": self.north,
@@ -128,11 +134,11 @@ class Vehicle(FinnedPlant):
 
     def _true_rates(self) -> tuple[float, float, float]:
         """(p, q, r): the linear planes have no roll, q and r are their states."""
-        return 0.0, float(self.x[3]), float(self.x[1])
+        return 0.0, float(self.x[-3]), float(self.x[1])
 
     def true_state(self) -> dict[str, np.ndarray]:
         """Noise-free state for the LQI and the MPC oracle: steer [v, r, ψ], dive [q, θ, z], fins [δr, δs]."""
-        return {"steer": self.x[:3].copy(), "dive": self.x[3:].copy(), "fins": self.fins.copy()}
+        return {"steer": self.x[:3].copy(), "dive": self.x[-3:].copy(), "fins": self.fins.copy()}
 
 
 LINEAR = PlantModel("linear", "linearised steering and dive planes (the paper's models)", Vehicle)

@@ -27,7 +27,9 @@ Sign conventions, written down once for the whole stack:
   coefficients a set does not give are its sway ones mirrored (:data:`HEAVE_MIRROR`: an
   axisymmetric hull, heave ↔ sway and pitch ↔ −yaw, the stern planes' force opposite to the
   rudder's for the same sign of moment). With w held at zero its (q, θ, z) rows are
-  :func:`dive_model`'s.
+  :func:`dive_model`'s. A set that gives any heave coefficient (``auv identify --heave``
+  writes M_w) has this dive plane everywhere a model is read (:func:`dive_plane_model`): the
+  linear plant flies it and the model-based designs are cut from it.
 
 The paper's printed a_ij are garbled (squared, dimensionally inconsistent terms); the
 matrices here are derived from the form above. The tests check them against the
@@ -41,7 +43,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
-from auv_vehicles.params import VehicleParams
+from auv_vehicles.params import OPTIONAL_COEFFICIENTS, VehicleParams
 
 
 @dataclass(frozen=True)
@@ -121,6 +123,17 @@ def dive_heave_model(p: VehicleParams) -> LinearModel:
     E[:2, 0] = Minv[:, 1]
     E[3, 1] = 1.0
     return LinearModel(A, B, E, ("w", "q", "theta", "z"), ("M_ext", "w_c"))
+
+
+def has_heave(p: VehicleParams) -> bool:
+    """Whether a set gives any heave coefficient (:data:`auv_vehicles.params.OPTIONAL_COEFFICIENTS`)."""
+    return any(k in p.values for k in OPTIONAL_COEFFICIENTS)
+
+
+def dive_plane_model(p: VehicleParams) -> LinearModel:
+    """A set's dive plane: with heave (:func:`dive_heave_model`) if it gives a heave coefficient,
+    else :func:`dive_model`."""
+    return dive_heave_model(p) if has_heave(p) else dive_model(p)
 
 
 def discretize(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
