@@ -8,6 +8,7 @@ solved by hand in the test (the LQI's steady dive), never against the code's own
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import control
 import numpy as np
@@ -17,6 +18,7 @@ from auv_plant_sim.vehicle import Vehicle
 from auv_rnf_controller.base import Measurements, Observation
 from auv_rnf_controller.design_model import channel_model, design_states
 from auv_rnf_controller.lqi import DEFAULT_WEIGHTS, Lqi
+from auv_vehicles.capacity import capacity, heave_trim, steady_gains
 from auv_vehicles.models import dive_heave_model, has_heave
 from auv_vehicles.params import load_params
 
@@ -101,17 +103,38 @@ def _filter(p, channel):
     return KalmanFilter(filter_model(p, channel, DT))
 
 
-def test_a_steady_dive_is_fossens_trim_with_heave():
-    """ż_r = c constant, no pitch rate: M ν̇ + N ν = b δ + [0, −W (z_G − z_B) θ] with ν̇ = 0 and
-    ż = w − u₀ θ = c, solved here for (w, θ, δ) from the table's coefficients."""
-    p, c = heave_set(), 0.2
+def fossen_steady_dive(p, c: float) -> tuple[float, float, float]:
+    """(w, θ, δs) of a dive at ż = c, no pitch rate: M ν̇ + N ν = b δ + [0, −W (z_G − z_B) θ] with
+    ν̇ = 0 and ż = w − u₀ θ = c, solved from the table's coefficients."""
     m, xg, u0, BG = p["m"], p["x_G"], p["u0"], p["W"] * (p["z_G"] - p["z_B"])
     Zw, Zq, Zd = p["Y_v"], -p["Y_r"], -p["Y_delta"]  # remus100 gives no heave forces: the mirrored sway ones
-    N = np.array([[-Zw, -m * u0 - Zq], [-M_W, m * xg * u0 - p["M_q"]]])
+    N = np.array([[-Zw, -m * u0 - Zq], [-p["M_w"], m * xg * u0 - p["M_q"]]])
     b = np.array([Zd, p["M_delta"]])
     # N [w, 0] − b δ + [0, BG θ] = 0 and w − u0 θ = c
     lhs = np.array([[N[0, 0], 0.0, -b[0]], [N[1, 0], BG, -b[1]], [1.0, -u0, 0.0]])
     w, theta, delta = np.linalg.solve(lhs, np.array([0.0, 0.0, c]))
+    return w, theta, delta
+
+
+def test_the_capacity_of_a_set_with_heave_holds_its_steady_dive():
+    """The pitch and sink rate per unit stern plane are the steady dive's; the depth rate the
+    smaller of the sink on half the planes and u₀ θ_max."""
+    p = heave_set()
+    w, theta, delta = fossen_steady_dive(p, 1.0)
+    assert steady_gains(p)[1] == pytest.approx(theta / delta, rel=1e-9)
+    assert heave_trim(p)[1] == pytest.approx(1.0 / delta, rel=1e-9)
+    cap = capacity(p)
+    assert cap.depth_rate == pytest.approx(min(abs(1.0 / delta) * 0.5 * p.fins.max_angle, p["u0"] * math.radians(15.0)))
+    weak = dataclasses.replace(p, fins=dataclasses.replace(p.fins, max_angle=0.05))  # small planes: uncapped
+    assert capacity(weak).depth_rate == pytest.approx(abs(1.0 / delta) * 0.5 * 0.05, rel=1e-9)
+    assert capacity(weak).depth_rate < weak["u0"] * math.radians(15.0)
+
+
+def test_a_steady_dive_is_fossens_trim_with_heave():
+    """ż_r = c constant: the LQI's reference state is the steady dive solved by hand."""
+    p, c = heave_set(), 0.2
+    u0 = p["u0"]
+    w, theta, delta = fossen_steady_dive(p, c)
     lqi = Lqi("depth", p, DT, p.fins.max_angle, estimator=_filter(p, "depth"))
     z = 1.0
     obs = Observation(0, 0.0, z, Measurements(pitch=0.0, depth=z), (z + c * DT, z + 2 * c * DT))

@@ -23,7 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import BadCoefficients, ss2tf
 
-from auv_vehicles.models import channel_sign, discretize, dive_model, steering_model
+from auv_rnf_controller.design_model import OUTPUT, plane_model, plane_states
+from auv_vehicles.models import channel_sign, discretize, dive_plane_model
 from auv_vehicles.params import VehicleParams
 
 THETA = np.logspace(-5.0, 0.0, 600) * math.pi
@@ -66,22 +67,19 @@ def plant(p: VehicleParams, channel: str, h: float) -> Plant:
     if channel == "rudder":
         a = math.exp(-h / tc)
         return Plant(np.array([1.0 - a]), np.array([1.0 - a]), np.array([1.0, -a]))
-    if channel == "yaw":
-        model = steering_model(p)
-        (num, fin), den = _tf(model.A, model.B, [2], h, tc)
-    elif channel == "depth":
-        model = dive_model(p)
-        (num, fin), den = _tf(model.A, model.B, [2], h, tc)
-    else:  # pitch: [q, θ] only (depth does not act back on pitch)
-        model = dive_model(p)
-        (num, fin), den = _tf(model.A[:2, :2], model.B[:2], [1], h, tc)
+    # The design model's plane states (pitch: without the depth, which does not act back on pitch).
+    model = plane_model(p, channel)
+    idx = plane_states(model, channel)
+    out = [model.states[i] for i in idx].index(OUTPUT[channel])
+    (num, fin), den = _tf(model.A[np.ix_(idx, idx)], model.B[idx], [out], h, tc)
     return Plant(channel_sign(p, channel) * num, fin, den)
 
 
 def depth_plant(p: VehicleParams, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(pitch num, depth num, den) from the stern-plane command, positive-gain for pitch."""
-    model = dive_model(p)
-    (theta, z, _), den = _tf(model.A, model.B, [1, 2], h, p.fins.time_constant)
+    model = dive_plane_model(p)
+    rows = [model.states.index("theta"), model.states.index("z")]
+    (theta, z, _), den = _tf(model.A, model.B, rows, h, p.fins.time_constant)
     return channel_sign(p, "pitch") * theta, channel_sign(p, "pitch") * z, den
 
 

@@ -25,9 +25,9 @@ import numpy as np
 from scipy.linalg import solve_discrete_are
 
 from auv_rnf_controller.base import ControlOutput, Observation, channel_error, channel_state
-from auv_rnf_controller.design_model import channel_model, design_states
+from auv_rnf_controller.design_model import channel_model, design_states, plane_model
 from auv_rnf_controller.estimator import KalmanFilter, measurement_vector
-from auv_vehicles.models import discretize
+from auv_vehicles.models import discretize, heave_hold
 from auv_vehicles.params import VehicleParams
 
 
@@ -92,7 +92,7 @@ class Lqi:
         rate = {"yaw": "r", "pitch": "q", "depth": "theta"}.get(channel)  # depth: θ, its rate/u₀
         self.K = lqi_gain(self.A, self.B, self.out, dt, weights or DEFAULT_WEIGHTS[channel],
                           None if rate is None else self.states.index(rate))
-        self._heave_trim = _heave_trim(self.A, self.states, params["u0"]) if "w" in self.states else None
+        self._hold = heave_hold(plane_model(params, channel)) if "w" in self.states else None
         if channel == "yaw":
             # Steady turn at unit yaw rate: 0 = A[:2] x + B δ solved for (v, δ); scales with ψ̇_r.
             M = np.column_stack((self.A[:2, 0], self.A[:2, 3]))
@@ -128,7 +128,7 @@ class Lqi:
         if self.channel == "yaw":
             xr[1] = r1
             xr[0], xr[3] = self._turn * r1
-        elif self._heave_trim is not None:
+        elif self._hold is not None:
             self._heave_reference(xr, r, r1, r2)
         elif self.channel == "pitch":
             xr[0] = r1
@@ -150,16 +150,15 @@ class Lqi:
         return theta_r, q_r
 
     def _heave_reference(self, xr: np.ndarray, r: float, r1: float, r2: float) -> None:
-        """x_r of a design with heave (:func:`_heave_trim`): pitch θ_r = r, q_r = ṙ; depth θ_r and
+        """x_r of a design with heave (:func:`auv_vehicles.models.heave_hold`): pitch θ_r = r, q_r = ṙ; depth θ_r and
         q_r from ż_r and z̈_r, then limited; w and δ hold them."""
         s = self.states
         if self.channel == "pitch":
             theta_r, q_r = r, r1
         else:
-            slope, _ = self._heave_trim
+            slope = 1.0 / (self._hold[0, 0] - self.p["u0"])  # θ per unit ż at q = 0 (heave_hold)
             theta_r, q_r = self._limited_pitch(slope * r1, slope * r2)
-        _, hold = self._heave_trim
-        w, delta = hold @ np.array((theta_r, q_r))
+        w, delta = self._hold @ np.array((theta_r, q_r))
         xr[s.index("theta")], xr[s.index("q")], xr[s.index("w")], xr[-1] = theta_r, q_r, w, delta
 
     def step(self, obs: Observation) -> ControlOutput:
@@ -180,13 +179,3 @@ class Lqi:
             status["estimate_skipped"] = float(self.estimator.counts["skipped_updates"])
         return ControlOutput(float(u_sat), status)
 
-
-def _heave_trim(A: np.ndarray, states: tuple[str, ...], u0: float) -> tuple[float, np.ndarray]:
-    """A design with heave: (θ per unit ż of a steady dive, the map (θ, q) → (w, δ) that holds
-    ẇ = q̇ = 0). The steady dive solves ẇ = 0, q̇ = 0 and ż = w − u₀ θ = 1 for (w, θ, δ) at q = 0."""
-    iw, iq, it, idl = states.index("w"), states.index("q"), states.index("theta"), len(states) - 1
-    rows = A[[iw, iq]]
-    hold = -np.linalg.solve(rows[:, [iw, idl]], rows[:, [it, iq]])
-    M = np.array([[*rows[0, [iw, it, idl]]], [*rows[1, [iw, it, idl]]], [1.0, -u0, 0.0]])
-    _, theta, _ = np.linalg.solve(M, np.array([0.0, 0.0, 1.0]))
-    return float(theta), hold

@@ -11,9 +11,12 @@ its fin travel for disturbance rejection. The rule, from the linear models of
   angle limit.
 * **Depth rate** w_max = u₀ · min(|θ/δs| · f · δ_max, θ_max): the pitch the stern planes
   hold against the hydrostatic restoring moment (θ/δs = M_δ / (W (z_G − z_B))), capped at
-  :data:`PITCH_MAX`, times the forward speed (ż = −u₀ θ).
+  :data:`PITCH_MAX`, times the forward speed (ż = −u₀ θ). A set with heave
+  (:func:`auv_vehicles.models.dive_plane_model`) holds a steady dive with a heave velocity
+  too: w_max = min(|ż/δs| · f · δ_max, u₀ θ_max), ż/δs = w/δs − u₀ θ/δs from the trim
+  ẇ = q̇ = 0, which is the rule above when w stays 0.
 * **Accelerations** r_max / (2 T) and w_max / (2 T), with T the time constant of the
-  plane's slowest mode (1 / min |Re λ| of the sway–yaw or the pitch dynamics): the rate
+  plane's slowest mode (1 / min |Re λ| of the sway–yaw or the pitch (and heave) dynamics): the rate
   builds over about twice the time the hull needs to respond.
 """
 
@@ -24,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auv_vehicles.models import dive_model, steering_mass_damping, steering_model
+from auv_vehicles.models import dive_plane_model, has_heave, heave_hold, steering_mass_damping, steering_model
 from auv_vehicles.params import VehicleParams
 
 FIN_SHARE = 0.5
@@ -70,8 +73,17 @@ def depth_rate_for(pitch_per_rad: float, max_angle: float, u0: float) -> float:
 def steady_gains(p: VehicleParams) -> tuple[float, float]:
     """The design model's steady turn per unit rudder [1/s] and pitch per unit stern plane [-] (signed)."""
     M, N, b = steering_mass_damping(p)
-    dive = dive_model(p)
-    return float(np.linalg.solve(N, b)[1]), -float(dive.B[0] / dive.A[0, 1])  # q' = A01 θ + B0 δs = 0
+    turn = float(np.linalg.solve(N, b)[1])
+    if has_heave(p):
+        return turn, heave_trim(p)[0]
+    dive = dive_plane_model(p)
+    return turn, -float(dive.B[0] / dive.A[0, 1])  # q' = A01 θ + B0 δs = 0
+
+
+def heave_trim(p: VehicleParams) -> tuple[float, float]:
+    """A set with heave: (θ, ż) per unit stern plane [-, m/s per rad] of the steady dive ẇ = q̇ = 0, q = 0."""
+    (w_theta, _), (delta_theta, _) = heave_hold(dive_plane_model(p))
+    return float(1.0 / delta_theta), float((w_theta - p["u0"]) / delta_theta)
 
 
 def capacity(p: VehicleParams) -> Capacity:
@@ -79,7 +91,11 @@ def capacity(p: VehicleParams) -> Capacity:
     turn_per_rad, pitch_per_rad = steady_gains(p)
     turn_rate = turn_rate_for(turn_per_rad, p.fins.max_angle)
     T_steer = _slowest_time_constant(steering_model(p).A[:2, :2])
-    depth_rate = depth_rate_for(pitch_per_rad, p.fins.max_angle, p["u0"])
-    dive = dive_model(p)
-    T_dive = _slowest_time_constant(dive.A[:2, :2])
+    dive = dive_plane_model(p)
+    if has_heave(p):
+        _, sink_per_rad = heave_trim(p)
+        depth_rate = min(abs(sink_per_rad) * FIN_SHARE * p.fins.max_angle, abs(p["u0"]) * PITCH_MAX)
+    else:
+        depth_rate = depth_rate_for(pitch_per_rad, p.fins.max_angle, p["u0"])
+    T_dive = _slowest_time_constant(dive.A[:-1, :-1])
     return Capacity(turn_rate, turn_rate / (2.0 * T_steer), depth_rate, depth_rate / (2.0 * T_dive))

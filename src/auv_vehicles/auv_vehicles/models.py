@@ -136,6 +136,14 @@ def dive_plane_model(p: VehicleParams) -> LinearModel:
     return dive_heave_model(p) if has_heave(p) else dive_model(p)
 
 
+def heave_hold(m: LinearModel) -> np.ndarray:
+    """A dive plane with heave: the map (θ, q) → (w, δs) that holds ẇ = q̇ = 0 (a steady dive,
+    or a pitch held). At q = 0 a dive at ż = w − u₀ θ has θ = ż / (h₀₀ − u₀) and δs = h₁₀ θ."""
+    iw, iq, it = (m.states.index(s) for s in ("w", "q", "theta"))
+    rows = np.column_stack((m.A, m.B))[[iw, iq]]
+    return -np.linalg.solve(rows[:, [iw, -1]], rows[:, [it, iq]])
+
+
 def discretize(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
     """Exact zero-order-hold discretisation: expm of the augmented matrix [[A, B], [0, 0]]·h."""
     B2 = B.reshape(A.shape[0], -1)
