@@ -27,7 +27,7 @@ from hypothesis import strategies as st
 from scipy.linalg import expm
 from scipy.stats import chi2
 
-from auv_experiments.suite import DISTURBANCE, scenario_for
+from auv_experiments.suite import DISTURBANCE, disturbance_for, scenario_for
 from auv_graph.contract import fin_command, measurements
 from auv_graph.scenario import kind_needs
 from auv_plant_sim.plant_loop import make_vehicle
@@ -148,32 +148,65 @@ def test_the_predicted_fin_goes_where_the_simulators_servo_takes_it(u, delta):
     assert kf.x[model.fin] == pytest.approx(servo.angle[1], abs=1e-12)
 
 
-def _fly(channel: str, seed: int, duration: float):
+def _fly(channel: str, seed: int, duration: float, vehicle: str = "paper", own_levels: bool = False):
     """The offline plant with the suite's noise and disturbances, the LQI on its filter: per step
-    the NEES of the plane states against the simulator's true ones, and the NIS."""
-    scn = scenario_for(channel, "sine", {"kind": "lqi"}, seed, duration=duration)
+    the NEES of the plane states against the simulator's true ones (the plant's whole plane state,
+    heave included where the set has it), and the NIS. ``own_levels``: the vehicle's disturbance
+    (the suite's moments scaled to its fins), its moment levels given to the filter."""
+    dist = disturbance_for(vehicle) if own_levels else DISTURBANCE
+    ctrl = {"kind": "lqi", **({"estimator": {k: dist[k] for k in ("yaw_moment_sigma", "pitch_moment_sigma")}}
+                              if own_levels else {})}
+    scn = scenario_for(channel, "sine", ctrl, seed, duration=duration, vehicle=vehicle, disturbance=dist)
     vehicle, ctrl = make_vehicle(scn), make_scenario_controller(scn)
     r = reference_window(make_reference(scn), 0, scn.steps + 10, scn.control_dt)
-    kf, plane, n = ctrl.estimator, "steer" if channel == "yaw" else "dive", len(ctrl.idx)
+    kf, n = ctrl.estimator, len(ctrl.idx)
     nees, nis = np.empty(scn.steps), np.empty(scn.steps)
     for k in range(scn.steps):
-        meas, truth = measurements(vehicle.measure()), vehicle.true_state()
+        meas, truth = measurements(vehicle.measure()), vehicle.x[:3] if channel == "yaw" else vehicle.x[3:]
         out = ctrl.step(Observation(k, k * scn.control_dt, float(r[k]), meas, tuple(r[k + 1:k + 11])))
-        e = truth[plane][ctrl.idx] - kf.x[:n]
+        e = truth[ctrl.idx] - kf.x[:n]
         nees[k], nis[k] = e @ np.linalg.solve(kf.P[:n, :n], e), kf.nis()
         for _ in range(scn.substeps):
             vehicle.step(fin_command(channel, out.u))
     return nees, nis, n, kf.model.H.shape[0]
 
 
-@pytest.mark.parametrize("channel", ["yaw", "depth"])
-def test_nees_and_nis_against_the_simulators_truth_lie_in_their_chi2_bounds(channel):
+@pytest.fixture(scope="module")
+def heave_folder(tmp_path_factory) -> str:
+    """remus100's folder (its designs) with the Munk moment identified on the 6-DOF REMUS 100: a set
+    with heave, whose plant and filter carry w."""
+    import shutil
+
+    import yaml
+
+    from auv_vehicles.folder import VEHICLES_DIR
+
+    dest = tmp_path_factory.mktemp("heave") / "remus100-heave"
+    shutil.copytree(VEHICLES_DIR / "remus100", dest)
+    doc = yaml.safe_load((dest / "params.yaml").read_text())
+    doc["parameters"]["M_w"] = {"value": 36.85, "unit": "N*s", "source": "test: identified on remus100-6dof"}
+    (dest / "params.yaml").write_text(yaml.safe_dump(doc, sort_keys=False))
+    return str(dest)
+
+
+HEAVE_NEES = pytest.mark.xfail(strict=True, reason=(
+    "known: on a set with heave (remus100 with M_w = 36.85 N·s, its own disturbance levels given to the "
+    "filter) the mean NEES is ~48 for n = 4: per state the errors are within their σ, but the filter's "
+    "w–q correlation (−0.87) is not the truth's; the fin-path noise would have to be ~100× the default "
+    "to cover it (docs/physics.md, Estimation)"))
+
+
+@pytest.mark.parametrize("channel, heave", [("yaw", False), ("depth", False),
+                                            pytest.param("depth", True, marks=HEAVE_NEES)])
+def test_nees_and_nis_against_the_simulators_truth_lie_in_their_chi2_bounds(channel, heave, request):
     """Bar-Shalom's Monte Carlo test over M seeds: at each step the mean over the runs of the NEES
     (n plane states) is χ²(M n)/M if the filter is consistent, the NIS's χ²(M m)/M. Their time
     averages, after 5 s, lie inside the 95 % intervals, and the run means stay inside at 90 % of
     the steps or more (95 % expected; the steps are correlated). The filter's fin, exact in the
     simulator, is left out of the NEES (no process noise drives the truth's)."""
-    runs = [_fly(channel, seed, 60.0) for seed in range(1, 7)]
+    vehicle = request.getfixturevalue("heave_folder") if heave else "paper"
+    runs = [_fly(channel, seed, 60.0, vehicle, heave) for seed in range(1, 7)]
+    assert runs[0][2] == (4 if heave else 3)  # [w, q, θ, z] with heave
     M, n, m = len(runs), runs[0][2], runs[0][3]
     nees = np.mean([r[0] for r in runs], axis=0)[100:]
     nis = np.mean([r[1] for r in runs], axis=0)[100:]
