@@ -151,3 +151,21 @@ def test_the_true_state_lqi_refuses_a_design_with_heave_saying_why():
     with pytest.raises(ValueError, match="heave velocity w .*sim/true_state.*state: estimated"):
         Lqi("depth", heave_set(), DT, 0.26)
     Lqi("yaw", heave_set(), DT, 0.26)  # steering has no heave
+
+
+def test_the_oracle_refuses_a_design_with_heave_and_the_mpc_kind_plans_on_it():
+    """The oracle reads sim/true_state (no w): refused with the reason; the deployable MPC plans on the
+    filter's [w, q, θ, z, δ], the heave plane's states, stepped as python-control's ZOH does."""
+    from auv_rnf_controller.mpc import EstimatedMpc
+    from auv_rnf_controller.oracle import Oracle
+
+    p = heave_set()
+    with pytest.raises(ValueError, match="heave velocity w .*sim/true_state.*'mpc'"):
+        Oracle("depth", p, DT)
+    mpc = EstimatedMpc("depth", p, DT, _filter(p, "depth"))
+    assert mpc.n == 5 and mpc.step_model.idx == [0, 1, 2, 3]
+    m, h, a = dive_heave_model(p), mpc.h, mpc.step_model.alpha
+    sysd = control.c2d(control.ss(m.A, np.column_stack((m.B, m.E)), np.eye(4), np.zeros((4, 3))), h, "zoh")
+    np.testing.assert_allclose(mpc.step_model.M[:4, :4], sysd.A, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(mpc.step_model.N[:4], np.asarray(sysd.B)[:, 0] * a, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(mpc.step_model.G[:4], np.asarray(sysd.B)[:, 1:], rtol=1e-9, atol=1e-12)

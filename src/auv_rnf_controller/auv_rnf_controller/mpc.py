@@ -16,21 +16,20 @@ import numpy as np
 
 from auv_rnf_controller.base import Observation
 from auv_rnf_controller.estimator import DISTURBANCES, KalmanFilter, measurement_vector
-from auv_rnf_controller.oracle import Oracle, OracleSettings
+from auv_rnf_controller.oracle import DISTURBANCE_INPUTS, Oracle, OracleSettings
 from auv_vehicles.params import VehicleParams
-
-ORACLE_DISTURBANCES = {"rudder": (), "yaw": ("Y_ext", "N_ext"), "pitch": ("M_ext",), "depth": ("M_ext", "w_c")}
-"""The oracle's disturbance inputs per channel, in the order of its ``w`` (:func:`oracle.plant_step_model`)."""
 
 
 class EstimatedMpc(Oracle):
     """Controller protocol: the oracle's MPC on the ``estimator``'s state and disturbance."""
 
+    reads_true_state = False
+
     def __init__(self, channel: str, params: VehicleParams, dt: float, estimator: KalmanFilter,
                  settings: OracleSettings | None = None, plant_dt: float = 0.01) -> None:
         self.estimator = estimator
         super().__init__(channel, params, dt, settings, plant_dt)
-        names, states = ORACLE_DISTURBANCES[channel], estimator.model.states
+        names, states = DISTURBANCE_INPUTS[channel], estimator.model.states
         self._w_from = [(names.index(d), states.index(d)) for d in DISTURBANCES[channel]]
         """(index in the oracle's w, index in the filter's x) of each disturbance the filter estimates."""
 

@@ -38,8 +38,9 @@ from scipy import sparse
 from scipy.linalg import solve_discrete_are
 
 from auv_rnf_controller.base import ControlOutput, Observation, channel_state, wrap_angle
+from auv_rnf_controller.design_model import OUTPUT, design_states, plane_model, plane_states
 from auv_rnf_controller.fin_model import servo_path
-from auv_vehicles.models import discretize, dive_model, steering_model
+from auv_vehicles.models import discretize
 from auv_vehicles.params import VehicleParams
 
 MAX_HORIZON = 400
@@ -89,17 +90,19 @@ class StepModel:
     alpha: float
 
 
+DISTURBANCE_INPUTS = {"rudder": (), "yaw": ("Y_ext", "N_ext"), "pitch": ("M_ext",), "depth": ("M_ext", "w_c")}
+"""The plane model's disturbance inputs the oracle plans with, per channel, in the order of its ``w``."""
+
+
 def plant_step_model(p: VehicleParams, channel: str, h: float) -> StepModel:
     """The simulator's plant step for a channel's states (servo lag first, then the exact ZOH)."""
     alpha = 1.0 - math.exp(-h / p.fins.time_constant)
     if channel == "rudder":
         return StepModel(np.array([[1.0 - alpha]]), np.array([alpha]), np.zeros((1, 0)), 0, [], alpha)
-    if channel == "yaw":
-        m, idx, wcols, out = steering_model(p), [0, 1, 2], [0, 1], 2
-    elif channel == "pitch":
-        m, idx, wcols, out = dive_model(p), [0, 1], [0], 1
-    else:
-        m, idx, wcols, out = dive_model(p), [0, 1, 2], [0, 1], 2
+    m = plane_model(p, channel)
+    idx = plane_states(m, channel)
+    out = [m.states[i] for i in idx].index(OUTPUT[channel])
+    wcols = [m.disturbances.index(d) for d in DISTURBANCE_INPUTS[channel]]
     n = len(idx)
     inputs = np.column_stack((m.B[idx], m.E[np.ix_(idx, wcols)]))
     Ad, Bd = discretize(m.A[np.ix_(idx, idx)], inputs, h)
@@ -156,6 +159,9 @@ def stacked_prediction(Phi: np.ndarray, Gam: np.ndarray, Gw: np.ndarray,
 class Oracle:
     """Controller protocol; needs ``obs.true_state`` and a preview as long as the horizon."""
 
+    reads_true_state = True
+    """The oracle's state is ``sim/true_state``, which has no heave velocity: it refuses a design with heave."""
+
     def __init__(self, channel: str, params: VehicleParams, dt: float, settings: OracleSettings | None = None,
                  plant_dt: float = 0.01) -> None:
         self.channel, self.dt, self.p = channel, dt, params
@@ -165,6 +171,9 @@ class Oracle:
         lim = params.fins
         self.u_max = lim.max_angle
         self.step_model = plant_step_model(params, channel, self.h)
+        if self.reads_true_state and "w" in design_states(params, channel):
+            raise ValueError(f"MPC oracle: the {channel} design of set '{params.name}' has the heave velocity w as "
+                             "a state, which sim/true_state does not carry; fly the kind 'mpc' (on the estimate)")
         self.rate_bound = lim.max_rate * self.h / self.step_model.alpha
         self.Phi, self.Gam, self.Gw = compose(self.step_model, self.substeps)
         self.n, self.nw = self.Phi.shape[0], self.Gw.shape[1]
