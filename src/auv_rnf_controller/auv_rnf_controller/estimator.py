@@ -58,7 +58,10 @@ class NoiseModel:
     """What the filter assumes of the sensors and the disturbances: the scenario's ``disturbance``
     section's names and units (docs/physics.md, "Disturbances"); the defaults are the paper suite's
     levels (:data:`auv_experiments.suite.DISTURBANCE`), a gyro's of navigation grade.
-    ``fin_process``: the fin angle's process noise [rad/√s], what the linear servo lag leaves out."""
+    ``fin_process``: the fin angle's process noise [rad/√s], what the linear servo lag leaves out;
+    ``heave_process``: the heave velocity's [m/s/√s] on a plane with heave, what the fin force's path
+    through that lag and any heave force leave out (without it the NEES against the simulator was ~48
+    for 4 states: the w–q combination no modelled noise drives was taken as known)."""
 
     noise_yaw: float = 0.00035
     noise_pitch: float = 0.00017
@@ -78,6 +81,7 @@ class NoiseModel:
     current_direction_sigma: float = 0.3
     current_direction_tau: float = 120.0
     fin_process: float = 0.00002
+    heave_process: float = 0.001
 
 
 def cross_current_intensity(noise: NoiseModel) -> float:
@@ -171,6 +175,8 @@ def filter_model(p: VehicleParams, channel: str, dt: float, noise: NoiseModel | 
     Ac[:n, :n], Bc[:n] = A, B
     qc = np.zeros(N)
     qc[n - 1] = noise.fin_process**2
+    if "w" in names:
+        qc[names.index("w")] = noise.heave_process**2
     Qc = np.zeros((N, N))
     if channel == "yaw":  # the current's change: the force −m v̇_c in sway, −m x_G v̇_c in yaw
         g = np.zeros(N)

@@ -29,7 +29,7 @@ LQI_WEIGHTS = Section({f.name: number(f.default, "cost weight", lo=0.0) for f in
                       "LQI cost weights")
 _NOISE_UNITS = {"noise_yaw": "rad", "noise_pitch": "rad", "noise_depth": "m", "noise_fins": "rad",
                 "noise_gyro": "rad/s", "gyro_bias": "rad/s", "yaw_moment_sigma": "N·m", "pitch_moment_sigma": "N·m",
-                "vertical_current_sigma": "m/s", "fin_process": "rad/√s", "current_speed": "m/s",
+                "vertical_current_sigma": "m/s", "fin_process": "rad/√s", "heave_process": "m/s/√s", "current_speed": "m/s",
                 "current_speed_sigma": "m/s", "current_direction_sigma": "rad"}
 
 
