@@ -18,6 +18,7 @@ over DDS that each sample's GID is its publisher's endpoint GID as the graph lis
 from __future__ import annotations
 
 import ctypes
+from collections.abc import Callable
 from functools import cache
 from typing import Any
 
@@ -66,11 +67,13 @@ def _libraries() -> tuple[Any, Any]:
 
 
 class GidTake:
-    """``take()``: the next sample of ``subscription`` and its publisher's GID, or None."""
+    """``take()``: the next sample of ``subscription`` and its publisher's GID, or None. The sample
+    is ``read`` from its bytes (default: rclpy's ``deserialize_message``, a message object)."""
 
-    def __init__(self, subscription: Any) -> None:
+    def __init__(self, subscription: Any, read: Callable[[bytes], Any] | None = None) -> None:
         self.rcl, rcutils = _libraries()
         self.sub, self.msg_type = subscription, subscription.msg_type
+        self.read = read if read is not None else self._deserialize
         self.buffer = _Bytes()
         self.allocator = rcutils.rcutils_get_default_allocator()
         if rcutils.rcutils_uint8_array_init(ctypes.byref(self.buffer), BUFFER_BYTES, ctypes.byref(self.allocator)):
@@ -86,7 +89,10 @@ class GidTake:
         if rc != RCL_RET_OK:
             raise GidTakeError(f"rcl_take_serialized_message on {self.sub.topic_name} returned {rc}")
         data = ctypes.string_at(self.buffer.buffer, self.buffer.buffer_length)
-        return deserialize_message(data, self.msg_type), bytes(self.info.publisher_gid.data)
+        return self.read(data), bytes(self.info.publisher_gid.data)
+
+    def _deserialize(self, data: bytes) -> Any:
+        return deserialize_message(data, self.msg_type)
 
 
 def endpoint_gid(info: Any) -> bytes:

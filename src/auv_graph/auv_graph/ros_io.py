@@ -35,8 +35,10 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSPolicyKind, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from rclpy.task import Future
 
+from auv_graph import cdr
 from auv_graph.contract import MODES, PLANT_STATUS, split_ns
 from auv_graph.publisher_gid import GidTake, endpoint_gid
 from auv_graph.scenario import Scenario, ScenarioError, SectionCheck, graph_scenario, installed_sections
@@ -277,6 +279,40 @@ def joint_positions(msg: Any) -> tuple[float, ...]:
     return tuple(msg.position)
 
 
+def stamped_of(msg: Any) -> cdr.Stamped:
+    """A Vector3Stamped or PointStamped message as the :class:`~auv_graph.cdr.Stamped` its bytes read as."""
+    v = msg.vector if hasattr(msg, "vector") else msg.point
+    return cdr.Stamped(stamp_ns(msg), msg.header.frame_id, (v.x, v.y, v.z))
+
+
+def stamped_reader(msg_type: Any) -> Callable[[bytes], cdr.Stamped]:
+    """A raw Vector3Stamped / PointStamped sample as a :class:`~auv_graph.cdr.Stamped` (any encoding
+    :mod:`auv_graph.cdr` does not read goes through rclpy)."""
+    def fallback(data: bytes) -> cdr.Stamped:
+        return stamped_of(deserialize_message(data, msg_type))
+
+    def read(data: bytes) -> cdr.Stamped:
+        return cdr.read_stamped(data, fallback)
+    return read
+
+
+def read_clock(data: bytes) -> int:
+    """A raw /clock sample's time [ns]."""
+    from rosgraph_msgs.msg import Clock
+
+    return cdr.read_clock(data, lambda raw: time_ns(deserialize_message(raw, Clock).clock))
+
+
+def read_status(data: bytes) -> tuple[int, dict[str, float | str]]:
+    """A raw controller/status sample: its stamp [ns] and :func:`parse_status`'s values."""
+    return cdr.read_status(data, _parse_status_bytes)
+
+
+def _parse_status_bytes(data: bytes) -> tuple[int, dict[str, float | str]]:
+    msg = deserialize_message(data, DiagnosticArray)
+    return stamp_ns(msg), parse_status(msg)
+
+
 LEVELS = {"running": DiagnosticStatus.OK, "waiting": DiagnosticStatus.WARN,
           "measurement-timeout": DiagnosticStatus.ERROR}
 
@@ -465,8 +501,29 @@ class GraphNode(Node):
 
     def owned_subscription(self, msg_type: Any, topic: str, callback: Callable[[Any, bytes], None],
                            qos: QoSProfile = STATE_QOS) -> Any:
-        """A per-step subscription whose callback gets ``(msg, publisher GID)``."""
-        return with_gid(self.step_subscription(msg_type, topic, callback, qos))
+        """A per-step stamped-vector subscription whose callback gets ``(Stamped, publisher GID)``."""
+        sub = self.step_subscription(msg_type, topic, callback, qos)
+        sub.gid_take = GidTake(sub, stamped_reader(msg_type))
+        return sub
+
+    def read_subscription(self, msg_type: Any, topic: str, read: Callable[[bytes], Any],
+                          callback: Callable[[Any], None], qos: QoSProfile = STATE_QOS,
+                          on_incompatible: Callable[[str, str], None] | None = None) -> Any:
+        """:meth:`step_subscription`, whose callback gets each sample as ``read`` reads its bytes
+        (:mod:`auv_graph.cdr`: no message object is made)."""
+        cb = None if on_incompatible is None else _incompatible(self.resolve_topic_name(topic), on_incompatible)
+        events = SubscriptionEventCallbacks(incompatible_qos=cb, use_default_callbacks=False)
+
+        def take(data: bytes) -> None:
+            callback(read(data))
+        return self.create_subscription(msg_type, topic, take, qos, event_callbacks=events, raw=True)
+
+    def stamped_subscription(self, msg_type: Any, topic: str, callback: Callable[[cdr.Stamped], None],
+                             qos: QoSProfile = STATE_QOS,
+                             on_incompatible: Callable[[str, str], None] | None = None) -> Any:
+        """A per-step Vector3Stamped / PointStamped subscription whose callback gets a
+        :class:`~auv_graph.cdr.Stamped`."""
+        return self.read_subscription(msg_type, topic, stamped_reader(msg_type), callback, qos, on_incompatible)
 
     def publishers_of(self, topic: str) -> list[tuple[str, bytes]]:
         return publishers_of(self, topic)

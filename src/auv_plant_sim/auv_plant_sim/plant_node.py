@@ -25,6 +25,7 @@ import signal
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -33,6 +34,7 @@ from rclpy.clock import Clock, ClockType
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 
+from auv_graph import cdr
 from auv_graph.command_owner import CommandOwner
 from auv_graph.contract import (
     ATTITUDE,
@@ -61,14 +63,12 @@ from auv_graph.ros_io import (
     Param,
     ParameterError,
     fq_name,
-    parse_status,
-    point,
+    read_status,
     reference_qos,
     run_end_array,
     run_node,
-    stamp_ns,
+    stamped_reader,
     to_time,
-    vector3,
 )
 from auv_plant_sim.plant_loop import MAX_CATCH_UP_S, SLOW_FACTOR, LockstepPlant, RealtimePlant, Sample, make_vehicle
 from auv_plant_sim.sections import SECTIONS
@@ -125,12 +125,14 @@ class PlantNode(GraphNode):
         self.aborted = ""
         self.summary: dict | None = None
         self.run_written = False
-        self.ref_subs = [self.create_subscription(PointStamped, reference_topic(ch), self._on_reference(ch),
-                                                  reference_qos(reference_depth(scn.preview_steps)))
+        read_point = stamped_reader(PointStamped)
+        self.ref_subs = [self.create_subscription(PointStamped, reference_topic(ch),
+                                                  self._on_reference(ch, read_point),
+                                                  reference_qos(reference_depth(scn.preview_steps)), raw=True)
                          for ch in scn.channels]
         self.status_sub = None
         if scn.logs_controller_status() or any(absolute_reference(scn.sub(ch).reference) for ch in scn.channels):
-            self.status_sub = self.step_subscription(DiagnosticArray, STATUS, self.on_status, LOG_QOS)
+            self.status_sub = self.read_subscription(DiagnosticArray, STATUS, read_status, self.on_status, LOG_QOS)
         self.start_deadline = time.monotonic() + self.p["start_timeout"]
         self.timer = self.create_timer(0.05, self.wait_for_graph, clock=self.steady)
         self.get_logger().info(f"{self.p['mode']} run of '{scn.name}' ({scn.channel}, {scn.steps} steps of "
@@ -191,32 +193,33 @@ class PlantNode(GraphNode):
             self.timer = self.create_timer(1.0 / self.p["rate_hz"], self.tick, clock=self.steady)
 
     @staticmethod
-    def _attitude(s: Sample) -> Vector3Stamped:
-        return vector3(s.stamp_ns, FRAME_NED, *s.part("attitude"))
+    def _attitude(s: Sample) -> bytes:
+        return cdr.stamped(s.stamp_ns, FRAME_NED, *s.part("attitude"))
 
     @staticmethod
-    def _depth(s: Sample) -> PointStamped:
-        return point(s.stamp_ns, FRAME_NED, *s.part("depth"))
+    def _depth(s: Sample) -> bytes:
+        return cdr.stamped(s.stamp_ns, FRAME_NED, *s.part("depth"))
 
     @staticmethod
-    def _fins(s: Sample) -> Vector3Stamped:
-        return vector3(s.stamp_ns, FRAME_BODY, *s.part("fins"))
+    def _fins(s: Sample) -> bytes:
+        return cdr.stamped(s.stamp_ns, FRAME_BODY, *s.part("fins"))
 
     def publish(self, s: Sample) -> None:
         """The step's measurements first, the parts the controller reads before the rest (it
-        answers once it has those), then the truth and /clock."""
+        answers once it has those), then the truth and /clock. As serialized bytes
+        (:mod:`auv_graph.cdr`), but the truth (when anyone subscribes to it)."""
         for pub, message in self.state_out:
             pub.publish(message(s))
         if self.pub_rates is not None:
-            self.pub_rates.publish(vector3(s.stamp_ns, FRAME_BODY, *s.part("rates")))
+            self.pub_rates.publish(cdr.stamped(s.stamp_ns, FRAME_BODY, *s.part("rates")))
         if self.pub_true.get_subscription_count():
             truth = JointState(name=list(TRUE_STATE_NAMES), position=s.true_state)
             truth.header.stamp = to_time(s.stamp_ns)
             self.pub_true.publish(truth)
         if self.pub_clock is not None:
-            self.pub_clock.publish(ClockMsg(clock=to_time(s.stamp_ns)))
+            self.pub_clock.publish(cdr.clock(s.stamp_ns))
 
-    def on_command(self, msg: Vector3Stamped, gid: bytes) -> None:
+    def on_command(self, msg: cdr.Stamped, gid: bytes) -> None:
         """A cmd/fins sample: the controller's (by GID) and plausible, or rejected and counted."""
         if self.loop.done:
             return
@@ -226,9 +229,9 @@ class PlantNode(GraphNode):
         self.log_events()
         if not accepted:
             return
-        fins, stamp = (msg.vector.x, msg.vector.y), stamp_ns(msg)
+        fins, stamp = msg.values[:2], msg.stamp_ns
         clock_ns = None if self.lockstep else self.get_clock().now().nanoseconds
-        if self.loop.command_problem(fins, msg.header.frame_id, stamp, clock_ns) is not None:
+        if self.loop.command_problem(fins, msg.frame_id, stamp, clock_ns) is not None:
             self.log_events()
             return
         if not self.lockstep:
@@ -277,13 +280,15 @@ class PlantNode(GraphNode):
         for event in self.owner.take_events() + self.loop.take_events():
             self.get_logger().warning(event)
 
-    def _on_reference(self, channel: str):
-        def callback(msg: PointStamped) -> None:
-            self.loop.log.add_reference(channel, grid_index(stamp_ns(msg), self.dt_ns), msg.point.x)
+    def _on_reference(self, channel: str, read: Callable[[bytes], cdr.Stamped]) -> Callable[[bytes], None]:
+        def callback(data: bytes) -> None:
+            msg = read(data)
+            self.loop.log.add_reference(channel, grid_index(msg.stamp_ns, self.dt_ns), msg.values[0])
         return callback
 
-    def on_status(self, msg: DiagnosticArray) -> None:
-        self.loop.log.add_status(grid_index(stamp_ns(msg), self.dt_ns), parse_status(msg))
+    def on_status(self, msg: tuple[int, dict[str, float | str]]) -> None:
+        stamp, status = msg
+        self.loop.log.add_status(grid_index(stamp, self.dt_ns), status)
 
     def end(self) -> None:
         """Stop stepping, say why on sim/status; write the run once late status messages are in."""

@@ -27,6 +27,7 @@ from geometry_msgs.msg import PointStamped, Vector3Stamped
 from rclpy.clock import Clock, ClockType
 from rosgraph_msgs.msg import Clock as ClockMsg
 
+from auv_graph import cdr
 from auv_graph.contract import (
     CLOCK,
     COMMAND,
@@ -41,11 +42,10 @@ from auv_graph.ros_io import (
     CLOCK_QOS,
     GraphNode,
     Param,
-    point,
+    read_clock,
     reference_publish_qos,
     run_node,
     stamp_ns,
-    time_ns,
     use_sim_time,
 )
 from auv_reference.schedule import ReferenceSchedule, make_reference, reference_window
@@ -101,7 +101,7 @@ class ReferenceNode(GraphNode):
         self.start_deadline, self.peer_seen = time.monotonic() + self.p["start_timeout"], False
         if self.lockstep:
             self.publish_due(0)
-            self.clock_sub = self.step_subscription(ClockMsg, CLOCK, self.on_clock, CLOCK_QOS)
+            self.clock_sub = self.read_subscription(ClockMsg, CLOCK, read_clock, self.on_clock, CLOCK_QOS)
             self.create_timer(0.5, self.watch_clock, clock=Clock(clock_type=ClockType.STEADY_TIME))
         else:
             self.publish([sch.hold(self._now_index()) for sch in self.schedules])
@@ -128,9 +128,9 @@ class ReferenceNode(GraphNode):
     def _now_index(self) -> int:
         return grid_index(self.get_clock().now().nanoseconds, self.dt_ns)
 
-    def on_clock(self, msg: ClockMsg) -> None:
-        """Lockstep: each step's /clock (one wake-up, where a sim-time timer would take two)."""
-        self.clock_k, self.clock_at = grid_index(time_ns(msg.clock), self.dt_ns), time.monotonic()
+    def on_clock(self, ns: int) -> None:
+        """Lockstep: each step's /clock [ns] (one wake-up, where a sim-time timer would take two)."""
+        self.clock_k, self.clock_at = grid_index(ns, self.dt_ns), time.monotonic()
         self.publish_due(self.clock_k)
         if self.clock_k >= self.steps - 1 and self.done:
             self.get_logger().info(f"run complete (/clock reached the last step, {self.clock_k}): exiting")
@@ -189,10 +189,11 @@ class ReferenceNode(GraphNode):
             self.get_logger().info("every sample published and its time passed; the plant ends the run")
 
     def publish(self, batches: list[list[tuple[int, float]]]) -> None:
-        """One batch of (grid index, value) per channel, on that channel's topic."""
+        """One batch of (grid index, value) per channel, on that channel's topic (as bytes:
+        :mod:`auv_graph.cdr`)."""
         for pub, samples in zip(self.pubs, batches, strict=True):
             for j, value in samples:
-                pub.publish(point(j * self.dt_ns, FRAME_NED, value))
+                pub.publish(cdr.stamped(j * self.dt_ns, FRAME_NED, value, 0.0))
 
     def publish_due(self, now_index: int) -> None:
         self.publish([sch.due(now_index) for sch in self.schedules])

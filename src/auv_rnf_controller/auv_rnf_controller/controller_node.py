@@ -41,7 +41,6 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, Vector3Stamped
@@ -51,6 +50,7 @@ from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValu
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
+from auv_graph import cdr
 from auv_graph.contract import (
     COMMAND,
     FRAME_BODY,
@@ -66,20 +66,18 @@ from auv_graph.contract import (
 )
 from auv_graph.measured_record import MeasuredRecord
 from auv_graph.ros_io import (
+    LEVELS,
     VEHICLE_STATUS_QOS,
     GraphNode,
     Param,
     ParameterError,
     check_given,
-    joint_positions,
     parse_status,
-    point_values,
     reference_qos,
     run_node,
     stamp_ns,
-    status_array,
+    stamped_reader,
     vector3,
-    vector_values,
 )
 from auv_graph.scenario import ScenarioError
 from auv_rnf_controller.control_loop import Answer, make_loop
@@ -101,9 +99,14 @@ EXIT_GRACE_S = 1.0
 """Realtime against a driver (no sim/status): wall seconds past the scenario's duration (from the
 loop's first command) before the controller sends fins neutral and exits 0, so the driver's last
 measurements are answered. With a simulator the plant's end of the run ends it."""
-TOPICS = {"attitude": (Vector3Stamped, vector_values), "depth": (PointStamped, point_values),
-          "fins": (Vector3Stamped, vector_values), "true_state": (JointState, joint_positions)}
-"""Message type and value reader of each measurement part (topics: contract.PART_TOPICS)."""
+TOPICS = {"attitude": Vector3Stamped, "depth": PointStamped, "fins": Vector3Stamped, "true_state": JointState}
+"""Message type of each measurement part (topics: contract.PART_TOPICS). The stamped ones are read
+from their bytes (:mod:`auv_graph.cdr`), the true state as a message."""
+
+
+def truth_of(msg: JointState) -> cdr.Stamped:
+    """sim/true_state as the stamped values a measurement part is (its positions)."""
+    return cdr.Stamped(stamp_ns(msg), msg.header.frame_id, tuple(msg.position))
 
 
 def setting_descriptor(s: Setting) -> ParameterDescriptor:
@@ -134,6 +137,7 @@ class ControllerNode(GraphNode):
         self._declare_settings()
         self.pub_cmd = self.step_publisher(Vector3Stamped, COMMAND, on_incompatible=self.on_incompatible)
         self.pub_status = self.step_publisher(DiagnosticArray, STATUS, on_incompatible=self.on_incompatible)
+        self.status_writer = cdr.StatusWriter(self.get_fully_qualified_name(), self.kind, LEVELS)
         # Measurements only once a recorder (if asked for) takes every command and status.
         self.await_subscriber_nodes(self.run_publishers())
         self.follow_plant()
@@ -141,9 +145,10 @@ class ControllerNode(GraphNode):
         self.measuring = False
         self.status_sent = False
         self.run_started = math.nan
+        read_point = stamped_reader(PointStamped)
         for ch in scn.channels:
-            self.create_subscription(PointStamped, reference_topic(ch), self._on_reference(ch),
-                                     reference_qos(reference_depth(scn.preview_steps)))
+            self.create_subscription(PointStamped, reference_topic(ch), self._on_reference(ch, read_point),
+                                     reference_qos(reference_depth(scn.preview_steps)), raw=True)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_subscription(DiagnosticArray, VEHICLE_STATUS, self.on_vehicle, VEHICLE_STATUS_QOS)
         self.start_deadline = time.monotonic() + self.p["start_timeout"]
@@ -193,9 +198,13 @@ class ControllerNode(GraphNode):
         """Listen to the measurements once a reference sample is in: a plant starts when the
         controller listens, so the loop never runs with a controller that has no reference."""
         for part in self.loop.parts:
-            msg_type, values = TOPICS[part]
-            self.step_subscription(msg_type, PART_TOPICS[part], self._part(part, values),
-                                   on_incompatible=self.on_incompatible)
+            msg_type = TOPICS[part]
+            if msg_type is JointState:
+                self.step_subscription(msg_type, PART_TOPICS[part], self._truth(self._part(part)),
+                                       on_incompatible=self.on_incompatible)
+            else:
+                self.stamped_subscription(msg_type, PART_TOPICS[part], self._part(part),
+                                          on_incompatible=self.on_incompatible)
         self.measuring = True
         self.get_logger().info("reference in: listening to the measurements")
 
@@ -203,23 +212,29 @@ class ControllerNode(GraphNode):
         """This node's clock for the stamp gates (realtime; lockstep stamps are sim time: None)."""
         return None if self.lockstep else self.get_clock().now().nanoseconds
 
-    def _part(self, name: str, values: Callable[[Any], tuple[float, ...]]) -> Callable[[Any], None]:
-        def callback(msg: Any) -> None:
+    def _part(self, name: str) -> Callable[[cdr.Stamped], None]:
+        def callback(msg: cdr.Stamped) -> None:
             start = time.monotonic()
             if self.record is not None:
-                self.record.measured(stamp_ns(msg), name, values(msg))
-            answers = self.loop.add_part(stamp_ns(msg), name, values(msg), start, self._clock_ns(),
-                                         msg.header.frame_id)
+                self.record.measured(msg.stamp_ns, name, msg.values)
+            answers = self.loop.add_part(msg.stamp_ns, name, msg.values, start, self._clock_ns(), msg.frame_id)
             self.publish(answers)
             if answers:
                 self.loop.note_compute(time.monotonic() - start)
         return callback
 
-    def _on_reference(self, channel: str) -> Callable[[PointStamped], None]:
-        def callback(msg: PointStamped) -> None:
+    @staticmethod
+    def _truth(callback: Callable[[cdr.Stamped], None]) -> Callable[[JointState], None]:
+        def truth(msg: JointState) -> None:
+            callback(truth_of(msg))
+        return truth
+
+    def _on_reference(self, channel: str, read: Callable[[bytes], cdr.Stamped]) -> Callable[[bytes], None]:
+        def callback(data: bytes) -> None:
+            msg = read(data)
             clock = self._clock_ns()
             clock_k = None if clock is None else grid_index(clock, self.dt_ns)
-            self.publish(self.loop.add_reference(grid_index(stamp_ns(msg), self.dt_ns), msg.point.x, channel,
+            self.publish(self.loop.add_reference(grid_index(msg.stamp_ns, self.dt_ns), msg.values[0], channel,
                                                  clock_k))
             if not self.measuring and self.loop.has_reference:
                 self._subscribe_measurements()
@@ -329,9 +344,12 @@ class ControllerNode(GraphNode):
         """controller/status at the control rate from the start: on each tick of the control-rate
         timer that no command's status went out since the last one."""
         if not self.status_sent:
-            ns = self.get_clock().now().nanoseconds
-            self.pub_status.publish(status_array(ns, self.get_fully_qualified_name(), self.kind, self.loop.status()))
+            self.publish_status(self.get_clock().now().nanoseconds, self.loop.status())
         self.status_sent = False
+
+    def publish_status(self, ns: int, status: dict[str, float | str]) -> None:
+        """controller/status, as bytes (:mod:`auv_graph.cdr`)."""
+        self.pub_status.publish(self.status_writer.write(ns, status))
 
     def publish(self, answers: list[Answer]) -> None:
         """Each answer's command, then its status (the command first: it is what the plant waits for)."""
@@ -339,8 +357,8 @@ class ControllerNode(GraphNode):
             if self.record is not None and a.stamp_ns is not None:
                 self.record.answered(a.stamp_ns, a.fins, a.status)
             ns = self.get_clock().now().nanoseconds if a.stamp_ns is None else a.stamp_ns
-            self.pub_cmd.publish(vector3(ns, FRAME_BODY, *a.fins))
-            self.pub_status.publish(status_array(ns, self.get_fully_qualified_name(), self.kind, a.status))
+            self.pub_cmd.publish(cdr.stamped(ns, FRAME_BODY, *a.fins))
+            self.publish_status(ns, a.status)
             if a.stamp_ns is not None and math.isnan(self.run_started):
                 self.run_started = time.monotonic()
         if answers:
