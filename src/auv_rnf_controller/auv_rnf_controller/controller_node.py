@@ -348,8 +348,13 @@ class ControllerNode(GraphNode):
         self.status_sent = False
 
     def publish_status(self, ns: int, status: dict[str, float | str]) -> None:
-        """controller/status, as bytes (:mod:`auv_graph.cdr`)."""
-        self.pub_status.publish(self.status_writer.write(ns, status))
+        """controller/status, as bytes (:mod:`auv_graph.cdr`), to whoever subscribes: the topic is
+        volatile, so a reader that has not matched yet would not get the sample anyway, and one
+        that matches gets every status from then on (a recorder the node waits for has matched
+        before the first measurement, :meth:`await_subscriber_nodes`). Without one (a lockstep
+        run of a kind whose status the plant does not log) the status is neither built nor sent."""
+        if self.pub_status.get_subscription_count():
+            self.pub_status.publish(self.status_writer.write(ns, status))
 
     def publish(self, answers: list[Answer]) -> None:
         """Each answer's command, then its status (the command first: it is what the plant waits for)."""
