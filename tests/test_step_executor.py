@@ -12,8 +12,9 @@ import time
 import pytest
 import rclpy
 from rclpy.context import Context
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSPolicyKind, QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 from std_msgs.msg import Float64
 
@@ -56,6 +57,21 @@ def test_subscription_gets_every_message_in_order_also_in_bursts(ctx):
         pub.publish(Float64(data=float(i)))
     spin_until(ex, lambda: len(got) == n)
     assert got == [float(i) for i in range(n)]
+    ex.shutdown()
+    node.destroy_node()
+
+
+def test_a_qos_event_is_reported_though_events_join_only_some_waits(ctx):
+    node = Node("lean_events", context=ctx)
+    seen = []
+    events = SubscriptionEventCallbacks(incompatible_qos=seen.append, use_default_callbacks=False)
+    node.create_subscription(Float64, "z", lambda m: None, QOS, event_callbacks=events)
+    ex = StepExecutor(context=ctx)
+    ex.add_node(node)
+    ex.spin_once(timeout_sec=0.01)  # a wait with the events, then none for EVENT_POLL_S
+    node.create_publisher(Float64, "z", QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+    spin_until(ex, lambda: seen)
+    assert seen[0].last_policy_kind == QoSPolicyKind.RELIABILITY
     ex.shutdown()
     node.destroy_node()
 

@@ -16,7 +16,11 @@ the guard against entities destroyed from another thread during a wait (the grap
 nodes destroy nothing while spinning).
 
 Per wait it takes every queued message of a ready subscription (up to ``TAKE_BURST``), so
-a burst of samples costs one wake-up, not one each. A subscription with a ``gid_take``
+a burst of samples costs one wake-up, not one each. QoS-event handlers (an incompatible QoS or
+type: warnings, which rclpy gives every publisher and subscription two of by default) join a
+wait only every ``EVENT_POLL_S``: each is a waitable the wait set would hold and check on every
+wake-up, a dozen per node, and an event stays pending in the middleware until it is taken, so
+none is lost, only reported up to ``EVENT_POLL_S`` later. A subscription with a ``gid_take``
 (:mod:`auv_graph.publisher_gid`) is taken through it, and its callback gets the publisher's
 GID with each message.
 
@@ -27,10 +31,12 @@ keep its wake-ups short (the recorder uses both without the graph nodes' ros_io)
 from __future__ import annotations
 
 import gc
+import time
 from collections.abc import Callable, Coroutine
 from typing import Any
 
 from rclpy.context import Context
+from rclpy.event_handler import EventHandler
 from rclpy.executors import Executor, ExternalShutdownException, TimeoutObject
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.task import Future, Task
@@ -39,6 +45,9 @@ from rclpy.waitable import NumberOfEntities
 
 TAKE_BURST = 32
 """Most messages taken from one subscription per wait (others wait for the next one)."""
+EVENT_POLL_S = 0.05
+"""Wall seconds between the waits that hold the QoS-event handlers too (a wait without them
+that lasts longer is followed by one with them)."""
 
 
 class StepExecutor(Executor):
@@ -49,6 +58,7 @@ class StepExecutor(Executor):
         self._wait_set: Any = None
         self._capacity: tuple[int, ...] = ()
         self._entities: tuple[list, ...] | None = None
+        self._events_due = 0.0
 
     def spin_once(self, timeout_sec: float | None = None) -> None:
         self._spin_once(timeout_sec, lambda: False)
@@ -81,8 +91,12 @@ class StepExecutor(Executor):
     def _wait_and_run(self, timeout_ns: int) -> None:
         if self._entities is None:
             self._entities = self._gather()
-        subs, guards, timers, clients, services, waitables = self._entities
-        ws = self._fill(self._entities)
+        subs, guards, timers, clients, services, waitables, events = self._entities
+        now = time.monotonic()
+        if now >= self._events_due:
+            self._events_due = now + EVENT_POLL_S
+            waitables = waitables + events
+        ws = self._fill(self._entities, waitables)
         ws.wait(timeout_ns)
         if self._is_shutdown:
             return
@@ -123,18 +137,20 @@ class StepExecutor(Executor):
         clients = [c for n in nodes for c in n.clients]
         services = [s for n in nodes for s in n.services]
         guards = [g for n in nodes for g in n.guards] + [self._guard, self._sigint_gc]
-        waitables = [w for n in nodes for w in n.waitables]
+        every = [w for n in nodes for w in n.waitables]
+        waitables = [w for w in every if not isinstance(w, EventHandler)]
+        events = [w for w in every if isinstance(w, EventHandler)]
         count = NumberOfEntities(len(subs), len(guards), len(timers), len(clients), len(services))
-        for w in waitables:
+        for w in every:
             count += w.get_num_entities()
         capacity = tuple(getattr(count, a) for a in NumberOfEntities.__slots__)
         if capacity != self._capacity:
             self._wait_set = _rclpy.WaitSet(*capacity, self._context.handle)
             self._capacity = capacity
-        return subs, guards, timers, clients, services, waitables
+        return subs, guards, timers, clients, services, waitables, events
 
-    def _fill(self, entities: tuple[list, ...]) -> Any:
-        subs, guards, timers, clients, services, waitables = entities
+    def _fill(self, entities: tuple[list, ...], waitables: list) -> Any:
+        subs, guards, timers, clients, services = entities[:5]
         ws = self._wait_set
         ws.clear_entities()
         for s in subs:
