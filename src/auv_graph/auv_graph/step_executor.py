@@ -16,7 +16,9 @@ the guard against entities destroyed from another thread during a wait (the grap
 nodes destroy nothing while spinning).
 
 Per wait it takes every queued message of a ready subscription (up to ``TAKE_BURST``), so
-a burst of samples costs one wake-up, not one each. QoS-event handlers (an incompatible QoS or
+a burst of samples costs one wake-up, not one each; a subscription whose callback takes the
+message alone and is no coroutine gets it straight from the take, without the coroutine
+rclpy wraps around each callback. QoS-event handlers (an incompatible QoS or
 type: warnings, which rclpy gives every publisher and subscription two of by default) join a
 wait only every ``EVENT_POLL_S``: each is a waitable the wait set would hold and check on every
 wake-up, a dozen per node, and an event stays pending in the middleware until it is taken, so
@@ -31,14 +33,17 @@ keep its wake-ups short (the recorder uses both without the graph nodes' ros_io)
 from __future__ import annotations
 
 import gc
+import inspect
 import time
 from collections.abc import Callable, Coroutine
 from typing import Any
 
 from rclpy.context import Context
 from rclpy.event_handler import EventHandler
+from rclpy.exceptions import InvalidHandle
 from rclpy.executors import Executor, ExternalShutdownException, TimeoutObject
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.subscription import Subscription
 from rclpy.task import Future, Task
 from rclpy.utilities import timeout_sec_to_nsec
 from rclpy.waitable import NumberOfEntities
@@ -59,6 +64,8 @@ class StepExecutor(Executor):
         self._capacity: tuple[int, ...] = ()
         self._entities: tuple[list, ...] | None = None
         self._events_due = 0.0
+        self._adds: list[tuple[Callable[[Any], None], Any]] = []
+        self._plain: dict[Any, tuple[Callable, bool]] = {}
 
     def spin_once(self, timeout_sec: float | None = None) -> None:
         self._spin_once(timeout_sec, lambda: False)
@@ -102,8 +109,9 @@ class StepExecutor(Executor):
             return
         if not self._context.ok():
             raise ExternalShutdownException()
-        ready = {kind: set(ws.get_ready_entities(kind))
-                 for kind in ("subscription", "guard_condition", "timer", "client", "service")}
+        ready = {kind: set(ws.get_ready_entities(kind)) if present else set()
+                 for kind, present in (("subscription", subs), ("guard_condition", guards), ("timer", timers),
+                                       ("client", clients), ("service", services))}
         if self._guard.handle.pointer in ready["guard_condition"]:
             self._entities = None
         ready_waitables = [w for w in waitables if w.is_ready(ws)]
@@ -147,22 +155,19 @@ class StepExecutor(Executor):
         if capacity != self._capacity:
             self._wait_set = _rclpy.WaitSet(*capacity, self._context.handle)
             self._capacity = capacity
+        ws = self._wait_set
+        self._adds = ([(ws.add_subscription, s.handle) for s in subs] + [(ws.add_client, c.handle) for c in clients]
+                      + [(ws.add_service, s.handle) for s in services] + [(ws.add_timer, t.handle) for t in timers]
+                      + [(ws.add_guard_condition, g.handle) for g in guards])
         return subs, guards, timers, clients, services, waitables, events
 
     def _fill(self, entities: tuple[list, ...], waitables: list) -> Any:
-        subs, guards, timers, clients, services = entities[:5]
+        """The wait set with every entity (in rclpy's order: subscriptions, clients, services,
+        timers, guard conditions) and ``waitables``."""
         ws = self._wait_set
         ws.clear_entities()
-        for s in subs:
-            ws.add_subscription(s.handle)
-        for c in clients:
-            ws.add_client(c.handle)
-        for s in services:
-            ws.add_service(s.handle)
-        for t in timers:
-            ws.add_timer(t.handle)
-        for g in guards:
-            ws.add_guard_condition(g.handle)
+        for add, handle in self._adds:
+            add(handle)
         for w in waitables:
             w.add_to_wait_set(ws)
         return ws
@@ -172,11 +177,38 @@ class StepExecutor(Executor):
         if gid_take is not None:
             self._take_with_gid(sub, gid_take)
             return
+        if self._message_only(sub):
+            self._take_plain(sub)
+            return
         for _ in range(TAKE_BURST):
             execute = self._take_subscription(sub)
             if execute is None:
                 return
             self._execute(execute)
+
+    def _message_only(self, sub: Any) -> bool:
+        """Whether ``sub``'s callback takes the message alone and is a plain function (no coroutine)."""
+        callback = sub.callback
+        known = self._plain.get(sub)
+        if known is None or known[0] is not callback:
+            known = (callback, sub._callback_type is Subscription.CallbackType.MessageOnly
+                     and not inspect.iscoroutinefunction(callback))
+            self._plain[sub] = known
+        return known[1]
+
+    @staticmethod
+    def _take_plain(sub: Any) -> None:
+        """rclpy's take of :meth:`Executor._take_subscription` (a destroyed subscription takes
+        nothing), and the callback called with the message."""
+        for _ in range(TAKE_BURST):
+            try:
+                with sub.handle:
+                    got = sub.handle.take_message(sub.msg_type, sub.raw)
+            except InvalidHandle:
+                return
+            if got is None:
+                return
+            sub.callback(got[0])
 
     @staticmethod
     def _take_with_gid(sub: Any, gid_take: Any) -> None:
