@@ -66,6 +66,9 @@ def test_a_sample_in_another_encoding_goes_to_the_fallback():
     assert cdr.read_stamped(b"\x00\x01\x00\x00\x01", lambda data: "short") == "short"
     assert cdr.read_clock(b"\x00\x00\x00\x00" + bytes(8), lambda data: "fallback") == "fallback"
     assert cdr.read_status(b"\x00\x01\x00\x00" + bytes(3), lambda data: "short") == "short"
+    bad = cdr.StatusWriter("/c", "x", LEVELS).write(1, {"mode": "running", "a": "\u00e9", "b": 1.0})
+    bad = bad.replace("\u00e9".encode(), b"\xff\xfe")  # no UTF-8: rclpy's read fails, so ours goes to it
+    assert cdr.read_status(bad, lambda data: "rclpy", frozenset({b"b"})) == "rclpy"
 
 
 @pytest.mark.parametrize("ns", STAMPS)
@@ -113,3 +116,13 @@ def test_status_of_several_statuses_reads_the_first_as_parse_status():
     msg.header.frame_id = "frame"
     assert cdr.read_status(serialize_message(msg), None) == (5, parse_status(msg))
     assert cdr.read_status(serialize_message(DiagnosticArray()), None) == (0, parse_status(DiagnosticArray()))
+
+
+@pytest.mark.parametrize("status", STATUSES)
+def test_status_read_of_some_keys_is_parse_status_of_those(status):
+    data = cdr.StatusWriter("/c", "rnf", LEVELS).write(9, status)
+    full = parse_status(deserialize_message(data, DiagnosticArray))
+    for keys in ([], ["u", "ref"], list(status), ["absent", "yaw.c"]):
+        ns, some = cdr.read_status(data, None, frozenset(k.encode() for k in keys))
+        assert ns == 9
+        assert repr(some) == repr({k: v for k, v in full.items() if k in keys or k == "mode"})

@@ -112,8 +112,6 @@ def _string(text: str) -> bytes:
     return _U32.pack(len(data) + 1) + data + b"\0"
 
 
-_key = lru_cache(maxsize=1024)(_string)
-"""Status keys repeat every step: each one's bytes are made once."""
 _ZEROS = (b"", b"\0", b"\0\0", b"\0\0\0")
 _HEAD = struct.Struct("<4siI5s3xIB3x")
 """A status array's start: stamp, frame_id "" (length 1, NUL), the status count, the level (and
@@ -136,6 +134,7 @@ class StatusWriter:
     def __init__(self, name: str, hardware_id: str, levels: Mapping[str, int | bytes]) -> None:
         self.levels = {mode: _octet(level) for mode, level in levels.items()}
         self.name, self.hardware_id = _string(name), _string(hardware_id)
+        self.keys: dict[str, bytes] = {}
 
     def write(self, ns: int, status: Mapping[str, Any]) -> bytes:
         sec, nanosec = divmod(int(ns), _NS)
@@ -149,32 +148,39 @@ class StatusWriter:
         pad = -n % 4
         count = len(status) - ("mode" in status)
         parts += (_ZEROS[pad], _U32.pack(count))
-        n += pad + 4
-        pack, zeros, key_bytes = _U32.pack, _ZEROS, _key
+        # Each value is a key and a text, from an aligned byte on: the key's bytes and their padding
+        # are made once (_key_chunk); a text's padding goes before the next key, none after the last.
+        pack, zeros, keys = _U32.pack, _ZEROS, self.keys
+        after = b""
         for k, v in status.items():
             if k == "mode":
                 continue
-            key = key_bytes(k)
-            pad = -n % 4
-            n += pad + len(key)
-            value = (v if isinstance(v, str) else repr(float(v))).encode()
-            pad2 = -n % 4
-            n += pad2 + 5 + len(value)
-            parts += (zeros[pad], key, zeros[pad2], pack(len(value) + 1), value, b"\0")
+            key = keys.get(k)
+            if key is None:
+                key = keys[k] = _key_chunk(k)
+            value = (v if isinstance(v, str) else repr(v if type(v) is float else float(v))).encode()
+            parts += (after, key, pack(len(value) + 1), value, b"\0")
+            after = zeros[-(len(value) + 1) & 3]
         return b"".join(parts)
 
 
-def read_status(data: bytes, fallback: Callable[[bytes], tuple[int, dict[str, float | str]]]
-                ) -> tuple[int, dict[str, float | str]]:
+def _key_chunk(key: str) -> bytes:
+    body = _string(key)
+    return body + _ZEROS[-len(body) & 3]
+
+
+def read_status(data: bytes, fallback: Callable[[bytes], tuple[int, dict[str, float | str]]],
+                keep: frozenset[bytes] | None = None) -> tuple[int, dict[str, float | str]]:
     """A DiagnosticArray sample's stamp [ns] and its values as :func:`auv_graph.ros_io.parse_status`
-    reads them: the first status's message as ``mode``, each value a float where it is one, else text."""
+    reads them: the first status's message as ``mode``, each value a float where it is one, else text.
+    ``keep``: the keys (UTF-8) to read; the others are skipped (the fallback reads them all)."""
     try:
-        return _read_status(data)
+        return _read_status(data, keep)
     except (ValueError, struct.error, IndexError):
         return fallback(data)
 
 
-def _read_status(data: bytes) -> tuple[int, dict[str, float | str]]:
+def _read_status(data: bytes, keep: frozenset[bytes] | None) -> tuple[int, dict[str, float | str]]:
     if data[:4] != CDR_LE:
         raise ValueError("not little-endian plain CDR")
     _, sec, nanosec = _TIME.unpack_from(data)
@@ -193,16 +199,17 @@ def _read_status(data: bytes) -> tuple[int, dict[str, float | str]]:
         n += 4
         if i == 0:
             out["mode"] = message
-            n = _read_values(data, n, values, out)
+            n = _read_values(data, n, values, out, keep)
         else:
-            n = _read_values(data, n, values, {})
+            n = _read_values(data, n, values, {}, frozenset())
     if n > len(data):
         raise ValueError("truncated")
     return sec * _NS + nanosec, out
 
 
-def _read_values(data: bytes, n: int, count: int, out: dict[str, float | str]) -> int:
-    """``count`` KeyValues from byte ``n`` into ``out`` (numbers as floats); the byte after them."""
+def _read_values(data: bytes, n: int, count: int, out: dict[str, float | str], keep: frozenset[bytes] | None) -> int:
+    """``count`` KeyValues from byte ``n`` into ``out`` (numbers as floats; only the keys in ``keep``,
+    unless None); the byte after them."""
     unpack = _U32.unpack_from
     for _ in range(count):
         n += -n % 4
@@ -210,13 +217,18 @@ def _read_values(data: bytes, n: int, count: int, out: dict[str, float | str]) -
         end = n + 4 + size
         if size == 0 or data[end - 1] != 0:
             raise ValueError("not a CDR string")
-        key = data[n + 4:end - 1].decode()
+        key = data[n + 4:end - 1]
         n = end + -end % 4
         (size,) = unpack(data, n)
         end = n + 4 + size
         if size == 0 or data[end - 1] != 0:
             raise ValueError("not a CDR string")
-        text = data[n + 4:end - 1].decode()
+        text = data[n + 4:end - 1].decode()  # each string, kept or not, must be UTF-8 (as rclpy reads it)
+        if keep is not None and key not in keep:
+            key.decode()
+            n = end
+            continue
+        key = key.decode()
         try:
             out[key] = float(text)
         except ValueError:

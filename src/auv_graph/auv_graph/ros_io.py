@@ -308,6 +308,16 @@ def read_status(data: bytes) -> tuple[int, dict[str, float | str]]:
     return cdr.read_status(data, _parse_status_bytes)
 
 
+def status_reader(keys: Sequence[str]) -> Callable[[bytes], tuple[int, dict[str, float | str]]]:
+    """:func:`read_status` of only ``keys`` (and ``mode``): a reader that never looks at the rest
+    skips their conversion (a sample that goes through rclpy has them all)."""
+    keep = frozenset(k.encode() for k in keys)
+
+    def read(data: bytes) -> tuple[int, dict[str, float | str]]:
+        return cdr.read_status(data, _parse_status_bytes, keep)
+    return read
+
+
 def _parse_status_bytes(data: bytes) -> tuple[int, dict[str, float | str]]:
     msg = deserialize_message(data, DiagnosticArray)
     return stamp_ns(msg), parse_status(msg)

@@ -200,6 +200,9 @@ class RunLog:
         while len(self.waiting) > LAG_STEPS:
             self._write(*self.waiting.popleft())
 
+    status_keys = STATUS_KEYS
+    """The controller/status keys :meth:`add_status` reads (the others it never looks at)."""
+
     def add_status(self, grid: int, status: dict[str, float]) -> None:
         if grid <= self.written_grid:
             self.late_status += 1
@@ -265,6 +268,11 @@ class VehicleLog:
         for log in self.logs.values():
             log.record(k, grid, meas, true_state, applied, fins)
         self.track.append(np.array([meas["north"], meas["east"]]))
+
+    @property
+    def status_keys(self) -> tuple[str, ...]:
+        """The controller/status keys :meth:`add_status` reads: each channel's, prefixed with it."""
+        return tuple(f"{ch}.{k}" for ch, log in self.logs.items() for k in log.status_keys)
 
     def add_status(self, grid: int, status: dict[str, float]) -> None:
         for ch, log in self.logs.items():

@@ -63,11 +63,11 @@ from auv_graph.ros_io import (
     Param,
     ParameterError,
     fq_name,
-    read_status,
     reference_qos,
     run_end_array,
     run_node,
     stamped_reader,
+    status_reader,
     to_time,
 )
 from auv_plant_sim.plant_loop import MAX_CATCH_UP_S, SLOW_FACTOR, LockstepPlant, RealtimePlant, Sample, make_vehicle
@@ -132,7 +132,8 @@ class PlantNode(GraphNode):
                          for ch in scn.channels]
         self.status_sub = None
         if scn.logs_controller_status() or any(absolute_reference(scn.sub(ch).reference) for ch in scn.channels):
-            self.status_sub = self.read_subscription(DiagnosticArray, STATUS, read_status, self.on_status, LOG_QOS)
+            self.status_sub = self.read_subscription(DiagnosticArray, STATUS, status_reader(self.loop.log.status_keys),
+                                                     self.on_status, LOG_QOS)
         self.start_deadline = time.monotonic() + self.p["start_timeout"]
         self.timer = self.create_timer(0.05, self.wait_for_graph, clock=self.steady)
         self.get_logger().info(f"{self.p['mode']} run of '{scn.name}' ({scn.channel}, {scn.steps} steps of "
