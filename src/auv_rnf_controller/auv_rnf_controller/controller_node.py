@@ -8,7 +8,7 @@ rudder and for the RNF's fin-rate guard, ``sim/true_state`` for the MPC oracle a
 ``reference/<channel>`` (vehicle mode: both channels' references and the union of their
 parts); publishes ``cmd/fins``, stamped like the
 measurement it answers, and ``controller/status`` (diagnostic_msgs/DiagnosticArray) with
-each command. With no valid measurement for ``measurement_timeout`` wall seconds it holds
+each command (to matched readers). With no valid measurement for ``measurement_timeout`` wall seconds it holds
 the fins neutral, says so on the status and in the log, and recovers when measurements
 return. It publishes ``controller/status`` at the control rate from its start (state waiting,
 running, degraded or fault, with the reason), warns once of a measurement rate off the
