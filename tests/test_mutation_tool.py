@@ -83,3 +83,11 @@ def test_the_staged_config_selects_the_mapped_tests_offline(tool, tmp_path):
 
 def test_the_explanations_file_reads(tool):
     assert isinstance(tool.explanations(), dict)
+
+
+def test_a_recheck_shows_in_the_run_column(tool):
+    r = row("auv_rnf_controller/pid.py", [])
+    assert "rechecked" not in tool.docs_table([r])
+    r["rechecks"] = [{"measured": "2026-01-02 00:00 UTC", "commit": "def5678", "rerun": 3, "killed": ["a", "b"],
+                      "seconds": 9.0}]
+    assert "open mutants rechecked 2026-01-02 00:00 UTC at def5678 (2 of 3 killed)" in tool.docs_table([r])

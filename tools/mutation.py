@@ -13,7 +13,10 @@ than ``--max-test-seconds``, is left out. The map is kept in ``runs/mutation/tes
 with a digest of ``src/`` and ``tests/``: it is computed once per run (for all the modules
 asked for) and reused while neither changes (``--remap`` computes it again).
 
-Each module's result is kept in ``runs/mutation/results/``. ``--markdown FILE`` writes the
+Each module's result is kept in ``runs/mutation/results/``. ``--recheck`` runs only a module's
+open mutants (survived, no tests) of its last staged run again, against the tests now in ``tests/``
+that cover it (:func:`recheck_module`): added tests can only kill more, so this is the module's
+figure after new tests at a fraction of a full run's cost. ``--markdown FILE`` writes the
 table and every survivor; ``--docs`` (``make mutation``) rewrites docs/testing.md's generated
 blocks (``<!-- generated: mutation-table ... -->``, ``mutation-survivors``) from the results
 of every module that has one. Each survivor is explained by its name in
@@ -317,6 +320,60 @@ def run_module(module: str, out: Path, tests: list[str], max_children: int) -> d
             "measured": datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"), "commit": _commit()}
 
 
+def recheck_names(d: Path) -> list[str]:
+    """The mutants of a staged run still open: survived or without tests."""
+    names = []
+    for line in mutmut(d, "results", "--all", "true").splitlines():
+        m = re.match(r"\s*(\S+): (.+)$", line)
+        if m and m.group(2) in ("survived", "no tests"):
+            names.append(m.group(1))
+    return names
+
+
+def recheck_module(module: str, out: Path, tests: list[str], timeout: float = 300.0) -> dict:
+    """The module's saved result with its open mutants (survived, no tests) run again against the
+    tests now in ``tests/`` that cover it, in the staging folder of its last run (``--recheck``).
+
+    Added tests can only kill more mutants (a killed one stays killed while no test is weakened), so
+    only the open ones are run: each with ``MUTANT_UNDER_TEST`` set, pytest stopping at the first
+    failure. Exit 1 is a kill, 0 a survivor; anything else (a timeout, a collection error) keeps
+    the mutant open and is printed."""
+    t0 = time.monotonic()
+    row = json.loads(result_file(out, module).read_text())
+    pkg, name = module.split("/")
+    d = out / pkg / Path(name).stem
+    if not (d / "mutants").is_dir():
+        raise SystemExit(f"mutation: no staged run of {module} in {d} to recheck")
+    shutil.copytree(ROOT / "tests", d / "mutants" / "tests", dirs_exist_ok=True)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(d / "mutants"), *filter(None, [os.environ.get("PYTHONPATH")])])}
+    status = {}
+    for mutant in recheck_names(d):
+        try:
+            code = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", "-p", "no:xdist",
+                                   "-m", OFFLINE, *tests], cwd=d / "mutants", env={**env, "MUTANT_UNDER_TEST": mutant},
+                                  capture_output=True, timeout=timeout).returncode
+        except subprocess.TimeoutExpired:
+            code = None
+        status[mutant] = code
+        print(f"mutation: recheck {mutant}: {dict([(0, 'survived'), (1, 'killed')]).get(code, f'exit {code}, kept open')}",
+              flush=True)
+    killed = [m for m, c in status.items() if c == 1]
+    for m in killed:
+        if m in row["survivors"]:
+            row["survivors"].remove(m)
+            row["survived"] -= 1
+        else:
+            row["no tests"] -= 1
+        row["killed"] += 1
+    row["kill_rate"] = row["killed"] / row["total"] if row["total"] else float("nan")
+    row["test_files"] = sorted({t.split("::")[0].removeprefix("tests/") for t in tests})
+    row["tests"] = len(tests)
+    row.setdefault("rechecks", []).append({
+        "measured": datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"), "commit": _commit(),
+        "rerun": len(status), "killed": killed, "seconds": round(time.monotonic() - t0, 1)})
+    return row
+
+
 def _commit() -> str:
     proc = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True)
     return proc.stdout.strip()
@@ -365,8 +422,16 @@ def docs_table(rows: list[dict]) -> str:
         files = ", ".join(f"`{f}`" for f in r["test_files"]) or "none"
         lines.append(f"| `{m}` | {r['total']} | {r['killed']} | {r['survived']} | {r['no tests']} | "
                      f"{r['timeout']} | {_rate(r)} | {r['tests']} ({files}) | "
-                     f"{r['measured']} at {r['commit']}, {r['seconds'] / 60:.0f} min |")
+                     f"{r['measured']} at {r['commit']}, {r['seconds'] / 60:.0f} min{_rechecked(r)} |")
     return "\n".join(lines)
+
+
+def _rechecked(r: dict) -> str:
+    """The last recheck of a row's open mutants (``--recheck``), if any."""
+    if not r.get("rechecks"):
+        return ""
+    c = r["rechecks"][-1]
+    return f"; open mutants rechecked {c['measured']} at {c['commit']} ({len(c['killed'])} of {c['rerun']} killed)"
 
 
 def survivors_text(rows: list[dict], explained: dict[str, str]) -> str:
@@ -408,6 +473,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="keep the cached test map although src/ changed; measure only changed test files")
     p.add_argument("--max-test-seconds", type=float, default=MAX_TEST_SECONDS,
                    help="leave out tests slower than this in the map's run (default %(default)s)")
+    p.add_argument("--recheck", action="store_true",
+                   help="run only the open mutants (survived, no tests) of each module's last staged run again, "
+                        "against the tests now in tests/")
     p.add_argument("--max-children", type=int, default=1, help="mutmut's parallel children (default 1)")
     p.add_argument("--map-workers", type=int, default=2,
                    help="pytest-xdist workers of the map's coverage run (default %(default)s; 1: none)")
@@ -422,7 +490,10 @@ def main(argv: list[str] | None = None) -> int:
         covering = test_map(modules, args.out, remap=args.remap, reuse=args.reuse_map, max_seconds=args.max_test_seconds,
                             workers=args.map_workers)
         for module in modules:
-            row = run_module(module, args.out, covering[module], args.max_children)
+            if args.recheck:
+                row = recheck_module(module, args.out, covering[module])
+            else:
+                row = run_module(module, args.out, covering[module], args.max_children)
             result_file(args.out, module).parent.mkdir(parents=True, exist_ok=True)
             result_file(args.out, module).write_text(json.dumps(row, indent=1))
             rows.append(row)
