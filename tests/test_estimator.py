@@ -30,12 +30,22 @@ from scipy.stats import chi2
 from auv_experiments.suite import DISTURBANCE, scenario_for
 from auv_graph.contract import fin_command, measurements
 from auv_graph.scenario import kind_needs
+from auv_plant_sim.disturbance import DisturbanceConfig, Disturbances
 from auv_plant_sim.plant_loop import make_vehicle
 from auv_plant_sim.servo import FinServos
 from auv_reference.schedule import make_reference, reference_window
 from auv_rnf_controller.base import Measurements, Observation
 from auv_rnf_controller.control_loop import make_scenario_controller
-from auv_rnf_controller.estimator import KalmanFilter, NoiseModel, filter_model, measurement_vector, van_loan
+from auv_rnf_controller.design_model import plane_model
+from auv_rnf_controller.estimator import (
+    KalmanFilter,
+    NoiseModel,
+    cross_current_intensity,
+    filter_model,
+    measurement_vector,
+    van_loan,
+)
+from auv_vehicles.models import dive_model, steering_model
 from auv_vehicles.params import load_params
 
 DT = 0.05
@@ -75,6 +85,31 @@ def test_predict_and_update_are_filterpys(channel, rates):
         assert ours.nis() == pytest.approx((ref.y.T @ np.linalg.inv(ref.S) @ ref.y).item(), rel=1e-7)
 
 
+def test_a_non_finite_command_predicts_as_filterpy_with_a_zero_command():
+    model = filter_model(load_params("paper"), "depth", DT)
+    for bad in (math.nan, math.inf, -math.inf):
+        ours, ref = KalmanFilter(model), _filterpy(model)
+        ours.x[:] = ref.x.ravel()[:] = 0.01  # the fin too: the servo holds it, the command matters
+        ours.predict(bad)
+        ref.predict(u=np.array([[0.0]]))
+        np.testing.assert_allclose(ours.x, ref.x.ravel(), rtol=1e-12, atol=1e-15)
+        assert ours.counts["rejected_commands"] == 1
+
+
+def test_with_the_gyro_the_rate_is_the_last_reading_and_updates_as_filterpys():
+    """z = [ψ, δr, r + b_r] (the module's table) from measurement_vector's ``rate``; the update on it is
+    filterpy's on the same rows."""
+    model = filter_model(load_params("paper"), "yaw", DT, rates=True)
+    z = measurement_vector("yaw", Measurements(yaw=0.01, rudder=0.002), rate=0.003)
+    np.testing.assert_array_equal(z, [0.01, 0.002, 0.003])
+    assert model.measured == ("yaw", "rudder", "rate")
+    ours, ref = KalmanFilter(model), _filterpy(model)
+    assert ours.update(z)
+    ref.update(z.reshape(-1, 1))
+    np.testing.assert_allclose(ours.x, ref.x.ravel(), rtol=1e-9, atol=1e-15)
+    np.testing.assert_array_equal(measurement_vector("yaw", Measurements(yaw=0.01, rudder=0.002)), [0.01, 0.002])
+
+
 @pytest.mark.parametrize("channel", ["yaw", "depth"])
 def test_a_non_finite_entry_is_left_out_and_the_rest_is_filterps_update_on_its_rows(channel):
     model = filter_model(load_params("paper"), channel, DT)
@@ -109,6 +144,18 @@ def test_the_gain_converges_to_python_controls_dlqe(channel, rates):
     np.testing.assert_allclose(prior, P_pred, rtol=1e-5, atol=1e-12 * np.abs(P_pred).max())
 
 
+def test_each_channels_plane_is_the_vehicles_and_the_rudders_none():
+    """The yaw filter is cut from the steering plane, pitch and depth from the dive plane; the rudder
+    channel has no plane (its filter is the servo lag alone, its state the fin)."""
+    p = load_params("paper")
+    assert plane_model(p, "rudder") is None
+    for channel, ref in (("yaw", steering_model(p)), ("pitch", dive_model(p)), ("depth", dive_model(p))):
+        got = plane_model(p, channel)
+        np.testing.assert_array_equal(got.A, ref.A)
+        np.testing.assert_array_equal(got.B, ref.B)
+    assert filter_model(p, "rudder", DT).states == ("delta",)
+
+
 def test_van_loan_is_the_integral_of_the_process_noise_over_the_period():
     """Q_d = ∫₀ʰ e^{As} Qc e^{Aᵀs} ds by the midpoint rule on 4000 pieces; F = e^{Ah}."""
     model = filter_model(load_params("paper"), "yaw", DT)
@@ -123,6 +170,25 @@ def test_van_loan_is_the_integral_of_the_process_noise_over_the_period():
     np.testing.assert_allclose(F, expm(A * DT), rtol=1e-12)
     np.testing.assert_allclose(Q, ref, rtol=1e-6)
     assert np.all(np.linalg.eigvalsh(model.Q) > -1e-18) and np.allclose(model.Q, model.Q.T)
+
+
+def test_the_cross_currents_intensity_is_the_quadratic_variation_of_the_simulators_current():
+    """The simulator's current (its speed V and direction β Gauss–Markov processes at the filter's
+    default levels) seen across the hull, c = V sin(β − ψ): the sum of its squared increments over
+    a long run, per second, averaged over two headings 90° apart (so over the heading), is the
+    filter's intensity. Within 5 %: the filter takes V at its mean, the run's V² is larger by
+    σ_V² on average (+3 % here); a factor on either process's intensity moves it 14 % or more."""
+    noise = NoiseModel()
+    cfg = DisturbanceConfig(current_speed=noise.current_speed, current_speed_sigma=noise.current_speed_sigma,
+                            current_speed_tau=noise.current_speed_tau,
+                            current_direction_sigma=noise.current_direction_sigma,
+                            current_direction_tau=noise.current_direction_tau)
+    h, steps = 0.5, 200_000
+    d = Disturbances(cfg, h, 1)
+    speed = np.array([d.speed.next() for _ in range(steps)])
+    direction = np.array([d.direction.next() for _ in range(steps)])
+    qv = np.mean([np.sum(np.diff(speed * np.sin(direction - psi)) ** 2) / (steps * h) for psi in (0.0, math.pi / 2)])
+    assert cross_current_intensity(noise) == pytest.approx(qv, rel=0.05)
 
 
 def test_the_noise_defaults_are_the_paper_suites_levels():
@@ -201,6 +267,7 @@ def test_garbage_is_counted_and_never_enters_the_state(channel):
     kf.step(math.inf, np.full(m, -math.inf))
     assert kf.counts == {"skipped_updates": 2, "dropped_measurements": 2 * m + 1, "rejected_commands": 2}
     assert np.all(np.isfinite(kf.x)) and np.all(np.isfinite(kf.P))
+    assert not kf.update(np.full(m, math.nan)) and kf.update(np.zeros(m))  # False: none was used
 
 
 _READING = st.one_of(st.floats(-1.0, 1.0), st.sampled_from([math.nan, math.inf, -math.inf]))
