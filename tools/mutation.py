@@ -14,7 +14,7 @@ with a digest of ``src/`` and ``tests/``: it is computed once per run (for all t
 asked for) and reused while neither changes (``--remap`` computes it again).
 
 Each module's result is kept in ``runs/mutation/results/``. ``--recheck`` runs only a module's
-open mutants (survived, no tests) of its last staged run again, against the tests now in ``tests/``
+open mutants (survived, no tests, timeout) of its last staged run again, against the tests now in ``tests/``
 that cover it (:func:`recheck_module`): added tests can only kill more, so this is the module's
 figure after new tests at a fraction of a full run's cost. ``--markdown FILE`` writes the
 table and every survivor; ``--docs`` (``make mutation``) rewrites docs/testing.md's generated
@@ -320,18 +320,23 @@ def run_module(module: str, out: Path, tests: list[str], max_children: int) -> d
             "measured": datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"), "commit": _commit()}
 
 
-def recheck_names(d: Path) -> list[str]:
-    """The mutants of a staged run still open: survived or without tests."""
-    names = []
+OPEN = ("survived", "no tests", "timeout")
+"""The verdicts ``--recheck`` runs again: a timeout too (on a loaded machine a mutant can time out
+whose tests pass)."""
+
+
+def recheck_names(d: Path) -> dict[str, str]:
+    """The mutants of a staged run still open (:data:`OPEN`), with their verdict there."""
+    names = {}
     for line in mutmut(d, "results", "--all", "true").splitlines():
         m = re.match(r"\s*(\S+): (.+)$", line)
-        if m and m.group(2) in ("survived", "no tests"):
-            names.append(m.group(1))
+        if m and m.group(2) in OPEN:
+            names[m.group(1)] = m.group(2)
     return names
 
 
 def recheck_module(module: str, out: Path, tests: list[str], timeout: float = 300.0) -> dict:
-    """The module's saved result with its open mutants (survived, no tests) run again against the
+    """The module's saved result with its open mutants (:data:`OPEN`) run again against the
     tests now in ``tests/`` that cover it, in the staging folder of its last run (``--recheck``).
 
     Added tests can only kill more mutants (a killed one stays killed while no test is weakened), so
@@ -347,7 +352,8 @@ def recheck_module(module: str, out: Path, tests: list[str], timeout: float = 30
     shutil.copytree(ROOT / "tests", d / "mutants" / "tests", dirs_exist_ok=True)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(d / "mutants"), *filter(None, [os.environ.get("PYTHONPATH")])])}
     status = {}
-    for mutant in recheck_names(d):
+    before = recheck_names(d)
+    for mutant in before:
         try:
             code = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", "-p", "no:xdist",
                                    "-m", OFFLINE, *tests], cwd=d / "mutants", env={**env, "MUTANT_UNDER_TEST": mutant},
@@ -358,13 +364,16 @@ def recheck_module(module: str, out: Path, tests: list[str], timeout: float = 30
         print(f"mutation: recheck {mutant}: {dict([(0, 'survived'), (1, 'killed')]).get(code, f'exit {code}, kept open')}",
               flush=True)
     killed = [m for m, c in status.items() if c == 1]
-    for m in killed:
-        if m in row["survivors"]:
+    for m, code in status.items():
+        now = {0: "survived", 1: "killed"}.get(code)
+        if now is None or now == before[m]:
+            continue
+        row[before[m]] -= 1
+        row[now] += 1
+        if before[m] == "survived":
             row["survivors"].remove(m)
-            row["survived"] -= 1
-        else:
-            row["no tests"] -= 1
-        row["killed"] += 1
+        if now == "survived":
+            row["survivors"].append(m)
     row["kill_rate"] = row["killed"] / row["total"] if row["total"] else float("nan")
     row["test_files"] = sorted({t.split("::")[0].removeprefix("tests/") for t in tests})
     row["tests"] = len(tests)
@@ -474,7 +483,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--max-test-seconds", type=float, default=MAX_TEST_SECONDS,
                    help="leave out tests slower than this in the map's run (default %(default)s)")
     p.add_argument("--recheck", action="store_true",
-                   help="run only the open mutants (survived, no tests) of each module's last staged run again, "
+                   help="run only the open mutants (survived, no tests, timeout) of each module's last staged run again, "
                         "against the tests now in tests/")
     p.add_argument("--max-children", type=int, default=1, help="mutmut's parallel children (default 1)")
     p.add_argument("--map-workers", type=int, default=2,
