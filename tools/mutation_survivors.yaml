@@ -503,3 +503,41 @@ auv_rnf_controller.oracle.xǁOracleǁ_terminal_terms__mutmut_46: 'Equivalent on 
 auv_rnf_controller.oracle.xǁOracleǁ_terminal_terms__mutmut_50: 'Equivalent: C.reshape(-1) for C.reshape(1, -1) in
   np.block, which first gives every block the largest ndim among them by prepending axes, so the 1-D C
   becomes the same 1 × n row beside the 1 × 1 zero.'
+auv_rnf_controller.lqi.xǁLqiǁ_state__mutmut_21: 'Equivalent: the filter''s estimate cut to A.shape[1] states for
+  A.shape[0]; the channel model''s A is square.'
+auv_rnf_controller.estimator.x_van_loan__mutmut_2: 'Equivalent: n = A.shape[1] for A.shape[0]; A is the square
+  continuous state matrix (the filter''s augmented model, the test''s 4 × 4).'
+auv_rnf_controller.estimator.x_measurement_vector__mutmut_7: 'Equivalent: z built with dtype=None for float. The
+  Measurements fields are floats, so numpy gives float64 anyway; and the only consumer, KalmanFilter.update, turns z
+  into a float array first (np.asarray(z, dtype=float)), which gives the same values for ints or None (NaN) too.'
+auv_rnf_controller.estimator.x_measurement_vector__mutmut_9: 'Equivalent: z built without dtype=float; as
+  mutmut_7.'
+auv_rnf_controller.estimator.xǁKalmanFilterǁupdate__mutmut_4: 'Equivalent: z = np.asarray(z, dtype=None) for
+  float. Every caller passes measurement_vector''s float64 array (dtype=float), on which asarray is the identity;
+  a list of numbers gives a float or int array on which isfinite, the row selection and z − H x give the same
+  float values. Only a sequence of non-numbers (None), which no caller passes, would differ.'
+auv_rnf_controller.estimator.xǁKalmanFilterǁupdate__mutmut_6: 'Equivalent: z = np.asarray(z) without dtype; as
+  mutmut_4.'
+auv_rnf_controller.estimator.xǁKalmanFilterǁupdate__mutmut_26: 'Equivalent: S left 1 × 0 for 0 × 0 after an
+  update with nothing usable. S is read only by nis(), which returns NaN while the innovation is empty (it is
+  emptied with S) without reading S; the next usable update sets both.'
+auv_rnf_controller.estimator.xǁKalmanFilterǁupdate__mutmut_27: 'Equivalent: S left 0 × 1 for 0 × 0 after an
+  update with nothing usable; as mutmut_26.'
+auv_rnf_controller.estimator.xǁKalmanFilterǁreset__mutmut_3: 'Equivalent: started = None for False at reset.
+  It is read only as a truth value (step(): if self.started), where None is false as False, and step() then
+  sets it to True.'
+auv_rnf_controller.estimator.xǁKalmanFilterǁreset__mutmut_8: 'Equivalent: S = None for an empty 0 × 0 at reset.
+  S is read only by nis(), which returns NaN while the innovation is empty (as reset leaves it) without reading
+  S; the first usable update sets both.'
+auv_rnf_controller.estimator.xǁKalmanFilterǁreset__mutmut_10: 'Equivalent: S 1 × 0 for 0 × 0 at reset; as
+  mutmut_8.'
+auv_rnf_controller.estimator.xǁKalmanFilterǁreset__mutmut_11: 'Equivalent: S 0 × 1 for 0 × 0 at reset; as
+  mutmut_8.'
+auv_rnf_controller.estimator.x_filter_model__mutmut_17: 'Equivalent: the plane''s state names read also when there
+  is no plane (or True). Only the rudder channel has none, and its state indices are empty, so the generator never
+  reads plane.states and gives () as the else branch.'
+auv_rnf_controller.lqi.xǁLqiǁreset__mutmut_5: 'Equivalent: the last command None for 0.0 at reset. It is read only
+  as the command the filter predicts with (estimator.step(u_last, z)), and reset() resets the filter too, whose
+  first step updates without predicting (the estimator''s tests: the first step after a reset); step() sets it
+  before the next. Without a filter it is never read.'
+auv_rnf_controller.lqi.xǁLqiǁreset__mutmut_6: 'Equivalent: the last command 1.0 for 0.0 at reset; as mutmut_5.'
