@@ -28,7 +28,7 @@ from auv_plant_sim.sixdof import SIXDOF, SixDof
 from auv_plant_sim.sixdof_dynamics import derivative, generalised_force, hull, rigid_body_coriolis
 from auv_plant_sim.vehicle import Vehicle
 from auv_vehicles.folder import VEHICLES_DIR
-from auv_vehicles.models import dive_heave_model, dive_model, steering_model
+from auv_vehicles.models import dive_heave_model, dive_model, heave_coefficients, steering_model
 from auv_vehicles.params import load_params
 
 VEHICLE = "remus100-6dof"
@@ -133,6 +133,39 @@ def test_with_heave_free_the_pitch_heave_block_is_the_dive_heave_model_of_remus1
     ours, theirs = np.sort_complex(np.linalg.eigvals(model.A)), np.sort_complex(np.linalg.eigvals(A[np.ix_(idx, idx)]))
     np.testing.assert_allclose(ours, theirs, atol=2e-3)
     assert max(ours.real) > 0.4
+
+
+def test_the_dive_heave_model_of_a_hull_with_its_centres_moved_is_the_6dof_linearisation(params):
+    """The same with the centres of gravity and buoyancy moved 5 cm forward and 1 cm up together (the
+    hull still trims level, B G the same), so that the terms in x_G and z_B count (the remus100 set
+    has both zero): A and the external pitch moment's column of E against the 6-DOF Jacobians,
+    to the set's printed digits. The vertical current enters ż alone, as in the dive model."""
+    nl = level(params)
+    nl = replace(nl, nonlinear=nl.nonlinear | {"x_G": 0.05, "x_B": 0.05, "z_B": -0.01,
+                                                "z_G": params.nonlinear["z_G"] - 0.01})
+    h, x0 = hull(nl), trim_state()
+    A = jacobian(lambda x: derivative(h, x, (0.0, 0.0), (0.0,) * 6, (0.0, 0.0, 0.0)), x0)
+    E = jacobian(lambda m: derivative(h, x0, (0.0, 0.0), (0.0, 0.0, 0.0, 0.0, m[0], 0.0), (0.0, 0.0, 0.0)), np.zeros(1))
+    lin = load_params("remus100")
+    lin = replace(lin, values=lin.values | {"x_G": 0.05, "z_B": -0.01, "z_G": lin["z_G"] - 0.01})
+    model, dive = dive_heave_model(lin), dive_model(lin)
+    idx = [2, 4, 10, 8]  # w, q, θ, d
+    np.testing.assert_allclose(model.A, A[np.ix_(idx, idx)], rtol=2.5e-3, atol=1e-8)
+    assert model.E.shape == (4, 2)
+    np.testing.assert_allclose(model.E[:, 0], E[idx, 0], rtol=2.5e-3, atol=1e-10)
+    np.testing.assert_array_equal(model.E[:, 1], np.r_[0.0, dive.E[:, 1]])
+    assert model.states == ("w",) + dive.states and model.disturbances == dive.disturbances
+
+
+def test_the_heave_coefficients_a_set_gives_are_kept_the_others_mirror_its_sway_ones():
+    """Prestero (2001): Z_ẇ = Y_v̇, Z_q̇ = −Y_ṙ, M_ẇ = −N_v̇, Z_uw = Y_uv, Z_uq = −Y_ur, M_uw = −N_uv,
+    Z_uuδs = −Y_uuδr; a coefficient the set gives itself is its own."""
+    p = load_params("remus100")
+    mirrored = {"Z_wdot": p["Y_vdot"], "Z_qdot": -p["Y_rdot"], "M_wdot": -p["N_vdot"], "Z_w": p["Y_v"],
+                "Z_q": -p["Y_r"], "M_w": -p["N_v"], "Z_delta": -p["Y_delta"]}
+    assert heave_coefficients(p) == mirrored
+    own = replace(p, values=p.values | {"Z_w": 2.0 * p["Y_v"]})
+    assert heave_coefficients(own) == mirrored | {"Z_w": 2.0 * p["Y_v"]}
 
 
 def test_the_free_lateral_modes_keep_the_linear_models_unstable_yaw_pole(params):

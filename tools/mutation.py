@@ -340,24 +340,33 @@ def recheck_module(module: str, out: Path, tests: list[str], timeout: float = 30
     tests now in ``tests/`` that cover it, in the staging folder of its last run (``--recheck``).
 
     Added tests can only kill more mutants (a killed one stays killed while no test is weakened), so
-    only the open ones are run: each with ``MUTANT_UNDER_TEST`` set, pytest stopping at the first
-    failure. Exit 1 is a kill, 0 a survivor; anything else (a timeout, a collection error) keeps
-    the mutant open and is printed."""
+    only the open ones are run, a survivor or a mutant without tests against the covering tests of
+    the files changed since the run (it passed all the others, or had none), a timeout against all:
+    each with ``MUTANT_UNDER_TEST`` set, pytest stopping at the first failure. Exit 1 is a kill,
+    0 a survivor; anything else (a timeout, a collection error) keeps the mutant open and is printed."""
     t0 = time.monotonic()
     row = json.loads(result_file(out, module).read_text())
     pkg, name = module.split("/")
     d = out / pkg / Path(name).stem
     if not (d / "mutants").is_dir():
         raise SystemExit(f"mutation: no staged run of {module} in {d} to recheck")
+    staged = d / "tests"  # as the run had them (a recheck copies the new ones into mutants/ only)
+    changed = {f.name for f in (ROOT / "tests").glob("test_*.py")
+               if not (staged / f.name).is_file() or (staged / f.name).read_bytes() != f.read_bytes()}
+    # A survivor passed every test of the files unchanged since the run, and a mutant without tests
+    # had none there: only the changed files' tests can kill them. A timeout runs them all.
+    fresh = [t for t in tests if t.split("::")[0].removeprefix("tests/") in changed]
     shutil.copytree(ROOT / "tests", d / "mutants" / "tests", dirs_exist_ok=True)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(d / "mutants"), *filter(None, [os.environ.get("PYTHONPATH")])])}
     status = {}
     before = recheck_names(d)
-    for mutant in before:
+    for mutant, verdict in before.items():
+        run = tests if verdict == "timeout" else fresh
         try:
-            code = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", "-p", "no:xdist",
-                                   "-m", OFFLINE, *tests], cwd=d / "mutants", env={**env, "MUTANT_UNDER_TEST": mutant},
-                                  capture_output=True, timeout=timeout).returncode
+            code = 0 if not run else subprocess.run(
+                [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", "-p", "no:xdist", "-m", OFFLINE,
+                 *run], cwd=d / "mutants", env={**env, "MUTANT_UNDER_TEST": mutant}, capture_output=True,
+                timeout=timeout).returncode
         except subprocess.TimeoutExpired:
             code = None
         status[mutant] = code
