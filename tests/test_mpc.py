@@ -23,7 +23,7 @@ from auv_rnf_controller.base import Measurements, Observation
 from auv_rnf_controller.estimator import KalmanFilter, filter_model
 from auv_rnf_controller.mpc import EstimatedMpc
 from auv_rnf_controller.mpc_kind import KIND
-from auv_rnf_controller.oracle import Oracle
+from auv_rnf_controller.oracle import Oracle, OracleSettings
 from auv_vehicles.params import load_params
 
 DT = 0.05
@@ -78,6 +78,29 @@ def test_beyond_a_short_preview_the_reference_goes_on_at_its_last_slope():
     assert r[0] == pytest.approx(math.pi + 0.011, rel=1e-12)
     one = mpc.references(Observation(0, 0.0, 1.0, Measurements(), (1.02,)), 1.0)
     np.testing.assert_allclose(one, 1.0 + 0.02 * np.arange(1, 61), rtol=1e-12)
+
+
+def test_its_settings_and_plant_step_are_the_oracles_it_is_built_with():
+    """Given a horizon, weights and a plant step of its own, it plans with the oracle's matrices for
+    them (the oracle built with the same), not with the defaults."""
+    p = load_params("paper")
+    settings = OracleSettings(horizon=24, moves=8, r_move=0.05)
+    mpc = EstimatedMpc("depth", p, DT, KalmanFilter(filter_model(p, "depth", DT)), settings, plant_dt=0.025)
+    oracle = Oracle("depth", p, DT, settings, plant_dt=0.025)
+    assert mpc.substeps == oracle.substeps == 2
+    np.testing.assert_array_equal(mpc.Phi, oracle.Phi)
+    np.testing.assert_array_equal(mpc.K, oracle.K)
+
+
+@pytest.mark.parametrize("length", [0, 2, 59])
+def test_a_preview_of_none_two_or_all_but_one_samples_goes_on_at_its_last_slope(length):
+    """No preview: the reference held over the 60 steps; two samples of a ramp at 0.01 per step, or 59:
+    the same ramp over the whole plan (the slope of the last two samples)."""
+    p = load_params("paper")
+    mpc = _mpc("depth", p)
+    obs = Observation(0, 0.0, 1.0, Measurements(), tuple(1.0 + 0.01 * k for k in range(1, length + 1)))
+    want = np.full(60, 1.0) if length == 0 else 1.0 + 0.01 * np.arange(1, 61)
+    np.testing.assert_allclose(mpc.references(obs, 1.0), want, rtol=1e-12)
 
 
 @pytest.mark.parametrize("channel", ["yaw", "depth"])

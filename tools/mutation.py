@@ -40,6 +40,7 @@ import shutil
 import subprocess
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -335,14 +336,14 @@ def recheck_names(d: Path) -> dict[str, str]:
     return names
 
 
-def recheck_module(module: str, out: Path, tests: list[str], timeout: float = 300.0) -> dict:
+def recheck_module(module: str, out: Path, tests: list[str], timeout: float = 300.0, children: int = 1) -> dict:
     """The module's saved result with its open mutants (:data:`OPEN`) run again against the
     tests now in ``tests/`` that cover it, in the staging folder of its last run (``--recheck``).
 
     Added tests can only kill more mutants (a killed one stays killed while no test is weakened), so
     only the open ones are run, a survivor or a mutant without tests against the covering tests of
     the files changed since the run (it passed all the others, or had none), a timeout against all:
-    each with ``MUTANT_UNDER_TEST`` set, pytest stopping at the first failure. Exit 1 is a kill,
+    each with ``MUTANT_UNDER_TEST`` set, pytest stopping at the first failure (``children`` at once). Exit 1 is a kill,
     0 a survivor; anything else (a timeout, a collection error) keeps the mutant open and is printed."""
     t0 = time.monotonic()
     row = json.loads(result_file(out, module).read_text())
@@ -358,10 +359,10 @@ def recheck_module(module: str, out: Path, tests: list[str], timeout: float = 30
     fresh = [t for t in tests if t.split("::")[0].removeprefix("tests/") in changed]
     shutil.copytree(ROOT / "tests", d / "mutants" / "tests", dirs_exist_ok=True)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(d / "mutants"), *filter(None, [os.environ.get("PYTHONPATH")])])}
-    status = {}
     before = recheck_names(d)
-    for mutant, verdict in before.items():
-        run = tests if verdict == "timeout" else fresh
+
+    def one(mutant: str) -> int | None:
+        run = tests if before[mutant] == "timeout" else fresh
         try:
             code = 0 if not run else subprocess.run(
                 [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", "-p", "no:xdist", "-m", OFFLINE,
@@ -369,9 +370,12 @@ def recheck_module(module: str, out: Path, tests: list[str], timeout: float = 30
                 timeout=timeout).returncode
         except subprocess.TimeoutExpired:
             code = None
-        status[mutant] = code
         print(f"mutation: recheck {mutant}: {dict([(0, 'survived'), (1, 'killed')]).get(code, f'exit {code}, kept open')}",
               flush=True)
+        return code
+
+    with ThreadPoolExecutor(max(1, children)) as pool:
+        status = dict(zip(before, pool.map(one, before), strict=True))
     killed = [m for m, c in status.items() if c == 1]
     for m, code in status.items():
         now = {0: "survived", 1: "killed"}.get(code)
@@ -509,7 +513,7 @@ def main(argv: list[str] | None = None) -> int:
                             workers=args.map_workers)
         for module in modules:
             if args.recheck:
-                row = recheck_module(module, args.out, covering[module])
+                row = recheck_module(module, args.out, covering[module], children=args.max_children)
             else:
                 row = run_module(module, args.out, covering[module], args.max_children)
             result_file(args.out, module).parent.mkdir(parents=True, exist_ok=True)

@@ -541,3 +541,15 @@ auv_rnf_controller.lqi.xǁLqiǁreset__mutmut_5: 'Equivalent: the last command No
   first step updates without predicting (the estimator''s tests: the first step after a reset); step() sets it
   before the next. Without a filter it is never read.'
 auv_rnf_controller.lqi.xǁLqiǁreset__mutmut_6: 'Equivalent: the last command 1.0 for 0.0 at reset; as mutmut_5.'
+auv_rnf_controller.estimator.x_filter_model__mutmut_22: 'Equivalent: n = A.shape[1] for A.shape[0]; the channel
+  model''s A is square.'
+auv_rnf_controller.mpc.xǁEstimatedMpcǁreferences__mutmut_13: 'Equivalent: the preview continued also when it is as
+  long as the horizon (k <= r.size for <). Then r[k:] is empty and so is the ramp assigned to it (np.arange(1, 1)):
+  nothing changes.'
+auv_rnf_controller.mpc.xǁEstimatedMpcǁreferences__mutmut_22: 'Equivalent: r[1] for r[0] in the slope of a
+  one-sample preview. The oracle''s references hold the last preview sample over the rest of the horizon, so with
+  one sample r[1] is r[0]; a horizon of 1 never continues the preview (k < r.size fails).'
+auv_rnf_controller.estimator.x_filter_model__mutmut_58: 'Equivalent: the steering plane''s disturbance columns
+  E[:, :3] for E[:, :2]. The steering model has two (Y_ext, N_ext), so numpy clips the slice to the same two.'
+auv_rnf_controller.estimator.x_filter_model__mutmut_70: 'Equivalent: Qc = for Qc += with the cross current''s
+  term. Qc is all zeros just before (made one line up), so adding to it and setting it give the same matrix.'
