@@ -85,6 +85,23 @@ def test_predict_and_update_are_filterpys(channel, rates):
         assert ours.nis() == pytest.approx((ref.y.T @ np.linalg.inv(ref.S) @ ref.y).item(), rel=1e-7)
 
 
+def test_the_first_step_after_a_reset_updates_the_start_without_predicting():
+    """Before any update the NIS is NaN; the first step (a fresh filter's, or after reset()) is
+    filterpy's update of x0, P0 alone, its command not predicted."""
+    model = filter_model(load_params("paper"), "yaw", DT)
+    kf = KalmanFilter(model)
+    z = np.array([0.02, 0.004])
+    for _ in range(2):
+        assert math.isnan(kf.nis())
+        ref = _filterpy(model)
+        kf.step(0.3, z)
+        ref.update(z.reshape(-1, 1))
+        np.testing.assert_allclose(kf.x, ref.x.ravel(), rtol=1e-9, atol=1e-15)
+        np.testing.assert_allclose(kf.P, ref.P, rtol=1e-9, atol=1e-18)
+        kf.step(0.3, z)
+        kf.reset()
+
+
 def test_a_non_finite_command_predicts_as_filterpy_with_a_zero_command():
     model = filter_model(load_params("paper"), "depth", DT)
     for bad in (math.nan, math.inf, -math.inf):
@@ -103,6 +120,9 @@ def test_with_the_gyro_the_rate_is_the_last_reading_and_updates_as_filterpys():
     z = measurement_vector("yaw", Measurements(yaw=0.01, rudder=0.002), rate=0.003)
     np.testing.assert_array_equal(z, [0.01, 0.002, 0.003])
     assert model.measured == ("yaw", "rudder", "rate")
+    assert model.states == ("v", "r", "psi", "delta", "N_ext", "gyro_bias")
+    np.testing.assert_array_equal(model.H[2], [0.0, 1.0, 0.0, 0.0, 0.0, 1.0])
+    assert filter_model(load_params("paper"), "rudder", DT, rates=True).measured == ("rudder",)
     ours, ref = KalmanFilter(model), _filterpy(model)
     assert ours.update(z)
     ref.update(z.reshape(-1, 1))
@@ -191,6 +211,43 @@ def test_the_cross_currents_intensity_is_the_quadratic_variation_of_the_simulato
     assert cross_current_intensity(noise) == pytest.approx(qv, rel=0.05)
 
 
+@pytest.mark.parametrize("channel", ["rudder", "yaw", "pitch", "depth"])
+def test_the_fin_and_the_disturbances_process_noise_over_a_period_by_hand(channel):
+    """The fin angle is a first-order lag driven by white noise of intensity q = fin_process²:
+    over h its variance grows by q τ (1 − e^(−2h/τ)) / 2 (an Ornstein–Uhlenbeck step). A
+    disturbance is a random walk driven at 2σ²/τ: it grows by that times h. Neither state is
+    driven by another, so these are their diagonal entries of Q whatever else the model holds."""
+    p, noise = load_params("paper"), NoiseModel()
+    model = filter_model(p, channel, DT, noise)
+    tau, q = p.fins.time_constant, noise.fin_process**2
+    assert model.Q[model.fin, model.fin] == pytest.approx(q * tau * (1.0 - math.exp(-2.0 * DT / tau)) / 2.0, rel=1e-9)
+    levels = {"N_ext": (noise.yaw_moment_sigma, noise.yaw_moment_tau),
+              "M_ext": (noise.pitch_moment_sigma, noise.pitch_moment_tau),
+              "w_c": (noise.vertical_current_sigma, noise.vertical_current_tau)}
+    for name, (sigma, t) in levels.items():
+        if name in model.states:
+            i = model.states.index(name)
+            assert model.Q[i, i] == pytest.approx(2.0 * sigma**2 / t * DT, rel=1e-9)
+
+
+@pytest.mark.parametrize("channel, rates", CASES)
+def test_the_start_is_at_rest_at_the_steady_spread_and_the_disturbances_stationary_one(channel, rates):
+    """x0 = 0; P0 is the steady predicted covariance (python-control's dlqe on the filter's F, H, Q,
+    R, the same 1e-12 floor) plus, on each disturbance, its stationary variance σ² (and the gyro
+    bias's b²) — nothing added on the plant states or the fin."""
+    noise = NoiseModel()
+    model = filter_model(load_params("paper"), channel, DT, noise, rates=rates)
+    n = model.F.shape[0]
+    _, P_pred, _ = control.dlqe(model.F, np.eye(n), model.H, model.Q + 1e-12 * np.eye(n), model.R)
+    added = np.zeros(n)
+    for name, sigma in (("N_ext", noise.yaw_moment_sigma), ("M_ext", noise.pitch_moment_sigma),
+                        ("w_c", noise.vertical_current_sigma), ("gyro_bias", noise.gyro_bias)):
+        if name in model.states:
+            added[model.states.index(name)] = sigma**2
+    np.testing.assert_array_equal(model.x0, np.zeros(n))
+    np.testing.assert_allclose(model.P0, P_pred + np.diag(added), rtol=1e-5, atol=1e-12 * np.abs(P_pred).max())
+
+
 def test_the_noise_defaults_are_the_paper_suites_levels():
     """The filter assumes what the paper suite's scenarios give the simulator."""
     noise = NoiseModel()
@@ -198,10 +255,12 @@ def test_the_noise_defaults_are_the_paper_suites_levels():
     assert len(shared) >= 15 and shared == {k: DISTURBANCE[k] for k in shared}
 
 
-@pytest.mark.parametrize("u, delta", [(0.4, 0.0), (-0.4, 0.1), (0.3, 0.25), (1.0, 0.2), (0.005, 0.0)])
+@pytest.mark.parametrize("u, delta", [(0.4, 0.0), (-0.4, 0.1), (0.3, 0.25), (1.0, 0.2), (0.005, 0.0), (0.065, 0.0)])
 def test_the_predicted_fin_goes_where_the_simulators_servo_takes_it(u, delta):
-    """Rate-limited (30°/s), saturated (25°) and linear moves: the linear lag driven by the effective
-    command lands on the angle the plant's servo reaches after the period's plant steps."""
+    """Rate-limited (30°/s), saturated (25°) and linear moves, and one rate-limited at first and linear
+    after (0.065 rad: the lag asks 0.65 rad/s, the limit 0.52), whose end depends on the plant step
+    (the filter's default 0.01 s): the linear lag driven by the effective command lands on the angle
+    the plant's servo reaches after the period's plant steps."""
     p = load_params("paper")
     model = filter_model(p, "pitch", DT)
     kf = KalmanFilter(model)
@@ -211,6 +270,18 @@ def test_the_predicted_fin_goes_where_the_simulators_servo_takes_it(u, delta):
     servo.angle[:] = delta
     for _ in range(5):
         servo.step(np.array([0.0, u]), 0.01)
+    assert kf.x[model.fin] == pytest.approx(servo.angle[1], abs=1e-12)
+
+
+def test_at_the_plant_step_the_predicted_fin_is_the_servos_one_step():
+    """Control period = plant step (0.01 s): one servo step, on a move just past the rate limit (the lag
+    asks 0.55 rad/s, the limit 0.52), lands where the simulator's servo takes the fin in one step."""
+    p = load_params("paper")
+    model = filter_model(p, "pitch", 0.01)
+    kf = KalmanFilter(model)
+    kf.predict(0.055)
+    servo = FinServos(p.fins)
+    servo.step(np.array([0.0, 0.055]), 0.01)
     assert kf.x[model.fin] == pytest.approx(servo.angle[1], abs=1e-12)
 
 
