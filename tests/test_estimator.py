@@ -33,6 +33,7 @@ from auv_graph.scenario import kind_needs
 from auv_plant_sim.disturbance import DisturbanceConfig, Disturbances
 from auv_plant_sim.plant_loop import make_vehicle
 from auv_plant_sim.servo import FinServos
+from auv_plant_sim.vehicle import Vehicle
 from auv_reference.schedule import make_reference, reference_window
 from auv_rnf_controller.base import Measurements, Observation
 from auv_rnf_controller.control_loop import make_scenario_controller
@@ -416,3 +417,21 @@ def test_the_lqi_on_its_filter_flies_without_the_true_state_and_the_true_one_nee
     true = make_scenario_controller(scenario_for("yaw", "sine", {"kind": "lqi", "state": "true"}, 1, duration=10.0))
     with pytest.raises(ValueError, match="needs the simulator's true state"):
         true.step(Observation(0, 0.0, 0.1, Measurements(yaw=0.0), (0.1,) * 10))
+
+
+def test_the_cross_currents_process_noise_pushes_sway_and_yaw_as_the_simulators_current_does():
+    """Only the current's noise (no moments, no fin noise): the yaw filter's (v, r) process noise is
+    one direction, the one a change of the current across the hull moves the simulator's vehicle in
+    (−m v̇_c on sway, −m x_G v̇_c on yaw; the paper set's x_G ≠ 0 makes both count). The sign of
+    either force flipped turns it by 45°."""
+    p = load_params("paper")
+    veh = Vehicle(p, dt=0.01)
+    veh._direction = math.pi / 2  # the current flows east, across a hull heading north
+    veh.dist.direction.next = lambda: math.pi / 2
+    veh.dist.speed.next = lambda: veh._speed + 0.001
+    veh.step((0.0, 0.0))
+    d = veh.x[:2] / np.linalg.norm(veh.x[:2])
+    Q = filter_model(p, "yaw", DT, NoiseModel(yaw_moment_sigma=0.0, pitch_moment_sigma=0.0, fin_process=0.0)).Q
+    w, V = np.linalg.eigh(Q[:2, :2])
+    assert w[0] < 1e-2 * w[1]
+    assert math.degrees(math.acos(min(1.0, abs(float(d @ V[:, -1]))))) < 5.0
