@@ -4,7 +4,9 @@ import math
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
+import scipy.linalg
 import yaml
 
 from auv_bringup.cli import main
@@ -142,6 +144,41 @@ def test_remus100_yaw_is_open_loop_unstable_and_its_pitch_stable():
     assert (dive.data["plane"], dive.level, dive.data["unstable_time_constants"]) == ("dive", OK, [])
     assert steering.data["unstable_time_constants"][0] == pytest.approx(
         1.0 / _unstable_yaw_by_hand(load_params("remus100").values))
+
+
+def test_a_set_with_heave_is_checked_on_the_dive_plane_its_designs_use(tmp_path, capsys):
+    """M_w = 36.85 N·s (the Munk moment identified on the 6-DOF REMUS 100): the check shows the
+    pitch–heave plane (w, q, θ) and its unstable mode, the eigenvalues of Fossen's pencil
+    det(s·M + N − G) built here from the coefficients (the other heave terms mirrored from sway,
+    Prestero 2001), not the heave-free (q, θ) plane that is stable."""
+    dest = _new(tmp_path, "--no-designs")
+    doc = yaml.safe_load((dest / "params.yaml").read_text())
+    doc["parameters"]["M_w"] = {"value": 36.85, "unit": "N*s", "source": "test"}
+    (dest / "params.yaml").write_text(yaml.safe_dump(doc, sort_keys=False))
+    v = load_params("remus100").values
+    m, xg, u0, bg = v["m"], v["x_G"], v["u0"], v["W"] * (v["z_G"] - v["z_B"])
+    Z_wdot, Z_qdot, M_wdot, Z_w, Z_q = v["Y_vdot"], -v["Y_rdot"], -v["N_vdot"], v["Y_v"], -v["Y_r"]
+    mass = np.diag([1.0, 1.0, 1.0])
+    mass[:2, :2] = [[m - Z_wdot, -m * xg - Z_qdot], [-m * xg - M_wdot, v["I_y"] - v["M_qdot"]]]
+    forces = np.array([[Z_w, m * u0 + Z_q, 0.0], [36.85, v["M_q"] - m * xg * u0, -bg], [0.0, 1.0, 0.0]])
+    by_hand = scipy.linalg.eigvals(forces, mass)
+    dive = check_vehicle(dest).topic("stability")[1]
+    assert dive.data["plane"] == "dive" and dive.level == WARN
+    np.testing.assert_allclose(sorted(dive.data["eigenvalues"], key=lambda z: (z.real, z.imag)),
+                               sorted(by_hand, key=lambda z: (z.real, z.imag)), rtol=1e-9, atol=1e-12)
+    grows = [z for z in by_hand if z.real > 0]  # one oscillatory pair: +0.428 ± j·ω 1/s
+    assert len(grows) == 2 and grows[0] == pytest.approx(np.conj(grows[1]))
+    assert dive.data["unstable_time_constants"] == [pytest.approx(1.0 / grows[0].real)]
+    main(["vehicle", "check", str(dest)])
+    out = capsys.readouterr().out
+    assert "dive plane (w, q, θ): open-loop unstable" in out and "Munk moment M_w" in out
+    assert "dive plane (q, θ)" not in out
+    assert "dive plane (q, θ): stable" in _check_text(_new(tmp_path, "--no-designs", name="plain"), capsys)
+
+
+def _check_text(dest: Path, capsys) -> str:
+    main(["vehicle", "check", str(dest)])
+    return capsys.readouterr().out
 
 
 def test_fin_authority_of_paper_is_76_nm_per_rad_times_25_degrees():

@@ -39,7 +39,7 @@ from auv_rnf_controller import kinds
 from auv_rnf_controller.designs import GAINS_FILE, vehicle_arg
 from auv_vehicles.capacity import capacity
 from auv_vehicles.folder import designs_dir, params_file
-from auv_vehicles.models import channel_sign, dive_model, steering_mass_damping, steering_model
+from auv_vehicles.models import channel_sign, dive_plane_model, steering_mass_damping, steering_model
 from auv_vehicles.params import VehicleParams, load_params
 from auv_vehicles.yaml_files import read_yaml
 
@@ -187,19 +187,28 @@ def _negative(p: VehicleParams, keys: tuple[str, ...], what: str, why: str) -> l
 # --- stability ------------------------------------------------------------------------------
 
 PLANES: dict[str, tuple[str, Callable]] = {
-    "steering": ("sway-yaw (v, r)", steering_model),
-    "dive": ("dive plane (q, θ)", dive_model),
+    "steering": ("sway-yaw", steering_model),
+    "dive": ("dive plane", dive_plane_model),
 }
-"""Each plane's label and model; its first two states are the dynamics, the third the integrator."""
+"""Each plane's label and the model its designs use (the dive plane with heave where the set gives a
+heave coefficient); its last state is the kinematic integrator (ψ or z), the others the dynamics."""
+
+_SYMBOLS = {"v": "v", "r": "r", "w": "w", "q": "q", "theta": "θ"}
+
+
+def plane_label(p: VehicleParams, plane: str) -> str:
+    """A plane's label with its dynamic states, e.g. ``dive plane (w, q, θ)``."""
+    label, model = PLANES[plane]
+    return f"{label} ({', '.join(_SYMBOLS[s] for s in model(p).states[:-1])})"
 
 
 def open_loop_eigenvalues(p: VehicleParams, plane: str) -> np.ndarray:
     """Eigenvalues of a plane's A without its kinematic integrator (ψ or z), sorted by real part.
 
-    A is block lower triangular (ψ̇ = r, ż = −u₀ θ feed nothing back), so the 2×2 block of the
+    A is block lower triangular (ψ̇ = r, ż = w − u₀ θ feed nothing back), so the block of the
     dynamics has every eigenvalue but the integrator's zero.
     """
-    A = PLANES[plane][1](p).A[:2, :2]
+    A = PLANES[plane][1](p).A[:-1, :-1]
     return np.array(sorted(np.linalg.eigvals(A), key=lambda z: (z.real, z.imag)))
 
 
@@ -213,19 +222,26 @@ def _fmt_eigs(eigs: np.ndarray) -> str:
     return ", ".join(parts) + " 1/s"
 
 
+_UNSTABLE_NOTE = {
+    "steering": " (many AUVs are; a controller designed for it stabilises it)",
+    "heave": " (the Munk moment M_w against the restoring one, as on many slender hulls; the designs "
+             "use this plane and stabilise it)",
+    "dive": " (unusual: check z_G − z_B, W and M_q)",
+}
+
+
 def stability(p: VehicleParams) -> list[Finding]:
     """One finding per plane: stable (ok) or its unstable modes with their time constants (warn)."""
     out = []
-    for plane, (label, _) in PLANES.items():
-        eigs = open_loop_eigenvalues(p, plane)
+    for plane in PLANES:
+        label, eigs = plane_label(p, plane), open_loop_eigenvalues(p, plane)
         unstable = [z for z in eigs if z.real > MARGINAL]
         marginal = [z for z in eigs if abs(z.real) <= MARGINAL]
         taus = sorted({round(1.0 / z.real, 12) for z in unstable})
         data = {"plane": plane, "eigenvalues": eigs.tolist(), "unstable_time_constants": taus}
         if unstable:
             grows = ", ".join(f"{t:.3g} s" for t in taus)
-            note = " (many AUVs are; a controller designed for it stabilises it)" if plane == "steering" else \
-                " (unusual: check z_G − z_B, W and M_q)"
+            note = _UNSTABLE_NOTE["steering" if plane == "steering" else "heave" if "(w," in label else "dive"]
             out.append(Finding(WARN, "stability", f"{label}: open-loop unstable, eigenvalues {_fmt_eigs(eigs)}; "
                                f"an error grows by e in {grows}{note}", data))
         elif marginal:
