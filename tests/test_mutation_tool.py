@@ -37,6 +37,18 @@ def test_the_new_core_modules_are_under_mutation_and_exist(tool):
     assert all(tool.source_file(m).is_file() for m in tool.CORE)
 
 
+def test_a_module_in_a_subpackage_is_staged_with_its_package(tool, tmp_path):
+    """The identification's modules live in auv_vehicles/identification/: the whole package is
+    staged, and mutmut is pointed at the file under it (issue 29's mutation of the identification)."""
+    module = "auv_vehicles/identification/fit.py"
+    assert module in tool.CORE and tool.source_file(module).is_file()
+    d = tool.stage(module, tmp_path, ["tests/test_identify_core.py"])
+    assert d == tmp_path / "auv_vehicles" / "identification" / "fit"
+    assert (d / module).read_bytes() == tool.source_file(module).read_bytes()
+    assert (d / "auv_vehicles" / "__init__.py").is_file()
+    assert f'source_paths = ["{module}"]' in (d / "pyproject.toml").read_text()
+
+
 def test_the_map_keeps_only_passing_fast_tests(tool):
     saved = {"tests": {"t::a": {"seconds": 1.0, "passed": True}, "t::slow": {"seconds": 30.0, "passed": True},
                        "t::bad": {"seconds": 1.0, "passed": False}},

@@ -76,6 +76,14 @@ CORE = [
     "auv_rnf_controller/fin_model.py",
     "auv_rnf_controller/control_loop.py",
     "auv_bag/writer.py",
+    "auv_plant_sim/sixdof_dynamics.py",
+    "auv_plant_sim/sixdof.py",
+    "auv_vehicles/identification/structure.py",
+    "auv_vehicles/identification/predictor.py",
+    "auv_vehicles/identification/fit.py",
+    "auv_vehicles/identification/servo.py",
+    "auv_vehicles/identification/excitation.py",
+    "auv_vehicles/identification/validation.py",
 ]
 """The modules under mutation (package/file, under ``src/<package>/<package>/``). The tests
 run against each one's mutants are not listed here: they are the offline tests that execute
@@ -97,7 +105,7 @@ counted *killed* (the equivalent mutants of servo.py and models.py, after ~150â€
 
 
 def source_file(module: str) -> Path:
-    pkg, name = module.split("/")
+    pkg, name = module.split("/", 1)
     return ROOT / "src" / pkg / pkg / name
 
 
@@ -261,8 +269,8 @@ def _select(saved: dict, modules: list[str], max_seconds: float) -> dict[str, li
 
 
 def stage(module: str, out: Path, tests: list[str]) -> Path:
-    pkg, name = module.split("/")
-    d = out / pkg / Path(name).stem
+    pkg, name = module.split("/", 1)
+    d = out / pkg / name.removesuffix(".py")
     if d.exists():
         shutil.rmtree(d)
     d.mkdir(parents=True)
@@ -347,8 +355,8 @@ def recheck_module(module: str, out: Path, tests: list[str], timeout: float = 30
     0 a survivor; anything else (a timeout, a collection error) keeps the mutant open and is printed."""
     t0 = time.monotonic()
     row = json.loads(result_file(out, module).read_text())
-    pkg, name = module.split("/")
-    d = out / pkg / Path(name).stem
+    pkg, name = module.split("/", 1)
+    d = out / pkg / name.removesuffix(".py")
     if not (d / "mutants").is_dir():
         raise SystemExit(f"mutation: no staged run of {module} in {d} to recheck")
     staged = d / "tests"  # as the run had them (a recheck copies the new ones into mutants/ only)
