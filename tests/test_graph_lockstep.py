@@ -12,7 +12,7 @@ import subprocess
 
 import numpy as np
 import pytest
-from graph_util import VENV, params_file, ros_env, scenario
+from graph_util import DISTURBANCE, VENV, params_file, ros_env, scenario
 
 from auv_experiments.closed_loop import run
 from auv_experiments.scenario import load_scenario
@@ -28,6 +28,8 @@ CASES = {
     "rnf": (13, {"controller": {"kind": "rnf"}}),
     "mpc": (16, {"channel": "depth", "reference": {"kind": "sine", "amplitude": 1.0, "period": 60.0},
                  "controller": {"kind": "mpc"}}),
+    "mpc-gyro": (17, {"controller": {"kind": "mpc", "rates": True},
+                      "disturbance": {**DISTURBANCE, "noise_gyro": 0.001, "gyro_bias": 0.001}}),
     "vehicle": (14, {"channel": ["yaw", "depth"],
                      "reference": {"yaw": {"kind": "mission", "legs": [[10.0, 0.0], [20.0, 0.5]]},
                                    "depth": {"kind": "mission", "legs": [[15.0, 3.0], [15.0, 6.0]]}},
@@ -43,7 +45,8 @@ CASES = {
 by the controller's governor from where the vehicle starts) with the RNF on yaw and the LQI on
 depth, together; ``remus100`` the same on another vehicle, each node reading its designs from
 the vehicle's folder; ``mpc`` the deployable MPC on its Kalman estimate (no ``sim/true_state`` in
-the graph)."""
+the graph); ``mpc-gyro`` the same on yaw with the gyro's rates in its filter (``state/rates``, which
+the plant publishes because the kind reads it)."""
 
 
 def assert_metrics_equal(graph: dict, offline: dict) -> None:

@@ -311,7 +311,11 @@ def test_every_bound_is_the_documented_one():
     want = {"roll": (-math.pi, math.pi, math.inf, 0.0), "pitch": (-math.pi / 2, math.pi / 2, r["pitch"], 0.002),
             "yaw": (-200 * math.pi, 200 * math.pi, r["yaw"], 0.003), "depth": (-100.0, 6000.0, r["depth"], 0.02),
             "rudder": (-1.2 * fin - 0.006, 1.2 * fin + 0.006, r["rudder"], 0.001),
-            "stern": (-1.2 * fin - 0.006, 1.2 * fin + 0.006, r["stern"], 0.001)}
+            "stern": (-1.2 * fin - 0.006, 1.2 * fin + 0.006, r["stern"], 0.001),
+            "pitch_rate": (-4 * r["pitch"], 4 * r["pitch"], math.inf, 0.0),
+            "yaw_rate": (-4 * r["yaw"], 4 * r["yaw"], math.inf, 0.0)}
+    assert math.degrees(4 * r["pitch"]) == pytest.approx(25.3, abs=0.05)  # the table's noise-free gyro
+    assert math.degrees(4 * r["yaw"]) == pytest.approx(32.6, abs=0.05)
     assert set(b) == set(want)
     for name, (lo, hi, rate, sigma) in want.items():
         got = b[name]

@@ -54,6 +54,7 @@ def run(scn: Scenario, controller: Controller | None = None, fin_feedback: bool 
         loop = make_loop(scn, strict=True, timeout=math.inf, controller=controller or ctrl, fin_feedback=fin_feedback)
         signals = {scn.channel: signal}
     plant = LockstepPlant(scn, vehicle, step_ns(scn.control_dt), command_timeout=math.inf)
+    plant.with_rates = "rates" in loop.parts
     n = scn.preview_steps
     refs = {ch: reference_window(sig, 0, scn.steps + n, scn.control_dt).tolist() for ch, sig in signals.items()}
     for ch, values in refs.items():

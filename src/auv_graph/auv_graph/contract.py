@@ -89,10 +89,11 @@ def measurement_parts(channel: str, kind_parts: Sequence[str] = ()) -> tuple[str
     return own + tuple(p for p in kind_parts if p not in own)
 
 
-def publish_order(parts_read: Sequence[str]) -> tuple[str, ...]:
-    """The state parts in the order a plant publishes them: those the controller reads first."""
-    first = tuple(p for p in parts_read if p in STATE_PARTS)
-    return first + tuple(p for p in STATE_PARTS if p not in first)
+def publish_order(parts_read: Sequence[str], published: Sequence[str] = STATE_PARTS) -> tuple[str, ...]:
+    """The ``published`` state parts in the order a plant publishes them: those the controller reads
+    first (``state/rates`` is one where the plant publishes it)."""
+    first = tuple(p for p in parts_read if p in published)
+    return first + tuple(p for p in published if p not in first)
 
 
 def absolute_reference(spec: Mapping) -> bool:
@@ -162,10 +163,25 @@ class Measurements(NamedTuple):
     depth: float = 0.0
     rudder: float = 0.0
     stern: float = 0.0
+    p: float = math.nan
+    q: float = math.nan
+    r: float = math.nan
+    """The gyro's roll, pitch and yaw rates [rad/s] about the FRD body axes (``state/rates``); NaN
+    where the set holds no rates (only a kind that reads them waits for them)."""
 
     def output(self, channel: str) -> float:
         """The measured output of a control channel."""
         return self[_OUTPUT_INDEX[channel]]
+
+
+RATE_OF = {"yaw": "r", "pitch": "q", "depth": "q"}
+"""The body rate (a :class:`Measurements` field) about each channel's axis: what a filter reading
+the gyro takes of ``state/rates`` (the rudder channel has none)."""
+
+
+def body_rate(channel: str, meas: Measurements) -> float:
+    """The gyro's rate about a channel's axis (:data:`RATE_OF`)."""
+    return getattr(meas, RATE_OF[channel])
 
 
 def measurements(m: dict[str, float]) -> Measurements:

@@ -4,7 +4,9 @@ Finite is not plausible enough: a yaw of 1e30 rad is finite, and drives any cont
 full rudder. A gate here rejects
 
 * a value outside its **range** (:func:`bounds`: attitude angles by their definition,
-  depth from the surface to the deepest rated AUVs, fins by the vehicle's servo limit);
+  depth from the surface to the deepest rated AUVs, fins by the vehicle's servo limit, the
+  gyro's pitch and yaw rates by ``RATE_MARGIN`` × the vehicle's fastest pitch and turn, plus
+  ``NOISE_SIGMAS`` × its noise and bias);
 * a value that moved further since the last accepted one than the vehicle can move it
   (**rate**): ``RATE_MARGIN`` × the quantity's rate bound × the time between the two
   stamps, plus ``NOISE_SIGMAS`` × √2 × its sensor-noise standard deviation. The rate
@@ -91,7 +93,11 @@ def bounds(p: VehicleParams, disturbance: Mapping | None = None) -> dict[str, Bo
     rates, noise = rate_bounds(p), dict(disturbance or {})
     sigma = {k: _NOISE.check(noise.get(key, 0.0), f"disturbance.{key}") for k, key in NOISE_KEYS.items()}
     fin = p.fins.max_angle * (1.0 + FIN_MARGIN)
+    gyro = NOISE_SIGMAS * (_NOISE.check(noise.get("noise_gyro", 0.0), "disturbance.noise_gyro")
+                           + _NOISE.check(noise.get("gyro_bias", 0.0), "disturbance.gyro_bias"))
     return {"roll": Bound(-math.pi, math.pi),
+            **{f"{axis}_rate": Bound(-RATE_MARGIN * rates[axis] - gyro, RATE_MARGIN * rates[axis] + gyro)
+               for axis in ("pitch", "yaw")},
             "pitch": Bound(-math.pi / 2, math.pi / 2, rates["pitch"], sigma["pitch"]),
             "yaw": Bound(-YAW_RANGE, YAW_RANGE, rates["yaw"], sigma["yaw"], angular=True),
             "depth": Bound(*DEPTH_RANGE, rates["depth"], sigma["depth"]),

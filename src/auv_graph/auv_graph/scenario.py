@@ -16,7 +16,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import os
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
@@ -25,6 +25,7 @@ from typing import Any, NamedTuple
 from auv_graph.contract import (
     CHANNELS,
     DEFAULT_PREVIEW,
+    STATE_PARTS,
     STEERING_CHANNELS,
     measurement_parts,
     publish_order,
@@ -189,9 +190,9 @@ class Scenario:
         """Whether a channel's kind asks the plant to record its ``controller/status`` series."""
         return any(needs.status_log for needs in self.kind_needs().values())
 
-    def publish_order(self) -> tuple[str, ...]:
-        """The state parts in the order a plant publishes them: those the controller reads first."""
-        return publish_order(self.measurement_parts())
+    def publish_order(self, published: Sequence[str] = STATE_PARTS) -> tuple[str, ...]:
+        """The ``published`` state parts in the order a plant publishes them: those the controller reads first."""
+        return publish_order(self.measurement_parts(), published)
 
     @property
     def steps(self) -> int:

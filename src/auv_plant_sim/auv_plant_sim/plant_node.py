@@ -116,7 +116,7 @@ class PlantNode(GraphNode):
             raise ParameterError(f"parameter 'output_dir' ({self.p['output_dir']!r}): cannot write the run log "
                                  f"there: {exc.strerror or exc}") from None
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.loop.with_rates = self.p["publish_rates"]
+        self.loop.with_rates = self.p["publish_rates"] or "rates" in scn.measurement_parts()
         self.owner = CommandOwner(self._controller_name())
         self._state_publishers()
         self.await_subscriber_nodes(self.run_publishers())
@@ -149,13 +149,15 @@ class PlantNode(GraphNode):
         self.pub_depth = self.step_publisher(PointStamped, DEPTH)
         self.pub_fins = self.step_publisher(Vector3Stamped, FINS)
         self.pub_true = self.step_publisher(JointState, TRUE_STATE)
-        self.pub_rates = self.step_publisher(Vector3Stamped, RATES) if self.p["publish_rates"] else None
+        self.pub_rates = self.step_publisher(Vector3Stamped, RATES) if self.loop.with_rates else None
         # Reliable (PUBLISH_QOS), unlike the time sources' best-effort CLOCK_QOS readers: a recorder gets every tick.
         self.pub_clock = self.step_publisher(ClockMsg, CLOCK) if self.lockstep else None
         self.pub_end = self.create_publisher(DiagnosticArray, PLANT_STATUS, STATE_QOS)
         by_part = {"attitude": (self.pub_attitude, self._attitude), "depth": (self.pub_depth, self._depth),
                    "fins": (self.pub_fins, self._fins)}
-        self.state_out = [by_part[p] for p in self.scn.publish_order()]
+        if self.pub_rates is not None:
+            by_part["rates"] = (self.pub_rates, self._rates)
+        self.state_out = [by_part[p] for p in self.scn.publish_order(tuple(by_part))]
         self.controller_reads = [by_part[p][0] for p in self.scn.measurement_parts() if p in by_part]
 
     def run_publishers(self) -> list:
@@ -205,14 +207,16 @@ class PlantNode(GraphNode):
     def _fins(s: Sample) -> bytes:
         return cdr.stamped(s.stamp_ns, FRAME_BODY, *s.part("fins"))
 
+    @staticmethod
+    def _rates(s: Sample) -> bytes:
+        return cdr.stamped(s.stamp_ns, FRAME_BODY, *s.part("rates"))
+
     def publish(self, s: Sample) -> None:
         """The step's measurements first, the parts the controller reads before the rest (it
         answers once it has those), then the truth and /clock. As serialized bytes
         (:mod:`auv_graph.cdr`), but the truth (when anyone subscribes to it)."""
         for pub, message in self.state_out:
             pub.publish(message(s))
-        if self.pub_rates is not None:
-            self.pub_rates.publish(cdr.stamped(s.stamp_ns, FRAME_BODY, *s.part("rates")))
         if self.pub_true.get_subscription_count():
             truth = JointState(name=list(TRUE_STATE_NAMES), position=s.true_state)
             truth.header.stamp = to_time(s.stamp_ns)

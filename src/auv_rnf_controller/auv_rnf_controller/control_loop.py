@@ -96,8 +96,9 @@ def observation(k: int, dt: float, window, meas: Measurements, true_state: dict 
                        true_state=true_state)
 
 
-USED_VALUES = {"attitude": slice(0, 3), "depth": slice(2, 3), "fins": slice(0, 2), "true_state": slice(None)}
-"""The values of each part a controller reads (depth: z only; fins: rudder and stern)."""
+USED_VALUES = {"attitude": slice(0, 3), "depth": slice(2, 3), "fins": slice(0, 2), "rates": slice(0, 3),
+               "true_state": slice(None)}
+"""The values of each part a controller reads (depth: z only; fins: rudder and stern; rates: p, q, r)."""
 PENDING_LIMIT = 64
 """Incomplete measurement sets (stamps) kept before the oldest is dropped."""
 
@@ -111,10 +112,11 @@ FIN_LIMIT_TOLERANCE = 1e-6
 """[rad] A declared fin limit this close to the scenario's is the same limit."""
 REJECT_HOLD_S = 1.0
 """Wall seconds the status stays degraded after a rejected input."""
-PART_QUANTITIES = {"attitude": ("roll", "pitch", "yaw"), "depth": ("depth",), "fins": ("rudder", "stern")}
+PART_QUANTITIES = {"attitude": ("roll", "pitch", "yaw"), "depth": ("depth",), "fins": ("rudder", "stern"),
+                   "rates": ("roll_rate", "pitch_rate", "yaw_rate")}
 """The quantities of each measurement part, in the order of its used values (depth: z, the third)."""
-GATED = {"rudder": ("rudder",), "yaw": ("yaw", "rudder"), "pitch": ("pitch", "stern"),
-         "depth": ("depth", "pitch", "stern")}
+GATED = {"rudder": ("rudder",), "yaw": ("yaw", "rudder", "yaw_rate"), "pitch": ("pitch", "stern", "pitch_rate"),
+         "depth": ("depth", "pitch", "stern", "pitch_rate")}
 """The quantities a channel's controllers use, which its gate checks (a quantity it does not
 use, e.g. the yaw of a depth run, may do what it likes)."""
 OUTPUT_QUANTITY = {"rudder": "rudder", "yaw": "yaw", "pitch": "pitch", "depth": "depth"}
@@ -155,7 +157,7 @@ class MeasurementAssembler:
 
 
 def to_measurements(parts: dict[str, tuple[float, ...]]) -> Measurements:
-    """attitude (roll, pitch, yaw), depth (north, east, z), fins (rudder, stern).
+    """attitude (roll, pitch, yaw), depth (north, east, z), fins (rudder, stern), rates (p, q, r).
 
     A part the set does not hold reads NaN, so a controller that used it anyway would
     have its command rejected rather than act on a made-up value.
@@ -163,7 +165,8 @@ def to_measurements(parts: dict[str, tuple[float, ...]]) -> Measurements:
     nan = math.nan
     roll, pitch, yaw = parts.get("attitude", (nan, nan, nan))
     rudder, stern = parts.get("fins", (nan, nan))[:2]
-    return Measurements(roll, pitch, yaw, parts.get("depth", (nan, nan, nan))[2], rudder, stern)
+    p, q, r = parts.get("rates", (nan, nan, nan))[:3]
+    return Measurements(roll, pitch, yaw, parts.get("depth", (nan, nan, nan))[2], rudder, stern, p, q, r)
 
 
 def to_true_state(values: tuple[float, ...]) -> dict[str, np.ndarray]:

@@ -99,7 +99,8 @@ EXIT_GRACE_S = 1.0
 """Realtime against a driver (no sim/status): wall seconds past the scenario's duration (from the
 loop's first command) before the controller sends fins neutral and exits 0, so the driver's last
 measurements are answered. With a simulator the plant's end of the run ends it."""
-TOPICS = {"attitude": Vector3Stamped, "depth": PointStamped, "fins": Vector3Stamped, "true_state": JointState}
+TOPICS = {"attitude": Vector3Stamped, "depth": PointStamped, "fins": Vector3Stamped, "rates": Vector3Stamped,
+          "true_state": JointState}
 """Message type of each measurement part (topics: contract.PART_TOPICS). The stamped ones are read
 from their bytes (:mod:`auv_graph.cdr`), the true state as a message."""
 

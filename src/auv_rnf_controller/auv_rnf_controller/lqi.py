@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import solve_discrete_are
 
+from auv_graph.contract import body_rate
 from auv_rnf_controller.base import ControlOutput, Observation, channel_error, channel_state
 from auv_rnf_controller.design_model import channel_model, design_states, plane_model
 from auv_rnf_controller.estimator import KalmanFilter, measurement_vector
@@ -83,6 +84,7 @@ class Lqi:
         self.channel, self.dt, self.u_max, self.p = channel, dt, u_max, params
         self.max_step = ff_rate_max * dt
         self.estimator = estimator
+        self._reads_rate = estimator is not None and "rate" in estimator.model.measured
         self.A, self.B, self.out, self.idx = channel_model(params, channel)
         self.states = design_states(params, channel)
         if estimator is None and "w" in self.states:
@@ -110,7 +112,8 @@ class Lqi:
         """[plant states…, δ]: the filter's estimate after this step's measurement, or the true state."""
         if self.estimator is None:
             return channel_state(obs, self.channel, self.idx, "LQI")
-        x = self.estimator.step(self.u_last, measurement_vector(self.channel, obs.meas))
+        rate = body_rate(self.channel, obs.meas) if self._reads_rate else None
+        x = self.estimator.step(self.u_last, measurement_vector(self.channel, obs.meas, rate))
         return x[: self.A.shape[0]].copy()
 
     def _derivatives(self, obs: Observation) -> tuple[float, float]:

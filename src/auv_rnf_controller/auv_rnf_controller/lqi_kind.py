@@ -5,7 +5,8 @@ Its ``controller`` section: ``weights`` of the cost, over the vehicle's tuned on
 (``designs/tuned_gains.yaml``: ``lqi.<channel>``, made by ``auv tune --variants lqi``); ``state``:
 ``estimated`` (the filter's, on the measured output and fin: what a vehicle can fly) or ``true``
 (the simulator's noise-free state, ``sim/true_state``: the comparison that shows what the filter
-costs); ``estimator``: the noise the filter assumes, in the ``disturbance`` section's names.
+costs); ``estimator``: the noise the filter assumes, in the ``disturbance`` section's names;
+``rates``: the filter also reads the gyro's rate about the channel's axis (``state/rates``).
 """
 
 from __future__ import annotations
@@ -14,8 +15,8 @@ import math
 from collections.abc import Mapping
 from dataclasses import fields, replace
 
-from auv_graph.contract import CHANNELS
-from auv_graph.schema import Section, choice, nested, number
+from auv_graph.contract import CHANNELS, RATE_OF
+from auv_graph.schema import Section, choice, flag, nested, number
 from auv_rnf_controller.designs import cascade_ff_rate, design, has_design
 from auv_rnf_controller.estimator import KalmanFilter, NoiseModel, filter_model
 from auv_rnf_controller.kinds import TUNE, Design, Kind, Tuning, per_channel
@@ -45,6 +46,20 @@ ESTIMATOR = Section({f.name: _noise_field(f.name, f.default) for f in fields(Noi
                     "the noise the state estimator assumes (the disturbance section's names; default the paper "
                     "suite's levels)")
 STATES = ("estimated", "true")
+RATES_DOC = ("read the gyro (state/rates: r on yaw, q on pitch and depth) in the Kalman filter, with its "
+             "noise_gyro and gyro_bias (a driver with a gyro, or a plant that publishes rates)")
+
+
+def gyro_rates(spec: Mapping, channel: str) -> bool:
+    """Whether a section's filter reads the gyro (``rates: true``); refused where it has no rate to read."""
+    if not spec.get("rates", False):
+        return False
+    if channel not in RATE_OF:
+        raise ValueError(f"rates: true: the {channel} channel's filter reads no body rate (yaw, pitch and "
+                         "depth do)")
+    if spec.get("state") == "true":
+        raise ValueError("rates: true needs the filter (state: estimated); the true-state LQI reads no gyro")
+    return True
 
 
 TUNING_START = {"rudder": {"q_output": 1000.0, "q_integral": 100.0},
@@ -73,14 +88,19 @@ def _build(spec: dict, channel: str, params: VehicleParams, model: VehicleParams
     estimator = None
     if spec.get("state", STATES[0]) == "estimated":
         noise = NoiseModel(**ESTIMATOR.check(spec.get("estimator"), "controller.estimator"))
-        estimator = KalmanFilter(filter_model(params, channel, dt, noise, plant_dt=plant_dt))
+        estimator = KalmanFilter(filter_model(params, channel, dt, noise, rates=gyro_rates(spec, channel),
+                                              plant_dt=plant_dt))
+    else:
+        gyro_rates(spec, channel)
     return Lqi(channel, params, dt, params.fins.max_angle, w, ff_rate, estimator)
 
 
 def parts(spec: Mapping) -> tuple[str, ...]:
-    """The measurement parts it reads beyond its channel's: the fin angle its filter reads, or the
-    simulator's true state (``state: true``)."""
-    return ("true_state",) if spec.get("state") == "true" else ("fins",)
+    """The measurement parts it reads beyond its channel's: the fin angle its filter reads (and the
+    gyro's rates, ``rates: true``), or the simulator's true state (``state: true``)."""
+    if spec.get("state") == "true":
+        return ("true_state",)
+    return ("fins", "rates") if spec.get("rates") is True else ("fins",)
 
 
 def _candidate(gains: dict, channel: str) -> dict:
@@ -93,6 +113,7 @@ SETTINGS = Section({
     "state": choice(STATES[0], STATES, "the state it flies on: the Kalman filter's estimate from the measurements, "
                     "or the simulator's true state (sim/true_state, for comparison)"),
     "estimator": nested(ESTIMATOR),
+    "rates": flag(False, RATES_DOC),
 }, "the LQI")
 KIND = Kind(NAME, "LQI (model-based)", _build, SETTINGS, parts=parts,
             designs=(Design(NAME, CHANNELS, TUNE, step=3, joins=True,

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from auv_graph.contract import body_rate
 from auv_rnf_controller.base import Observation
 from auv_rnf_controller.estimator import DISTURBANCES, KalmanFilter, measurement_vector
 from auv_rnf_controller.oracle import DISTURBANCE_INPUTS, Oracle, OracleSettings
@@ -28,6 +29,7 @@ class EstimatedMpc(Oracle):
     def __init__(self, channel: str, params: VehicleParams, dt: float, estimator: KalmanFilter,
                  settings: OracleSettings | None = None, plant_dt: float = 0.01) -> None:
         self.estimator = estimator
+        self._reads_rate = "rate" in estimator.model.measured
         super().__init__(channel, params, dt, settings, plant_dt)
         names, states = DISTURBANCE_INPUTS[channel], estimator.model.states
         self._w_from = [(names.index(d), states.index(d)) for d in DISTURBANCES[channel]]
@@ -38,8 +40,10 @@ class EstimatedMpc(Oracle):
         self.estimator.reset()
 
     def state(self, obs: Observation) -> np.ndarray:
-        """z = [plant states…, fin] of the filter after this step's measurement (the last command predicted)."""
-        x = self.estimator.step(self.u_prev, measurement_vector(self.channel, obs.meas))
+        """z = [plant states…, fin] of the filter after this step's measurement (and the gyro's rate, if
+        it reads it; the last command predicted)."""
+        rate = body_rate(self.channel, obs.meas) if self._reads_rate else None
+        x = self.estimator.step(self.u_prev, measurement_vector(self.channel, obs.meas, rate))
         return x[: self.n].copy()
 
     def references(self, obs: Observation, y: float) -> np.ndarray:

@@ -2,22 +2,25 @@
 design model, its Kalman filter's state and disturbance, and the reference preview every kind gets.
 
 Its ``controller`` section: the oracle's keys (``horizon``, ``moves``, ``weights``, ``solver``; docs/oracle.md)
-and the LQI's ``estimator`` (the noise its filter assumes). The horizon is the prediction's; the
-reference is known over the graph's preview (10 steps by default, as the RNF's) and held beyond it.
+and the LQI's ``estimator`` (the noise its filter assumes) and ``rates`` (its filter reads the gyro).
+The horizon is the prediction's; the reference is known over the graph's preview (10 steps by
+default, as the RNF's) and held beyond it.
 """
 
 from __future__ import annotations
 
-from auv_graph.schema import Section, nested
+from collections.abc import Mapping
+
+from auv_graph.schema import Section, flag, nested
 from auv_rnf_controller.estimator import KalmanFilter, NoiseModel, filter_model
 from auv_rnf_controller.kinds import Kind
-from auv_rnf_controller.lqi_kind import ESTIMATOR
+from auv_rnf_controller.lqi_kind import ESTIMATOR, RATES_DOC, gyro_rates
 from auv_rnf_controller.mpc import EstimatedMpc
 from auv_rnf_controller.oracle_kind import ORACLE, oracle_settings
 from auv_vehicles.params import VehicleParams
 
 SETTINGS = Section({k: f for k, f in ORACLE.fields.items() if k != "disturbance_tau"}
-                   | {"estimator": nested(ESTIMATOR)}, "the deployable MPC")
+                   | {"estimator": nested(ESTIMATOR), "rates": flag(False, RATES_DOC)}, "the deployable MPC")
 
 
 def _build(spec: dict, channel: str, params: VehicleParams, model: VehicleParams, dt: float,
@@ -25,9 +28,15 @@ def _build(spec: dict, channel: str, params: VehicleParams, model: VehicleParams
     """On the design model ``model`` (a vehicle knows no other), its filter on the same."""
     settings = oracle_settings(spec, channel, SETTINGS)
     noise = NoiseModel(**ESTIMATOR.check(spec.get("estimator"), "controller.estimator"))
-    estimator = KalmanFilter(filter_model(model, channel, dt, noise, plant_dt=plant_dt or 0.01))
+    estimator = KalmanFilter(filter_model(model, channel, dt, noise, rates=gyro_rates(spec, channel),
+                                          plant_dt=plant_dt or 0.01))
     return EstimatedMpc(channel, model, dt, estimator, settings, plant_dt=plant_dt or 0.01)
 
 
-KIND = Kind("mpc", "MPC on estimate (deployable)", _build, SETTINGS, parts=("fins",), order=4.5, cost=3.8,
+def parts(spec: Mapping) -> tuple[str, ...]:
+    """The fin angle its filter reads, and the gyro's rates with ``rates: true``."""
+    return ("fins", "rates") if spec.get("rates") is True else ("fins",)
+
+
+KIND = Kind("mpc", "MPC on estimate (deployable)", _build, SETTINGS, parts=parts, order=4.5, cost=3.8,
             live_note="the MPC is solved at start from the scenario's weights")
