@@ -2,10 +2,11 @@
 (nominal plant, the suite's disturbances and sensor noise, 600 s), the LQI on its estimate (the
 kind's default), the LQI on the simulator's true state (``state: true``), the deployable MPC (the
 ``mpc`` kind: the oracle's MPC on the filter, the design model and the default 10-step preview)
-and the MPC oracle (true state and plant, the whole horizon's reference: the best achievable), over
-the evaluation seeds. Prints docs/results.md's table.
+the same MPC with the gyro's rate in its filter (``rates: true``, a gyro of :data:`GYRO`), and the
+MPC oracle (true state and plant, the whole horizon's reference: the best achievable), over the
+evaluation seeds. Prints docs/results.md's table.
 
-``python tools/estimator_study.py [--seeds 1,2,3,4,5] [--jobs N]``
+``python tools/estimator_study.py [--seeds 1,2,3,4,5] [--jobs N] [--variants NAME,...]``
 
 The ``mpc`` runs are built from its :data:`auv_rnf_controller.mpc_kind.KIND` and flown in the loop
 of the cell's LQI scenario (the same parts, fins and the channel's, and the same preview), so they
@@ -26,9 +27,14 @@ from auv_experiments.suite import EVAL_SEEDS, run_many, scenario_for
 from auv_rnf_controller import mpc_kind
 
 MPC = "MPC on estimate"
+MPC_GYRO = "MPC on estimate and gyro"
 MPC_SUFFIX = "-as-mpc"
+GYRO_SUFFIX = "-with-gyro"
+GYRO = {"noise_gyro": 0.001, "gyro_bias": 0.001}
+"""[rad/s] The gyro of the gyro variant: noise per sample and turn-on bias (its filter's defaults).
+It has its own random stream, so no other number of a run changes with it."""
 VARIANTS = (("LQI on estimate", {"kind": "lqi"}), ("LQI on true state", {"kind": "lqi", "state": "true"}),
-            (MPC, {"kind": "lqi"}), ("MPC oracle", {"kind": "oracle"}))
+            (MPC, {"kind": "lqi"}), (MPC_GYRO, {"kind": "lqi"}), ("MPC oracle", {"kind": "oracle"}))
 CELLS = (("yaw", "sine"), ("yaw", "random"), ("depth", "sine"), ("depth", "random"))
 UNIT = {"yaw": ("°", math.degrees(1.0)), "depth": ("m", 1.0)}
 
@@ -41,8 +47,18 @@ def fly_mpc(scn: Scenario) -> dict:
 
 
 def fly(scn: Scenario) -> dict:
-    """A cell's run; the MPC's are marked by their name (:data:`MPC_SUFFIX`)."""
+    """A cell's run; the MPC's are marked by their name (:data:`MPC_SUFFIX`); the gyro variant is the
+    ``mpc`` kind's own scenario (``rates: true``: the plant publishes the rates its filter reads)."""
     return fly_mpc(scn) if scn.name.endswith(MPC_SUFFIX) else run(scn).metrics
+
+
+def task(cell: tuple[str, str], name: str, spec: dict, seed: int, duration: float) -> Scenario:
+    """The scenario of one run of the study."""
+    if name == MPC_GYRO:
+        scn = scenario_for(*cell, {"kind": "mpc", "rates": True}, seed, duration=duration)
+        return dataclasses.replace(scn, name=scn.name + GYRO_SUFFIX, disturbance={**scn.disturbance, **GYRO})
+    scn = scenario_for(*cell, spec, seed, duration=duration)
+    return dataclasses.replace(scn, name=scn.name + MPC_SUFFIX) if name == MPC else scn
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -50,28 +66,33 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seeds", default=",".join(map(str, EVAL_SEEDS)))
     p.add_argument("--jobs", type=int, default=None)
     p.add_argument("--duration", type=float, default=600.0)
+    p.add_argument("--variants", default=",".join(n for n, _ in VARIANTS),
+                   help="comma-separated columns to fly (default all; the ratio needs the first two)")
     args = p.parse_args(argv)
     seeds = [int(s) for s in args.seeds.split(",")]
-    runs = [(cell, name, seed) for cell in CELLS for name, _ in VARIANTS for seed in seeds]
-    spec = dict(VARIANTS)
-    tasks = []
-    for (ch, ref), name, seed in runs:
-        scn = scenario_for(ch, ref, spec[name], seed, duration=args.duration)
-        tasks.append(dataclasses.replace(scn, name=scn.name + MPC_SUFFIX) if name == MPC else scn)
+    asked = args.variants.split(",")
+    unknown = set(asked) - {n for n, _ in VARIANTS}
+    if unknown:
+        p.error(f"--variants: unknown {', '.join(sorted(unknown))}; the variants are {', '.join(n for n, _ in VARIANTS)}")
+    variants = [(n, spec) for n, spec in VARIANTS if n in asked]
+    runs = [(cell, name, seed) for cell in CELLS for name, _ in variants for seed in seeds]
+    spec = dict(variants)
+    tasks = [task(cell, name, spec[name], seed, args.duration) for cell, name, seed in runs]
     rows = run_many(tasks, jobs=args.jobs, progress=False, runner=fly)
     rmse: dict[tuple, list[float]] = {}
     for ((ch, ref), name, _), row in zip(runs, rows, strict=True):
         rmse.setdefault((ch, ref, name), []).append(float(row["rmse"]))
-    names = [n for n, _ in VARIANTS]
+    names = [n for n, _ in variants]
+    ratios = [(a, b) for a, b in (("LQI on estimate", "LQI on true state"), (MPC_GYRO, "MPC oracle"),
+                                  (MPC, "MPC oracle")) if a in names and b in names]
     print("| channel | reference | " + " | ".join(f"{n}, RMSE mean (worst)" for n in names)
-          + " | estimate / true state | unit |")
-    print("|---|---|" + "---|" * (len(names) + 2))
+          + "".join(f" | {a} / {b}" for a, b in ratios) + " | unit |")
+    print("|---|---|" + "---|" * (len(names) + len(ratios) + 1))
     for ch, ref in CELLS:
         unit, k = UNIT[ch]
-        cells = [rmse[(ch, ref, n)] for n in names]
-        text = [f"{k * statistics.fmean(v):.3f} ({k * max(v):.3f})" for v in cells]
-        ratio = statistics.fmean(cells[0]) / statistics.fmean(cells[1])
-        print(f"| {ch} | {ref} | " + " | ".join(text) + f" | {ratio:.2f} | {unit} |")
+        text = [f"{k * statistics.fmean(v):.3f} ({k * max(v):.3f})" for v in (rmse[(ch, ref, n)] for n in names)]
+        text += [f"{statistics.fmean(rmse[(ch, ref, a)]) / statistics.fmean(rmse[(ch, ref, b)]):.2f}" for a, b in ratios]
+        print(f"| {ch} | {ref} | " + " | ".join(text) + f" | {unit} |")
     return 0
 
 
