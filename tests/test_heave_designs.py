@@ -169,3 +169,16 @@ def test_the_oracle_refuses_a_design_with_heave_and_the_mpc_kind_plans_on_it():
     np.testing.assert_allclose(mpc.step_model.M[:4, :4], sysd.A, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(mpc.step_model.N[:4], np.asarray(sysd.B)[:, 0] * a, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(mpc.step_model.G[:4], np.asarray(sysd.B)[:, 1:], rtol=1e-9, atol=1e-12)
+
+
+def test_each_channels_design_states_are_named_with_the_fin_last():
+    """The design state by name (the LQI finds its rate state and the MPC its fin by these): the
+    plane's kept states in the plane's order, then the fin angle ``delta``, which the servo lag
+    adds (docs/physics.md); with heave the dive plane keeps w."""
+    p = load_params("paper")
+    assert design_states(p, "rudder") == ("delta",)
+    assert design_states(p, "yaw") == ("v", "r", "psi", "delta")
+    assert design_states(p, "pitch") == ("q", "theta", "delta")
+    assert design_states(p, "depth") == ("q", "theta", "z", "delta")
+    assert design_states(heave_set(), "pitch") == ("w", "q", "theta", "delta")
+    assert design_states(heave_set(), "depth") == ("w", "q", "theta", "z", "delta")

@@ -6,7 +6,7 @@ the same MPC with the gyro's rate in its filter (``rates: true``, a gyro of :dat
 MPC oracle (true state and plant, the whole horizon's reference: the best achievable), over the
 evaluation seeds. Prints docs/results.md's table.
 
-``python tools/estimator_study.py [--seeds 1,2,3,4,5] [--jobs N] [--variants NAME,...]``
+``python tools/estimator_study.py [--seeds 1,2,3,4,5] [--jobs N] [--variants NAME,...] [--gyro NOISE,BIAS]``
 
 The ``mpc`` runs are built from its :data:`auv_rnf_controller.mpc_kind.KIND` and flown in the loop
 of the cell's LQI scenario (the same parts, fins and the channel's, and the same preview), so they
@@ -52,11 +52,12 @@ def fly(scn: Scenario) -> dict:
     return fly_mpc(scn) if scn.name.endswith(MPC_SUFFIX) else run(scn).metrics
 
 
-def task(cell: tuple[str, str], name: str, spec: dict, seed: int, duration: float) -> Scenario:
-    """The scenario of one run of the study."""
+def task(cell: tuple[str, str], name: str, spec: dict, seed: int, duration: float,
+         gyro: dict[str, float] = GYRO) -> Scenario:
+    """The scenario of one run of the study (``gyro``: the gyro variant's, which its filter assumes)."""
     if name == MPC_GYRO:
-        scn = scenario_for(*cell, {"kind": "mpc", "rates": True}, seed, duration=duration)
-        return dataclasses.replace(scn, name=scn.name + GYRO_SUFFIX, disturbance={**scn.disturbance, **GYRO})
+        scn = scenario_for(*cell, {"kind": "mpc", "rates": True, "estimator": dict(gyro)}, seed, duration=duration)
+        return dataclasses.replace(scn, name=scn.name + GYRO_SUFFIX, disturbance={**scn.disturbance, **gyro})
     scn = scenario_for(*cell, spec, seed, duration=duration)
     return dataclasses.replace(scn, name=scn.name + MPC_SUFFIX) if name == MPC else scn
 
@@ -68,7 +69,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--duration", type=float, default=600.0)
     p.add_argument("--variants", default=",".join(n for n, _ in VARIANTS),
                    help="comma-separated columns to fly (default all; the ratio needs the first two)")
+    p.add_argument("--gyro", default=f"{GYRO['noise_gyro']},{GYRO['gyro_bias']}",
+                   help="the gyro variant's noise per sample and turn-on bias std [rad/s] (default %(default)s)")
     args = p.parse_args(argv)
+    try:
+        noise, bias = (float(v) for v in args.gyro.split(","))
+    except ValueError:
+        p.error(f"--gyro: two numbers NOISE,BIAS [rad/s], got {args.gyro!r}")
+    if not (noise > 0.0 and bias >= 0.0):
+        p.error(f"--gyro: the noise must be > 0 and the bias >= 0 rad/s, got {args.gyro!r}")
+    gyro = {"noise_gyro": noise, "gyro_bias": bias}
     seeds = [int(s) for s in args.seeds.split(",")]
     asked = args.variants.split(",")
     unknown = set(asked) - {n for n, _ in VARIANTS}
@@ -77,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
     variants = [(n, spec) for n, spec in VARIANTS if n in asked]
     runs = [(cell, name, seed) for cell in CELLS for name, _ in variants for seed in seeds]
     spec = dict(variants)
-    tasks = [task(cell, name, spec[name], seed, args.duration) for cell, name, seed in runs]
+    tasks = [task(cell, name, spec[name], seed, args.duration, gyro) for cell, name, seed in runs]
     rows = run_many(tasks, jobs=args.jobs, progress=False, runner=fly)
     rmse: dict[tuple, list[float]] = {}
     for ((ch, ref), name, _), row in zip(runs, rows, strict=True):
