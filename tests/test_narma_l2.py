@@ -350,6 +350,43 @@ def test_a_weak_gain_is_judged_by_its_effect_over_the_rms_of_u():
         assert net.u_scale == pytest.approx(want, rel=1e-6), effect
 
 
+def test_the_input_gain_does_not_depend_on_the_units_or_offsets_of_phi():
+    """target = 3e−9 φ₀ + 0.5 (φ₁ − 1e8) + 2 u + 7 exactly, φ₀ in units 1e9 times too small and
+    φ₁ sitting on an offset 1e8 times its spread: u_scale is still t_scale/2, the closed form of a
+    gain 2 (normalising φ by its mean and std keeps the linear fit well conditioned)."""
+    rng = np.random.default_rng(5)
+    n = 200
+    s0, s1 = rng.standard_normal(n), rng.standard_normal(n)
+    u = 0.4 * s0 - 0.3 * s1 + rng.normal(0.2, 0.5, n)
+    phi = np.column_stack((1e9 * s0, 1e8 + s1))
+    target = 3e-9 * phi[:, 0] + 0.5 * (phi[:, 1] - 1e8) + 2.0 * u + 7.0
+    net = NarmaL2(NarmaConfig(n_y=2, n_u=1))
+    net.fit_normalisation(Dataset(phi, u, target))
+    assert net.u_scale == pytest.approx(float(_std(target)) / 2.0, rel=1e-9)
+
+
+def test_a_constant_u_has_no_gain_to_fit():
+    """u held at 2 is indistinguishable from the intercept, so u explains nothing: u_scale is the RMS
+    of u, 2, whatever the target's mean (here 5)."""
+    s = np.random.default_rng(3).standard_normal(100)
+    net = NarmaL2(NarmaConfig(n_y=1, n_u=1))
+    net.fit_normalisation(Dataset(s[:, None], np.full(100, 2.0), 5.0 + 2.0 * s))
+    assert net.u_scale == 2.0
+
+
+@pytest.mark.parametrize("b, gain_used", [(1e-3, False), (math.nextafter(1e-3, 1.0), True)])
+def test_the_gain_must_exceed_the_threshold(monkeypatch, b, gain_used):
+    """With u_rms = 1 and the linear fit's normalised gain b stubbed: b·u_rms exactly 1e-3 is still
+    "almost nothing" (u_scale = u_rms = 1); the next double above it uses the gain (u_scale = 1/b)."""
+    def fit(A: np.ndarray, y: np.ndarray, rcond: float | None = None) -> tuple:
+        return np.r_[np.zeros(A.shape[1] - 1), b], None, A.shape[1], None
+
+    monkeypatch.setattr(np.linalg, "lstsq", fit)
+    net = NarmaL2(NarmaConfig(n_y=1, n_u=1))
+    net.fit_normalisation(Dataset(np.arange(4.0)[:, None], np.array([1.0, -1.0, 1.0, -1.0]), np.arange(4.0)))
+    assert net.u_scale == (1.0 / b if gain_used else 1.0)
+
+
 def test_spreads_up_to_the_tolerance_count_as_none():
     """A feature, target or u whose spread is exactly 1e-12 is treated as constant: scale 1."""
     n = 8
@@ -579,6 +616,26 @@ def test_rate_limit_is_around_the_previous_input(identified):
     assert res.u == pytest.approx(0.15) and res.saturated
     res = identified.control(np.array([0.2]), -50.0, u_prev=0.1, du_max=0.05)
     assert res.u == pytest.approx(0.05) and res.saturated
+
+
+def test_limits_that_meet_in_one_point_give_that_point():
+    """u_min = u_max = 0 (the network's authority cut to nothing) with u_prev = 0.5 and du_max = 1:
+    [0, 0] ∩ [−0.5, 1.5] is {0}, so u = 0 whatever the law asks."""
+    net = NarmaL2(NarmaConfig(n_y=1, n_u=1))
+    for target in (-3.0, 0.0, 3.0):
+        res = net.control(np.zeros(1), target, u_prev=0.5, u_min=0.0, u_max=0.0, du_max=1.0)
+        assert res.u == 0.0, target
+
+
+def test_limits_past_the_previous_input_are_approached_at_the_rate_limit():
+    """No u is in both [u_min, u_max] and u_prev ± du_max: u_prev steps by du_max toward the limits,
+    down only from above u_max. u_prev = 2 > u_max = 1: 2 − 0.25; u_prev = −2: −2 + 0.25; and
+    u_prev exactly at u_max = 0 with u_min = 1 above it (inverted limits) is not above u_max: up,
+    0 + 0.25."""
+    net = NarmaL2(NarmaConfig(n_y=1, n_u=1))
+    for u_prev, u_min, u_max, want in ((2.0, -1.0, 1.0, 1.75), (-2.0, -1.0, 1.0, -1.75), (0.0, 1.0, 0.0, 0.25)):
+        res = net.control(np.zeros(1), 0.0, u_prev=u_prev, u_min=u_min, u_max=u_max, du_max=0.25)
+        assert res.u == want and res.saturated, u_prev
 
 
 # ---------------------------------------------------------------------------------------------
