@@ -553,3 +553,45 @@ auv_rnf_controller.estimator.x_filter_model__mutmut_58: 'Equivalent: the steerin
   E[:, :3] for E[:, :2]. The steering model has two (Y_ext, N_ext), so numpy clips the slice to the same two.'
 auv_rnf_controller.estimator.x_filter_model__mutmut_70: 'Equivalent: Qc = for Qc += with the cross current''s
   term. Qc is all zeros just before (made one line up), so adding to it and setting it give the same matrix.'
+auv_rnf_controller.narma_l2.xǁNarmaL2ǁsubnet_mask__mutmut_18: 'Equivalent: the f rows as slice(None, H) for
+  slice(0, H); a slice''s start None is 0, so the same rows.'
+auv_rnf_controller.narma_l2.xǁNarmaL2ǁsubnet_mask__mutmut_20: 'Equivalent: the f rows as slice(H) for slice(0,
+  H); slice(H) is slice(None, H), the same rows.'
+auv_rnf_controller.narma_l2.xǁNarmaL2ǁsubnet_mask__mutmut_27: 'Equivalent: the g rows as slice(H, None) for
+  slice(H, 2H). W1 has exactly 2H rows and b1 2H entries (the layout made in __init__), so both slices run from
+  H to the end.'
+auv_rnf_controller.narma_l2.xǁNarmaL2ǁsubnet_mask__mutmut_31: 'Equivalent: the g rows as slice(H, 3H) for
+  slice(H, 2H). W1 has 2H rows and b1 2H entries, and numpy clips a slice''s stop to the length, so both select
+  rows H..2H−1.'
+auv_rnf_controller.narma_l2.xǁNarmaL2ǁ_features__mutmut_9: 'Equivalent: the past inputs'' block appended for n_u
+  >= 1 instead of > 1. The only new case is n_u = 1, where U has n_u − 1 = 0 columns (build indexes u with an
+  (N, 0) index, phi_now slices [:0]); _block of a zero-width array is zero-width with or without increments, and
+  concatenating a zero-width float64 block along axis 1 leaves φ''s values, shape and dtype as they were.'
+auv_rnf_controller.narma_l2.xǁNarmaL2ǁ_features__mutmut_35: 'Equivalent: reshape(N, −2) for reshape(N, −1).
+  numpy takes any negative length as the one unknown dimension (checked on the installed numpy 2.4, no warning),
+  so the shape is the same, and so is the error for an array that cannot be reshaped ("into shape
+  (N,newaxis)").'
+auv_rnf_controller.narma_l2.xǁNarmaL2ǁ_check_x__mutmut_16: 'Equivalent: reshape(n, −2) for reshape(n, −1); as
+  _features__mutmut_35, the same shape and, for an x whose size is not a multiple of n, the same ValueError and
+  message.'
+auv_rnf_controller.narma_l2.xǁNarmaL2ǁphi_now__mutmut_28: 'Equivalent: X = "" for None before the exogenous
+  block. With n_exo > 0, X is set from x_hist before use; with n_exo = 0, _features never reads X (its exogenous
+  part runs only for n_exo > 0).'
+auv_rnf_controller.narma_l2.xǁNarmaL2ǁphi_now__mutmut_41: 'Equivalent: reshape(−2, n_exo) for reshape(−1,
+  n_exo); as _features__mutmut_35, the same shape and the same error.'
+auv_rnf_controller.narma_l2.xǁNarmaL2ǁfit_normalisation__mutmut_47: 'Equivalent on numpy 2: lstsq without rcond=
+  for rcond=None. numpy 2.0 made None lstsq''s default (the installed numpy is 2.4), so the call is the same.
+  Only on numpy 1.x, which requirements.txt still admits (numpy>=1.26), would the default be the old
+  machine-precision cutoff with a FutureWarning; no test can see that on numpy 2.'
+auv_rnf_controller.narma_l2.xǁNarmaL2ǁfit_normalisation__mutmut_52: 'Equivalent: the fitted gain divided by
+  g_sign for multiplied. g_sign is +1 or −1 (NarmaConfig refuses anything else), and in IEEE arithmetic x/1 =
+  x·1 = x and x/(−1) = x·(−1) = −x exactly, NaN and inf included.'
+auv_rnf_controller.narma_l2.xǁNarmaL2ǁloss_grad__mutmut_14: 'Equivalent: ∂E/∂z with r·u / g_sign for r·u ·
+  g_sign; g_sign is ±1, so as fit_normalisation__mutmut_52 the two give the same doubles.'
+auv_rnf_controller.narma_l2.xǁNarmaL2ǁtrain__mutmut_8: 'Equivalent: Rprop(n_params) for Rprop(n_params,
+  "irprop+"); Rprop''s default variant is "irprop+", so the optimiser is the same.'
+auv_rnf_controller.narma_l2.xǁNarmaL2ǁload__mutmut_2: 'Equivalent: np.load(allow_pickle=None) for False. numpy
+  reads the flag only as a truth value (if not allow_pickle in load, NpzFile and format.read_array), so an
+  object array is refused the same way (test_load_refuses_pickled_objects).'
+auv_rnf_controller.narma_l2.xǁNarmaL2ǁload__mutmut_4: 'Equivalent: np.load without allow_pickle=; its default is
+  False, the value passed.'
