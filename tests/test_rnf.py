@@ -7,6 +7,7 @@ unstable, pole near +0.48 s⁻¹) with a fin servo, so they do not depend on the
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -281,6 +282,15 @@ def test_training_window_keeps_the_last_rows_in_order():
     np.testing.assert_array_equal(view.target, [70.0, 80.0, 90.0, 100.0])
 
 
+def test_a_training_window_of_one_row_keeps_the_newest():
+    """n = 1: the buffer holds 2 rows and compacts to none kept; the view is always the last row."""
+    rows = _Rows(1, 2)
+    for i in range(5):
+        rows.append(np.array([i, -i]), float(i), float(10 * i))
+        view = rows.view()
+        assert view.u.tolist() == [float(i)] and view.phi.tolist() == [[i, -i]] and view.target.tolist() == [10.0 * i]
+
+
 def test_the_fin_rate_guard_falls_back_while_the_fin_runs_at_its_rate_limit(trained):
     step = 0.95 * FIN_RATE * DT  # the measured rudder moves at its rate limit every step
 
@@ -535,6 +545,19 @@ def test_the_network_acts_once_every_lag_of_phi_is_there(n_y, n_u, n_r):
     assert first == cfg.nn_period * (max(n_y, n_u, n_r) - 1)
 
 
+def test_switched_to_pd_mode_u_nn_is_zero_at_the_next_nn_step():
+    """"pd" means u_NN = 0: a controller whose network gave 0.05 and whose config is then replaced
+    by one in pd mode (as live settings replace it) commands u_NN = 0 at its next NN step, not a
+    ramp back at du_nn_max as a fallback in rnf mode would."""
+    ctrl, _ = _scripted([(0.05, 0.0, 1.0)])
+    ctrl.step(Observation(0, 0.0, 0.0, Measurements(yaw=0.0), (0.0,) * 6))
+    assert ctrl.v_nn == 0.05
+    ctrl.config = replace(ctrl.config, mode="pd")
+    for k in (1, 2):
+        s = ctrl.step(Observation(k, k * DT, 0.0, Measurements(yaw=0.0), (0.0,) * 6)).status
+    assert ctrl.v_nn == 0.0 and s["u_nn"] == 0.0 and s["nn_active"] == 0.0
+
+
 def test_the_pd_part_wraps_heading_steps_and_unwraps_the_heading():
     """Heading crosses ±π by +0.02 rad: the measured rate is 0.02/dt (not 2π), filtered; the internal
     heading continues past π. On pitch a 6 rad step is a 6 rad step."""
@@ -640,6 +663,28 @@ def test_pretrain_samples_the_nn_instants_in_positive_coordinates(monkeypatch):
     heading = 0.05 * k + 3.0
     pretrain(RnfConfig(nn_period=2), (heading + math.pi) % (2 * math.pi) - math.pi, u_r, u, 1.0, n_iter=0)
     np.testing.assert_allclose(seen["y"], heading[::2], atol=1e-9)
+
+
+def test_pretrain_reads_a_float32_record_as_float64(monkeypatch):
+    """A float32 record is taken as its float64 values before any arithmetic: the heading is
+    unwrapped and u − u_r formed in float64, so the rows equal np.unwrap and the difference of the
+    record converted to float64 first."""
+    seen = {}
+    build = NarmaL2.build
+
+    def spy(self, y, u, x=None):
+        seen.update(y=np.array(y), u=np.array(u), x=np.array(x))
+        return build(self, y, u, x)
+
+    monkeypatch.setattr(NarmaL2, "build", spy)
+    k = np.arange(200)
+    heading = ((0.05 * k + 3.0 + math.pi) % (2 * math.pi) - math.pi).astype(np.float32)
+    u_r, u = (0.1 * np.cos(0.07 * k)).astype(np.float32), (0.3 * np.sin(0.11 * k)).astype(np.float32)
+    pretrain(RnfConfig(nn_period=2), heading, u_r, u, -1.0, n_iter=0)
+    y64, ur64, u64 = (a.astype(np.float64) for a in (heading, u_r, u))
+    np.testing.assert_array_equal(seen["y"], np.unwrap(y64[::2]))
+    np.testing.assert_array_equal(seen["x"], -ur64[::2])
+    np.testing.assert_array_equal(seen["u"], -(u64 - ur64)[::2])
 
 
 def test_pretrain_seed_iterations_and_decay_come_from_the_settings_unless_given():
