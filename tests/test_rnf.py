@@ -558,6 +558,19 @@ def test_switched_to_pd_mode_u_nn_is_zero_at_the_next_nn_step():
     assert ctrl.v_nn == 0.0 and s["u_nn"] == 0.0 and s["nn_active"] == 0.0
 
 
+def test_the_histories_do_not_grow_with_the_run():
+    """φ needs a fixed number of past samples, so the memory of a long run is that of a short one:
+    the output, u_r and u_NN histories are as long after 400 steps as after 40."""
+    ctrl = RnfController(RnfConfig(mode="pd"), SIGN)
+
+    def lengths(steps: range) -> tuple[int, int, int]:
+        for k in steps:
+            ctrl.step(obs(k, 0.001 * k))
+        return len(ctrl.y_hist), len(ctrl.r_hist), len(ctrl.n_hist)
+
+    assert lengths(range(40)) == lengths(range(40, 400))
+
+
 def test_the_pd_part_wraps_heading_steps_and_unwraps_the_heading():
     """Heading crosses ±π by +0.02 rad: the measured rate is 0.02/dt (not 2π), filtered; the internal
     heading continues past π. On pitch a 6 rad step is a 6 rad step."""
