@@ -265,6 +265,20 @@ def test_recorder_keeps_what_pretrain_needs(trained):
     assert rec.record()[0].size == 0
 
 
+def test_the_record_is_float64_whatever_the_readings_float_type():
+    """float32 readings of pitch (small errors, so no command is clamped to a Python-float limit)
+    make every status u_r and command float32; the record still holds them as float64, their exact
+    values."""
+    rec = Recorder(RnfController(RnfConfig(channel="pitch", mode="pd")))
+    pitch = np.float32([0.0, 0.001, 0.003, 0.002])
+    outs = [rec.step(Observation(k, k * DT, 0.01, Measurements(pitch=p))) for k, p in enumerate(pitch)]
+    assert all(isinstance(o.u, np.float32) and isinstance(o.status["u_r"], np.float32) for o in outs)
+    y, u_r, u = rec.record()
+    assert y.dtype == u_r.dtype == u.dtype == np.float64
+    assert y.tolist() == pitch.tolist() and u.tolist() == [float(o.u) for o in outs]
+    assert u_r.tolist() == [float(o.status["u_r"]) for o in outs]
+
+
 def test_pretrain_rejects_bad_records():
     with pytest.raises(ValueError, match="equal length"):
         pretrain(RnfConfig(), np.zeros(100), np.zeros(99), np.zeros(100), SIGN)
