@@ -595,3 +595,36 @@ auv_rnf_controller.narma_l2.xǁNarmaL2ǁload__mutmut_2: 'Equivalent: np.load(all
   object array is refused the same way (test_load_refuses_pickled_objects).'
 auv_rnf_controller.narma_l2.xǁNarmaL2ǁload__mutmut_4: 'Equivalent: np.load without allow_pickle=; its default is
   False, the value passed.'
+auv_rnf_controller.rnf.xǁRnfConfigǁnetwork_config__mutmut_26: 'Equivalent: NarmaConfig without g_sign= for
+  g_sign=1.0; NarmaConfig''s default g_sign is 1.0, so the structure (and the equality set_network checks) is
+  the same.'
+auv_rnf_controller.rnf.xǁ_Rowsǁ__init____mutmut_5: 'Equivalent: the φ buffer made 3n rows long for 2n. append
+  compacts when end reaches 2n (counted from n, not from the array''s length) and view slices [end − len, end),
+  so no row at or past 2n is ever written or read; the extra rows are unused memory.'
+auv_rnf_controller.rnf.xǁ_Rowsǁ__init____mutmut_8: 'Equivalent: the u buffer made 3n long for 2n; as
+  __init____mutmut_5.'
+auv_rnf_controller.rnf.xǁ_Rowsǁ__init____mutmut_11: 'Equivalent: the target buffer made 3n long for 2n; as
+  __init____mutmut_5.'
+auv_rnf_controller.rnf.xǁRnfControllerǁreset__mutmut_34: 'Equivalent: the histories'' maxlen max(n_y, n_u, n_r)
+  + 2 for + 1. They are read only by phi_now, which takes the newest n_y outputs, n_u − 1 u_NN and n_r values of
+  u_r, and by the checks len(...) < n_y, n_r, n_u − 1; a deque fills the same way up to either maxlen, both
+  above every lag, so every check and every φ is the same (test_the_histories_do_not_grow_with_the_run holds for
+  both).'
+auv_rnf_controller.rnf.xǁRnfControllerǁ_update_pred_error__mutmut_33: 'Equivalent: pred_n = 1 for pred_n += 1.
+  pred_n is only read as a truth value: pred_n > 0 in _guard and "if self.pred_n" for nn_pred_rms in the status;
+  it is 0 until the first prediction error and positive after it either way.'
+auv_rnf_controller.rnf.xǁRnfControllerǁ_update_pred_error__mutmut_35: 'Equivalent: pred_n += 2 for += 1; as
+  _update_pred_error__mutmut_33.'
+auv_rnf_controller.rnf.xǁRnfControllerǁ_nn_step__mutmut_17: 'Equivalent: dither_rng.uniform(−1.0) for
+  uniform(−1.0, 1.0). Generator.uniform''s high defaults to 1.0, so it is the same call and draws the same
+  numbers from the seeded stream.'
+auv_rnf_controller.rnf.xǁRnfControllerǁstep__mutmut_88: 'Equivalent: nn_steps −= 1 for += 1. nn_steps is only
+  read as nn_steps % dither_hold == 0, and in Python (−k) % h == 0 exactly when k % h == 0, so the dither
+  changes at the same NN steps.'
+auv_rnf_controller.rnf.xǁRnfControllerǁstep__mutmut_91: 'Equivalent: k −= 1 for k += 1. k is only read as k %
+  nn_period == 0, and (−k) % p == 0 exactly when k % p == 0, so the NN runs at the same steps.'
+auv_rnf_controller.rnf.xǁRecorderǁrecord__mutmut_11: 'Equivalent: reshape(−2, 3) for reshape(−1, 3); numpy takes
+  any negative length as the one unknown dimension (as narma_l2''s _features__mutmut_35), and an empty record
+  gives (0, 3) either way.'
+auv_rnf_controller.rnf.x_pretrain__mutmut_24: 'Equivalent: the NN instants as slice(None, None, nn_period) for
+  slice(0, None, nn_period); a slice''s start None is 0 for a positive step.'
