@@ -7,6 +7,7 @@ unstable, pole near +0.48 s⁻¹) with a fin servo, so they do not depend on the
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -264,6 +265,20 @@ def test_recorder_keeps_what_pretrain_needs(trained):
     assert rec.record()[0].size == 0
 
 
+def test_the_record_is_float64_whatever_the_readings_float_type():
+    """float32 readings of pitch (small errors, so no command is clamped to a Python-float limit)
+    make every status u_r and command float32; the record still holds them as float64, their exact
+    values."""
+    rec = Recorder(RnfController(RnfConfig(channel="pitch", mode="pd")))
+    pitch = np.float32([0.0, 0.001, 0.003, 0.002])
+    outs = [rec.step(Observation(k, k * DT, 0.01, Measurements(pitch=p))) for k, p in enumerate(pitch)]
+    assert all(isinstance(o.u, np.float32) and isinstance(o.status["u_r"], np.float32) for o in outs)
+    y, u_r, u = rec.record()
+    assert y.dtype == u_r.dtype == u.dtype == np.float64
+    assert y.tolist() == pitch.tolist() and u.tolist() == [float(o.u) for o in outs]
+    assert u_r.tolist() == [float(o.status["u_r"]) for o in outs]
+
+
 def test_pretrain_rejects_bad_records():
     with pytest.raises(ValueError, match="equal length"):
         pretrain(RnfConfig(), np.zeros(100), np.zeros(99), np.zeros(100), SIGN)
@@ -279,6 +294,15 @@ def test_training_window_keeps_the_last_rows_in_order():
     np.testing.assert_array_equal(view.u, [7.0, 8.0, 9.0, 10.0])
     np.testing.assert_array_equal(view.phi[:, 1], [-7.0, -8.0, -9.0, -10.0])
     np.testing.assert_array_equal(view.target, [70.0, 80.0, 90.0, 100.0])
+
+
+def test_a_training_window_of_one_row_keeps_the_newest():
+    """n = 1: the buffer holds 2 rows and compacts to none kept; the view is always the last row."""
+    rows = _Rows(1, 2)
+    for i in range(5):
+        rows.append(np.array([i, -i]), float(i), float(10 * i))
+        view = rows.view()
+        assert view.u.tolist() == [float(i)] and view.phi.tolist() == [[i, -i]] and view.target.tolist() == [10.0 * i]
 
 
 def test_the_fin_rate_guard_falls_back_while_the_fin_runs_at_its_rate_limit(trained):
@@ -535,6 +559,32 @@ def test_the_network_acts_once_every_lag_of_phi_is_there(n_y, n_u, n_r):
     assert first == cfg.nn_period * (max(n_y, n_u, n_r) - 1)
 
 
+def test_switched_to_pd_mode_u_nn_is_zero_at_the_next_nn_step():
+    """"pd" means u_NN = 0: a controller whose network gave 0.05 and whose config is then replaced
+    by one in pd mode (as live settings replace it) commands u_NN = 0 at its next NN step, not a
+    ramp back at du_nn_max as a fallback in rnf mode would."""
+    ctrl, _ = _scripted([(0.05, 0.0, 1.0)])
+    ctrl.step(Observation(0, 0.0, 0.0, Measurements(yaw=0.0), (0.0,) * 6))
+    assert ctrl.v_nn == 0.05
+    ctrl.config = replace(ctrl.config, mode="pd")
+    for k in (1, 2):
+        s = ctrl.step(Observation(k, k * DT, 0.0, Measurements(yaw=0.0), (0.0,) * 6)).status
+    assert ctrl.v_nn == 0.0 and s["u_nn"] == 0.0 and s["nn_active"] == 0.0
+
+
+def test_the_histories_do_not_grow_with_the_run():
+    """φ needs a fixed number of past samples, so the memory of a long run is that of a short one:
+    the output, u_r and u_NN histories are as long after 400 steps as after 40."""
+    ctrl = RnfController(RnfConfig(mode="pd"), SIGN)
+
+    def lengths(steps: range) -> tuple[int, int, int]:
+        for k in steps:
+            ctrl.step(obs(k, 0.001 * k))
+        return len(ctrl.y_hist), len(ctrl.r_hist), len(ctrl.n_hist)
+
+    assert lengths(range(40)) == lengths(range(40, 400))
+
+
 def test_the_pd_part_wraps_heading_steps_and_unwraps_the_heading():
     """Heading crosses ±π by +0.02 rad: the measured rate is 0.02/dt (not 2π), filtered; the internal
     heading continues past π. On pitch a 6 rad step is a 6 rad step."""
@@ -640,6 +690,28 @@ def test_pretrain_samples_the_nn_instants_in_positive_coordinates(monkeypatch):
     heading = 0.05 * k + 3.0
     pretrain(RnfConfig(nn_period=2), (heading + math.pi) % (2 * math.pi) - math.pi, u_r, u, 1.0, n_iter=0)
     np.testing.assert_allclose(seen["y"], heading[::2], atol=1e-9)
+
+
+def test_pretrain_reads_a_float32_record_as_float64(monkeypatch):
+    """A float32 record is taken as its float64 values before any arithmetic: the heading is
+    unwrapped and u − u_r formed in float64, so the rows equal np.unwrap and the difference of the
+    record converted to float64 first."""
+    seen = {}
+    build = NarmaL2.build
+
+    def spy(self, y, u, x=None):
+        seen.update(y=np.array(y), u=np.array(u), x=np.array(x))
+        return build(self, y, u, x)
+
+    monkeypatch.setattr(NarmaL2, "build", spy)
+    k = np.arange(200)
+    heading = ((0.05 * k + 3.0 + math.pi) % (2 * math.pi) - math.pi).astype(np.float32)
+    u_r, u = (0.1 * np.cos(0.07 * k)).astype(np.float32), (0.3 * np.sin(0.11 * k)).astype(np.float32)
+    pretrain(RnfConfig(nn_period=2), heading, u_r, u, -1.0, n_iter=0)
+    y64, ur64, u64 = (a.astype(np.float64) for a in (heading, u_r, u))
+    np.testing.assert_array_equal(seen["y"], np.unwrap(y64[::2]))
+    np.testing.assert_array_equal(seen["x"], -ur64[::2])
+    np.testing.assert_array_equal(seen["u"], -(u64 - ur64)[::2])
 
 
 def test_pretrain_seed_iterations_and_decay_come_from_the_settings_unless_given():
