@@ -8,7 +8,7 @@ the thread, so other load on a shared machine does not count. Also printed: the 
 of steps that needed the QP solver and its median iterations, and the whole run's CPU
 time per step (plant, loop and oracle), against the budget of about 150 µs per step.
 
-    .venv/bin/python benchmarks/bench_oracle.py [--duration 200] [--reference sine] [--kind mpc]
+    .venv/bin/python benchmarks/bench_oracle.py [--duration 200] [--reference sine] [--kind mpc [--rates]]
 
 A run that diverges stops the benchmark (exit 1): its steps would not be the ones measured.
 """
@@ -52,8 +52,9 @@ BUDGET_US = {"oracle": 150.0, "mpc": 2000.0}
 """The median step each kind must keep to (the oracle: the paper suite within 3 min on 2 cores)."""
 
 
-def bench(channel: str, reference: str, duration: float, kind: str = "oracle") -> dict:
-    scn = scenario_for(channel, reference, {"kind": kind}, 101, duration=duration)
+def bench(channel: str, reference: str, duration: float, kind: str = "oracle", rates: bool = False) -> dict:
+    spec = {"kind": kind, "rates": True} if rates else {"kind": kind}
+    scn = scenario_for(channel, reference, spec, 101, duration=duration)
     timed = Timed(make_scenario_controller(scn))
     t0 = time.process_time()
     metrics = run(scn, timed).metrics
@@ -75,14 +76,19 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=200.0, help="simulated seconds per run")
     parser.add_argument("--reference", choices=(*REFERENCE_KINDS, "both"), default="both")
     parser.add_argument("--kind", choices=tuple(BUDGET_US), default="oracle")
+    parser.add_argument("--rates", action="store_true",
+                        help="mpc: its filter also reads the gyro (rates: true; yaw, pitch and depth only)")
     args = parser.parse_args()
+    if args.rates and args.kind != "mpc":
+        parser.error("--rates: only the mpc kind reads the gyro here")
     refs = REFERENCE_KINDS if args.reference == "both" else (args.reference,)
-    print(f"{args.kind} step, {args.duration:g} s runs (seed 101), CPU µs per control step")
+    print(f"{args.kind}{' with the gyro' if args.rates else ''} step, {args.duration:g} s runs (seed 101), "
+          "CPU µs per control step")
     print(f"{'channel':7s} {'ref':6s} {'N':>3s} {'M':>3s} {'median':>7s} {'p90':>7s} {'p99':>7s} {'mean':>7s} "
           f"{'QP %':>6s} {'QP it':>6s} {'run s':>6s} {'run µs/step':>11s}")
-    for ch in CHANNELS:
+    for ch in (c for c in CHANNELS if not (args.rates and c == "rudder")):
         for ref in refs:
-            r = bench(ch, ref, args.duration, args.kind)
+            r = bench(ch, ref, args.duration, args.kind, args.rates)
             print(f"{ch:7s} {ref:6s} {r['horizon']:3d} {r['moves']:3d} {r['median']:7.1f} {r['p90']:7.1f} "
                   f"{r['p99']:7.1f} {r['mean']:7.1f} {100 * r['qp_share']:6.1f} {r['qp_iter']:6.0f} "
                   f"{r['cpu']:6.2f} {1e6 * r['cpu'] / r['steps']:11.1f}")
