@@ -24,7 +24,7 @@ import pytest
 from filterpy.kalman import KalmanFilter as FilterpyKalman
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.linalg import expm
+from scipy.linalg import expm, logm
 from scipy.stats import chi2
 
 from auv_experiments.suite import DISTURBANCE, disturbance_for, scenario_for
@@ -229,6 +229,25 @@ def test_the_fin_and_the_disturbances_process_noise_over_a_period_by_hand(channe
         if name in model.states:
             i = model.states.index(name)
             assert model.Q[i, i] == pytest.approx(2.0 * sigma**2 / t * DT, rel=1e-9)
+
+
+@pytest.mark.parametrize("channel", ["pitch", "depth"])
+def test_on_a_plane_with_heave_the_heave_velocity_is_driven_at_heave_process_squared(channel):
+    """A set with heave (remus100 with the Munk moment M_w of the 6-DOF REMUS 100), the heave noise
+    alone (no fin, moment or current noise): Q is σ_w² ∫₀ʰ e^{As} e_w e_wᵀ e^{Aᵀs} ds, the integral by
+    the midpoint rule on 2000 pieces, A scipy's matrix logarithm of the filter's F over h."""
+    p = load_params("remus100")
+    p = replace(p, values={**p.values, "M_w": 36.85})
+    sigma = 0.003
+    noise = NoiseModel(fin_process=0.0, pitch_moment_sigma=0.0, vertical_current_sigma=0.0, heave_process=sigma)
+    model = filter_model(p, channel, DT, noise)
+    assert model.states[0] == "w"
+    A = np.real(logm(model.F)) / DT
+    m = 2000
+    cols = [expm(A * s)[:, 0] for s in (np.arange(m) + 0.5) * DT / m]
+    ref = sigma**2 * sum(np.outer(c, c) for c in cols) * DT / m
+    assert ref[0, 0] == pytest.approx(sigma**2 * DT, rel=0.05)
+    np.testing.assert_allclose(model.Q, ref, rtol=1e-6, atol=1e-9 * ref[0, 0])
 
 
 @pytest.mark.parametrize("channel, rates", CASES)

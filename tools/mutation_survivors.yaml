@@ -549,7 +549,8 @@ auv_rnf_controller.mpc.xǁEstimatedMpcǁreferences__mutmut_13: 'Equivalent: the 
 auv_rnf_controller.mpc.xǁEstimatedMpcǁreferences__mutmut_22: 'Equivalent: r[1] for r[0] in the slope of a
   one-sample preview. The oracle''s references hold the last preview sample over the rest of the horizon, so with
   one sample r[1] is r[0]; a horizon of 1 never continues the preview (k < r.size fails).'
-auv_rnf_controller.estimator.x_filter_model__mutmut_58: 'Equivalent: the steering plane''s disturbance columns
+auv_rnf_controller.estimator.x_filter_model__mutmut_68: 'Equivalent: the steering plane''s disturbance columns
   E[:, :3] for E[:, :2]. The steering model has two (Y_ext, N_ext), so numpy clips the slice to the same two.'
-auv_rnf_controller.estimator.x_filter_model__mutmut_70: 'Equivalent: Qc = for Qc += with the cross current''s
-  term. Qc is all zeros just before (made one line up), so adding to it and setting it give the same matrix.'
+auv_rnf_controller.estimator.x_filter_model__mutmut_80: 'Equivalent: Qc = for Qc += with the cross current''s
+  term. Qc is all zeros just before (made above the yaw branch, nothing between writes it), so adding to it
+  and setting it give the same matrix.'
