@@ -160,7 +160,8 @@ def test_the_oracle_refuses_a_design_with_heave_and_the_mpc_kind_plans_on_it():
     from auv_rnf_controller.oracle import Oracle
 
     p = heave_set()
-    with pytest.raises(ValueError, match="heave velocity w .*sim/true_state.*'mpc'"):
+    with pytest.raises(ValueError, match=r"^MPC oracle: the depth design of set '.*' has the heave velocity w as a state, "
+                                         r"which sim/true_state does not carry; fly the kind 'mpc' \(on the estimate\)$"):
         Oracle("depth", p, DT)
     mpc = EstimatedMpc("depth", p, DT, _filter(p, "depth"))
     assert mpc.n == 5 and mpc.step_model.idx == [0, 1, 2, 3]

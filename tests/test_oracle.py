@@ -569,3 +569,85 @@ def test_settings_reach_the_controller():
     assert isinstance(ctrl, Oracle)
     assert (ctrl.s.horizon, ctrl.starts.size, ctrl.s.r_move, ctrl.s.eps) == (30, 8, 0.5, 1e-3)
     assert ctrl.s.q_output == DEFAULT_SETTINGS["depth"].q_output  # a key left out keeps the channel's default
+
+
+def test_a_plan_exactly_on_a_bound_is_the_unconstrained_optimum_without_the_solver():
+    """The bounds are inclusive (|u| ≤ max_angle, |u − δ| ≤ ρ): a fin limit set to the unconstrained
+    optimum's largest move, or a rate bound set to its first move's change u_0 − δ_0 (computed
+    exactly: the first rate row is u_0 − δ_0 itself), leaves that optimum, the least-squares one
+    computed independently, feasible, so OSQP is not called."""
+    from dataclasses import replace
+
+    oracle, z0, r = _lq_case("pitch", 0.0)
+    z0[-1] -= 0.02  # the fin away from the plan: its first move is the largest change
+    best = _least_squares_plan(oracle, "pitch", z0, oracle.w_hat, r)
+    v, constrained, _ = oracle.plan(z0, r)
+    assert not constrained
+    peak = float(np.max(np.abs(v)))
+    tight = Oracle("pitch", replace(P, fins=replace(P.fins, max_angle=peak)), DT, oracle.s)
+    tight.w_hat, tight.u_prev = oracle.w_hat, oracle.u_prev
+    assert tight.u_max == peak
+    v1, constrained, iters = tight.plan(z0, r)
+    assert not constrained and iters == 0
+    np.testing.assert_allclose(v1, best, rtol=1e-6, atol=1e-8 * np.max(np.abs(best)))
+    step = abs(float(v[0]) - float(z0[-1]))
+    assert np.all(_fin_margins(oracle, z0[-1], v)[2::2] > oracle.rate_bound - step)  # the first move's is the largest
+    oracle.rate_bound = step
+    v2, constrained, iters = oracle.plan(z0, r)
+    assert not constrained and iters == 0
+    np.testing.assert_allclose(v2, best, rtol=1e-6, atol=1e-8 * np.max(np.abs(best)))
+
+
+def test_a_command_at_exactly_the_saturation_threshold_is_reported_saturated():
+    """docs: saturated when |u| ≥ 0.999 max_angle. A plan asking the fin's limit from a fin ρ below
+    0.999 max_angle is projected onto the rate bound, δ + ρ, which is exactly that threshold here."""
+    oracle = Oracle("rudder", P, DT)
+    target = 0.999 * oracle.u_max
+    delta = target - oracle.rate_bound
+    while delta + oracle.rate_bound != target:
+        delta = math.nextafter(delta, target if delta + oracle.rate_bound < target else -math.inf)
+    oracle.plan = lambda z, r: (np.full(oracle.starts.size, oracle.u_max), True, 0)
+    obs = Observation(0, 0.0, 0.4, Measurements(), (0.4,) * 60,
+                      {"steer": np.zeros(3), "dive": np.zeros(3), "fins": np.array([delta, 0.0])})
+    out = oracle.step(obs)
+    assert out.u == target and out.status["saturated"] == 1.0
+
+
+def test_a_horizon_of_one_without_a_preview_plans_on_the_present_reference():
+    """horizon 1 (the smallest a setting takes), no preview: the one reference is the present one,
+    and the single move at rest against a reference at rest is to do nothing."""
+    from dataclasses import replace
+
+    oracle = Oracle("pitch", P, DT, replace(DEFAULT_SETTINGS["pitch"], horizon=1, moves=1))
+    obs = Observation(0, 0.0, 0.0, Measurements(), (), {"steer": np.zeros(3), "dive": np.zeros(3), "fins": np.zeros(2)})
+    np.testing.assert_array_equal(oracle.references(obs, 0.0), [0.0])
+    assert oracle.step(obs).u == 0.0
+
+
+def test_a_cold_qp_starts_at_the_unconstrained_optimum_with_zero_duals():
+    """docs/oracle.md: OSQP is warm-started from the unconstrained optimum (here the least-squares
+    one, computed independently) and zero duals on the first constrained step, on one after a step
+    that did not need the solver, and after a reset; a constrained step after a constrained one
+    starts from the solver's last answer (no new warm start)."""
+    oracle, z0, r_free = _lq_case("pitch", 0.0)
+    w, u_prev = oracle.w_hat.copy(), oracle.u_prev
+    r = r_free + np.where(np.arange(r_free.size) < 16, 0.5, -1.0)
+    best = _least_squares_plan(oracle, "pitch", z0, w, r)
+    starts, real = [], oracle.qp.warm_start
+
+    def spy(x: np.ndarray | None = None, y: np.ndarray | None = None) -> None:
+        starts.append((None if x is None else np.copy(x), None if y is None else np.copy(y)))
+        real(x=x, y=y)
+
+    oracle.qp.warm_start = spy
+    assert oracle.plan(z0, r)[1] and oracle.plan(z0, r)[1]
+    assert len(starts) == 1
+    assert not oracle.plan(z0, r_free)[1]
+    assert oracle.plan(z0, r)[1]
+    oracle.reset()
+    oracle.w_hat, oracle.u_prev = w.copy(), u_prev
+    assert oracle.plan(z0, r)[1]
+    assert len(starts) == 3
+    for x, y in starts:
+        assert x is not None and y is not None and not np.any(y)
+        np.testing.assert_allclose(x, best, rtol=1e-6, atol=1e-8 * np.max(np.abs(best)))
