@@ -651,3 +651,21 @@ def test_a_cold_qp_starts_at_the_unconstrained_optimum_with_zero_duals():
     for x, y in starts:
         assert x is not None and y is not None and not np.any(y)
         np.testing.assert_allclose(x, best, rtol=1e-6, atol=1e-8 * np.max(np.abs(best)))
+
+
+def test_without_a_terminal_cost_no_dare_is_solved_so_a_fin_without_effect_still_plans():
+    """q_terminal = 0 (every channel's default) needs no DARE. On a yaw plane the rudder cannot move
+    (Y_δ = N_δ = 0) the unstable yaw cannot be stabilised and python-control's DARE has no solution;
+    the oracle still builds, and with the fin unable to change the heading the cost is only
+    r_u u² + r_Δ Δu² from u_prev = 0: the optimum leaves the fin at rest whatever the heading error."""
+    from dataclasses import replace
+
+    p = replace(P, values={**P.values, "Y_delta": 0.0, "N_delta": 0.0})
+    oracle = Oracle("yaw", p, DT)
+    assert oracle.s.q_terminal == 0.0
+    sys_d = control.c2d(control.ss(steering_model(p).A, steering_model(p).B.reshape(-1, 1), np.eye(3), 0), DT)
+    with pytest.raises(np.linalg.LinAlgError, match="unit circle"):
+        control.dare(sys_d.A, sys_d.B, np.diag([0.0, 0.0, 1.0]), [[1e-2]])
+    obs = Observation(0, 0.0, 0.5, Measurements(), (0.5,) * 60,
+                      {"steer": np.array([0.1, -0.02, 0.0]), "dive": np.zeros(3), "fins": np.zeros(2)})
+    assert oracle.step(obs).u == 0.0
