@@ -669,3 +669,47 @@ def test_without_a_terminal_cost_no_dare_is_solved_so_a_fin_without_effect_still
     obs = Observation(0, 0.0, 0.5, Measurements(), (0.5,) * 60,
                       {"steer": np.array([0.1, -0.02, 0.0]), "dive": np.zeros(3), "fins": np.zeros(2)})
     assert oracle.step(obs).u == 0.0
+
+
+@pytest.mark.parametrize("channel, step", [("pitch", math.radians(10)), ("yaw", math.radians(20))])
+def test_the_constrained_plan_is_osqps_answer_to_the_documented_qp(channel, step):
+    """docs/oracle.md's QP built here: the moves' outputs from python-control's response, the
+    rate rows from the fin recursion, the cost scaled to a unit largest curvature; OSQP set up
+    with q = 0 and the bounds at rest, then given this step's q, l, u and warm-started at the
+    unconstrained optimum with zero duals, ε 1e-4, 200 iterations, polishing off, adaptive ρ every
+    25 iterations, termination checked every 5. The oracle's plan is that answer, and iterations."""
+    import osqp
+    from scipy import sparse
+
+    oracle = Oracle(channel, P, DT)
+    s, N, m = oracle.s, oracle.s.horizon, oracle.starts.size
+    z0, r, T = np.zeros(oracle.n), np.full(N, step), oracle.T
+    z0[-1] = -0.1  # the start of a saturation (the constrained-optimum test's case)
+
+    def outputs(v: np.ndarray, z: np.ndarray) -> np.ndarray:
+        return plant_response(channel, z, np.repeat(T @ v, S), np.zeros(oracle.nw))[0][S::S][:N]
+
+    y0 = outputs(np.zeros(m), z0)
+    Gy = np.column_stack([outputs(e, np.zeros(oracle.n)) for e in np.eye(m)])
+    DT_ = np.diff(np.vstack((np.zeros((1, m)), T)), axis=0)
+    H = s.q_output * Gy.T @ Gy + s.r_input * T.T @ T + s.r_move * DT_.T @ DT_
+    f = s.q_output * Gy.T @ (y0 - r) - s.r_move * DT_[0] * oracle.u_prev
+    scale = 1.0 / np.max(np.diag(H))
+    a = math.exp(-DT / P.fins.time_constant)  # the fin over a control step: S servo steps of (1 − α)
+    fin = np.zeros((N, m))  # δ_k = a^k δ_0 + fin[k] @ v
+    for k in range(1, N):
+        fin[k] = a * fin[k - 1] + (1.0 - a) * T[k - 1]
+    rate = (T - fin)[oracle.starts]
+    A = np.vstack((np.eye(m), rate))
+    lo = np.concatenate((-oracle.u_max * np.ones(m), -oracle.rate_bound * np.ones(m)))
+    shift = np.concatenate((np.zeros(m), a ** oracle.starts * z0[-1]))
+    qp = osqp.OSQP()
+    qp.setup(sparse.triu(sparse.csc_matrix(scale * H), format="csc"), np.zeros(m), sparse.csc_matrix(A), lo, -lo,
+             verbose=False, polishing=False, warm_starting=True, eps_abs=1e-4, eps_rel=1e-4, max_iter=200,
+             adaptive_rho=True, adaptive_rho_interval=25, check_termination=5)
+    qp.update(q=scale * f, l=lo + shift, u=-lo + shift)
+    qp.warm_start(x=np.linalg.solve(H, -f), y=np.zeros(2 * m))
+    ref = qp.solve(raise_error=False)
+    v, constrained, iters = oracle.plan(z0, r)
+    assert constrained and iters == ref.info.iter
+    np.testing.assert_allclose(v, ref.x, rtol=0, atol=1e-9)
