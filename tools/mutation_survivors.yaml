@@ -503,6 +503,63 @@ auv_rnf_controller.oracle.xǁOracleǁ_terminal_terms__mutmut_46: 'Equivalent on 
 auv_rnf_controller.oracle.xǁOracleǁ_terminal_terms__mutmut_50: 'Equivalent: C.reshape(-1) for C.reshape(1, -1) in
   np.block, which first gives every block the largest ndim among them by prepending axes, so the 1-D C
   becomes the same 1 × n row beside the 1 × 1 zero.'
+auv_rnf_controller.oracle.x_plant_step_model__mutmut_14: 'Equivalent: the rudder''s state indices None for [].
+  They are read only by Oracle.state through channel_state, which returns the fin angle for the rudder before it
+  reads the indices; no other code reads StepModel.idx of the rudder (EstimatedMpc plans on its filter''s planes).'
+auv_rnf_controller.oracle.x_compose__mutmut_2: 'Equivalent: n = M.shape[1] for M.shape[0]; the plant step''s M is
+  the square (n + 1) × (n + 1) matrix over [x…, δ].'
+auv_rnf_controller.oracle.x_block_starts__mutmut_1: 'Equivalent: the all-free branch taken only when moves > horizon
+  (> for >=). At moves = horizon the other branch gives the same: moves // 2 single steps, then
+  linspace(single, N, N − single + 1)[:-1], a step of exactly (N − single)/(N − single) = 1.0, so the integers single …
+  N − 1; with the single steps np.unique returns arange(N), int64 as arange(horizon) is (the test''s block_starts(5, 5)).'
+auv_rnf_controller.oracle.x_stacked_prediction__mutmut_2: 'Equivalent: n = Phi.shape[1] for Phi.shape[0]; Φ is square.'
+auv_rnf_controller.oracle.x_stacked_prediction__mutmut_16: 'Equivalent: one impulse term more (range(horizon) for
+  range(1, horizon)). The list then holds Φ⁰Γ … Φ^N Γ, but row block k reads only impulse[k::-1], k ≤ N − 1, so
+  the extra Φ^N Γ is never read.'
+auv_rnf_controller.oracle.xǁOracleǁ__init____mutmut_45: 'Equivalent: n = Phi.shape[1] for Phi.shape[0]; Φ is square.'
+auv_rnf_controller.oracle.xǁOracleǁ_terminal_terms__mutmut_54: 'Equivalent on the numpy installed (2.4): the
+  Kss block''s C.reshape(1, -2) for reshape(1, -1); numpy takes any negative size as the one to infer (as mutmut_34).'
+auv_rnf_controller.oracle.xǁOracleǁ_terminal_terms__mutmut_63: 'Equivalent: the last block of rows slice((N − 1)·n,
+  None) for slice((N − 1)·n, N·n). SuT, Sx and Sd all have exactly N·n rows (stacked_prediction), so both slices end
+  at the same last row.'
+auv_rnf_controller.oracle.xǁOracleǁreset__mutmut_6: 'Equivalent: _warm = None for False at reset. It is read only as
+  a truth value (plan(): if not self._warm), where None is false as False is, and plan() sets it before it is read
+  again.'
+auv_rnf_controller.oracle.xǁOracleǁreferences__mutmut_7: 'Equivalent: np.fromiter(…, None, count) for float; numpy
+  takes dtype None as the default float64, the same array.'
+auv_rnf_controller.oracle.xǁOracleǁreferences__mutmut_11: 'Equivalent: np.fromiter without its count. The count only
+  preallocates; the values of prev[:N] are read to the end either way (the count is exactly their number).'
+auv_rnf_controller.oracle.xǁOracleǁreferences__mutmut_21: 'Equivalent: the preview padded also when it is exactly
+  N long (<= for <); the padding is then np.full(0, …), and concatenating an empty array changes nothing.'
+auv_rnf_controller.oracle.xǁOracleǁ_qp_setup__mutmut_100: 'Equivalent: the block starts as astype(None) for
+  astype(float); numpy takes dtype None as float64, so a ** starts is the same float array.'
+auv_rnf_controller.oracle.xǁOracleǁ_qp_setup__mutmut_107: 'Equivalent: −max_angle / ones(m) for −max_angle · ones(m);
+  dividing and multiplying by 1.0 are both exact, so the bounds are the same bits.'
+auv_rnf_controller.oracle.xǁOracleǁ_qp_setup__mutmut_110: 'Equivalent: −ρ / ones(m) for −ρ · ones(m); as mutmut_107.'
+auv_rnf_controller.oracle.xǁOracleǁ_qp_setup__mutmut_125: 'Equivalent: q = None for zeros(m) at OSQP''s setup. The
+  osqp 1.x interface turns a None q into np.zeros(n) (n = the m moves), the same vector, and plan() gives the real q
+  with update() before every solve.'
+auv_rnf_controller.oracle.xǁOracleǁ_qp_setup__mutmut_127: 'Equivalent: l = None at OSQP''s setup. The interface
+  makes it −inf; OSQP''s data scaling reads P and A (and q), never l or u, and a row with one finite bound is an
+  inequality row (the ρ it gets) as with both, so the setup is the same; plan() sets the real l and u with update()
+  before every solve (the oracle''s constrained answers and iteration counts on all four channels were bit for bit
+  the same).'
+auv_rnf_controller.oracle.xǁOracleǁ_qp_setup__mutmut_128: 'Equivalent: u = None (+inf) at OSQP''s setup; as
+  mutmut_127.'
+auv_rnf_controller.oracle.xǁOracleǁ_qp_setup__mutmut_144: 'Equivalent: polishing left to OSQP''s default, which in
+  osqp 1.x is off (settings.polishing = 0), as the oracle sets it.'
+auv_rnf_controller.oracle.xǁOracleǁ_qp_setup__mutmut_145: 'Equivalent: warm_starting left to OSQP''s default, which
+  in osqp 1.x is on, as the oracle sets it.'
+auv_rnf_controller.oracle.xǁOracleǁ_qp_setup__mutmut_149: 'Equivalent: adaptive_rho left to OSQP''s default, which in
+  osqp 1.x is on, as the oracle sets it (its interval, 25, is still given).'
+auv_rnf_controller.oracle.xǁOracleǁ_qp_setup__mutmut_163: 'Equivalent: warm_starting=False at setup. OSQP 1.x''s
+  osqp_warm_start sets settings->warm_starting = 1 (osqp_api.c), and the oracle calls warm_start() before its first
+  solve (_warm is False after every reset), so every solve is warm-started either way.'
+auv_rnf_controller.oracle.xǁOracleǁplan__mutmut_18: 'Equivalent: _warm = None for False after an unconstrained step;
+  read only as a truth value (if not self._warm), where None is false as False is.'
+auv_rnf_controller.oracle.xǁOracleǁplan__mutmut_40: 'Equivalent: the warm start''s duals zeros(3m) for zeros(2m). The
+  osqp 1.x interface passes the array on unchecked and osqp_warm_start copies the first 2m entries (the number of
+  constraint rows), which are zeros either way; the extra m are never read.'
 auv_rnf_controller.lqi.xǁLqiǁ_state__mutmut_21: 'Equivalent: the filter''s estimate cut to A.shape[1] states for
   A.shape[0]; the channel model''s A is square.'
 auv_rnf_controller.estimator.x_van_loan__mutmut_2: 'Equivalent: n = A.shape[1] for A.shape[0]; A is the square
