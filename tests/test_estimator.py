@@ -235,7 +235,8 @@ def test_the_fin_and_the_disturbances_process_noise_over_a_period_by_hand(channe
 def test_on_a_plane_with_heave_the_heave_velocity_is_driven_at_heave_process_squared(channel):
     """A set with heave (remus100 with the Munk moment M_w of the 6-DOF REMUS 100), the heave noise
     alone (no fin, moment or current noise): Q is σ_w² ∫₀ʰ e^{As} e_w e_wᵀ e^{Aᵀs} ds, the integral by
-    the midpoint rule on 2000 pieces, A scipy's matrix logarithm of the filter's F over h."""
+    the midpoint rule on 2000 pieces (e^{As} stepped by e^{Ah/2000}), A scipy's matrix logarithm of the
+    filter's F over h."""
     p = load_params("remus100")
     p = replace(p, values={**p.values, "M_w": 36.85})
     sigma = 0.003
@@ -244,8 +245,12 @@ def test_on_a_plane_with_heave_the_heave_velocity_is_driven_at_heave_process_squ
     assert model.states[0] == "w"
     A = np.real(logm(model.F)) / DT
     m = 2000
-    cols = [expm(A * s)[:, 0] for s in (np.arange(m) + 0.5) * DT / m]
-    ref = sigma**2 * sum(np.outer(c, c) for c in cols) * DT / m
+    col, step = expm(A * DT / (2 * m))[:, 0], expm(A * DT / m)  # e^{As} e_w at the midpoints s = (k + ½) h / m
+    ref = np.zeros_like(model.Q)
+    for _ in range(m):
+        ref += np.outer(col, col)
+        col = step @ col
+    ref *= sigma**2 * DT / m
     assert ref[0, 0] == pytest.approx(sigma**2 * DT, rel=0.05)
     np.testing.assert_allclose(model.Q, ref, rtol=1e-6, atol=1e-9 * ref[0, 0])
 
