@@ -569,3 +569,147 @@ def test_settings_reach_the_controller():
     assert isinstance(ctrl, Oracle)
     assert (ctrl.s.horizon, ctrl.starts.size, ctrl.s.r_move, ctrl.s.eps) == (30, 8, 0.5, 1e-3)
     assert ctrl.s.q_output == DEFAULT_SETTINGS["depth"].q_output  # a key left out keeps the channel's default
+
+
+def test_a_plan_exactly_on_a_bound_is_the_unconstrained_optimum_without_the_solver():
+    """The bounds are inclusive (|u| ≤ max_angle, |u − δ| ≤ ρ): a fin limit set to the unconstrained
+    optimum's largest move, or a rate bound set to its first move's change u_0 − δ_0 (computed
+    exactly: the first rate row is u_0 − δ_0 itself), leaves that optimum, the least-squares one
+    computed independently, feasible, so OSQP is not called."""
+    from dataclasses import replace
+
+    oracle, z0, r = _lq_case("pitch", 0.0)
+    z0[-1] -= 0.02  # the fin away from the plan: its first move is the largest change
+    best = _least_squares_plan(oracle, "pitch", z0, oracle.w_hat, r)
+    v, constrained, _ = oracle.plan(z0, r)
+    assert not constrained
+    peak = float(np.max(np.abs(v)))
+    tight = Oracle("pitch", replace(P, fins=replace(P.fins, max_angle=peak)), DT, oracle.s)
+    tight.w_hat, tight.u_prev = oracle.w_hat, oracle.u_prev
+    assert tight.u_max == peak
+    v1, constrained, iters = tight.plan(z0, r)
+    assert not constrained and iters == 0
+    np.testing.assert_allclose(v1, best, rtol=1e-6, atol=1e-8 * np.max(np.abs(best)))
+    step = abs(float(v[0]) - float(z0[-1]))
+    assert np.all(_fin_margins(oracle, z0[-1], v)[2::2] > oracle.rate_bound - step)  # the first move's is the largest
+    oracle.rate_bound = step
+    v2, constrained, iters = oracle.plan(z0, r)
+    assert not constrained and iters == 0
+    np.testing.assert_allclose(v2, best, rtol=1e-6, atol=1e-8 * np.max(np.abs(best)))
+
+
+def test_a_command_at_exactly_the_saturation_threshold_is_reported_saturated():
+    """docs: saturated when |u| ≥ 0.999 max_angle. A plan asking the fin's limit from a fin ρ below
+    0.999 max_angle is projected onto the rate bound, δ + ρ, which is exactly that threshold here."""
+    oracle = Oracle("rudder", P, DT)
+    target = 0.999 * oracle.u_max
+    delta = target - oracle.rate_bound
+    while delta + oracle.rate_bound != target:
+        delta = math.nextafter(delta, target if delta + oracle.rate_bound < target else -math.inf)
+    oracle.plan = lambda z, r: (np.full(oracle.starts.size, oracle.u_max), True, 0)
+    obs = Observation(0, 0.0, 0.4, Measurements(), (0.4,) * 60,
+                      {"steer": np.zeros(3), "dive": np.zeros(3), "fins": np.array([delta, 0.0])})
+    out = oracle.step(obs)
+    assert out.u == target and out.status["saturated"] == 1.0
+
+
+def test_a_horizon_of_one_without_a_preview_plans_on_the_present_reference():
+    """horizon 1 (the smallest a setting takes), no preview: the one reference is the present one,
+    and the single move at rest against a reference at rest is to do nothing."""
+    from dataclasses import replace
+
+    oracle = Oracle("pitch", P, DT, replace(DEFAULT_SETTINGS["pitch"], horizon=1, moves=1))
+    obs = Observation(0, 0.0, 0.0, Measurements(), (), {"steer": np.zeros(3), "dive": np.zeros(3), "fins": np.zeros(2)})
+    np.testing.assert_array_equal(oracle.references(obs, 0.0), [0.0])
+    assert oracle.step(obs).u == 0.0
+
+
+def test_a_cold_qp_starts_at_the_unconstrained_optimum_with_zero_duals():
+    """docs/oracle.md: OSQP is warm-started from the unconstrained optimum (here the least-squares
+    one, computed independently) and zero duals on the first constrained step, on one after a step
+    that did not need the solver, and after a reset; a constrained step after a constrained one
+    starts from the solver's last answer (no new warm start)."""
+    oracle, z0, r_free = _lq_case("pitch", 0.0)
+    w, u_prev = oracle.w_hat.copy(), oracle.u_prev
+    r = r_free + np.where(np.arange(r_free.size) < 16, 0.5, -1.0)
+    best = _least_squares_plan(oracle, "pitch", z0, w, r)
+    starts, real = [], oracle.qp.warm_start
+
+    def spy(x: np.ndarray | None = None, y: np.ndarray | None = None) -> None:
+        starts.append((None if x is None else np.copy(x), None if y is None else np.copy(y)))
+        real(x=x, y=y)
+
+    oracle.qp.warm_start = spy
+    assert oracle.plan(z0, r)[1] and oracle.plan(z0, r)[1]
+    assert len(starts) == 1
+    assert not oracle.plan(z0, r_free)[1]
+    assert oracle.plan(z0, r)[1]
+    oracle.reset()
+    oracle.w_hat, oracle.u_prev = w.copy(), u_prev
+    assert oracle.plan(z0, r)[1]
+    assert len(starts) == 3
+    for x, y in starts:
+        assert x is not None and y is not None and not np.any(y)
+        np.testing.assert_allclose(x, best, rtol=1e-6, atol=1e-8 * np.max(np.abs(best)))
+
+
+def test_without_a_terminal_cost_no_dare_is_solved_so_a_fin_without_effect_still_plans():
+    """q_terminal = 0 (every channel's default) needs no DARE. On a yaw plane the rudder cannot move
+    (Y_δ = N_δ = 0) the unstable yaw cannot be stabilised and python-control's DARE has no solution;
+    the oracle still builds, and with the fin unable to change the heading the cost is only
+    r_u u² + r_Δ Δu² from u_prev = 0: the optimum leaves the fin at rest whatever the heading error."""
+    from dataclasses import replace
+
+    p = replace(P, values={**P.values, "Y_delta": 0.0, "N_delta": 0.0})
+    oracle = Oracle("yaw", p, DT)
+    assert oracle.s.q_terminal == 0.0
+    sys_d = control.c2d(control.ss(steering_model(p).A, steering_model(p).B.reshape(-1, 1), np.eye(3), 0), DT)
+    with pytest.raises(np.linalg.LinAlgError, match="unit circle"):
+        control.dare(sys_d.A, sys_d.B, np.diag([0.0, 0.0, 1.0]), [[1e-2]])
+    obs = Observation(0, 0.0, 0.5, Measurements(), (0.5,) * 60,
+                      {"steer": np.array([0.1, -0.02, 0.0]), "dive": np.zeros(3), "fins": np.zeros(2)})
+    assert oracle.step(obs).u == 0.0
+
+
+@pytest.mark.parametrize("channel, step", [("pitch", math.radians(10)), ("yaw", math.radians(20))])
+def test_the_constrained_plan_is_osqps_answer_to_the_documented_qp(channel, step):
+    """docs/oracle.md's QP built here: the moves' outputs from python-control's response, the
+    rate rows from the fin recursion, the cost scaled to a unit largest curvature; OSQP set up
+    with q = 0 and the bounds at rest, then given this step's q, l, u and warm-started at the
+    unconstrained optimum with zero duals, ε 1e-4, 200 iterations, polishing off, adaptive ρ every
+    25 iterations, termination checked every 5. The oracle's plan is that answer, and iterations."""
+    import osqp
+    from scipy import sparse
+
+    oracle = Oracle(channel, P, DT)
+    s, N, m = oracle.s, oracle.s.horizon, oracle.starts.size
+    z0, r, T = np.zeros(oracle.n), np.full(N, step), oracle.T
+    z0[-1] = -0.1  # the start of a saturation (the constrained-optimum test's case)
+
+    def outputs(v: np.ndarray, z: np.ndarray) -> np.ndarray:
+        return plant_response(channel, z, np.repeat(T @ v, S), np.zeros(oracle.nw))[0][S::S][:N]
+
+    y0 = outputs(np.zeros(m), z0)
+    Gy = np.column_stack([outputs(e, np.zeros(oracle.n)) for e in np.eye(m)])
+    DT_ = np.diff(np.vstack((np.zeros((1, m)), T)), axis=0)
+    H = s.q_output * Gy.T @ Gy + s.r_input * T.T @ T + s.r_move * DT_.T @ DT_
+    f = s.q_output * Gy.T @ (y0 - r) - s.r_move * DT_[0] * oracle.u_prev
+    scale = 1.0 / np.max(np.diag(H))
+    a = math.exp(-DT / P.fins.time_constant)  # the fin over a control step: S servo steps of (1 − α)
+    fin = np.zeros((N, m))  # δ_k = a^k δ_0 + fin[k] @ v
+    for k in range(1, N):
+        fin[k] = a * fin[k - 1] + (1.0 - a) * T[k - 1]
+    rate = (T - fin)[oracle.starts]
+    A = np.vstack((np.eye(m), rate))
+    lo = np.concatenate((-oracle.u_max * np.ones(m), -oracle.rate_bound * np.ones(m)))
+    shift = np.concatenate((np.zeros(m), a ** oracle.starts * z0[-1]))
+    qp = osqp.OSQP()
+    qp.setup(sparse.triu(sparse.csc_matrix(scale * H), format="csc"), np.zeros(m), sparse.csc_matrix(A), lo, -lo,
+             verbose=False, polishing=False, warm_starting=True, eps_abs=1e-4, eps_rel=1e-4, max_iter=200,
+             adaptive_rho=True, adaptive_rho_interval=25, check_termination=5)
+    qp.update(q=scale * f, l=lo + shift, u=-lo + shift)
+    qp.warm_start(x=np.linalg.solve(H, -f), y=np.zeros(2 * m))
+    ref = qp.solve(raise_error=False)
+    v, constrained, iters = oracle.plan(z0, r)
+    assert constrained and iters == ref.info.iter
+    np.testing.assert_allclose(v, ref.x, rtol=0, atol=1e-9)
