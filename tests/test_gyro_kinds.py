@@ -74,6 +74,18 @@ def test_the_filter_reads_the_rate_about_the_channels_axis(kind, channel, field)
         np.testing.assert_allclose(ctrl.estimator.x, x, rtol=1e-12, atol=1e-15)
 
 
+@pytest.mark.parametrize("kind", ["lqi", "mpc"])
+def test_without_rates_the_filter_reads_no_gyro_even_where_the_set_has_one(kind):
+    """``rates`` left out: the filter's z is the channel's measurements alone (two on yaw), whatever
+    the Measurements carry in p, q, r (NaN where the set holds no rates, a value where it does)."""
+    p = load_params("paper")
+    ctrl = get_kind(kind).build({"kind": kind}, "yaw", p, p, DT, 0.01)
+    assert "rate" not in ctrl.estimator.model.measured
+    for k, r in enumerate((math.nan, 0.05)):
+        ctrl.step(Observation(k=k, t=k * DT, ref=0.0, meas=Measurements(yaw=0.01, rudder=0.0, r=r), ref_preview=(0.0,) * 10))
+        assert ctrl.estimator.innovation.size == 2 and ctrl.estimator.counts["dropped_measurements"] == 0
+
+
 def test_the_gate_judges_the_rates_a_channel_reads_and_nan_rates_are_refused():
     """The yaw channel's set holds attitude and rates: a yaw rate beyond RATE_MARGIN × the fastest
     turn plus NOISE_SIGMAS × (noise + bias) is refused and counted; a NaN roll rate too (every rate

@@ -148,9 +148,36 @@ def test_a_steady_dive_is_fossens_trim_with_heave():
 
 
 def test_the_true_state_lqi_refuses_a_design_with_heave_saying_why():
-    with pytest.raises(ValueError, match="heave velocity w .*sim/true_state.*state: estimated"):
+    with pytest.raises(ValueError, match="heave velocity w .*sim/true_state") as exc:
         Lqi("depth", heave_set(), DT, 0.26)
+    assert str(exc.value).endswith("; fly it on the estimate (state: estimated)")
     Lqi("yaw", heave_set(), DT, 0.26)  # steering has no heave
+
+
+def fossen_pitch_hold(p, theta: float) -> tuple[float, float]:
+    """(w, δs) holding a pitch θ at q = 0: M ν̇ + N ν = b δ + [0, −W (z_G − z_B) θ] with ν̇ = 0, ν = [w, 0],
+    solved from the table's coefficients (the heave forces mirrored from sway, as remus100 gives none)."""
+    BG = p["W"] * (p["z_G"] - p["z_B"])
+    Zw, Zd = p["Y_v"], -p["Y_delta"]
+    # −Z_w w − Z_δ δ = 0 and −M_w w − M_δ δ + BG θ = 0
+    lhs = np.array([[-Zw, -Zd], [-p["M_w"], -p["M_delta"]]])
+    w, delta = np.linalg.solve(lhs, np.array([0.0, -BG * theta]))
+    return w, delta
+
+
+def test_a_held_pitch_with_heave_is_fossens_trim():
+    """A pitch reference held at θ_r: the LQI's reference state is θ_r, q = 0 and the (w, δs) that hold
+    it against the restoring moment, solved by hand; a ramp's rate is q_r."""
+    p, theta = heave_set(), 0.1
+    w, delta = fossen_pitch_hold(p, theta)
+    lqi = Lqi("pitch", p, DT, p.fins.max_angle, estimator=_filter(p, "pitch"))
+    s = lqi.states
+    xr = lqi._reference_state(Observation(0, 0.0, theta, Measurements(pitch=0.0), (theta, theta)))
+    assert xr[s.index("theta")] == theta and xr[s.index("q")] == 0.0
+    assert xr[s.index("w")] == pytest.approx(w, rel=1e-9) and xr[-1] == pytest.approx(delta, rel=1e-9)
+    assert w != pytest.approx(0.0, abs=1e-6)
+    ramp = lqi._reference_state(Observation(0, 0.0, theta, Measurements(pitch=0.0), (theta + 0.01 * DT,) * 2))
+    assert ramp[s.index("theta")] == theta and ramp[s.index("q")] == pytest.approx(0.01, rel=1e-9)
 
 
 def test_the_oracle_refuses_a_design_with_heave_and_the_mpc_kind_plans_on_it():
