@@ -688,3 +688,9 @@ auv_rnf_controller.rnf.x_pretrain__mutmut_24: 'Equivalent: the NN instants as sl
 auv_rnf_controller.estimator.x_filter_model__mutmut_80: 'Equivalent: Qc = for Qc += with the cross current''s
   term. Qc is all zeros just before (made above the yaw branch, nothing between writes it), so adding to it
   and setting it give the same matrix.'
+auv_rnf_controller.lqi.xǁLqiǁ__init____mutmut_73: 'Equivalent: plane_model(params, None) for plane_model(params,
+  channel) in the heave hold. It is built only when "w" is a design state, which only the pitch and depth
+  channels have; plane_model gives the dive plane for every channel but "rudder" and "yaw", None included,
+  so it is the same model.'
+auv_rnf_controller.lqi.xǁLqiǁ_state__mutmut_30: 'Equivalent: the estimate cut to A.shape[1] for A.shape[0]
+  states; A is the square continuous matrix of the design state (n × n), so both are n.'
