@@ -611,3 +611,112 @@ def test_a_late_command_names_a_step_among_the_last_recent_stamps_measurements()
     plant.note_latency(0, 10**9)
     assert [e.split(": ", 1)[1].split(",")[0] for e in plant.take_events()] == [
         "the answer to step 0's measurement", "an answer"]
+
+
+def test_a_sample_carries_the_gyros_rates_only_when_the_plant_reads_them():
+    """Off by default: no rates in the sample and its rates part is None (not the true state); with
+    ``with_rates`` the sample holds the vehicle's gyro reading as it is, and the rates part gives it."""
+    plant = _lockstep()
+    plant.vehicle.rates = lambda: (0.1, -0.2, 0.3)
+    off = plant.next_sample(0.0)
+    assert off.rates is None and off.part("rates") is None
+    plant.with_rates = True
+    on = plant.next_sample(0.0)
+    assert on.rates == (0.1, -0.2, 0.3) and on.part("rates") == (0.1, -0.2, 0.3)
+
+
+def test_a_realtime_summary_at_its_first_measurements_time_has_no_realtime_factor():
+    """No wall time yet (the summary at the very instant of the first measurement): NaN, not a division by 0."""
+    plant = _realtime()
+    plant.tick(10**12, 5.0)
+    assert math.isnan(plant.summary(5.0)["realtime_factor"])
+
+
+def test_a_tick_is_due_from_half_a_tick_after_the_last():
+    """Ticks round to the nearest: 4 ms after tick 0 nothing is due yet, 6 ms after it tick 1 is."""
+    plant = _realtime()
+    plant.tick(0, 0.0)
+    assert plant.tick(4_000_000, 0.004) is None and plant.ticks == 1
+    plant.tick(6_000_000, 0.006)
+    assert plant.ticks == 2
+
+
+def test_a_clock_exactly_a_control_step_behind_the_ticks_integrates_nothing_and_keeps_the_grid():
+    """Ticks 0-9 at 10 ms, then the clock at 50 ms (tick 5, 5 ticks = one control step behind the next):
+    a late timer, not a clock stepping back; nothing due, and tick 10 falls due at 100 ms as before."""
+    plant = _long_realtime(2.0)
+    for i in range(10):
+        plant.tick(i * 10_000_000, i * 0.01)
+    assert plant.tick(50_000_000, 0.1) is None and plant.ticks == 10
+    assert plant.tick(100_000_000, 0.1).stamp_ns == 2 * DT_NS and plant.ticks == 11
+
+
+def test_a_clock_stepping_back_integrates_one_tick_and_is_no_catch_up():
+    plant = _long_realtime(10.0)
+    for i in range(20):
+        plant.tick(10**12 + i * 10_000_000, i * 0.01)
+    plant.take_events()
+    back = 10**12 - 5 * 10**9
+    assert plant.tick(back, 0.2).stamp_ns == back
+    assert plant.ticks == 21 and plant.counts["catch_ups"] == 0 and plant.take_events() == []
+
+
+def test_a_lost_stretch_under_a_control_step_is_only_counted_and_one_of_a_control_step_is_said():
+    """max_catch_up 0: one plant step per tick. A clock 2 ticks on loses one tick (behind 10 ms, not
+    said); 5 ticks lost (one control step) is said."""
+    plant = _long_realtime(2.0, max_catch_up=0.0)
+    plant.tick(0, 0.0)
+    plant.tick(20_000_000, 0.02)  # tick 2 due, tick 1 integrated: 1 lost
+    assert plant.ticks == 2 and plant.behind_ns == 10_000_000 and plant.take_events() == []
+    plant.tick(80_000_000, 0.08)  # tick 7 due (the grid moved on by 10 ms): tick 2 integrated, 3..7 lost
+    assert plant.ticks == 3 and plant.behind_ns == 60_000_000
+    assert plant.take_events() == ["held up 0.05 s at step 0, longer than max_catch_up: the vehicle's time "
+                                   "fell 0.05 s behind the wall clock"]
+
+
+def test_catch_ups_are_counted_and_said_up_to_late_said_then_only_counted():
+    """Six hold-ups of 90 ms (10 ticks at once, two measurements, one of them not sent): each counted,
+    the unsent ones summed, the fifth said with the note that the rest are only counted, the sixth not said."""
+    plant = _long_realtime(10.0)
+    plant.tick(0, 0.0)
+    said = []
+    for i in range(1, 7):
+        plant.command((0.0, 0.0), i * 0.1 - 0.05)
+        assert plant.tick(i * 100_000_000, i * 0.1).stamp_ns == i * 100_000_000
+        said += [e for e in plant.take_events() if e.startswith("held up")]
+    assert plant.counts["catch_ups"] == 6 and plant.counts["unsent_measurements"] == 6
+    assert said == [f"held up 90 ms before step {2 * i}: integrated 10 plant steps at once with the command in "
+                    "force, 1 measurement(s) not sent" + (" (further catch-ups are only counted)" if i == 5 else "")
+                    for i in range(1, 6)]
+
+
+def test_a_two_tick_catch_up_is_a_catch_up():
+    plant = _long_realtime(2.0)
+    plant.tick(0, 0.0)
+    plant.tick(20_000_000, 0.02)
+    assert plant.ticks == 3 and plant.counts["catch_ups"] == 1
+    assert plant.take_events() == ["held up 10 ms before step 0: integrated 2 plant steps at once with the "
+                                   "command in force, 0 measurement(s) not sent"]
+
+
+def test_made_up_ticks_take_the_command_in_force_at_their_own_times():
+    """A command at 0 s (timeout 0.5 s), then no tick until 0.9 s: the 89 made-up ticks are at 0.01 s ..
+    0.89 s and the one due at 0.9 s. Steps 0-8 (closed at ticks 5 .. 45, up to 0.45 s) fly the command;
+    steps 10-17 (ticks 55 .. 90, from 0.55 s) fly neutral fins."""
+    plant = _long_realtime(2.0)
+    plant.tick(0, 0.0)
+    plant.command((0.03, -0.02), 0.0)
+    plant.tick(900_000_000, 0.9)
+    assert plant.ticks == 91 and plant.k == 18 and plant.counts["neutral_holds"] == 1
+    u = plant.log.result(plant.vehicle).series["u"].tolist()
+    assert u[:9] == [0.03] * 9 and u[10:18] == [0.0] * 8
+
+
+def test_a_catch_up_that_ends_the_run_still_sends_its_newest_measurement_and_is_counted():
+    """A 10-step run (50 ticks) held up to 0.6 s after tick 0: ticks 1-50 are integrated, tick 50
+    closes step 9 and ends the run; the newest measurement (step 9, tick 45) is still sent."""
+    plant = _realtime()
+    plant.tick(0, 0.0)
+    sample = plant.tick(600_000_000, 0.6)
+    assert plant.done and plant.ticks == 51
+    assert sample.stamp_ns == 9 * DT_NS and plant.counts["catch_ups"] == 1
