@@ -720,3 +720,17 @@ def test_a_catch_up_that_ends_the_run_still_sends_its_newest_measurement_and_is_
     sample = plant.tick(600_000_000, 0.6)
     assert plant.done and plant.ticks == 51
     assert sample.stamp_ns == 9 * DT_NS and plant.counts["catch_ups"] == 1
+
+
+def test_a_hold_up_past_max_catch_up_after_late_said_catch_ups_is_only_counted():
+    """max_catch_up 0.02 s (2 extra ticks): five catch-ups of 3 ticks (20 ms each, nothing lost) are said,
+    the fifth the last; a 100 ms hold-up after them loses 7 ticks (behind 70 ms), counted but not said."""
+    plant = _long_realtime(2.0, max_catch_up=0.02)
+    plant.tick(0, 0.0)
+    for i in range(1, 6):
+        plant.tick(i * 30_000_000, i * 0.03)
+    assert plant.ticks == 16 and plant.counts["catch_ups"] == 5 and plant.behind_ns == 0
+    assert len(plant.take_events()) == 5
+    plant.tick(250_000_000, 0.25)  # tick 25 due: 16..18 integrated, 7 lost
+    assert plant.ticks == 19 and plant.behind_ns == 70_000_000 and plant.counts["catch_ups"] == 6
+    assert plant.take_events() == []
