@@ -232,6 +232,13 @@ auv_plant_sim.plant_loop.xǁPlantLoopǁ__init____mutmut_37: 'Equivalent: spool_s
 auv_plant_sim.plant_loop.xǁPlantLoopǁmeasure__mutmut_23: 'Equivalent: stamps are remembered while late_commands
   <= LATE_SAID instead of <. The step names are read only for the first LATE_SAID late commands; once there are
   LATE_SAID, all of them have been said, so the extra stamps (at most RECENT_STAMPS) are never read.'
+auv_plant_sim.plant_loop.xǁPlantLoopǁ__init____mutmut_50: 'Equivalent: with_rates = None for False; both are
+  falsy wherever with_rates is read (measure''s `if self.with_rates`, the plant node''s `if self.loop.with_rates`).'
+auv_plant_sim.plant_loop.xǁRealtimePlantǁdue__mutmut_18: 'Equivalent: extra >= max_extra for >. At extra ==
+  max_extra the mutant enters the branch with lost = 0: origin_ns and behind_ns move by _ns(0) = 0, nothing is said
+  (0 >= substeps is false, substeps >= 1), and extra is set to max_extra, the value it had.'
+auv_plant_sim.plant_loop.xǁRealtimePlantǁtick__mutmut_5: 'Equivalent: n < 0 for n <= 0. At n == 0 the mutant runs
+  range(0), no tick; n > 1 is false, and it returns sample, still None, as the early return does.'
 auv_plant_sim.plant_loop.xǁLockstepPlantǁ__init____mutmut_5: 'Equivalent: hold_reference = None for False; both
   are falsy wherever hold_reference is read (RunLog''s `if not self.hold`).'
 auv_plant_sim.plant_loop.xǁLockstepPlantǁ__init____mutmut_16: 'Equivalent: LockstepPlant''s initial deadline (None
