@@ -526,3 +526,52 @@ def test_make_loop_keeps_lockstep():
     loop = make_loop(scenario_from_dict(SCN), strict=True, timeout=0.5)
     assert loop.add_part(0, "attitude", (0.0, 0.0, 0.0), 0.0) + loop.add_part(0, "fins", (0.0, 0.0, 0.0), 0.0) == []
     assert loop.counts["missing_reference"] == 0  # waiting for its window, not answered without one
+
+
+class _Adaptation:
+    """A stand-in for the governor's adapting limits: records each step's inputs, asks for half the rate."""
+
+    def __init__(self):
+        self.calls = []
+
+    def step(self, shaped, y, u, v, model_output):
+        self.calls.append((shaped, y, u, model_output))
+        return 0.5
+
+    def status(self):
+        return {"governor_scale": 0.5}
+
+    def changed(self):
+        return False
+
+
+def test_a_shaped_loop_adapts_on_its_shaped_reference_and_output_around_the_datum_and_keeps_the_true_state():
+    """Depth from 10 m, commanded 12 m: at step 0 the governor starts on the measured 10 m (the datum) and
+    takes one step of its 0.1 m/s² from rest, so the adaptation sees the shaped reference a·dt² = 0.00025
+    around the datum (the window's next sample would be 0.00075), the output 0.0, the command 0.1 and the
+    pitch 0.02;
+    at step 1 the output 10.5 m is 0.5 around the datum. The controller sees the true state's z around
+    the datum (10.25 → 0.25), the other plane as it is."""
+    ctrl, ad = Scripted([0.1, -0.2]), _Adaptation()
+    loop = ControlLoop(ctrl, "depth", DT, DT_NS, 1, strict=True, parts=("attitude", "depth", "true_state"),
+                       timeout=0.5, governor=Governor(0.1, 0.1, DT, angular=False), adaptation=ad)
+    for k in range(3):
+        loop.add_reference(k, 12.0)
+    truth = (0.0, 0.0, 3.0, 0.0, 0.0, 10.25, 0.0, 0.0)
+    for k, z in ((0, 10.0), (1, 10.5)):
+        loop.add_part(k * DT_NS, "attitude", (0.0, 0.02, 0.0), k * DT)
+        loop.add_part(k * DT_NS, "true_state", truth, k * DT)
+        (a,) = loop.add_part(k * DT_NS, "depth", (0.0, 0.0, z), k * DT)
+    assert ad.calls[0][0] == pytest.approx(0.00025, abs=1e-12) and ad.calls[0][1:] == (0.0, 0.1, 0.02)
+    assert ad.calls[1][1:] == (0.5, -0.2, 0.02) and 0.0 < ad.calls[1][0] < 2.0
+    assert loop.governor.scale == 0.5 and a.status["governor_scale"] == 0.5
+    ts = ctrl.seen[0].true_state
+    assert list(ts["dive"]) == [0.0, 0.0, 0.25] and list(ts["steer"]) == [0.0, 0.0, 3.0]
+
+
+def test_an_adaptation_without_a_governor_is_dropped():
+    ctrl, ad = Scripted([0.1]), _Adaptation()
+    loop = ControlLoop(ctrl, "depth", DT, DT_NS, 0, strict=True, parts=("depth",), timeout=0.5, adaptation=ad)
+    loop.add_reference(0, 1.0)
+    (a,) = loop.add_part(0, "depth", (0.0, 0.0, 1.0), 0.0)
+    assert loop.adaptation is None and ad.calls == [] and "governor_scale" not in a.status
