@@ -638,3 +638,14 @@ def test_the_estimates_blocks_are_the_means_of_their_samples_and_a_bad_sample_re
     one.add(1.0, 0.1)
     one.add(2.0, 0.2)
     assert one.previous == (2.0, 0.2) and one.rls.n == 1
+
+
+@pytest.mark.parametrize("channel, gain", [("yaw", 0), ("depth", 1)])
+def test_a_channels_adaptation_starts_from_its_own_steady_gain_and_the_design_speed(channel, gain):
+    """The yaw channel's design gain is the turn gain, the depth channel's the pitch gain (capacity's
+    steady_gains of the design model); the forward speed is the design model's u0."""
+    sub = survey("pid-tuned", 1.0, True, duration=1.0).sub(channel)
+    p = sub.design_params()
+    rates = make_rate_adaptation(sub).rates
+    assert rates.channel == channel and rates.design_gain == steady_gains(p)[gain] and rates.u0 == p["u0"]
+    assert steady_gains(p)[0] != steady_gains(p)[1]
