@@ -643,9 +643,13 @@ def test_the_estimates_blocks_are_the_means_of_their_samples_and_a_bad_sample_re
 @pytest.mark.parametrize("channel, gain", [("yaw", 0), ("depth", 1)])
 def test_a_channels_adaptation_starts_from_its_own_steady_gain_and_the_design_speed(channel, gain):
     """The yaw channel's design gain is the turn gain, the depth channel's the pitch gain (capacity's
-    steady_gains of the design model); the forward speed is the design model's u0."""
+    steady_gains of the design model); the design rate is the capacity's rate limit (not its acceleration
+    limit), the forward speed the design model's u0; the estimate is used by default (``estimate`` true)."""
     sub = survey("pid-tuned", 1.0, True, duration=1.0).sub(channel)
     p = sub.design_params()
-    rates = make_rate_adaptation(sub).rates
+    adaptation = make_rate_adaptation(sub)
+    rates = adaptation.rates
     assert rates.channel == channel and rates.design_gain == steady_gains(p)[gain] and rates.u0 == p["u0"]
     assert steady_gains(p)[0] != steady_gains(p)[1]
+    rate, accel = capacity(p).limits(channel)
+    assert rates.design_rate == rate != accel and adaptation.use_estimate is True
