@@ -38,6 +38,9 @@ auv_rnf_controller.control_loop.xǁMeasurementAssemblerǁadd__mutmut_12: 'Equiva
 auv_rnf_controller.control_loop.x_gated_values__mutmut_5: 'Equivalent: zip(strict=None) for strict=False;
   both are falsy, so zip stops at the shorter input the same way.'
 auv_rnf_controller.control_loop.x_gated_values__mutmut_8: 'Equivalent: zip without strict= is strict=False.'
+auv_rnf_controller.control_loop.x_to_measurements__mutmut_24: 'Equivalent for every caller: the rates part sliced
+  [:4] for [:3]. It always holds exactly three values (p, q, r): the node''s Vector3Stamped, the offline loop''s
+  Sample.part("rates") (the plant''s 3-tuple) or the NaN default, so both slices are the same tuple.'
 auv_rnf_controller.control_loop.x_to_true_state__mutmut_3: 'Equivalent for every caller: np.asarray(values,
   dtype=None) for dtype=float. sim/true_state is a float64 array (the node''s message, the offline loop''s
   numpy state), so the array is float64 either way.'
@@ -45,17 +48,17 @@ auv_rnf_controller.control_loop.x_to_true_state__mutmut_5: 'Equivalent for every
   dtype; as mutmut_3.'
 auv_rnf_controller.control_loop.x_to_true_state__mutmut_17: 'Equivalent: the fins slice x[6:9] for x[6:8].
   The true state has 8 values (the contract''s [v, r, ψ, q, θ, z, δr, δs]), so both end at the last.'
-auv_rnf_controller.control_loop.xǁControlLoopǁ__init____mutmut_4: 'Equivalent: the datum''s initial value
+auv_rnf_controller.control_loop.xǁControlLoopǁ__init____mutmut_8: 'Equivalent: the datum''s initial value
   (None for 0.0) is never read. Only a loop with a governor or start_datum reads it, and both set it at the
   first step before any use (_above_surface reads it only once datum_set).'
-auv_rnf_controller.control_loop.xǁControlLoopǁ__init____mutmut_5: 'Equivalent: the datum''s initial value
-  (1.0 for 0.0) is never read; as mutmut_4.'
-auv_rnf_controller.control_loop.xǁControlLoopǁ__init____mutmut_11: 'Equivalent: datum_set = None for False;
+auv_rnf_controller.control_loop.xǁControlLoopǁ__init____mutmut_9: 'Equivalent: the datum''s initial value
+  (1.0 for 0.0) is never read; as mutmut_8.'
+auv_rnf_controller.control_loop.xǁControlLoopǁ__init____mutmut_15: 'Equivalent: datum_set = None for False;
   both are falsy where it is read (_around_start, _above_surface).'
-auv_rnf_controller.control_loop.xǁControlLoopǁ__init____mutmut_33: 'Equivalent: last_valid = +inf for −inf
+auv_rnf_controller.control_loop.xǁControlLoopǁ__init____mutmut_37: 'Equivalent: last_valid = +inf for −inf
   before the first valid set. peer_lost needs it finite (neither is), poll compares it only in state
   running, and _valid_measurement reads it only after a timeout; both come after a valid set has set it.'
-auv_rnf_controller.control_loop.xǁControlLoopǁ__init____mutmut_78: 'Equivalent: setting = None for ""; both
+auv_rnf_controller.control_loop.xǁControlLoopǁ__init____mutmut_82: 'Equivalent: setting = None for ""; both
   are falsy, and status() writes the key only when it is truthy.'
 auv_rnf_controller.control_loop.xǁControlLoopǁ_reference_problem__mutmut_24: 'Equivalent: the lockstep clock
   from max(done, 1) for max(done, 0). grid_index(1 ns) = (1 + dt_ns // 2) // dt_ns = 0 = grid_index(0) for
