@@ -38,6 +38,9 @@ auv_rnf_controller.control_loop.xǁMeasurementAssemblerǁadd__mutmut_12: 'Equiva
 auv_rnf_controller.control_loop.x_gated_values__mutmut_5: 'Equivalent: zip(strict=None) for strict=False;
   both are falsy, so zip stops at the shorter input the same way.'
 auv_rnf_controller.control_loop.x_gated_values__mutmut_8: 'Equivalent: zip without strict= is strict=False.'
+auv_rnf_controller.control_loop.x_to_measurements__mutmut_24: 'Equivalent for every caller: the rates part sliced
+  [:4] for [:3]. It always holds exactly three values (p, q, r): the node''s Vector3Stamped, the offline loop''s
+  Sample.part("rates") (the plant''s 3-tuple) or the NaN default, so both slices are the same tuple.'
 auv_rnf_controller.control_loop.x_to_true_state__mutmut_3: 'Equivalent for every caller: np.asarray(values,
   dtype=None) for dtype=float. sim/true_state is a float64 array (the node''s message, the offline loop''s
   numpy state), so the array is float64 either way.'
@@ -45,17 +48,17 @@ auv_rnf_controller.control_loop.x_to_true_state__mutmut_5: 'Equivalent for every
   dtype; as mutmut_3.'
 auv_rnf_controller.control_loop.x_to_true_state__mutmut_17: 'Equivalent: the fins slice x[6:9] for x[6:8].
   The true state has 8 values (the contract''s [v, r, ψ, q, θ, z, δr, δs]), so both end at the last.'
-auv_rnf_controller.control_loop.xǁControlLoopǁ__init____mutmut_4: 'Equivalent: the datum''s initial value
+auv_rnf_controller.control_loop.xǁControlLoopǁ__init____mutmut_8: 'Equivalent: the datum''s initial value
   (None for 0.0) is never read. Only a loop with a governor or start_datum reads it, and both set it at the
   first step before any use (_above_surface reads it only once datum_set).'
-auv_rnf_controller.control_loop.xǁControlLoopǁ__init____mutmut_5: 'Equivalent: the datum''s initial value
-  (1.0 for 0.0) is never read; as mutmut_4.'
-auv_rnf_controller.control_loop.xǁControlLoopǁ__init____mutmut_11: 'Equivalent: datum_set = None for False;
+auv_rnf_controller.control_loop.xǁControlLoopǁ__init____mutmut_9: 'Equivalent: the datum''s initial value
+  (1.0 for 0.0) is never read; as mutmut_8.'
+auv_rnf_controller.control_loop.xǁControlLoopǁ__init____mutmut_15: 'Equivalent: datum_set = None for False;
   both are falsy where it is read (_around_start, _above_surface).'
-auv_rnf_controller.control_loop.xǁControlLoopǁ__init____mutmut_33: 'Equivalent: last_valid = +inf for −inf
+auv_rnf_controller.control_loop.xǁControlLoopǁ__init____mutmut_37: 'Equivalent: last_valid = +inf for −inf
   before the first valid set. peer_lost needs it finite (neither is), poll compares it only in state
   running, and _valid_measurement reads it only after a timeout; both come after a valid set has set it.'
-auv_rnf_controller.control_loop.xǁControlLoopǁ__init____mutmut_78: 'Equivalent: setting = None for ""; both
+auv_rnf_controller.control_loop.xǁControlLoopǁ__init____mutmut_82: 'Equivalent: setting = None for ""; both
   are falsy, and status() writes the key only when it is truthy.'
 auv_rnf_controller.control_loop.xǁControlLoopǁ_reference_problem__mutmut_24: 'Equivalent: the lockstep clock
   from max(done, 1) for max(done, 0). grid_index(1 ns) = (1 + dt_ns // 2) // dt_ns = 0 = grid_index(0) for
@@ -232,6 +235,13 @@ auv_plant_sim.plant_loop.xǁPlantLoopǁ__init____mutmut_37: 'Equivalent: spool_s
 auv_plant_sim.plant_loop.xǁPlantLoopǁmeasure__mutmut_23: 'Equivalent: stamps are remembered while late_commands
   <= LATE_SAID instead of <. The step names are read only for the first LATE_SAID late commands; once there are
   LATE_SAID, all of them have been said, so the extra stamps (at most RECENT_STAMPS) are never read.'
+auv_plant_sim.plant_loop.xǁPlantLoopǁ__init____mutmut_50: 'Equivalent: with_rates = None for False; both are
+  falsy wherever with_rates is read (measure''s `if self.with_rates`, the plant node''s `if self.loop.with_rates`).'
+auv_plant_sim.plant_loop.xǁRealtimePlantǁdue__mutmut_18: 'Equivalent: extra >= max_extra for >. At extra ==
+  max_extra the mutant enters the branch with lost = 0: origin_ns and behind_ns move by _ns(0) = 0, nothing is said
+  (0 >= substeps is false, substeps >= 1), and extra is set to max_extra, the value it had.'
+auv_plant_sim.plant_loop.xǁRealtimePlantǁtick__mutmut_5: 'Equivalent: n < 0 for n <= 0. At n == 0 the mutant runs
+  range(0), no tick; n > 1 is false, and it returns sample, still None, as the early return does.'
 auv_plant_sim.plant_loop.xǁLockstepPlantǁ__init____mutmut_5: 'Equivalent: hold_reference = None for False; both
   are falsy wherever hold_reference is read (RunLog''s `if not self.hold`).'
 auv_plant_sim.plant_loop.xǁLockstepPlantǁ__init____mutmut_16: 'Equivalent: LockstepPlant''s initial deadline (None
