@@ -210,3 +210,16 @@ def test_each_channels_design_states_are_named_with_the_fin_last():
     assert design_states(p, "depth") == ("q", "theta", "z", "delta")
     assert design_states(heave_set(), "pitch") == ("w", "q", "theta", "delta")
     assert design_states(heave_set(), "depth") == ("w", "q", "theta", "z", "delta")
+
+
+def test_the_gyro_of_a_plant_with_heave_reads_q_not_w_and_w_diverges_only_past_its_limit():
+    """x = [v, r, ψ, w, q, θ, z]: the gyro's pitch rate is q (index 4), not the heave velocity w
+    (index 3); a |w| of exactly 20 m/s is still in range, one just beyond it leaves the model's."""
+    veh = Vehicle(heave_set())
+    veh.x[:] = [0.0, 0.03, 0.0, 0.5, 0.02, 0.0, 0.0]
+    assert veh._true_rates() == (0.0, 0.02, 0.03)
+    at_limit = np.array([0.0, 0.0, 0.0, 20.0, 0.0, 0.0, 0.0])
+    veh._check_divergence(at_limit)
+    assert not veh.diverged("depth")
+    veh._check_divergence(at_limit + np.array([0.0, 0.0, 0.0, 1e-9, 0.0, 0.0, 0.0]))
+    assert veh.diverged("depth") and not veh.diverged("yaw")

@@ -366,3 +366,11 @@ def test_a_fin_command_needs_exactly_a_rudder_and_a_stern_value(fins):
     unchecked, a missing stern unnoticed)."""
     with pytest.raises(ValueError, match="zip"):
         command_problem(0.4, fins)
+
+
+@pytest.mark.parametrize("key", ["noise_gyro", "gyro_bias"])
+def test_a_bad_gyro_level_is_refused_by_its_name(key):
+    """The gyro's range grows with its noise and bias: a negative one is the scenario's error, named."""
+    with pytest.raises(ValueError) as exc:
+        bounds(load_params("paper"), {key: -0.001})
+    assert str(exc.value).startswith(f"disturbance.{key}")
