@@ -248,3 +248,17 @@ def test_from_dict_names_the_section_and_takes_every_key():
         DisturbanceConfig.from_dict({"pitch_moment_tau": 0}, "scenario.disturbance")
     with pytest.raises(ConfigError, match=r"^disturbance\.yaw_moment: unknown key; known: current_speed, "):
         DisturbanceConfig.from_dict({"yaw_moment": 1})
+
+
+def test_the_gyros_noise_is_independent_on_each_axis_about_its_bias():
+    """noise_gyro σ = 0.01 rad/s, a turn-on bias of σ 0.02: over 4000 readings each axis has its own
+    white noise (sample correlation between axes within ±0.1, each axis' std within 10 % of σ) about
+    a bias drawn once (the readings' mean within 5 σ/√n of it)."""
+    from auv_plant_sim.disturbance import DisturbanceConfig
+
+    d = Disturbances(DisturbanceConfig(noise_gyro=0.01, gyro_bias=0.02), H, seed=5)
+    e = np.array([d.gyro_error() for _ in range(4000)])
+    np.testing.assert_allclose(e.std(axis=0), 0.01, rtol=0.1)
+    np.testing.assert_allclose(e.mean(axis=0), d.gyro_bias, atol=5 * 0.01 / np.sqrt(4000))
+    c = np.corrcoef(e.T)
+    assert np.all(np.abs(c[np.triu_indices(3, 1)]) < 0.1)

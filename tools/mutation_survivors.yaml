@@ -704,3 +704,16 @@ auv_rnf_controller.lqi.xǁLqiǁ__init____mutmut_73: 'Equivalent: plane_model(par
   so it is the same model.'
 auv_rnf_controller.lqi.xǁLqiǁ_state__mutmut_30: 'Equivalent: the estimate cut to A.shape[1] for A.shape[0]
   states; A is the square continuous matrix of the design state (n × n), so both are n.'
+auv_plant_sim.disturbance.x__field__mutmut_44: 'Equivalent: the unit table''s gyro_bias key renamed. _field
+  returns gyro_bias''s field (its own doc, rad/s) before the table is read, so that entry is never looked up.'
+auv_plant_sim.disturbance.x__field__mutmut_45: 'Equivalent: the unit table''s gyro_bias key renamed; as
+  mutmut_44, the entry is never read.'
+auv_plant_sim.disturbance.x__field__mutmut_46: 'Equivalent: the unit of the table''s gyro_bias entry changed;
+  as mutmut_44, the entry is never read (gyro_bias''s field gives rad/s itself).'
+auv_plant_sim.disturbance.x__field__mutmut_47: 'Equivalent: the unit of the table''s gyro_bias entry changed;
+  as mutmut_46.'
+auv_plant_sim.disturbance.xǁDisturbancesǁgyro_error__mutmut_1: 'Equivalent in distribution: bias − σ·n for
+  bias + σ·n with n the gyro stream''s standard normals. −n is standard normal too, and the gyro''s stream is
+  its own (no other number of a run reads it), so every statistic of the readings is the same; only which
+  seeded sample a reading gets differs, which no contract names (test_disturbance.py checks the readings''
+  std, mean and independence per axis).'
