@@ -575,3 +575,27 @@ def test_an_adaptation_without_a_governor_is_dropped():
     loop.add_reference(0, 1.0)
     (a,) = loop.add_part(0, "depth", (0.0, 0.0, 1.0), 0.0)
     assert loop.adaptation is None and ad.calls == [] and "governor_scale" not in a.status
+
+
+def test_a_vehicle_loop_waits_for_each_channels_missing_topic_once_and_passes_on_its_peer_and_deadline_checks():
+    """The node asks the vehicle loop what it waits for, whether the driver is gone, how long an
+    answer took and what degrades it; each goes to (or is gathered from) its channels."""
+    veh = _vehicle(yaw_parts=("attitude",), depth_parts=("attitude", "depth"))
+    assert veh.waiting_for() == "reference/yaw; reference/depth"
+    veh.add_reference(0, 0.0, "yaw")
+    veh.add_reference(0, 0.0, "depth")
+    assert veh.waiting_for() == "state/attitude; state/attitude, state/depth"
+    assert not veh.peer_lost(100.0, 0.5)  # nothing valid came yet: not lost, waiting
+    veh.add_part(0, "attitude", (0.0, 0.0, 0.0), 1.0)  # the yaw channel's set is complete at 1.0 s
+    assert veh.waiting_for() == "state/depth"
+    assert not veh.peer_lost(1.5, 0.5) and veh.peer_lost(1.6, 0.5)
+    veh.add_part(0, "depth", (0.0, 0.0, 1.0), 1.0)
+    assert veh.waiting_for() is None
+    yaw = veh.loops["yaw"]
+    veh.note_compute(DT)
+    assert yaw.counts["deadline_overruns"] == 0
+    veh.note_compute(DT * 1.01)
+    assert yaw.counts["deadline_overruns"] == 1 and veh.loops["depth"].counts["deadline_overruns"] == 0
+    veh.warn("qos", "a QoS mismatch")
+    veh.warn("qos", "said again")
+    assert yaw.warnings == {"qos": "a QoS mismatch"} and yaw.take_events().count("degraded: a QoS mismatch") == 1
