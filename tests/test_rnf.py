@@ -669,9 +669,8 @@ def test_the_dither_is_seeded_and_held_for_dither_hold_nn_steps(trained):
     assert a[0] == a[3] != a[4] and a[4] == a[7] and abs(a[0]) > 0
 
 
-def test_pretrain_samples_the_nn_instants_in_positive_coordinates(monkeypatch):
-    """Every nn_period-th sample from the first; v_r = sign·u_r, v_NN = sign·(u − u_r); a
-    heading is unwrapped, a depth (whose steps pass π) is not."""
+def _built_rows(monkeypatch) -> dict:
+    """The rows pretrain hands NarmaL2.build (y, u, x), recorded in the dict returned."""
     seen = {}
     build = NarmaL2.build
 
@@ -680,6 +679,13 @@ def test_pretrain_samples_the_nn_instants_in_positive_coordinates(monkeypatch):
         return build(self, y, u, x)
 
     monkeypatch.setattr(NarmaL2, "build", spy)
+    return seen
+
+
+def test_pretrain_samples_the_nn_instants_in_positive_coordinates(monkeypatch):
+    """Every nn_period-th sample from the first; v_r = sign·u_r, v_NN = sign·(u − u_r); a
+    heading is unwrapped, a depth (whose steps pass π) is not."""
+    seen = _built_rows(monkeypatch)
     k = np.arange(200)
     depth = np.where(k < 100, 0.0, 10.0) + 0.01 * np.sin(0.1 * k)
     u_r, u = 0.1 * np.cos(0.07 * k), 0.1 * np.cos(0.07 * k) + 0.02 * np.sign(np.sin(0.3 * k))
@@ -696,14 +702,7 @@ def test_pretrain_reads_a_float32_record_as_float64(monkeypatch):
     """A float32 record is taken as its float64 values before any arithmetic: the heading is
     unwrapped and u − u_r formed in float64, so the rows equal np.unwrap and the difference of the
     record converted to float64 first."""
-    seen = {}
-    build = NarmaL2.build
-
-    def spy(self, y, u, x=None):
-        seen.update(y=np.array(y), u=np.array(u), x=np.array(x))
-        return build(self, y, u, x)
-
-    monkeypatch.setattr(NarmaL2, "build", spy)
+    seen = _built_rows(monkeypatch)
     k = np.arange(200)
     heading = ((0.05 * k + 3.0 + math.pi) % (2 * math.pi) - math.pi).astype(np.float32)
     u_r, u = (0.1 * np.cos(0.07 * k)).astype(np.float32), (0.3 * np.sin(0.11 * k)).astype(np.float32)
