@@ -529,20 +529,23 @@ def test_make_loop_keeps_lockstep():
 
 
 class _Adaptation:
-    """A stand-in for the governor's adapting limits: records each step's inputs, asks for half the rate."""
+    """A stand-in for the governor's adapting limits: records each step's inputs, asks for half the rate;
+    ``changes``: whether it says so (a log line) on each step, ``governor``: whose velocity it checks."""
 
-    def __init__(self):
-        self.calls = []
+    def __init__(self, changes=(), governor=None):
+        self.calls, self.changes, self.governor, self.why = [], list(changes), governor, "fin saturated"
+        self.directions = []
 
     def step(self, shaped, y, u, v, model_output):
         self.calls.append((shaped, y, u, model_output))
+        self.directions.append((v, None if self.governor is None else self.governor.v))
         return 0.5
 
     def status(self):
         return {"governor_scale": 0.5}
 
     def changed(self):
-        return False
+        return self.changes.pop(0) if self.changes else False
 
 
 def test_a_shaped_loop_adapts_on_its_shaped_reference_and_output_around_the_datum_and_keeps_the_true_state():
@@ -552,7 +555,7 @@ def test_a_shaped_loop_adapts_on_its_shaped_reference_and_output_around_the_datu
     pitch 0.02;
     at step 1 the output 10.5 m is 0.5 around the datum. The controller sees the true state's z around
     the datum (10.25 → 0.25), the other plane as it is."""
-    ctrl, ad = Scripted([0.1, -0.2]), _Adaptation()
+    ctrl, ad = Scripted([0.1, -0.2]), _Adaptation(changes=[False, True])
     loop = ControlLoop(ctrl, "depth", DT, DT_NS, 1, strict=True, parts=("attitude", "depth", "true_state"),
                        timeout=0.5, governor=Governor(0.1, 0.1, DT, angular=False), adaptation=ad)
     for k in range(3):
@@ -565,8 +568,27 @@ def test_a_shaped_loop_adapts_on_its_shaped_reference_and_output_around_the_datu
     assert ad.calls[0][0] == pytest.approx(0.00025, abs=1e-12) and ad.calls[0][1:] == (0.0, 0.1, 0.02)
     assert ad.calls[1][1:] == (0.5, -0.2, 0.02) and 0.0 < ad.calls[1][0] < 2.0
     assert loop.governor.scale == 0.5 and a.status["governor_scale"] == 0.5
+    assert loop.events[-1] == "governor: depth rate 0.05 m/s (50 % of the design's 0.1 m/s): fin saturated"
     ts = ctrl.seen[0].true_state
     assert list(ts["dive"]) == [0.0, 0.0, 0.25] and list(ts["steer"]) == [0.0, 0.0, 3.0]
+
+
+def test_a_heading_loop_adapts_on_the_heading_and_the_governors_motion_and_logs_the_rate_in_degrees():
+    """On yaw the adaptation's model output is the measured heading around the datum (0.3 then 0.4 rad
+    measured: 0.0 then 0.1; the pitch 0.02 rad), its direction the governor's velocity when it shapes;
+    the rate it lowers is logged in °/s: the design's 0.1 rad/s is 5.73 °/s, half of it 2.86 °/s."""
+    ctrl = Scripted([0.1, -0.2])
+    gov = Governor(0.1, 0.05, DT, angular=True)
+    ad = _Adaptation(changes=[False, True], governor=gov)
+    loop = ControlLoop(ctrl, "yaw", DT, DT_NS, 1, strict=True, parts=("attitude",), timeout=0.5,
+                       governor=gov, adaptation=ad)
+    for k in range(3):
+        loop.add_reference(k, 1.0)
+    for k, psi in enumerate((0.3, 0.4)):
+        loop.add_part(k * DT_NS, "attitude", (0.0, 0.02, psi), k * DT)
+    assert [c[3] for c in ad.calls] == pytest.approx([0.0, 0.1], abs=1e-12)
+    assert all(v == now and isinstance(v, float) for v, now in ad.directions) and ad.directions[-1][0] > 0.0
+    assert loop.events == ["governor: yaw rate 2.86 °/s (50 % of the design's 5.73 °/s): fin saturated"]
 
 
 def test_an_adaptation_without_a_governor_is_dropped():
