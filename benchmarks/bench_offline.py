@@ -11,13 +11,22 @@ import time
 
 from auv_experiments.closed_loop import run
 from auv_experiments.suite import BASELINE_KINDS, build_suite, run_many, scenario_for
+from auv_rnf_controller import kinds as kinds_table
 
 
 def steps_per_second(kind: str, channel: str = "yaw", duration: float = 300.0) -> float:
+    """Control steps per wall second of one run; SystemExit if it did not fly every step (it ended early or
+    left the plant's range: the figure would time a shorter run) or, but for the open loop, was not stable."""
     scn = scenario_for(channel, "sine", {"kind": kind}, 1, duration=duration)
     t0 = time.perf_counter()
     res = run(scn)
-    return len(res.series["t"]) / (time.perf_counter() - t0)
+    wall = time.perf_counter() - t0
+    steps, want = len(res.series["t"]), round(duration / scn.control_dt)
+    m = res.metrics
+    if steps != want or m.get("diverged") or (kind != "none" and not m["stable"]):
+        raise SystemExit(f"bench_offline: {kind} on {channel} flew {steps} of {want} steps "
+                         f"(diverged {m.get('diverged')}, stable {m['stable']}): not the run this figure is of")
+    return steps / wall
 
 
 def main() -> None:
@@ -29,17 +38,18 @@ def main() -> None:
     print(f"machine: {os.cpu_count()} cores")
     print("offline loop, pitch channel, 300 s at 0.05 s control / 0.01 s plant (5 plant steps per control step)")
     for kind in kinds:
-        try:
-            sps = steps_per_second(kind, "pitch")
-        except Exception as exc:  # a kind that is not installed is reported, not fatal
-            print(f"  {kind:13s} unavailable: {exc}")
+        if kind not in kinds_table.installed():
+            print(f"  {kind:13s} not installed (installed: {', '.join(kinds_table.names())})")
             continue
+        sps = steps_per_second(kind, "pitch")
         print(f"  {kind:13s} {sps:10.0f} control steps/s  ({sps * 0.05:6.0f} x real time)")
     if args.suite:
         scns = build_suite(kinds)
         t0 = time.perf_counter()
-        run_many(scns, progress=False)
+        rows = run_many(scns, progress=False)
         wall = time.perf_counter() - t0
+        if len(rows) != len(scns):
+            raise SystemExit(f"bench_offline: the suite gave {len(rows)} rows for {len(scns)} runs")
         print(f"paper suite: {len(scns)} runs of 600 s, kinds {kinds}: {wall:.1f} s wall on {os.cpu_count()} cores")
 
 

@@ -87,10 +87,18 @@ def main() -> None:
     ctrl = RnfController(cfg, SIGN, net)
     warm = cfg.window * cfg.nn_period * DT + 10.0
     res = closed_loop(ctrl, warm + args.steps * DT, sine, timed=True)
-    us = res["ns"][int(round(warm / DT)):] / 1e3
+    first = int(round(warm / DT))
+    us = res["ns"][first:] / 1e3
+    t = np.arange(first, res["y"].size) * DT
+    err = res["y"][first:] - np.array([sine(x) for x in t])
+    rms = float(np.sqrt(np.mean(err**2))) if np.all(np.isfinite(err)) else math.inf
+    if not rms < 0.25 * math.radians(15.0):
+        raise SystemExit(f"bench_rnf_step: the RNF did not track the 15° sine (RMS error {math.degrees(rms):.2f}°): "
+                         "the steps timed are not a tracking loop's")
     nn_steps = us[:: cfg.nn_period]
     print(f"RNF control step, {us.size} steps after a {warm:.0f} s warm-up (window {cfg.window} NN samples, "
           f"{cfg.online_iters} {cfg.online_rprop} iteration(s) per step, NN every {cfg.nn_period} steps)")
+    print(f"  tracking the 15° sine: RMS error {math.degrees(rms):.2f}°")
     print(f"  median {np.median(us):7.1f} us   p99 {np.percentile(us, 99):7.1f} us   "
           f"mean {us.mean():7.1f} us   max {us.max():8.1f} us")
     print(f"  NN steps only: median {np.median(nn_steps):7.1f} us   p99 {np.percentile(nn_steps, 99):7.1f} us")

@@ -112,6 +112,9 @@ def main() -> None:
                 overhead["LocalCluster, 2 workers"] = per_task(dask, scns * 4)
         same = all(_bits(a) == _bits(b) for a, b in zip(rows, cluster_rows, strict=True))
         print(f"  LocalCluster {workers} worker(s): rows {'identical to' if same else 'DIFFERENT from'} the local run")
+        if not same:
+            raise SystemExit(f"bench_sweep: the LocalCluster of {workers} worker(s) gave other rows than the local "
+                             "pool: its figures would time another sweep")
     for name, wall in results.items():
         print(f"  {name:28s} {wall:7.1f} s wall  {len(scns) / wall:6.2f} runs/s")
     one, two = results["LocalCluster, 1 worker(s)"], results["LocalCluster, 2 worker(s)"]

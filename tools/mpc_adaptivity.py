@@ -1,0 +1,92 @@
+"""The deployable MPC on the adaptivity study's perturbed plants (issue 30): is it stable on every one?
+
+The adaptivity study's plants (:func:`auv_experiments.study.adaptivity_scenarios`: each yaw, pitch
+and depth coefficient of ``study.PERTURBATIONS`` × 0.7 and × 1.3, sine and random references), flown
+by the ``mpc`` kind on its filter's estimate from the measured output and fin (its defaults), by the
+same kind with the gyro (``rates: true``, the gyro of ``tools/estimator_study.py``'s ``GYRO``, which
+its filter assumes) and by the ``oracle`` (the true state) as the bound. The MPC designs on the
+nominal model: the plant error is what it has to live with. Prints the stable runs per kind and the
+distance from the oracle per cell (``study.format_oracle``), and writes the rows to ``--out``.
+
+``python tools/mpc_adaptivity.py [--seeds 1,2,3] [--duration 600] [--jobs N] [--out runs/mpc-adaptivity]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+import time
+from pathlib import Path
+
+from estimator_study import GYRO, GYRO_SUFFIX
+
+from auv_experiments import study, suite
+from auv_experiments.scenario import Scenario
+from auv_experiments.suite import scenario_for
+
+GYRO_KIND = "mpc+gyro"
+"""The gyro variant's name in the rows and tables."""
+
+
+def scenarios(seeds: list[int], duration: float) -> list[Scenario]:
+    """The adaptivity plants for ``mpc`` and ``oracle`` (the study's own scenarios) and the gyro variant."""
+    out = study.adaptivity_scenarios(("mpc", "oracle"), seeds, duration)
+    spec = {"kind": "mpc", "rates": True, "estimator": dict(GYRO)}
+    for channel, coefs in study.PERTURBATIONS.items():
+        for coef in coefs:
+            for factor in study.FACTORS:
+                for ref in suite.REFERENCE_KINDS:
+                    for seed in seeds:
+                        scn = scenario_for(channel, ref, spec, seed, {coef: factor}, duration)
+                        out.append(dataclasses.replace(scn, name=scn.name + GYRO_SUFFIX,
+                                                       disturbance={**scn.disturbance, **GYRO}))
+    return out
+
+
+def label(rows: list[dict], scns: list[Scenario]) -> list[dict]:
+    """The perturbation of each row, and the gyro variant's rows under :data:`GYRO_KIND`."""
+    for row, scn in zip(study.tag(rows, scns), scns, strict=True):
+        if scn.name.endswith(GYRO_SUFFIX):
+            row["controller"] = GYRO_KIND
+    return rows
+
+
+def stable_counts(rows: list[dict]) -> dict[str, str]:
+    """Stable runs of all, per controller."""
+    out: dict[str, list[int]] = {}
+    for r in rows:
+        c = out.setdefault(r["controller"], [0, 0])
+        c[0] += bool(r["stable"])
+        c[1] += 1
+    return {k: f"{s}/{n}" for k, (s, n) in out.items()}
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--seeds", default="1,2,3", help="evaluation seeds (default %(default)s, the study's)")
+    p.add_argument("--duration", type=float, default=suite.DURATION)
+    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: every core)")
+    p.add_argument("--out", type=Path, default=Path("runs/mpc-adaptivity"))
+    args = p.parse_args(argv)
+    try:
+        seeds = [int(s) for s in args.seeds.split(",")]
+    except ValueError:
+        p.error(f"--seeds: comma-separated integers, got {args.seeds!r}")
+    if not args.duration > 0:
+        p.error(f"--duration: must be > 0 s, got {args.duration}")
+    scns = scenarios(seeds, args.duration)
+    print(f"mpc_adaptivity: {len(scns)} runs of {args.duration:g} s (mpc, {GYRO_KIND}, oracle; seeds {seeds})",
+          flush=True)
+    t0 = time.perf_counter()
+    rows = label(suite.run_many(scns, jobs=args.jobs, progress=True), scns)
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "rows.json").write_text(json.dumps(rows, indent=1, default=float))
+    print(f"mpc_adaptivity: {time.perf_counter() - t0:.0f} s; stable: {stable_counts(rows)}")
+    print(study.format_oracle(study.oracle_rows(rows)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
