@@ -532,14 +532,14 @@ class _Adaptation:
     """A stand-in for the governor's adapting limits: records each step's inputs, asks for half the rate;
     ``changes``: whether it says so (a log line) on each step, ``governor``: whose velocity it checks."""
 
-    def __init__(self, changes=(), governor=None):
+    def __init__(self, changes=(), governor=None, scale=0.5):
         self.calls, self.changes, self.governor, self.why = [], list(changes), governor, "fin saturated"
-        self.directions = []
+        self.directions, self.scale = [], scale
 
     def step(self, shaped, y, u, v, model_output):
         self.calls.append((shaped, y, u, model_output))
         self.directions.append((v, None if self.governor is None else self.governor.v))
-        return 0.5
+        return self.scale
 
     def status(self):
         return {"governor_scale": 0.5}
@@ -576,10 +576,10 @@ def test_a_shaped_loop_adapts_on_its_shaped_reference_and_output_around_the_datu
 def test_a_heading_loop_adapts_on_the_heading_and_the_governors_motion_and_logs_the_rate_in_degrees():
     """On yaw the adaptation's model output is the measured heading around the datum (0.3 then 0.4 rad
     measured: 0.0 then 0.1; the pitch 0.02 rad), its direction the governor's velocity when it shapes;
-    the rate it lowers is logged in °/s: the design's 0.1 rad/s is 5.73 °/s, half of it 2.86 °/s."""
+    the rate it lowers is logged in °/s: the design's 0.1 rad/s is 5.73 °/s, 60 % of it 3.44 °/s."""
     ctrl = Scripted([0.1, -0.2])
     gov = Governor(0.1, 0.05, DT, angular=True)
-    ad = _Adaptation(changes=[False, True], governor=gov)
+    ad = _Adaptation(changes=[False, True], governor=gov, scale=0.6)
     loop = ControlLoop(ctrl, "yaw", DT, DT_NS, 1, strict=True, parts=("attitude",), timeout=0.5,
                        governor=gov, adaptation=ad)
     for k in range(3):
@@ -588,7 +588,7 @@ def test_a_heading_loop_adapts_on_the_heading_and_the_governors_motion_and_logs_
         loop.add_part(k * DT_NS, "attitude", (0.0, 0.02, psi), k * DT)
     assert [c[3] for c in ad.calls] == pytest.approx([0.0, 0.1], abs=1e-12)
     assert all(v == now and isinstance(v, float) for v, now in ad.directions) and ad.directions[-1][0] > 0.0
-    assert loop.events == ["governor: yaw rate 2.86 °/s (50 % of the design's 5.73 °/s): fin saturated"]
+    assert loop.events == ["governor: yaw rate 3.44 °/s (60 % of the design's 5.73 °/s): fin saturated"]
 
 
 def test_an_adaptation_without_a_governor_is_dropped():

@@ -103,3 +103,14 @@ def test_a_recheck_shows_in_the_run_column(tool):
     r["rechecks"] = [{"measured": "2026-01-02 00:00 UTC", "commit": "def5678", "rerun": 3, "killed": ["a", "b"],
                       "seconds": 9.0}]
     assert "open mutants rechecked 2026-01-02 00:00 UTC at def5678 (2 of 3 killed)" in tool.docs_table([r])
+
+
+def test_a_second_recheck_runs_only_what_the_first_left_open(tool):
+    """mutmut keeps the run's verdicts; a mutant an earlier recheck killed is not open again (it would be
+    counted killed twice), a timeout, a survivor and one without tests are."""
+    results = "\n".join(["    m.a__mutmut_1: survived", "    m.a__mutmut_2: survived", "    m.a__mutmut_3: killed",
+                         "    m.a__mutmut_4: no tests", "    m.a__mutmut_5: timeout"])
+    r = {"rechecks": [{"killed": ["m.a__mutmut_1"]}]}
+    assert tool.open_names(results, r) == {"m.a__mutmut_2": "survived", "m.a__mutmut_4": "no tests",
+                                           "m.a__mutmut_5": "timeout"}
+    assert "m.a__mutmut_1" in tool.open_names(results, {})

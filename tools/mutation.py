@@ -334,12 +334,20 @@ OPEN = ("survived", "no tests", "timeout")
 whose tests pass)."""
 
 
-def recheck_names(d: Path) -> dict[str, str]:
-    """The mutants of a staged run still open (:data:`OPEN`), with their verdict there."""
+def recheck_names(d: Path, row: dict) -> dict[str, str]:
+    """The mutants of a staged run still open (:data:`OPEN`), with their verdict there, less those an
+    earlier recheck of ``row`` killed (mutmut's own verdicts are the run's, never a recheck's)."""
+    return open_names(mutmut(d, "results", "--all", "true"), row)
+
+
+def open_names(results: str, row: dict) -> dict[str, str]:
+    """From ``mutmut results --all true``: the open mutants and their verdicts, less the ones
+    :func:`recheck_module` has killed since (``row["rechecks"]``), so no kill is counted twice."""
+    killed = {m for c in row.get("rechecks", []) for m in c["killed"]}
     names = {}
-    for line in mutmut(d, "results", "--all", "true").splitlines():
+    for line in results.splitlines():
         m = re.match(r"\s*(\S+): (.+)$", line)
-        if m and m.group(2) in OPEN:
+        if m and m.group(2) in OPEN and m.group(1) not in killed:
             names[m.group(1)] = m.group(2)
     return names
 
@@ -367,7 +375,7 @@ def recheck_module(module: str, out: Path, tests: list[str], timeout: float = 30
     fresh = [t for t in tests if t.split("::")[0].removeprefix("tests/") in changed]
     shutil.copytree(ROOT / "tests", d / "mutants" / "tests", dirs_exist_ok=True)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(d / "mutants"), *filter(None, [os.environ.get("PYTHONPATH")])])}
-    before = recheck_names(d)
+    before = recheck_names(d, row)
 
     def one(mutant: str) -> int | None:
         run = tests if before[mutant] == "timeout" else fresh
