@@ -184,9 +184,3 @@ class LoopModel:
 def peak_sensitivity(p: VehicleParams, channel: str, h: float, gains: Mapping[str, float]) -> float:
     """M_s of a PID (PidGains keys) or an RNF's PD on a channel's loop; inf if that loop is unstable."""
     return LoopModel(p, channel, h).peak(gains)
-
-
-def outer_peak_sensitivity(p: VehicleParams, h: float, inner: Mapping[str, float],
-                           outer: Mapping[str, float]) -> float:
-    """M_s of the depth cascade's outer loop (inf if the inner or the outer loop is unstable)."""
-    return LoopModel(p, "depth", h, cascade=True).outer_peak(inner, outer)
