@@ -110,7 +110,10 @@ def test_a_second_recheck_runs_only_what_the_first_left_open(tool):
     counted killed twice), a timeout, a survivor and one without tests are."""
     results = "\n".join(["    m.a__mutmut_1: survived", "    m.a__mutmut_2: survived", "    m.a__mutmut_3: killed",
                          "    m.a__mutmut_4: no tests", "    m.a__mutmut_5: timeout"])
-    r = {"rechecks": [{"killed": ["m.a__mutmut_1"]}]}
+    r = {"rechecks": [{"killed": ["m.a__mutmut_1"]}], "survivors": ["m.a__mutmut_2"]}
     assert tool.open_names(results, r) == {"m.a__mutmut_2": "survived", "m.a__mutmut_4": "no tests",
                                            "m.a__mutmut_5": "timeout"}
     assert "m.a__mutmut_1" in tool.open_names(results, {})
+    # one without tests in the run that a recheck found surviving is counted a survivor now
+    r["survivors"].append("m.a__mutmut_4")
+    assert tool.open_names(results, r)["m.a__mutmut_4"] == "survived"

@@ -341,14 +341,17 @@ def recheck_names(d: Path, row: dict) -> dict[str, str]:
 
 
 def open_names(results: str, row: dict) -> dict[str, str]:
-    """From ``mutmut results --all true``: the open mutants and their verdicts, less the ones
-    :func:`recheck_module` has killed since (``row["rechecks"]``), so no kill is counted twice."""
+    """From ``mutmut results --all true``: the open mutants and their verdicts as ``row`` counts them
+    now, less the ones :func:`recheck_module` has killed since (``row["rechecks"]``), so no kill is
+    counted twice; one an earlier recheck found surviving (a timeout or one without tests then) is a
+    survivor."""
     killed = {m for c in row.get("rechecks", []) for m in c["killed"]}
+    survivors = set(row.get("survivors", []))
     names = {}
     for line in results.splitlines():
         m = re.match(r"\s*(\S+): (.+)$", line)
         if m and m.group(2) in OPEN and m.group(1) not in killed:
-            names[m.group(1)] = m.group(2)
+            names[m.group(1)] = "survived" if m.group(1) in survivors else m.group(2)
     return names
 
 
