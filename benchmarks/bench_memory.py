@@ -13,11 +13,13 @@ status, 175 → 365 MB).
 from __future__ import annotations
 
 import argparse
+import json
 import tempfile
 import time
 from pathlib import Path
 
 import yaml
+from bench_graph import check_complete
 
 from auv_bringup.launcher import PLANT, Graph, GraphOptions, child_env, node_specs
 
@@ -59,6 +61,9 @@ def main() -> int:
                 samples = sample(graph, log_path)
             finally:
                 graph.stop(5.0)
+        out = tmp / "out"
+        check_complete(str(scn), json.loads((out / "graph.json").read_text()),
+                       json.loads((out / "metrics.json").read_text()), args.duration, "lockstep")
     steps = int(round(args.duration / 0.05))
     print(f"{args.kind}, {steps:,} lockstep steps; VmRSS [MB] at 'graph ready', 1/4, 1/2, 3/4 and the end "
           "of the run, and the growth from 1/4 to the end:")

@@ -31,7 +31,7 @@ def main() -> int:
     ap.add_argument("--domain", type=int, default=57, help="ROS_DOMAIN_ID (default 57)")
     args = ap.parse_args()
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    worst = 0.0
+    worst, failed = 0.0, []
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "scn.yaml"
         path.write_text(yaml.safe_dump(SCENARIO | {"duration": args.duration}))
@@ -39,9 +39,15 @@ def main() -> int:
             r = start_in_order(path, order, args.gap, Path(tmp) / f"run{i}", args.domain)
             m, first = r["metrics"], math.degrees(r["first_error"])
             worst = max(worst, first)
+            if r["exit"] != 0:
+                failed.append(f"{' -> '.join(order)} (exit {r['exit']})")
             print(f"{' -> '.join(order):36s} exit {r['exit']}  stable {m['stable']}  RMSE {math.degrees(m['rmse']):.3f}°"
                   f"  first 10 s error {first:.2f}° beyond the shaped reference", flush=True)
     print(f"worst first-10-s error: {worst:.2f}° (target < 2°)")
+    if failed:
+        print(f"bench_start_order: {len(failed)} start order(s) did not end their run: {', '.join(failed)}; "
+              "their figures are not of a whole run")
+        return 1
     return 0
 
 
