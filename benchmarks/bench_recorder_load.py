@@ -103,8 +103,8 @@ def topic_rows(bag: Path) -> list[str]:
     return rows
 
 
-def verdict(out: Path) -> str:
-    """The report's row for the run beside the plant's metrics.json."""
+def verdict(out: Path) -> tuple[str, bool]:
+    """The report's row for the run beside the plant's metrics.json, and whether the two agree."""
     plant = json.loads((out / "metrics.json").read_text())
     (run,) = load_run(out)
     m = run["metrics"]
@@ -112,16 +112,19 @@ def verdict(out: Path) -> str:
         f"stable={m['stable']} rmse={m['rmse']:.6g}"
     same = m.get("rmse") == plant["rmse"] and m.get("stable") == plant["stable"]
     return (f"    report: {said}; plant: stable={plant['stable']} rmse={plant['rmse']:.6g} "
-            f"({'equal' if same else 'DIFFERENT'})")
+            f"({'equal' if same else 'DIFFERENT'})"), same
 
 
-def print_run(out: Path, code: int) -> None:
+def print_run(out: Path, code: int) -> bool:
+    """A run's rows; False when it failed or its report differs from the plant's own figures."""
     print(f"  {out.name}: exit {code}")
     if code != 0 or not (out / "bag" / "metadata.yaml").is_file():
         print(f"    failed; see {out}.log")
-        return
-    print("\n".join([f"    {'topic':28s} {'in bag':>7s} {'gaps':>6s} {'own':>6s}", *topic_rows(out / "bag"),
-                     verdict(out)]), flush=True)
+        return False
+    row, same = verdict(out)
+    print("\n".join([f"    {'topic':28s} {'in bag':>7s} {'gaps':>6s} {'own':>6s}", *topic_rows(out / "bag"), row]),
+          flush=True)
+    return same
 
 
 def main() -> int:
@@ -139,6 +142,7 @@ def main() -> int:
     scns = [suite.scenario_for(ch, "sine", {"kind": kind}, 1, duration=args.duration) for ch, kind in CASES]
     print(f"recorded lockstep graphs, {args.duration:g} s, {os.cpu_count()} CPUs; per topic: messages in the "
           "bag, lost (sequence gaps in the bag), lost (the recorder's count in metadata.yaml)")
+    bad: list[str] = []
     with tempfile.TemporaryDirectory(prefix="bench_recorder_load_") as tmp:
         paths = write_scenarios(scns, Path(tmp) / "scenarios")
         for hogs, stall in ((0, 0.0), (args.hogs, 0.0), (args.hogs, args.stall)):
@@ -148,8 +152,11 @@ def main() -> int:
                 runs = run_cases(paths, Path(tmp), args.domain, hogs, stall, f"hogs{hogs}-stall{stall:g}-{i}")
                 print(f"{len(paths)} graphs at once beside {hogs} hogs, recorder stalled {stall:g} s every "
                       f"{STALL_EVERY_S:g} s (load {os.getloadavg()[0]:.1f} at the end)")
-                for out, code in runs:
-                    print_run(out, code)
+                bad += [out.name for out, code in runs if not print_run(out, code)]
+    if bad:
+        print(f"bench_recorder_load: {len(bad)} run(s) failed or their report differs from the plant: "
+              f"{', '.join(bad)}")
+        return 1
     return 0
 
 
