@@ -104,7 +104,8 @@ def topic_rows(bag: Path) -> list[str]:
 
 
 def verdict(out: Path) -> tuple[str, bool]:
-    """The report's row for the run beside the plant's metrics.json, and whether the two agree."""
+    """The report's row for the run beside the plant's metrics.json, and whether it is sound: a complete
+    record gives the plant's figures, an incomplete one says so (it gives no figure as a result)."""
     plant = json.loads((out / "metrics.json").read_text())
     (run,) = load_run(out)
     m = run["metrics"]
@@ -112,11 +113,11 @@ def verdict(out: Path) -> tuple[str, bool]:
         f"stable={m['stable']} rmse={m['rmse']:.6g}"
     same = m.get("rmse") == plant["rmse"] and m.get("stable") == plant["stable"]
     return (f"    report: {said}; plant: stable={plant['stable']} rmse={plant['rmse']:.6g} "
-            f"({'equal' if same else 'DIFFERENT'})"), same
+            f"({'equal' if same else 'DIFFERENT'})"), same or m["record"] != "complete"
 
 
 def print_run(out: Path, code: int) -> bool:
-    """A run's rows; False when it failed or its report differs from the plant's own figures."""
+    """A run's rows; False when it failed or its complete record's report differs from the plant's figures."""
     print(f"  {out.name}: exit {code}")
     if code != 0 or not (out / "bag" / "metadata.yaml").is_file():
         print(f"    failed; see {out}.log")
@@ -154,7 +155,7 @@ def main() -> int:
                       f"{STALL_EVERY_S:g} s (load {os.getloadavg()[0]:.1f} at the end)")
                 bad += [out.name for out, code in runs if not print_run(out, code)]
     if bad:
-        print(f"bench_recorder_load: {len(bad)} run(s) failed or their report differs from the plant: "
+        print(f"bench_recorder_load: {len(bad)} run(s) failed or their complete record's report differs from the plant: "
               f"{', '.join(bad)}")
         return 1
     return 0
