@@ -1,7 +1,10 @@
 """Helpers for the node-graph tests: environments, processes, scenarios, a test-side node.
 
-Every test runs on its own ROS_DOMAIN_ID (10–39), with discovery kept on localhost, and
-kills the process groups it started in a ``finally``.
+Every test runs on its own ROS_DOMAIN_ID, with discovery kept on localhost, and kills the process
+groups it started in a ``finally``. The ids are 10–101: no two test files share one, so any two
+DDS tests may run at once; none is above 101, whose discovery ports would fall in Linux's
+ephemeral range (32768–60999; :data:`auv_bringup.discovery.PICK_DOMAINS`); 80–87 are left to
+``auv run-paper``'s graphs.
 """
 
 from __future__ import annotations

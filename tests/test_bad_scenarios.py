@@ -124,7 +124,7 @@ def test_the_table_covers_every_section_and_the_sections_every_node_checks():
 @pytest.fixture(scope="module")
 def rclpy_args():
     """Build a node class in this process with the scenario of a case, as run_node does (rclpy.init with
-    the node's arguments; shut down after)."""
+    the node's arguments; shut down after), on a domain of its own with discovery on localhost."""
     import rclpy
 
     def build(node: str, scn: Path) -> None:
@@ -132,13 +132,15 @@ def rclpy_args():
 
         module, cls = NODES[node]
         make = getattr(importlib.import_module(module), cls)
-        rclpy.init(args=["--ros-args", "-r", "__ns:=/auv", "-p", f"scenario:={scn}", "-p", "mode:=realtime",
-                         "-p", "start_timeout:=0.5"])
-        try:
-            made = make()
-            made.destroy_node()
-        finally:
-            rclpy.try_shutdown()
+        with pytest.MonkeyPatch.context() as env:
+            env.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+            rclpy.init(args=["--ros-args", "-r", "__ns:=/auv", "-p", f"scenario:={scn}", "-p", "mode:=realtime",
+                             "-p", "start_timeout:=0.5"], domain_id=19)
+            try:
+                made = make()
+                made.destroy_node()
+            finally:
+                rclpy.try_shutdown()
     return build
 
 

@@ -2,7 +2,7 @@
 
 The metrics rebuilt from the bag (:func:`auv_experiments.bag_series.metrics_from_bag`) equal
 the plant's metrics.json and the offline loop's, and the bag opens and decodes with the
-independent ``rosbags`` library. Each case runs on its own ROS_DOMAIN_ID (61–69).
+independent ``rosbags`` library. Each case runs on its own ROS_DOMAIN_ID (61–64).
 """
 
 from __future__ import annotations

@@ -146,7 +146,7 @@ def _matched_late_only(stamps: list[int], saw: dict[int, float], column, tol: fl
 def test_a_deviation_depth_reference_is_flown_around_the_vehicles_measured_depth(tmp_path):
     """The tester's case: a depth sine (±0.5 m) sent to a vehicle at 10 m. Taken in the vehicle's own
     coordinates it commanded 0 m, the surface; around the measured start it flies 10 ± 0.5 m."""
-    run = _fly(tmp_path, 76, ["-p", "model_depth:=10.0"], channel="depth",
+    run = _fly(tmp_path, 52, ["-p", "model_depth:=10.0"], channel="depth",
                reference={"kind": "sine", "amplitude": 0.5, "period": 20.0}, controller={"kind": "pid-table3"})
     running = _running(run)
     assert running and running[-1]["datum"] == 10.0
@@ -163,7 +163,7 @@ def test_a_deviation_depth_reference_is_flown_around_the_vehicles_measured_depth
 def test_the_drivers_declared_fin_limit_bounds_the_commands_and_a_mismatch_is_warned(tmp_path):
     """A driver with ±15° fins, a scenario (paper) with ±25°, and a 0.5 rad heading step that asks
     for full rudder: every command within ±15° (it saturates there), the status says why."""
-    run = _fly(tmp_path, 80, ["-p", f"max_fin_angle:={FIFTEEN!r}"],
+    run = _fly(tmp_path, 55, ["-p", f"max_fin_angle:={FIFTEEN!r}"],
                reference={"kind": "step", "amplitude": 0.5}, duration=5.0)
     rudder = [abs(x) for x, _, _ in run["cmd"]]
     assert rudder and max(rudder) <= FIFTEEN + 1e-12 and max(rudder) > FIFTEEN - 1e-9, max(rudder)
@@ -177,7 +177,7 @@ def test_the_drivers_declared_fin_limit_bounds_the_commands_and_a_mismatch_is_wa
 
 @pytest.mark.timeout(150)
 def test_a_driver_that_measures_at_half_the_rate_is_told_by_its_stamps(tmp_path):
-    run = _fly(tmp_path, 81, ["-p", "control_period:=0.1"], duration=6.0)
+    run = _fly(tmp_path, 56, ["-p", "control_period:=0.1"], duration=6.0)
     reasons = [s["reason"] for s in _running(run)]
     assert any("measurement sets are stamped every 0.1000 s, the control period is 0.05 s (+100 %)" in r
                for r in reasons), set(reasons)
@@ -190,7 +190,7 @@ def test_no_sim_start_timeouts_name_what_is_missing(tmp_path):
     naming the topic."""
     params = params_file(tmp_path, {"/**": {"ros__parameters": {"start_timeout": 4.0}}}, "short")
     started = time.monotonic()
-    lqi = _fly(tmp_path, 77, [], ("--params-file", str(params)), expect=1,
+    lqi = _fly(tmp_path, 53, [], ("--params-file", str(params)), expect=1,
                controller={"kind": "lqi", "state": "true"})
     assert time.monotonic() - started < 30.0
     line = next(ln for ln in lqi["log"].splitlines() if "start timeout" in ln)
@@ -200,8 +200,8 @@ def test_no_sim_start_timeouts_name_what_is_missing(tmp_path):
 
     scn = scenario(tmp_path, "nodriver", duration=6.0)
     p = subprocess.run([str(VENV / "bin" / "auv"), "launch", str(scn), "--mode", "realtime", "--no-sim",
-                        "--domain-id", "78", "--params-file", str(params)],
-                       env=ros_env(78), capture_output=True, text=True, timeout=60)
+                        "--domain-id", "54", "--params-file", str(params)],
+                       env=ros_env(54), capture_output=True, text=True, timeout=60)
     line = next(ln for ln in p.stdout.splitlines() if "start timeout" in ln)
     assert p.returncode == 1 and "waiting for state/attitude, state/fins (state/attitude: no publisher; " \
         "state/fins: no publisher)" in line, p.stdout

@@ -3,7 +3,7 @@
 sensor_msgs/FluidPressure on /mavros/imu/static_pressure [Pa], or a PointStamped position (ENU,
 z up). The contract's topics must carry the NED/FRD angles and the depth of the hydrostatic closed
 form, with the input's stamps, one set per control period; garbage is refused and counted on
-imu_adapter/status. Each test on its own ROS_DOMAIN_ID (131, 132, 133), discovery on localhost."""
+imu_adapter/status. Each test on its own ROS_DOMAIN_ID (65, 69, 89), discovery on localhost."""
 
 from __future__ import annotations
 
@@ -120,7 +120,7 @@ def test_mavros_imu_and_pressure_become_the_contracts_attitude_and_depth(tmp_pat
     from rclpy.qos import qos_profile_sensor_data
     from sensor_msgs.msg import FluidPressure, Imu
 
-    domain = 131
+    domain = 65
     with Procs(tmp_path, ros_env(domain)) as procs, ros_node(domain) as (node, ex):
         seen = Seen(node)
         imu_pub = node.create_publisher(Imu, "/mavros/imu/data", qos_profile_sensor_data)
@@ -191,7 +191,7 @@ def test_a_point_depth_in_enu_keeps_its_own_stamps(tmp_path):
     from rclpy.qos import qos_profile_sensor_data
     from sensor_msgs.msg import Imu
 
-    domain = 132
+    domain = 69
     with Procs(tmp_path, ros_env(domain)) as procs, ros_node(domain) as (node, ex):
         seen = Seen(node)
         imu_pub = node.create_publisher(Imu, "/mavros/imu/data", qos_profile_sensor_data)
@@ -218,7 +218,7 @@ def test_a_point_depth_in_enu_keeps_its_own_stamps(tmp_path):
 
 @pytest.mark.timeout(30)
 def test_a_bad_parameter_is_one_line_and_exit_code_2(tmp_path):
-    with Procs(tmp_path, ros_env(133)) as procs:
+    with Procs(tmp_path, ros_env(89)) as procs:
         proc = procs.node("adapter", *ADAPTER[:1], "-p", "depth_source:=sonar", module=ADAPTER[1])
         assert proc.wait(timeout=20) == 2
         deadline = time.monotonic() + 5.0
@@ -233,7 +233,7 @@ def test_without_a_depth_source_only_the_attitude_goes_out(tmp_path):
     from rclpy.qos import qos_profile_sensor_data
     from sensor_msgs.msg import Imu
 
-    domain = 133
+    domain = 89
     with Procs(tmp_path, ros_env(domain)) as procs, ros_node(domain) as (node, ex):
         seen = Seen(node)
         imu_pub = node.create_publisher(Imu, "imu/data", qos_profile_sensor_data)  # the default, in /auv

@@ -10,7 +10,7 @@ always). A depth run with the tuned PID cascade (its inner loop reads the pitch)
 offline loop's metrics (to 1e-9, relative) and series (to 1e-11): the round trip through a
 quaternion and a pressure costs ~1e-15 per sample, and a stable loop does not grow it (seen: at
 most 8e-15 m in depth, 3e-15 rad in pitch, 7e-14 rad in the command). Not bit for bit, as the
-native topics are: that is the noise the conversion adds. Domain 131 (the file of
+native topics are: that is the noise the conversion adds. Domain 18 (the file of
 test_graph_imu_adapter.py runs in another stage)."""
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from auv_experiments.closed_loop import run
 from auv_experiments.scenario import load_scenario
 
 pytestmark = [pytest.mark.ros, pytest.mark.lockstep, pytest.mark.timeout(240)]
-DOMAIN = 131
+DOMAIN = 18
 NED_ENU_Q = Rotation.from_euler("ZYX", [math.pi / 2, 0.0, math.pi])
 AIRCRAFT_BASELINK_Q = Rotation.from_euler("ZYX", [0.0, 0.0, math.pi])
 RHO, G, P_ATM = 1025.0, 9.80665, 101_325.0

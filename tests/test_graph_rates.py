@@ -19,7 +19,7 @@ from auv_experiments.scenario import load_scenario
 from auv_plant_sim.disturbance import DisturbanceConfig, Disturbances
 
 pytestmark = [pytest.mark.ros, pytest.mark.lockstep, pytest.mark.timeout(240)]
-DOMAIN = 134
+DOMAIN = 88
 GYRO = {"noise_gyro": 0.002, "gyro_bias": 0.01}
 
 

@@ -22,9 +22,9 @@ from auv_experiments.scenario import load_scenario
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
 DOMAIN = 20
-BEHIND_DOMAIN = 102
-INTERRUPT_DOMAIN = 103
-CATCH_UP_DOMAIN = 104
+BEHIND_DOMAIN = 98
+INTERRUPT_DOMAIN = 99
+CATCH_UP_DOMAIN = 100
 
 
 def test_realtime_tracks_like_offline(tmp_path):

@@ -22,8 +22,8 @@ from plugin_util import install_plugin, python, run
 from auv_vehicles.folder import VEHICLES_DIR
 
 KIND, TITLE = "example-pd", "PD (example plugin)"
-DOMAIN = 113
-"""This file's ROS_DOMAIN_ID (110-119 are the plugin tests')."""
+DOMAIN = 27
+"""This file's ROS_DOMAIN_ID."""
 SCENARIO = {"name": "plugin-yaw", "channel": "yaw", "reference": {"kind": "sine", "amplitude": 0.2, "period": 60.0},
             "controller": {"kind": KIND, "kp": 3.0, "kd": 3.0}, "duration": 40.0, "seed": 3,
             "metrics": {"settle_time": 5.0}}

@@ -4,7 +4,7 @@ step), 1 when a node dies or ends before the run is complete. Needs the `launch`
 `launch_ros` packages (a Jazzy install or the Docker image; PyPI has neither), so it is skipped
 in the venv (docs/testing.md: how to run it by hand against their Jazzy sources). It runs the
 launch file as `ros2 launch` does (ros2launch.api.launch_a_launch_file: LaunchService.run()'s
-return code is the exit code), in a process of its own, on ROS_DOMAIN_ID 74, 75, 76 and 77.
+return code is the exit code), in a process of its own, on ROS_DOMAIN_ID 74, 75, 76, 77 and 78.
 The end-of-run rule itself is tested offline: tests/test_run_end.py."""
 
 from __future__ import annotations

@@ -31,7 +31,7 @@ from auv_vehicles.params import load_params
 MODEL = "example-drift"
 CURRENT = 0.5
 """The plugin's extra current to the north [m/s] (auv_example_model.CURRENT)."""
-DOMAIN = 120
+DOMAIN = 40
 """This file's ROS_DOMAIN_ID."""
 SCENARIO = {"name": "model-depth", "channel": "depth", "reference": {"kind": "sine", "amplitude": 2.0, "period": 60.0},
             "controller": {"kind": "pid-table3"}, "duration": 30.0, "seed": 2,

@@ -312,7 +312,7 @@ def test_the_adapting_governor_flies_the_same_over_dds_in_lockstep(tmp_path):
     scn = survey("pid-tuned", 0.8, True, seed=1, duration=150.0)
     path = tmp_path / "adapting.yaml"
     path.write_text(yaml.safe_dump(scn.to_dict(), sort_keys=False))
-    out, domain = tmp_path / "out", 130
+    out, domain = tmp_path / "out", 58
     cmd = [str(VENV / "bin" / "auv"), "launch", str(path), "--mode", "lockstep", "--out", str(out),
            "--domain-id", str(domain), "--params-file", str(params_file(tmp_path))]
     proc = subprocess.run(cmd, env=ros_env(domain), capture_output=True, text=True, timeout=200)

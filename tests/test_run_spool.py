@@ -122,7 +122,7 @@ def test_a_plant_that_cannot_write_its_run_log_says_so_in_one_line():
 
     exe = Path(sys.executable).parent / "plant_sim"
     proc = subprocess.run([str(exe), "--ros-args", "-p", "scenario:=yaw-random-pid-tuned", "-p",
-                           "output_dir:=/proc/no-such-dir/run"], env=ros_env(96), capture_output=True, text=True,
+                           "output_dir:=/proc/no-such-dir/run"], env=ros_env(97), capture_output=True, text=True,
                           timeout=60)
     out = proc.stdout + proc.stderr
     assert proc.returncode == 2, out

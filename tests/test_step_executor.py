@@ -1,6 +1,6 @@
 """StepExecutor keeps the rclpy semantics the graph's nodes rely on (real rclpy, real DDS).
 
-One process, its own context on ROS_DOMAIN_ID 70, discovery on localhost: timers,
+One process, its own context on ROS_DOMAIN_ID 37, discovery on localhost: timers,
 subscriptions (in order, bursts, message info), parameter services answered to a client,
 coroutine callbacks and tasks, futures, and a raising callback ending the spin.
 """
@@ -28,7 +28,7 @@ QOS = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
 def ctx(monkeypatch):
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     context = Context()
-    rclpy.init(context=context, domain_id=70)
+    rclpy.init(context=context, domain_id=37)
     yield context
     rclpy.try_shutdown(context=context)
 

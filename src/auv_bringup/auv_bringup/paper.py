@@ -26,7 +26,7 @@ from auv_experiments.summary import panel_order
 from auv_rnf_controller import kinds
 
 DOMAIN_BASE = 80
-"""Graph runs use ROS_DOMAIN_ID 80, 81, …: clear of the tests' 10–69."""
+"""Graph runs use ROS_DOMAIN_ID 80, 81, … (80–87 for up to 8 jobs): no test uses those (tests/graph_util.py)."""
 
 
 def rnf_missing() -> str | None:
