@@ -14,7 +14,6 @@ distance from the oracle per cell (``study.format_oracle``), and writes the rows
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import sys
 import time
@@ -23,26 +22,26 @@ from pathlib import Path
 from estimator_study import GYRO, GYRO_SUFFIX
 
 from auv_experiments import study, suite
-from auv_experiments.scenario import Scenario
-from auv_experiments.suite import scenario_for
+from auv_experiments.scenario import Scenario, scenario_from_dict
 
 GYRO_KIND = "mpc+gyro"
 """The gyro variant's name in the rows and tables."""
 
 
 def scenarios(seeds: list[int], duration: float) -> list[Scenario]:
-    """The adaptivity plants for ``mpc`` and ``oracle`` (the study's own scenarios) and the gyro variant."""
-    out = study.adaptivity_scenarios(("mpc", "oracle"), seeds, duration)
-    spec = {"kind": "mpc", "rates": True, "estimator": dict(GYRO)}
-    for channel, coefs in study.PERTURBATIONS.items():
-        for coef in coefs:
-            for factor in study.FACTORS:
-                for ref in suite.REFERENCE_KINDS:
-                    for seed in seeds:
-                        scn = scenario_for(channel, ref, spec, seed, {coef: factor}, duration)
-                        out.append(dataclasses.replace(scn, name=scn.name + GYRO_SUFFIX,
-                                                       disturbance={**scn.disturbance, **GYRO}))
-    return out
+    """The adaptivity plants for ``mpc`` and ``oracle`` (the study's own scenarios), then the gyro variant of
+    each ``mpc`` one."""
+    return study.adaptivity_scenarios(("mpc", "oracle"), seeds, duration) + [
+        with_gyro(scn) for scn in study.adaptivity_scenarios(("mpc",), seeds, duration)]
+
+
+def with_gyro(scn: Scenario) -> Scenario:
+    """The same run by the ``mpc`` kind reading the gyro, which the plant then has (and its filter assumes)."""
+    doc = scn.to_dict()
+    doc["name"] = scn.name + GYRO_SUFFIX
+    doc["controller"] = {"kind": "mpc", "rates": True, "estimator": dict(GYRO)}
+    doc["disturbance"] = {**doc["disturbance"], **GYRO}
+    return scenario_from_dict(doc, "suite")
 
 
 def label(rows: list[dict], scns: list[Scenario]) -> list[dict]:
