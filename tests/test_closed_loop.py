@@ -7,7 +7,8 @@ import pytest
 
 from auv_experiments.closed_loop import run
 from auv_experiments.scenario import scenario_from_dict
-from auv_experiments.suite import DISTURBANCE, EVAL_SEEDS, TUNING_SEEDS, scenario_for
+from auv_experiments.suite import DISTURBANCE, DURATION, EVAL_SEEDS, TUNING_SEEDS, scenario_for
+from auv_plant_sim.disturbance import DisturbanceConfig, Disturbances
 
 
 def test_same_scenario_and_seed_same_numbers():
@@ -34,6 +35,33 @@ def test_table3_depth_as_a_single_si_loop_limit_cycles():
     assert crossings > 20 and np.max(fin) > 0.99 * lim and np.min(fin) < -0.99 * lim
 
 
+MOMENT_AXIS = {"rudder": "yaw_moment", "yaw": "yaw_moment", "pitch": "pitch_moment", "depth": "pitch_moment"}
+"""The disturbance moment each channel's fin opposes."""
+
+
+def peak_moment(channel: str, seed: int, duration: float = DURATION, h: float = 0.01) -> float:
+    """The largest |moment| the suite's disturbance puts on ``channel``'s axis over a run of
+    ``seed``: the same processes, drawn on the same generator, as the plant's (no closed loop)."""
+    process = getattr(Disturbances(DisturbanceConfig(**DISTURBANCE), h, seed), MOMENT_AXIS[channel])
+    return max(abs(process.next()) for _ in range(round(duration / h)))
+
+
+def hardest_seed(channel: str) -> int:
+    """Of the evaluation and tuning seeds, the one whose moment peaks highest (yaw: 3, pitch: 4, a 4.1σ excursion)."""
+    return max(EVAL_SEEDS + TUNING_SEEDS, key=lambda seed: peak_moment(channel, seed))
+
+
+@pytest.mark.parametrize("channel", ["rudder", "yaw", "pitch", "depth"])
+def test_lqi_oracle_stable_at_suite_levels_on_the_seed_with_the_largest_moment(channel):
+    """The suite's levels leave the fins enough: the LQI holds both references on the seed whose
+    disturbance moment peaks highest. Every seed is the slow study below (``make test-slow``)."""
+    seed = hardest_seed(channel)
+    for ref in ("sine", "random"):
+        m = run(scenario_for(channel, ref, {"kind": "lqi"}, seed)).metrics
+        assert m["stable"], (channel, ref, seed, m["rmse"])
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("channel", ["rudder", "yaw", "pitch", "depth"])
 def test_lqi_oracle_stable_on_every_seed_at_suite_levels(channel):
     for seed in EVAL_SEEDS + TUNING_SEEDS:

@@ -20,7 +20,7 @@ from graph_util import VENV, Procs, ros_env, scenario, start_realtime_graph
 from auv_experiments.closed_loop import run
 from auv_experiments.scenario import load_scenario
 
-pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
+pytestmark = [pytest.mark.ros, pytest.mark.solo, pytest.mark.timeout(120)]
 DOMAIN = 20
 BEHIND_DOMAIN = 98
 INTERRUPT_DOMAIN = 99

@@ -227,6 +227,7 @@ def test_launcher_is_not_needed_to_end_a_finished_lockstep_run(tmp_path):
     assert "run complete" in procs.log("controller") and "run complete" in procs.log("reference")
 
 
+@pytest.mark.solo
 @pytest.mark.timeout(90)
 def test_after_a_plant_stall_the_fins_follow_the_controller_at_once(tmp_path):
     """The tester's 2 s plant stall (SIGSTOP) used to hold the fins neutral for ~1.8 s while

@@ -22,7 +22,7 @@ from graph_util import (
 
 from auv_plant_sim.plant_loop import LATE_SAID
 
-pytestmark = [pytest.mark.ros]
+pytestmark = [pytest.mark.ros, pytest.mark.solo]
 SINE = {"kind": "sine", "amplitude": 0.1, "period": 30.0}
 
 

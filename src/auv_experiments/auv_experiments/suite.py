@@ -11,8 +11,9 @@ and navigation-grade sensor noise. On another vehicle (``vehicle``) the moments 
 what it can carry (:func:`disturbance_for`): the same fraction of the moment its full fin
 makes, plus in pitch its restoring moment at the linear range's limit
 (:func:`moment_capacity`), so the suite asks every vehicle the same; currents and sensor
-noise stay as they are. The LQI (tuned weights) stays stable on every evaluation and tuning seed at these
-levels (tests/test_suite_levels.py checks it); much larger moments saturate the fins and
+noise stay as they are. The LQI (tuned weights) stays stable on every evaluation and tuning seed
+at these levels (tests/test_closed_loop.py: on the seed of the largest moment in ``make test``,
+every seed in ``make test-slow``); much larger moments saturate the fins and
 the open-loop unstable yaw runs away for every controller, the oracle too.
 """
 
