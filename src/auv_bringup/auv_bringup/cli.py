@@ -168,8 +168,9 @@ def _train(args: argparse.Namespace) -> int:
             return 2
         channels = tuple(args.channels.split(",")) if args.channels else training.NETWORK_CHANNELS
         try:
-            training.train_defaults(channels, vehicle=args.vehicle or "paper", executor=args.executor)
-        except training.TrainingError as exc:
+            training.train_defaults(channels, vehicle=args.vehicle or "paper", executor=args.executor,
+                                    rates=args.rates)
+        except (training.TrainingError, ValueError) as exc:
             print(exc, file=sys.stderr)
             return 1
         return 0
@@ -624,6 +625,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "its designs folder")
     tr.add_argument("--channels", help="with --vehicle: comma list of rudder, yaw, pitch (default all three)")
     tr.add_argument("--defaults", action="store_true", help="the same as --vehicle paper")
+    tr.add_argument("--rates", action="store_true", help="with --vehicle: the networks of an RNF that reads the "
+                    "gyro (rates: true; yaw, pitch) into designs/rnf_<channel>_rates.npz, the shipped ones untouched")
     tr.add_argument("--jobs", type=int, help="with --vehicle: processes training channels at once (default: the cores)")
     _add_cluster(tr)
     tr.set_defaults(func=_on_executor(_train))

@@ -57,6 +57,11 @@ DISTURBANCE = {
     "noise_yaw": 0.00035, "noise_pitch": 0.00017, "noise_depth": 0.02, "noise_fins": 0.001,
 }
 
+GYRO = {"noise_gyro": 0.001, "gyro_bias": 0.001}
+"""[rad/s] The gyro of the runs that read ``state/rates`` (a kind's ``rates: true``): its noise per sample
+and turn-on bias std, the Kalman filter's defaults (a MEMS-class rate sensor); the suite's own disturbance
+has none, as its kinds read no gyro. The gyro has its own random stream: no other number of a run changes."""
+
 MOMENT_AXES = {"yaw_moment_sigma": "N_delta", "pitch_moment_sigma": "M_delta"}
 """The suite's disturbance moments and the control derivative of the fin that opposes each."""
 PAPER = "paper"

@@ -9,7 +9,9 @@ A network is saved only from an excitation run that stayed stable and left the f
 unsaturated most of the time (:data:`MAX_EXCITATION_SATURATION`): data from a loop that
 diverged or sat on its fin limit describe neither the loop the network will sit in nor
 any useful g. ``auv train --vehicle V`` writes the vehicle's own networks
-(``designs/rnf_<channel>.npz``) with their provenance beside them (``rnf_<channel>.yaml``).
+(``designs/rnf_<channel>.npz``) with their provenance beside them (``rnf_<channel>.yaml``);
+``--rates`` the networks of an RNF that reads the gyro (``rates: true``), apart from those
+(``rnf_<channel>_rates.npz``), excited with the gyro of :data:`auv_experiments.suite.GYRO`.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ import yaml
 from auv_experiments.closed_loop import run
 from auv_experiments.executor import Executor
 from auv_experiments.scenario import Scenario
-from auv_experiments.suite import PAPER, TUNING_SEEDS, run_many, scenario_for, source
+from auv_experiments.suite import GYRO, PAPER, TUNING_SEEDS, disturbance_for, run_many, scenario_for, source
 from auv_rnf_controller.designs import network_file
 from auv_rnf_controller.rnf import Recorder, pretrain
 from auv_rnf_controller.rnf_factory import NAME as RNF
@@ -73,7 +75,7 @@ def train(scn: Scenario, out: Path, log=print, loop: str = "own") -> dict:
     res = run(exc, controller=ctrl)
     y, u_r, u = rec.record()
     check_excitation(res.metrics, exc, int(y.size))
-    net = pretrain(inner.config, y, u_r, u, inner.sign, seed=exc.seed)
+    net = pretrain(inner.config, y, u_r, u, inner.sign, seed=exc.seed, rates=rec.rates())
     out.parent.mkdir(parents=True, exist_ok=True)
     net.save(out)
     summary = {"channel": exc.channel, "loop": loop, "seed": exc.seed, "samples": int(y.size),
@@ -152,30 +154,41 @@ def train_many(jobs: list[TrainJob], outs: list[Path], log=print, executor: Exec
 
 
 def train_defaults(channels=NETWORK_CHANNELS, seed: int = TUNING_SEEDS[0], log=print,
-                   vehicle: str = PAPER, executor: Executor | None = None) -> list[dict]:
+                   vehicle: str = PAPER, executor: Executor | None = None, rates: bool = False) -> list[dict]:
     """A vehicle's networks: a random-reference excitation run per channel on a tuning seed (the
-    channels in parallel on ``executor``), each saved to the vehicle's designs folder with its provenance."""
+    channels in parallel on ``executor``), each saved to the vehicle's designs folder with its provenance.
+    ``rates``: the networks of ``rates: true`` (rudder has none), excited with the gyro :data:`GYRO`, into
+    ``rnf_<channel>_rates.npz`` (the shipped ones untouched)."""
     unknown = [c for c in channels if c not in NETWORK_CHANNELS]
     if unknown:
         raise ValueError(f"--channels: '{unknown[0]}' has no network of its own; networks are for "
                          f"{', '.join(NETWORK_CHANNELS)} (depth uses pitch's)")
+    if rates and "rudder" in channels:
+        raise ValueError("--rates: the rudder channel has no body rate; give --channels yaw,pitch")
     p = load_params(vehicle)
-    jobs = [TrainJob(scenario_for(ch, "random", {"kind": RNF}, seed, duration=TRAIN_DURATION, vehicle=vehicle))
-            for ch in channels]
-    paths = [network_file(p, ch) for ch in channels]
+    spec = {"kind": RNF, "rates": True} if rates else {"kind": RNF}
+    dist = {**disturbance_for(vehicle), **GYRO} if rates else None
+    jobs = [TrainJob(scenario_for(ch, "random", spec, seed, duration=TRAIN_DURATION, vehicle=vehicle,
+                                  disturbance=dist)) for ch in channels]
+    paths = [network_file(p, ch, rates) for ch in channels]
     out = []
     for summary, path in zip(train_many(jobs, paths, log, executor), paths, strict=True):
-        write_provenance(path, summary, vehicle, seed)
+        write_provenance(path, summary, vehicle, seed, gyro=GYRO if rates else None)
         out.append(summary)
     return out
 
 
-def write_provenance(weights: Path, summary: dict, vehicle: str, seed: int) -> Path:
-    """``rnf_<channel>.yaml`` beside a network: how it was made and what its excitation run measured."""
+def write_provenance(weights: Path, summary: dict, vehicle: str, seed: int, gyro: dict | None = None) -> Path:
+    """``rnf_<channel>.yaml`` beside a network: how it was made and what its excitation run measured
+    (``gyro``: the gyro noise of a ``rates`` network's excitation)."""
+    flag = " --rates" if gyro is not None else ""
     doc = {"made_by": "auv train", "vehicle": str(vehicle), "date": datetime.date.today().isoformat(),
-           "command": f"auv train --vehicle {vehicle} --channels {summary['channel']}",
+           "command": f"auv train --vehicle {vehicle} --channels {summary['channel']}{flag}",
            "source": source(), "seed": seed, "duration_s": TRAIN_DURATION, "reference": "random",
            "excitation": {k: summary[k] for k in ("samples", "excitation_rmse", "stable", "saturation_fraction")}}
+    if gyro is not None:
+        doc["rates"] = True
+        doc["gyro"] = dict(gyro)
     path = weights.with_suffix(".yaml")
     path.write_text("# Made by `auv train` (auv_experiments/training.py); do not edit by hand.\n"
                     + yaml.safe_dump(doc, sort_keys=False))

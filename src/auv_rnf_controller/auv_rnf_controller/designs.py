@@ -8,6 +8,8 @@
   cascade's feedforward rate limit (:mod:`auv_rnf_controller.cascade`).
 * ``rnf_<channel>.npz`` (``auv train --vehicle V``): the RNF's pre-trained network, with its
   provenance in ``rnf_<channel>.yaml``.
+* ``rnf_<channel>_rates.npz`` (``auv train --vehicle V --rates``): the network of an RNF that also
+  reads the gyro (``rates: true``), kept apart from the shipped one, provenance beside it.
 
 A design the vehicle lacks is an error that names the command that makes it: a scenario
 never flies one vehicle with another's gains.
@@ -98,12 +100,14 @@ def tuned(variant: str, key: str, overrides: dict, p: VehicleParams) -> PidGains
     return PidGains.from_dict(gains, where=f"{gains_file(p)}: {variant}.{key}")
 
 
-def network_file(p: VehicleParams, channel: str) -> Path:
-    """The RNF network of ``channel`` (rudder, yaw or pitch) in the vehicle's folder."""
-    return gains_file(p).parent / f"rnf_{channel}.npz"
+def network_file(p: VehicleParams, channel: str, rates: bool = False) -> Path:
+    """The RNF network of ``channel`` (rudder, yaw or pitch) in the vehicle's folder (``rates``: the
+    one that reads the gyro, ``rnf_<channel>_rates.npz``)."""
+    return gains_file(p).parent / f"rnf_{channel}{'_rates' if rates else ''}.npz"
 
 
-def missing_network(p: VehicleParams, channel: str) -> ValueError:
-    return ValueError(f"vehicle '{vehicle_arg(p)}' has no pre-trained RNF network for {channel} "
-                      f"({network_file(p, channel)}); make it with `auv train --vehicle {vehicle_arg(p)} "
-                      f"--channels {channel}`")
+def missing_network(p: VehicleParams, channel: str, rates: bool = False) -> ValueError:
+    what = "pre-trained RNF network that reads the gyro (rates: true)" if rates else "pre-trained RNF network"
+    return ValueError(f"vehicle '{vehicle_arg(p)}' has no {what} for {channel} "
+                      f"({network_file(p, channel, rates)}); make it with `auv train --vehicle {vehicle_arg(p)} "
+                      f"--channels {channel}{' --rates' if rates else ''}`")

@@ -16,6 +16,11 @@
   gradients only, of windows that share all rows but one); ``irprop+`` reverts only if
   the error grew, with both errors on the current window (the previous weights are
   scored on it again, one more pass over the window).
+* Measured rates (``rates``, off by default): the gyro's rate about the channel's axis (r on
+  yaw, q on pitch; :data:`auv_graph.contract.RATE_OF`, the ``state/rates`` part) enters φ as a
+  second exogenous signal beside u_r, with the same ``n_r`` lags, so both sub-networks f and g
+  see it. It changes the network's structure, so such a network is trained with it
+  (``auv train --rates``) and kept apart from the shipped one (``designs/rnf_<channel>_rates.npz``).
 * Guard: if the running RMS of the d-step prediction error passes ``pred_err_max``, or
   the normalised g leaves [g_min, g_max], or the command saturates more than a
   fraction ``sat_max`` of the recent time, or the measured fin moves at its rate limit
@@ -38,6 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
+from auv_graph.contract import RATE_OF, body_rate
 from auv_graph.schema import Section, choice, flag, integer, number
 from auv_rnf_controller.base import CHANNELS, ControlOutput, Observation, channel_error, wrap_angle
 from auv_rnf_controller.narma_l2 import Dataset, NarmaConfig, NarmaL2, reference_target
@@ -66,6 +72,7 @@ _FIELDS = {
     "n_r": integer(None, lo=1, hi=20),
     "n_hidden": integer(None, lo=1, hi=200),
     "increments": flag(None),
+    "rates": flag(None),
     "y_level": flag(None, nullable=True),
     "g_min": number(None, lo=0.0, lo_open=True),
     "g_max": number(None, lo=0.0, lo_open=True),
@@ -118,6 +125,7 @@ class RnfConfig:
     n_hidden: int = 10
     increments: bool = True          # target y(k+d) − y(k), differenced inputs
     y_level: bool | None = None      # y(k) itself in φ; None: False for yaw, True otherwise
+    rates: bool = False              # the gyro's rate about the channel's axis (r, q) in φ, n_r lags
     g_min: float = 0.05
     g_max: float = 50.0              # guard: fall back if normalised g exceeds this
     rho: float = 0.8                 # reference model e(k+d) = ρ·e(k)
@@ -152,6 +160,9 @@ class RnfConfig:
         if self.online_delta0 > self.online_delta_max:
             raise ValueError(f"rnf.online_delta0: must be <= online_delta_max ({self.online_delta_max}), "
                              f"got {self.online_delta0}")
+        if self.rates and self.channel not in RATE_OF:
+            raise ValueError(f"rnf.rates: the {self.channel} channel has no body rate to read "
+                             f"({', '.join(RATE_OF)} do: r, q, q)")
         if self.g_max <= self.g_min:
             raise ValueError(f"rnf.g_max: must be > g_min ({self.g_min}), got {self.g_max}")
 
@@ -170,7 +181,7 @@ class RnfConfig:
     def network_config(self) -> NarmaConfig:
         """The NARMA-L2 structure these settings imply (g > 0: v raises y by construction)."""
         level = self.y_level if self.y_level is not None else self.channel != "yaw"
-        return NarmaConfig(n_y=self.n_y, n_u=self.n_u, n_exo=1, n_x=self.n_r, n_hidden=self.n_hidden,
+        return NarmaConfig(n_y=self.n_y, n_u=self.n_u, n_exo=2 if self.rates else 1, n_x=self.n_r, n_hidden=self.n_hidden,
                            d=self.d, increments=self.increments, y_level=level, g_sign=1.0, g_min=self.g_min)
 
 
@@ -253,6 +264,7 @@ class RnfController:
         lags = max(c.n_y, c.n_u, c.n_r) + 1
         self.y_hist: deque[float] = deque(maxlen=lags)
         self.r_hist: deque[float] = deque(maxlen=lags)
+        self.w_hist: deque[float] = deque(maxlen=lags)  # the gyro's rate (``rates``)
         self.n_hist: deque[float] = deque(maxlen=lags)
         self.pending: deque[tuple] = deque()
         self.dither_rng = np.random.default_rng(c.seed)
@@ -344,6 +356,8 @@ class RnfController:
         c, net = self.config, self.network
         self.y_hist.append(self.y_unwrapped)
         self.r_hist.append(v_r)
+        if c.rates:
+            self.w_hist.append(measured_rate(c.channel, obs))
         if c.mode == "excite" and self.nn_steps % c.dither_hold == 0:
             self.dither = float(self.dither_rng.uniform(-1.0, 1.0)) * c.dither_amplitude
         idle = self.dither  # 0.0 but in excite mode, the only one that draws it
@@ -352,7 +366,8 @@ class RnfController:
         self._update_pred_error()
         if len(self.y_hist) < c.n_y or len(self.r_hist) < c.n_r or len(self.n_hist) < c.n_u - 1:
             return idle, None, None
-        phi = net.phi_now(np.array(self.y_hist), np.array(self.n_hist), np.array(self.r_hist))
+        x_hist = np.column_stack((self.r_hist, self.w_hist)) if c.rates else np.array(self.r_hist)
+        phi = net.phi_now(np.array(self.y_hist), np.array(self.n_hist), x_hist)
         v_nn, fg = self._nn_command(obs, y, e, phi)
         return v_nn, (phi - net.phi_mean) / net.phi_scale, fg
 
@@ -430,11 +445,22 @@ class RnfController:
         }
 
 
+def measured_rate(channel: str, obs: Observation) -> float:
+    """The gyro's rate about ``channel``'s axis in ``obs``; a ValueError if the set holds none (NaN)."""
+    w = body_rate(channel, obs.meas)
+    if not math.isfinite(w):
+        raise ValueError(f"rnf: rates: true reads the gyro's {RATE_OF[channel]} ({channel} axis, state/rates), "
+                         f"and the measurement holds none (got {w}): fly it in a loop whose set has the "
+                         "'rates' part (a plant with publish_rates, a driver with a gyro)")
+    return float(w)
+
+
 class Recorder:
     """Wraps a controller and keeps (y, u_r, u) of every step: the record :func:`pretrain` takes.
 
     Drive it like the controller itself (e.g. an ``excite``-mode :class:`RnfController`
-    through the offline loop), then call ``pretrain(config, *rec.record(), plant_sign)``.
+    through the offline loop), then call ``pretrain(config, *rec.record(), plant_sign)``
+    (with ``rates=rec.rates()`` for a network that reads the gyro).
     """
 
     def __init__(self, controller: RnfController) -> None:
@@ -445,27 +471,42 @@ class Recorder:
     def reset(self) -> None:
         self.controller.reset()
         self._rows: list[tuple[float, float, float]] = []
+        self._rates: list[float] = []
 
     def step(self, obs: Observation) -> ControlOutput:
         out = self.controller.step(obs)
         self._rows.append((obs.meas.output(self.channel), out.status["u_r"], out.u))
+        if self.controller.config.rates:
+            self._rates.append(measured_rate(self.channel, obs))
         return out
 
     def record(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         a = np.array(self._rows, dtype=np.float64).reshape(-1, 3)
         return a[:, 0], a[:, 1], a[:, 2]
 
+    def rates(self) -> np.ndarray | None:
+        """The gyro's rate about the channel's axis at every step (None unless the controller reads it)."""
+        return np.array(self._rates, dtype=np.float64) if self.controller.config.rates else None
+
 
 def pretrain(config: RnfConfig, y: np.ndarray, u_r: np.ndarray, u: np.ndarray, plant_sign: float,
-             n_iter: int | None = None, seed: int | None = None) -> NarmaL2:
+             n_iter: int | None = None, seed: int | None = None, rates: np.ndarray | None = None) -> NarmaL2:
     """Fit the network to a closed-loop excitation record (PD plus dither) before a run.
 
     ``y``, ``u_r`` and ``u`` are the controller-rate sequences of the measured output,
     the status ``u_r`` and the command u (all in command units, as an ``excite`` run
     reports them); they are sampled at the NN instants (every ``nn_period`` steps from
-    the first), the output unwrapped for yaw, and mapped to positive coordinates.
+    the first), the output unwrapped for yaw, and mapped to positive coordinates. ``rates``: the
+    gyro's rate about the channel's axis at the same steps (:meth:`Recorder.rates`), which a
+    ``config.rates`` network reads and no other takes.
     """
     y, u_r, u = (np.asarray(a, dtype=np.float64) for a in (y, u_r, u))
+    if config.rates != (rates is not None):
+        raise ValueError("pretrain: rates are the gyro record of a network with rates: true, and only of one "
+                         f"(rates: {config.rates}, rates record {'given' if rates is not None else 'none'})")
+    if rates is not None and (np.shape(rates) != y.shape or not np.all(np.isfinite(rates))):
+        raise ValueError(f"pretrain: the rates record must be finite and of y's shape {y.shape}, "
+                         f"got {np.shape(rates)}")
     if not (y.shape == u_r.shape == u.shape and y.ndim == 1):
         raise ValueError(f"pretrain: y, u_r, u must be 1-D of equal length, "
                          f"got {y.shape}, {u_r.shape}, {u.shape}")
@@ -476,6 +517,7 @@ def pretrain(config: RnfConfig, y: np.ndarray, u_r: np.ndarray, u: np.ndarray, p
     v_r, v_nn = plant_sign * u_r[s], plant_sign * (u[s] - u_r[s])
     seed = config.seed if seed is None else seed
     net = NarmaL2(config.network_config())  # fit re-initialises the weights from the seed
-    data = net.build(ys, v_nn, v_r)
+    x = v_r if rates is None else np.column_stack((v_r, np.asarray(rates, dtype=np.float64)[s]))
+    data = net.build(ys, v_nn, x)
     net.fit(data, config.pretrain_iters if n_iter is None else n_iter, alpha=config.alpha, seed=seed)
     return net

@@ -6,11 +6,13 @@ RNF design for the channel (``rnf.<channel>`` in its ``designs/tuned_gains.yaml`
 gains designed for that vehicle and any network setting chosen with them; docs/rnf.md says
 why the paper's are what they are). The pre-trained network comes from ``weights`` (a .npz
 path) or, by default, from the vehicle's ``designs/rnf_<channel>.npz`` made by ``auv train
---vehicle``. Depth runs through the cascade: an outer depth PID with the reference preview
-and rate feedforward sets the pitch reference of an inner pitch RNF, which uses the pitch
-network (the same PD-closed pitch loop). The outer gains are the vehicle's tuned
-``rnf.depth_outer`` (``auv tune --variants rnf --channels depth``: tuned around this very
-inner loop).
+--vehicle``; with ``rates: true`` (the gyro's rate about the channel's axis among the network's
+inputs) from ``designs/rnf_<channel>_rates.npz`` made by ``auv train --vehicle --rates``, never the
+shipped one, and the kind reads the ``rates`` part (``state/rates``). Depth runs through the
+cascade: an outer depth PID with the reference preview and rate feedforward sets the pitch
+reference of an inner pitch RNF, which uses the pitch network (the same PD-closed pitch loop).
+The outer gains are the vehicle's tuned ``rnf.depth_outer`` (``auv tune --variants rnf
+--channels depth``: tuned around this very inner loop).
 
 Its ``controller`` section: every RnfConfig setting (docs/rnf.md), ``weights`` (a .npz network)
 and ``outer`` (the depth cascade's outer PID gains).
@@ -18,6 +20,7 @@ and ``outer`` (the depth cascade's outer PID gains).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 from auv_graph.schema import Field, Section, nested
@@ -43,9 +46,10 @@ def inner_channel(channel: str) -> str:
     return "pitch" if channel == "depth" else channel
 
 
-def default_weights(channel: str, p: VehicleParams) -> Path:
-    """The vehicle's pre-trained network for ``channel`` (depth: the pitch network)."""
-    return network_file(p, inner_channel(channel))
+def default_weights(channel: str, p: VehicleParams, rates: bool = False) -> Path:
+    """The vehicle's pre-trained network for ``channel`` (depth: the pitch network; ``rates``: the one
+    that reads the gyro)."""
+    return network_file(p, inner_channel(channel), rates)
 
 
 def rnf_config(spec: dict, channel: str, params: VehicleParams, dt: float) -> RnfConfig:
@@ -63,12 +67,12 @@ def make_inner(spec: dict, channel: str, params: VehicleParams, dt: float) -> Rn
     """The RNF on the channel's own loop (pitch for depth), with its pre-trained network."""
     cfg = rnf_config(spec, channel, params, dt)
     sign = channel_sign(params, cfg.channel)
-    path = Path(spec["weights"]) if spec.get("weights") else default_weights(channel, params)
+    path = Path(spec["weights"]) if spec.get("weights") else default_weights(channel, params, cfg.rates)
     if cfg.mode != NAME:
         return RnfController(cfg, sign)
     if not path.is_file():
         if not spec.get("weights"):
-            raise missing_network(params, cfg.channel)
+            raise missing_network(params, cfg.channel, cfg.rates)
         raise ValueError(f"rnf: no pre-trained weights at {path}; make them with `auv train`")
     return RnfController(cfg, sign, network=path)
 
@@ -95,11 +99,17 @@ def _candidate(gains: dict, channel: str) -> dict:
     return {"kind": NAME, "outer": gains["depth_outer"]}
 
 
+def parts(spec: Mapping) -> tuple[str, ...]:
+    """The parts it reads beyond its channel's: the measured fin angle (its fin-rate guard) and, with
+    ``rates: true``, the gyro's rates (``state/rates``) its networks take as inputs."""
+    return ("fins", "rates") if spec.get("rates") is True else ("fins",)
+
+
 KIND = Kind(
     NAME, "RNF (PD + NARMA-L2)", _build,
     Section({"weights": Field("path", None, "pre-trained network (.npz)"),
              "outer": nested(PID_GAINS, "the depth cascade's outer PID"), **RNF_SETTINGS.fields}),
-    parts=("fins",),  # the fin-rate guard reads the measured fin angle
+    parts=parts,
     designs=(
         Design("rnf-pd", LOOPS, TUNE, step=1, present=lambda p, loop: has_design(p, NAME, loop),
                tune=Tuning("loop-shaped-pd", per_channel(LOOPS, depth=("pitch",)), doc="the RNF's PD, by loop shaping")),
