@@ -8,13 +8,16 @@ networks ``designs/rnf_<channel>_rates.npz`` from ``auv train --vehicle paper --
 LQI and MPC ``rates`` runs' gyro; the shipped RNF reads no gyro, and the gyro has its own random
 stream, so its runs are the suite's). Prints docs/results.md's table.
 
-``python tools/rnf_rates_study.py [--seeds 1,2,3,4,5] [--jobs N] [--duration 600] [--cells yaw-sine,...]``
+``python tools/rnf_rates_study.py [--seeds 1,2,3,4,5] [--jobs N] [--duration 600] [--cells yaw-sine,...]
+[--out rows.json]``; ``--merge a.json,b.json`` prints the table of runs saved by ``--out`` (seeds flown
+in parts) without flying any.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import math
 import statistics
 import sys
@@ -41,6 +44,31 @@ def _cell_text(rows: list[dict], scale: float) -> str:
     return f"{scale * statistics.fmean(rmse):.3f} ({scale * max(rmse):.3f})"
 
 
+def table(saved: list[dict], duration: float) -> str:
+    """The markdown table of saved runs (``{"channel", "reference", "variant", "seed", "metrics"}``)."""
+    got: dict[tuple, list[dict]] = {}
+    for r in sorted(saved, key=lambda r: r["seed"]):
+        got.setdefault((r["channel"], r["reference"], r["variant"]), []).append(r["metrics"])
+    names = [n for n, _ in VARIANTS]
+    cells = [c for c in CELLS if all((*c, n) in got for n in names)]
+    seeds = sorted({r["seed"] for r in saved})
+    out = [f"seeds {','.join(map(str, seeds))}, {duration:g} s, gyro {GYRO}",
+           "| channel | reference | " + " | ".join(f"{n}: RMSE mean (worst)" for n in names)
+           + " | stable (shipped / rates) | rates / shipped (mean) | fallback % (shipped / rates) | unit |",
+           "|---|---|" + "---|" * (len(names) + 4)]
+    for ch, ref in cells:
+        unit, k = UNIT[ch]
+        rows = [got[(ch, ref, n)] for n in names]
+        cols = [_cell_text(rs, k) for rs in rows]
+        stab = " / ".join(f"{sum(bool(r['stable']) for r in rs)}/{len(rs)}" for rs in rows)
+        means = [statistics.fmean(float(r["rmse"]) for r in rs) for rs in rows]
+        ratio = f"{means[1] / means[0]:.2f}" if all(map(math.isfinite, means)) else "–"
+        fb = " / ".join(f"{100 * statistics.fmean(r['fallback_steps'] / max(r['steps'], 1) for r in rs):.1f}"
+                        for rs in rows)
+        out.append(f"| {ch} | {ref} | " + " | ".join(cols) + f" | {stab} | {ratio} | {fb} | {unit} |")
+    return "\n".join(out)
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seeds", default=",".join(map(str, EVAL_SEEDS)))
@@ -48,7 +76,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--duration", type=float, default=600.0)
     p.add_argument("--cells", default=",".join(f"{c}-{r}" for c, r in CELLS),
                    help="comma list of CHANNEL-REFERENCE cells (default %(default)s)")
+    p.add_argument("--out", help="also save every run's metrics to this JSON file")
+    p.add_argument("--merge", help="comma list of --out files: print their table, fly nothing")
     args = p.parse_args(argv)
+    if args.merge:
+        saved = [r for f in args.merge.split(",") for r in json.loads(open(f).read())]
+        print(table(saved, args.duration))
+        return 0
     seeds = [int(s) for s in args.seeds.split(",")]
     cells = [tuple(c.split("-", 1)) for c in args.cells.split(",")]
     unknown = [c for c in cells if c not in CELLS]
@@ -58,23 +92,13 @@ def main(argv: list[str] | None = None) -> int:
     spec = dict(VARIANTS)
     rows = run_many([task(cell, spec[name], seed, args.duration) for cell, name, seed in runs],
                     jobs=args.jobs, progress=False)
-    got: dict[tuple, list[dict]] = {}
-    for (cell, name, _), row in zip(runs, rows, strict=True):
-        got.setdefault((*cell, name), []).append(row)
-    names = [n for n, _ in VARIANTS]
-    print(f"seeds {args.seeds}, {args.duration:g} s, gyro {GYRO}")
-    print("| channel | reference | " + " | ".join(f"{n}: RMSE mean (worst)" for n in names)
-          + " | stable (shipped / rates) | rates / shipped (mean) | fallback % (shipped / rates) | unit |")
-    print("|---|---|" + "---|" * (len(names) + 4))
-    for ch, ref in cells:
-        unit, k = UNIT[ch]
-        cols = [_cell_text(got[(ch, ref, n)], k) for n in names]
-        stab = " / ".join(f"{sum(bool(r['stable']) for r in got[(ch, ref, n)])}/{len(seeds)}" for n in names)
-        means = [statistics.fmean(float(r["rmse"]) for r in got[(ch, ref, n)]) for n in names]
-        ratio = f"{means[1] / means[0]:.2f}" if all(map(math.isfinite, means)) else "–"
-        fb = " / ".join(f"{100 * statistics.fmean(r['fallback_steps'] / max(r['steps'], 1) for r in got[(ch, ref, n)]):.1f}"
-                        for n in names)
-        print(f"| {ch} | {ref} | " + " | ".join(cols) + f" | {stab} | {ratio} | {fb} | {unit} |")
+    saved = [{"channel": cell[0], "reference": cell[1], "variant": name, "seed": seed,
+              "metrics": {k: row[k] for k in ("rmse", "stable", "fallback_steps", "steps")}}
+             for (cell, name, seed), row in zip(runs, rows, strict=True)]
+    if args.out:
+        with open(args.out, "w") as f:
+            json.dump(saved, f, indent=1)
+    print(table(saved, args.duration))
     return 0
 
 
