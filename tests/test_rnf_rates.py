@@ -201,3 +201,29 @@ def test_a_vehicle_without_the_rates_network_names_the_command(tmp_path):
     assert "reads the gyro" in str(exc.value)
     with pytest.raises(ValueError, match=r"--channels pitch --rates"):
         get_kind("rnf").build({"kind": "rnf", "rates": True}, "depth", p, p, DT, 0.01)
+
+
+def test_flown_in_a_loop_without_the_rates_part_it_stops_with_the_message():
+    """The kind's controller with ``rates: true`` in the loop of a scenario whose set has no rates
+    (a plain ``rnf`` scenario: the plant publishes none) is refused at its first network step."""
+    from auv_experiments.closed_loop import run
+
+    scn = scenario_for("yaw", "sine", {"kind": "rnf"}, 1, duration=1.0)
+    assert "rates" not in scn.measurement_parts()
+    p = scn.design_params()
+    ctrl = get_kind("rnf").build({"kind": "rnf", "rates": True}, "yaw", p, p, DT, 0.01)
+    with pytest.raises(ValueError, match="the measurement holds none"):
+        run(scn, controller=ctrl)
+
+
+@pytest.mark.parametrize("channel", ["yaw", "depth"])
+def test_the_kind_flies_its_rates_networks_with_the_gyro_in_the_loop(channel):
+    import dataclasses
+
+    from auv_experiments.closed_loop import run
+    from auv_experiments.suite import GYRO
+
+    scn = scenario_for(channel, "random", {"kind": "rnf", "rates": True}, 1, duration=10.0)
+    scn = dataclasses.replace(scn, disturbance={**scn.disturbance, **GYRO}, settle_time=2.0)
+    m = run(scn).metrics
+    assert math.isfinite(m["rmse"]) and m["stable"]
