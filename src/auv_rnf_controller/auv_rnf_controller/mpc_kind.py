@@ -11,22 +11,30 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-from auv_graph.schema import Section, flag, nested
+from auv_graph.schema import Section, flag, nested, number
 from auv_rnf_controller.estimator import KalmanFilter, NoiseModel, filter_model
 from auv_rnf_controller.kinds import Kind
 from auv_rnf_controller.lqi_kind import ESTIMATOR, RATES_DOC, gyro_rates
 from auv_rnf_controller.mpc import EstimatedMpc
 from auv_rnf_controller.oracle_kind import ORACLE, oracle_settings
-from auv_vehicles.params import VehicleParams
+from auv_vehicles.params import VehicleParams, apply_overrides
 
+FIN_COEFFICIENT = {"yaw": "N_delta", "pitch": "M_delta", "depth": "M_delta"}
+"""The fin's moment coefficient ``fin_margin`` scales in the design model, per channel."""
 SETTINGS = Section({k: f for k, f in ORACLE.fields.items() if k != "disturbance_tau"}
-                   | {"estimator": nested(ESTIMATOR), "rates": flag(False, RATES_DOC)}, "the deployable MPC")
+                   | {"estimator": nested(ESTIMATOR), "rates": flag(False, RATES_DOC),
+                      "fin_margin": number(1.0, "factor on the fin's moment coefficient in the design model "
+                                           "(its filter's and plan's; < 1: plan with less fin than nominal)",
+                                           lo=0.0, lo_open=True, hi=2.0)}, "the deployable MPC")
 
 
 def _build(spec: dict, channel: str, params: VehicleParams, model: VehicleParams, dt: float,
            plant_dt: float) -> EstimatedMpc:
     """On the design model ``model`` (a vehicle knows no other), its filter on the same."""
     settings = oracle_settings(spec, channel, SETTINGS)
+    margin = spec.get("fin_margin", 1.0)
+    if margin != 1.0 and channel in FIN_COEFFICIENT:
+        model = apply_overrides(model, {"scale": {FIN_COEFFICIENT[channel]: margin}})
     noise = NoiseModel(**ESTIMATOR.check(spec.get("estimator"), "controller.estimator"))
     estimator = KalmanFilter(filter_model(model, channel, dt, noise, rates=gyro_rates(spec, channel),
                                           plant_dt=plant_dt or 0.01))
