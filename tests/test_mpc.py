@@ -6,6 +6,11 @@
 * Flown on the offline plant in the suite's noise and disturbances, in the loop of a kind that reads
   the fins and gets the default preview: stable, within 2 × the LQI on its estimate.
 * Its kind reads the fins, not the true state, and asks for no preview of its own (the RNF's).
+* ``fin_margin``: its range and the one-line error for a value outside it (and for a margin on the rudder,
+  which has no fin moment); an MPC built with margin m is the one built on a scenario whose
+  ``vehicle.design_overrides`` scale the channel's fin moment coefficient by m (same plan, same filter,
+  the same commands in the loop); it scales that coefficient alone; and on the weak-rudder yaw plant
+  (N_delta × 0.7) a margin of 0.7 holds the heading where margin 1 loses it.
 """
 
 from __future__ import annotations
@@ -17,9 +22,11 @@ import numpy as np
 import pytest
 
 from auv_experiments.closed_loop import run
+from auv_experiments.scenario import scenario_from_dict
 from auv_experiments.suite import scenario_for
 from auv_graph.schema import ConfigError
 from auv_rnf_controller.base import Measurements, Observation
+from auv_rnf_controller.control_loop import make_scenario_controller
 from auv_rnf_controller.estimator import KalmanFilter, filter_model
 from auv_rnf_controller.mpc import EstimatedMpc
 from auv_rnf_controller.mpc_kind import KIND
@@ -122,3 +129,85 @@ def test_its_kind_reads_the_fins_and_the_default_preview_and_checks_its_section(
     with pytest.raises(ConfigError, match="disturbance_tau: unknown key"):
         KIND.build({"kind": "mpc", "disturbance_tau": 1.0}, "yaw", load_params("paper"), load_params("paper"), DT, 0.01)
     assert '"mpc = auv_rnf_controller.mpc_kind:KIND"' in (ROOT / "src/auv_rnf_controller/setup.py").read_text()
+
+
+@pytest.mark.parametrize("value", [1e-6, 0.5, 1, 2.0])
+def test_fin_margin_takes_a_number_in_zero_to_two(value):
+    p = load_params("paper")
+    assert KIND.build({"kind": "mpc", "fin_margin": value}, "yaw", p, p, DT, 0.01).p.values["N_delta"] == \
+        pytest.approx(value * p.values["N_delta"], rel=1e-15)
+
+
+@pytest.mark.parametrize("value", [0, 0.0, -0.5, 2.0000001, 3, math.nan, math.inf, "0.7", True, None, [0.7]])
+def test_a_fin_margin_outside_it_is_one_line_naming_the_key_and_the_range(value):
+    p = load_params("paper")
+    with pytest.raises(ConfigError) as err:
+        KIND.build({"kind": "mpc", "fin_margin": value}, "pitch", p, p, DT, 0.01)
+    assert str(err.value) == f"controller.fin_margin: must be a finite number in (0, 2], got {value!r}"
+
+
+def test_a_fin_margin_on_the_rudder_which_has_no_fin_moment_is_refused_in_one_line():
+    p = load_params("paper")
+    with pytest.raises(ConfigError) as err:
+        KIND.build({"kind": "mpc", "fin_margin": 0.7}, "rudder", p, p, DT, 0.01)
+    assert str(err.value).startswith("controller.fin_margin: the rudder channel's model has no fin moment")
+    assert "\n" not in str(err.value) and str(err.value).endswith("got 0.7")
+    assert KIND.build({"kind": "mpc", "fin_margin": 1.0}, "rudder", p, p, DT, 0.01).p == p
+
+
+def _with_design(channel: str, coefficient: str, factor: float, controller: dict, duration: float):
+    """The suite's nominal cell (sine, seed 1) with the design model's ``coefficient`` × ``factor`` set
+    the way a scenario sets it: ``vehicle.design_overrides`` in the scenario's document."""
+    doc = scenario_for(channel, "sine", controller, 1, duration=duration).to_dict()
+    doc["vehicle"]["design_overrides"] = {"scale": {coefficient: factor}}
+    return scenario_from_dict(doc, "suite")
+
+
+@pytest.mark.parametrize("channel, coefficient, margin", [
+    ("yaw", "N_delta", 0.6), ("yaw", "N_delta", 1.25), ("pitch", "M_delta", 0.6), ("depth", "M_delta", 0.8)])
+def test_a_fin_margin_is_the_design_model_a_scenario_scales_its_fin_moment_in(channel, coefficient, margin):
+    """Built with margin m on the nominal design, and with margin 1 on a scenario whose design overrides scale
+    the coefficient by m: the same plan (K, Φ, Γ), the same filter (F, G, Q) and, flown 10 s on the same
+    nominal plant and seed, the same command at every step. Margin 1 on the nominal design is another MPC."""
+    by_margin = scenario_for(channel, "sine", {"kind": "mpc", "fin_margin": margin}, 1, duration=10.0)
+    by_design = _with_design(channel, coefficient, margin, {"kind": "mpc", "fin_margin": 1.0}, 10.0)
+    unscaled = scenario_for(channel, "sine", {"kind": "mpc", "fin_margin": 1.0}, 1, duration=10.0)
+    assert by_margin.design_params() == unscaled.design_params() != by_design.design_params()
+    a, b, c = (make_scenario_controller(s) for s in (by_margin, by_design, unscaled))
+    for name in ("K", "Phi", "Gam", "Gw"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    for name in ("F", "G", "Q"):
+        np.testing.assert_array_equal(getattr(a.estimator.model, name), getattr(b.estimator.model, name), err_msg=name)
+    assert not np.array_equal(a.K, c.K) and not np.array_equal(a.estimator.model.G, c.estimator.model.G)
+    u_margin, u_design = (np.asarray(run(s).series["u"]) for s in (by_margin, by_design))
+    np.testing.assert_array_equal(u_margin, u_design)
+    assert not np.array_equal(u_margin, np.asarray(run(unscaled).series["u"]))
+
+
+@pytest.mark.parametrize("channel, coefficient", [("yaw", "N_delta"), ("pitch", "M_delta"), ("depth", "M_delta")])
+def test_a_fin_margin_scales_its_channels_fin_moment_coefficient_alone(channel, coefficient):
+    """The plan's model against the nominal set: only that coefficient differs, by the margin; the fin's
+    limits and the true plant it was handed are the nominal ones."""
+    p = load_params("paper")
+    mpc = KIND.build({"kind": "mpc", "fin_margin": 0.55}, channel, p, p, DT, 0.01)
+    changed = {k for k, v in mpc.p.values.items() if v != p.values[k]}
+    assert changed == {coefficient}
+    assert mpc.p.values[coefficient] == pytest.approx(0.55 * p.values[coefficient], rel=1e-15)
+    assert mpc.p.fins == p.fins and set(mpc.p.values) == set(p.values)
+    assert p == load_params("paper")
+
+
+WEAK_RUDDER = 60.0
+"""[s] of the suite's yaw random cell, seed 1, on N_delta × 0.7: margin 1 loses the heading within it."""
+
+
+def test_on_the_weak_rudder_plant_a_margin_of_0_7_holds_the_yaw_margin_one_loses():
+    """What the key is for: yaw random, seed 1, the true rudder moment × 0.7 (the adaptivity study's
+    N_delta × 0.7), 60 s. Planning with the design model's rudder (margin 1) the heading leaves the range;
+    planning with 0.7 of it holds it to the end, and both hold the nominal plant."""
+    runs = {(m, f): run(scenario_for("yaw", "random", {"kind": "mpc", "fin_margin": m}, 1, {"N_delta": f},
+                                     WEAK_RUDDER)).metrics
+            for m in (1.0, 0.7) for f in (0.7, 1.0)}
+    assert not runs[(1.0, 0.7)]["stable"] and runs[(1.0, 0.7)]["duration"] < WEAK_RUDDER - 1.0
+    assert runs[(0.7, 0.7)]["stable"] and runs[(0.7, 0.7)]["duration"] == pytest.approx(WEAK_RUDDER, abs=0.1)
+    assert runs[(0.7, 1.0)]["stable"] and runs[(1.0, 1.0)]["stable"]

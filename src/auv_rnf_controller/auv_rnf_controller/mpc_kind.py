@@ -2,7 +2,9 @@
 design model, its Kalman filter's state and disturbance, and the reference preview every kind gets.
 
 Its ``controller`` section: the oracle's keys (``horizon``, ``moves``, ``weights``, ``solver``; docs/oracle.md)
-and the LQI's ``estimator`` (the noise its filter assumes) and ``rates`` (its filter reads the gyro).
+and the LQI's ``estimator`` (the noise its filter assumes) and ``rates`` (its filter reads the gyro);
+``fin_margin``: a factor on the fin's moment coefficient in the design model its filter and its plan
+share (yaw: N_delta; pitch, depth: M_delta), < 1 to plan with less fin than the design model gives.
 The horizon is the prediction's; the reference is known over the graph's preview (10 steps by
 default, as the RNF's) and held beyond it.
 """
@@ -11,7 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-from auv_graph.schema import Section, flag, nested, number
+from auv_graph.schema import ConfigError, Section, flag, nested, number
 from auv_rnf_controller.estimator import KalmanFilter, NoiseModel, filter_model
 from auv_rnf_controller.kinds import Kind
 from auv_rnf_controller.lqi_kind import ESTIMATOR, RATES_DOC, gyro_rates
@@ -21,19 +23,35 @@ from auv_vehicles.params import VehicleParams, apply_overrides
 
 FIN_COEFFICIENT = {"yaw": "N_delta", "pitch": "M_delta", "depth": "M_delta"}
 """The fin's moment coefficient ``fin_margin`` scales in the design model, per channel."""
+FIN_MARGIN = {"yaw": 1.0, "pitch": 1.0, "depth": 1.0}
+"""``fin_margin`` where the section gives none, per channel."""
 SETTINGS = Section({k: f for k, f in ORACLE.fields.items() if k != "disturbance_tau"}
                    | {"estimator": nested(ESTIMATOR), "rates": flag(False, RATES_DOC),
-                      "fin_margin": number(1.0, "factor on the fin's moment coefficient in the design model "
-                                           "(its filter's and plan's; < 1: plan with less fin than nominal)",
+                      "fin_margin": number(1.0, "factor on the fin's moment coefficient (yaw: N_delta; pitch, depth: "
+                                           "M_delta) in the design model of its filter and plan; < 1: plan with less "
+                                           "fin than the model gives (default per channel)",
                                            lo=0.0, lo_open=True, hi=2.0)}, "the deployable MPC")
+
+
+def fin_margin(spec: Mapping, channel: str) -> float:
+    """The section's ``fin_margin`` (a checked section), else the channel's default; a margin other than 1
+    on a channel with no fin moment to scale (the rudder: the servo alone) is refused."""
+    given = spec.get("fin_margin")
+    if channel not in FIN_COEFFICIENT:
+        if given is not None and given != 1.0:
+            raise ConfigError(f"controller.fin_margin: the {channel} channel's model has no fin moment "
+                              f"coefficient to scale (yaw, pitch and depth have), got {given!r}")
+        return 1.0
+    return FIN_MARGIN[channel] if given is None else float(given)
 
 
 def _build(spec: dict, channel: str, params: VehicleParams, model: VehicleParams, dt: float,
            plant_dt: float) -> EstimatedMpc:
-    """On the design model ``model`` (a vehicle knows no other), its filter on the same."""
+    """On the design model ``model`` (a vehicle knows no other) with its fin's moment coefficient times the
+    ``fin_margin``, its filter on the same."""
     settings = oracle_settings(spec, channel, SETTINGS)
-    margin = spec.get("fin_margin", 1.0)
-    if margin != 1.0 and channel in FIN_COEFFICIENT:
+    margin = fin_margin(spec, channel)
+    if margin != 1.0:
         model = apply_overrides(model, {"scale": {FIN_COEFFICIENT[channel]: margin}})
     noise = NoiseModel(**ESTIMATOR.check(spec.get("estimator"), "controller.estimator"))
     estimator = KalmanFilter(filter_model(model, channel, dt, noise, rates=gyro_rates(spec, channel),
