@@ -130,9 +130,10 @@ def _yaw(spec: dict, seed: int = 1, duration: float = 120.0):
 def test_the_gyro_brings_the_deployable_mpc_within_one_and_a_half_of_the_oracle_on_yaw():
     """Paper set, yaw sine, seed 1, 120 s, the suite's disturbances and sensor noise and a gyro
     of 0.001 rad/s noise and bias: on heading and fin angle alone the MPC's estimate of the yaw
-    moment lags (0.44° here, 4.5 × the oracle's 0.098°); with the yaw rate it is 0.14°, 1.43 ×."""
+    moment lags (0.37° here, 3.8 × the oracle's 0.098°); with the yaw rate it is 0.11°, 1.11 × (the
+    kind's default fin_margin, 0.7 on yaw; with margin 1: 0.44° and 0.14°)."""
     plain, gyro, oracle = (float(_yaw(s).metrics["rmse"]) for s in (
         {"kind": "mpc"}, {"kind": "mpc", "rates": True}, {"kind": "oracle"}))
     assert gyro < 0.4 * plain
     assert gyro < 1.5 * oracle
-    assert math.degrees(gyro) == pytest.approx(0.14, abs=0.01)
+    assert math.degrees(gyro) == pytest.approx(0.11, abs=0.01)

@@ -10,7 +10,8 @@
   which has no fin moment); an MPC built with margin m is the one built on a scenario whose
   ``vehicle.design_overrides`` scale the channel's fin moment coefficient by m (same plan, same filter,
   the same commands in the loop); it scales that coefficient alone; and on the weak-rudder yaw plant
-  (N_delta × 0.7) a margin of 0.7 holds the heading where margin 1 loses it.
+  (N_delta × 0.7) the kind's default holds the heading where margin 1 loses it; by default yaw plans with
+  less rudder than designed, pitch and depth with the design's fin.
 """
 
 from __future__ import annotations
@@ -201,13 +202,22 @@ WEAK_RUDDER = 60.0
 """[s] of the suite's yaw random cell, seed 1, on N_delta × 0.7: margin 1 loses the heading within it."""
 
 
-def test_on_the_weak_rudder_plant_a_margin_of_0_7_holds_the_yaw_margin_one_loses():
+def test_on_the_weak_rudder_plant_the_default_margin_holds_the_yaw_margin_one_loses():
     """What the key is for: yaw random, seed 1, the true rudder moment × 0.7 (the adaptivity study's
     N_delta × 0.7), 60 s. Planning with the design model's rudder (margin 1) the heading leaves the range;
-    planning with 0.7 of it holds it to the end, and both hold the nominal plant."""
-    runs = {(m, f): run(scenario_for("yaw", "random", {"kind": "mpc", "fin_margin": m}, 1, {"N_delta": f},
-                                     WEAK_RUDDER)).metrics
-            for m in (1.0, 0.7) for f in (0.7, 1.0)}
+    the kind's default (a section with no fin_margin) holds it to the end, and both hold the nominal plant."""
+    runs = {(m, f): run(scenario_for("yaw", "random", {"kind": "mpc"} | ({} if m is None else {"fin_margin": m}), 1,
+                                     {"N_delta": f}, WEAK_RUDDER)).metrics
+            for m in (1.0, None) for f in (0.7, 1.0)}
     assert not runs[(1.0, 0.7)]["stable"] and runs[(1.0, 0.7)]["duration"] < WEAK_RUDDER - 1.0
-    assert runs[(0.7, 0.7)]["stable"] and runs[(0.7, 0.7)]["duration"] == pytest.approx(WEAK_RUDDER, abs=0.1)
-    assert runs[(0.7, 1.0)]["stable"] and runs[(1.0, 1.0)]["stable"]
+    assert runs[(None, 0.7)]["stable"] and runs[(None, 0.7)]["duration"] == pytest.approx(WEAK_RUDDER, abs=0.1)
+    assert runs[(None, 1.0)]["stable"] and runs[(1.0, 1.0)]["stable"]
+
+
+def test_by_default_yaw_plans_with_less_rudder_than_designed_and_pitch_and_depth_with_the_designs_fin():
+    p = load_params("paper")
+    yaw = KIND.build({"kind": "mpc"}, "yaw", p, p, DT, 0.01).p
+    assert {k for k, v in yaw.values.items() if v != p.values[k]} == {"N_delta"}
+    assert 0.0 < yaw.values["N_delta"] / p.values["N_delta"] < 1.0
+    for channel in ("pitch", "depth"):
+        assert KIND.build({"kind": "mpc"}, channel, p, p, DT, 0.01).p == p

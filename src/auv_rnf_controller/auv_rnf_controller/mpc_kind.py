@@ -4,7 +4,8 @@ design model, its Kalman filter's state and disturbance, and the reference previ
 Its ``controller`` section: the oracle's keys (``horizon``, ``moves``, ``weights``, ``solver``; docs/oracle.md)
 and the LQI's ``estimator`` (the noise its filter assumes) and ``rates`` (its filter reads the gyro);
 ``fin_margin``: a factor on the fin's moment coefficient in the design model its filter and its plan
-share (yaw: N_delta; pitch, depth: M_delta), < 1 to plan with less fin than the design model gives.
+share (yaw: N_delta; pitch, depth: M_delta), < 1 to plan with less fin than the design model gives
+(default :data:`FIN_MARGIN`: 0.7 on yaw, 1 on pitch and depth).
 The horizon is the prediction's; the reference is known over the graph's preview (10 steps by
 default, as the RNF's) and held beyond it.
 """
@@ -23,8 +24,12 @@ from auv_vehicles.params import VehicleParams, apply_overrides
 
 FIN_COEFFICIENT = {"yaw": "N_delta", "pitch": "M_delta", "depth": "M_delta"}
 """The fin's moment coefficient ``fin_margin`` scales in the design model, per channel."""
-FIN_MARGIN = {"yaw": 1.0, "pitch": 1.0, "depth": 1.0}
-"""``fin_margin`` where the section gives none, per channel."""
+FIN_MARGIN = {"yaw": 0.7, "pitch": 1.0, "depth": 1.0}
+"""``fin_margin`` where the section gives none, per channel. Yaw plans with 0.7 of the design's rudder
+moment: on the open-loop unstable hull a plan that counts on more rudder than there is saturates it and
+loses the heading (the adaptivity study's N_delta × 0.7), and 0.7 held that plant without costing the
+nominal one; pitch and depth keep the design's (docs/results.md, "The deployable MPC on the adaptivity
+study's plants")."""
 SETTINGS = Section({k: f for k, f in ORACLE.fields.items() if k != "disturbance_tau"}
                    | {"estimator": nested(ESTIMATOR), "rates": flag(False, RATES_DOC),
                       "fin_margin": number(1.0, "factor on the fin's moment coefficient (yaw: N_delta; pitch, depth: "
