@@ -88,7 +88,7 @@ def test_an_unknown_parameter_is_refused_with_the_closest_known_name():
 
 
 def test_a_signal_raises_once_and_only_when_armed():
-    before = signal.getsignal(signal.SIGINT)
+    before = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
     stop = StopSignals()
     try:
         os.kill(os.getpid(), signal.SIGTERM)  # before arm(): recorded
@@ -99,8 +99,11 @@ def test_a_signal_raises_once_and_only_when_armed():
         assert stop.exit_code == 143
     finally:
         stop.restore()
-    assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
-    signal.signal(signal.SIGINT, before)
+    # After a signal both are ignored (a second one must not change the exit code); this process is
+    # pytest's, so both go back (an ignored SIGTERM once hung a later test's process pool).
+    assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN and signal.getsignal(signal.SIGTERM) is signal.SIG_IGN
+    for sig, handler in before.items():
+        signal.signal(sig, handler)
 
 
 def test_a_picked_domain_is_held_and_a_used_one_is_skipped():
