@@ -56,6 +56,16 @@ def test_the_map_keeps_only_passing_fast_tests(tool):
     assert tool._select(saved, ["p/m.py"], 20.0) == {"p/m.py": ["t::a"]}
 
 
+def test_the_map_leaves_out_tests_whose_cost_is_a_module_fixture(tool):
+    """test_identify.py's tests pass in 0.01 s in the map but each needs the 40 s `ident` fixture: left
+    out for the identification's modules, kept for the others."""
+    ident, core = "tests/test_identify.py::test_servo", "tests/test_identify_core.py::test_x"
+    fit, other = "auv_vehicles/identification/fit.py", "auv_plant_sim/servo.py"
+    saved = {"tests": {ident: {"seconds": 0.01, "passed": True}, core: {"seconds": 0.01, "passed": True}},
+             "covered": {fit: [ident, core], other: [ident, core]}}
+    assert tool._select(saved, [fit, other], 5.0) == {fit: [core], other: [ident, core]}
+
+
 def test_a_survivor_without_an_explanation_is_shown_as_unexplained(tool):
     text = tool.survivors_text([row("p/m.py", ["m.f__mutmut_1", "m.f__mutmut_2"]), row("p/n.py", [])],
                                {"m.f__mutmut_1": "equivalent: x * 1 is x"})

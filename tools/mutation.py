@@ -102,6 +102,18 @@ NOT_UNDER_MUTMUT = frozenset(f"tests/test_executor.py::{name}" for name in (
 (fixture ``cluster``) cannot run inside mutmut's fork server. There the cluster's worker processes
 outlive the module's fixture, whose teardown then fails: a mutant whose other tests all pass was
 counted *killed* (the equivalent mutants of servo.py and models.py, after ~150–200 s each)."""
+FIXTURE_BOUND = {
+    "tests/test_identify.py": ("auv_vehicles/identification/",
+                               "its module fixtures `series` and `ident` fly and identify a 480 s run (about 40 s on "
+                               "an idle core, minutes under load), which the map charges to the first test that uses "
+                               "them only: a test of 0.01 s there costs a mutant the whole fixture"),
+}
+"""Test file -> (the modules it is left out for, by path prefix; why). Its tests pass fast in the map,
+but each needs a module-scoped fixture whose cost the map's timing charges to one test alone, and
+mutmut sets the fixture up again for every mutant: with them, ``auv_vehicles/identification/servo.py``'s
+147 mutants ran at about two minutes each (issue 29). The fast tests of ``test_identify_core.py`` and
+``test_identify_synthetic.py`` check the identification against independent references; the other
+modules keep ``test_identify.py`` (their figures were measured with it)."""
 
 
 def source_file(module: str) -> Path:
@@ -264,8 +276,14 @@ def _select(saved: dict, modules: list[str], max_seconds: float) -> dict[str, li
     tests = saved["tests"]
     return {m: [t for t in saved["covered"][m]
                 if t in tests and tests[t]["passed"] and tests[t]["seconds"] <= max_seconds
-                and t not in NOT_UNDER_MUTMUT]
+                and t not in NOT_UNDER_MUTMUT and not _fixture_bound(t, m)]
             for m in modules}
+
+
+def _fixture_bound(test: str, module: str) -> bool:
+    """Whether ``test`` is left out of ``module``'s selection by :data:`FIXTURE_BOUND`."""
+    bound = FIXTURE_BOUND.get(test.split("::")[0])
+    return bound is not None and module.startswith(bound[0])
 
 
 def stage(module: str, out: Path, tests: list[str]) -> Path:
