@@ -717,3 +717,5 @@ auv_plant_sim.disturbance.xǁDisturbancesǁgyro_error__mutmut_1: 'Equivalent in 
   its own (no other number of a run reads it), so every statistic of the readings is the same; only which
   seeded sample a reading gets differs, which no contract names (test_disturbance.py checks the readings''
   std, mean and independence per axis).'
+auv_vehicles.identification.structure.x_augmented__mutmut_4: 'Equivalent: n = model.A.shape[1] for
+  A.shape[0]; a linear model''s A is square (n × n states), so both are the state count.'
