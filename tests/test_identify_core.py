@@ -150,14 +150,14 @@ def test_a_plane_with_heave_is_fitted_from_the_set_with_its_heave_coefficients_w
     assert set(DIVE_HEAVE.free) <= set(prior.values)
 
 
-def _servo_record(tau: float, noise: float, seconds: float = 60.0, seed: int = 8, measured: bool = True):
+def _servo_record(tau: float, noise: float, seconds: float = 60.0, seed: int = 8, amplitude: float = 0.3):
     """Commands held 1–4 s (both fins, some past the rate limit), the fins the simulator's servo
     (FinServos, time constant ``tau``) gives at the control instants, plus white noise."""
     p = load_params("paper")
     limits = replace(p.fins, time_constant=tau)
     rng = np.random.default_rng(seed)
     n = round(seconds / DT)
-    cmd = np.repeat(rng.uniform(-0.3, 0.3, (n // 20 + 1, 2)), 20, axis=0)[:n]
+    cmd = np.repeat(rng.uniform(-amplitude, amplitude, (n // 20 + 1, 2)), 20, axis=0)[:n]
     servo = FinServos(limits, 2)
     servo.angle[:] = [0.02, -0.01]
     fins = np.empty((n, 2))
@@ -167,7 +167,7 @@ def _servo_record(tau: float, noise: float, seconds: float = 60.0, seed: int = 8
             servo.step(cmd[k], DT / N)
     fins += rng.normal(0, noise, fins.shape)
     z = np.zeros(n)
-    return Record("servo", DT, cmd, z, z, z, fins if measured else None), p.fins
+    return Record("servo", DT, cmd, z, z, z, fins), p.fins
 
 
 def test_record_fins_start_from_the_first_measured_angle_or_from_zero():
@@ -184,16 +184,18 @@ def test_record_fins_start_from_the_first_measured_angle_or_from_zero():
     np.testing.assert_allclose(record_fins(bare, limits, 0.1, N), want.transpose(2, 0, 1), atol=1e-12)
 
 
-def test_the_servo_fit_finds_the_simulated_time_constant_with_its_delta_method_interval():
-    """Fins simulated by FinServos at τ = 0.25 s (the prior says 0.1 s), 0.002 rad of noise: the fit
+@pytest.mark.parametrize("amplitude, noise, width", [(0.3, 0.002, 0.02), (0.004, 2e-5, 0.05)])
+def test_the_servo_fit_finds_the_simulated_time_constant_with_its_delta_method_interval(amplitude, noise, width):
+    """Fins simulated by FinServos at τ = 0.25 s (the prior says 0.1 s), with white noise: the fit
     has τ within its 95 % interval, the interval the delta method's s/√(JᵀJ) with J = ∂fins/∂log τ
     by central differences of FinServos itself, the residual the noise, one sample per fin and
-    period but the last (the angle at the end of period k against the measurement at k + 1)."""
-    rec, limits = _servo_record(0.25, 0.002)
+    period but the last (the angle at the end of period k against the measurement at k + 1). Small
+    commands (4 mrad) make JᵀJ small (below 1), not zero: the interval is still finite."""
+    rec, limits = _servo_record(0.25, noise, amplitude=amplitude)
     fit = fit_time_constant([rec], limits, N)
-    assert abs(fit.tau - 0.25) <= fit.ci95 and fit.ci95 < 0.02
+    assert abs(fit.tau - 0.25) <= fit.ci95 and fit.ci95 < width
     assert fit.samples == 2 * (rec.n - 1)
-    assert fit.residual_std == pytest.approx(0.002, rel=0.1)
+    assert fit.residual_std == pytest.approx(noise, rel=0.1)
 
     def simulated(tau):
         servo = FinServos(replace(limits, time_constant=tau), 2)
@@ -211,6 +213,29 @@ def test_the_servo_fit_finds_the_simulated_time_constant_with_its_delta_method_i
     assert fit.residual_std == pytest.approx(math.sqrt(s2), rel=1e-3)
     assert fit.std == pytest.approx(fit.tau * math.sqrt(s2 / float(jac @ jac)), rel=0.02)
     assert fit.ci95 == pytest.approx(1.959963984540054 * fit.std, rel=1e-12)
+    if amplitude < 0.01:
+        assert float(jac @ jac) < 1.0
+
+
+def test_fins_that_never_move_leave_the_time_constant_unknown():
+    """No command, no fin motion: every τ fits (the residuals do not depend on it), and the
+    interval is infinite rather than an error."""
+    z = np.zeros(1200)
+    rec = Record("still", DT, np.zeros((1200, 2)), z, z, z, np.zeros((1200, 2)))
+    fit = fit_time_constant([rec], load_params("paper").fins, N)
+    assert fit.std == math.inf and fit.residual_std == 0.0
+
+
+def test_commands_past_both_limits_are_clipped_before_the_lag_as_the_simulators_servo():
+    """Commands of ±0.6 rad (past ±25°) and back: the servo heads for the limit, not for the command,
+    on both sides (the rate limit binds far from it, the lag near it)."""
+    p = load_params("paper")
+    cmd = np.r_[np.full(60, -0.6), np.full(80, 0.6), np.full(60, -0.5), np.full(40, 0.0)]
+    ours = fin_substeps(cmd, 0.0, p.fins, p.fins.time_constant, DT, N)
+    servo = FinServos(p.fins, 1)
+    ref = np.array([[servo.step([c], DT / N)[0] for _ in range(N)] for c in cmd])
+    np.testing.assert_allclose(ours, ref, atol=1e-12)
+    assert ref.min() < -0.99 * p.fins.max_angle and ref.max() > 0.99 * p.fins.max_angle
 
 
 def test_the_servo_fit_from_noise_free_fins_is_exact():

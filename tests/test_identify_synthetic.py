@@ -1,7 +1,7 @@
-"""The identification's fit, excitation check and held-out fit on data whose truth is known: the
-steering and dive planes of the ``paper`` set simulated by python-control (the plane's linear
-model with its disturbance as a Gauss–Markov state, discretised by ``control.c2d``, flown in a
-heading or pitch feedback with a dither), white measurement noise added. The references are
+"""The identification's fit (its pieces), excitation check and held-out fit on data whose truth is known: the
+dive plane of the ``paper`` set simulated by python-control (the plane's linear model with its
+disturbance as a Gauss–Markov state, discretised by ``control.c2d``, flown with a dither), white
+measurement noise added, and records made by hand. The references are
 independent of the identification's code: the noise the data was made with, python-control's
 Kalman filter (``dlqe``) and its simulation of the predictor (``forced_response``) for the gain and
 the innovations, scipy's ``linregress`` for the standard errors of a regression, analytic
@@ -9,7 +9,8 @@ derivatives, and the closed forms of white noise's differences and of a sine's p
 
 These are the fast tests (seconds each) that the mutation map can run against every mutant of
 ``auv_vehicles/identification/{fit,excitation,validation}.py``; ``test_identify.py`` identifies
-whole simulated runs (a minute each), which is where ``fit_plane`` is checked."""
+whole simulated runs (a minute each); ``test_identify_fit.py`` identifies a short simulated dive plane
+with ``fit_plane``."""
 
 from __future__ import annotations
 
@@ -40,10 +41,6 @@ from auv_vehicles.models import dive_model
 from auv_vehicles.params import load_params
 
 DT, N = 0.05, 5
-TRUE_STEERING = {"N_r": 0.85, "N_delta": 1.15}
-"""The simulated plant: the paper set with these steering coefficients scaled (the prior is the paper set)."""
-TAU_N, SIGMA_N = 5.0, 5.0       # the yaw moment N_ext: time constant [s], stationary std [N m]
-NOISE_YAW = 0.002               # [rad]
 
 
 def scaled(p, scale: dict):
@@ -271,16 +268,19 @@ def test_the_persistence_and_the_model_fits_of_a_sine_are_their_closed_forms():
     from auv_vehicles.identification.predictor import Discrete
     model = Discrete(np.array([[c, s], [-s, c]]), np.zeros((2, N)), np.array([[1.0, 0.0]]))
 
+    data = PlaneData("sine", np.zeros((n, N)), y, DT)
+    fitted = np.array([0.1, 0.2])
+
     class FakeProblem:
-        def innovations(self, theta, data):
+        def innovations(self, theta, d):
+            assert theta is fitted and d is data     # the filter at the fit's optimum, run on the held-out record
             return None, states, model
 
     class FakeFit:
         plane = STEERING
         problem = FakeProblem()
-        theta = None
+        theta = fitted
 
-    data = PlaneData("sine", np.zeros((n, N)), y, DT)
     out = held_out(FakeFit(), data)
     assert out.record == "sine" and out.horizon == HORIZON == 1.0
     assert out.fit["yaw"] == pytest.approx(100.0, abs=1e-9)
@@ -293,3 +293,4 @@ def test_the_persistence_and_the_model_fits_of_a_sine_are_their_closed_forms():
 
 def test_z95_is_the_normal_quantile():
     assert Z95 == pytest.approx(stats.norm.ppf(0.975), rel=1e-15)
+

@@ -111,9 +111,9 @@ FIXTURE_BOUND = {
 """Test file -> (the modules it is left out for, by path prefix; why). Its tests pass fast in the map,
 but each needs a module-scoped fixture whose cost the map's timing charges to one test alone, and
 mutmut sets the fixture up again for every mutant: with them, ``auv_vehicles/identification/servo.py``'s
-147 mutants ran at about two minutes each (issue 29). The fast tests of ``test_identify_core.py`` and
-``test_identify_synthetic.py`` check the identification against independent references; the other
-modules keep ``test_identify.py`` (their figures were measured with it)."""
+147 mutants ran at about two minutes each (issue 29). The fast tests of ``test_identify_core.py``,
+``test_identify_synthetic.py`` and ``test_identify_fit.py`` check the identification against independent
+references; the other modules keep ``test_identify.py`` (their figures were measured with it)."""
 
 
 def source_file(module: str) -> Path:

@@ -719,3 +719,82 @@ auv_plant_sim.disturbance.xǁDisturbancesǁgyro_error__mutmut_1: 'Equivalent in 
   std, mean and independence per axis).'
 auv_vehicles.identification.structure.x_augmented__mutmut_4: 'Equivalent: n = model.A.shape[1] for
   A.shape[0]; a linear model''s A is square (n × n states), so both are the state count.'
+auv_vehicles.identification.servo.x_record_fins__mutmut_7: 'Equivalent: a start of np.zeros(3) for
+  np.zeros(2) for a record without measured fins; only start[0] and start[1] are read (one per fin).'
+auv_vehicles.identification.servo.x_fit_time_constant__mutmut_6: 'Not observable: a least-squares
+  setting (x_scale None for 1.0, the default scaling of a one-parameter problem in log τ). It changes
+  the solver''s steps, not the optimum: τ is found to 1e-6 either way (test_the_servo_fit_from_noise_free_fins_is_exact,
+  and the noisy fits inside their intervals).'
+auv_vehicles.identification.servo.x_fit_time_constant__mutmut_7: 'Not observable: a least-squares
+  setting (diff_step None for 1e-4, the finite-difference step of the solver''s Jacobian). The solver
+  reaches the same optimum; the interval is computed from its Jacobian at the optimum, which either
+  step gives to well under the 2 % the tests compare with the delta method.'
+auv_vehicles.identification.servo.x_fit_time_constant__mutmut_11: 'Not observable: the bounds on log τ
+  (1 ms to 10 s) removed. No record the tests fly (or a real servo) puts the optimum near them; they only
+  keep the solver from wandering to absurd τ on data that cannot fix it.'
+auv_vehicles.identification.servo.x_fit_time_constant__mutmut_12: 'Not observable: x_scale=1.0 dropped
+  (the solver''s default); as mutmut_6.'
+auv_vehicles.identification.servo.x_fit_time_constant__mutmut_13: 'Not observable: diff_step dropped
+  (the solver''s default); as mutmut_7.'
+auv_vehicles.identification.servo.x_fit_time_constant__mutmut_18: 'Not observable: the upper bound on τ
+  11 s for 10 s; as mutmut_11.'
+auv_vehicles.identification.servo.x_fit_time_constant__mutmut_19: 'Not observable: x_scale 2.0 for 1.0;
+  as mutmut_6.'
+auv_vehicles.identification.servo.x_fit_time_constant__mutmut_30: 'Not observable but through the
+  formula itself: s² over n + 1 for n − 1 degrees of freedom (one fitted parameter). With the 2 (n − 1)
+  ≥ 2398 samples of a record of 60 s at least, the standard error moves by 1e-3 relative, far inside
+  what any statistical check of the interval can see; only a test restating n − 1 could tell.'
+auv_vehicles.identification.servo.x_fit_time_constant__mutmut_31: 'Not observable but through the
+  formula itself: n − 2 for n − 1 degrees of freedom; as mutmut_30 (5e-4 relative at 2398 samples).'
+auv_vehicles.identification.servo.x_fit_time_constant__mutmut_32: 'Equivalent: max(n − 1, 2) for
+  max(n − 1, 1). The floor only decides for one or two samples; a record has 2 (n − 1) ≥ 2398
+  (make_record refuses less than 60 s).'
+auv_vehicles.identification.excitation.x_check_excitation__mutmut_9: 'Equivalent in use: <= for < in
+  the least-activity rule. Only a fin std exactly equal, to the last bit, to radians(0.2) would
+  differ; test_a_fin_that_moves_less_than_the_least_activity_is_refused_naming_the_manoeuvre and
+  test_a_fin_just_past_the_least_activity_goes_on_to_the_information_rule check 0.15° and 0.21°.'
+auv_vehicles.identification.excitation.x_check_excitation__mutmut_34: 'Equivalent in use: < for <= in
+  the information rule; only a relative standard error of exactly 0.5 (to the last bit) would differ.'
+auv_vehicles.identification.excitation.x_check_excitation__mutmut_39: 'Equivalent: the message''s
+  limit printed as 101 × 0.5 = 50.5 with :.0f, which Python rounds half to even: "50", as 100 × 0.5.'
+auv_vehicles.identification.predictor.x_kalman_gain__mutmut_2: 'Equivalent: nx = Phi.shape[1] for
+  Phi.shape[0]; the transition matrix is square.'
+auv_vehicles.identification.predictor.x__linear_recursion__mutmut_4: 'Equivalent in use: <= for < in
+  the choice between the modal solution and the plain loop. Both compute the same recursion (each
+  checked against python-control by test_the_innovations_of_a_filter_without_modes_are_python_controls_too);
+  only an eigenvector matrix of condition exactly 1e8 would take the other one.'
+auv_vehicles.identification.predictor.x__linear_recursion__mutmut_5: 'Equivalent in use: the
+  conditioning threshold 1e8 + 1 for 1e8; as mutmut_4 (the branches agree, the threshold only picks
+  the cheaper one that is still accurate).'
+auv_vehicles.identification.predictor.x__linear_recursion__mutmut_44: 'Equivalent: x0.astype(None)
+  (float64) for astype(complex); np.linalg.solve with the complex V promotes the result to complex
+  either way.'
+auv_vehicles.identification.predictor.x__linear_recursion__mutmut_48: 'Equivalent: F.shape[1] for
+  F.shape[0]; the filter''s transition matrix is square.'
+auv_vehicles.identification.predictor.x_initial_state__mutmut_3: 'Equivalent: Phi.shape[1] for
+  Phi.shape[0]; the transition matrix is square.'
+auv_vehicles.identification.predictor.x_initial_state__mutmut_9: 'Equivalent: lstsq without
+  rcond=None; numpy 2 (2.4 here) has rcond=None as its default, so the call is the same.'
+auv_vehicles.identification.fit.xǁProblemǁparams__mutmut_7: 'Equivalent: zip(…, strict=None) for
+  strict=False; both are falsy, zip stops at the shortest either way.'
+auv_vehicles.identification.fit.xǁProblemǁparams__mutmut_11: 'Equivalent: zip without strict, whose
+  default is False.'
+auv_vehicles.identification.fit.xǁProblemǁparams__mutmut_12: 'Equivalent in use: zip(…, strict=True)
+  for strict=False. Every caller passes exactly the free coefficients'' part of θ (theta[:nf] in
+  Problem.model and PlaneFit.params), as long as plane.free and the scale, so no length differs.'
+auv_vehicles.identification.fit.xǁProblemǁinnovations__mutmut_19: 'Equivalent: the initial state
+  solved over every state (n_plant None: C[:, :None]) for the plant''s states only. C selects measured
+  plant states (rows of the identity) and has zeros on the disturbance states, so the minimum-norm
+  least-squares solution puts the first measurement on the same states and zero elsewhere, as before.'
+auv_vehicles.identification.fit.xǁProblemǁresiduals__mutmut_28: 'Not observable but through the
+  formula itself: a non-finite innovation replaced by 1001 for 1e3. The value is a penalty that only
+  has to be large against the weighted innovations (of order 1) so the solver turns back; no reference
+  fixes it, and only a test restating the constant could tell.'
+auv_vehicles.identification.fit.x_start__mutmut_29: 'Equivalent in use: <= for < in the grid''s best
+  ratio, which only differs on an exact tie of two costs (sums of thousands of squared innovations);
+  test_the_start_is_the_prior_at_the_documented_time_constant_and_the_best_grid_ratio checks the
+  minimum against every grid point''s cost.'
+auv_vehicles.identification.fit.x_fit_plane__mutmut_12: 'Equivalent in use: the start always computed
+  (start(problem)) instead of the theta0 given. Its one caller (identification.run) passes what
+  check_excitation returned, which is start(problem) of the same problem (checked by
+  test_the_excitation_check_passes_informative_data_and_returns_the_start), and start is deterministic.'
