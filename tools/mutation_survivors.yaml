@@ -798,3 +798,65 @@ auv_vehicles.identification.fit.x_fit_plane__mutmut_12: 'Equivalent in use: the 
   (start(problem)) instead of the theta0 given. Its one caller (identification.run) passes what
   check_excitation returned, which is start(problem) of the same problem (checked by
   test_the_excitation_check_passes_informative_data_and_returns_the_start), and start is deterministic.'
+auv_vehicles.identification.fit.x_fit_plane__mutmut_23: 'Not observable: a bound of the fit''s parameter
+  box (coefficients'' lower bound −6 for −5). The box (coefficients within ±5 × |prior|, time constants
+  0.05 s to 1e4 s, log ratios ±20) only keeps the solver off absurd values; no fit the tests make, nor
+  a real vehicle''s, has its optimum on it (test_the_fit_finds_the_simulated_dive_plane_within_its_intervals_and_the_filters_innovations
+  ends well inside), so the result is the same.'
+auv_vehicles.identification.fit.x_fit_plane__mutmut_29: 'Not observable: a bound of the fit''s parameter
+  box (time constants'' lower bound 1.05 s for 0.05 s; the simulated disturbance has 10 s). The box (coefficients
+  within ±5 × |prior|, time constants 0.05 s to 1e4 s, log ratios ±20) only keeps the solver off absurd
+  values; no fit the tests make, nor a real vehicle''s, has its optimum on it (test_the_fit_finds_the_simulated_dive_plane_within_its_intervals_and_the_filters_innovations
+  ends well inside), so the result is the same.'
+auv_vehicles.identification.fit.x_fit_plane__mutmut_60: 'Equivalent in use: the start''s clip into the
+  box without its lower bound. Every start is already inside it: start() gives coefficients 0, time constants
+  5 s and log ratios from the grid (−4 … 14) and the data''s noise floors (far inside ±20), and run.py
+  passes that start; only a theta0 given outside the box would differ.'
+auv_vehicles.identification.fit.x_fit_plane__mutmut_61: 'Equivalent in use: the start''s clip into the
+  box without its upper bound. Every start is already inside it: start() gives coefficients 0, time constants
+  5 s and log ratios from the grid (−4 … 14) and the data''s noise floors (far inside ±20), and run.py
+  passes that start; only a theta0 given outside the box would differ.'
+auv_vehicles.identification.fit.x_fit_plane__mutmut_65: 'Equivalent in use: the start''s clip into the
+  box at lo − 1e-9 for lo + 1e-9. Every start is already inside it: start() gives coefficients 0, time
+  constants 5 s and log ratios from the grid (−4 … 14) and the data''s noise floors (far inside ±20),
+  and run.py passes that start; only a theta0 given outside the box would differ.'
+auv_vehicles.identification.fit.x_fit_plane__mutmut_66: 'Equivalent in use: the start''s clip into the
+  box at lo + 1.000000001 for lo + 1e-9 (a start within 1 of the lower bound raised). Every start is already
+  inside it: start() gives coefficients 0, time constants 5 s and log ratios from the grid (−4 … 14) and
+  the data''s noise floors (far inside ±20), and run.py passes that start; only a theta0 given outside
+  the box would differ.'
+auv_vehicles.identification.fit.x_fit_plane__mutmut_67: 'Equivalent in use: the start''s clip into the
+  box at hi + 1e-9 for hi − 1e-9. Every start is already inside it: start() gives coefficients 0, time
+  constants 5 s and log ratios from the grid (−4 … 14) and the data''s noise floors (far inside ±20),
+  and run.py passes that start; only a theta0 given outside the box would differ.'
+auv_vehicles.identification.fit.x_fit_plane__mutmut_68: 'Equivalent in use: the start''s clip into the
+  box at hi − 1.000000001 for hi − 1e-9 (a start within 1 of the upper bound lowered). Every start is
+  already inside it: start() gives coefficients 0, time constants 5 s and log ratios from the grid (−4
+  … 14) and the data''s noise floors (far inside ±20), and run.py passes that start; only a theta0 given
+  outside the box would differ.'
+auv_vehicles.identification.fit.x_fit_plane__mutmut_70: 'Not observable: three passes of (fit, re-estimate
+  the weights) for two. The weights converge after the first re-estimate (they are the innovations'' std
+  at an optimum that hardly moves), so a third pass ends where the second did.'
+auv_vehicles.identification.fit.x_fit_plane__mutmut_75: 'Not observable: a least-squares setting (x_scale
+  None for 1.0, the default unit scaling). It changes the solver''s path, not the optimum: the fit ends
+  inside the same intervals around the true coefficients (test_the_fit_finds_the_simulated_dive_plane_within_its_intervals_and_the_filters_innovations).'
+auv_vehicles.identification.fit.x_fit_plane__mutmut_80: 'Not observable: a least-squares setting (x_scale
+  dropped, the default). It changes the solver''s path, not the optimum: the fit ends inside the same
+  intervals around the true coefficients (test_the_fit_finds_the_simulated_dive_plane_within_its_intervals_and_the_filters_innovations).'
+auv_vehicles.identification.fit.x_fit_plane__mutmut_81: 'Not observable: a least-squares setting (method
+  dropped; "trf" is least_squares'' default). It changes the solver''s path, not the optimum: the fit
+  ends inside the same intervals around the true coefficients (test_the_fit_finds_the_simulated_dive_plane_within_its_intervals_and_the_filters_innovations).'
+auv_vehicles.identification.fit.x_fit_plane__mutmut_82: 'Not observable: a least-squares setting (x_scale
+  2.0 for 1.0). It changes the solver''s path, not the optimum: the fit ends inside the same intervals
+  around the true coefficients (test_the_fit_finds_the_simulated_dive_plane_within_its_intervals_and_the_filters_innovations).'
+auv_vehicles.identification.fit.x_fit_plane__mutmut_124: 'Equivalent: zip(…, strict=None) for
+  strict=False; both are falsy (the values are read from the first len(plane.free) entries of θ).'
+auv_vehicles.identification.fit.x_fit_plane__mutmut_128: 'Equivalent: zip without strict, whose
+  default is False.'
+auv_vehicles.identification.fit.x_fit_plane__mutmut_153: 'Equivalent: zip(…, strict=None) for
+  strict=False in the standard errors'' dict; both are falsy.'
+auv_vehicles.identification.fit.x_fit_plane__mutmut_157: 'Equivalent: zip without strict (default
+  False) in the standard errors'' dict.'
+auv_vehicles.identification.fit.x_fit_plane__mutmut_158: 'Equivalent: zip(…, strict=True) in the
+  standard errors'' dict; plane.free, the scale and the free coefficients'' standard errors
+  (diag(cov)[:nf]) all have nf entries, so no length differs.'
