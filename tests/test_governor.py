@@ -194,3 +194,26 @@ def test_a_lowered_governor_speeds_up_at_its_lowered_acceleration_and_slows_down
     gov.scale_to(0.2)
     assert [gov.window(k, [sign * 1000.0])[0] for k in range(6, 11)] == \
         [sign * x for x in (96.0, 108.0, 116.0, 120.0, 124.0)]
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_a_lowered_governor_slows_down_at_the_designs_acceleration_from_a_speed_below_one(sign):
+    """Rate 0.8, accel 0.2, dt 1, worked by hand: from rest to a far target the speed is 0.2, 0.4, 0.6,
+    0.8 (x 0.2, 0.6, 1.2, 2.0). Lowered to 25 % (rate 0.2, accel 0.05) it slows at the design's 0.2 a
+    step, whatever the speed's size: 0.6 (x 2.6), 0.4 (x 3.0), 0.2 (x 3.2), then holds 0.2 (x 3.4)."""
+    gov = Governor(0.8, 0.2, 1.0, angular=False)
+    gov.start(0, 0.0)
+    path = [gov.window(k, [sign * 1000.0])[0] for k in range(4)]
+    assert path == pytest.approx([sign * x for x in (0.2, 0.6, 1.2, 2.0)], abs=1e-12)
+    gov.scale_to(0.25)
+    assert [gov.window(k, [sign * 1000.0])[0] for k in range(4, 8)] == \
+        pytest.approx([sign * x for x in (2.6, 3.0, 3.2, 3.4)], abs=1e-12)
+
+
+def test_the_scale_is_in_zero_to_one_both_edges_by_hand():
+    gov = Governor(10.0, 1.0, 2.0, angular=False)
+    gov.scale_to(1.0)
+    assert (gov.rate, gov.accel) == (10.0, 1.0)
+    for bad in (0.0, -0.5, 1.0000001, 1.5, 2.5):
+        with pytest.raises(ValueError, match=r"^governor scale must be in \(0, 1\], got "):
+            gov.scale_to(bad)
