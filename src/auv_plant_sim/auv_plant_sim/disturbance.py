@@ -9,8 +9,9 @@ however long the run and however it is stepped.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, fields
-from itertools import accumulate
+from itertools import accumulate, chain, repeat
 
 import numpy as np
 
@@ -20,7 +21,12 @@ BLOCK = 4096
 
 
 class GaussMarkov:
-    """First-order Gauss–Markov process with mean ``mean``, stationary std ``sigma``."""
+    """First-order Gauss–Markov process with mean ``mean``, stationary std ``sigma``.
+
+    ``next()`` gives the next sample (one step h later). It is the ``__next__`` of an iterator
+    over the blocks (or of ``repeat(mean)`` when σ is 0): a plant takes five samples every
+    plant step, and a C-level call costs a fraction of a Python method's.
+    """
 
     def __init__(self, sigma: float, tau: float, h: float, rng: np.random.Generator, mean: float = 0.0):
         if sigma < 0 or tau <= 0 or h <= 0:
@@ -29,28 +35,20 @@ class GaussMarkov:
         self.a = math.exp(-h / tau)
         self._rng = rng
         self._x = sigma * rng.standard_normal()
-        self._block: list[float] = []
-        self._i = 0
+        self.next: Callable[[], float] = (repeat(mean).__next__ if sigma == 0.0
+                                          else chain.from_iterable(self._blocks()).__next__)
 
-    def _refill(self) -> None:
-        drive = self.sigma * math.sqrt(1.0 - self.a**2) * self._rng.standard_normal(BLOCK)
-        a = self.a
-        # x_{k+1} = a x_k + drive_k: the products and sums of scipy.signal.lfilter([1], [1, −a]),
-        # float for float (tests/test_disturbance.py), without importing scipy.signal (a second
-        # at every plant's start). A list: its items index faster than an array's.
-        self._block = list(accumulate(drive.tolist(), lambda x, d: a * x + d, initial=self._x))[1:]
-        self._x, self._i = self._block[-1], 0
-
-    def next(self) -> float:
-        """The next sample (one step h later)."""
-        i = self._i
-        if i >= len(self._block):
-            if self.sigma == 0.0:
-                return self.mean
-            self._refill()
-            i = 0
-        self._i = i + 1
-        return self.mean + self._block[i]
+    def _blocks(self) -> Iterator[list[float]]:
+        """Block after block of samples, the mean added; each drawn when the last is used up."""
+        a, mean = self.a, self.mean
+        while True:
+            drive = self.sigma * math.sqrt(1.0 - a**2) * self._rng.standard_normal(BLOCK)
+            # x_{k+1} = a x_k + drive_k: the products and sums of scipy.signal.lfilter([1], [1, −a]),
+            # float for float (tests/test_disturbance.py), without importing scipy.signal (a second
+            # at every plant's start).
+            block = list(accumulate(drive.tolist(), lambda x, d: a * x + d, initial=self._x))[1:]
+            self._x = block[-1]
+            yield [mean + x for x in block]
 
 
 @dataclass(frozen=True)

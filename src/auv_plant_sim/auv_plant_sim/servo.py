@@ -9,11 +9,6 @@ import numpy as np
 from auv_vehicles.params import FinLimits
 
 
-def _clamp(x: float, limit: float) -> float:
-    """x clipped to ±limit; NaN passes through (min(max(x, −limit), limit) would not say so)."""
-    return limit if x > limit else -limit if x < -limit else x
-
-
 class FinServos:
     """Any number of fins sharing one set of limits; angles in rad.
 
@@ -30,12 +25,17 @@ class FinServos:
         self.angle[:] = 0.0
 
     def step(self, command: np.ndarray, h: float) -> np.ndarray:
-        """Move every fin one step h towards its command (plain floats: this runs 100 times a second)."""
+        """Move every fin one step h towards its command. Plain floats, the clamps written out
+        (this runs 100 times a simulated second); a NaN passes through them, as min/max would not
+        say."""
         lim = self.limits
         amax, dmax, alpha = lim.max_angle, lim.max_rate * h, 1.0 - math.exp(-h / lim.time_constant)
         angle = self.angle
         for i, c in enumerate(command):
-            a = float(angle[i])
-            change = _clamp(alpha * (_clamp(float(c), amax) - a), dmax)
-            angle[i] = _clamp(a + change, amax)  # inside ±amax but for rounding (when alpha is 1.0, e.g.)
-        return self.angle
+            a, c = float(angle[i]), float(c)
+            c = amax if c > amax else -amax if c < -amax else c
+            change = alpha * (c - a)
+            change = dmax if change > dmax else -dmax if change < -dmax else change
+            a += change
+            angle[i] = amax if a > amax else -amax if a < -amax else a  # inside ±amax but for rounding (alpha 1.0)
+        return angle

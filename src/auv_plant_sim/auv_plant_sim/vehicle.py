@@ -102,12 +102,13 @@ class Vehicle(FinnedPlant):
         self.east += dt * (u0 * math.sin(psi) + v * math.cos(psi) + speed * math.sin(direction))
 
     def _check_divergence(self, x: np.ndarray) -> None:
-        v, r, psi, *w, q, theta, z = x.tolist()
+        xs = x.tolist()
         lim_v, lim_r, lim_q, lim_theta, lim_w = self._limits
-        # `not (a <= b)` is also true for NaN.
-        if not (abs(v) <= lim_v and abs(r) <= lim_r and math.isfinite(psi)):
+        # `not (a <= b)` is also true for NaN; a diverged subsystem stays so.
+        if not (self.steer_diverged or (abs(xs[0]) <= lim_v and abs(xs[1]) <= lim_r and math.isfinite(xs[2]))):
             self.steer_diverged = True
-        if not (abs(q) <= lim_q and abs(theta) <= lim_theta and math.isfinite(z) and all(abs(h) <= lim_w for h in w)):
+        if not (self.dive_diverged or (abs(xs[-3]) <= lim_q and abs(xs[-2]) <= lim_theta and math.isfinite(xs[-1])
+                                       and (len(xs) == 6 or abs(xs[3]) <= lim_w))):
             self.dive_diverged = True
 
     def diverged(self, channel: str) -> bool:
