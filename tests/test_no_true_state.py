@@ -16,14 +16,14 @@ from auv_experiments.scenario import load_scenario
 from auv_experiments.suite import CHANNELS, SUITE_KINDS, scenario_for
 from auv_rnf_controller import kinds
 
-DEPLOYABLE = tuple(k for k in (*SUITE_KINDS, "mpc") if kinds.installed()[k].role != "bound")
+DEPLOYABLE = tuple(k for k in SUITE_KINDS if kinds.installed()[k].role != "bound")
 SURVEY = "vehicle-lawnmower-rnf"
 UNDESIGNED = tuple(k for k in DEPLOYABLE if kinds.installed()[k].role in ("open-loop", "paper"))
 """The uncontrolled run and the paper's Table 3 PID: no design of their own for a vehicle."""
 
 
 def test_only_the_bound_and_the_true_state_lqi_read_the_simulators_truth():
-    assert "oracle" not in DEPLOYABLE and {"lqi", "mpc", "rnf", "pid-tuned"} <= set(DEPLOYABLE)
+    assert "oracle" in SUITE_KINDS and "oracle" not in DEPLOYABLE and {"lqi", "mpc", "rnf", "pid-tuned"} <= set(DEPLOYABLE)
     reading = {k for k in kinds.names() if "true_state" in scenario_for("yaw", "sine", {"kind": k}, 1).measurement_parts()}
     assert reading == {"oracle"}
     assert "true_state" in scenario_for("yaw", "sine", {"kind": "lqi", "state": "true"}, 1).measurement_parts()

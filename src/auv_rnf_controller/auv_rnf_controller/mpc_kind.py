@@ -69,5 +69,5 @@ def parts(spec: Mapping) -> tuple[str, ...]:
     return ("fins", "rates") if spec.get("rates") is True else ("fins",)
 
 
-KIND = Kind("mpc", "MPC on estimate (deployable)", _build, SETTINGS, parts=parts, order=4.5, cost=3.8,
+KIND = Kind("mpc", "MPC on estimate (deployable)", _build, SETTINGS, parts=parts, order=4.5, suite=True, cost=3.8,
             live_note="the MPC is solved at start from the scenario's weights")
