@@ -11,6 +11,11 @@ designs: nothing of the plant's own linear sheet reaches a controller. Per desig
 * the same on :data:`UNSEEN_SEEDS` on the 6-DOF plant: stable or not;
 * the shipped lawn-mower survey (the same disturbance) on the 6-DOF plant: the largest heading
   error after the first 20 s of each turn (:func:`auv_experiments.governor_study.turn_errors`).
+
+``settings``: a kind's ``controller`` section per channel (``{kind: {channel: section}}``, the
+keys of docs/controllers.md: the LQI's ``weights``, the ``mpc``'s ``fin_margin``, ``horizon``,
+``weights``, …), flown in every run of that kind on both plants; a kind with none flies its
+designs and defaults. On the command line ``--settings`` takes the same as JSON or a YAML file.
 """
 
 from __future__ import annotations
@@ -56,22 +61,33 @@ def designed_kinds(folder: Path) -> list[str]:
             if "kind" in f.data and not f.data.get("missing") and {"yaw", "depth"} <= set(f.data.get("channels", ()))]
 
 
-def sine(folder: Path, kind: str, seed: int, disturbance: dict) -> dict:
-    """The vehicle-mode heading and depth sine; its metrics."""
+def _controller(kind: str, channels, settings: dict | None) -> dict:
+    """The scenario's ``controller`` section: ``kind`` on each channel with its ``settings`` for it."""
+    given = settings or {}
+    unknown = set(given) - set(channels)
+    if unknown:
+        raise ValueError(f"settings of kind {kind!r}: no channel {sorted(unknown)} in this scenario "
+                         f"(its channels: {', '.join(channels)})")
+    return {ch: {"kind": kind, **dict(given.get(ch) or {})} for ch in channels}
+
+
+def sine(folder: Path, kind: str, seed: int, disturbance: dict, settings: dict | None = None) -> dict:
+    """The vehicle-mode heading and depth sine; its metrics (``settings``: the kind's section per channel)."""
     doc = {"name": f"sine-{kind}-s{seed}", "channel": ["yaw", "depth"],
            "reference": {"yaw": {"kind": "sine", "amplitude": 0.2, "period": 60.0},
                          "depth": {"kind": "sine", "amplitude": 2.0, "period": 60.0}},
-           "controller": {"yaw": {"kind": kind}, "depth": {"kind": kind}}, "duration": SINE_DURATION,
+           "controller": _controller(kind, ("yaw", "depth"), settings), "duration": SINE_DURATION,
            "seed": seed, "disturbance": disturbance, "vehicle": {"set": str(folder)}}
     return run(scenario_from_dict(doc, doc["name"])).metrics
 
 
-def survey_errors(folder: Path, kind: str, disturbance: dict, seed: int = 1) -> tuple[list[float], bool]:
+def survey_errors(folder: Path, kind: str, disturbance: dict, seed: int = 1,
+                  settings: dict | None = None) -> tuple[list[float], bool]:
     """The shipped survey on ``folder`` flown by ``kind``: per turn the largest heading error after
     its first 20 s [rad], and whether the run diverged."""
     doc = load_scenario(shipped_scenarios_dir() / f"{SURVEY}.yaml").to_dict()
     doc["name"] = f"survey-{kind}-s{seed}"
-    doc["controller"] = {ch: {"kind": kind} for ch in doc["controller"]}
+    doc["controller"] = _controller(kind, tuple(doc["controller"]), settings)
     doc["vehicle"] = {"set": str(folder)}
     doc["disturbance"] = {**doc["disturbance"], **{k: v for k, v in disturbance.items() if "moment_sigma" in k}}
     doc["seed"] = seed
@@ -99,15 +115,20 @@ def _rmse(m: dict) -> float:
     return math.nan if m["diverged"] else float(m["channels"]["yaw"]["rmse"])
 
 
-def evaluate_kinds(identified: Path, plant: Path, kinds: list[str] | None = None) -> list[KindResult]:
+def evaluate_kinds(identified: Path, plant: Path, kinds: list[str] | None = None,
+                   settings: dict | None = None) -> list[KindResult]:
+    """Per kind (default: the designed ones) the flights of the module docstring; ``settings``:
+    ``{kind: {channel: section}}``."""
+    settings = settings or {}
     sixdof = sixdof_folder(identified, plant, identified.parent / f"{identified.name}-6dof")
     dist = disturbance_for(str(identified))
     out = []
     for kind in kinds or designed_kinds(identified):
-        six = [sine(sixdof, kind, s, dist) for s in EVAL_SEEDS]
-        lin = [sine(identified, kind, s, dist) for s in EVAL_SEEDS]
-        unseen = [sine(sixdof, kind, s, dist) for s in UNSEEN_SEEDS]
-        errors, diverged = survey_errors(sixdof, kind, dist)
+        given = settings.get(kind)
+        six = [sine(sixdof, kind, s, dist, given) for s in EVAL_SEEDS]
+        lin = [sine(identified, kind, s, dist, given) for s in EVAL_SEEDS]
+        unseen = [sine(sixdof, kind, s, dist, given) for s in UNSEEN_SEEDS]
+        errors, diverged = survey_errors(sixdof, kind, dist, settings=given)
         out.append(KindResult(kind, [_rmse(m) for m in six], [_rmse(m) for m in lin],
                               sum(bool(m["stable"]) for m in six), sum(bool(m["stable"]) for m in unseen),
                               float(np.nanmax(errors)) if np.isfinite(errors).any() else math.nan,
@@ -131,6 +152,28 @@ def evaluate(identified: Path, plant: Path, jobs: int = 1) -> str:
     return table(evaluate_kinds(identified, plant))
 
 
+def read_settings(text: str | None) -> dict:
+    """``--settings``: JSON, or the path of a YAML file, of ``{kind: {channel: section}}``."""
+    if not text:
+        return {}
+    path = Path(text)
+    doc = read_yaml(path) if not text.lstrip().startswith("{") and path.is_file() else yaml.safe_load(text)
+    if not isinstance(doc, dict) or not all(isinstance(v, dict) for v in doc.values()):
+        raise ValueError(f"--settings: a mapping of kind to {{channel: section}}, got {text!r}")
+    return doc
+
+
+def main(argv: list[str] | None = None) -> None:
+    import argparse
+    ap = argparse.ArgumentParser(prog="python -m auv_experiments.sixdof_evaluation", description=__doc__.split("\n\n")[0])
+    ap.add_argument("identified", type=Path, help="the identified vehicle folder (its parameters and designs)")
+    ap.add_argument("plant", type=Path, help="the 6-DOF plant's folder (its model: and nonlinear: sections)")
+    ap.add_argument("kinds", nargs="?", default="", help="comma list of kinds (default: the designed ones)")
+    ap.add_argument("--settings", default="", help="JSON or a YAML file: {kind: {channel: controller section}}")
+    args = ap.parse_args(argv)
+    print(table(evaluate_kinds(args.identified, args.plant, args.kinds.split(",") if args.kinds else None,
+                               read_settings(args.settings))))
+
+
 if __name__ == "__main__":
-    import sys
-    print(table(evaluate_kinds(Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3].split(",") if sys.argv[3:] else None)))
+    main()
