@@ -30,6 +30,9 @@ LQI_HAND_START = {"yaw": {"weights": {"q_output": 100.0}}, "depth": {"weights": 
 """The LQI's hand start (``TUNING_START``) on both channels: the folder has no LQI design."""
 LQI_SOFT = {"yaw": {"weights": {"q_output": 100.0}}, "depth": {"weights": {"q_output": 1.0, "q_integral": 0.1}}}
 """The same with the depth start's q_output and q_integral / 10 (docs/results.md's table)."""
+MPC_MARGIN = {"yaw": {"fin_margin": 0.5}, "depth": {"fin_margin": 0.5}}
+"""The ``mpc`` planning with half the design model's fin moment on both planes (its default: 0.7 on yaw,
+1 on depth)."""
 
 
 @pytest.fixture(scope="module")
@@ -68,12 +71,12 @@ def test_settings_are_read_as_json_or_from_a_yaml_file(tmp_path):
 @pytest.mark.slow
 @pytest.mark.parametrize("kind, default, measured", [
     ("lqi", LQI_HAND_START, LQI_SOFT),
-    ("mpc", {}, {"depth": {"fin_margin": 0.7}}),
-], ids=["lqi-depth-weights", "mpc-depth-fin-margin"])
+    ("mpc", {}, MPC_MARGIN),
+], ids=["lqi-depth-weights", "mpc-fin-margin"])
 def test_on_the_6dof_plant_the_dive_setting_holds_the_pitch_the_default_loses(sixdof, kind, default, measured):
     """The heading and depth sine of the evaluation, seed 4: with the default the stern planes saturate
     at the start and the pitch–heave mode runs away; with the setting it stays stable and the heading
-    within 2° RMS (0.6–1.1° on the table's five seeds)."""
+    within 2° RMS (0.6–1.0° on the table's five seeds)."""
     folder, dist = sixdof
     lost = sine(folder, kind, SEED, dist, default)
     held = sine(folder, kind, SEED, dist, measured)
