@@ -20,6 +20,7 @@ designs and defaults. On the command line ``--settings`` takes the same as JSON 
 
 from __future__ import annotations
 
+import argparse
 import math
 import shutil
 from dataclasses import dataclass
@@ -164,7 +165,6 @@ def read_settings(text: str | None) -> dict:
 
 
 def main(argv: list[str] | None = None) -> None:
-    import argparse
     ap = argparse.ArgumentParser(prog="python -m auv_experiments.sixdof_evaluation", description=__doc__.split("\n\n")[0])
     ap.add_argument("identified", type=Path, help="the identified vehicle folder (its parameters and designs)")
     ap.add_argument("plant", type=Path, help="the 6-DOF plant's folder (its model: and nonlinear: sections)")
