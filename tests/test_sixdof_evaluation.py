@@ -14,7 +14,7 @@ import math
 import pytest
 import yaml
 
-from auv_experiments.sixdof_evaluation import _controller, read_settings, sine, sixdof_folder
+from auv_experiments.sixdof_evaluation import _controller, evaluate_kinds, read_settings, sine, sixdof_folder
 from auv_experiments.suite import disturbance_for
 from auv_vehicles.folder import DESIGNS_DIR, PARAMS_FILE, VEHICLES_DIR
 from auv_vehicles.yaml_files import read_yaml
@@ -66,6 +66,11 @@ def test_settings_are_read_as_json_or_from_a_yaml_file(tmp_path):
     assert read_settings("") == {}
     with pytest.raises(ValueError, match="--settings"):
         read_settings('{"mpc": 0.7}')
+
+
+def test_settings_for_a_kind_not_flown_are_refused_before_any_run(tmp_path):
+    with pytest.raises(ValueError, match="settings for \\['mcp'\\]: not among the kinds flown"):
+        evaluate_kinds(tmp_path / "none", tmp_path / "none", ["mpc"], {"mcp": {"depth": {"fin_margin": 0.5}}})
 
 
 @pytest.mark.slow

@@ -121,10 +121,14 @@ def evaluate_kinds(identified: Path, plant: Path, kinds: list[str] | None = None
     """Per kind (default: the designed ones) the flights of the module docstring; ``settings``:
     ``{kind: {channel: section}}``."""
     settings = settings or {}
+    kinds = list(kinds or designed_kinds(identified))
+    if set(settings) - set(kinds):
+        raise ValueError(f"settings for {sorted(set(settings) - set(kinds))}: not among the kinds flown "
+                         f"({', '.join(kinds)})")
     sixdof = sixdof_folder(identified, plant, identified.parent / f"{identified.name}-6dof")
     dist = disturbance_for(str(identified))
     out = []
-    for kind in kinds or designed_kinds(identified):
+    for kind in kinds:
         given = settings.get(kind)
         six = [sine(sixdof, kind, s, dist, given) for s in EVAL_SEEDS]
         lin = [sine(identified, kind, s, dist, given) for s in EVAL_SEEDS]
