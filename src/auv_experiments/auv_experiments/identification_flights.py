@@ -8,7 +8,9 @@ zero). The excitations:
 
 * :func:`heading_zigzag`: the ITTC zigzag on the rudder (kind ``manoeuvre``), pitch held;
 * :func:`heading_excitation`, :func:`pitch_excitation`: a closed-loop random reference on one
-  plane (the direct method of docs/identification.md), the other held.
+  plane (the direct method of docs/identification.md), the other held;
+* :func:`turning_flights`: the steering runs for a model that predicts zigzags (a random heading
+  and a 20°/20° zigzag on one seed).
 
 The disturbance is the caller's; the default :data:`CALM` is the suite's currents and sensor
 noise without its yaw and pitch moments, the conditions in which such runs are flown.
@@ -57,7 +59,7 @@ def heading_zigzag(vehicle: str, fin_deg: float, switch_deg: float, duration: fl
     """A fin°/switch° heading zigzag, the pitch held at zero."""
     manoeuvre = {"kind": "manoeuvre", "manoeuvre": "zigzag", "fin": math.radians(fin_deg),
                  "switch": math.radians(switch_deg), "start": 2.0}
-    return fly(vehicle, f"zigzag{fin_deg:g}-{switch_deg:g}", {"yaw": HOLD, "pitch": HOLD},
+    return fly(vehicle, f"zigzag{fin_deg:g}-{switch_deg:g}-s{seed}", {"yaw": HOLD, "pitch": HOLD},
                {"yaw": manoeuvre, "pitch": {"kind": "pid-tuned"}}, duration, seed, disturbance)
 
 
@@ -73,3 +75,20 @@ def pitch_excitation(vehicle: str, duration: float = 300.0, seed: int = 1, ampli
     """A random pitch reference (±``amplitude`` rad, 3–8 s holds) through the tuned PID, heading held."""
     return fly(vehicle, f"pitch-random-s{seed}", {"yaw": HOLD, "pitch": random_reference(amplitude, 3.0, 8.0)},
                {"yaw": {"kind": "pid-tuned"}, "pitch": {"kind": "pid-tuned"}}, duration, seed, disturbance)
+
+
+TURNING_AMPLITUDE = 0.35
+"""Random heading amplitude [rad] (±20°) of :func:`turning_flights`."""
+
+
+def turning_flights(vehicle: str, seed: int, disturbance: dict | None = None) -> list[Record]:
+    """The steering runs whose fit predicts held-out heading zigzags (docs/identification.md, "The
+    6-DOF plant"): a ±20° random heading (300 s) and a 20°/20° zigzag (150 s), both on ``seed``.
+
+    Why the zigzag is in the fit: a zigzag on the 6-DOF hull turns at 15–40°/s and loses speed,
+    which a calm random heading (≤ 4°/s) never does; fitted without it, the predictor's yaw-moment
+    disturbance forgets in ~1 s what the turn has shown it, and the 1 s-ahead heading of a 20°/20°
+    zigzag is predicted worse than persistence. The zigzag alone does not excite N_r enough
+    (the excitation check refuses it); the random heading adds that."""
+    return [heading_excitation(vehicle, seed=seed, amplitude=TURNING_AMPLITUDE, disturbance=disturbance),
+            heading_zigzag(vehicle, 20.0, 20.0, seed=seed, disturbance=disturbance)]

@@ -1,0 +1,73 @@
+"""auv identify's steering plane on the nonlinear 6-DOF plant (remus100-6dof) predicts held-out
+heading zigzags: fitted on a ±20° closed-loop random heading and a 20°/20° zigzag of seed 3
+(identification_flights.turning_flights), it predicts the heading 1 s ahead of a 20°/20° and a
+10°/10° zigzag of seed 1 (not used in the fit) to at least 80 % and at least 5 points above
+persistence (docs/identification.md, "The 6-DOF plant").
+
+It can fail: fitted on the calm ±10° random heading alone (the runs of test_identify_sixdof), the
+same held-out zigzags give 78.8 % against persistence's 81.9 % (20°/20°) and 97.8 % against
+97.6 % (10°/10°).
+
+What it does not check: the coefficients. The zigzag's turns are flown at a fraction of u0, and
+the fit is the turn's effective linear model (N_δ ≈ −4 N·m/rad, against the u0 table's −13.8;
+a yaw-stable hull, N_v ≈ +7 N·s against −36), not the linearisation at u0."""
+
+from __future__ import annotations
+
+import shutil
+from dataclasses import replace
+
+import pytest
+
+from auv_experiments.identification_flights import heading_zigzag, turning_flights
+from auv_vehicles.folder import VEHICLES_DIR
+from auv_vehicles.identification.fit import plane_data
+from auv_vehicles.identification.run import SUBSTEPS, identify
+from auv_vehicles.identification.servo import record_fins
+from auv_vehicles.identification.structure import STEERING
+from auv_vehicles.identification.validation import held_out
+from auv_vehicles.params import load_params
+
+pytestmark = [pytest.mark.timeout(900), pytest.mark.slow]
+
+FIT_SEED, HELD_SEED = 3, 1
+MARGIN = 5.0
+"""Points [%] by which the model's fit must exceed persistence's."""
+
+
+@pytest.fixture(scope="module")
+def vehicle(tmp_path_factory):
+    """remus100-6dof with remus100's tuned PIDs (they fly the random heading and hold the pitch)."""
+    folder = tmp_path_factory.mktemp("sixdof") / "remus100-6dof"
+    folder.mkdir()
+    shutil.copy(VEHICLES_DIR / "remus100-6dof" / "params.yaml", folder / "params.yaml")
+    shutil.copytree(VEHICLES_DIR / "remus100" / "designs", folder / "designs")
+    return folder
+
+
+@pytest.fixture(scope="module")
+def steering(vehicle):
+    """Fitted on seed 3's runs; identify holds out the last record, seed 1's 20°/20° zigzag."""
+    return identify([*turning_flights(vehicle, FIT_SEED), heading_zigzag(vehicle, 20.0, 20.0, seed=HELD_SEED)],
+                    load_params("remus100"), ("steering",))
+
+
+def _ok(fit: float, persistence: float) -> bool:
+    return fit >= 80.0 and fit >= persistence + MARGIN
+
+
+def test_the_held_out_20_20_zigzag_is_predicted_above_persistence(steering):
+    held = steering.held_out["steering"]
+    assert held.record == "zigzag20-20-s1"
+    assert steering.fitted_on == ["heading-random-s3", "zigzag20-20-s3"]
+    assert _ok(held.fit["yaw"], held.persistence["yaw"]), held
+
+
+def test_the_held_out_10_10_zigzag_is_predicted_above_persistence(steering, vehicle):
+    rec = heading_zigzag(vehicle, 10.0, 10.0, seed=HELD_SEED)
+    limits = steering.prior.fins
+    if steering.servo is not None:   # the fins as identify simulates them: the fitted servo lag
+        limits = replace(limits, time_constant=steering.servo.tau)
+    held = held_out(steering.planes["steering"],
+                    plane_data(STEERING, rec, record_fins(rec, limits, limits.time_constant, SUBSTEPS)))
+    assert _ok(held.fit["yaw"], held.persistence["yaw"]), held
