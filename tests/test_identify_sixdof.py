@@ -3,8 +3,9 @@ each plane from a closed-loop random reference on it (the other plane held), hel
 another seed of the same run; the dive plane with heave (``dive-heave``). The runs are flown in
 the suite's currents and sensor noise without its moments (identification_flights.CALM).
 Not here: a held-out heading zigzag. The hull cannot check a 10°/10° zigzag, and a 20°/20° one
-turns 526° at a fraction of u0, where the linear model at u0 predicts the heading 1 s ahead to
-78.8 % against persistence's 81.9 % (docs/identification.md, "The 6-DOF plant").
+turns 526° at a fraction of u0, where the model fitted on these runs predicts the heading 1 s
+ahead to 78.8 % against persistence's 81.9 %; fitted with a zigzag among its runs it predicts
+held-out zigzags (tests/test_identify_zigzag.py; docs/identification.md, "The 6-DOF plant").
 
 Checked against what the fit does not compute: each held-out output's 1 s-ahead fit (against the
 run's own measurements) at least 80 % and above persistence, and the identified coefficients

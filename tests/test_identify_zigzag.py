@@ -1,12 +1,12 @@
 """auv identify's steering plane on the nonlinear 6-DOF plant (remus100-6dof) predicts held-out
 heading zigzags: fitted on a ±20° closed-loop random heading and a 20°/20° zigzag of seed 3
 (identification_flights.turning_flights), it predicts the heading 1 s ahead of a 20°/20° and a
-10°/10° zigzag of seed 1 (not used in the fit) to at least 80 % and at least 5 points above
-persistence (docs/identification.md, "The 6-DOF plant").
+10°/10° zigzag of seed 1 (not used in the fit) to at least 80 %, with at most half the
+normalised error (100 − fit) of persistence's (docs/identification.md, "The 6-DOF plant").
 
-It can fail: fitted on the calm ±10° random heading alone (the runs of test_identify_sixdof), the
-same held-out zigzags give 78.8 % against persistence's 81.9 % (20°/20°) and 97.8 % against
-97.6 % (10°/10°).
+It can fail: fitted on seed 3's calm ±10° random heading alone (the run of test_identify_sixdof),
+the same held-out zigzags give 80.1 % against persistence's 81.9 % (20°/20°) and 98.0 % against
+97.5 % (10°/10°); on seed 1's, 78.8 % against 81.9 % (the 20°/20° of seed 1 is then not held out).
 
 What it does not check: the coefficients. The zigzag's turns are flown at a fraction of u0, and
 the fit is the turn's effective linear model (N_δ ≈ −4 N·m/rad, against the u0 table's −13.8;
@@ -31,8 +31,9 @@ from auv_vehicles.params import load_params
 pytestmark = [pytest.mark.timeout(900), pytest.mark.slow]
 
 FIT_SEED, HELD_SEED = 3, 1
-MARGIN = 5.0
-"""Points [%] by which the model's fit must exceed persistence's."""
+ERROR_RATIO = 0.5
+"""Largest ratio of the model's normalised prediction error (100 − fit) to persistence's: "clearly
+above persistence" (a fit near 100 % leaves no room for a margin in points)."""
 
 
 @pytest.fixture(scope="module")
@@ -53,7 +54,7 @@ def steering(vehicle):
 
 
 def _ok(fit: float, persistence: float) -> bool:
-    return fit >= 80.0 and fit >= persistence + MARGIN
+    return fit >= 80.0 and 100.0 - fit <= ERROR_RATIO * (100.0 - persistence)
 
 
 def test_the_held_out_20_20_zigzag_is_predicted_above_persistence(steering):
