@@ -19,7 +19,7 @@ from dataclasses import replace
 
 import pytest
 
-from auv_experiments.identification_flights import heading_zigzag, turning_flights
+from auv_experiments.identification_flights import heading_excitation, heading_zigzag, turning_flights
 from auv_vehicles.folder import VEHICLES_DIR
 from auv_vehicles.identification.fit import plane_data
 from auv_vehicles.identification.run import SUBSTEPS, identify
@@ -31,6 +31,8 @@ from auv_vehicles.params import load_params
 pytestmark = [pytest.mark.timeout(900), pytest.mark.slow]
 
 FIT_SEED, HELD_SEED = 3, 1
+N_DELTA_U0 = -6.15 * 1.5**2
+"""remus100-6dof's N_uudr u0² [N·m/rad] (docs/physics.md)."""
 ERROR_RATIO = 0.5
 """Largest ratio of the model's normalised prediction error (100 − fit) to persistence's: "clearly
 above persistence" (a fit near 100 % leaves no room for a margin in points)."""
@@ -53,6 +55,14 @@ def steering(vehicle):
                     load_params("remus100"), ("steering",))
 
 
+@pytest.fixture(scope="module")
+def straight(vehicle):
+    """The coefficients from seed 3's calm ±10° random heading, the noise model refitted on seed 3's
+    turning runs (identify's ``disturbance_records``); held out as above."""
+    return identify([heading_excitation(vehicle, seed=FIT_SEED), heading_zigzag(vehicle, 20.0, 20.0, seed=HELD_SEED)],
+                    load_params("remus100"), ("steering",), disturbance_records=turning_flights(vehicle, FIT_SEED))
+
+
 def _ok(fit: float, persistence: float) -> bool:
     return fit >= 80.0 and 100.0 - fit <= ERROR_RATIO * (100.0 - persistence)
 
@@ -64,11 +74,27 @@ def test_the_held_out_20_20_zigzag_is_predicted_above_persistence(steering):
     assert _ok(held.fit["yaw"], held.persistence["yaw"]), held
 
 
-def test_the_held_out_10_10_zigzag_is_predicted_above_persistence(steering, vehicle):
+def _held_out_10_10(ident, vehicle):
     rec = heading_zigzag(vehicle, 10.0, 10.0, seed=HELD_SEED)
-    limits = steering.prior.fins
-    if steering.servo is not None:   # the fins as identify simulates them: the fitted servo lag
-        limits = replace(limits, time_constant=steering.servo.tau)
-    held = held_out(steering.planes["steering"],
+    limits = ident.prior.fins
+    if ident.servo is not None:   # the fins as identify simulates them: the fitted servo lag
+        limits = replace(limits, time_constant=ident.servo.tau)
+    return held_out(ident.planes["steering"],
                     plane_data(STEERING, rec, record_fins(rec, limits, limits.time_constant, SUBSTEPS)))
+
+
+def test_the_held_out_10_10_zigzag_is_predicted_above_persistence(steering, vehicle):
+    held = _held_out_10_10(steering, vehicle)
     assert _ok(held.fit["yaw"], held.persistence["yaw"]), held
+
+
+def test_straight_coefficients_with_the_turns_noise_model_predict_both_zigzags(straight, vehicle):
+    assert straight.disturbance_from == ["heading-random-s3", "zigzag20-20-s3"]
+    for held in (straight.held_out["steering"], _held_out_10_10(straight, vehicle)):
+        assert _ok(held.fit["yaw"], held.persistence["yaw"]), held
+
+
+def test_straight_coefficients_hold_the_u0_fin_moment(straight):
+    """N_δ as test_identify_sixdof requires: the 6-DOF table's N_uudr u0² inside its interval."""
+    fit = straight.planes["steering"]
+    assert abs(fit.values["N_delta"] - N_DELTA_U0) <= fit.ci95("N_delta"), (fit.values, fit.std)

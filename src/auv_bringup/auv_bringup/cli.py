@@ -486,7 +486,12 @@ def _identify(args: argparse.Namespace) -> int:
         for bag in args.bags:
             print(f"reading {bag}", file=sys.stderr)
             records.append(record_from_bag(bag, args.namespace))
-        ident = identify(records, prior, planes, progress=lambda msg: print(msg, file=sys.stderr))
+        extra = []
+        for bag in args.disturbance_from or []:
+            print(f"reading {bag}", file=sys.stderr)
+            extra.append(record_from_bag(bag, args.namespace))
+        ident = identify(records, prior, planes, progress=lambda msg: print(msg, file=sys.stderr),
+                         disturbance_records=extra)
     except (IdentificationError, BagError, FileNotFoundError, ValueError) as exc:
         print(f"auv identify: {exc}", file=sys.stderr)
         return 2
@@ -639,6 +644,8 @@ def build_parser() -> argparse.ArgumentParser:
     idf.add_argument("--heave", action="store_true", help="fit the dive plane with its heave velocity (the Munk "
                      "moment M_w beside M_q, M_delta, z_G): for a hull whose heave is free, as the 6-DOF plant's "
                      "(docs/identification.md)")
+    idf.add_argument("--disturbance-from", nargs="+", metavar="BAG", help="runs to refit the predictor's noise "
+                     "model on, the coefficients held (e.g. zigzags, for a predictor of turns; docs/identification.md)")
     idf.add_argument("--namespace", default="/auv", help="namespace of the recorded topics (default /auv)")
     idf.set_defaults(func=_identify)
     tr = sub.add_parser("train", help="pre-train the RNF network from closed-loop excitation")

@@ -190,3 +190,35 @@ def fit_plane(plane: Plane, prior: VehicleParams, data: list[PlaneData], substep
     return PlaneFit(plane, values, {k: float(s * sd) for k, s, sd in zip(plane.free, problem.scale, std_rel,
                                                                          strict=False)},
                     {k: prior[k] for k in plane.free}, theta, cov, 1.0 / problem.weights, int(fun.size), problem)
+
+
+def fit_noise(fit: PlaneFit, data: list[PlaneData]) -> PlaneFit:
+    """``fit`` with its noise model (disturbance time constants and intensities, measurement-noise
+    ratios) refitted on ``data``, its coefficients held: the same criterion over the noise
+    parameters alone, one pass with the weights re-estimated after it.
+
+    Why: the disturbance model sets the predictor's gain, and what it should absorb depends on the
+    runs. Fitted on a calm run it forgets a yaw-moment mismatch in ~1 s; a heading zigzag on the
+    6-DOF hull shows a persistent one (the speed lost in the turn), which a model whose
+    coefficients are the straight run's must carry as disturbance (docs/identification.md, "The
+    6-DOF plant"). The coefficients' values, standard errors and covariance stay the first fit's."""
+    plane = fit.plane
+    nf, nd = len(plane.free), len(plane.disturbances)
+    problem = Problem(plane, fit.problem.prior, data, fit.problem.substeps)
+    coef = fit.theta[:nf]
+
+    def residuals(noise: np.ndarray) -> np.ndarray:
+        return problem.residuals(np.concatenate([coef, noise]))
+
+    noise = fit.theta[nf:]
+    lo = np.concatenate([np.full(nd, math.log(0.05)), np.full(noise.size - nd, -20.0)])
+    hi = np.concatenate([np.full(nd, math.log(1e4)), np.full(noise.size - nd, 20.0)])
+    noise = np.clip(noise, lo + 1e-9, hi - 1e-9)
+    for _ in range(2):
+        noise = least_squares(residuals, noise, bounds=(lo, hi), x_scale=1.0, method="trf").x
+        theta = np.concatenate([coef, noise])
+        e = [problem.innovations(theta, d)[0][int(round(BURN_IN / d.dt)):] for d in data]
+        problem.weights = 1.0 / np.std(np.concatenate(e), axis=0)
+    cov = fit.cov.copy()
+    return PlaneFit(plane, dict(fit.values), dict(fit.std), dict(fit.prior), theta, cov, 1.0 / problem.weights,
+                    int(residuals(noise).size), problem)

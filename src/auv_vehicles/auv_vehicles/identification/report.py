@@ -37,6 +37,8 @@ def params_document(doc: dict, ident: Identification) -> dict:
         "held_out_fit_percent": {p: {k: round(v, 2) for k, v in h.fit.items()} for p, h in ident.held_out.items()},
         "horizon_s": next((h.horizon for h in ident.held_out.values()), None),
     }
+    if ident.disturbance_from:
+        out["identification"]["disturbance_from"] = list(ident.disturbance_from)
     return out
 
 
@@ -47,6 +49,8 @@ def _poles(p: np.ndarray) -> str:
 def report_lines(ident: Identification) -> list[str]:
     """The text ``auv identify`` prints."""
     lines = [f"fitted on {', '.join(ident.fitted_on)}; held out: {ident.held_out_on}"]
+    if ident.disturbance_from:
+        lines.append(f"noise model refitted on {', '.join(ident.disturbance_from)} (coefficients held)")
     if ident.servo is None:
         lines.append(f"fin servo: no measured fins; time constant held at {ident.prior.fins.time_constant:g} s")
     else:
