@@ -15,7 +15,7 @@ from scipy import stats
 from test_identify_synthetic import DT, N, scaled, simulate
 
 from auv_vehicles.identification.data import Record
-from auv_vehicles.identification.fit import BURN_IN, PlaneData, fit_plane, plane_data
+from auv_vehicles.identification.fit import BURN_IN, PlaneData, fit_noise, fit_plane, plane_data
 from auv_vehicles.identification.structure import DIVE, STEERING
 from auv_vehicles.models import dive_model
 from auv_vehicles.params import load_params
@@ -76,3 +76,32 @@ def test_a_planes_view_of_a_record_is_its_outputs_its_fin_and_its_channels_refer
     np.testing.assert_array_equal(d.fins, fins[1])
     np.testing.assert_array_equal(d.ref, ref[:, 1])
     assert plane_data(DIVE, Record("r", DT, np.zeros((n, 2)), yaw, pitch, depth), fins).ref is None
+
+
+def test_refitting_the_noise_model_holds_the_coefficients_and_finds_the_other_runs_disturbance():
+    """``fit_noise``: the dive plane fitted on a run whose pitch moment has a 1 s time constant, its
+    noise model refitted on one with 20 s (the same plane, the moment's std 0.5 N m): coefficients,
+    their errors and covariance unchanged; the moment's time constant grows (at least 3×: 60 s
+    of data do not fix 20 s well), and the innovations' std is that of python-control's Kalman
+    filter of the true model and the second run's noise (within 10 %)."""
+    p = load_params("paper")
+    truth = dive_model(scaled(p, TRUE_DIVE))
+    runs = []
+    for tau, seed in ((1.0, 3), (20.0, 4)):
+        fins, y, _, disc = simulate(truth, 0, tau, 0.5, np.zeros(3), [1, 2], [1e-4, 1e-3], 60.0, seed,
+                                    dither=math.radians(5.0))
+        runs.append((PlaneData(f"tau{tau:g}", fins[:, None], y, DT), disc))
+    fit = fit_plane(DIVE, p, [runs[0][0]], 1)
+    refit = fit_noise(fit, [runs[1][0]])
+    nf = len(DIVE.free)
+    assert refit.values == fit.values and refit.std == fit.std
+    np.testing.assert_array_equal(refit.cov, fit.cov)
+    np.testing.assert_array_equal(refit.theta[:nf], fit.theta[:nf])
+    tau_before, tau_after = math.exp(fit.theta[nf]), math.exp(refit.theta[nf])
+    assert tau_after > 3.0 * tau_before, (tau_before, tau_after)
+    Ad, _, C, w_std = runs[1][1]
+    G = np.zeros((Ad.shape[0], 1))
+    G[-1, 0] = 1.0
+    R = np.diag([1e-8, 1e-6])
+    _, P, _ = control.dlqe(Ad, G, C, np.array([[w_std ** 2]]), R)
+    np.testing.assert_allclose(refit.residual_std, np.sqrt(np.diag(C @ P @ C.T + R)), rtol=0.1)
