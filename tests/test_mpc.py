@@ -124,7 +124,7 @@ def test_it_flies_the_suites_noise_on_its_filter_alone(channel):
 
 
 def test_its_kind_reads_the_fins_and_the_default_preview_and_checks_its_section():
-    assert KIND.parts({"kind": "mpc"}) == ("fins",) and KIND.preview is None and KIND.role == "baseline" and not KIND.suite
+    assert KIND.parts({"kind": "mpc"}) == ("fins",) and KIND.preview is None and KIND.role == "baseline" and KIND.suite
     assert KIND.parts({"kind": "mpc", "rates": True}) == ("fins", "rates")
     assert "estimator" in KIND.schema.fields and "horizon" in KIND.schema.fields
     with pytest.raises(ConfigError, match="disturbance_tau: unknown key"):

@@ -268,7 +268,7 @@ def identified_folder(tmp_path, values: dict[str, float]):
                                         values=values, prior={k: 0.0 for k in values}, ci95=lambda k: 0.01),
             "dive": SimpleNamespace(plane=SimpleNamespace(name="dive", free=("M_q", "M_delta", "z_G")), values=values,
                                     prior={k: 0.0 for k in values}, ci95=lambda k: 0.01)}
-    ident = SimpleNamespace(planes=fits, servo=None, fitted_on=["run1"], held_out_on="run2",
+    ident = SimpleNamespace(planes=fits, servo=None, fitted_on=["run1"], held_out_on="run2", disturbance_from=(),
                             held_out={"steering": SimpleNamespace(fit={"yaw": 88.0}, horizon=1.0)})
     folder = tmp_path / "mysub" / "identified"
     folder.mkdir(parents=True)

@@ -153,7 +153,7 @@ def test_suite_cli_leaves_out_or_refuses_kinds_without_designs(tmp_path, capsys)
     err = capsys.readouterr().err
     assert rc == 0 and "left out pid-tuned" in err and "left out rnf" in err
     rows = json.loads((tmp_path / "suite.json").read_text())
-    assert {r["controller"] for r in rows} == {"none", "pid-table3", "oracle"}
+    assert {r["controller"] for r in rows} == {"none", "pid-table3", "mpc", "oracle"}  # no design of their own
     assert all(math.isfinite(r["rmse"]) or not r["stable"] for r in rows)
 
 
