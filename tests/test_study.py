@@ -1,5 +1,6 @@
 """Suite summaries and the RNF ratio table: diverged runs are named, never hidden in a ratio."""
 
+import json
 import math
 import os
 
@@ -47,6 +48,34 @@ def test_adaptivity_scenarios_perturb_only_the_true_plant():
     for s in scns:
         assert s.vehicle_params().values != s.design_params().values
         assert study.perturbation_label(s.vehicle_overrides["scale"]) != "nominal"
+
+
+def test_the_adaptivity_study_flies_another_vehicle_on_the_channels_asked_for():
+    scns = study.adaptivity_scenarios(kinds=("pid-tuned",), seeds=(1,), duration=10.0, vehicle="remus100",
+                                      channels=("yaw",))
+    assert len(scns) == 3 * 2 * 2 and {s.channel for s in scns} == {"yaw"}
+    nominal = study.adaptivity_scenarios(kinds=("pid-tuned",), seeds=(1,), duration=10.0)[0].design_params()
+    for s in scns:
+        assert s.design_params().name == "remus100" and s.vehicle_params().name == "remus100*"  # * perturbed
+        assert s.design_params().values != nominal.values
+        assert s.vehicle_params().values != s.design_params().values
+        assert s.disturbance == suite.disturbance_for("remus100")
+
+
+def test_the_adaptivity_cli_on_remus100_tags_each_perturbed_plant_and_refuses_the_rudder(tmp_path, capsys):
+    from auv_bringup.cli import main
+
+    rc = main(["simulate", "--suite", "adaptivity", "--vehicle", "remus100", "--channels", "rudder",
+               "--out", str(tmp_path), "--quiet"])
+    assert rc == 2 and "'rudder' is not one of yaw, pitch, depth" in capsys.readouterr().err
+    rc = main(["simulate", "--suite", "adaptivity", "--vehicle", "remus100", "--channels", "depth",
+               "--controllers", "pid-tuned", "--seeds", "1", "--duration", "2", "--jobs", "1", "--quiet",
+               "--out", str(tmp_path)])
+    assert rc == 0
+    rows = json.loads((tmp_path / "suite.json").read_text())
+    assert sorted(r["perturbation"] for r in rows) == sorted(
+        f"{c}x{f:g}" for c in ("M_delta", "M_q") for f in (0.7, 1.3) for _ in ("sine", "random"))
+    assert {r["vehicle_set"] for r in rows} == {"remus100*"} and {r["channel"] for r in rows} == {"depth"}
 
 
 def _name_of(scn) -> dict:

@@ -76,23 +76,22 @@ def _suite(args: argparse.Namespace, out: Path) -> int:
     duration = args.duration or suite.DURATION
     seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else suite.EVAL_SEEDS
     perturb = suite.parse_perturb(args.perturb)
-    if args.suite == "adaptivity":
-        if args.vehicle != suite.PAPER:
-            print("auv simulate: --suite adaptivity runs on the paper set only; use --suite paper --vehicle",
-                  file=sys.stderr)
-            return 2
-        kinds = args.controllers.split(",") if args.controllers else list(study.STUDY_KINDS)
-        scns = study.adaptivity_scenarios(kinds, seeds, duration)
+    adaptivity = args.suite == "adaptivity"
+    allowed = tuple(study.PERTURBATIONS) if adaptivity else suite.CHANNELS
+    channels = args.channels.split(",") if args.channels else list(allowed)
+    bad = [c for c in channels if c not in allowed]
+    if bad:
+        print(f"auv simulate: --channels: '{bad[0]}' is not one of {', '.join(allowed)}"
+              + (" (no coefficient changes the rudder's servo)" if adaptivity else ""), file=sys.stderr)
+        return 2
+    default = study.STUDY_KINDS if adaptivity else suite.SUITE_KINDS
+    kinds = args.controllers.split(",") if args.controllers else list(default)
+    kinds = _designed_kinds(kinds, args.vehicle, channels, explicit=bool(args.controllers))
+    if kinds is None:
+        return 2
+    if adaptivity:
+        scns = study.adaptivity_scenarios(kinds, seeds, duration, vehicle=args.vehicle, channels=channels)
     else:
-        kinds = args.controllers.split(",") if args.controllers else list(suite.SUITE_KINDS)
-        channels = args.channels.split(",") if args.channels else list(suite.CHANNELS)
-        bad = [c for c in channels if c not in suite.CHANNELS]
-        if bad:
-            print(f"auv simulate: --channels: '{bad[0]}' is not one of {', '.join(suite.CHANNELS)}", file=sys.stderr)
-            return 2
-        kinds = _designed_kinds(kinds, args.vehicle, channels, explicit=bool(args.controllers))
-        if kinds is None:
-            return 2
         scns = suite.build_suite(kinds, seeds, perturb, channels=channels, duration=duration, vehicle=args.vehicle)
     t0 = time.perf_counter()
     rows = study.tag(suite.run_many(scns, jobs=args.jobs, progress=not args.quiet, executor=args.executor), scns)
@@ -554,7 +553,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--suite", help="run a suite instead: paper, or adaptivity (plant coefficients x0.7, x1.3)")
     s.add_argument("--controllers", help="comma list of controller kinds (suite)")
     s.add_argument("--perturb", help="scale coefficients, e.g. N_r=0.7,M_q=0.7 (suite)")
-    s.add_argument("--channels", help="comma list of channels (suite; default rudder,yaw,pitch,depth)")
+    s.add_argument("--channels", help="comma list of channels (suite; default rudder,yaw,pitch,depth; adaptivity: "
+                   "yaw,pitch,depth)")
     s.add_argument("--seeds", help="comma list of seeds (suite; default the evaluation seeds)")
     s.add_argument("--seed", type=int, help="override the scenario's seed")
     s.add_argument("--duration", type=float, help="run length [s] (suite default 600; with a scenario file: "

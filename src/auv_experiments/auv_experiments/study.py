@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import math
 from collections import defaultdict
+from collections.abc import Iterable
 
 from auv_experiments.scenario import Scenario
-from auv_experiments.suite import EVAL_SEEDS, REFERENCE_KINDS, scenario_for
+from auv_experiments.suite import EVAL_SEEDS, PAPER, REFERENCE_KINDS, scenario_for
 from auv_experiments.tables import table_unit
 from auv_rnf_controller import kinds
 
@@ -36,15 +37,19 @@ def perturbation_label(perturb: dict | None) -> str:
     return ",".join(f"{k}x{v:g}" for k, v in sorted((perturb or {}).items())) or "nominal"
 
 
-def adaptivity_scenarios(kinds=STUDY_KINDS, seeds=EVAL_SEEDS, duration: float = 600.0) -> list[Scenario]:
+def adaptivity_scenarios(kinds=STUDY_KINDS, seeds=EVAL_SEEDS, duration: float = 600.0, vehicle: str = PAPER,
+                         channels: Iterable[str] | None = None) -> list[Scenario]:
+    """Every perturbed plant of ``channels`` (default all of :data:`PERTURBATIONS`) × reference × kind × seed,
+    on ``vehicle`` (a shipped name or a folder: its designs, its suite disturbance)."""
     out = []
-    for channel, coefs in PERTURBATIONS.items():
-        for coef in coefs:
+    for channel in (PERTURBATIONS if channels is None else channels):
+        for coef in PERTURBATIONS[channel]:
             for factor in FACTORS:
                 for ref in REFERENCE_KINDS:
                     for kind in kinds:
                         for seed in seeds:
-                            out.append(scenario_for(channel, ref, {"kind": kind}, seed, {coef: factor}, duration))
+                            out.append(scenario_for(channel, ref, {"kind": kind}, seed, {coef: factor}, duration,
+                                                    vehicle))
     return out
 
 
