@@ -5,6 +5,7 @@ describe, set (accepted, refused with the reason), the status, and a params file
 from __future__ import annotations
 
 import json
+import re
 import time
 
 import pytest
@@ -122,7 +123,10 @@ def test_three_live_gain_changes_never_stall_the_realtime_loop(tmp_path):
     stall, fins neutral, 15 late commands. Late commands of the run's start, before the first change
 (3 at step 7, ~0.3 s, in one CI run; 6 in another: a start-up stall not of the change's making)
 must all precede the first change: graph.json keeps each one's clock time (the log names the
-first five by step, at about the same times)."""
+first five by step, at about the same times). One after it is allowed only at a step the plant
+logs it was held up before (one CI run: the VM stalled 310 ms at 1.0 s, the plant's timer with it,
+and the plant read step 19's on-time answer 323 ms late): a stall of the controller's does not
+hold up the plant's timer."""
     from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.parameter import Parameter
     from rclpy.parameter_client import AsyncParameterClient
@@ -156,7 +160,14 @@ first five by step, at about the same times)."""
     late = graph.get("late_command_times_s", [])  # the clock time of every late command (the log names 5)
     assert len(late) == graph["late_commands"] and late[:LATE_SAID] == pytest.approx(
         _log_times(procs.log("plant"), "late command at step"), abs=0.05), (graph, procs.log("plant"))
-    assert all(t < first_change for t in late), (first_change, procs.log("plant"))
+    # A late command after a change is the change's only if the plant itself ran on time: a plant
+    # held up before that step (the machine stalled it: its own timer fired late, and it read the
+    # command then) logs it, with the step, as the late command's line does.
+    plant_log = procs.log("plant")
+    held = {int(m) for m in re.findall(r"held up [^\n]*? (?:before|at) step (\d+)", plant_log)}
+    late_steps = [int(m) for m in re.findall(r"late command at step (\d+)", plant_log)]
+    after = [i for i, t in enumerate(late) if t >= first_change]
+    assert all(i < len(late_steps) and late_steps[i] in held for i in after), (first_change, late, held, plant_log)
 
 
 def _log_times(log: str, text: str) -> list[float]:
