@@ -1,14 +1,18 @@
 """Every DDS test leaves no process behind (issue 15): after a ``ros`` test, no process whose
-command line names the test's tmp_path may still run (each node gets its scenario from there)."""
+command line names the test's tmp_path may still run (each node gets its scenario from there).
+And the 6-DOF vehicle folder the identification tests fly."""
 
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import time
 from pathlib import Path
 
 import pytest
+
+from auv_vehicles.folder import VEHICLES_DIR
 
 LINGER_S = 5.0
 """How long a node may take to exit after its test ended (a teardown's SIGINT, then SIGKILL)."""
@@ -44,3 +48,14 @@ def no_process_left(request):
         except ProcessLookupError:
             pass
     assert not left, f"processes left after the test: {left}"
+
+
+@pytest.fixture(scope="module")
+def sixdof_vehicle(tmp_path_factory):
+    """remus100-6dof with remus100's tuned PIDs: they fly the heading and pitch excitations and
+    hold the plane that is not excited (the 6-DOF identification tests)."""
+    folder = tmp_path_factory.mktemp("sixdof") / "remus100-6dof"
+    folder.mkdir()
+    shutil.copy(VEHICLES_DIR / "remus100-6dof" / "params.yaml", folder / "params.yaml")
+    shutil.copytree(VEHICLES_DIR / "remus100" / "designs", folder / "designs")
+    return folder

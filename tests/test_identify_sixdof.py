@@ -16,12 +16,9 @@ destabilising share, positive (the reason for the heave state)."""
 
 from __future__ import annotations
 
-import shutil
-
 import pytest
 
 from auv_experiments.identification_flights import heading_excitation, pitch_excitation
-from auv_vehicles.folder import VEHICLES_DIR
 from auv_vehicles.identification.run import identify
 from auv_vehicles.params import load_params
 
@@ -33,24 +30,14 @@ TABLE = {"M_w": 24.0 * U0, "M_q": -2.0 * U0, "M_delta": -6.15 * U0**2, "z_G": 0.
 
 
 @pytest.fixture(scope="module")
-def vehicle(tmp_path_factory):
-    """remus100-6dof with remus100's tuned PIDs, which hold the plane that is not excited."""
-    folder = tmp_path_factory.mktemp("sixdof") / "remus100-6dof"
-    folder.mkdir()
-    shutil.copy(VEHICLES_DIR / "remus100-6dof" / "params.yaml", folder / "params.yaml")
-    shutil.copytree(VEHICLES_DIR / "remus100" / "designs", folder / "designs")
-    return folder
-
-
-@pytest.fixture(scope="module")
-def steering(vehicle):
-    return identify([heading_excitation(vehicle, seed=1), heading_excitation(vehicle, seed=2)],
+def steering(sixdof_vehicle):
+    return identify([heading_excitation(sixdof_vehicle, seed=1), heading_excitation(sixdof_vehicle, seed=2)],
                     load_params("remus100"), ("steering",))
 
 
 @pytest.fixture(scope="module")
-def dive_runs(vehicle):
-    return [pitch_excitation(vehicle, seed=1), pitch_excitation(vehicle, seed=2)]
+def dive_runs(sixdof_vehicle):
+    return [pitch_excitation(sixdof_vehicle, seed=1), pitch_excitation(sixdof_vehicle, seed=2)]
 
 
 @pytest.fixture(scope="module")

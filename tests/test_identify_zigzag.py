@@ -14,13 +14,11 @@ a yaw-stable hull, N_v ≈ +7 N·s against −36), not the linearisation at u0."
 
 from __future__ import annotations
 
-import shutil
 from dataclasses import replace
 
 import pytest
 
 from auv_experiments.identification_flights import heading_excitation, heading_zigzag, turning_flights
-from auv_vehicles.folder import VEHICLES_DIR
 from auv_vehicles.identification.fit import plane_data
 from auv_vehicles.identification.run import SUBSTEPS, identify
 from auv_vehicles.identification.servo import record_fins
@@ -39,28 +37,19 @@ above persistence" (a fit near 100 % leaves no room for a margin in points)."""
 
 
 @pytest.fixture(scope="module")
-def vehicle(tmp_path_factory):
-    """remus100-6dof with remus100's tuned PIDs (they fly the random heading and hold the pitch)."""
-    folder = tmp_path_factory.mktemp("sixdof") / "remus100-6dof"
-    folder.mkdir()
-    shutil.copy(VEHICLES_DIR / "remus100-6dof" / "params.yaml", folder / "params.yaml")
-    shutil.copytree(VEHICLES_DIR / "remus100" / "designs", folder / "designs")
-    return folder
-
-
-@pytest.fixture(scope="module")
-def steering(vehicle):
+def steering(sixdof_vehicle):
     """Fitted on seed 3's runs; identify holds out the last record, seed 1's 20°/20° zigzag."""
-    return identify([*turning_flights(vehicle, FIT_SEED), heading_zigzag(vehicle, 20.0, 20.0, seed=HELD_SEED)],
-                    load_params("remus100"), ("steering",))
+    held = heading_zigzag(sixdof_vehicle, 20.0, 20.0, seed=HELD_SEED)
+    return identify([*turning_flights(sixdof_vehicle, FIT_SEED), held], load_params("remus100"), ("steering",))
 
 
 @pytest.fixture(scope="module")
-def straight(vehicle):
+def straight(sixdof_vehicle):
     """The coefficients from seed 3's calm ±10° random heading, the noise model refitted on seed 3's
     turning runs (identify's ``disturbance_records``); held out as above."""
-    return identify([heading_excitation(vehicle, seed=FIT_SEED), heading_zigzag(vehicle, 20.0, 20.0, seed=HELD_SEED)],
-                    load_params("remus100"), ("steering",), disturbance_records=turning_flights(vehicle, FIT_SEED))
+    held = heading_zigzag(sixdof_vehicle, 20.0, 20.0, seed=HELD_SEED)
+    return identify([heading_excitation(sixdof_vehicle, seed=FIT_SEED), held], load_params("remus100"), ("steering",),
+                    disturbance_records=turning_flights(sixdof_vehicle, FIT_SEED))
 
 
 def _ok(fit: float, persistence: float) -> bool:
@@ -74,8 +63,8 @@ def test_the_held_out_20_20_zigzag_is_predicted_above_persistence(steering):
     assert _ok(held.fit["yaw"], held.persistence["yaw"]), held
 
 
-def _held_out_10_10(ident, vehicle):
-    rec = heading_zigzag(vehicle, 10.0, 10.0, seed=HELD_SEED)
+def _held_out_10_10(ident, sixdof_vehicle):
+    rec = heading_zigzag(sixdof_vehicle, 10.0, 10.0, seed=HELD_SEED)
     limits = ident.prior.fins
     if ident.servo is not None:   # the fins as identify simulates them: the fitted servo lag
         limits = replace(limits, time_constant=ident.servo.tau)
@@ -83,14 +72,14 @@ def _held_out_10_10(ident, vehicle):
                     plane_data(STEERING, rec, record_fins(rec, limits, limits.time_constant, SUBSTEPS)))
 
 
-def test_the_held_out_10_10_zigzag_is_predicted_above_persistence(steering, vehicle):
-    held = _held_out_10_10(steering, vehicle)
+def test_the_held_out_10_10_zigzag_is_predicted_above_persistence(steering, sixdof_vehicle):
+    held = _held_out_10_10(steering, sixdof_vehicle)
     assert _ok(held.fit["yaw"], held.persistence["yaw"]), held
 
 
-def test_straight_coefficients_with_the_turns_noise_model_predict_both_zigzags(straight, vehicle):
+def test_straight_coefficients_with_the_turns_noise_model_predict_both_zigzags(straight, sixdof_vehicle):
     assert straight.disturbance_from == ["heading-random-s3", "zigzag20-20-s3"]
-    for held in (straight.held_out["steering"], _held_out_10_10(straight, vehicle)):
+    for held in (straight.held_out["steering"], _held_out_10_10(straight, sixdof_vehicle)):
         assert _ok(held.fit["yaw"], held.persistence["yaw"]), held
 
 

@@ -169,14 +169,21 @@ def jacobian(fun, theta: np.ndarray, step: float = 1e-5) -> np.ndarray:
     return np.column_stack(cols)
 
 
+def _noise_bounds(nd: int, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds of the ``n`` noise parameters: ``nd`` log disturbance time constants (0.05 s to 10⁴ s),
+    then log intensities and noise ratios (±20)."""
+    return (np.concatenate([np.full(nd, math.log(0.05)), np.full(n - nd, -20.0)]),
+            np.concatenate([np.full(nd, math.log(1e4)), np.full(n - nd, 20.0)]))
+
+
 def fit_plane(plane: Plane, prior: VehicleParams, data: list[PlaneData], substeps: int,
               theta0: np.ndarray | None = None) -> PlaneFit:
     """Minimise the weighted one-step prediction errors; two passes (weights re-estimated)."""
     problem = Problem(plane, prior, data, substeps)
     theta = start(problem) if theta0 is None else theta0
-    nf, nd = len(plane.free), len(plane.disturbances)
-    lo = np.concatenate([np.full(nf, -5.0), np.full(nd, math.log(0.05)), np.full(theta.size - nf - nd, -20.0)])
-    hi = np.concatenate([np.full(nf, 5.0), np.full(nd, math.log(1e4)), np.full(theta.size - nf - nd, 20.0)])
+    nf = len(plane.free)
+    noise_lo, noise_hi = _noise_bounds(len(plane.disturbances), theta.size - nf)
+    lo, hi = np.concatenate([np.full(nf, -5.0), noise_lo]), np.concatenate([np.full(nf, 5.0), noise_hi])
     theta = np.clip(theta, lo + 1e-9, hi - 1e-9)
     for _ in range(2):
         res = least_squares(problem.residuals, theta, bounds=(lo, hi), x_scale=1.0, method="trf")
@@ -211,14 +218,13 @@ def fit_noise(fit: PlaneFit, data: list[PlaneData]) -> PlaneFit:
         return problem.residuals(np.concatenate([coef, noise]))
 
     noise = fit.theta[nf:]
-    lo = np.concatenate([np.full(nd, math.log(0.05)), np.full(noise.size - nd, -20.0)])
-    hi = np.concatenate([np.full(nd, math.log(1e4)), np.full(noise.size - nd, 20.0)])
+    lo, hi = _noise_bounds(nd, noise.size)
     noise = np.clip(noise, lo + 1e-9, hi - 1e-9)
     for _ in range(2):
-        noise = least_squares(residuals, noise, bounds=(lo, hi), x_scale=1.0, method="trf").x
+        sol = least_squares(residuals, noise, bounds=(lo, hi), x_scale=1.0, method="trf")
+        noise = sol.x
         theta = np.concatenate([coef, noise])
         e = [problem.innovations(theta, d)[0][int(round(BURN_IN / d.dt)):] for d in data]
         problem.weights = 1.0 / np.std(np.concatenate(e), axis=0)
-    cov = fit.cov.copy()
-    return PlaneFit(plane, dict(fit.values), dict(fit.std), dict(fit.prior), theta, cov, 1.0 / problem.weights,
-                    int(residuals(noise).size), problem)
+    return PlaneFit(plane, dict(fit.values), dict(fit.std), dict(fit.prior), theta, fit.cov.copy(),
+                    1.0 / problem.weights, int(sol.fun.size), problem)
