@@ -32,9 +32,15 @@ GYRO = {"noise_gyro": 0.001, "gyro_bias": 0.001}
 DT = 0.05
 
 
+DEFAULT_PARTS = {"lqi": ("fins",), "mpc": ("fins", "rates")}
+"""What each kind reads beyond its channel's parts when its section says nothing of ``rates``: the LQI no
+gyro, the deployable MPC the gyro (every AUV's IMU has one; ``rates: false`` for a vehicle without)."""
+
+
 @pytest.mark.parametrize("kind", ["lqi", "mpc"])
 def test_rates_true_puts_the_gyro_in_the_set_and_the_plant_publishes_it(kind):
-    assert kind_needs({"kind": kind}).parts == ("fins",)
+    assert kind_needs({"kind": kind}).parts == DEFAULT_PARTS[kind]
+    assert kind_needs({"kind": kind, "rates": False}).parts == ("fins",)
     assert kind_needs({"kind": kind, "rates": True}).parts == ("fins", "rates")
     scn = scenario_for("yaw", "sine", {"kind": kind, "rates": True}, 1, duration=1.0)
     assert scn.measurement_parts() == ("attitude", "fins", "rates")
@@ -74,16 +80,24 @@ def test_the_filter_reads_the_rate_about_the_channels_axis(kind, channel, field)
         np.testing.assert_allclose(ctrl.estimator.x, x, rtol=1e-12, atol=1e-15)
 
 
-@pytest.mark.parametrize("kind", ["lqi", "mpc"])
-def test_without_rates_the_filter_reads_no_gyro_even_where_the_set_has_one(kind):
-    """``rates`` left out: the filter's z is the channel's measurements alone (two on yaw), whatever
-    the Measurements carry in p, q, r (NaN where the set holds no rates, a value where it does)."""
+@pytest.mark.parametrize("spec", [{"kind": "lqi"}, {"kind": "lqi", "rates": False}, {"kind": "mpc", "rates": False}],
+                         ids=["lqi-default", "lqi-false", "mpc-false"])
+def test_without_rates_the_filter_reads_no_gyro_even_where_the_set_has_one(spec):
+    """``rates: false`` (the LQI's default): the filter's z is the channel's measurements alone (two on
+    yaw), whatever the Measurements carry in p, q, r (NaN where the set holds no rates, a value where it does)."""
     p = load_params("paper")
-    ctrl = get_kind(kind).build({"kind": kind}, "yaw", p, p, DT, 0.01)
+    ctrl = get_kind(spec["kind"]).build(spec, "yaw", p, p, DT, 0.01)
     assert "rate" not in ctrl.estimator.model.measured
     for k, r in enumerate((math.nan, 0.05)):
         ctrl.step(Observation(k=k, t=k * DT, ref=0.0, meas=Measurements(yaw=0.01, rudder=0.0, r=r), ref_preview=(0.0,) * 10))
         assert ctrl.estimator.innovation.size == 2 and ctrl.estimator.counts["dropped_measurements"] == 0
+
+
+def test_the_mpc_reads_the_gyro_by_default_where_its_channel_has_a_rate_and_not_on_the_rudder():
+    p = load_params("paper")
+    for channel in ("yaw", "pitch", "depth"):
+        assert "rate" in get_kind("mpc").build({"kind": "mpc"}, channel, p, p, DT, 0.01).estimator.model.measured
+    assert "rate" not in get_kind("mpc").build({"kind": "mpc"}, "rudder", p, p, DT, 0.01).estimator.model.measured
 
 
 def test_the_gate_judges_the_rates_a_channel_reads_and_nan_rates_are_refused():
@@ -130,10 +144,10 @@ def _yaw(spec: dict, seed: int = 1, duration: float = 120.0):
 def test_the_gyro_brings_the_deployable_mpc_within_one_and_a_half_of_the_oracle_on_yaw():
     """Paper set, yaw sine, seed 1, 120 s, the suite's disturbances and sensor noise and a gyro
     of 0.001 rad/s noise and bias: on heading and fin angle alone the MPC's estimate of the yaw
-    moment lags (0.37° here, 3.8 × the oracle's 0.098°); with the yaw rate it is 0.11°, 1.11 × (the
+    moment lags (0.37° here, 3.8 × the oracle's 0.098°); with the yaw rate (the kind's default) it is 0.11°, 1.11 × (the
     kind's default fin_margin, 0.7 on yaw; with margin 1: 0.44° and 0.14°)."""
     plain, gyro, oracle = (float(_yaw(s).metrics["rmse"]) for s in (
-        {"kind": "mpc"}, {"kind": "mpc", "rates": True}, {"kind": "oracle"}))
+        {"kind": "mpc", "rates": False}, {"kind": "mpc"}, {"kind": "oracle"}))
     assert gyro < 0.4 * plain
     assert gyro < 1.5 * oracle
     assert math.degrees(gyro) == pytest.approx(0.11, abs=0.01)

@@ -124,8 +124,9 @@ def test_it_flies_the_suites_noise_on_its_filter_alone(channel):
 
 
 def test_its_kind_reads_the_fins_and_the_default_preview_and_checks_its_section():
-    assert KIND.parts({"kind": "mpc"}) == ("fins",) and KIND.preview is None and KIND.role == "baseline" and KIND.suite
-    assert KIND.parts({"kind": "mpc", "rates": True}) == ("fins", "rates")
+    assert KIND.parts({"kind": "mpc"}) == ("fins", "rates") and KIND.preview is None and KIND.role == "baseline"
+    assert KIND.suite and KIND.parts({"kind": "mpc", "rates": True}) == ("fins", "rates")
+    assert KIND.parts({"kind": "mpc", "rates": False}) == ("fins",)
     assert "estimator" in KIND.schema.fields and "horizon" in KIND.schema.fields
     with pytest.raises(ConfigError, match="disturbance_tau: unknown key"):
         KIND.build({"kind": "mpc", "disturbance_tau": 1.0}, "yaw", load_params("paper"), load_params("paper"), DT, 0.01)
@@ -204,9 +205,11 @@ WEAK_RUDDER = 60.0
 
 def test_on_the_weak_rudder_plant_the_default_margin_holds_the_yaw_margin_one_loses():
     """What the key is for: yaw random, seed 1, the true rudder moment × 0.7 (the adaptivity study's
-    N_delta × 0.7), 60 s. Planning with the design model's rudder (margin 1) the heading leaves the range;
-    the kind's default (a section with no fin_margin) holds it to the end, and both hold the nominal plant."""
-    runs = {(m, f): run(scenario_for("yaw", "random", {"kind": "mpc"} | ({} if m is None else {"fin_margin": m}), 1,
+    N_delta × 0.7), 60 s, without the gyro (where the margin was chosen). Planning with the design model's
+    rudder (margin 1) the heading leaves the range; the kind's default (a section with no fin_margin) holds
+    it to the end, and both hold the nominal plant."""
+    no_gyro = {"kind": "mpc", "rates": False}
+    runs = {(m, f): run(scenario_for("yaw", "random", no_gyro | ({} if m is None else {"fin_margin": m}), 1,
                                      {"N_delta": f}, WEAK_RUDDER)).metrics
             for m in (1.0, None) for f in (0.7, 1.0)}
     assert not runs[(1.0, 0.7)]["stable"] and runs[(1.0, 0.7)]["duration"] < WEAK_RUDDER - 1.0

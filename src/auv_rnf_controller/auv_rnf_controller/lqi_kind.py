@@ -50,9 +50,13 @@ RATES_DOC = ("read the gyro (state/rates: r on yaw, q on pitch and depth) in the
              "noise_gyro and gyro_bias (a driver with a gyro, or a plant that publishes rates)")
 
 
-def gyro_rates(spec: Mapping, channel: str) -> bool:
-    """Whether a section's filter reads the gyro (``rates: true``); refused where it has no rate to read."""
-    if not spec.get("rates", False):
+def gyro_rates(spec: Mapping, channel: str, default: bool = False) -> bool:
+    """Whether a section's filter reads the gyro (``rates: true``); refused where it has no rate to read.
+    ``default``: where the section says nothing (the ``mpc``'s True), on the channels that have a rate."""
+    given = spec.get("rates")
+    if given is None:
+        return default and channel in RATE_OF
+    if not given:
         return False
     if channel not in RATE_OF:
         raise ValueError(f"rates: true: the {channel} channel's filter reads no body rate (yaw, pitch and "

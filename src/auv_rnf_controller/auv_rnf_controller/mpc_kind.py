@@ -2,7 +2,8 @@
 design model, its Kalman filter's state and disturbance, and the reference preview every kind gets.
 
 Its ``controller`` section: the oracle's keys (``horizon``, ``moves``, ``weights``, ``solver``; docs/oracle.md)
-and the LQI's ``estimator`` (the noise its filter assumes) and ``rates`` (its filter reads the gyro);
+and the LQI's ``estimator`` (the noise its filter assumes) and ``rates`` (its filter reads the gyro:
+by default on yaw, pitch and depth, :data:`RATES_DOC`; ``rates: false`` for a vehicle without one);
 ``fin_margin``: a factor on the fin's moment coefficient in the design model its filter and its plan
 share (yaw: N_delta; pitch, depth: M_delta), < 1 to plan with less fin than the design model gives
 (default :data:`FIN_MARGIN`: 0.7 on yaw, 1 on pitch and depth).
@@ -17,7 +18,7 @@ from collections.abc import Mapping
 from auv_graph.schema import ConfigError, Section, flag, nested, number
 from auv_rnf_controller.estimator import KalmanFilter, NoiseModel, filter_model
 from auv_rnf_controller.kinds import Kind
-from auv_rnf_controller.lqi_kind import ESTIMATOR, RATES_DOC, gyro_rates
+from auv_rnf_controller.lqi_kind import ESTIMATOR, gyro_rates
 from auv_rnf_controller.mpc import EstimatedMpc
 from auv_rnf_controller.oracle_kind import ORACLE, oracle_settings
 from auv_vehicles.params import VehicleParams, apply_overrides
@@ -30,8 +31,15 @@ moment: on the open-loop unstable hull a plan that counts on more rudder than th
 loses the heading (the adaptivity study's N_delta × 0.7), and 0.7 held that plant without costing the
 nominal one; pitch and depth keep the design's (docs/results.md, "The deployable MPC on the adaptivity
 study's plants")."""
+RATES_DOC = ("read the gyro (state/rates: r on yaw, q on pitch and depth) in the Kalman filter, with its "
+             "noise_gyro and gyro_bias; default true on those channels, as every AUV's IMU has a gyro (a plant "
+             "publishes rates for it, a driver must: false for one without; the rudder channel reads none)")
+"""Why the deployable MPC reads the gyro unless told not to: with the yaw rate in its filter it flies the
+paper suite's yaw at 1.3 × the true-state oracle, without it at 3.8 ×, and on the 6-DOF plant from an
+identified folder it holds the pitch–heave mode it loses without (docs/results.md, "The deployable MPC
+with the gyro")."""
 SETTINGS = Section({k: f for k, f in ORACLE.fields.items() if k != "disturbance_tau"}
-                   | {"estimator": nested(ESTIMATOR), "rates": flag(False, RATES_DOC),
+                   | {"estimator": nested(ESTIMATOR), "rates": flag(True, RATES_DOC),
                       "fin_margin": number(1.0, "factor on the fin's moment coefficient (yaw: N_delta; pitch, depth: "
                                            "M_delta) in the design model of its filter and plan; < 1: plan with less "
                                            "fin than the model gives (default per channel)",
@@ -59,14 +67,15 @@ def _build(spec: dict, channel: str, params: VehicleParams, model: VehicleParams
     if margin != 1.0:
         model = apply_overrides(model, {"scale": {FIN_COEFFICIENT[channel]: margin}})
     noise = NoiseModel(**ESTIMATOR.check(spec.get("estimator"), "controller.estimator"))
-    estimator = KalmanFilter(filter_model(model, channel, dt, noise, rates=gyro_rates(spec, channel),
+    estimator = KalmanFilter(filter_model(model, channel, dt, noise, rates=gyro_rates(spec, channel, default=True),
                                           plant_dt=plant_dt or 0.01))
     return EstimatedMpc(channel, model, dt, estimator, settings, plant_dt=plant_dt or 0.01)
 
 
 def parts(spec: Mapping) -> tuple[str, ...]:
-    """The fin angle its filter reads, and the gyro's rates with ``rates: true``."""
-    return ("fins", "rates") if spec.get("rates") is True else ("fins",)
+    """The fin angle its filter reads, and the gyro's rates unless ``rates: false`` (the section knows no
+    channel, so on the rudder channel too, where the plant publishes them and the filter reads none)."""
+    return ("fins",) if spec.get("rates") is False else ("fins", "rates")
 
 
 KIND = Kind("mpc", "MPC on estimate (deployable)", _build, SETTINGS, parts=parts, order=4.5, suite=True, cost=3.8,
