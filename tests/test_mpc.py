@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from auv_experiments.closed_loop import run
 from auv_experiments.scenario import scenario_from_dict
@@ -32,7 +33,9 @@ from auv_rnf_controller.estimator import KalmanFilter, filter_model
 from auv_rnf_controller.mpc import EstimatedMpc
 from auv_rnf_controller.mpc_kind import KIND
 from auv_rnf_controller.oracle import Oracle, OracleSettings
+from auv_vehicles.folder import PARAMS_FILE, VEHICLES_DIR
 from auv_vehicles.params import load_params
+from auv_vehicles.yaml_files import read_yaml
 
 DT = 0.05
 ROOT = Path(__file__).resolve().parents[1]
@@ -224,3 +227,35 @@ def test_by_default_yaw_plans_with_less_rudder_than_designed_and_pitch_and_depth
     assert 0.0 < yaw.values["N_delta"] / p.values["N_delta"] < 1.0
     for channel in ("pitch", "depth"):
         assert KIND.build({"kind": "mpc"}, channel, p, p, DT, 0.01).p == p
+
+
+def _with_heave(tmp_path: Path, m_w: float) -> Path:
+    """remus100 with a Munk moment M_w: its design model's dive plane has heave (docs/physics.md)."""
+    doc = read_yaml(VEHICLES_DIR / "remus100" / PARAMS_FILE)
+    doc["parameters"]["M_w"] = {"value": m_w, "unit": "N*s", "source": "test"}
+    folder = tmp_path / f"heave-{m_w}"
+    folder.mkdir()
+    (folder / PARAMS_FILE).write_text(yaml.safe_dump(doc, sort_keys=False, allow_unicode=True))
+    return folder
+
+
+@pytest.mark.parametrize("m_w, dive_grows", [(None, False), (2.0, False), (36.8494, True)])
+def test_by_default_a_plane_that_is_open_loop_unstable_plans_with_less_fin_and_a_stable_one_with_the_designs(
+        tmp_path, m_w, dive_grows):
+    """The default margin follows the design model's stability, judged here by python-control's poles:
+    remus100's yaw (+0.99 1/s) and, with the 6-DOF hull's identified M_w = 36.8 N·s, its dive plane
+    (the pitch–heave pair at +0.41 1/s) plan with 0.7 of the fin moment; remus100's own dive plane, and
+    the same with a small M_w = 2 N·s (stable), with the design's."""
+    import control as ct
+
+    from auv_rnf_controller.design_model import channel_model
+
+    p = load_params("remus100" if m_w is None else str(_with_heave(tmp_path, m_w)))
+    for channel in ("yaw", "pitch", "depth"):
+        A, B, _, idx = channel_model(p, channel)
+        n = len(idx)
+        grows = max(ct.ss(A[:n, :n], np.zeros((n, 1)), np.eye(n), 0).poles().real) > 1e-6
+        assert grows == (channel == "yaw" or dive_grows), (m_w, channel)
+        coefficient = "N_delta" if channel == "yaw" else "M_delta"
+        planned = KIND.build({"kind": "mpc"}, channel, p, p, DT, 0.01).p.values[coefficient]
+        assert planned / p.values[coefficient] == pytest.approx(0.7 if grows else 1.0, rel=1e-12), (m_w, channel)

@@ -1,7 +1,8 @@
 """The 6-DOF evaluation of the designs made on an identified folder (:mod:`auv_experiments.sixdof_evaluation`,
 docs/results.md, "Learning the vehicle you fly"): a kind's settings reach every run of it, and on the
 REMUS 100 identified from its 6-DOF runs the dive-plane settings measured there hold the pitch–heave mode
-on the 6-DOF plant where the kinds' defaults lose it (issue 29).
+on the 6-DOF plant where the kinds' defaults lose it (issue 29); the ``mpc``'s defaults since (the gyro, and
+0.7 of the fin moment on the now open-loop unstable dive plane) hold it as well.
 
 The identified folder is rebuilt here as ``auv vehicle new --from remus100`` made it with the values the
 identification wrote (docs/results.md): nothing of the 6-DOF plant's own sheet reaches a controller.
@@ -30,9 +31,11 @@ LQI_HAND_START = {"yaw": {"weights": {"q_output": 100.0}}, "depth": {"weights": 
 """The LQI's hand start (``TUNING_START``) on both channels: the folder has no LQI design."""
 LQI_SOFT = {"yaw": {"weights": {"q_output": 100.0}}, "depth": {"weights": {"q_output": 1.0, "q_integral": 0.1}}}
 """The same with the depth start's q_output and q_integral / 10 (docs/results.md's table)."""
-MPC_MARGIN = {"yaw": {"fin_margin": 0.5}, "depth": {"fin_margin": 0.5}}
-"""The ``mpc`` planning with half the design model's fin moment on both planes (its default: 0.7 on yaw,
-1 on depth)."""
+MPC_BEFORE = {"yaw": {"rates": False}, "depth": {"rates": False, "fin_margin": 1.0}}
+"""The ``mpc``'s defaults before they read the gyro and the design model's stability: no gyro, 0.7 of the
+rudder moment on yaw, the design's stern-plane moment on depth."""
+MPC_MARGIN = {"yaw": {"rates": False, "fin_margin": 0.5}, "depth": {"rates": False, "fin_margin": 0.5}}
+"""The same planning with half the design model's fin moment on both planes (no gyro)."""
 
 
 @pytest.fixture(scope="module")
@@ -76,8 +79,9 @@ def test_settings_for_a_kind_not_flown_are_refused_before_any_run(tmp_path):
 @pytest.mark.slow
 @pytest.mark.parametrize("kind, default, measured", [
     ("lqi", LQI_HAND_START, LQI_SOFT),
-    ("mpc", {}, MPC_MARGIN),
-], ids=["lqi-depth-weights", "mpc-fin-margin"])
+    ("mpc", MPC_BEFORE, MPC_MARGIN),
+    ("mpc", MPC_BEFORE, {}),
+], ids=["lqi-depth-weights", "mpc-fin-margin", "mpc-defaults"])
 def test_on_the_6dof_plant_the_dive_setting_holds_the_pitch_the_default_loses(sixdof, kind, default, measured):
     """The heading and depth sine of the evaluation, seed 4: with the default the stern planes saturate
     at the start and the pitch–heave mode runs away; with the setting it stays stable and the heading

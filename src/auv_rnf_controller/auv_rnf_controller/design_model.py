@@ -57,3 +57,13 @@ def design_states(p: VehicleParams, channel: str) -> tuple[str, ...]:
     """The names of :func:`channel_model`'s states (the plane's kept ones, then ``delta``)."""
     m = plane_model(p, channel)
     return (() if m is None else tuple(m.states[i] for i in plane_states(m, channel))) + ("delta",)
+
+
+def open_loop_unstable(p: VehicleParams, channel: str) -> bool:
+    """Whether a channel's design model, fins held, has a mode that grows (an eigenvalue with real part
+    > 0; the kinematic integrators ψ and z are zeros, not growth). The rudder channel: the servo, stable."""
+    m = plane_model(p, channel)
+    if m is None:
+        return False
+    idx = plane_states(m, channel)
+    return bool(np.linalg.eigvals(m.A[np.ix_(idx, idx)]).real.max() > 1e-9)

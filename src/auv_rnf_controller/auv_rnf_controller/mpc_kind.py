@@ -6,7 +6,7 @@ and the LQI's ``estimator`` (the noise its filter assumes) and ``rates`` (its fi
 by default on yaw, pitch and depth, :data:`RATES_DOC`; ``rates: false`` for a vehicle without one);
 ``fin_margin``: a factor on the fin's moment coefficient in the design model its filter and its plan
 share (yaw: N_delta; pitch, depth: M_delta), < 1 to plan with less fin than the design model gives
-(default :data:`FIN_MARGIN`: 0.7 on yaw, 1 on pitch and depth).
+(default :data:`FIN_MARGIN`: 0.7 on a channel whose design model is open-loop unstable, 1 on a stable one).
 The horizon is the prediction's; the reference is known over the graph's preview (10 steps by
 default, as the RNF's) and held beyond it.
 """
@@ -16,6 +16,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from auv_graph.schema import ConfigError, Section, flag, nested, number
+from auv_rnf_controller.design_model import open_loop_unstable
 from auv_rnf_controller.estimator import KalmanFilter, NoiseModel, filter_model
 from auv_rnf_controller.kinds import Kind
 from auv_rnf_controller.lqi_kind import ESTIMATOR, gyro_rates
@@ -25,12 +26,15 @@ from auv_vehicles.params import VehicleParams, apply_overrides
 
 FIN_COEFFICIENT = {"yaw": "N_delta", "pitch": "M_delta", "depth": "M_delta"}
 """The fin's moment coefficient ``fin_margin`` scales in the design model, per channel."""
-FIN_MARGIN = {"yaw": 0.7, "pitch": 1.0, "depth": 1.0}
-"""``fin_margin`` where the section gives none, per channel. Yaw plans with 0.7 of the design's rudder
-moment: on the open-loop unstable hull a plan that counts on more rudder than there is saturates it and
-loses the heading (the adaptivity study's N_delta × 0.7), and 0.7 held that plant without costing the
-nominal one; pitch and depth keep the design's (docs/results.md, "The deployable MPC on the adaptivity
-study's plants")."""
+FIN_MARGIN = {"unstable": 0.7, "stable": 1.0}
+"""``fin_margin`` where the section gives none, by whether the channel's design model is open-loop unstable
+(:func:`~auv_rnf_controller.design_model.open_loop_unstable`). On an unstable plane a plan that counts on
+more fin than there is saturates it and loses the plane before the filter's disturbance estimate catches
+up: the yaw of the paper set and remus100 (the adaptivity study's N_delta × 0.7; 0.7 held it without
+costing the nominal plant), and the dive plane with heave identified from the 6-DOF REMUS 100 (its
+pitch–heave pair at +0.41 1/s: with 1, 5 of 10 seeds of the evaluation's sine lost the pitch). A stable
+plane keeps the design's fin (docs/results.md, "The deployable MPC on the adaptivity study's plants" and
+"The deployable MPC reads the gyro by default")."""
 RATES_DOC = ("read the gyro (state/rates: r on yaw, q on pitch and depth) in the Kalman filter, with its "
              "noise_gyro and gyro_bias; default true on those channels, as every AUV's IMU has a gyro (a plant "
              "publishes rates for it, a driver must: false for one without; the rudder channel reads none)")
@@ -46,16 +50,19 @@ SETTINGS = Section({k: f for k, f in ORACLE.fields.items() if k != "disturbance_
                                            lo=0.0, lo_open=True, hi=2.0)}, "the deployable MPC")
 
 
-def fin_margin(spec: Mapping, channel: str) -> float:
-    """The section's ``fin_margin`` (a checked section), else the channel's default; a margin other than 1
-    on a channel with no fin moment to scale (the rudder: the servo alone) is refused."""
+def fin_margin(spec: Mapping, channel: str, model: VehicleParams) -> float:
+    """The section's ``fin_margin`` (a checked section), else the default for the channel of the design
+    model ``model`` (:data:`FIN_MARGIN`); a margin other than 1 on a channel with no fin moment to scale (the
+    rudder: the servo alone) is refused."""
     given = spec.get("fin_margin")
     if channel not in FIN_COEFFICIENT:
         if given is not None and given != 1.0:
             raise ConfigError(f"controller.fin_margin: the {channel} channel's model has no fin moment "
                               f"coefficient to scale (yaw, pitch and depth have), got {given!r}")
         return 1.0
-    return FIN_MARGIN[channel] if given is None else float(given)
+    if given is not None:
+        return float(given)
+    return FIN_MARGIN["unstable" if open_loop_unstable(model, channel) else "stable"]
 
 
 def _build(spec: dict, channel: str, params: VehicleParams, model: VehicleParams, dt: float,
@@ -63,7 +70,7 @@ def _build(spec: dict, channel: str, params: VehicleParams, model: VehicleParams
     """On the design model ``model`` (a vehicle knows no other) with its fin's moment coefficient times the
     ``fin_margin``, its filter on the same."""
     settings = oracle_settings(spec, channel, SETTINGS)
-    margin = fin_margin(spec, channel)
+    margin = fin_margin(spec, channel, model)
     if margin != 1.0:
         model = apply_overrides(model, {"scale": {FIN_COEFFICIENT[channel]: margin}})
     noise = NoiseModel(**ESTIMATOR.check(spec.get("estimator"), "controller.estimator"))
