@@ -219,6 +219,8 @@ class KalmanFilter:
 
     def __init__(self, model: FilterModel) -> None:
         self.model = model
+        self._eye = np.eye(model.x0.size)
+        self._wrapped = np.flatnonzero(model.wrapped)
         self.reset()
 
     def reset(self) -> None:
@@ -252,14 +254,17 @@ class KalmanFilter:
             self.counts["skipped_updates"] += 1
             self.innovation, self.S = np.zeros(0), np.zeros((0, 0))
             return False
-        H, R = m.H[ok], m.R[np.ix_(ok, ok)]
-        nu = z[ok] - H @ self.x
-        for i in np.flatnonzero(m.wrapped[ok]):
+        if ok.all():  # the usual set: the model's own H, R and wrapped rows, no re-indexing
+            H, R, wrapped, nu = m.H, m.R, self._wrapped, z - m.H @ self.x
+        else:
+            H, R = m.H[ok], m.R[np.ix_(ok, ok)]
+            wrapped, nu = np.flatnonzero(m.wrapped[ok]), z[ok] - H @ self.x
+        for i in wrapped:
             nu[i] = wrap_angle(nu[i])
         S = H @ self.P @ H.T + R
         K = np.linalg.solve(S, H @ self.P).T  # P Hᵀ S⁻¹ (S, P symmetric)
         self.x = self.x + K @ nu
-        IKH = np.eye(self.x.size) - K @ H
+        IKH = self._eye - K @ H
         self.P = IKH @ self.P @ IKH.T + K @ R @ K.T
         self.innovation, self.S = nu, S
         return True
