@@ -2,13 +2,14 @@
 
 Each channel runs one suite scenario (``paper`` set, the suite's disturbances, seed 101,
 a tuning seed) with the oracle, or with ``--kind mpc`` the deployable MPC on its Kalman estimate
-(its step then includes the filter's predict and update; budget 2 ms, issue 30); only the step
+(its step then includes the filter's predict and update, the gyro's rate among its measurements on yaw,
+pitch and depth as by default, or not with ``--no-gyro``; budget 2 ms, issue 30); only the step
 is timed (state read, disturbance update, QP or its unconstrained shortcut, and the Python around them), in CPU time of
 the thread, so other load on a shared machine does not count. Also printed: the share
 of steps that needed the QP solver and its median iterations, and the whole run's CPU
 time per step (plant, loop and oracle), against the budget of about 150 µs per step.
 
-    .venv/bin/python benchmarks/bench_oracle.py [--duration 200] [--reference sine] [--kind mpc [--rates]]
+    .venv/bin/python benchmarks/bench_oracle.py [--duration 200] [--reference sine] [--kind mpc [--no-gyro]]
 
 A run that diverges stops the benchmark (exit 1): its steps would not be the ones measured.
 """
@@ -52,8 +53,8 @@ BUDGET_US = {"oracle": 150.0, "mpc": 2000.0}
 """The median step each kind must keep to (the oracle: the paper suite within 3 min on 2 cores)."""
 
 
-def bench(channel: str, reference: str, duration: float, kind: str = "oracle", rates: bool = False) -> dict:
-    spec = {"kind": kind, "rates": True} if rates else {"kind": kind}
+def bench(channel: str, reference: str, duration: float, kind: str = "oracle", no_gyro: bool = False) -> dict:
+    spec = {"kind": kind, "rates": False} if no_gyro else {"kind": kind}
     scn = scenario_for(channel, reference, spec, 101, duration=duration)
     timed = Timed(make_scenario_controller(scn))
     t0 = time.process_time()
@@ -76,19 +77,21 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=200.0, help="simulated seconds per run")
     parser.add_argument("--reference", choices=(*REFERENCE_KINDS, "both"), default="both")
     parser.add_argument("--kind", choices=tuple(BUDGET_US), default="oracle")
-    parser.add_argument("--rates", action="store_true",
-                        help="mpc: its filter also reads the gyro (rates: true; yaw, pitch and depth only)")
+    parser.add_argument("--no-gyro", action="store_true",
+                        help="mpc: its filter without the gyro (rates: false; by default it reads it on yaw, pitch "
+                             "and depth)")
     args = parser.parse_args()
-    if args.rates and args.kind != "mpc":
-        parser.error("--rates: only the mpc kind reads the gyro here")
+    if args.no_gyro and args.kind != "mpc":
+        parser.error("--no-gyro: only the mpc kind reads the gyro here")
+    gyro = args.kind == "mpc" and not args.no_gyro
     refs = REFERENCE_KINDS if args.reference == "both" else (args.reference,)
-    print(f"{args.kind}{' with the gyro' if args.rates else ''} step, {args.duration:g} s runs (seed 101), "
+    print(f"{args.kind}{' with the gyro (not on the rudder)' if gyro else ''} step, {args.duration:g} s runs (seed 101), "
           "CPU µs per control step")
     print(f"{'channel':7s} {'ref':6s} {'N':>3s} {'M':>3s} {'median':>7s} {'p90':>7s} {'p99':>7s} {'mean':>7s} "
           f"{'QP %':>6s} {'QP it':>6s} {'run s':>6s} {'run µs/step':>11s}")
-    for ch in (c for c in CHANNELS if not (args.rates and c == "rudder")):
+    for ch in CHANNELS:
         for ref in refs:
-            r = bench(ch, ref, args.duration, args.kind, args.rates)
+            r = bench(ch, ref, args.duration, args.kind, args.no_gyro)
             print(f"{ch:7s} {ref:6s} {r['horizon']:3d} {r['moves']:3d} {r['median']:7.1f} {r['p90']:7.1f} "
                   f"{r['p99']:7.1f} {r['mean']:7.1f} {100 * r['qp_share']:6.1f} {r['qp_iter']:6.0f} "
                   f"{r['cpu']:6.2f} {1e6 * r['cpu'] / r['steps']:11.1f}")
