@@ -15,7 +15,15 @@ import math
 import pytest
 import yaml
 
-from auv_experiments.sixdof_evaluation import _controller, evaluate_kinds, read_settings, sine, sixdof_folder
+from auv_experiments.sixdof_evaluation import (
+    FACTORS,
+    PERTURBATIONS,
+    _controller,
+    evaluate_kinds,
+    read_settings,
+    sine,
+    sixdof_folder,
+)
 from auv_experiments.suite import disturbance_for
 from auv_vehicles.folder import DESIGNS_DIR, PARAMS_FILE, VEHICLES_DIR
 from auv_vehicles.yaml_files import read_yaml
@@ -92,3 +100,24 @@ def test_on_the_6dof_plant_the_dive_setting_holds_the_pitch_the_default_loses(si
     assert not lost["stable"]
     assert held["stable"] and not held["diverged"]
     assert math.degrees(held["channels"]["yaw"]["rmse"]) < 2.0
+
+
+def test_a_perturbed_plant_scales_the_named_nonlinear_coefficients_and_nothing_else(sixdof, tmp_path):
+    folder, _ = sixdof
+    identified = folder.parent / "identified"
+    plant = VEHICLES_DIR / "remus100-6dof"
+    base = read_yaml(sixdof_folder(identified, plant, tmp_path / "base") / PARAMS_FILE)
+    scaled = read_yaml(sixdof_folder(identified, plant, tmp_path / "scaled", {"N_uudr": 0.7, "Y_uudr": 0.7})
+                       / PARAMS_FILE)
+    changed = {k for k, v in scaled["nonlinear"].items() if v != base["nonlinear"][k]}
+    assert changed == {"N_uudr", "Y_uudr"}
+    assert scaled["nonlinear"]["N_uudr"]["value"] == 0.7 * base["nonlinear"]["N_uudr"]["value"]
+    assert scaled["parameters"] == base["parameters"]
+    with pytest.raises(ValueError, match="not coefficients of the plant's nonlinear section"):
+        sixdof_folder(identified, plant, tmp_path / "bad", {"N_delta": 0.7})
+
+
+def test_every_perturbation_names_coefficients_of_the_6dof_plant():
+    nonlinear = read_yaml(VEHICLES_DIR / "remus100-6dof" / PARAMS_FILE)["nonlinear"]
+    assert all(set(names) <= set(nonlinear) for names in PERTURBATIONS.values())
+    assert FACTORS == (0.7, 1.3)

@@ -12,6 +12,10 @@ designs: nothing of the plant's own linear sheet reaches a controller. Per desig
 * the shipped lawn-mower survey (the same disturbance) on the 6-DOF plant: the largest heading
   error after the first 20 s of each turn (:func:`auv_experiments.governor_study.turn_errors`).
 
+``--perturb`` (:func:`perturbation_table`): the adaptivity study's question asked of the 6-DOF plant, whose
+coefficients are the nonlinear model's: the same sine on the 5 evaluation seeds, flown on the plant with one
+group of its ``nonlinear:`` coefficients × 0.7 or × 1.3 (:data:`PERTURBATIONS`), the designs unchanged.
+
 ``settings``: a kind's ``controller`` section per channel (``{kind: {channel: section}}``, the
 keys of docs/controllers.md: the LQI's ``weights``, the ``mpc``'s ``fin_margin``, ``horizon``,
 ``weights``, …), flown in every run of that kind on both plants; a kind with none flies its
@@ -43,11 +47,28 @@ SINE_DURATION = 120.0
 """[s] Two periods of the sine."""
 
 
-def sixdof_folder(identified: Path, plant: Path, dest: Path) -> Path:
-    """``dest``: the identified folder's parameters and designs, flown by ``plant``'s model."""
+PERTURBATIONS = {
+    "rudder lift": ("Y_uudr", "N_uudr"),
+    "stern-plane lift": ("Z_uuds", "M_uuds"),
+    "Munk yaw moment": ("N_uv",),
+    "Munk pitch moment": ("M_uw",),
+}
+"""The 6-DOF plant's coefficient groups :func:`perturbation_table` scales, each × 0.7 and × 1.3: a fin's lift
+(its force and moment together) and the body's destabilising Munk moments."""
+FACTORS = (0.7, 1.3)
+
+
+def sixdof_folder(identified: Path, plant: Path, dest: Path, scale: dict[str, float] | None = None) -> Path:
+    """``dest``: the identified folder's parameters and designs, flown by ``plant``'s model (``scale``: its
+    ``nonlinear:`` coefficients by name times a factor)."""
     doc = read_yaml(identified / PARAMS_FILE)
     plant_doc = read_yaml(plant / PARAMS_FILE)
     doc["model"], doc["nonlinear"] = plant_doc["model"], plant_doc["nonlinear"]
+    unknown = sorted(set(scale or {}) - set(doc["nonlinear"]))
+    if unknown:
+        raise ValueError(f"scale: {unknown} are not coefficients of the plant's nonlinear section")
+    for name, factor in (scale or {}).items():
+        doc["nonlinear"][name] = {**doc["nonlinear"][name], "value": doc["nonlinear"][name]["value"] * factor}
     doc["name"] = f"{doc.get('name', identified.name)}-6dof"
     dest.mkdir(parents=True, exist_ok=True)
     (dest / PARAMS_FILE).write_text(yaml.safe_dump(doc, sort_keys=False, allow_unicode=True, width=120))
@@ -141,6 +162,29 @@ def evaluate_kinds(identified: Path, plant: Path, kinds: list[str] | None = None
     return out
 
 
+def perturbation_table(identified: Path, plant: Path, kinds: list[str] | None = None,
+                       settings: dict | None = None) -> str:
+    """Per kind and perturbed plant (:data:`PERTURBATIONS` × :data:`FACTORS`): the sine's stable seeds of 5
+    and the heading RMSE where all held, as markdown."""
+    settings = settings or {}
+    kinds = list(kinds or designed_kinds(identified))
+    dist = disturbance_for(str(identified))
+    lines = ["| plant | " + " | ".join(kinds) + " |", "|---|" + "---|" * len(kinds)]
+    for label, names in PERTURBATIONS.items():
+        for factor in FACTORS:
+            tag = f"{label.replace(' ', '-')}-x{factor}"
+            folder = sixdof_folder(identified, plant, identified.parent / f"{identified.name}-6dof-{tag}",
+                                   {n: factor for n in names})
+            cells = []
+            for kind in kinds:
+                runs = [sine(folder, kind, s, dist, settings.get(kind)) for s in EVAL_SEEDS]
+                held = sum(bool(m["stable"]) for m in runs)
+                rmse = f", {math.degrees(np.mean([_rmse(m) for m in runs])):.2f}°" if held == len(runs) else ""
+                cells.append(f"{held}/{len(runs)}{rmse}")
+            lines.append(f"| {label} × {factor} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def table(results: list[KindResult]) -> str:
     lines = ["| kind | heading RMSE, 6-DOF [°] | identified model [°] | ratio | stable, eval seeds | stable, unseen "
              "seeds | survey: worst heading error after 20 s of a turn [°] |",
@@ -174,7 +218,13 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("plant", type=Path, help="the 6-DOF plant's folder (its model: and nonlinear: sections)")
     ap.add_argument("kinds", nargs="?", default="", help="comma list of kinds (default: the designed ones)")
     ap.add_argument("--settings", default="", help="JSON or a YAML file: {kind: {channel: controller section}}")
+    ap.add_argument("--perturb", action="store_true", help="the sine on the 6-DOF plant with its fin lift and "
+                    "Munk moments x 0.7 and x 1.3 instead (the evaluation seeds)")
     args = ap.parse_args(argv)
+    if args.perturb:
+        print(perturbation_table(args.identified, args.plant, args.kinds.split(",") if args.kinds else None,
+                                 read_settings(args.settings)))
+        return
     print(table(evaluate_kinds(args.identified, args.plant, args.kinds.split(",") if args.kinds else None,
                                read_settings(args.settings))))
 
