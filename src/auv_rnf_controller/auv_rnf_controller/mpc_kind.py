@@ -32,16 +32,17 @@ FIN_MARGIN = {"unstable": 0.7, "stable": 1.0}
 more fin than there is saturates it and loses the plane before the filter's disturbance estimate catches
 up: the yaw of the paper set and remus100 (the adaptivity study's N_delta × 0.7; 0.7 held it without
 costing the nominal plant), and the dive plane with heave identified from the 6-DOF REMUS 100 (its
-pitch–heave pair at +0.41 1/s: with 1, 5 of 10 seeds of the evaluation's sine lost the pitch). A stable
+pitch–heave pair at +0.41 1/s: with 1 on depth the evaluation's sine lost the pitch on 10 of 10 seeds without
+the gyro and on 1 of 10 with it; with 0.7 on both planes and the gyro, none). A stable
 plane keeps the design's fin (docs/results.md, "The deployable MPC on the adaptivity study's plants" and
 "The deployable MPC reads the gyro by default")."""
 RATES_DOC = ("read the gyro (state/rates: r on yaw, q on pitch and depth) in the Kalman filter, with its "
              "noise_gyro and gyro_bias; default true on those channels, as every AUV's IMU has a gyro (a plant "
              "publishes rates for it, a driver must: false for one without; the rudder channel reads none)")
 """Why the deployable MPC reads the gyro unless told not to: with the yaw rate in its filter it flies the
-paper suite's yaw at 1.3 × the true-state oracle, without it at 3.8 ×, and on the 6-DOF plant from an
-identified folder it holds the pitch–heave mode it loses without (docs/results.md, "The deployable MPC
-with the gyro")."""
+paper suite's yaw at 1.13–1.14 × the true-state oracle, without it at 3.8 ×, and on the 6-DOF plant from
+an identified folder it holds the pitch–heave mode it loses without (docs/results.md, "The deployable MPC
+reads the gyro by default")."""
 SETTINGS = Section({k: f for k, f in ORACLE.fields.items() if k != "disturbance_tau"}
                    | {"estimator": nested(ESTIMATOR), "rates": flag(True, RATES_DOC),
                       "fin_margin": number(1.0, "factor on the fin's moment coefficient (yaw: N_delta; pitch, depth: "
