@@ -108,7 +108,8 @@ def test_auv_tune_lists_and_tunes_the_plugin_kinds_design_into_the_vehicles_fold
         from auv_bringup.cli import main
         from auv_experiments import tuning
         full = tuning.tuning_scenarios
-        tuning.tuning_scenarios = lambda channel, spec, duration=0.0, vehicle="": full(channel, spec, 5.0, vehicle)
+        tuning.tuning_scenarios = lambda channel, spec, duration=0.0, vehicle="", **kw: full(channel, spec, 5.0, vehicle,
+                                                                                          **kw)
         main(["tune", "--vehicle", "{vehicle}", "--variants", "{KIND}", "--channels", "yaw", "--max-evals", "2",
               "--jobs", "1"])
         from auv_experiments.suite import scenario_for

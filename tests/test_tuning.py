@@ -75,3 +75,25 @@ def test_the_tuning_runs_carry_the_suite_moments_times_the_margin():
         assert got["pitch_moment_sigma"] == pytest.approx(pitch, abs=5e-4)
         assert {k: v for k, v in got.items() if "moment_sigma" not in k} == \
             {k: v for k, v in suite.items() if "moment_sigma" not in k}
+
+
+def test_validation_seeds_are_none_the_search_or_any_evaluation_flies():
+    from auv_experiments.sixdof_evaluation import UNSEEN_SEEDS
+    from auv_experiments.suite import EVAL_SEEDS, TUNING_SEEDS
+
+    seeds = set(tuning.VALIDATION_SEEDS)
+    assert len(seeds) == 10 and not seeds & (set(TUNING_SEEDS) | set(EVAL_SEEDS) | set(UNSEEN_SEEDS))
+
+
+def test_a_design_that_loses_validation_runs_is_softened_until_it_loses_none(monkeypatch):
+    """The paper set's open-loop unstable yaw under an LQI 30 × its hand start: the rudder saturates and
+    the heading runs away on most validation runs (30 s runs, 2 seeds); each softening divides the
+    kind's ``soften`` weights by √10 and leaves the rate weight."""
+    monkeypatch.setattr(tuning, "VALIDATION_SEEDS", (104, 105))
+    lines = []
+    start = {"q_output": 3000.0, "q_rate": 1.0, "q_integral": 300.0}
+    kept, check = tuning.validated("yaw", "yaw", "lqi", {}, start, 1, lines.append, "paper", duration=30.0)
+    assert kept == pytest.approx({"q_output": 300.0, "q_rate": 1.0, "q_integral": 30.0})
+    assert check == {"seeds": [104, 105], "runs": 12, "lost": 0, "softened": 2, "lost_before": check["lost_before"]}
+    lost = [int(line.rsplit(": ", 1)[1].split(" of ")[0]) for line in lines]
+    assert len(lost) == 3 and lost[0] == check["lost_before"] > lost[1] > lost[2] == 0

@@ -250,3 +250,19 @@ def test_check_shows_an_identifications_intervals_and_held_out_fit_and_warns_whe
                                         "below 80 %")
     ok_fit = [f for f in found if f.data.get("output") == "yaw"]
     assert ok_fit[0].level == OK and "fit 91.2 %" in ok_fit[0].message
+
+
+def test_check_shows_each_tuned_designs_validation_and_warns_where_runs_were_lost(tmp_path):
+    dest = _new(tmp_path)
+    path = dest / "designs" / "tuned_gains.yaml"
+    doc = yaml.safe_load(path.read_text())
+    doc["provenance"]["validation"] = {"lqi": {
+        "yaw": {"seeds": [104, 113], "runs": 60, "lost": 0, "softened": 2, "lost_before": 8},
+        "depth": {"seeds": [104, 113], "runs": 60, "lost": 3, "softened": 4, "lost_before": 11},
+        "pitch": {"runs": "sixty"}}}
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    found = {f.data.get("key", f.message): f for f in check_vehicle(dest).findings if "validation" in f.message}
+    assert found["yaw"].level == OK and found["yaw"].message == \
+        "lqi.yaw: lost 0 of 60 runs on validation seeds 104–113 after 2 softenings (before: 8)"
+    assert found["depth"].level == WARN and found["depth"].data["lost"] == 3
+    assert [f.level for k, f in found.items() if k not in ("yaw", "depth")] == [WARN]  # the one that does not read

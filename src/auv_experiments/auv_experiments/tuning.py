@@ -26,6 +26,9 @@ the RNF's outer depth loop, and, from the model alone, the RNF's PD (loop shapin
 3. depth: the inner pitch PID is tuned first, then the outer depth PID around it; the
    RNF's design tunes only the outer depth PID of its cascade, around the RNF's own pitch
    loop (an outer loop tuned for one inner loop is not tuned for another).
+4. a design whose kind softens (the LQI's weights) is then flown on :data:`VALIDATION_SEEDS`,
+   seeds the search never saw, and softened like a hand start until it loses none of those
+   runs (:func:`validated`); its check goes to the provenance's ``validation``.
 
 The tuning plants are the vehicle's own set scaled, and the disturbance is the suite's
 scaled to what the vehicle carries (:func:`auv_experiments.suite.disturbance_for`), its
@@ -76,6 +79,13 @@ MS_PENALTY = 10.0
 """Objective factor per unit of peak sensitivity above :data:`MS_TUNE_MAX`."""
 MS_LOOPS = ("rudder", "yaw", "pitch")
 """Loops whose model the tuner bounds (the cascade's outer loop is scored by simulation alone)."""
+VALIDATION_SEEDS = tuple(range(104, 114))
+"""Seeds a searched design whose kind can soften (the LQI's, :attr:`~auv_rnf_controller.kinds.Tuning.soften`)
+is flown on after its search (:func:`validated`): tuning seeds the search never saw, none of the evaluation's
+(1–5) nor the 6-DOF study's unseen ones (21–25). On a folder identified from the 6-DOF REMUS 100 the depth
+weights the search found on the 3 tuning seeds lost 11 of these 60 runs."""
+VALIDATION_TRIES = 4
+"""At most this many softenings (/ √10 each, as a hand start's) of a design that loses a validation run."""
 MOMENT_MARGIN = 1.15
 """Factor on the suite's disturbance moments in every tuning run. Three tuning seeds are few:
 at the suite's own moments the optimiser took remus100's designs to the edge of what those
@@ -140,11 +150,13 @@ def _controller(gains_doc: dict, variant: str, channel: str = "") -> dict:
     return spec(gains_doc, channel)
 
 
-def tuning_scenarios(channel: str, spec: dict, duration: float = TUNING_DURATION, vehicle: str = PAPER) -> list:
-    """The runs of one evaluation of the objective: seeds × references × tuning plants."""
+def tuning_scenarios(channel: str, spec: dict, duration: float = TUNING_DURATION, vehicle: str = PAPER,
+                     seeds: tuple[int, ...] = TUNING_SEEDS) -> list:
+    """The runs of one evaluation of the objective: seeds × references × tuning plants (``seeds``:
+    :data:`VALIDATION_SEEDS` for a search's check, :func:`validated`)."""
     dist = tuning_disturbance(vehicle)
     return [scenario_for(channel, ref, spec, s, plant, duration=duration, vehicle=vehicle, disturbance=dist)
-            for plant in TUNING_PLANTS[channel] for ref in REFERENCE_KINDS for s in TUNING_SEEDS]
+            for plant in TUNING_PLANTS[channel] for ref in REFERENCE_KINDS for s in seeds]
 
 
 def tuning_disturbance(vehicle: str = PAPER) -> dict:
@@ -265,8 +277,9 @@ def _decode(x: np.ndarray, names: list[str], tune: Tuning, extras: dict | None =
 
 def tune_one(channel: str, key: str, variant: str, fixed: dict, max_evals: int, jobs: int | None,
              log=print, vehicle: str = PAPER, executor: Executor | None = None,
-             batch: bool = False) -> tuple[dict, float]:
-    """Tune the settings under ``key`` (a channel or ``depth_outer``) with the others in ``fixed``.
+             batch: bool = False) -> tuple[dict, float, dict | None]:
+    """Tune the settings under ``key`` (a channel or ``depth_outer``) with the others in ``fixed``: the
+    settings, their objective value, and their :func:`validated` check (None: the kind cannot soften).
 
     ``batch``: :func:`nelder_mead_batched` (scipy's path, each step's candidates run as one batch)."""
     p = load_params(vehicle)
@@ -293,7 +306,41 @@ def tune_one(channel: str, key: str, variant: str, fixed: dict, max_evals: int, 
         res = minimize(lambda x: evaluate_all([x])[0], x0, method="Nelder-Mead",
                        options={"maxfev": max_evals, "xatol": 0.02, "fatol": 1e-5, "initial_simplex": simplex})
         x, fun = res.x, res.fun
-    return _decode(x, names, tune, extras), float(fun)
+    found = _decode(x, names, tune, extras)
+    if not tune.soften:
+        return found, float(fun), None
+    kept, check = validated(channel, key, variant, fixed, found, jobs, log, vehicle, executor)
+    if kept != found:
+        fun = _score(channel, dict(fixed) | {key: kept}, variant, jobs, vehicle, key, executor)
+        log(f"  {key:11s} {variant:5s} {kept} -> {fun:.5g} (softened {check['softened']}x)")
+    return kept, float(fun), check
+
+
+def validated(channel: str, key: str, variant: str, fixed: dict, found: dict, jobs: int | None, log,
+              vehicle: str, executor: Executor | None = None, duration: float = TUNING_DURATION
+              ) -> tuple[dict, dict]:
+    """The searched design flown on :data:`VALIDATION_SEEDS` (the tuning plants and references), softened
+    (its kind's ``soften`` weights / √10 per try, at most :data:`VALIDATION_TRIES`) while it loses a run there.
+
+    Three tuning seeds are few: the search finds the edge of what they survive, and the LQI's weights it
+    found on an identified folder diverged on 11 of 60 runs of other seeds, and on 3 of 10 evaluation
+    flights on the 6-DOF plant. Returns the design kept (the first that loses none, else the one that lost
+    fewest) and ``{"seeds", "runs", "lost", "softened", "lost_before"}``."""
+    soften = _searched(variant)[1].soften
+    w, tries = dict(found), []
+    for n in range(VALIDATION_TRIES + 1):
+        rows = run_many(tuning_scenarios(channel, _controller(dict(fixed) | {key: w}, variant, channel),
+                                         duration, vehicle, VALIDATION_SEEDS),
+                        jobs=jobs, progress=False, runner=_metrics_of, executor=executor)
+        lost = sum(not r["stable"] for r in rows)
+        tries.append((lost, n, w))
+        log(f"  {key:11s} {variant:5s} {w}: {lost} of {len(rows)} validation runs lost")
+        if lost == 0:
+            break
+        w = {k: v / SOFTEN if k in soften else v for k, v in w.items()}
+    lost, n, kept = min(tries, key=lambda t: (t[0], t[1]))
+    return kept, {"seeds": [VALIDATION_SEEDS[0], VALIDATION_SEEDS[-1]], "runs": len(rows), "lost": lost,
+                  "softened": n, "lost_before": tries[0][0]}
 
 
 class _BudgetError(Exception):
@@ -387,14 +434,14 @@ def tune_all(max_evals: int = 60, jobs: int | None = None, channels=("rudder", "
     ``executor`` runs every evaluation's runs; ``batch`` evaluates each Nelder–Mead step's
     candidates together (:func:`tune_one`)."""
 
-    def one(channel: str, key: str, variant: str, fixed: dict) -> tuple[dict, float]:
+    def one(channel: str, key: str, variant: str, fixed: dict) -> tuple[dict, float, dict | None]:
         return tune_one(channel, key, variant, fixed, max_evals, jobs, log, vehicle, executor, batch)
 
     variants = tuple(variants or kinds.tune_variants(joined=True))
     made = {v: made_by(v) for v in variants}
     _refuse_split(variants)
     run = _Run(load_params(vehicle), {k.store: {} for v in variants for k, d in made[v] if d.tune.method in SEARCHES},
-               {v: {} for v in variants}, one, log)
+               {v: {} for v in variants}, {}, one, log)
     for variant in variants:
         by_method: dict[str, list[tuple[Kind, Design]]] = {}
         for k, d in made[variant]:
@@ -403,8 +450,8 @@ def tune_all(max_evals: int = 60, jobs: int | None = None, channels=("rudder", "
             for method, designs in by_method.items():
                 METHODS[method](run, variant, ch, designs)
             if save is not None:
-                save(_document(run.gains, run.scores, channels, variants, max_evals, vehicle))
-    return _document(run.gains, run.scores, channels, variants, max_evals, vehicle)
+                save(_document(run.gains, run.scores, channels, variants, max_evals, vehicle, run.checks))
+    return _document(run.gains, run.scores, channels, variants, max_evals, vehicle, run.checks)
 
 
 @dataclass
@@ -414,7 +461,9 @@ class _Run:
     p: VehicleParams
     gains: dict
     scores: dict
-    one: Callable[[str, str, str, dict], tuple[dict, float]]
+    checks: dict
+    """The :func:`validated` check of each variant's searched keys, where its kind softens."""
+    one: Callable[[str, str, str, dict], tuple[dict, float, dict | None]]
     log: Callable[[str], object]
 
 
@@ -426,7 +475,10 @@ def _search(run: _Run, variant: str, ch: str, designs: list[tuple[Kind, Design]]
         for i, key in enumerate(keys):
             if key not in store:
                 fixed = {k: store[k] for k in keys[:i]}
-                store[key], run.scores[variant][key] = run.one(key if key in CHANNELS else ch, key, variant, fixed)
+                store[key], run.scores[variant][key], check = run.one(key if key in CHANNELS else ch, key, variant,
+                                                                      fixed)
+                if check is not None:
+                    run.checks.setdefault(variant, {})[key] = check
 
 
 def _loop_shaped_pd(run: _Run, variant: str, ch: str, designs: list[tuple[Kind, Design]]) -> None:
@@ -473,7 +525,8 @@ def _refuse_split(variants: tuple[str, ...]) -> None:
                                      f"{then}, then --variants {late.name}")
 
 
-def _document(gains: dict, scores: dict, channels, variants, max_evals: int, vehicle: str) -> dict:
+def _document(gains: dict, scores: dict, channels, variants, max_evals: int, vehicle: str,
+              checks: dict | None = None) -> dict:
     """The tuned_gains document with its provenance."""
     return {
         "provenance": {
@@ -488,6 +541,7 @@ def _document(gains: dict, scores: dict, channels, variants, max_evals: int, veh
                          "x (1 + fin-rate excess over 20 deg/s); not stable = 10 x amplitude"
                          + "".join(f"; {name}: {MODEL_METHODS[method]}" for name, method in _model_variants()),
             "objective_values": scores,
+            **({"validation": checks} if checks else {}),
         },
         "gains": gains,
     }

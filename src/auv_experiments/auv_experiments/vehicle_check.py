@@ -378,7 +378,27 @@ def _gains_file(p: VehicleParams) -> list[Finding]:
     earlier = f" (and {len(prov['earlier'])} earlier runs)" if isinstance(prov.get("earlier"), list) else ""
     return [Finding(OK, "designs", f"{GAINS_FILE}: made {prov.get('date', '?')} by `{made_by}`{earlier}",
                     {"file": GAINS_FILE, "date": prov.get("date"), "command": prov.get("command"),
-                     "made_for": prov.get("vehicle")})]
+                     "made_for": prov.get("vehicle")})] + _validations(prov.get("validation"))
+
+
+def _validations(doc) -> list[Finding]:
+    """Each searched design's check on the validation seeds (``auv tune``'s ``validation``): a design that
+    still loses runs there is a warning."""
+    if not isinstance(doc, dict):
+        return [] if doc is None else [Finding(WARN, "designs", f"{GAINS_FILE}: 'validation' does not read")]
+    out = []
+    for variant, keys in doc.items():
+        for key, c in (keys if isinstance(keys, dict) else {}).items():
+            try:
+                lost, runs, soft, seeds = int(c["lost"]), int(c["runs"]), int(c["softened"]), c["seeds"]
+            except (KeyError, TypeError, ValueError):
+                out.append(Finding(WARN, "designs", f"{GAINS_FILE}: validation of {variant}.{key} does not read"))
+                continue
+            text = (f"{variant}.{key}: lost {lost} of {runs} runs on validation seeds {seeds[0]}–{seeds[-1]}"
+                    + (f" after {soft} softenings (before: {c.get('lost_before', '?')})" if soft else ""))
+            out.append(Finding(WARN if lost else OK, "designs", text,
+                               {"variant": variant, "key": key, "lost": lost, "runs": runs, "softened": soft}))
+    return out
 
 
 def _networks(p: VehicleParams) -> list[Finding]:
