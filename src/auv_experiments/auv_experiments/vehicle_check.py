@@ -395,7 +395,7 @@ def _validations(doc) -> list[Finding]:
                 out.append(Finding(WARN, "designs", f"{GAINS_FILE}: validation of {variant}.{key} does not read"))
                 continue
             text = (f"{variant}.{key}: lost {lost} of {runs} runs on validation seeds {seeds[0]}–{seeds[-1]}"
-                    + (f" after {soft} softenings (before: {c.get('lost_before', '?')})" if soft else ""))
+                    + (f" after {soft} softening{'s' * (soft != 1)} (before: {c.get('lost_before', '?')})" if soft else ""))
             out.append(Finding(WARN if lost else OK, "designs", text,
                                {"variant": variant, "key": key, "lost": lost, "runs": runs, "softened": soft}))
     return out
