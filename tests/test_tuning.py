@@ -85,13 +85,14 @@ def test_validation_seeds_are_none_the_search_or_any_evaluation_flies():
     assert len(seeds) == 10 and not seeds & (set(TUNING_SEEDS) | set(EVAL_SEEDS) | set(UNSEEN_SEEDS))
 
 
-def test_a_design_that_loses_validation_runs_is_softened_until_it_loses_none(monkeypatch):
+@pytest.mark.parametrize("tries", [2, 3])
+def test_a_design_that_loses_validation_runs_is_softened_until_it_loses_none(monkeypatch, tries):
     """The paper set's open-loop unstable yaw under an LQI 30 × its hand start: the rudder saturates and
     the heading runs away on most validation runs (30 s runs, 2 seeds); each softening divides the
-    kind's ``soften`` weights by √10 and leaves the rate weight. The budget is set to the two softenings
-    this design needs, so a check that stops one try early keeps a design that still loses runs."""
+    kind's ``soften`` weights by √10 and leaves the rate weight. With a budget of exactly the two
+    softenings it needs, and with one more that it must not use (it stops at the first that loses none)."""
     monkeypatch.setattr(tuning, "VALIDATION_SEEDS", (104, 105))
-    monkeypatch.setattr(tuning, "VALIDATION_TRIES", 2)
+    monkeypatch.setattr(tuning, "VALIDATION_TRIES", tries)
     lines = []
     start = {"q_output": 3000.0, "q_rate": 1.0, "q_integral": 300.0}
     kept, check = tuning.validated("yaw", "yaw", "lqi", {}, start, 1, lines.append, "paper", duration=30.0)

@@ -259,10 +259,10 @@ def test_check_shows_each_tuned_designs_validation_and_warns_where_runs_were_los
     doc["provenance"]["validation"] = {"lqi": {
         "yaw": {"seeds": [104, 113], "runs": 60, "lost": 0, "softened": 2, "lost_before": 8},
         "depth": {"seeds": [104, 113], "runs": 60, "lost": 3, "softened": 4, "lost_before": 11},
-        "pitch": {"runs": "sixty"}}}
+        "pitch": {"runs": "sixty"}, "rudder": {"seeds": [], "runs": 6, "lost": 0, "softened": 0}}}
     path.write_text(yaml.safe_dump(doc, sort_keys=False))
     found = {f.data.get("key", f.message): f for f in check_vehicle(dest).findings if "validation" in f.message}
     assert found["yaw"].level == OK and found["yaw"].message == \
         "lqi.yaw: lost 0 of 60 runs on validation seeds 104–113 after 2 softenings (before: 8)"
     assert found["depth"].level == WARN and found["depth"].data["lost"] == 3
-    assert [f.level for k, f in found.items() if k not in ("yaw", "depth")] == [WARN]  # the one that does not read
+    assert [f.level for k, f in found.items() if k not in ("yaw", "depth")] == [WARN, WARN]  # the two that do not read

@@ -390,12 +390,13 @@ def _validations(doc) -> list[Finding]:
     for variant, keys in doc.items():
         for key, c in (keys if isinstance(keys, dict) else {}).items():
             try:
-                lost, runs, soft, seeds = int(c["lost"]), int(c["runs"]), int(c["softened"]), c["seeds"]
-            except (KeyError, TypeError, ValueError):
+                lost, runs, soft = int(c["lost"]), int(c["runs"]), int(c["softened"])
+                seeds = (c["seeds"][0], c["seeds"][-1])
+            except (KeyError, TypeError, ValueError, IndexError):
                 out.append(Finding(WARN, "designs", f"{GAINS_FILE}: validation of {variant}.{key} does not read"))
                 continue
-            text = (f"{variant}.{key}: lost {lost} of {runs} runs on validation seeds {seeds[0]}–{seeds[-1]}"
-                    + (f" after {soft} softening{'s' * (soft != 1)} (before: {c.get('lost_before', '?')})" if soft else ""))
+            after = f" after {soft} softening{'s' * (soft != 1)} (before: {c.get('lost_before', '?')})" if soft else ""
+            text = f"{variant}.{key}: lost {lost} of {runs} runs on validation seeds {seeds[0]}–{seeds[1]}{after}"
             out.append(Finding(WARN if lost else OK, "designs", text,
                                {"variant": variant, "key": key, "lost": lost, "runs": runs, "softened": soft}))
     return out
