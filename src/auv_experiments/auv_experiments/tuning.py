@@ -240,16 +240,27 @@ def _stabilising_start(channel: str, key: str, variant: str, start: dict, jobs: 
     """The hand start, softened (its ``soften`` weights / √10 per try, at most 4) until every
     tuning run is stable: a search that starts among diverged runs sees a flat objective."""
     w = dict(start)
-    soften = _searched(variant)[1].soften
     for _ in range(4):
-        rows = run_many(tuning_scenarios(channel, _controller({key: w}, variant, channel), vehicle=vehicle),
-                        jobs=jobs, progress=False, runner=_metrics_of, executor=executor)
-        lost = sum(not r["stable"] for r in rows)
+        lost, runs = _lost_runs(channel, variant, {key: w}, jobs, vehicle, executor)
         if lost == 0:
             return w
-        log(f"  {variant} start {w}: {lost} of {len(rows)} tuning runs diverge; softening")
-        w = {k: v / SOFTEN if k in soften else v for k, v in w.items()}
+        log(f"  {variant} start {w}: {lost} of {runs} tuning runs diverge; softening")
+        w = _softened(w, variant)
     return w
+
+
+def _lost_runs(channel: str, variant: str, doc: dict, jobs: int | None, vehicle: str, executor: Executor | None,
+               seeds: tuple[int, ...] = TUNING_SEEDS, duration: float = TUNING_DURATION) -> tuple[int, int]:
+    """(runs not stable, runs) of the gains document ``doc`` on the tuning runs of ``seeds``."""
+    rows = run_many(tuning_scenarios(channel, _controller(doc, variant, channel), duration, vehicle, seeds=seeds),
+                    jobs=jobs, progress=False, runner=_metrics_of, executor=executor)
+    return sum(not r["stable"] for r in rows), len(rows)
+
+
+def _softened(w: dict, variant: str) -> dict:
+    """The weights with the variant's ``soften`` ones divided by :data:`SOFTEN`."""
+    soften = _searched(variant)[1].soften
+    return {k: v / SOFTEN if k in soften else v for k, v in w.items()}
 
 
 def _extras(doc: dict, names: list[str]) -> dict:
@@ -326,20 +337,17 @@ def validated(channel: str, key: str, variant: str, fixed: dict, found: dict, jo
     found on an identified folder diverged on 11 of 60 runs of other seeds, and on 3 of 10 evaluation
     flights on the 6-DOF plant. Returns the design kept (the first that loses none, else the one that lost
     fewest) and ``{"seeds", "runs", "lost", "softened", "lost_before"}``."""
-    soften = _searched(variant)[1].soften
     w, tries = dict(found), []
     for n in range(VALIDATION_TRIES + 1):
-        rows = run_many(tuning_scenarios(channel, _controller(dict(fixed) | {key: w}, variant, channel),
-                                         duration, vehicle, VALIDATION_SEEDS),
-                        jobs=jobs, progress=False, runner=_metrics_of, executor=executor)
-        lost = sum(not r["stable"] for r in rows)
+        lost, runs = _lost_runs(channel, variant, dict(fixed) | {key: w}, jobs, vehicle, executor,
+                                VALIDATION_SEEDS, duration)
         tries.append((lost, n, w))
-        log(f"  {key:11s} {variant:5s} {w}: {lost} of {len(rows)} validation runs lost")
+        log(f"  {key:11s} {variant:5s} {w}: {lost} of {runs} validation runs lost")
         if lost == 0:
             break
-        w = {k: v / SOFTEN if k in soften else v for k, v in w.items()}
+        w = _softened(w, variant)
     lost, n, kept = min(tries, key=lambda t: (t[0], t[1]))
-    return kept, {"seeds": [VALIDATION_SEEDS[0], VALIDATION_SEEDS[-1]], "runs": len(rows), "lost": lost,
+    return kept, {"seeds": [VALIDATION_SEEDS[0], VALIDATION_SEEDS[-1]], "runs": runs, "lost": lost,
                   "softened": n, "lost_before": tries[0][0]}
 
 
