@@ -44,16 +44,13 @@ browser:
 lint: setup
 	$(VENV)/bin/ruff check src tests benchmarks tools
 
-# Unit, property and offline tests on every core; then the DDS integration tests (marker
-# `ros`: real nodes as processes, each on its own ROS_DOMAIN_ID, with wall-clock deadlines):
-# two files at a time (a module's recorded run is one fixture; every file has domain ids of its own),
-# then the ones whose checks are wall-clock timing (marker `solo`: realtime deadlines, late
-# commands, stalls, counts of a rogue's samples) one at a time, so no other test's load stretches them.
-# Each stage prints its slowest tests: where make test's time goes.
+# The DDS integration tests (marker `ros`: real nodes as processes, each file on its own
+# ROS_DOMAIN_IDs, with wall-clock deadlines) two files at a time, then the ones whose checks are
+# wall-clock timing (marker `solo`) one at a time; beside them, at nice 19, the unit, property and
+# offline tests on every core, in the CPU the DDS tests leave idle (tools/test_stages.sh,
+# docs/testing.md). Each stage prints its slowest tests: where make test's time goes.
 test: setup lint browser $(COLCON_STAMP)
-	$(PY) -m pytest -q -n auto --durations=15 -m "not ros and not slow" tests
-	$(PY) -m pytest -q -n 2 --dist loadfile --durations=15 -m "ros and not solo" tests
-	$(PY) -m pytest -q --durations=0 -m "ros and solo" tests
+	tools/test_stages.sh $(PY)
 
 # Studies kept as tests (marker `slow`: minutes each, e.g. the 6-DOF identification): not in `make test`.
 test-slow: setup
