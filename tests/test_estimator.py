@@ -11,6 +11,8 @@
   average NEES (on the plane's states) and NIS over seeds lie inside their χ² 95 % bounds.
 * Garbage in (NaN, inf measurements and commands) is counted and never reaches the state; a
   heading measured a turn away is the same heading.
+* The covariance steps it remembers give the floats of computing every step, bit for bit, over a
+  run long enough for P's path to repeat (and a dropped entry in it), and stay filterpy's.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ from auv_plant_sim.plant_loop import make_vehicle
 from auv_plant_sim.servo import FinServos
 from auv_plant_sim.vehicle import Vehicle
 from auv_reference.schedule import make_reference, reference_window
+from auv_rnf_controller import estimator
 from auv_rnf_controller.base import Measurements, Observation
 from auv_rnf_controller.control_loop import make_scenario_controller
 from auv_rnf_controller.design_model import plane_model
@@ -143,6 +146,59 @@ def test_a_non_finite_entry_is_left_out_and_the_rest_is_filterps_update_on_its_r
     np.testing.assert_allclose(ours.x, ref.x.ravel(), rtol=1e-9, atol=1e-15)
     np.testing.assert_allclose(ours.P, ref.P, rtol=1e-9, atol=1e-18)
     assert ours.counts == {"skipped_updates": 0, "dropped_measurements": 1, "rejected_commands": 0}
+
+
+def _run_filter(kf: KalmanFilter, steps: int, dropped: int = -1) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """(z, x, P) of each step of a run with noisy readings and commands 0.01 sin(0.3 k) (inside the
+    servo's linear range); at step ``dropped`` the first entry of z is NaN."""
+    rng = np.random.default_rng(3)
+    sigma = np.sqrt(np.diag(kf.model.R))
+    path = []
+    for k in range(steps):
+        z = kf.model.H @ kf.x + sigma * rng.standard_normal(sigma.size)
+        if k == dropped:
+            z[0] = math.nan
+        kf.step(0.01 * math.sin(0.3 * (k - 1)), z)
+        path.append((z, kf.x.copy(), kf.P.copy()))
+    return path
+
+
+@pytest.mark.parametrize("channel", ["pitch", "depth"])
+def test_remembered_covariance_steps_are_the_floats_of_computing_each_step(channel, monkeypatch):
+    """1,200 steps, an entry dropped at step 400: P's path repeats (fewer updates computed than
+    flown), every x and P equals bit for bit a filter that computes every step, and stays filterpy's."""
+    model = filter_model(load_params("paper"), channel, DT)
+    kf, computed = KalmanFilter(model), []
+    update = estimator._covariance_update
+    monkeypatch.setattr(estimator, "_covariance_update", lambda *a: computed.append(1) or update(*a))
+    remembering = _run_filter(kf, 1200, 400)
+    assert len(computed) < 1000 and len(kf._predicted) < 1000
+    assert not kf.P.flags.writeable  # a remembered P: nobody can change it in place
+    monkeypatch.setattr(estimator, "_remembered", lambda memo, P, step: step(P))
+    computing = _run_filter(KalmanFilter(model), 1200, 400)
+    ref = _filterpy(model)
+    for k, ((z, x, P), (_, x_c, P_c)) in enumerate(zip(remembering, computing, strict=True)):
+        np.testing.assert_array_equal(x, x_c)
+        np.testing.assert_array_equal(P, P_c)
+        if k:
+            ref.predict(u=np.array([[0.01 * math.sin(0.3 * (k - 1))]]))
+        keep = np.isfinite(z)
+        ref.update(z[keep].reshape(-1, 1), R=model.R[np.ix_(keep, keep)], H=model.H[keep])
+        if k % 100 == 0 or k == 400:
+            np.testing.assert_allclose(x, ref.x.ravel(), rtol=1e-7, atol=1e-10)
+            np.testing.assert_allclose(P, ref.P, rtol=1e-7, atol=1e-15)
+
+
+def test_a_filter_remembers_at_most_its_budget_of_covariance_steps(monkeypatch):
+    model = filter_model(load_params("paper"), "depth", DT)
+    full = _run_filter(KalmanFilter(model), 50)
+    monkeypatch.setattr(estimator, "COVARIANCE_STEPS_KEPT", 3)
+    kf, sizes = KalmanFilter(model), []
+    for z, _, _ in full:
+        kf.step(0.0, z)
+        sizes.append(max(len(kf._predicted), len(kf._updated)))
+    assert max(sizes) == 3
+    np.testing.assert_array_equal(kf.P, full[-1][2])
 
 
 @pytest.mark.parametrize("channel, rates", CASES)

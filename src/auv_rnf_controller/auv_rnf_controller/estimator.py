@@ -34,6 +34,13 @@ white-noise variances. Each control step::
 A measurement entry that is not finite is left out of the update (the rows of the others stay);
 with none left the step predicts only. Both are counted, and a non-finite command is taken as
 zero and counted, so no NaN ever enters the state.
+
+P's path does not depend on x, u or z: it is a function of P alone, step by step (predict, then an
+update with the same measurements present), and on a fixed model it soon repeats bit for bit (a
+fixed point, or a cycle of a few steps; measured on the shipped sets: within 40–1,500 steps without
+the gyro). The filter remembers each step's result by the bytes of the P it started from, and
+takes it instead of computing it again: the same floats, without the matrix products. With a gyro's
+bias P kept moving for 3,000 steps on every shipped set, so such a filter gains nothing from it.
 """
 
 from __future__ import annotations
@@ -208,6 +215,35 @@ def filter_model(p: VehicleParams, channel: str, dt: float, noise: NoiseModel | 
     return FilterModel(F, Gam, Q, H, R, states, measured, wrapped, np.zeros(N), P_ss + np.diag(P0), servo, lag)
 
 
+COVARIANCE_STEPS_KEPT = 2048
+"""How many covariance steps of each kind a filter remembers; past that it forgets them all and starts
+again (a repeating path fits in far fewer)."""
+
+
+def _remembered(memo: dict, P: np.ndarray, step):
+    """``step(P)`` for the covariance ``P``, from ``memo`` when this P was seen before (the same bytes,
+    so the same floats); what is remembered is read-only, so no caller can change it in place."""
+    key = P.tobytes()
+    out = memo.get(key)
+    if out is None:
+        if len(memo) >= COVARIANCE_STEPS_KEPT:
+            memo.clear()
+        out = step(P)
+        for a in out if isinstance(out, tuple) else (out,):
+            a.flags.writeable = False
+        memo[key] = out
+    return out
+
+
+def _covariance_update(P: np.ndarray, H: np.ndarray, R: np.ndarray, eye: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(K, S, P) of an update with the rows H, R (module docstring; Joseph form)."""
+    S = H @ P @ H.T + R
+    K = np.linalg.solve(S, H @ P).T  # P Hᵀ S⁻¹ (S, P symmetric)
+    IKH = eye - K @ H
+    return K, S, IKH @ P @ IKH.T + K @ R @ K.T
+
+
 def measurement_vector(channel: str, meas: Measurements, rate: float | None = None) -> np.ndarray:
     """z of a channel's filter from the controller's measurements (``rate``: the gyro's r or q, if read)."""
     z = [getattr(meas, f) for f in MEASURED[channel]]
@@ -221,6 +257,8 @@ class KalmanFilter:
         self.model = model
         self._eye = np.eye(model.x0.size)
         self._wrapped = np.flatnonzero(model.wrapped)
+        self._predicted: dict[bytes, np.ndarray] = {}
+        self._updated: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self.reset()
 
     def reset(self) -> None:
@@ -241,7 +279,7 @@ class KalmanFilter:
         m = self.model
         u = m.effective_command(float(self.x[m.fin]), u)
         self.x = m.F @ self.x + m.G * u
-        self.P = m.F @ self.P @ m.F.T + m.Q
+        self.P = _remembered(self._predicted, self.P, lambda P: m.F @ P @ m.F.T + m.Q)
 
     def update(self, z: Sequence[float]) -> bool:
         """The measurement z (``model.measured`` order); its non-finite entries left out. False: none was used."""
@@ -255,17 +293,16 @@ class KalmanFilter:
             self.innovation, self.S = np.zeros(0), np.zeros((0, 0))
             return False
         if ok.all():  # the usual set: the model's own H, R and wrapped rows, no re-indexing
-            H, R, wrapped, nu = m.H, m.R, self._wrapped, z - m.H @ self.x
+            wrapped, nu = self._wrapped, z - m.H @ self.x
+            K, S, P = _remembered(self._updated, self.P, lambda P: _covariance_update(P, m.H, m.R, self._eye))
         else:
             H, R = m.H[ok], m.R[np.ix_(ok, ok)]
             wrapped, nu = np.flatnonzero(m.wrapped[ok]), z[ok] - H @ self.x
+            K, S, P = _covariance_update(self.P, H, R, self._eye)
         for i in wrapped:
             nu[i] = wrap_angle(nu[i])
-        S = H @ self.P @ H.T + R
-        K = np.linalg.solve(S, H @ self.P).T  # P Hᵀ S⁻¹ (S, P symmetric)
         self.x = self.x + K @ nu
-        IKH = self._eye - K @ H
-        self.P = IKH @ self.P @ IKH.T + K @ R @ K.T
+        self.P = P
         self.innovation, self.S = nu, S
         return True
 
