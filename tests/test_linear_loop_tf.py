@@ -1,13 +1,16 @@
-"""The linear loop's own ``ss2tf`` against scipy's: the same numbers, bit for bit, on the loops the
-controllers fly (the transfer functions feed the margin checks and the loop-shaping designs)."""
+"""The linear loop's own ``ss2tf`` against scipy's, and its ``polymul`` against numpy's: the same
+numbers, bit for bit, on the loops the controllers fly (the transfer functions feed the margin checks
+and the loop-shaping designs)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 from scipy.signal import ss2tf as scipy_ss2tf
 
-from auv_rnf_controller.linear_loop import plant, ss2tf
+from auv_rnf_controller.linear_loop import plant, polymul, ss2tf
 from auv_vehicles.params import load_params
 
 
@@ -23,6 +26,19 @@ def test_ss2tf_is_scipys_bit_for_bit(seed, n, outputs):
     want_num, want_den = scipy_ss2tf(A, B, C, np.zeros((outputs, 1)))
     np.testing.assert_array_equal(den, want_den)
     np.testing.assert_array_equal(num, want_num)
+
+
+_COEFFICIENTS = st.lists(st.one_of(st.just(0.0), st.floats(-1e6, 1e6, allow_nan=False)), min_size=0, max_size=7)
+
+
+@given(_COEFFICIENTS, _COEFFICIENTS)
+def test_polymul_is_numpys_bit_for_bit(a, b):
+    """Leading zeros (trimmed by numpy), empty and all-zero polynomials included."""
+    want = np.polymul(np.array(a, dtype=float), np.array(b, dtype=float))
+    got = polymul(np.array(a, dtype=float), np.array(b, dtype=float))
+    assert got.dtype == want.dtype
+    np.testing.assert_array_equal(got, want)
+    np.testing.assert_array_equal(polymul(a, b), want)
 
 
 @pytest.mark.parametrize("vehicle", ["paper", "remus100"])

@@ -91,6 +91,16 @@ def depth_plant(p: VehicleParams, h: float) -> tuple[np.ndarray, np.ndarray, np.
     return channel_sign(p, "pitch") * theta, channel_sign(p, "pitch") * z, den
 
 
+def polymul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.polymul(a, b)``, the same floats: where neither has a leading zero to trim it is the
+    convolution itself, without the two ``poly1d`` objects numpy builds (a loop design asks for
+    hundreds of thousands of these products)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if a.ndim == b.ndim == 1 and a.size and b.size and a[0] != 0.0 and b[0] != 0.0:
+        return np.convolve(a, b)
+    return np.polymul(a, b)
+
+
 def controller_tf(kp: float, ki: float, kd: float, h: float, filter_tau: float) -> tuple:
     """(feedback numerator, reference-path numerator, common denominator) of the discrete PID.
 
@@ -102,9 +112,9 @@ def controller_tf(kp: float, ki: float, kd: float, h: float, filter_tau: float) 
     z1 = np.array([1.0, -1.0])
     d = kd * a / h
     if ki > 0:
-        den = np.polymul(z1, zb)
-        ref = kp * den + h * ki * np.pad(zb, (1, 0))
-        fb = np.polyadd(ref, d * np.polymul(z1, z1))
+        den = polymul(z1, zb)
+        ref = kp * den + h * ki * np.array([0.0, 1.0, -b])  # (z − b) in degree-2 coefficients
+        fb = np.polyadd(ref, d * polymul(z1, z1))
         return fb, ref, den
     return np.polyadd(kp * zb, d * z1), kp * zb, zb
 
@@ -116,7 +126,7 @@ def freq(poly: np.ndarray, theta: np.ndarray) -> np.ndarray:
 
 def closed_loop_poles(num: np.ndarray, den: np.ndarray, c_num: np.ndarray, c_den: np.ndarray) -> np.ndarray:
     """Roots of den·c_den + num·c_num: the poles of the loop closed by the controller."""
-    return np.roots(np.polyadd(np.polymul(den, c_den), np.polymul(num, c_num)))
+    return np.roots(np.polyadd(polymul(den, c_den), polymul(num, c_num)))
 
 
 def pid_terms(gains: Mapping[str, float]) -> tuple[float, float, float, float]:
@@ -147,11 +157,11 @@ def outer_plant(p: VehicleParams, h: float, inner: Mapping[str, float],
     n_th, n_z, den = depth or depth_plant(p, h)
     kp, ki, kd, tau = pid_terms(inner)
     fb, ref, c_den = controller_tf(kp, ki, kd, h, tau)
-    closed_den = np.polyadd(np.polymul(den, c_den), np.polymul(n_th, fb))
+    closed_den = np.polyadd(polymul(den, c_den), polymul(n_th, fb))
     a = math.exp(-h / p.fins.time_constant)
-    fin_num = np.polymul(ref, np.polymul(den, [1.0 - a]))  # fin per pitch ref: C_r·S·servo
-    fin_den = np.polymul(closed_den, [1.0, -a])
-    num = -np.polymul(n_z, ref)  # deeper needs the nose down: the outer plant sign is −1
+    fin_num = polymul(ref, polymul(den, [1.0 - a]))  # fin per pitch ref: C_r·S·servo
+    fin_den = polymul(closed_den, [1.0, -a])
+    num = -polymul(n_z, ref)  # deeper needs the nose down: the outer plant sign is −1
     return OuterPlant(num, closed_den, fin_num, fin_den)
 
 
