@@ -291,3 +291,35 @@ def test_the_innovations_of_a_filter_without_modes_are_python_controls_too():
                                       U=np.hstack([fins, y]).T, X0=x0)
         np.testing.assert_allclose(x, sim.outputs.T, rtol=1e-9, atol=1e-12)
         np.testing.assert_allclose(e, y - x @ C.T, rtol=1e-12, atol=1e-15)
+
+
+def test_the_n4sid_cross_check_is_nfoursids_own_model():
+    """The cross-check's N4SID (thin SVD of the observability estimate) against nfoursid's stock class on
+    the same data: the same poles and the same response at every comparison frequency, to rounding;
+    both near the system python-control simulated."""
+    import pandas as pd
+    from nfoursid.nfoursid import NFourSID
+
+    from auv_vehicles.identification.blackbox import BLOCK_ROWS, FREQUENCIES, n4sid
+
+    rng = np.random.default_rng(5)
+    u = rng.standard_normal((1500, 1))
+    sys_d = control.ss([[0.95, 0.05], [0.0, 0.8]], [[0.0], [0.2]], np.eye(2), 0, DT)
+    y = control.forced_response(sys_d, U=u[:, 0]).outputs.T + 1e-3 * rng.standard_normal((1500, 2))
+    ours = n4sid(u, y, 2)
+    uc, yc = u - u.mean(axis=0), y - y.mean(axis=0)
+    stock = NFourSID(pd.DataFrame({"u0": uc[:, 0], "y0": yc[:, 0], "y1": yc[:, 1]}), output_columns=["y0", "y1"],
+                     input_columns=["u0"], num_block_rows=BLOCK_ROWS)
+    stock.subspace_identification()
+    ss, _ = stock.system_identification(rank=2)
+    np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(ours[0])), np.sort_complex(np.linalg.eigvals(ss.a)),
+                               rtol=1e-9)
+    np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(ours[0])), np.sort_complex(np.linalg.eigvals(sys_d.A)),
+                               atol=5e-3)
+    for f in FREQUENCIES:
+        z = np.exp(2j * math.pi * f * DT)
+
+        def response(a, b, c, d, z=z):
+            return c @ np.linalg.solve(z * np.eye(a.shape[0]) - a, b) + d
+
+        np.testing.assert_allclose(response(*ours), response(ss.a, ss.b, ss.c, ss.d), rtol=1e-9, atol=1e-12)

@@ -48,14 +48,35 @@ class CrossCheck:
         return np.degrees(np.angle(self.n4sid / self.grey))
 
 
-def n4sid(inputs: np.ndarray, outputs: np.ndarray, order: int) -> tuple[np.ndarray, ...]:
-    """A, B, C, D of nfoursid's N4SID (columns' means removed)."""
-    import pandas as pd
+def _thin_svd_n4sid():
+    """nfoursid's ``NFourSID`` with the SVD of its observability estimate in the thin form.
+
+    nfoursid (1.0.2) takes that SVD with numpy's default ``full_matrices=True``: for a (block rows ×
+    outputs) × N matrix of N samples it builds the N × N right factor, and keeps only its first
+    ``x_dim`` rows. At N = 9,600 that is a 740 MB matrix and most of an identification's time. The
+    thin SVD has the same singular values and the same leading vectors (to rounding), so the same
+    model; everything else is nfoursid's own."""
     from nfoursid.nfoursid import NFourSID
+    from nfoursid.utils import Decomposition, Utils
+
+    class ThinSvdN4sid(NFourSID):
+        def _get_observability_matrix_decomposition(self) -> Decomposition:
+            hankels = [Utils.block_hankel_matrix(a, self.num_block_rows) for a in (self.u_array, self.y_array)]
+            observability = self.R32 @ np.linalg.pinv(self.R22) @ np.concatenate(hankels)
+            u, s, vh = np.linalg.svd(observability, full_matrices=False)
+            k = self.x_dim
+            return Decomposition(u[:, :k], np.diag(s[:k]), vh[:k])
+
+    return ThinSvdN4sid
+
+
+def n4sid(inputs: np.ndarray, outputs: np.ndarray, order: int) -> tuple[np.ndarray, ...]:
+    """A, B, C, D of nfoursid's N4SID (columns' means removed; :func:`_thin_svd_n4sid`)."""
+    import pandas as pd
 
     u, y = inputs - inputs.mean(axis=0), outputs - outputs.mean(axis=0)
     cols = {f"u{i}": u[:, i] for i in range(u.shape[1])} | {f"y{i}": y[:, i] for i in range(y.shape[1])}
-    ident = NFourSID(pd.DataFrame(cols), output_columns=[f"y{i}" for i in range(y.shape[1])],
+    ident = _thin_svd_n4sid()(pd.DataFrame(cols), output_columns=[f"y{i}" for i in range(y.shape[1])],
                      input_columns=[f"u{i}" for i in range(u.shape[1])], num_block_rows=BLOCK_ROWS)
     ident.subspace_identification()
     ss, _ = ident.system_identification(rank=order)
