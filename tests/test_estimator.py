@@ -199,6 +199,9 @@ def test_a_filter_remembers_at_most_its_budget_of_covariance_steps(monkeypatch):
         sizes.append(max(len(kf._predicted), len(kf._updated)))
     assert max(sizes) == 3
     np.testing.assert_array_equal(kf.P, full[-1][2])
+    # With the gyro's bias P never repeats (the module docstring): such a filter remembers nothing.
+    gyro = KalmanFilter(filter_model(load_params("paper"), "depth", DT, rates=True))
+    assert gyro._predicted is None and gyro._updated is None
 
 
 @pytest.mark.parametrize("channel, rates", CASES)

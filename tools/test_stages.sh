@@ -18,7 +18,7 @@ nice -n 19 "$PY" -m pytest -q -n auto --durations=15 -m "not ros and not slow" \
 offline=$!
 trap 'kill "$offline" 2>/dev/null' EXIT
 
-"$PY" -m pytest -q -n 2 --dist loadfile --durations=15 -m "ros and not solo" --basetemp="$out/dds" tests
+"$PY" -m pytest -q -n "${DDS_WORKERS:-2}" --dist loadfile --durations=15 -m "ros and not solo" --basetemp="$out/dds" tests
 dds=$?
 "$PY" -m pytest -q --durations=0 -m "ros and solo" --basetemp="$out/solo" tests
 solo=$?

@@ -39,8 +39,9 @@ P's path does not depend on x, u or z: it is a function of P alone, step by step
 update with the same measurements present), and on a fixed model it soon repeats bit for bit (a
 fixed point, or a cycle of a few steps; measured on the shipped sets: within 40–1,500 steps without
 the gyro). The filter remembers each step's result by the bytes of the P it started from, and
-takes it instead of computing it again: the same floats, without the matrix products. With a gyro's
-bias P kept moving for 3,000 steps on every shipped set, so such a filter gains nothing from it.
+takes it instead of computing it again: the same floats, without the matrix products. A gyro's bias
+is a random constant whose variance keeps shrinking (P never repeated in 24,000 steps on the shipped
+sets), so a filter that reads the gyro computes every step.
 """
 
 from __future__ import annotations
@@ -220,9 +221,12 @@ COVARIANCE_STEPS_KEPT = 2048
 again (a repeating path fits in far fewer)."""
 
 
-def _remembered(memo: dict, P: np.ndarray, step):
+def _remembered(memo: dict | None, P: np.ndarray, step):
     """``step(P)`` for the covariance ``P``, from ``memo`` when this P was seen before (the same bytes,
-    so the same floats); what is remembered is read-only, so no caller can change it in place."""
+    so the same floats); what is remembered is read-only, so no caller can change it in place.
+    ``memo`` None: computed every time."""
+    if memo is None:
+        return step(P)
     key = P.tobytes()
     out = memo.get(key)
     if out is None:
@@ -257,8 +261,9 @@ class KalmanFilter:
         self.model = model
         self._eye = np.eye(model.x0.size)
         self._wrapped = np.flatnonzero(model.wrapped)
-        self._predicted: dict[bytes, np.ndarray] = {}
-        self._updated: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        remember = "gyro_bias" not in model.states  # the module docstring: P never repeats with it
+        self._predicted: dict[bytes, np.ndarray] | None = {} if remember else None
+        self._updated: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] | None = {} if remember else None
         self.reset()
 
     def reset(self) -> None:
