@@ -2,8 +2,8 @@
 # make test's three pytest stages (docs/testing.md, "How make test runs").
 #
 # The DDS integration tests (marker `ros`: real nodes as processes, each file on ROS_DOMAIN_ids of
-# its own, with wall-clock deadlines) run in the foreground at normal priority: two files at a time,
-# then the ones whose checks are wall-clock timing (marker `solo`) one at a time. Much of their time
+# its own, with wall-clock deadlines) run in the foreground at normal priority: three files at a time
+# (DDS_WORKERS), then the ones whose checks are wall-clock timing (marker `solo`) one at a time. Much of their time
 # is waiting on the wall clock, so the offline tests (CPU only, no wall-clock checks) run beside them
 # at nice 19: they take only the CPU the DDS tests leave idle, and a node that wakes takes its core
 # back from them at once. Each stage prints its slowest tests; the offline stage's output is printed
@@ -18,7 +18,7 @@ nice -n 19 "$PY" -m pytest -q -n auto --durations=15 -m "not ros and not slow" \
 offline=$!
 trap 'kill "$offline" 2>/dev/null' EXIT
 
-"$PY" -m pytest -q -n "${DDS_WORKERS:-2}" --dist loadfile --durations=15 -m "ros and not solo" --basetemp="$out/dds" tests
+"$PY" -m pytest -q -n "${DDS_WORKERS:-3}" --dist loadfile --durations=15 -m "ros and not solo" --basetemp="$out/dds" tests
 dds=$?
 "$PY" -m pytest -q --durations=0 -m "ros and solo" --basetemp="$out/solo" tests
 solo=$?
