@@ -10,6 +10,8 @@
 # after the DDS stages, whole. The exit status is non-zero when any stage failed.
 set -uo pipefail
 PY=${1:?usage: tools/test_stages.sh PYTHON}
+workers=${DDS_WORKERS:-3}
+DDS_LABEL="$workers files at a time"
 out=$(mktemp -d "${TMPDIR:-/tmp}/auv-make-test.XXXXXX")
 started=$(date +%s)
 
@@ -18,7 +20,7 @@ nice -n 19 "$PY" -m pytest -q -n auto --durations=15 -m "not ros and not slow" \
 offline=$!
 trap 'kill "$offline" 2>/dev/null' EXIT
 
-"$PY" -m pytest -q -n "${DDS_WORKERS:-3}" --dist loadfile --durations=15 -m "ros and not solo" --basetemp="$out/dds" tests
+"$PY" -m pytest -q -n "$workers" --dist loadfile --durations=15 -m "ros and not solo" --basetemp="$out/dds" tests
 dds=$?
 "$PY" -m pytest -q --durations=0 -m "ros and solo" --basetemp="$out/solo" tests
 solo=$?
@@ -28,7 +30,7 @@ trap - EXIT
 
 echo "== offline tests (-m 'not ros and not slow', beside the DDS stages at nice 19) =="
 cat "$out/offline.log"
-echo "== make test: DDS two at a time rc=$dds, DDS solo rc=$solo, offline rc=$offline_rc," \
+echo "== make test: DDS $DDS_LABEL rc=$dds, DDS solo rc=$solo, offline rc=$offline_rc," \
   "$(( $(date +%s) - started )) s =="
 rm -rf "$out"
 [ "$dds" = 0 ] && [ "$solo" = 0 ] && [ "$offline_rc" = 0 ]
