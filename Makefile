@@ -45,7 +45,7 @@ lint: setup
 	$(VENV)/bin/ruff check src tests benchmarks tools
 
 # The DDS integration tests (marker `ros`: real nodes as processes, each file on its own
-# ROS_DOMAIN_IDs, with wall-clock deadlines) three files at a time, then the ones whose checks are
+# ROS_DOMAIN_IDs, with wall-clock deadlines) two files at a time, then the ones whose checks are
 # wall-clock timing (marker `solo`) one at a time; beside them, at nice 19, the unit, property and
 # offline tests on every core, in the CPU the DDS tests leave idle (tools/test_stages.sh,
 # docs/testing.md). Each stage prints its slowest tests: where make test's time goes.

@@ -90,6 +90,7 @@ def test_a_loaded_recorded_graph_loses_nothing_and_its_report_row_is_the_plants(
         assert row["metrics"][key] == pytest.approx(plant[key], rel=1e-9, abs=1e-12), key
 
 
+@pytest.mark.solo  # a 1 s stall against a 500 rounds/s publisher: beside two other graphs it lost none
 def test_the_recorder_counts_every_sample_a_stall_lost(tmp_path):
     """The test publisher keeps 50 samples; a 1 s stall of the recorder at 500 rounds/s overruns
     that, and what the writer overwrote never arrives: counted per topic, logged, in metadata.yaml."""

@@ -103,6 +103,7 @@ def test_play_selected_topic_remapped_from_an_offset(original, tmp_path):
     assert 0 < len(yaw) < COUNT
 
 
+@pytest.mark.solo  # the stamps' median lag is wall-clock timing: 53 ms against 40 beside two other graphs
 def test_use_sim_time_stamps_with_the_played_clock(original, tmp_path):
     """Recorders on sim time (``--use-sim-time``, or the parameter through ``--ros-args``),
     fed by a player publishing /clock, stamp messages with bag time: the median within two

@@ -2,7 +2,7 @@
 # make test's three pytest stages (docs/testing.md, its first paragraph).
 #
 # The DDS integration tests (marker `ros`: real nodes as processes, each file on ROS_DOMAIN_IDs of
-# its own, with wall-clock deadlines) run in the foreground at normal priority: DDS_WORKERS (3)
+# its own, with wall-clock deadlines) run in the foreground at normal priority: DDS_WORKERS (2)
 # files at a time, then the ones whose checks are wall-clock timing (marker `solo`) one at a time.
 # Much of their time is waiting on the wall clock, so the offline tests (CPU only, no wall-clock
 # checks) run beside them at nice 19, in this same session (one autogroup, where nice counts): they
@@ -11,7 +11,7 @@
 # whole. The exit status is non-zero when any stage failed; a stop kills the offline stage too.
 set -uo pipefail
 PY=${1:?usage: tools/test_stages.sh PYTHON}
-workers=${DDS_WORKERS:-3}
+workers=${DDS_WORKERS:-2}
 out=$(mktemp -d "${TMPDIR:-/tmp}/auv-make-test.XXXXXX")
 started=$(date +%s)
 
